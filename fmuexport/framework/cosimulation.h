@@ -1,0 +1,133 @@
+/* cosimulation.h -- the HexLow model instance and the services the FMI layer
+ * (fmi2Functions.c) builds on: instance lifecycle, logging, evaluation with
+ * result checks, FMU-state snapshots and the fixed-step Co-Simulation solver.
+ *
+ * Generic: nothing here knows a variable name; everything model-specific comes
+ * from model.h / config.h. */
+#ifndef HEXLOW_COSIMULATION_H
+#define HEXLOW_COSIMULATION_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "model.h"
+
+/* Array length that stays legal C when a count is 0. */
+#define HEXLOW_DIM(n) ((n) > 0 ? (n) : 1)
+
+/* FMI 2.0 states (union of the ME and CS state machines).  Bit flags so that
+ * each FMI function can declare the set of states it may be called in.
+ * StepInProgress exists in the spec only for asynchronous fmi2DoStep, which
+ * this framework does not support: no instance is ever in that state. */
+typedef enum {
+    StartAndEnd        = 1 << 0,
+    Instantiated       = 1 << 1,
+    InitializationMode = 1 << 2,
+    EventMode          = 1 << 3,  /* ME */
+    ContinuousTimeMode = 1 << 4,  /* ME */
+    StepComplete       = 1 << 5,  /* CS */
+    StepInProgress     = 1 << 6,  /* CS, never entered */
+    StepFailed         = 1 << 7,  /* CS */
+    StepCanceled       = 1 << 8,  /* CS */
+    Terminated         = 1 << 9,
+    Error              = 1 << 10,
+    Fatal              = 1 << 11
+} ModelState;
+
+/* Log categories, in the order of <LogCategories> in modelDescription.xml. */
+typedef enum {
+    LogEvents,
+    LogStatusWarning,
+    LogStatusError,
+    LogAll,
+    N_LOG_CATEGORIES
+} LogCategory;
+
+extern const char *const hexlowLogCategoryNames[N_LOG_CATEGORIES];
+
+/* Everything that defines the instance's behaviour, and nothing else (no
+ * pointers): an FMU state is a byte copy of this struct, which is what makes
+ * get/set and serialize/deserialize reproduce a trajectory bit for bit. */
+typedef struct {
+    ModelData d;
+    ModelState state;
+    bool isDirtyValues;        /* inputs/parameters/time/states changed since the last evaluation */
+    double startTime;
+    bool stopTimeDefined;
+    double stopTime;
+    bool toleranceDefined;
+    double tolerance;
+    uint64_t nSteps;           /* CS: number of successful fmi2DoStep calls */
+    double lastSuccessfulTime; /* CS: end of the last successful communication step */
+} InstanceData;
+
+typedef struct {
+    InstanceData s;
+    fmi2Type type;
+    char *instanceName;
+    fmi2CallbackFunctions cb;  /* a copy: the environment's struct may be temporary */
+    bool logOn[N_LOG_CATEGORIES];
+    /* CS solver workspace (not part of the FMU state) */
+    double rkXStart[HEXLOW_DIM(N_STATES)];  /* states at the communication point */
+    double rkX0[HEXLOW_DIM(N_STATES)];      /* states at the start of a substep */
+    double rkK[4][HEXLOW_DIM(N_STATES)];
+} ModelInstance;
+
+/* Names of states and base-type attributes, for messages. */
+const char *hexlowStateName(ModelState state);
+const char *hexlowCausalityName(Causality c);
+const char *hexlowVariabilityName(Variability v);
+
+/* Instance lifecycle.  hexlowCreateInstance logs through `functions` and
+ * returns NULL if anything is wrong. */
+ModelInstance *hexlowCreateInstance(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                                    const fmi2CallbackFunctions *functions, fmi2Boolean loggingOn);
+void hexlowFreeInstance(ModelInstance *inst);
+/* Start values, time 0, no experiment set up: the state after fmi2Instantiate. */
+void hexlowResetInstance(ModelInstance *inst);
+
+/* Logging.  Safe with a NULL logger.  Errors and warnings are reported under
+ * logStatusError / logStatusWarning, events under logEvents, chatter only
+ * under logAll. */
+void hexlowLog(const ModelInstance *inst, fmi2Status status, LogCategory category,
+               const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+#define logError(inst, ...) hexlowLog((inst), fmi2Error, LogStatusError, __VA_ARGS__)
+#define logEvent(inst, ...) hexlowLog((inst), fmi2OK, LogEvents, __VA_ARGS__)
+#define logDebug(inst, ...) hexlowLog((inst), fmi2OK, LogAll, __VA_ARGS__)
+
+fmi2Status hexlowSetDebugLogging(ModelInstance *inst, fmi2Boolean loggingOn,
+                                 size_t nCategories, const fmi2String categories[]);
+
+/* Evaluation: modelCalculateParameters (initialization mode only), then
+ * modelEvaluate, then the non-finite check and modelCheck.  On failure the
+ * instance moves to Error and fmi2Error is returned; `caller` names the FMI
+ * function in messages. */
+fmi2Status hexlowEvaluate(ModelInstance *inst, const char *caller);
+/* Evaluate only if something changed since the last evaluation, and never in
+ * Error (there the last values stay readable as they are). */
+fmi2Status hexlowEnsureEvaluated(ModelInstance *inst, const char *caller);
+/* fmi2Error if a Real output/local/calculated parameter or a derivative is
+ * not finite (logged with name, value and time). */
+fmi2Status hexlowCheckFinite(ModelInstance *inst, const char *caller);
+fmi2Status hexlowRunModelCheck(ModelInstance *inst, const char *caller);
+
+/* FMU states: an opaque heap blob holding a tag and an InstanceData copy. */
+fmi2Status hexlowGetFMUstate(ModelInstance *inst, fmi2FMUstate *FMUstate);
+fmi2Status hexlowSetFMUstate(ModelInstance *inst, fmi2FMUstate FMUstate);
+fmi2Status hexlowFreeFMUstate(ModelInstance *inst, fmi2FMUstate *FMUstate);
+size_t hexlowSerializedSize(void);
+fmi2Status hexlowSerializeFMUstate(ModelInstance *inst, fmi2FMUstate FMUstate,
+                                   fmi2Byte serializedState[], size_t size);
+fmi2Status hexlowDeSerializeFMUstate(ModelInstance *inst, const fmi2Byte serializedState[],
+                                     size_t size, fmi2FMUstate *FMUstate);
+
+/* Co-Simulation: one communication step with fixed-step classical RK4. */
+fmi2Status hexlowDoStep(ModelInstance *inst, double currentCommunicationPoint,
+                        double communicationStepSize);
+
+#endif /* HEXLOW_COSIMULATION_H */
