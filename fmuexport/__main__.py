@@ -1,0 +1,77 @@
+"""Command line: ``python -m fmuexport build|export``.
+
+    python -m fmuexport build [--exports exports.toml] [--out fmus] [--exporter hexlow|omc]
+                              [--only NAME ...] [--force]
+    python -m fmuexport export PATH... --class CLASS [--out DIR] [--name ID]
+    python -m fmuexport check FMU...
+
+Exit codes: 0 success, 1 an FMU failed to build, 2 bad input (files, keys, classes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from fmuexport.build import ExportsError, build_all
+from fmuexport.frontend import ExportError
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m fmuexport", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    b = sub.add_parser("build", help="build the FMUs declared in exports.toml")
+    b.add_argument("--exports", type=Path, default=Path("exports.toml"))
+    b.add_argument("--out", type=Path, default=Path("fmus"))
+    b.add_argument("--exporter", choices=("hexlow", "omc"), default="hexlow")
+    b.add_argument("--only", nargs="*", help="build only these FMU names")
+    b.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
+    e = sub.add_parser("export", help="export one class")
+    e.add_argument("paths", nargs="+", type=Path, help=".mo files or library directories")
+    e.add_argument("--class", dest="class_name", required=True)
+    e.add_argument("--out", type=Path, default=Path("."))
+    e.add_argument("--name", help="modelIdentifier (default: the class's last name)")
+    c = sub.add_parser("check", help="validate FMUs and run them in ME and CS")
+    c.add_argument("fmus", nargs="+", type=Path)
+    args = parser.parse_args(argv)
+
+    try:
+        if args.command == "build":
+            if args.exporter == "omc":
+                from fmuexport.omc import OmcNotFound, build_all_omc
+
+                try:
+                    results = build_all_omc(args.exports, args.out)
+                except OmcNotFound as error:
+                    print(f"error: {error}", file=sys.stderr)
+                    return 2
+            else:
+                results = build_all(args.exports, args.out, args.only, args.force)
+            return 1 if any(r.action == "failed" for r in results) else 0
+        if args.command == "check":
+            from fmuexport.check import check_fmu
+
+            failed = 0
+            for path in args.fmus:
+                if not path.exists():
+                    print(f"error: {path}: no such FMU (run make fmus)", file=sys.stderr)
+                    return 2
+                result = check_fmu(path)
+                print(f"{'ok' if result.ok else 'FAILED':>6}  {path}")
+                for problem in result.problems:
+                    print(f"        {problem}")
+                failed += not result.ok
+            return 1 if failed else 0
+        from fmuexport.export import export_fmu
+
+        path = export_fmu(args.paths, args.class_name, args.out, args.name)
+        print(path)
+        return 0
+    except (ExportsError, ExportError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

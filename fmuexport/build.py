@@ -1,0 +1,145 @@
+"""Build the FMUs declared in ``exports.toml``, rebuilding only what changed.
+
+``exports.toml`` is the one place that says which classes become FMUs::
+
+    [library]
+    paths = ["modelica/HexLow"]
+
+    [[fmu]]
+    class = "HexLow.Plant.Hexacopter"
+    name = "Hexacopter"          # optional: the modelIdentifier and file name
+
+Incremental in two steps.  When neither the library files, the exporter nor the
+declaration of an FMU changed since its last build, nothing is read.  Otherwise
+the class is flattened and its code generated; only if the generated files
+differ from the last build's is it compiled again.  The fingerprints are kept
+in ``<out>/.build/``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from fmuexport.export import Generated, generate, write_fmu
+from fmuexport.frontend import ExportError, read_model
+
+__all__ = ["BuildResult", "Declaration", "ExportsError", "build_all", "read_exports"]
+
+_EXPORTER_DIR = Path(__file__).parent
+
+
+class ExportsError(Exception):
+    """A bad ``exports.toml``; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Declaration:
+    class_name: str
+    name: str
+
+
+@dataclass(frozen=True)
+class BuildResult:
+    name: str
+    path: Path
+    action: str  # "built", "unchanged" or "failed"
+    message: str = ""
+
+
+def read_exports(path: Path) -> tuple[list[Path], list[Declaration]]:
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, tomllib.TOMLDecodeError) as error:
+        raise ExportsError(f"{path}: {error}") from None
+    unknown = set(data) - {"library", "fmu"}
+    if unknown:
+        raise ExportsError(f"{path}: unknown key {sorted(unknown)[0]!r}")
+    library = data.get("library", {})
+    if set(library) - {"paths"}:
+        raise ExportsError(f"{path}: unknown key library.{sorted(set(library) - {'paths'})[0]}")
+    paths = [path.parent / p for p in library.get("paths", [])]
+    if not paths:
+        raise ExportsError(f"{path}: library.paths must name at least one library")
+    declarations: list[Declaration] = []
+    for k, entry in enumerate(data.get("fmu", [])):
+        extra = set(entry) - {"class", "name"}
+        if extra:
+            raise ExportsError(f"{path}: unknown key fmu[{k}].{sorted(extra)[0]}")
+        if "class" not in entry:
+            raise ExportsError(f"{path}: fmu[{k}] has no 'class'")
+        cls = entry["class"]
+        declarations.append(Declaration(cls, entry.get("name", cls.rsplit(".", 1)[-1])))
+    names = [d.name for d in declarations]
+    duplicate = next((n for n in names if names.count(n) > 1), None)
+    if duplicate:
+        raise ExportsError(f"{path}: two FMUs are named {duplicate!r}")
+    return paths, declarations
+
+
+def _hash_files(files: list[Path]) -> str:
+    digest = hashlib.sha256()
+    for f in sorted(files):
+        digest.update(str(f).encode() + b"\0" + f.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def _input_key(library_paths: list[Path], declaration: Declaration) -> str:
+    sources = [p for root in library_paths for p in (root.rglob("*") if root.is_dir() else [root])
+               if p.is_file() and p.suffix in (".mo", ".order")]
+    exporter = [p for p in _EXPORTER_DIR.rglob("*") if p.is_file() and p.suffix in (".py", ".c", ".h")]
+    digest = hashlib.sha256(f"{declaration.class_name}\0{declaration.name}\0".encode())
+    digest.update(_hash_files(sources).encode() + _hash_files(exporter).encode())
+    return digest.hexdigest()
+
+
+def build_one(library_paths: list[Path], declaration: Declaration, out: Path,
+              force: bool = False) -> BuildResult:
+    fmu = out / f"{declaration.name}.fmu"
+    state_file = out / ".build" / f"{declaration.name}.json"
+    state = json.loads(state_file.read_text()) if state_file.exists() else {}
+    key = _input_key(library_paths, declaration)
+    if not force and fmu.exists() and state.get("input") == key:
+        return BuildResult(declaration.name, fmu, "unchanged")
+    model = read_model(library_paths, declaration.class_name)
+    generated: Generated = generate(model, declaration.name)
+    if not force and fmu.exists() and state.get("output") == generated.fingerprint:
+        action = "unchanged"
+    else:
+        write_fmu(generated, fmu)
+        action = "built"
+    state_file.parent.mkdir(parents=True, exist_ok=True)
+    state_file.write_text(json.dumps({"input": key, "output": generated.fingerprint,
+                                      "class": declaration.class_name, "guid": generated.guid}))
+    return BuildResult(declaration.name, fmu, action)
+
+
+def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bool = False,
+              log=print) -> list[BuildResult]:
+    library_paths, declarations = read_exports(exports)
+    if only:
+        missing = set(only) - {d.name for d in declarations}
+        if missing:
+            raise ExportsError(f"{exports}: no FMU named {sorted(missing)[0]!r}")
+        declarations = [d for d in declarations if d.name in only]
+    results = []
+    for declaration in declarations:
+        try:
+            result = build_one(library_paths, declaration, out, force)
+        except ExportError as error:
+            result = BuildResult(declaration.name, out / f"{declaration.name}.fmu", "failed", str(error))
+        except Exception as error:  # noqa: BLE001 - a compiler failure is reported per FMU
+            result = BuildResult(declaration.name, out / f"{declaration.name}.fmu", "failed",
+                                 f"{type(error).__name__}: {error}")
+        log(f"{result.action:>9}  {declaration.name:<24} {declaration.class_name}"
+            + (f"\n{result.message}" if result.message else ""))
+        results.append(result)
+    return results
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit("use: python -m fmuexport build")

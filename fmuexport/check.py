@@ -1,0 +1,51 @@
+"""Check built FMUs the way an importer would: validate, then simulate in ME and CS.
+
+``python -m fmuexport check fmus/*.fmu`` is the main job's last step.  For each
+FMU: fmpy's validation must report no problem, and a run of its default
+experiment in Model Exchange (CVode) and in Co-Simulation (the FMU's own RK4)
+must end at the stop time with finite outputs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+
+__all__ = ["CheckResult", "check_fmu"]
+
+
+@dataclass
+class CheckResult:
+    path: Path
+    problems: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+
+def check_fmu(path: Path) -> CheckResult:
+    result = CheckResult(path)
+    result.problems += [f"validation: {p}" for p in validate_fmu(str(path))]
+    if result.problems:
+        return result
+    md = read_model_description(str(path))
+    stop = float(md.defaultExperiment.stopTime) if md.defaultExperiment else 1.0
+    for kind in ("ModelExchange", "CoSimulation"):
+        try:
+            out = simulate_fmu(str(path), fmi_type=kind, stop_time=stop,
+                               output_interval=stop / 500)
+        except Exception as error:  # noqa: BLE001 - any failure of the run is the finding
+            result.problems.append(f"{kind}: {type(error).__name__}: {error}")
+            continue
+        if abs(out["time"][-1] - stop) > 1e-9 * max(1.0, stop):
+            result.problems.append(f"{kind}: ended at t = {out['time'][-1]:.16g}, not {stop:.16g}")
+        for name in out.dtype.names[1:]:
+            values = np.asarray(out[name], dtype=float)
+            if not np.all(np.isfinite(values)):
+                result.problems.append(f"{kind}: {name} is not finite")
+    return result

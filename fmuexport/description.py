@@ -1,0 +1,177 @@
+"""Write the FMI 2.0 ``modelDescription.xml`` of a :class:`~fmuexport.frontend.Model`.
+
+Complete in the way the FMI Reference FMUs are: causality, variability, initial,
+description, unit and bounds on every variable, ``UnitDefinitions``,
+``LogCategories``, ``DefaultExperiment``, and a ``ModelStructure`` whose
+dependencies are read off the sorted equations.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+from modelica.ir.rewrite import names
+
+from fmuexport.frontend import Model, Variable
+from fmuexport.units import base_units
+
+__all__ = ["LOG_CATEGORIES", "SOURCE_FILES", "dependencies", "model_description", "ordered_variables"]
+
+#: In the order fmi2SetDebugLogging and the framework know them.
+LOG_CATEGORIES = (
+    ("logEvents", "Log events"),
+    ("logStatusWarning", "Log messages with status fmi2Warning"),
+    ("logStatusError", "Log messages with status fmi2Error"),
+    ("logAll", "Log all messages"),
+)
+
+#: The C files compiled into the binary, listed so that importers can rebuild it.
+SOURCE_FILES = ("fmi2Functions.c", "cosimulation.c", "model.c")
+
+_TYPE_ORDER = {"Real": 0, "Integer": 1, "Boolean": 2}
+
+
+def ordered_variables(model: Model) -> list[Variable]:
+    """ModelVariables order: Reals, then Integers, then Booleans, each by value reference."""
+    return sorted(model.variables, key=lambda v: (_TYPE_ORDER[v.type], v.vr))
+
+
+def _number(value: float) -> str:
+    if float(value).is_integer() and abs(value) < 1e15:
+        return str(int(value))
+    return repr(float(value))
+
+
+def dependencies(model: Model, at_initialization: bool) -> dict[str, set[str]]:
+    """For each computed variable, the knowns it depends on.
+
+    In continuous time the knowns are the states and the inputs.  During
+    initialisation they are also the parameters (and the states' exact starts),
+    which the calculated parameters and calculated starts depend on.
+    """
+    states = set(model.states)
+    knowns = states | {v.name for v in model.variables if v.causality == "input"}
+    if at_initialization:
+        knowns |= {v.name for v in model.variables if v.causality == "parameter"}
+        knowns -= {v.name for v in model.variables if v.initial == "calculated"}
+    deps: dict[str, set[str]] = {}
+    code = (model.parameter_code if at_initialization else []) + model.equations
+    for a in code:
+        found: set[str] = set()
+        for n in names(a.expression):
+            if n in knowns:
+                found.add(n)
+            elif n in deps:
+                found |= deps[n]
+        deps[a.target] = found
+    return deps
+
+
+def _unknown(parent: ET.Element, index: dict[str, int], name: str, deps: set[str]) -> None:
+    element = ET.SubElement(parent, "Unknown", index=str(index[name]))
+    element.set("dependencies", " ".join(str(i) for i in sorted(index[d] for d in deps)))
+
+
+def model_description(model: Model, identifier: str, guid: str, generation_tool: str) -> bytes:
+    root = ET.Element(
+        "fmiModelDescription",
+        fmiVersion="2.0",
+        modelName=model.class_name,
+        guid=guid,
+        description=model.description,
+        generationTool=generation_tool,
+        variableNamingConvention="structured",
+        numberOfEventIndicators="0",
+    )
+    for kind, extra in (
+        ("ModelExchange", {"completedIntegratorStepNotNeeded": "true"}),
+        ("CoSimulation", {"canHandleVariableCommunicationStepSize": "true"}),
+    ):
+        element = ET.SubElement(
+            root, kind, modelIdentifier=identifier, needsExecutionTool="false",
+            canGetAndSetFMUstate="true", canSerializeFMUstate="true",
+            providesDirectionalDerivative="false", **extra,
+        )
+        files = ET.SubElement(element, "SourceFiles")
+        for name in SOURCE_FILES:
+            ET.SubElement(files, "File", name=name)
+
+    units = sorted({v.unit for v in model.variables if v.unit})
+    if units:
+        definitions = ET.SubElement(root, "UnitDefinitions")
+        for unit in units:
+            element = ET.SubElement(definitions, "Unit", name=unit)
+            base = base_units(unit)
+            if base is not None:
+                exponents, factor = base
+                attributes = {k: str(e) for k, e in exponents.items() if e}
+                if factor != 1.0:
+                    attributes["factor"] = repr(factor)
+                ET.SubElement(element, "BaseUnit", **attributes)
+
+    categories = ET.SubElement(root, "LogCategories")
+    for name, text in LOG_CATEGORIES:
+        ET.SubElement(categories, "Category", name=name, description=text)
+
+    exp = model.experiment
+    default = {"startTime": _number(exp.start_time), "stopTime": _number(exp.stop_time),
+               "tolerance": repr(exp.tolerance)}
+    if exp.interval:
+        default["stepSize"] = repr(exp.interval)
+    ET.SubElement(root, "DefaultExperiment", **default)
+
+    variables = ordered_variables(model)
+    index = {v.name: i + 1 for i, v in enumerate(variables)}
+    mv = ET.SubElement(root, "ModelVariables")
+    for v in variables:
+        attributes = {"name": v.fmi_name, "valueReference": str(v.vr)}
+        if v.description:
+            attributes["description"] = v.description
+        if v.causality != "local":
+            attributes["causality"] = v.causality
+        attributes["variability"] = v.variability
+        if v.initial is not None:
+            attributes["initial"] = v.initial
+        sv = ET.SubElement(mv, "ScalarVariable", **attributes)
+        typed: dict[str, str] = {}
+        if v.type == "Real" and v.unit:
+            typed["unit"] = v.unit
+        if v.type != "Boolean":
+            if v.minimum is not None:
+                typed["min"] = _number(v.minimum)
+            if v.maximum is not None:
+                typed["max"] = _number(v.maximum)
+        if v.start is not None and v.initial != "calculated":
+            typed["start"] = ("true" if v.start else "false") if v.type == "Boolean" else _number(v.start)
+        if v.derivative_of is not None:
+            typed["derivative"] = str(index[v.derivative_of])
+        ET.SubElement(sv, v.type, **typed)
+
+    structure = ET.SubElement(root, "ModelStructure")
+    running = dependencies(model, at_initialization=False)
+    starting = dependencies(model, at_initialization=True)
+    by_index = sorted(variables, key=lambda v: index[v.name])
+    outputs = [v for v in by_index if v.causality == "output"]
+    if outputs:
+        element = ET.SubElement(structure, "Outputs")
+        for v in outputs:
+            _unknown(element, index, v.name, running.get(v.name, {v.name}))
+    if model.derivatives:
+        element = ET.SubElement(structure, "Derivatives")
+        for name in sorted(model.derivatives, key=index.__getitem__):
+            _unknown(element, index, name, running.get(name, {name}))
+    initial = [
+        v for v in by_index
+        if (v.causality == "output" and v.initial in ("approx", "calculated"))
+        or v.causality == "calculatedParameter"
+        or (v.derivative_of is not None and v.initial in ("approx", "calculated"))
+        or (v.name in model.states and v.initial in ("approx", "calculated"))
+    ]
+    if initial:
+        element = ET.SubElement(structure, "InitialUnknowns")
+        for v in initial:
+            deps = starting.get(v.name, {v.name} if v.name in model.states else set())
+            _unknown(element, index, v.name, deps)
+
+    ET.indent(root, space="  ")
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"

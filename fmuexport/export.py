@@ -1,0 +1,111 @@
+"""Export one Modelica class as an FMI 2.0 FMU (Model Exchange and Co-Simulation).
+
+The FMU holds ``modelDescription.xml``, ``sources/`` (the framework, the
+generated ``config.h`` and ``model.c``), ``binaries/linux64/<id>.so`` and
+``documentation/``.  Its GUID is a hash of everything generated, so it changes
+exactly when the model does.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+import uuid
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from fmuexport import __version__
+from fmuexport.codegen import generate_config, generate_model
+from fmuexport.compiler import CFLAGS, compile_binary
+from fmuexport.description import SOURCE_FILES, model_description
+from fmuexport.frontend import Model, read_model
+
+__all__ = ["FRAMEWORK", "Generated", "export_fmu", "generate", "write_fmu"]
+
+FRAMEWORK = Path(__file__).parent / "framework"
+_FRAMEWORK_FILES = ("model.h", "cosimulation.h", "fmi2Functions.c", "cosimulation.c")
+GENERATION_TOOL = f"HexLow fmuexport {__version__}"
+
+
+@dataclass(frozen=True)
+class Generated:
+    """Everything an FMU is made of, before compiling."""
+
+    identifier: str
+    guid: str
+    files: dict[str, bytes]  # path inside the FMU -> content (sources and XML)
+
+    @property
+    def fingerprint(self) -> str:
+        digest = hashlib.sha256(" ".join(CFLAGS).encode())
+        for name in sorted(self.files):
+            digest.update(name.encode() + b"\0" + self.files[name] + b"\0")
+        return digest.hexdigest()
+
+
+def _documentation(model: Model, identifier: str) -> bytes:
+    rows = "\n".join(
+        f"<tr><td>{v.fmi_name}</td><td>{v.causality}</td><td>{v.unit}</td><td>{v.description}</td></tr>"
+        for v in model.variables
+        if v.causality in ("parameter", "input", "output")
+    )
+    return (
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{identifier}</title></head><body>"
+        f"<h1>{identifier}</h1><p>{model.description}</p><p>Exported from Modelica class "
+        f"<code>{model.class_name}</code> by {GENERATION_TOOL}. Co-Simulation integrates with "
+        f"fixed-step RK4 at the parameter <code>internalStepSize</code> "
+        f"(default {model.by_name['internalStepSize'].start} s).</p>"
+        f"<table><tr><th>name</th><th>causality</th><th>unit</th><th>description</th></tr>{rows}"
+        f"</table></body></html>\n"
+    ).encode()
+
+
+def generate(model: Model, identifier: str) -> Generated:
+    framework = {f"sources/{name}": (FRAMEWORK / name).read_bytes() for name in _FRAMEWORK_FILES}
+    model_c = generate_model(model).encode()
+    # the GUID hashes everything generated, written with a placeholder GUID
+    draft = model_description(model, identifier, "", GENERATION_TOOL)
+    digest = hashlib.sha256(draft + model_c + generate_config(model, identifier, "").encode())
+    for name in sorted(framework):
+        digest.update(framework[name])
+    guid = "{" + str(uuid.UUID(bytes=digest.digest()[:16], version=4)) + "}"
+    files = dict(framework)
+    files["sources/model.c"] = model_c
+    files["sources/config.h"] = generate_config(model, identifier, guid).encode()
+    files["modelDescription.xml"] = model_description(model, identifier, guid, GENERATION_TOOL)
+    files["documentation/index.html"] = _documentation(model, identifier)
+    return Generated(identifier, guid, files)
+
+
+def write_fmu(generated: Generated, path: Path) -> Path:
+    """Compile and zip ``generated`` into ``path``, atomically (no half-written FMU)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="fmuexport-") as work:
+        root = Path(work)
+        for name, content in generated.files.items():
+            (root / name).parent.mkdir(parents=True, exist_ok=True)
+            (root / name).write_bytes(content)
+        binary = root / "binaries" / "linux64" / f"{generated.identifier}.so"
+        compile_binary(root / "sources", SOURCE_FILES, binary)
+        fd, temporary = tempfile.mkstemp(dir=path.parent, suffix=".fmu.part")
+        os.close(fd)
+        try:
+            with zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED) as archive:
+                for file in sorted(p for p in root.rglob("*") if p.is_file()):
+                    archive.write(file, file.relative_to(root).as_posix())
+            os.replace(temporary, path)
+        finally:
+            if os.path.exists(temporary):
+                os.unlink(temporary)
+    return path
+
+
+def export_fmu(paths: list[Path | str], class_name: str, output_dir: Path | str,
+               identifier: str | None = None) -> Path:
+    """Export ``class_name`` found in ``paths`` to ``output_dir/<identifier>.fmu``."""
+    model = read_model([Path(p) for p in paths], class_name)
+    identifier = identifier or class_name.rsplit(".", 1)[-1]
+    generated = generate(model, identifier)
+    return write_fmu(generated, Path(output_dir) / f"{identifier}.fmu")

@@ -1,0 +1,472 @@
+"""From a Modelica class to the model the back end generates code for.
+
+The ``modelica`` package does the language work: it flattens the class
+(``extends``, modifiers, records, arrays and ``for`` loops, inlined functions) and
+causalizes it (alias elimination, matching, BLT sorting).  This module reads the
+result into :class:`Model`: every variable with its FMI causality, variability,
+initial, start, unit and bounds; the sorted assignments; and what the FMI
+``ModelStructure`` needs.  Whatever the back end cannot generate is refused here,
+with the file and line where the front end knows them.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from modelica import ir
+from modelica.ir.causalize import CausalizationError, causalize
+from modelica.ir.evaluate import EvaluationError, evaluate
+from modelica.ir.flat import FlatModel
+from modelica.ir.flatten import FlattenError, flatten
+from modelica.ir.system import System
+from modelica.ir.rewrite import names
+
+from fmuexport.library import LibraryError, SourceFile, load_files
+
+__all__ = ["Assignment", "ExportError", "Experiment", "Model", "Variable", "read_model"]
+
+#: The Real parameter every FMU carries for the step of its Co-Simulation RK4.
+INTERNAL_STEP = "internalStepSize"
+
+
+class ExportError(Exception):
+    """A model the exporter cannot turn into an FMU; the message says where and why."""
+
+
+@dataclass
+class Variable:
+    """One scalar of the FMU, with the attributes modelDescription.xml needs."""
+
+    name: str  # Modelica name, e.g. "p.m" or "K[1, 2]"
+    type: str  # "Real", "Integer" or "Boolean"
+    causality: str  # FMI: parameter calculatedParameter input output local independent
+    variability: str  # FMI: constant fixed tunable discrete continuous
+    initial: str | None  # FMI: exact approx calculated, or None where it must be omitted
+    start: float | None  # the value written as start=, or None when calculated
+    unit: str = ""
+    minimum: float | None = None
+    maximum: float | None = None
+    description: str = ""
+    derivative_of: str | None = None  # for a derivative: the state's name
+    vr: int = -1  # value reference, unique per type
+
+    @property
+    def fmi_name(self) -> str:
+        """The FMI name: array subscripts written without spaces, as other tools do."""
+        return self.name.replace(", ", ",")
+
+
+@dataclass(frozen=True)
+class Assignment:
+    """``target := expression``, one line of generated code."""
+
+    target: str
+    expression: ir.Expr
+    span: ir.Span | None = None
+
+
+@dataclass(frozen=True)
+class Experiment:
+    start_time: float = 0.0
+    stop_time: float = 1.0
+    tolerance: float = 1e-6
+    interval: float | None = None
+    internal_step: float = 1e-3
+
+
+@dataclass(frozen=True)
+class Assertion:
+    condition: ir.Expr
+    message: str
+
+
+@dataclass
+class Model:
+    """A causalized model, ready for code generation."""
+
+    class_name: str
+    description: str
+    variables: list[Variable]
+    states: list[str]
+    derivatives: list[str]  # derivatives[i] is the derivative of states[i]
+    parameter_code: list[Assignment]  # calculated parameters and calculated starts, in order
+    equations: list[Assignment]  # everything else, in evaluation order
+    assertions: list[Assertion]
+    experiment: Experiment
+    source_files: list[Path] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.by_name = {v.name: v for v in self.variables}
+
+    def of_type(self, type_: str) -> list[Variable]:
+        return [v for v in self.variables if v.type == type_]
+
+
+# --------------------------------------------------------------------------------------
+# helpers
+
+
+def _where(span: ir.Span | None, fallback: str) -> str:
+    return f"{span.file}:{span.line}" if span is not None else fallback
+
+
+def _literal(node: ir.Expr | None) -> float | None:
+    """The number a literal (or a signed literal) stands for, else None."""
+    match node:
+        case ir.RealLiteral(value=v) | ir.IntLiteral(value=v):
+            return float(v)
+        case ir.BoolLiteral(value=v):
+            return 1.0 if v else 0.0
+        case ir.Unary(op="-", operand=inner):
+            value = _literal(inner)
+            return None if value is None else -value
+        case ir.Unary(op="+", operand=inner):
+            return _literal(inner)
+    return None
+
+
+def _number(value: object, what: str) -> float:
+    if isinstance(value, bool):
+        return 1.0 if value else 0.0
+    if isinstance(value, (int, float)):
+        return float(value)
+    raise ExportError(f"{what}: expected a number, got {value!r}")
+
+
+def _class_of(program: ir.Program, qualified: str) -> ir.Class:
+    classes = program.classes
+    found: ir.Class | None = None
+    for part in qualified.split("."):
+        found = next((c for c in classes if c.name == part), None)
+        if found is None:
+            raise ExportError(f"class {qualified!r} not found in the library (no {part!r})")
+        classes = found.classes
+    assert found is not None
+    return found
+
+
+def _file_of(files: list[SourceFile], qualified: str) -> str:
+    """The file that defines ``qualified`` (or the package file that holds it)."""
+    best = ""
+    for f in files:
+        name = f.qualified_name
+        if (qualified == name or qualified.startswith(name + ".")) and len(name) > len(best):
+            best, path = name, f.path
+    return str(path) if best else "<library>"
+
+
+def _experiment(cls: ir.Class) -> Experiment:
+    entries = cls.annotation.entries
+    values: dict[str, float] = {}
+    exp = entries.get("experiment")
+    if exp is not None:
+        for key, mod in exp.entries.items():
+            v = _literal(mod.value)
+            if v is not None:
+                values[key] = v
+    vendor = entries.get("__HexLow")
+    step = None
+    if vendor is not None and "internalStepSize" in vendor.entries:
+        step = _literal(vendor.entries["internalStepSize"].value)
+    interval = values.get("Interval")
+    if step is None:
+        step = min(interval, 1e-3) if interval else 1e-3
+    return Experiment(
+        start_time=values.get("StartTime", 0.0),
+        stop_time=values.get("StopTime", 1.0),
+        tolerance=values.get("Tolerance", 1e-6),
+        interval=interval,
+        internal_step=step,
+    )
+
+
+# --------------------------------------------------------------------------------------
+# the reader
+
+
+class _Reader:
+    def __init__(self, flat: FlatModel, system: System, cls: ir.Class, where: str) -> None:
+        self.system = system
+        # causalization drops eliminated aliases from its variables; they stay FMU variables
+        kept = {v.name for v in system.variables}
+        self.all_variables = list(system.variables) + [
+            v for v in flat.variables if v.name not in kept
+        ]
+
+        self.cls = cls
+        self.where = where
+        self.mode = system.modes[0]
+        self.flat = {v.name: v for v in self.all_variables}
+        self.states = list(self.mode.states)
+        self.derivative = dict(self.mode.derivative)
+        self.der_of = {d: s for s, d in self.derivative.items()}
+
+    def refuse(self, what: str, span: ir.Span | None = None) -> ExportError:
+        return ExportError(f"{_where(span, self.where)}: {what}")
+
+    def check_supported(self) -> None:
+        if len(self.system.modes) > 1:
+            raise self.refuse("dynamic state selection (several state sets) is not supported")
+        if self.system.whens:
+            raise self.refuse("'when' clauses (discrete events) are not supported")
+        if self.system.initial_equations:
+            eq = self.system.initial_equations[0]
+            raise self.refuse("initial equations are not supported; use start values", eq.span)
+        for block in self.mode.blocks:
+            if block.assignment is None or block.torn or len(block.unknowns) != 1:
+                span = block.equations[0].span if block.equations else None
+                unknowns = ", ".join(block.solved)
+                raise self.refuse(
+                    f"algebraic loop or implicit equation for {unknowns} is not supported", span
+                )
+        for v in self.system.variables:
+            if v.base_type == "String":
+                raise self.refuse(f"String variable {v.name!r} is not supported")
+        for s in self.states:
+            if s in self.system.aliases:
+                raise self.refuse(f"state {s!r} was eliminated as an alias; not supported")
+
+    def parameter_order(self) -> tuple[list[str], list[str]]:
+        """Independent parameters and, in dependency order, the calculated ones."""
+        params = [v for v in self.system.variables if v.is_constant]
+        names_ = {v.name for v in params}
+        independent: list[str] = []
+        pending: dict[str, set[str]] = {}
+        for v in params:
+            if v.binding is None or _literal(v.binding) is not None:
+                independent.append(v.name)
+                continue
+            used = set(names(v.binding))
+            bad = used - names_ - {"time"}
+            if bad:
+                raise self.refuse(
+                    f"parameter {v.name!r} is bound to non-parameter {sorted(bad)[0]!r}",
+                    v.binding.span if hasattr(v.binding, "span") else None,
+                )
+            pending[v.name] = used & names_
+        ordered: list[str] = []
+        done = set(independent)
+        while pending:
+            ready = [n for n, deps in pending.items() if deps <= done]
+            if not ready:
+                raise self.refuse(f"parameter bindings form a cycle: {sorted(pending)}")
+            for n in ready:
+                ordered.append(n)
+                done.add(n)
+                del pending[n]
+        return independent, ordered
+
+    def default_values(self, independent: list[str], calculated: list[str]) -> dict[str, float]:
+        """Every parameter's default value, for start values and bounds."""
+        env: dict[str, object] = {}
+        for n in independent:
+            v = self.flat[n]
+            value = _literal(v.binding) if v.binding is not None else _literal(v.start)
+            env[n] = 0.0 if value is None else value
+        for n in calculated:
+            try:
+                env[n] = evaluate(self.flat[n].binding, env)
+            except EvaluationError as error:
+                raise self.refuse(f"cannot evaluate parameter {n!r}: {error}") from None
+        return {k: _number(x, k) for k, x in env.items()}
+
+    def bound(self, node: ir.Expr | None, env: dict[str, float], what: str) -> float | None:
+        if node is None:
+            return None
+        try:
+            return _number(evaluate(node, env), what)
+        except EvaluationError as error:
+            raise self.refuse(f"{what} must be a parameter expression: {error}") from None
+
+    def read(self, class_name: str) -> Model:
+        self.check_supported()
+        independent, calculated = self.parameter_order()
+        env = self.default_values(independent, calculated)
+        calculated_set = set(calculated)
+        computed = {b.unknowns[0] for b in self.mode.blocks} | set(self.system.aliases)
+        variables: list[Variable] = []
+        parameter_code: list[Assignment] = []
+        declared_state_starts: list[Assignment] = []
+
+        for v in self.all_variables:
+            if v.name == INTERNAL_STEP:
+                raise self.refuse(f"the name {INTERNAL_STEP!r} is reserved for the CS solver step")
+            common = dict(
+                name=v.name,
+                type=v.base_type,
+                unit=v.unit,
+                minimum=self.bound(v.minimum, env, f"min of {v.name}"),
+                maximum=self.bound(v.maximum, env, f"max of {v.name}"),
+                description=v.comment,
+            )
+            discrete = v.base_type != "Real"
+            if v.variability == "constant":
+                variables.append(
+                    Variable(causality="local", variability="constant", initial="exact",
+                             start=env[v.name], **common)
+                )
+            elif v.is_constant and v.name in calculated_set:
+                variables.append(
+                    Variable(causality="calculatedParameter", variability="fixed",
+                             initial="calculated", start=None, **common)
+                )
+                parameter_code.append(Assignment(v.name, v.binding))
+            elif v.is_constant:
+                variables.append(
+                    Variable(causality="parameter", variability="fixed", initial="exact",
+                             start=env[v.name], **common)
+                )
+            elif v.causality == "input":
+                start = self.bound(v.start, env, f"start of {v.name}") if v.start else 0.0
+                variables.append(
+                    Variable(causality="input", variability="discrete" if discrete else "continuous",
+                             initial=None, start=start, **common)
+                )
+            elif v.name in self.derivative:
+                literal = _literal(v.start) if v.start is not None else 0.0
+                causality = "output" if v.causality == "output" else "local"
+                if literal is None:
+                    # a start written as a parameter expression: computed at initialisation
+                    variables.append(
+                        Variable(causality=causality, variability="continuous",
+                                 initial="calculated", start=None, **common)
+                    )
+                    declared_state_starts.append(Assignment(v.name, v.start))
+                else:
+                    variables.append(
+                        Variable(causality=causality, variability="continuous",
+                                 initial="exact" if v.fixed or v.start is not None else "approx",
+                                 start=literal, **common)
+                    )
+            elif v.name in self.der_of:
+                state = self.der_of[v.name]
+                common["unit"] = common["unit"] or _derivative_unit(self.flat[state].unit)
+                variables.append(
+                    Variable(causality="output" if v.causality == "output" else "local",
+                             variability="continuous", initial="calculated", start=None,
+                             derivative_of=state, **common)
+                )
+            elif v.name in computed:
+                variables.append(
+                    Variable(causality="output" if v.causality == "output" else "local",
+                             variability="discrete" if discrete else "continuous",
+                             initial="calculated", start=None, **common)
+                )
+            else:
+                raise self.refuse(f"variable {v.name!r} is determined by no equation")
+
+        for state, der in self.derivative.items():
+            if der not in self.flat:
+                raise self.refuse(f"no derivative variable for state {state!r}")
+
+        equations = [
+            Assignment(b.unknowns[0], b.assignment, b.equations[0].span if b.equations else None)
+            for b in self.mode.blocks
+        ]
+        # eliminated aliases are computed from what the blocks computed; an alias
+        # der_x = v only says that v is the derivative of x, and is no variable
+        present = {v.name for v in variables}
+        equations += [Assignment(name, expr) for name, expr in self.system.aliases.items()
+                      if name in present]
+        for v in variables:
+            if v.name in self.der_of:
+                v.derivative_of = self.der_of[v.name]
+        equations = _sorted(equations, {v.name for v in variables if v.name not in computed})
+
+        assertions = [
+            Assertion(a.condition, _message(a, self.where)) for a in self.system.asserts
+        ]
+        variables.append(
+            Variable(name=INTERNAL_STEP, type="Real", causality="parameter", variability="fixed",
+                     initial="exact", start=_experiment(self.cls).internal_step, unit="s",
+                     minimum=1e-12, description="Fixed step of the Co-Simulation RK4 integrator")
+        )
+        _number_value_references(variables)
+        return Model(
+            class_name=class_name,
+            description=self.cls.comment,
+            variables=variables,
+            states=list(self.states),
+            derivatives=[self.derivative[s] for s in self.states],
+            parameter_code=parameter_code + declared_state_starts,
+            equations=equations,
+            assertions=assertions,
+            experiment=_experiment(self.cls),
+        )
+
+
+def _derivative_unit(unit: str) -> str:
+    """The unit of der(x) from x's: "m" -> "m/s", "m/s" -> "m/s2"; "" where unclear."""
+    match = re.fullmatch(r"(.*)/s(\d*)", unit)
+    if match:
+        return f"{match.group(1)}/s{int(match.group(2) or 1) + 1}"
+    if unit and "/" not in unit:
+        return "1/s" if unit == "1" else f"{unit}/s"
+    return ""
+
+
+def _message(assertion: ir.Assert, where: str) -> str:
+    text = assertion.message.value if isinstance(assertion.message, ir.StringLiteral) else ""
+    return f"{text or 'assertion failed'} ({_where(assertion.span, where)})"
+
+
+def _sorted(assignments: list[Assignment], known: set[str]) -> list[Assignment]:
+    """Order assignments so each reads only values computed before it.
+
+    The front end already sorts its blocks; aliases come after them, and an alias
+    may be read by nothing but other aliases, so a stable topological pass suffices.
+    """
+    pending = list(assignments)
+    targets = {a.target for a in assignments}
+    done = set(known) | {"time"}
+    ordered: list[Assignment] = []
+    while pending:
+        progressed = False
+        rest = []
+        for a in pending:
+            needs = {n for n in names(a.expression) if n in targets}
+            if needs <= done:
+                ordered.append(a)
+                done.add(a.target)
+                progressed = True
+            else:
+                rest.append(a)
+        if not progressed:
+            raise ExportError(f"cyclic assignments for {[a.target for a in rest]}")
+        pending = rest
+    return ordered
+
+
+def _number_value_references(variables: list[Variable]) -> None:
+    counters = {"Real": 0, "Integer": 0, "Boolean": 0}
+    for v in variables:
+        v.vr = counters[v.type]
+        counters[v.type] += 1
+
+
+def read_model(paths: list[Path], class_name: str) -> Model:
+    """Flatten and causalize ``class_name`` from the library files or directories ``paths``."""
+    try:
+        program, files = load_files([Path(p) for p in paths])
+    except LibraryError as error:
+        raise ExportError(str(error)) from None
+    cls = _class_of(program, class_name)
+    where = _file_of(files, class_name)
+    if cls.partial:
+        raise ExportError(f"{where}: {class_name} is partial and cannot be exported")
+    try:
+        flat = flatten(program, class_name)
+        system = causalize(flat)
+    except (FlattenError, CausalizationError, EvaluationError) as error:
+        raise ExportError(f"{where}: {class_name}: {error}") from None
+    except SyntaxError as error:  # the parser's errors carry file and line already
+        raise ExportError(str(error)) from None
+    model = _Reader(flat, system, cls, where).read(class_name)
+    model.source_files = sorted({f.path for f in files})
+    for v in model.variables:
+        if v.start is not None and not math.isfinite(v.start):
+            raise ExportError(f"{where}: start value of {v.name!r} is not finite")
+    return model

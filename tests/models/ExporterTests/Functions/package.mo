@@ -1,0 +1,3 @@
+within ExporterTests;
+package Functions "User functions with algorithm sections"
+end Functions;

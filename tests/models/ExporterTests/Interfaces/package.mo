@@ -1,0 +1,3 @@
+within ExporterTests;
+package Interfaces "Partial blocks"
+end Interfaces;
