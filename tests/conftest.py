@@ -17,5 +17,6 @@ FMU_DIR = ROOT / "fmus"
 def test_fmus(tmp_path_factory) -> dict[str, Path]:
     """Every exporter test model as an FMU, keyed by its short class name."""
     out = tmp_path_factory.mktemp("exporter-fmus")
-    names = ["HarmonicOscillator", "FirstOrder", "Saturation", "ArrayModel", "Coverage", "NanModel"]
+    names = ["HarmonicOscillator", "FirstOrder", "Saturation", "ArrayModel", "Coverage", "NanModel",
+             "Integrator", "Gain", "StiffDecay"]
     return {n: export_fmu([TEST_MODELS], f"ExporterTests.{n}", out) for n in names}

@@ -1,0 +1,19 @@
+"""pyharness: a co-simulation master for FMI 2.0 FMUs, built on fmpy.
+
+One module per concern:
+
+* :mod:`pyharness.errors`    -- the exceptions, and the CLI's exit codes;
+* :mod:`pyharness.scenario`  -- ``scenarios/*.toml`` as a typed object that rejects unknown keys;
+* :mod:`pyharness.ssp`       -- SSP 1.0 System Structure Descriptions (``.ssd``), read and written;
+* :mod:`pyharness.system`    -- the system (components, connectors, connections) and its checks;
+* :mod:`pyharness.fmu`       -- one FMU instance with preallocated value-reference arrays;
+* :mod:`pyharness.ordering`  -- the Gauss-Seidel order and the direct-feedthrough loop check;
+* :mod:`pyharness.master`    -- the fixed-step masters (Gauss-Seidel, Jacobi), with rollback;
+* :mod:`pyharness.results`   -- recording, the DataFrame, and ``results.csv``/``metrics.json``/``run.json``;
+* :mod:`pyharness.runner`    -- a scenario in, a written run out;
+* :mod:`pyharness.cli`       -- ``python -m pyharness run|list|validate|plot``.
+"""
+
+__version__ = "0.1.0"
+
+__all__ = ["__version__"]

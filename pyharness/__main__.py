@@ -1,0 +1,5 @@
+import sys
+
+from pyharness.cli import main
+
+sys.exit(main())

@@ -1,0 +1,147 @@
+"""Command line of the harness.
+
+    python -m pyharness run SCENARIO --out DIR [--controller smc|pid|flc] [--set key=value ...] [--quiet]
+    python -m pyharness list [--scenarios DIR] [--fmus DIR]
+    python -m pyharness validate SCENARIO
+    python -m pyharness plot DIR
+
+Exit codes: 0 success, 2 bad input (file, key, FMU, variable, connection),
+3 the simulation started and failed (results up to the last good step are written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import time
+from pathlib import Path
+
+from pyharness.errors import EXIT_BAD_INPUT, EXIT_OK, EXIT_SIMULATION_FAILED, InputError
+
+__all__ = ["main"]
+
+
+class _Progress:
+    """A progress bar on stderr, shown once a run has taken longer than a second."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.start = time.perf_counter()
+        self.bar = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.quiet:
+            return
+        if self.bar is None:
+            if time.perf_counter() - self.start < 1.0:
+                return
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="step", unit_scale=True, file=sys.stderr,
+                            mininterval=0.5, leave=False)
+        self.bar.update(done - self.bar.n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _run(args) -> int:
+    from pyharness.runner import run_scenario
+    from pyharness.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    overrides = list(args.set or [])
+    if args.controller:
+        overrides.append(f'controller.choice="{args.controller}"')
+    scenario = scenario.with_overrides(overrides)
+    progress = _Progress(args.quiet)
+    try:
+        result = run_scenario(scenario, args.out, progress)
+    finally:
+        progress.close()
+    errors = result.metrics.get("errors", {})
+    if not args.quiet:
+        print(f"{scenario.name}: {result.status} ({len(result.frame)} rows, "
+              f"{result.metrics['wall_time_s']:.2f} s wall) -> {args.out}")
+        for name, e in errors.items():
+            print(f"  {name}: rms {e['rms']:.4g}, max |e| {e['max_abs']:.4g}")
+        for w in result.info.get("warnings", []):
+            print(f"  warning: {w}")
+    if not result.ok:
+        print(f"error: {result.error}", file=sys.stderr)
+        print(f"results up to t = {result.frame['time'].iloc[-1]:.16g} written to {args.out}",
+              file=sys.stderr)
+        return EXIT_SIMULATION_FAILED
+    return EXIT_OK
+
+
+def _validate(args) -> int:
+    from pyharness.runner import prepare
+    from pyharness.scenario import load_scenario
+
+    prepared = prepare(load_scenario(args.scenario))
+    try:
+        print(f"{args.scenario}: ok: {len(prepared.fmus)} components, "
+              f"{len(prepared.system.connections)} connections, order {' -> '.join(prepared.ordering.order)}")
+        for w in prepared.warnings:
+            print(f"  warning: {w}")
+    finally:
+        prepared.close()
+    return EXIT_OK
+
+
+def _list(args) -> int:
+    from fmpy import read_model_description
+
+    from pyharness.scenario import load_scenario
+
+    print("scenarios:")
+    for path in sorted(Path(args.scenarios).glob("*.toml")):
+        try:
+            s = load_scenario(path)
+            print(f"  {path.stem:<28} {s.description}")
+        except InputError as error:
+            print(f"  {path.stem:<28} (invalid: {error})")
+    print("FMUs:")
+    for path in sorted(Path(args.fmus).glob("*.fmu")):
+        md = read_model_description(str(path))
+        print(f"  {path.name:<28} {md.modelName} ({md.description})")
+    return EXIT_OK
+
+
+def _plot(args) -> int:
+    from pyharness.plot import plot_run
+
+    for path in plot_run(Path(args.directory)):
+        print(path)
+    return EXIT_OK
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m pyharness", description="HexLow co-simulation harness")
+    sub = parser.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a scenario")
+    r.add_argument("scenario", type=Path)
+    r.add_argument("--out", type=Path, required=True, help="directory for results.csv, metrics.json, run.json")
+    r.add_argument("--controller", help="the controller in the controller slot (e.g. smc, pid, flc)")
+    r.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override run.*, controller.choice, or a parameter component.variable")
+    r.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    v = sub.add_parser("validate", help="check a scenario's wiring, units and names without running")
+    v.add_argument("scenario", type=Path)
+    ls = sub.add_parser("list", help="list scenarios and FMUs")
+    ls.add_argument("--scenarios", default="scenarios")
+    ls.add_argument("--fmus", default="fmus")
+    p = sub.add_parser("plot", help="plot a run directory's results.csv")
+    p.add_argument("directory", type=Path)
+    args = parser.parse_args(argv)
+    logging.basicConfig(format="%(name)s: %(message)s",
+                        level=logging.ERROR if getattr(args, "quiet", False) else logging.WARNING)
+    handler = {"run": _run, "validate": _validate, "list": _list, "plot": _plot}[args.command]
+    try:
+        return handler(args)
+    except InputError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT

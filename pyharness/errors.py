@@ -1,0 +1,60 @@
+"""Exceptions of the harness, and the exit codes the CLI maps them to.
+
+Bad input (a file, key, FMU, variable or connection that is wrong) is told apart
+from a simulation that started and failed: CI pipelines act differently on them.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "EXIT_BAD_INPUT",
+    "EXIT_OK",
+    "EXIT_SIMULATION_FAILED",
+    "FMUCallError",
+    "HarnessError",
+    "InputError",
+    "SimulationError",
+]
+
+EXIT_OK = 0
+EXIT_BAD_INPUT = 2
+EXIT_SIMULATION_FAILED = 3
+
+
+class HarnessError(Exception):
+    """Base class of the harness's errors."""
+
+
+class InputError(HarnessError):
+    """A scenario, system description, FMU or connection that is wrong; names the file and key."""
+
+
+class SimulationError(HarnessError):
+    """A run that started and failed: names the time, the instance and, where known, the variable.
+
+    ``time`` is the time of the failed step's start; results up to the last good
+    step are kept by the runner.
+    """
+
+    def __init__(self, message: str, time: float, instance: str | None = None,
+                 variable: str | None = None) -> None:
+        super().__init__(message)
+        self.time = time
+        self.instance = instance
+        self.variable = variable
+
+
+class FMUCallError(SimulationError):
+    """An FMI call that returned fmi2Discard, fmi2Error or fmi2Fatal."""
+
+    STATUS = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
+
+    def __init__(self, instance: str, function: str, status: int, time: float,
+                 log: list[str] | None = None) -> None:
+        self.function = function
+        self.status = status
+        self.log = log or []
+        name = self.STATUS[status] if 0 <= status < len(self.STATUS) else f"status {status}"
+        detail = f": {self.log[-1]}" if self.log else ""
+        super().__init__(f"{instance}: {function} returned {name} at t = {time:.16g}{detail}",
+                         time, instance)

@@ -1,0 +1,270 @@
+"""One FMI 2.0 Co-Simulation instance, as the master drives it.
+
+Built on fmpy's ``FMU2Slave`` for loading and the FMI call set, with two
+additions the master needs: a bad status becomes a typed
+:class:`~pyharness.errors.FMUCallError` naming the instance, the function, the
+time and the FMU's last log message; and the per-step calls (one ``fmi2SetReal``
+of all inputs, one ``fmi2DoStep``, one ``fmi2GetReal`` of all outputs) go straight
+to the library's C functions with value-reference and value arrays allocated
+once, so a macro step allocates nothing.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+import shutil
+import tempfile
+from collections import deque
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException, calloc, free
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.logging import addLoggerProxy
+
+from pyharness.errors import FMUCallError, InputError
+
+__all__ = ["FMUInstance", "IOBinding", "VariableInfo"]
+
+log = logging.getLogger(__name__)
+
+_OK, _WARNING, _DISCARD = 0, 1, 2
+_TYPES = ("Real", "Integer", "Boolean")
+
+
+@dataclass(frozen=True)
+class VariableInfo:
+    name: str
+    type: str
+    vr: int
+    causality: str
+    variability: str
+    unit: str
+    start: str | None
+
+
+class IOBinding:
+    """Preallocated arrays for one group of same-typed variables of one instance.
+
+    ``values`` is a NumPy view of the ctypes buffer the FMI call reads or writes,
+    so the master moves data with NumPy and the FMU sees it without a copy.
+    """
+
+    def __init__(self, type_: str, variables: list[VariableInfo]) -> None:
+        self.type = type_
+        self.names = [v.name for v in variables]
+        n = len(variables)
+        self.vr = (ctypes.c_uint * max(n, 1))(*[v.vr for v in variables])
+        ctype = ctypes.c_double if type_ == "Real" else ctypes.c_int
+        self.buffer = (ctype * max(n, 1))()
+        self.values = np.ctypeslib.as_array(self.buffer)[:n]
+        self.n = n
+
+
+class FMUInstance:
+    """An FMU loaded and instantiated for Co-Simulation under the name ``instance``."""
+
+    def __init__(self, path: Path | str, instance: str) -> None:
+        self.path = Path(path)
+        self.instance = instance
+        if not self.path.exists():
+            raise InputError(f"{self.path}: no such FMU (for component {instance!r}; run make fmus)")
+        try:
+            self.model_description = read_model_description(str(self.path))
+        except Exception as error:  # noqa: BLE001 - any unreadable FMU is bad input
+            raise InputError(f"{self.path}: not a readable FMU: {error}") from None
+        md = self.model_description
+        if md.coSimulation is None:
+            raise InputError(f"{self.path}: the FMU has no CoSimulation interface")
+        if md.fmiVersion != "2.0":
+            raise InputError(f"{self.path}: FMI {md.fmiVersion}; the harness runs FMI 2.0")
+        self.guid = md.guid
+        self.variables: dict[str, VariableInfo] = {
+            v.name: VariableInfo(v.name, v.type, v.valueReference, v.causality, v.variability,
+                                 v.unit or (v.declaredType.unit if v.declaredType else "") or "",
+                                 v.start)
+            for v in md.modelVariables
+        }
+        self.can_get_set_state = bool(md.coSimulation.canGetAndSetFMUstate)
+        self.messages: deque[str] = deque(maxlen=50)
+        self._directory = extract(str(self.path), unzipdir=tempfile.mkdtemp(prefix="pyharness-"))
+        self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._directory,
+                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance)
+        self._callbacks = self._make_callbacks()
+        self._time = 0.0
+        self._raw = self._raw_functions()
+        self._instantiated = False
+        self._saved = ctypes.c_void_p()
+        self.failed = False  # an FMU that returned fmi2Error is only freed, not terminated
+
+    # -- lifecycle -----------------------------------------------------------------
+
+    def _make_callbacks(self) -> fmi2CallbackFunctions:
+        def logger(env, instance, status, category, message):
+            text = message.decode("utf-8", "replace")
+            self.messages.append(text)
+            # errors reach the user inside the FMUCallError; warnings only here
+            log.log(logging.WARNING if status == _WARNING else logging.DEBUG, "%s: %s", self.instance, text)
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(callbacks))
+        self._logger = logger  # the C side keeps pointers to both
+        return callbacks
+
+    def _raw_functions(self) -> dict[str, ctypes._CFuncPtr]:
+        dll = self._fmu.dll
+        signatures = {
+            "fmi2DoStep": [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int],
+            "fmi2SetReal": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
+            "fmi2GetReal": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
+            "fmi2SetInteger": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
+            "fmi2GetInteger": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
+            "fmi2SetBoolean": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
+            "fmi2GetBoolean": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
+            "fmi2GetFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
+            "fmi2SetFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
+            "fmi2FreeFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
+        }
+        raw = {}
+        for name, argtypes in signatures.items():
+            function = getattr(dll, name)
+            prototype = ctypes.CFUNCTYPE(ctypes.c_int, *argtypes)
+            raw[name] = prototype(ctypes.cast(function, ctypes.c_void_p).value)
+        return raw
+
+    def _call(self, function: str, *args):
+        try:
+            return getattr(self._fmu, function)(*args)
+        except FMICallException as error:
+            self.failed = error.status > _DISCARD
+            raise FMUCallError(self.instance, error.function, error.status, self._time,
+                               list(self.messages)) from None
+
+    def instantiate(self) -> None:
+        try:
+            self._fmu.instantiate(callbacks=self._callbacks, loggingOn=False)
+        except Exception as error:  # noqa: BLE001 - fmpy raises a bare Exception here
+            raise FMUCallError(self.instance, "fmi2Instantiate", 3, self._time,
+                               list(self.messages) + [str(error)]) from None
+        self._component = self._fmu.component
+        self._instantiated = True
+
+    def setup_experiment(self, start_time: float, stop_time: float | None = None) -> None:
+        self._time = start_time
+        self._call("setupExperiment", None, start_time, stop_time)
+
+    def enter_initialization_mode(self) -> None:
+        self._call("enterInitializationMode")
+
+    def exit_initialization_mode(self) -> None:
+        self._call("exitInitializationMode")
+
+    def terminate(self) -> None:
+        self._call("terminate")
+
+    def free(self) -> None:
+        if self._instantiated:
+            self.free_saved_state()
+            self._fmu.freeInstance()
+            self._instantiated = False
+        shutil.rmtree(self._directory, ignore_errors=True)
+
+    # -- variables -----------------------------------------------------------------
+
+    def variable(self, name: str, where: str) -> VariableInfo:
+        try:
+            return self.variables[name]
+        except KeyError:
+            raise InputError(f"{where}: FMU {self.path.name} (component {self.instance!r}) "
+                             f"has no variable {name!r}") from None
+
+    def set_value(self, name: str, value: object, where: str) -> None:
+        """Set one variable by name, converting ``value`` to its type."""
+        v = self.variable(name, where)
+        try:
+            if v.type == "Real":
+                self._call("setReal", [v.vr], [float(value)])
+            elif v.type == "Integer":
+                if isinstance(value, bool) or int(value) != value:
+                    raise InputError(f"{where}: {self.instance}.{name} is an Integer, got {value!r}")
+                self._call("setInteger", [v.vr], [int(value)])
+            elif v.type == "Boolean":
+                if not isinstance(value, bool):
+                    raise InputError(f"{where}: {self.instance}.{name} is a Boolean, got {value!r}")
+                self._call("setBoolean", [v.vr], [value])
+            else:
+                raise InputError(f"{where}: {self.instance}.{name}: {v.type} variables are not supported")
+        except (TypeError, ValueError):
+            raise InputError(f"{where}: {self.instance}.{name}: {value!r} is not a {v.type}") from None
+        except FMUCallError as error:
+            raise InputError(f"{where}: {self.instance}.{name} = {value!r} was rejected by the FMU"
+                             + (f": {error.log[-1]}" if error.log else "")) from None
+
+    def get_values(self, names: list[str]) -> dict[str, float]:
+        out: dict[str, float] = {}
+        for name in names:
+            v = self.variables[name]
+            getter = {"Real": "getReal", "Integer": "getInteger", "Boolean": "getBoolean"}[v.type]
+            out[name] = float(self._call(getter, [v.vr])[0])
+        return out
+
+    def binding(self, names: list[str]) -> dict[str, IOBinding]:
+        """Preallocated arrays for ``names``, one group per base type."""
+        groups = {t: [self.variables[n] for n in names if self.variables[n].type == t] for t in _TYPES}
+        return {t: IOBinding(t, vs) for t, vs in groups.items() if vs}
+
+    # -- the per-step calls (no allocation) ----------------------------------------
+
+    def _check(self, function: str, status: int) -> None:
+        if status > _WARNING:
+            self.failed = True
+            raise FMUCallError(self.instance, function, status, self._time, list(self.messages))
+
+    def set_inputs(self, bindings: dict[str, IOBinding]) -> None:
+        for type_, b in bindings.items():
+            name = f"fmi2Set{type_}"
+            self._check(name, self._raw[name](self._component, self._addr(b.vr), b.n, self._addr(b.buffer)))
+
+    def get_outputs(self, bindings: dict[str, IOBinding]) -> None:
+        for type_, b in bindings.items():
+            name = f"fmi2Get{type_}"
+            self._check(name, self._raw[name](self._component, self._addr(b.vr), b.n, self._addr(b.buffer)))
+
+    @staticmethod
+    def _addr(array) -> int:
+        return ctypes.addressof(array)
+
+    def do_step(self, time: float, step: float) -> int:
+        """``fmi2DoStep``; returns the status (fmi2Discard is the caller's to handle)."""
+        self._time = time
+        status = self._raw["fmi2DoStep"](self._component, time, step, 1)
+        if status > _DISCARD:
+            self._check("fmi2DoStep", status)
+        return status
+
+    # -- FMU state, for rollback: one state object, reused every macro step ------------
+
+    def save_state(self) -> None:
+        """``fmi2GetFMUstate`` into the instance's one saved state (allocated on first use)."""
+        status = self._raw["fmi2GetFMUstate"](self._component, ctypes.byref(self._saved))
+        self._check("fmi2GetFMUstate", status)
+
+    def restore_state(self) -> None:
+        status = self._raw["fmi2SetFMUstate"](self._component, self._saved)
+        self._check("fmi2SetFMUstate", status)
+
+    def free_saved_state(self) -> None:
+        if self._saved:
+            self._raw["fmi2FreeFMUstate"](self._component, ctypes.byref(self._saved))

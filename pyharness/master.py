@@ -1,0 +1,243 @@
+"""Fixed-step co-simulation masters: Gauss-Seidel and Jacobi, with optional rollback.
+
+Macro step n goes from t_n = t_0 + n h to t_{n+1}; time is always computed so,
+never accumulated.  Every value read from an FMU lands in one signal bus (a
+NumPy vector); each component's inputs are gathered from it with ``np.take``
+into that component's preallocated input buffer.  Per macro step and component
+that is one ``fmi2SetReal`` (and one per other type in use), one ``fmi2DoStep``
+and one ``fmi2GetReal``.
+
+*Gauss-Seidel* steps the components in the order of
+:mod:`pyharness.ordering`: a component reads the outputs that components before
+it produced at t_{n+1}, and the others' at t_n.  *Jacobi* reads every input
+from the bus as it was at t_n, so the order does not matter.
+
+*Rollback* (``run.rollback``): before each macro step the master saves every
+FMU's state (one reused FMU state per instance); if a step fails (fmi2Discard or
+fmi2Error, or a non-finite output), all FMUs are restored and the macro step is
+retried as two half steps, recursively, ``run.max_retries`` times at most.
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from pyharness.errors import FMUCallError, InputError, SimulationError
+from pyharness.fmu import FMUInstance, IOBinding
+from pyharness.ordering import Ordering
+from pyharness.results import Recorder
+from pyharness.scenario import Run
+from pyharness.system import System
+
+__all__ = ["Master"]
+
+_DISCARD = 2
+
+
+class _StepFailed(Exception):
+    def __init__(self, error: SimulationError) -> None:
+        self.error = error
+
+
+@dataclass
+class _Port:
+    """A component's wiring: where its inputs come from, where its outputs go."""
+
+    fmu: FMUInstance
+    inputs: dict[str, IOBinding]
+    input_sources: dict[str, np.ndarray]  # per type: bus indices
+    input_factor: dict[str, np.ndarray | None]
+    input_offset: dict[str, np.ndarray | None]
+    outputs: dict[str, IOBinding]
+    output_slots: dict[str, np.ndarray]  # per type: bus indices
+
+
+class Master:
+    """Runs ``system`` (loaded ``fmus``) over ``run`` in the order ``ordering``."""
+
+    def __init__(self, system: System, fmus: dict[str, FMUInstance], ordering: Ordering, run: Run,
+                 recorded: list[str]) -> None:
+        self.system = system
+        self.fmus = fmus
+        self.ordering = ordering
+        self.run = run
+        self.jacobi = run.algorithm == "jacobi"
+        # the bus: every connection's source, and every recorded variable
+        needed: dict[str, list[str]] = {name: [] for name in system.components}
+        for c in system.connections:
+            if c.start_connector not in needed[c.start_element]:
+                needed[c.start_element].append(c.start_connector)
+        for signal in recorded:
+            instance, _, variable = signal.partition(".")
+            if instance not in needed:
+                raise InputError(f"recorded signal {signal!r}: no component {instance!r}")
+            fmus[instance].variable(variable, f"recorded signal {signal!r}")
+            if variable not in needed[instance]:
+                needed[instance].append(variable)
+        self.signals = [f"{i}.{v}" for i, names in needed.items() for v in names]
+        slot = {s: k for k, s in enumerate(self.signals)}
+        self.bus = np.zeros(len(self.signals))
+        self.previous = np.zeros(len(self.signals))
+        self.recorded_slots = np.array([slot[s] for s in recorded], dtype=np.intp)
+        self.recorded = list(recorded)
+
+        self.ports: dict[str, _Port] = {}
+        for name in system.components:
+            fmu = fmus[name]
+            incoming = [c for c in system.connections if c.end_element == name]
+            inputs = fmu.binding([c.end_connector for c in incoming])
+            by_input = {c.end_connector: c for c in incoming}
+            sources, factors, offsets = {}, {}, {}
+            for t, b in inputs.items():
+                cs = [by_input[n] for n in b.names]
+                sources[t] = np.array([slot[c.start] for c in cs], dtype=np.intp)
+                converts = any(c.converts for c in cs)
+                factors[t] = np.array([c.factor for c in cs]) if converts else None
+                offsets[t] = np.array([c.offset for c in cs]) if converts else None
+            outputs = fmu.binding(needed[name])
+            slots = {t: np.array([slot[f"{name}.{n}"] for n in b.names], dtype=np.intp)
+                     for t, b in outputs.items()}
+            self.ports[name] = _Port(fmu, inputs, sources, factors, offsets, outputs, slots)
+        self.rollback = run.rollback and all(f.can_get_set_state for f in fmus.values())
+        self.retries = 0
+        self.fmu_seconds = 0.0
+
+    # -- data movement ---------------------------------------------------------------
+
+    def _gather(self, port: _Port, source: np.ndarray) -> None:
+        for t, b in port.inputs.items():
+            if t == "Real":
+                np.take(source, port.input_sources[t], out=b.values)
+                if port.input_factor[t] is not None:
+                    np.multiply(b.values, port.input_factor[t], out=b.values)
+                    np.add(b.values, port.input_offset[t], out=b.values)
+            else:
+                b.values[:] = source[port.input_sources[t]]
+
+    def _scatter(self, name: str, port: _Port, time: float) -> None:
+        for t, b in port.outputs.items():
+            self.bus[port.output_slots[t]] = b.values
+            if t == "Real" and not np.all(np.isfinite(b.values)):
+                bad = b.names[int(np.flatnonzero(~np.isfinite(b.values))[0])]
+                raise SimulationError(f"{name}.{bad} is not finite at t = {time:.16g}",
+                                      time, name, bad)
+
+    def _exchange(self, source: np.ndarray, time: float) -> None:
+        for name in self.ordering.order:
+            port = self.ports[name]
+            self._gather(port, source)
+            port.fmu.set_inputs(port.inputs)
+            port.fmu.get_outputs(port.outputs)
+            self._scatter(name, port, time)
+
+    # -- initialisation --------------------------------------------------------------
+
+    def initialize(self, parameters: dict[str, dict[str, object]], where: str) -> None:
+        """Instantiate, set parameters, and find consistent initial outputs."""
+        start, stop = self.run.start_time, self.run.stop_time
+        for name, fmu in self.fmus.items():
+            fmu.instantiate()
+            fmu.setup_experiment(start, stop)
+            for variable, value in parameters.get(name, {}).items():
+                fmu.set_value(variable, value, where)
+        for fmu in self.fmus.values():
+            fmu.enter_initialization_mode()
+        # propagate the initial outputs through the connections until they settle
+        for _ in range(len(self.fmus) + 1):
+            before = self.bus.copy()
+            self._exchange(self.bus, start)
+            if np.array_equal(before, self.bus):
+                break
+        for fmu in self.fmus.values():
+            fmu.exit_initialization_mode()
+        self._exchange(self.bus, start)
+
+    # -- stepping --------------------------------------------------------------------
+
+    def _step(self, time: float, step: float) -> None:
+        """One pass over all components from ``time`` to ``time + step``."""
+        source = self.bus
+        if self.jacobi:
+            np.copyto(self.previous, self.bus)
+            source = self.previous
+        for name in self.ordering.order:
+            port = self.ports[name]
+            self._gather(port, source)
+            port.fmu.set_inputs(port.inputs)
+            began = wallclock.perf_counter()
+            status = port.fmu.do_step(time, step)
+            self.fmu_seconds += wallclock.perf_counter() - began
+            if status == _DISCARD:
+                raise _StepFailed(FMUCallError(name, "fmi2DoStep", status, time,
+                                               list(port.fmu.messages)))
+            port.fmu.get_outputs(port.outputs)
+            self._scatter(name, port, time + step)
+
+    def _save(self) -> None:
+        for fmu in self.fmus.values():
+            fmu.save_state()
+
+    def _restore(self, bus: np.ndarray) -> None:
+        for fmu in self.fmus.values():
+            fmu.restore_state()
+        np.copyto(self.bus, bus)
+
+    def _step_with_retry(self, time: float, step: float, depth: int, saved_bus: np.ndarray) -> None:
+        try:
+            self._step(time, step)
+        except (_StepFailed, SimulationError) as failure:
+            error = failure.error if isinstance(failure, _StepFailed) else failure
+            if not self.rollback or depth >= self.run.max_retries:
+                raise error from None
+            self._restore(saved_bus)
+            self.retries += 1
+            half = step / 2
+            self._step_with_retry(time, half, depth + 1, saved_bus)
+            self._save()
+            np.copyto(saved_bus, self.bus)
+            self._step_with_retry(time + half, half, depth + 1, saved_bus)
+
+    def simulate(self, recorder: Recorder, every: int,
+                 progress: Callable[[int, int], None] | None = None) -> None:
+        """Step from start to stop; raises :class:`SimulationError` on failure.
+
+        The recorder holds every recorded row up to the last good step either way.
+        """
+        run = self.run
+        n_steps = run.n_steps
+        recorder.record(run.start_time, self.bus[self.recorded_slots])
+        saved_bus = np.empty_like(self.bus)
+        for n in range(n_steps):
+            time = run.start_time + n * run.step
+            if self.rollback:
+                self._save()
+                np.copyto(saved_bus, self.bus)
+                self._step_with_retry(time, run.step, 0, saved_bus)
+            else:
+                try:
+                    self._step(time, run.step)
+                except _StepFailed as failure:
+                    raise failure.error from None
+            if (n + 1) % every == 0:
+                recorder.record(run.start_time + (n + 1) * run.step, self.bus[self.recorded_slots])
+            if progress is not None and (n & 1023) == 0:
+                progress(n, n_steps)
+        if progress is not None:
+            progress(n_steps, n_steps)
+
+    def terminate(self) -> None:
+        for fmu in self.fmus.values():
+            if fmu.failed:
+                continue
+            try:
+                fmu.terminate()
+            except FMUCallError:
+                pass  # an FMU in the error state cannot terminate; it is freed all the same
+
+    def free(self) -> None:
+        for fmu in self.fmus.values():
+            fmu.free()

@@ -1,0 +1,104 @@
+"""Recording a run, and writing it: ``results.csv``, ``metrics.json``, ``run.json``.
+
+Values are recorded into one preallocated NumPy array (rows: recorded times,
+columns: ``instance.variable``), so recording costs a row copy per recorded
+step.  Files are written atomically (to a temporary name, then renamed): a
+reader never sees half a file, and a failed run still leaves everything up to
+its last good step.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["Recorder", "RunResult", "write_atomic", "write_run"]
+
+
+class Recorder:
+    """Rows of ``columns`` at ``capacity`` times at most."""
+
+    def __init__(self, columns: list[str], capacity: int) -> None:
+        self.columns = list(columns)
+        self.time = np.empty(capacity)
+        self.values = np.empty((capacity, len(columns)))
+        self.rows = 0
+
+    def record(self, time: float, row: np.ndarray) -> None:
+        self.time[self.rows] = time
+        self.values[self.rows] = row
+        self.rows += 1
+
+    def frame(self) -> pd.DataFrame:
+        df = pd.DataFrame(self.values[: self.rows], columns=self.columns)
+        df.insert(0, "time", self.time[: self.rows])
+        return df
+
+
+@dataclass
+class RunResult:
+    """The outcome of a run: its data, and what went wrong if anything did."""
+
+    frame: pd.DataFrame
+    status: str  # "completed" or "failed"
+    error: str | None = None
+    error_time: float | None = None
+    error_instance: str | None = None
+    error_variable: str | None = None
+    metrics: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "completed"
+
+
+def write_atomic(path: Path, write) -> None:
+    """``write(temporary_path)``, then rename onto ``path``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    os.close(fd)
+    try:
+        write(Path(temporary))
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+
+
+def _json_safe(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, (np.floating, np.integer)):
+        return _json_safe(value.item())
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def write_run(result: RunResult, out: Path) -> None:
+    """``results.csv``, ``metrics.json`` and ``run.json`` into ``out``."""
+    out = Path(out)
+    write_atomic(out / "results.csv",
+                 lambda p: result.frame.to_csv(p, index=False, float_format="%.17g"))
+    for name, content in (("metrics.json", result.metrics), ("run.json", {
+        "status": result.status,
+        "error": None if result.ok else {
+            "message": result.error, "time": result.error_time,
+            "instance": result.error_instance, "variable": result.error_variable,
+        },
+        **result.info,
+    })):
+        text = json.dumps(_json_safe(content), indent=2, sort_keys=False) + "\n"
+        write_atomic(out / name, lambda p, t=text: p.write_text(t))

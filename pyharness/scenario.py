@@ -1,0 +1,241 @@
+"""Scenarios: ``scenarios/*.toml`` as a typed object that rejects unknown keys.
+
+A scenario names a system description (``.ssd`` or ``.ssp``), parameter values,
+the time span, the macro step, the master algorithm, the controller in the
+controller slot, the signals to record and the errors to measure::
+
+    name = "case1_takeoff"
+    description = "Take-off through the close-to-ground band"
+    system = "hexlow.ssd"                   # relative to this file
+
+    [run]
+    start_time = 0.0
+    stop_time = 20.0
+    step = 1e-4                             # macro step [s]
+    algorithm = "gauss-seidel"              # or "jacobi"
+    rollback = false                        # retry a failed macro step from saved FMU states
+    max_retries = 4                         # each retry halves the step
+
+    [controller]
+    component = "controller"                # the slot in the system
+    choice = "smc"
+    fmus = { smc = "../fmus/SMC.fmu", pid = "../fmus/PID.fmu", flc = "../fmus/FLC.fmu" }
+    [controller.parameters.pid]             # applied only when that controller is chosen
+    "kp_phi" = 1.0
+
+    [parameters]                            # component.variable = value
+    "plant.z0" = 0.0
+
+    [record]
+    signals = ["plant.*", "planner.z_d"]    # glob patterns; default: every connection and output
+    interval = 1e-3                         # record every k-th step (a multiple of the step)
+
+    [metrics.errors]                        # name = desired - actual, measured from `start`
+    z = { desired = "planner.z_d", actual = "plant.z", start = 2.0 }
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+
+from pyharness.errors import InputError
+
+__all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "load_scenario"]
+
+ALGORITHMS = ("gauss-seidel", "jacobi")
+
+
+def _check_keys(data: dict, allowed: set[str], where: str) -> None:
+    unknown = set(data) - allowed
+    if unknown:
+        raise InputError(f"{where}: unknown key {sorted(unknown)[0]!r} "
+                         f"(allowed: {', '.join(sorted(allowed))})")
+
+
+def _number(value: object, where: str, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InputError(f"{where}: expected a number, got {value!r}")
+    if positive and value <= 0:
+        raise InputError(f"{where}: must be > 0, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Run:
+    start_time: float = 0.0
+    stop_time: float = 1.0
+    step: float = 1e-3
+    algorithm: str = "gauss-seidel"
+    rollback: bool = False
+    max_retries: int = 4
+
+    @property
+    def n_steps(self) -> int:
+        """Macro steps from start to stop; the span must be a whole number of steps."""
+        return round((self.stop_time - self.start_time) / self.step)
+
+
+@dataclass(frozen=True)
+class ControllerSlot:
+    component: str = "controller"
+    choice: str | None = None
+    fmus: dict[str, Path] = field(default_factory=dict)
+    parameters: dict[str, dict[str, object]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Record:
+    signals: tuple[str, ...] = ()
+    interval: float | None = None
+
+
+@dataclass(frozen=True)
+class ErrorMetric:
+    desired: str
+    actual: str
+    start: float = 0.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    path: Path | None
+    system: Path
+    description: str = ""
+    run: Run = Run()
+    controller: ControllerSlot = ControllerSlot()
+    parameters: dict[str, object] = field(default_factory=dict)
+    record: Record = Record()
+    errors: dict[str, ErrorMetric] = field(default_factory=dict)
+
+    def with_overrides(self, assignments: list[str]) -> Scenario:
+        """Apply ``--set dotted.key=value``: ``run.step=1e-4``, ``controller.choice=pid``,
+        or ``plant.m=6`` for a parameter (any key not starting with a scenario table)."""
+        scenario = self
+        for assignment in assignments:
+            key, sep, text = assignment.partition("=")
+            if not sep or not key:
+                raise InputError(f"--set {assignment!r}: expected dotted.key=value")
+            value = _literal(text)
+            head, _, rest = key.partition(".")
+            if head == "run" and rest:
+                names = {f.name for f in fields(Run)}
+                if rest not in names:
+                    raise InputError(f"--set {key}: unknown key {rest!r} in [run]")
+                data = {f.name: getattr(scenario.run, f.name) for f in fields(Run)}
+                data[rest] = value
+                scenario = replace(scenario, run=_run(data, f"--set {key}"))
+            elif head == "controller" and rest == "choice":
+                scenario = replace(scenario, controller=replace(scenario.controller, choice=str(value)))
+            elif head in ("record", "metrics", "controller", "system", "name"):
+                raise InputError(f"--set {key}: this key cannot be overridden")
+            else:
+                parameters = dict(scenario.parameters)
+                parameters[key.removeprefix("parameters.")] = value
+                scenario = replace(scenario, parameters=parameters)
+        _validate(scenario, "--set")
+        return scenario
+
+
+def _literal(text: str) -> object:
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def _run(data: dict, where: str) -> Run:
+    _check_keys(data, {f.name for f in fields(Run)}, where)
+    run = Run(
+        start_time=_number(data.get("start_time", 0.0), f"{where}.start_time"),
+        stop_time=_number(data.get("stop_time", 1.0), f"{where}.stop_time"),
+        step=_number(data.get("step", 1e-3), f"{where}.step", positive=True),
+        algorithm=data.get("algorithm", "gauss-seidel"),
+        rollback=data.get("rollback", False),
+        max_retries=data.get("max_retries", 4),
+    )
+    if run.algorithm not in ALGORITHMS:
+        raise InputError(f"{where}.algorithm: {run.algorithm!r} is not one of {', '.join(ALGORITHMS)}")
+    if not isinstance(run.rollback, bool):
+        raise InputError(f"{where}.rollback: expected true or false")
+    if not isinstance(run.max_retries, int) or run.max_retries < 0:
+        raise InputError(f"{where}.max_retries: expected a non-negative integer")
+    if run.stop_time <= run.start_time:
+        raise InputError(f"{where}.stop_time: must be after start_time")
+    span = (run.stop_time - run.start_time) / run.step
+    if abs(span - round(span)) > 1e-6 * max(1.0, span):
+        raise InputError(f"{where}.step: {run.step!r} does not divide the span "
+                         f"{run.start_time!r}..{run.stop_time!r} into whole steps")
+    return run
+
+
+def _validate(scenario: Scenario, where: str) -> None:
+    slot = scenario.controller
+    if slot.choice is not None and slot.fmus and slot.choice not in slot.fmus:
+        raise InputError(f"{where}: controller.choice {slot.choice!r} is not one of "
+                         f"{', '.join(slot.fmus)}")
+    if scenario.record.interval is not None:
+        ratio = scenario.record.interval / scenario.run.step
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            raise InputError(f"{where}: record.interval must be a whole multiple of run.step")
+
+
+def load_scenario(path: Path | str) -> Scenario:
+    path = Path(path)
+    where = str(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as error:
+        raise InputError(f"{path}: {error.strerror}") from None
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(f"{path}: {error}") from None
+    _check_keys(data, {"name", "description", "system", "run", "controller", "parameters",
+                       "record", "metrics"}, where)
+    if "system" not in data:
+        raise InputError(f"{where}: missing key 'system' (the .ssd or .ssp to run)")
+    base = path.parent
+    controller = data.get("controller", {})
+    _check_keys(controller, {"component", "choice", "fmus", "parameters"}, f"{where}: [controller]")
+    fmus = {k: (base / v).resolve() for k, v in controller.get("fmus", {}).items()}
+    per_choice = controller.get("parameters", {})
+    for choice in per_choice:
+        if fmus and choice not in fmus:
+            raise InputError(f"{where}: [controller.parameters.{choice}] names no controller in "
+                             "controller.fmus")
+    record = data.get("record", {})
+    _check_keys(record, {"signals", "interval"}, f"{where}: [record]")
+    signals = record.get("signals", [])
+    if not isinstance(signals, list) or not all(isinstance(s, str) for s in signals):
+        raise InputError(f"{where}: record.signals must be a list of strings")
+    metrics = data.get("metrics", {})
+    _check_keys(metrics, {"errors"}, f"{where}: [metrics]")
+    errors = {}
+    for name, spec in metrics.get("errors", {}).items():
+        _check_keys(spec, {"desired", "actual", "start"}, f"{where}: metrics.errors.{name}")
+        if "desired" not in spec or "actual" not in spec:
+            raise InputError(f"{where}: metrics.errors.{name} needs 'desired' and 'actual'")
+        errors[name] = ErrorMetric(spec["desired"], spec["actual"],
+                                   _number(spec.get("start", 0.0), f"{where}: metrics.errors.{name}.start"))
+    parameters = data.get("parameters", {})
+    for key in parameters:
+        if "." not in key:
+            raise InputError(f"{where}: parameter {key!r} must be written component.variable")
+    scenario = Scenario(
+        name=data.get("name", path.stem),
+        path=path,
+        system=(base / data["system"]).resolve(),
+        description=data.get("description", ""),
+        run=_run(data.get("run", {}), f"{where}: [run]"),
+        controller=ControllerSlot(controller.get("component", "controller"), controller.get("choice"),
+                                  fmus, per_choice),
+        parameters=parameters,
+        record=Record(tuple(signals),
+                      None if "interval" not in record
+                      else _number(record["interval"], f"{where}: record.interval", positive=True)),
+        errors=errors,
+    )
+    _validate(scenario, where)
+    return scenario

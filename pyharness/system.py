@@ -1,0 +1,132 @@
+"""The co-simulation system: components (FMUs), their connectors, connections, parameters.
+
+This is the in-memory form of an SSP System Structure Description; :mod:`pyharness.ssp`
+reads and writes it.  :func:`check_against_fmus` is the ``validate`` of the CLI:
+every connector exists in its FMU with the declared kind, type and unit, every
+input is fed at most once, and connected units agree unless the connection
+declares a linear conversion.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pyharness.errors import InputError
+
+__all__ = ["Component", "Connection", "Connector", "System", "check_against_fmus"]
+
+
+@dataclass
+class Connector:
+    name: str
+    kind: str  # input, output, parameter, calculatedParameter
+    type: str = "Real"
+    unit: str = ""
+
+
+@dataclass
+class Component:
+    name: str
+    source: Path  # the FMU, resolved against the description's directory
+    connectors: dict[str, Connector] = field(default_factory=dict)
+    parameters: dict[str, object] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Connection:
+    start_element: str
+    start_connector: str
+    end_element: str
+    end_connector: str
+    factor: float = 1.0  # a declared linear conversion: end = factor * start + offset
+    offset: float = 0.0
+
+    @property
+    def start(self) -> str:
+        return f"{self.start_element}.{self.start_connector}"
+
+    @property
+    def end(self) -> str:
+        return f"{self.end_element}.{self.end_connector}"
+
+    @property
+    def converts(self) -> bool:
+        return self.factor != 1.0 or self.offset != 0.0
+
+
+@dataclass
+class System:
+    name: str
+    components: dict[str, Component]
+    connections: list[Connection]
+    origin: Path | None = None  # the .ssd or .ssp it was read from
+    start_time: float | None = None
+    stop_time: float | None = None
+    units: dict[str, dict[str, float]] = field(default_factory=dict)
+
+    def component(self, name: str, where: str) -> Component:
+        try:
+            return self.components[name]
+        except KeyError:
+            raise InputError(f"{where}: no component {name!r} in system {self.name!r} "
+                             f"(components: {', '.join(self.components)})") from None
+
+
+def check_against_fmus(system: System, fmus: dict[str, object]) -> list[str]:
+    """Check wiring, types and units against the loaded FMUs; raise on the first error.
+
+    Returns warnings (things that are legal but worth saying).
+    """
+    where = str(system.origin or system.name)
+    warnings: list[str] = []
+    for component in system.components.values():
+        fmu = fmus[component.name]
+        for connector in component.connectors.values():
+            v = fmu.variable(connector.name, f"{where}: component {component.name!r}")
+            expected = {"input": {"input"}, "output": {"output"},
+                        "parameter": {"parameter"}, "calculatedParameter": {"calculatedParameter"}}
+            if v.causality not in expected.get(connector.kind, {connector.kind}):
+                raise InputError(f"{where}: connector {component.name}.{connector.name} is declared "
+                                 f"{connector.kind!r} but the FMU's variable is {v.causality!r}")
+            if v.type != connector.type:
+                raise InputError(f"{where}: connector {component.name}.{connector.name} is declared "
+                                 f"{connector.type} but the FMU's variable is {v.type}")
+            if connector.unit and v.unit and connector.unit != v.unit:
+                raise InputError(f"{where}: connector {component.name}.{connector.name} has unit "
+                                 f"{connector.unit!r} but the FMU's variable has {v.unit!r}")
+    fed: dict[str, str] = {}
+    for c in system.connections:
+        start = system.component(c.start_element, f"{where}: connection {c.start} -> {c.end}")
+        end = system.component(c.end_element, f"{where}: connection {c.start} -> {c.end}")
+        a = fmus[start.name].variable(c.start_connector, f"{where}: connection {c.start} -> {c.end}")
+        b = fmus[end.name].variable(c.end_connector, f"{where}: connection {c.start} -> {c.end}")
+        if a.causality not in ("output", "calculatedParameter", "parameter"):
+            raise InputError(f"{where}: connection {c.start} -> {c.end} starts at a {a.causality}, "
+                             "not an output")
+        if b.causality != "input":
+            raise InputError(f"{where}: connection {c.start} -> {c.end} ends at a {b.causality}, "
+                             "not an input")
+        if a.type != b.type:
+            raise InputError(f"{where}: connection {c.start} -> {c.end} joins {a.type} to {b.type}")
+        if a.unit != b.unit and not c.converts:
+            raise InputError(f"{where}: connection {c.start} -> {c.end} joins unit {a.unit!r} to "
+                             f"{b.unit!r}; declare a LinearTransformation to convert")
+        if c.converts and a.type != "Real":
+            raise InputError(f"{where}: connection {c.start} -> {c.end}: only Real signals convert")
+        if c.end in fed:
+            raise InputError(f"{where}: input {c.end} is fed twice ({fed[c.end]} and {c.start})")
+        fed[c.end] = c.start
+    for component in system.components.values():
+        fmu = fmus[component.name]
+        for name in component.parameters:
+            v = fmu.variable(name, f"{where}: parameter binding of {component.name!r}")
+            if v.causality not in ("parameter", "input") and v.variability != "tunable":
+                raise InputError(f"{where}: {component.name}.{name} is a {v.causality}, "
+                                 "not a parameter; it cannot be set")
+        unfed = [n for n, v in fmu.variables.items()
+                 if v.causality == "input" and f"{component.name}.{n}" not in fed]
+        if unfed:
+            warnings.append(f"{component.name}: inputs not connected, held at their start values: "
+                            + ", ".join(unfed))
+    return warnings
