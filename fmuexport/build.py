@@ -9,6 +9,10 @@
     class = "HexLow.Plant.Hexacopter"
     name = "Hexacopter"          # optional: the modelIdentifier and file name
 
+    [[system]]                   # the co-simulation system of a monolithic example:
+    name = "case1_takeoff"       # fmus/case1_takeoff.ssd wires the FMUs above as the
+    example = "HexLow.Examples.Case1Takeoff"   # example wires its blocks
+
 Incremental in two steps.  When neither the library files, the exporter nor the
 declaration of an FMU changed since its last build, nothing is read.  Otherwise
 the class is flattened and its code generated; only if the generated files
@@ -28,7 +32,8 @@ from pathlib import Path
 from fmuexport.export import Generated, generate, write_fmu
 from fmuexport.frontend import ExportError, read_model
 
-__all__ = ["BuildResult", "Declaration", "ExportsError", "build_all", "read_exports"]
+__all__ = ["BuildResult", "Declaration", "ExportsError", "SystemDeclaration", "build_all", "build_system",
+           "read_exports", "read_exports_all"]
 
 _EXPORTER_DIR = Path(__file__).parent
 
@@ -44,6 +49,12 @@ class Declaration:
 
 
 @dataclass(frozen=True)
+class SystemDeclaration:
+    name: str
+    example: str
+
+
+@dataclass(frozen=True)
 class BuildResult:
     name: str
     path: Path
@@ -52,11 +63,16 @@ class BuildResult:
 
 
 def read_exports(path: Path) -> tuple[list[Path], list[Declaration]]:
+    paths, declarations, _ = read_exports_all(path)
+    return paths, declarations
+
+
+def read_exports_all(path: Path) -> tuple[list[Path], list[Declaration], list[SystemDeclaration]]:
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (OSError, tomllib.TOMLDecodeError) as error:
         raise ExportsError(f"{path}: {error}") from None
-    unknown = set(data) - {"library", "fmu"}
+    unknown = set(data) - {"library", "fmu", "system"}
     if unknown:
         raise ExportsError(f"{path}: unknown key {sorted(unknown)[0]!r}")
     library = data.get("library", {})
@@ -78,7 +94,15 @@ def read_exports(path: Path) -> tuple[list[Path], list[Declaration]]:
     duplicate = next((n for n in names if names.count(n) > 1), None)
     if duplicate:
         raise ExportsError(f"{path}: two FMUs are named {duplicate!r}")
-    return paths, declarations
+    systems: list[SystemDeclaration] = []
+    for k, entry in enumerate(data.get("system", [])):
+        extra = set(entry) - {"name", "example"}
+        if extra:
+            raise ExportsError(f"{path}: unknown key system[{k}].{sorted(extra)[0]}")
+        if "name" not in entry or "example" not in entry:
+            raise ExportsError(f"{path}: system[{k}] needs 'name' and 'example'")
+        systems.append(SystemDeclaration(entry["name"], entry["example"]))
+    return paths, declarations, systems
 
 
 def _hash_files(files: list[Path]) -> str:
@@ -118,9 +142,27 @@ def build_one(library_paths: list[Path], declaration: Declaration, out: Path,
     return BuildResult(declaration.name, fmu, action)
 
 
+def build_system(library_paths: list[Path], system: SystemDeclaration, fmus: dict[str, Path],
+                 out: Path) -> BuildResult:
+    """Write ``out/<name>.ssd`` for the example; rewritten only when its content changes."""
+    from pyharness.ssp import write_ssd
+
+    from fmuexport.systems import example_system
+
+    path = out / f"{system.name}.ssd"
+    described = example_system(library_paths, system.example, fmus, system.name)
+    temporary = path.with_suffix(".ssd.part")
+    write_ssd(described, temporary)
+    if path.exists() and path.read_bytes() == temporary.read_bytes():
+        temporary.unlink()
+        return BuildResult(system.name, path, "unchanged")
+    temporary.replace(path)
+    return BuildResult(system.name, path, "built")
+
+
 def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bool = False,
               log=print) -> list[BuildResult]:
-    library_paths, declarations = read_exports(exports)
+    library_paths, declarations, systems = read_exports_all(exports)
     if only:
         missing = set(only) - {d.name for d in declarations}
         if missing:
@@ -136,6 +178,17 @@ def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bo
             result = BuildResult(declaration.name, out / f"{declaration.name}.fmu", "failed",
                                  f"{type(error).__name__}: {error}")
         log(f"{result.action:>9}  {declaration.name:<24} {declaration.class_name}"
+            + (f"\n{result.message}" if result.message else ""))
+        results.append(result)
+    if only:
+        return results
+    fmus = {r.name: r.path for r in results if r.action != "failed"}
+    for system in systems:
+        try:
+            result = build_system(library_paths, system, fmus, out)
+        except ExportError as error:
+            result = BuildResult(system.name, out / f"{system.name}.ssd", "failed", str(error))
+        log(f"{result.action:>9}  {system.name + '.ssd':<24} {system.example}"
             + (f"\n{result.message}" if result.message else ""))
         results.append(result)
     return results

@@ -26,7 +26,7 @@ from modelica.ir.rewrite import names
 
 from fmuexport.library import LibraryError, SourceFile, load_files
 
-__all__ = ["Assignment", "ExportError", "Experiment", "Model", "Variable", "read_model"]
+__all__ = ["Assignment", "ExportError", "Experiment", "Model", "Variable", "parameter_values", "read_model"]
 
 #: The Real parameter every FMU carries for the step of its Co-Simulation RK4.
 INTERNAL_STEP = "internalStepSize"
@@ -97,6 +97,7 @@ class Model:
     assertions: list[Assertion]
     experiment: Experiment
     source_files: list[Path] = field(default_factory=list)
+    parameter_values: dict[str, float] = field(default_factory=dict)  # defaults, calculated ones too
 
     def __post_init__(self) -> None:
         self.by_name = {v.name: v for v in self.variables}
@@ -183,6 +184,58 @@ def _experiment(cls: ir.Class) -> Experiment:
     )
 
 
+def _parameter_order(variables, where: str) -> tuple[list[str], list[str]]:
+    """Independent parameters and, in dependency order, the calculated ones."""
+    params = [v for v in variables if v.is_constant]
+    names_ = {v.name for v in params}
+    independent: list[str] = []
+    pending: dict[str, set[str]] = {}
+    for v in params:
+        if v.binding is None or _literal(v.binding) is not None:
+            independent.append(v.name)
+            continue
+        used = set(names(v.binding))
+        bad = used - names_ - {"time"}
+        if bad:
+            raise ExportError(
+                f"{_where(getattr(v.binding, 'span', None), where)}: parameter {v.name!r} "
+                f"is bound to non-parameter {sorted(bad)[0]!r}"
+            )
+        pending[v.name] = used & names_
+    ordered: list[str] = []
+    done = set(independent)
+    while pending:
+        ready = [n for n, deps in pending.items() if deps <= done]
+        if not ready:
+            raise ExportError(f"{where}: parameter bindings form a cycle: {sorted(pending)}")
+        for n in ready:
+            ordered.append(n)
+            done.add(n)
+            del pending[n]
+    return independent, ordered
+
+def _default_values(by_name, independent: list[str], calculated: list[str], where: str) -> dict[str, float]:
+    """Every parameter's default value, for start values and bounds."""
+    env: dict[str, object] = {}
+    for n in independent:
+        v = by_name[n]
+        value = _literal(v.binding) if v.binding is not None else _literal(v.start)
+        env[n] = 0.0 if value is None else value
+    for n in calculated:
+        try:
+            env[n] = evaluate(by_name[n].binding, env)
+        except EvaluationError as error:
+            raise ExportError(f"{where}: cannot evaluate parameter {n!r}: {error}") from None
+    return {k: _number(x, k) for k, x in env.items()}
+
+
+
+def parameter_values(flat: FlatModel, where: str = "<model>") -> dict[str, float]:
+    """Every parameter's value in a flattened model, calculated ones included."""
+    independent, calculated = _parameter_order(flat.variables, where)
+    return _default_values({v.name: v for v in flat.variables}, independent, calculated, where)
+
+
 # --------------------------------------------------------------------------------------
 # the reader
 
@@ -229,50 +282,6 @@ class _Reader:
             if s in self.system.aliases:
                 raise self.refuse(f"state {s!r} was eliminated as an alias; not supported")
 
-    def parameter_order(self) -> tuple[list[str], list[str]]:
-        """Independent parameters and, in dependency order, the calculated ones."""
-        params = [v for v in self.system.variables if v.is_constant]
-        names_ = {v.name for v in params}
-        independent: list[str] = []
-        pending: dict[str, set[str]] = {}
-        for v in params:
-            if v.binding is None or _literal(v.binding) is not None:
-                independent.append(v.name)
-                continue
-            used = set(names(v.binding))
-            bad = used - names_ - {"time"}
-            if bad:
-                raise self.refuse(
-                    f"parameter {v.name!r} is bound to non-parameter {sorted(bad)[0]!r}",
-                    v.binding.span if hasattr(v.binding, "span") else None,
-                )
-            pending[v.name] = used & names_
-        ordered: list[str] = []
-        done = set(independent)
-        while pending:
-            ready = [n for n, deps in pending.items() if deps <= done]
-            if not ready:
-                raise self.refuse(f"parameter bindings form a cycle: {sorted(pending)}")
-            for n in ready:
-                ordered.append(n)
-                done.add(n)
-                del pending[n]
-        return independent, ordered
-
-    def default_values(self, independent: list[str], calculated: list[str]) -> dict[str, float]:
-        """Every parameter's default value, for start values and bounds."""
-        env: dict[str, object] = {}
-        for n in independent:
-            v = self.flat[n]
-            value = _literal(v.binding) if v.binding is not None else _literal(v.start)
-            env[n] = 0.0 if value is None else value
-        for n in calculated:
-            try:
-                env[n] = evaluate(self.flat[n].binding, env)
-            except EvaluationError as error:
-                raise self.refuse(f"cannot evaluate parameter {n!r}: {error}") from None
-        return {k: _number(x, k) for k, x in env.items()}
-
     def bound(self, node: ir.Expr | None, env: dict[str, float], what: str) -> float | None:
         if node is None:
             return None
@@ -283,8 +292,8 @@ class _Reader:
 
     def read(self, class_name: str) -> Model:
         self.check_supported()
-        independent, calculated = self.parameter_order()
-        env = self.default_values(independent, calculated)
+        independent, calculated = _parameter_order(self.all_variables, self.where)
+        env = _default_values(self.flat, independent, calculated, self.where)
         calculated_set = set(calculated)
         computed = {b.unknowns[0] for b in self.mode.blocks} | set(self.system.aliases)
         variables: list[Variable] = []
@@ -395,6 +404,7 @@ class _Reader:
             equations=equations,
             assertions=assertions,
             experiment=_experiment(self.cls),
+            parameter_values=env,
         )
 
 

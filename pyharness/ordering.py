@@ -5,8 +5,8 @@ depends on an input when the input is among its ``dependencies`` (an output
 without the attribute depends on every input, as FMI 2.0 says).
 
 *Order.*  Component B must step after A when A feeds an input of B on which one
-of B's outputs depends: then B's outputs at the end of the step use A's fresh
-values.  A connection into an input no output depends on (the plant's forces,
+of B's connected outputs depends: then B's outputs at the end of the step use
+A's fresh values.  Outputs that feed nothing (recorded only) set no order.  A connection into an input no output depends on (the plant's forces,
 say) sets no order: the receiver integrates over the step with the value
 available, as every fixed-step master does.  The strongly connected components
 of this graph are put in topological order.
@@ -87,7 +87,12 @@ def _strongly_connected(nodes: list[str], edges: dict[str, set[str]]) -> list[li
 def order_components(system: System, fmus: dict[str, object]) -> Ordering:
     names = list(system.components)
     through = {name: feedthrough(fmus[name]) for name in names}
-    depends_on_input = {name: {i for deps in through[name].values() for i in deps} for name in names}
+    # only outputs that feed other components order the steps: an output read
+    # for the record alone (the plant's rotor speeds) may use its inputs freely
+    connected = {name: {c.start_connector for c in system.connections if c.start_element == name}
+                 for name in names}
+    depends_on_input = {name: {i for o, deps in through[name].items() if o in connected[name] for i in deps}
+                        for name in names}
 
     edges: dict[str, set[str]] = {n: set() for n in names}
     for c in system.connections:
