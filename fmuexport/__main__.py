@@ -27,6 +27,7 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--exporter", choices=("hexlow", "omc"), default="hexlow")
     b.add_argument("--only", nargs="*", help="build only these FMU names")
     b.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
+    b.add_argument("--jobs", type=int, help="FMUs built at once (default: one per core)")
     e = sub.add_parser("export", help="export one class")
     e.add_argument("paths", nargs="+", type=Path, help=".mo files or library directories")
     e.add_argument("--class", dest="class_name", required=True)
@@ -47,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"error: {error}", file=sys.stderr)
                     return 2
             else:
-                results = build_all(args.exports, args.out, args.only, args.force)
+                results = build_all(args.exports, args.out, args.only, args.force, jobs=args.jobs)
             return 1 if any(r.action == "failed" for r in results) else 0
         if args.command == "check":
             from fmuexport.check import check_fmu

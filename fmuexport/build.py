@@ -23,6 +23,9 @@ in ``<out>/.build/``.
 from __future__ import annotations
 
 import hashlib
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
 import json
 import sys
 import tomllib
@@ -160,8 +163,21 @@ def build_system(library_paths: list[Path], system: SystemDeclaration, fmus: dic
     return BuildResult(system.name, path, "built")
 
 
+def _build_reporting(library_paths: list[Path], declaration: Declaration, out: Path,
+                     force: bool) -> BuildResult:
+    """build_one, with every failure turned into a result (it runs in a worker process)."""
+    try:
+        return build_one(library_paths, declaration, out, force)
+    except ExportError as error:
+        return BuildResult(declaration.name, out / f"{declaration.name}.fmu", "failed", str(error))
+    except Exception as error:  # noqa: BLE001 - a compiler failure is reported per FMU
+        return BuildResult(declaration.name, out / f"{declaration.name}.fmu", "failed",
+                           f"{type(error).__name__}: {error}")
+
+
 def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bool = False,
-              log=print) -> list[BuildResult]:
+              log=print, jobs: int | None = None) -> list[BuildResult]:
+    """Build the declared FMUs (``jobs`` at a time, default: one per core), then the systems."""
     library_paths, declarations, systems = read_exports_all(exports)
     if only:
         missing = set(only) - {d.name for d in declarations}
@@ -169,17 +185,18 @@ def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bo
             raise ExportsError(f"{exports}: no FMU named {sorted(missing)[0]!r}")
         declarations = [d for d in declarations if d.name in only]
     results = []
-    for declaration in declarations:
-        try:
-            result = build_one(library_paths, declaration, out, force)
-        except ExportError as error:
-            result = BuildResult(declaration.name, out / f"{declaration.name}.fmu", "failed", str(error))
-        except Exception as error:  # noqa: BLE001 - a compiler failure is reported per FMU
-            result = BuildResult(declaration.name, out / f"{declaration.name}.fmu", "failed",
-                                 f"{type(error).__name__}: {error}")
-        log(f"{result.action:>9}  {declaration.name:<24} {declaration.class_name}"
-            + (f"\n{result.message}" if result.message else ""))
-        results.append(result)
+    workers = max(1, min(jobs or os.cpu_count() or 1, len(declarations)))
+    # spawn, not fork: the caller may have threads (pytest, libcosim)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {pool.submit(_build_reporting, library_paths, d, out, force): d for d in declarations}
+        for future in as_completed(futures):
+            declaration = futures[future]
+            result = future.result()
+            log(f"{result.action:>9}  {declaration.name:<24} {declaration.class_name}"
+                + (f"\n{result.message}" if result.message else ""))
+            results.append(result)
+    order = {d.name: k for k, d in enumerate(declarations)}
+    results.sort(key=lambda r: order[r.name])
     if only:
         return results
     fmus = {r.name: r.path for r in results if r.action != "failed"}
