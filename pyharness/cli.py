@@ -4,6 +4,7 @@
     python -m pyharness list [--scenarios DIR] [--fmus DIR]
     python -m pyharness validate SCENARIO
     python -m pyharness plot DIR
+    python -m pyharness package SCENARIO --out FILE.ssp
 
 Exit codes: 0 success, 2 bad input (file, key, FMU, variable, connection),
 3 the simulation started and failed (results up to the last good step are written).
@@ -119,6 +120,15 @@ def _plot(args) -> int:
     return EXIT_OK
 
 
+def _package(args) -> int:
+    from pyharness.package import package_scenario
+    from pyharness.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario).with_overrides(list(args.set or []))
+    print(package_scenario(scenario, args.out))
+    return EXIT_OK
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m pyharness", description="HexLow co-simulation harness")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -136,10 +146,15 @@ def main(argv: list[str] | None = None) -> int:
     ls.add_argument("--fmus", default="fmus")
     p = sub.add_parser("plot", help="plot a run directory's results.csv")
     p.add_argument("directory", type=Path)
+    k = sub.add_parser("package", help="write a scenario as an SSP 1.0 package (.ssp)")
+    k.add_argument("scenario", type=Path)
+    k.add_argument("--out", type=Path, required=True)
+    k.add_argument("--set", action="append", metavar="KEY=VALUE")
     args = parser.parse_args(argv)
     logging.basicConfig(format="%(name)s: %(message)s",
                         level=logging.ERROR if getattr(args, "quiet", False) else logging.WARNING)
-    handler = {"run": _run, "validate": _validate, "list": _list, "plot": _plot}[args.command]
+    handler = {"run": _run, "validate": _validate, "list": _list, "plot": _plot,
+               "package": _package}[args.command]
     try:
         return handler(args)
     except InputError as error:

@@ -1,0 +1,80 @@
+"""SSP 1.0 packages: a scenario as one ``.ssp`` file that other SSP tools open.
+
+The package holds ``SystemStructure.ssd`` (components, connectors with units,
+connections, parameter bindings that reference ``.ssv`` files), one
+``resources/<component>.ssv`` parameter set per component with everything the
+scenario sets, the FMUs under ``resources/``, ``ssd:Units`` with SI base units,
+and ``ssd:DefaultExperiment`` with the scenario's span.  Only the standard is
+used, no tool-specific annotations.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+
+from fmuexport.units import base_units
+from pyharness.errors import InputError
+from pyharness.fmu import FMUInstance
+from pyharness.runner import prepare
+from pyharness.scenario import Scenario
+from pyharness.ssp import write_parameter_set, write_ssd
+from pyharness.system import Connector, System
+
+__all__ = ["package_scenario"]
+
+
+def package_scenario(scenario: Scenario, path: Path) -> Path:
+    """Write ``scenario`` (with its controller choice and parameters) as ``path`` (.ssp)."""
+    prepared = prepare(scenario)
+    try:
+        system = prepared.system
+        fmus: dict[str, FMUInstance] = prepared.fmus
+        # connectors of every connected variable, typed and with the FMU's unit
+        for c in system.connections:
+            for instance, name in ((c.start_element, c.start_connector), (c.end_element, c.end_connector)):
+                v = fmus[instance].variables[name]
+                system.components[instance].connectors.setdefault(
+                    name, Connector(name, v.causality, v.type, v.unit))
+        units = {}
+        for component in system.components.values():
+            for k in component.connectors.values():
+                if k.unit and (parsed := base_units(k.unit)) is not None:
+                    units[k.unit] = parsed
+        sources = {}
+        resources: dict[str, Path] = {}
+        for component in system.components.values():
+            resources.setdefault(component.source.name, component.source)
+        packaged = System(system.name, dict(system.components), system.connections,
+                          start_time=scenario.run.start_time, stop_time=scenario.run.stop_time)
+        with tempfile.TemporaryDirectory(prefix="pyharness-ssp-") as work:
+            root = Path(work)
+            (root / "resources").mkdir()
+            for name, values in prepared.parameters.items():
+                if values:
+                    write_parameter_set(root / "resources" / f"{name}.ssv", name, values)
+                    sources[name] = f"resources/{name}.ssv"
+            write_ssd(packaged, root / "SystemStructure.ssd",
+                      source_of=lambda c: f"resources/{c.source.name}",
+                      parameter_sources=sources, units=units)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, temporary = tempfile.mkstemp(dir=path.parent, suffix=".ssp.part")
+            os.close(fd)
+            try:
+                with zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED) as archive:
+                    archive.write(root / "SystemStructure.ssd", "SystemStructure.ssd")
+                    for ssv in sorted((root / "resources").glob("*.ssv")):
+                        archive.write(ssv, f"resources/{ssv.name}")
+                    for name, source in sorted(resources.items()):
+                        if not source.exists():
+                            raise InputError(f"{source}: no such FMU")
+                        archive.write(source, f"resources/{name}")
+                os.replace(temporary, path)
+            finally:
+                if os.path.exists(temporary):
+                    os.unlink(temporary)
+    finally:
+        prepared.close()
+    return path

@@ -1,0 +1,59 @@
+"""SSP packages: written by the harness, run by the harness and by OSP libcosim, in agreement.
+
+libcosim's fixed-step algorithm steps every FMU from the outputs of the previous
+step, which is the harness's Jacobi master.  Its time is integer nanoseconds; with a
+step that is a whole number of nanoseconds both compute the same arithmetic, and the
+trajectories agree to 1e-12.
+"""
+
+from __future__ import annotations
+
+import zipfile
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from pyharness.package import package_scenario
+from pyharness.runner import run_scenario
+from pyharness.scenario import load_scenario
+from pyharness.ssp import read_ssp
+from tests.harness_systems import oscillator, write_scenario
+from tests.libcosim_run import run_ssp_in_libcosim
+
+
+@pytest.fixture
+def packaged(test_fmus, tmp_path):
+    ssd = oscillator(test_fmus, tmp_path / "sys")
+    # a step that is a whole number of nanoseconds, libcosim's time unit
+    scenario = load_scenario(write_scenario(tmp_path / "osc.toml", str(ssd), stop_time=6.25, step=0.00625,
+                                            extra='algorithm = "jacobi"\n[parameters]\n"b.k" = 1.0\n'))
+    return scenario, package_scenario(scenario, tmp_path / "osc.ssp")
+
+
+def test_package_layout(packaged):
+    _, path = packaged
+    names = set(zipfile.ZipFile(path).namelist())
+    assert {"SystemStructure.ssd", "resources/Integrator.fmu", "resources/Gain.fmu",
+            "resources/a.ssv", "resources/g.ssv", "resources/b.ssv"} <= names
+    system = read_ssp(path)
+    assert system.components["a"].parameters == {"y0": 1.0}
+    assert system.components["b"].connectors["u"].unit == "1"
+    assert system.start_time == 0.0 and system.stop_time == 6.25
+
+
+def test_harness_runs_the_package_as_the_description(packaged):
+    scenario, path = packaged
+    direct = run_scenario(scenario).frame
+    from_package = run_scenario(replace(scenario, system=path)).frame
+    assert np.array_equal(direct.to_numpy(), from_package.to_numpy())
+
+
+def test_libcosim_agrees_with_the_jacobi_master(packaged):
+    scenario, path = packaged
+    ours = run_scenario(replace(scenario, system=path)).frame
+    theirs = run_ssp_in_libcosim(path, scenario.run.step, scenario.run.stop_time, ["a.y", "b.y", "g.y"])
+    rows = np.rint(np.array(theirs["time"]) / scenario.run.step).astype(int)
+    assert len(rows) > 900 and rows[-1] >= 999
+    for signal in ("a.y", "b.y", "g.y"):
+        assert np.allclose(theirs[signal], ours[signal].to_numpy()[rows], rtol=0, atol=1e-12), signal
