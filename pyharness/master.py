@@ -20,6 +20,7 @@ retried as two half steps, recursively, ``run.max_retries`` times at most.
 
 from __future__ import annotations
 
+import logging
 import time as wallclock
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -34,6 +35,8 @@ from pyharness.scenario import Run
 from pyharness.system import System
 
 __all__ = ["Master"]
+
+log = logging.getLogger(__name__)
 
 _DISCARD = 2
 
@@ -210,6 +213,11 @@ class Master:
         run = self.run
         n_steps = run.n_steps
         recorder.record(run.start_time, self.bus[self.recorded_slots])
+        if not self.rollback and run.engine == "compiled":
+            stepper = self._stepper(recorder, every)
+            if stepper is not None:
+                self._simulate_compiled(stepper, n_steps, progress)
+                return
         saved_bus = np.empty_like(self.bus)
         for n in range(n_steps):
             time = run.start_time + n * run.step
@@ -228,6 +236,37 @@ class Master:
                 progress(n, n_steps)
         if progress is not None:
             progress(n_steps, n_steps)
+
+    def _stepper(self, recorder: Recorder, every: int):
+        from pyharness.core import CoreUnavailable, Stepper
+
+        try:
+            return Stepper(self, recorder, every)
+        except CoreUnavailable as reason:
+            log.warning("compiled core unavailable, stepping in Python: %s", reason)
+            return None
+
+    def _simulate_compiled(self, stepper, n_steps: int, progress) -> None:
+        chunk = 4096
+        for first in range(0, n_steps, chunk):
+            last = min(first + chunk, n_steps)
+            status = stepper.run(first, last)
+            self.fmu_seconds = stepper.plan.fmuSeconds
+            if status:
+                plan = stepper.plan
+                name = stepper.order[plan.failedComponent]
+                time = self.run.start_time + plan.failedStep * self.run.step
+                if status == 2:
+                    signal = self.signals[plan.failedSlot]
+                    raise SimulationError(f"{signal} is not finite at t = {time + self.run.step:.16g}",
+                                          time, name, signal.partition(".")[2])
+                fmu = self.ports[name].fmu
+                fmu.failed = plan.failedStatus > _DISCARD
+                function = ("fmi2Set", "fmi2DoStep", "fmi2Get")[plan.failedCall]
+                raise FMUCallError(name, function + ("" if plan.failedCall == 1 else "Real/Integer/Boolean"),
+                                   plan.failedStatus, time, list(fmu.messages))
+            if progress is not None:
+                progress(last, n_steps)
 
     def terminate(self) -> None:
         for fmu in self.fmus.values():

@@ -15,6 +15,7 @@ controller slot, the signals to record and the errors to measure::
     algorithm = "gauss-seidel"              # or "jacobi"
     rollback = false                        # retry a failed macro step from saved FMU states
     max_retries = 4                         # each retry halves the step
+    engine = "compiled"                     # the C stepping core, or "python" (same results)
 
     [controller]
     component = "controller"                # the slot in the system
@@ -46,6 +47,7 @@ from pyharness.errors import InputError
 __all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "load_scenario"]
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
+ENGINES = ("compiled", "python")
 
 
 def _check_keys(data: dict, allowed: set[str], where: str) -> None:
@@ -71,6 +73,7 @@ class Run:
     algorithm: str = "gauss-seidel"
     rollback: bool = False
     max_retries: int = 4
+    engine: str = "compiled"
 
     @property
     def n_steps(self) -> int:
@@ -156,7 +159,10 @@ def _run(data: dict, where: str) -> Run:
         algorithm=data.get("algorithm", "gauss-seidel"),
         rollback=data.get("rollback", False),
         max_retries=data.get("max_retries", 4),
+        engine=data.get("engine", "compiled"),
     )
+    if run.engine not in ENGINES:
+        raise InputError(f"{where}.engine: {run.engine!r} is not one of {', '.join(ENGINES)}")
     if run.algorithm not in ALGORITHMS:
         raise InputError(f"{where}.algorithm: {run.algorithm!r} is not one of {', '.join(ALGORITHMS)}")
     if not isinstance(run.rollback, bool):

@@ -121,3 +121,15 @@ def test_cli_run_and_plot(tmp_path, osc):
     plot = subprocess.run([sys.executable, "-m", "pyharness", "plot", str(out)],
                           capture_output=True, text=True, cwd=ROOT)
     assert plot.returncode == 0 and (out / "plots" / "a.png").exists()
+
+
+@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+def test_compiled_core_is_bit_for_bit_the_python_master(tmp_path, osc, algorithm):
+    frames = []
+    for engine in ("python", "compiled"):
+        scenario = write_scenario(tmp_path / f"{engine}.toml", str(osc), stop_time=3.0, step=0.001,
+                                  extra=f'algorithm = "{algorithm}"\nengine = "{engine}"\n'
+                                        '[record]\ninterval = 0.003\n')
+        frames.append(run_scenario(load_scenario(scenario)).frame.to_numpy())
+    assert frames[0].shape == frames[1].shape == (1001, 4)
+    assert np.array_equal(frames[0], frames[1])
