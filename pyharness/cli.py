@@ -1,6 +1,7 @@
 """Command line of the harness.
 
-    python -m pyharness run SCENARIO --out DIR [--controller smc|pid|flc] [--set key=value ...] [--quiet]
+    python -m pyharness run SCENARIO --out DIR [--controller smc|pid|flc] [--variant NAME]
+                            [--set key=value ...] [--quiet]
     python -m pyharness list [--scenarios DIR] [--fmus DIR]
     python -m pyharness validate SCENARIO
     python -m pyharness plot DIR
@@ -53,6 +54,8 @@ def _run(args) -> int:
     from pyharness.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
+    if args.variant:
+        scenario = scenario.variant(args.variant)
     overrides = list(args.set or [])
     if args.controller:
         overrides.append(f'controller.choice="{args.controller}"')
@@ -136,6 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("scenario", type=Path)
     r.add_argument("--out", type=Path, required=True, help="directory for results.csv, metrics.json, run.json")
     r.add_argument("--controller", help="the controller in the controller slot (e.g. smc, pid, flc)")
+    r.add_argument("--variant", help="a variant declared in the scenario's [variants]")
     r.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override run.*, controller.choice, or a parameter component.variable")
     r.add_argument("--quiet", action="store_true", help="no progress bar and no summary")

@@ -33,6 +33,10 @@ controller slot, the signals to record and the errors to measure::
 
     [metrics.errors]                        # name = desired - actual, measured from `start`
     z = { desired = "planner.z_d", actual = "plant.z", start = 2.0 }
+
+    [variants.planners_off]                 # named variants: run with --variant planners_off
+    controller = "pid"                      # optional: another controller choice
+    parameters = { "planner.useATCGP" = false }
 """
 
 from __future__ import annotations
@@ -44,7 +48,7 @@ from pathlib import Path
 
 from pyharness.errors import InputError
 
-__all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "load_scenario"]
+__all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "Variant", "load_scenario"]
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 ENGINES = ("compiled", "python")
@@ -103,6 +107,12 @@ class ErrorMetric:
 
 
 @dataclass(frozen=True)
+class Variant:
+    controller: str | None = None
+    parameters: dict[str, object] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     path: Path | None
@@ -113,6 +123,18 @@ class Scenario:
     parameters: dict[str, object] = field(default_factory=dict)
     record: Record = Record()
     errors: dict[str, ErrorMetric] = field(default_factory=dict)
+    variants: dict[str, Variant] = field(default_factory=dict)
+
+    def variant(self, name: str) -> Scenario:
+        """This scenario with the variant ``name`` applied (its controller and parameters)."""
+        if name not in self.variants:
+            raise InputError(f"{self.path}: no variant {name!r} (variants: {', '.join(self.variants) or 'none'})")
+        v = self.variants[name]
+        parameters = {**self.parameters, **v.parameters}
+        controller = self.controller if v.controller is None else replace(self.controller, choice=v.controller)
+        scenario = replace(self, name=f"{self.name}.{name}", parameters=parameters, controller=controller)
+        _validate(scenario, f"{self.path}: variants.{name}")
+        return scenario
 
     def with_overrides(self, assignments: list[str]) -> Scenario:
         """Apply ``--set dotted.key=value``: ``run.step=1e-4``, ``controller.choice=pid``,
@@ -199,7 +221,7 @@ def load_scenario(path: Path | str) -> Scenario:
     except tomllib.TOMLDecodeError as error:
         raise InputError(f"{path}: {error}") from None
     _check_keys(data, {"name", "description", "system", "run", "controller", "parameters",
-                       "record", "metrics"}, where)
+                       "record", "metrics", "variants"}, where)
     if "system" not in data:
         raise InputError(f"{where}: missing key 'system' (the .ssd or .ssp to run)")
     base = path.parent
@@ -225,8 +247,12 @@ def load_scenario(path: Path | str) -> Scenario:
             raise InputError(f"{where}: metrics.errors.{name} needs 'desired' and 'actual'")
         errors[name] = ErrorMetric(spec["desired"], spec["actual"],
                                    _number(spec.get("start", 0.0), f"{where}: metrics.errors.{name}.start"))
+    variants = {}
+    for name, spec in data.get("variants", {}).items():
+        _check_keys(spec, {"controller", "parameters"}, f"{where}: variants.{name}")
+        variants[name] = Variant(spec.get("controller"), dict(spec.get("parameters", {})))
     parameters = data.get("parameters", {})
-    for key in parameters:
+    for key in [*parameters, *(k for v in variants.values() for k in v.parameters)]:
         if "." not in key:
             raise InputError(f"{where}: parameter {key!r} must be written component.variable")
     scenario = Scenario(
@@ -242,6 +268,7 @@ def load_scenario(path: Path | str) -> Scenario:
                       None if "interval" not in record
                       else _number(record["interval"], f"{where}: record.interval", positive=True)),
         errors=errors,
+        variants=variants,
     )
     _validate(scenario, where)
     return scenario
