@@ -1,0 +1,62 @@
+within HexLow.Controllers;
+block FLC "Fuzzy logic controller: a Sugeno fuzzy PD per channel plus a clamped integral"
+  extends HexLow.Interfaces.PartialController;
+  parameter Real ezN(unit="m", min=1e-9) = 1 "Altitude error at the edge of the fuzzy universe" annotation(Dialog(group="Altitude"));
+  parameter Real dezN(unit="m/s", min=1e-9) = 1.3 "Vertical speed error at the edge of the fuzzy universe" annotation(Dialog(group="Altitude"));
+  parameter Real azN(unit="m/s2", min=0) = 6 "Vertical acceleration for the consequent 1" annotation(Dialog(group="Altitude"));
+  parameter Real KIz(unit="1/s3", min=0) = 2 "Altitude integral gain (per unit mass)" annotation(Dialog(group="Altitude"));
+  parameter Real eAttN(unit="rad", min=1e-9) = 0.1 "Roll/pitch error at the edge of the fuzzy universe" annotation(Dialog(group="Roll and pitch"));
+  parameter Real deAttN(unit="rad/s", min=1e-9) = 6.5 "Roll/pitch rate error at the edge of the fuzzy universe" annotation(Dialog(group="Roll and pitch"));
+  parameter Real UattN(unit="N.m", min=0) = 8 "Roll/pitch torque for the consequent 1" annotation(Dialog(group="Roll and pitch"));
+  parameter Real KIatt(unit="N.m/(rad.s)", min=0) = 600 "Roll/pitch integral gain" annotation(Dialog(group="Roll and pitch"));
+  parameter Real eYawN(unit="rad", min=1e-9) = 0.1 "Yaw error at the edge of the fuzzy universe" annotation(Dialog(group="Yaw"));
+  parameter Real deYawN(unit="rad/s", min=1e-9) = 4 "Yaw rate error at the edge of the fuzzy universe" annotation(Dialog(group="Yaw"));
+  parameter Real UyawN(unit="N.m", min=0) = 5 "Yaw torque for the consequent 1" annotation(Dialog(group="Yaw"));
+  parameter Real KIyaw(unit="N.m/(rad.s)", min=0) = 300 "Yaw integral gain" annotation(Dialog(group="Yaw"));
+  parameter Real aImax(unit="m/s2", min=0) = 3 "Largest vertical acceleration of the altitude integral" annotation(Dialog(group="Anti-windup"));
+  parameter Real UImax(unit="N.m", min=0) = 8 "Largest torque of an attitude integral" annotation(Dialog(group="Anti-windup"));
+  parameter Real xiZmax(unit="m.s") = aImax/max(KIz, 1e-12) "Clamp of the altitude error integral (derived)";
+  parameter Real xiAttMax(unit="rad.s") = UImax/max(KIatt, 1e-12) "Clamp of the roll and pitch error integrals (derived)";
+  parameter Real xiYawMax(unit="rad.s") = UImax/max(KIyaw, 1e-12) "Clamp of the yaw error integral (derived)";
+
+  HexLow.Controllers.Internal.FuzzyPD fz(eN=ezN, deN=dezN, uN=azN) "Fuzzy PD of the altitude";
+  HexLow.Controllers.Internal.FuzzyPD fphi(eN=eAttN, deN=deAttN, uN=UattN) "Fuzzy PD of the roll";
+  HexLow.Controllers.Internal.FuzzyPD ftheta(eN=eAttN, deN=deAttN, uN=UattN) "Fuzzy PD of the pitch";
+  HexLow.Controllers.Internal.FuzzyPD fpsi(eN=eYawN, deN=deYawN, uN=UyawN) "Fuzzy PD of the yaw";
+  Real xiZ(unit="m.s", start=0, fixed=true) "Integral of the altitude error (clamped)";
+  Real xiPhi(unit="rad.s", start=0, fixed=true) "Integral of the roll error (clamped)";
+  Real xiTheta(unit="rad.s", start=0, fixed=true) "Integral of the pitch error (clamped)";
+  Real xiPsi(unit="rad.s", start=0, fixed=true) "Integral of the yaw error (clamped)";
+equation
+  fz.e = z_e;
+  fz.de = vz_d - vz;
+  fphi.e = phi_e;
+  fphi.de = -phi_dot;
+  ftheta.e = theta_e;
+  ftheta.de = -theta_dot;
+  fpsi.e = psi_e;
+  fpsi.de = -psi_dot;
+  der(xiZ) = noEvent(if (xiZ >= xiZmax and z_e > 0) or (xiZ <= -xiZmax and z_e < 0) then 0 else z_e);
+  der(xiPhi) = noEvent(if (xiPhi >= xiAttMax and phi_e > 0) or (xiPhi <= -xiAttMax and phi_e < 0) then 0 else phi_e);
+  der(xiTheta) = noEvent(if (xiTheta >= xiAttMax and theta_e > 0) or (xiTheta <= -xiAttMax and theta_e < 0) then 0 else theta_e);
+  der(xiPsi) = noEvent(if (xiPsi >= xiYawMax and psi_e > 0) or (xiPsi <= -xiYawMax and psi_e < 0) then 0 else psi_e);
+  U1c = par.m*(par.g + az_d + fz.u + KIz*xiZ)/cosTilt;
+  U2 = fphi.u + KIatt*xiPhi;
+  U3 = ftheta.u + KIatt*xiTheta;
+  U4 = fpsi.u + KIyaw*xiPsi;
+  annotation(Documentation(info="<html>
+<p>Each channel (altitude, roll, pitch, yaw) has a fuzzy PD,
+<code>Internal.FuzzyPD</code> (seven triangular membership functions on the normalised error and
+error rate, a 49-rule table, singleton consequents, weighted-average defuzzification; see its
+documentation for the rule table), plus a clamped integral (stops integrating outwards at its
+limit) that removes the steady error the PD alone would leave.</p>
+<ul>
+<li>U1 = m*(g + az_d + a_fuzzy + KIz*&int;z_e)/(cos(phi) cos(theta)), a_fuzzy in [-azN, azN];</li>
+<li>U2, U3, U4 = torque_fuzzy + KI*&int;e, torque_fuzzy in [-UN, UN].</li>
+</ul>
+<p>Small-signal gains near zero error (slope 0.75 of the rule surface): roll/pitch
+0.75*UattN/eAttN = 60 N.m/rad and 0.75*UattN/deAttN = 0.92 N.m.s/rad, between the PID (20.6)
+and the SMC (400). The scaling factors were chosen so that the roll/pitch loop has a natural
+frequency of about 100 rad/s with damping about 0.8 (see docs/paper-notes.md).</p>
+</html>"));
+end FLC;

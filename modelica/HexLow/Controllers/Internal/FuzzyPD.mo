@@ -1,0 +1,74 @@
+within HexLow.Controllers.Internal;
+block FuzzyPD "Sugeno fuzzy PD: 7 triangular sets on the normalised error and error rate, 49 rules, singleton consequents, weighted-average defuzzification"
+  parameter Real eN(unit="1", min=1e-9) = 1 "Error that maps to the edge of the universe [-1, 1] (units of e)"
+    annotation(Dialog(group="Scaling"));
+  parameter Real deN(unit="1", min=1e-9) = 1 "Error rate that maps to the edge of the universe [-1, 1] (units of de)"
+    annotation(Dialog(group="Scaling"));
+  parameter Real uN(unit="1") = 1 "Output for the normalised consequent 1 (units of u)" annotation(Dialog(group="Scaling"));
+  parameter Real sNB(unit="1") = -1 "Singleton consequent of the output set NB" annotation(Dialog(group="Consequents"));
+  parameter Real sNM(unit="1") = -0.6 "Singleton consequent of the output set NM" annotation(Dialog(group="Consequents"));
+  parameter Real sNS(unit="1") = -0.25 "Singleton consequent of the output set NS" annotation(Dialog(group="Consequents"));
+  parameter Real sZE(unit="1") = 0 "Singleton consequent of the output set ZE" annotation(Dialog(group="Consequents"));
+  parameter Real sPS(unit="1") = 0.25 "Singleton consequent of the output set PS" annotation(Dialog(group="Consequents"));
+  parameter Real sPM(unit="1") = 0.6 "Singleton consequent of the output set PM" annotation(Dialog(group="Consequents"));
+  parameter Real sPB(unit="1") = 1 "Singleton consequent of the output set PB" annotation(Dialog(group="Consequents"));
+  parameter Real R[7,7](each unit="1") = {{sNB, sNB, sNB, sNB, sNM, sNS, sZE},
+      {sNB, sNB, sNB, sNM, sNS, sZE, sPS},
+      {sNB, sNB, sNM, sNS, sZE, sPS, sPM},
+      {sNB, sNM, sNS, sZE, sPS, sPM, sPB},
+      {sNM, sNS, sZE, sPS, sPM, sPB, sPB},
+      {sNS, sZE, sPS, sPM, sPB, sPB, sPB},
+      {sZE, sPS, sPM, sPB, sPB, sPB, sPB}}
+    "Rule table: consequent of rule (E = set i, DE = set j), sets NB NM NS ZE PS PM PB";
+  parameter Real c[7](each unit="1") = {-1, -2/3, -1/3, 0, 1/3, 2/3, 1} "Centres of the seven input sets";
+  parameter Real w(unit="1") = 1/3 "Half-width of every triangular input set";
+
+  input Real e "Error (desired - actual)";
+  input Real de "Error rate";
+  output Real u "Defuzzified output, uN times a value in [-1, 1]";
+
+  Real E(unit="1") "Normalised error, clamped to [-1, 1]";
+  Real DE(unit="1") "Normalised error rate, clamped to [-1, 1]";
+  Real muE[7](each unit="1") "Membership of E in NB ... PB";
+  Real muDE[7](each unit="1") "Membership of DE in NB ... PB";
+  Real row[7](each unit="1") "Rule consequents for each E set, weighted by the DE memberships";
+  Real activation(unit="1") "Total rule activation (sum of all min/product firing strengths)";
+equation
+  assert(eN > 0 and deN > 0, "HexLow.Controllers.Internal.FuzzyPD: eN and deN must be > 0");
+  E = HexLow.Functions.clamp(e/eN, -1, 1);
+  DE = HexLow.Functions.clamp(de/deN, -1, 1);
+  for k in 1:7 loop
+    muE[k] = HexLow.Functions.triangle(E, c[k], w);
+    muDE[k] = HexLow.Functions.triangle(DE, c[k], w);
+  end for;
+  row[1] = R[1,1]*muDE[1] + R[1,2]*muDE[2] + R[1,3]*muDE[3] + R[1,4]*muDE[4] + R[1,5]*muDE[5] + R[1,6]*muDE[6] + R[1,7]*muDE[7];
+  row[2] = R[2,1]*muDE[1] + R[2,2]*muDE[2] + R[2,3]*muDE[3] + R[2,4]*muDE[4] + R[2,5]*muDE[5] + R[2,6]*muDE[6] + R[2,7]*muDE[7];
+  row[3] = R[3,1]*muDE[1] + R[3,2]*muDE[2] + R[3,3]*muDE[3] + R[3,4]*muDE[4] + R[3,5]*muDE[5] + R[3,6]*muDE[6] + R[3,7]*muDE[7];
+  row[4] = R[4,1]*muDE[1] + R[4,2]*muDE[2] + R[4,3]*muDE[3] + R[4,4]*muDE[4] + R[4,5]*muDE[5] + R[4,6]*muDE[6] + R[4,7]*muDE[7];
+  row[5] = R[5,1]*muDE[1] + R[5,2]*muDE[2] + R[5,3]*muDE[3] + R[5,4]*muDE[4] + R[5,5]*muDE[5] + R[5,6]*muDE[6] + R[5,7]*muDE[7];
+  row[6] = R[6,1]*muDE[1] + R[6,2]*muDE[2] + R[6,3]*muDE[3] + R[6,4]*muDE[4] + R[6,5]*muDE[5] + R[6,6]*muDE[6] + R[6,7]*muDE[7];
+  row[7] = R[7,1]*muDE[1] + R[7,2]*muDE[2] + R[7,3]*muDE[3] + R[7,4]*muDE[4] + R[7,5]*muDE[5] + R[7,6]*muDE[6] + R[7,7]*muDE[7];
+  activation = (muE[1] + muE[2] + muE[3] + muE[4] + muE[5] + muE[6] + muE[7])*(muDE[1] + muDE[2] + muDE[3] + muDE[4] + muDE[5] + muDE[6] + muDE[7]);
+  u = uN*(muE[1]*row[1] + muE[2]*row[2] + muE[3]*row[3] + muE[4]*row[4] + muE[5]*row[5] + muE[6]*row[6] + muE[7]*row[7])/max(activation, 1e-12);
+  annotation(Documentation(info="<html>
+<p><b>Fuzzification.</b> E = e/eN and DE = de/deN are clamped to the universe [-1, 1] and
+fuzzified by seven triangular sets NB, NM, NS, ZE, PS, PM, PB with centres -1, -2/3, ..., 1 and
+half-width 1/3 (a strong partition: memberships sum to 1; the outer sets act as shoulders
+because of the clamping).</p>
+<p><b>Rule base</b> (49 rules, &quot;if E is A_i and DE is B_j then u is C_ij&quot;; rows E, columns DE):</p>
+<table border=\"1\"><tr><th>E \\ DE</th><th>NB</th><th>NM</th><th>NS</th><th>ZE</th><th>PS</th><th>PM</th><th>PB</th></tr>
+<tr><td>NB</td><td>NB</td><td>NB</td><td>NB</td><td>NB</td><td>NM</td><td>NS</td><td>ZE</td></tr>
+<tr><td>NM</td><td>NB</td><td>NB</td><td>NB</td><td>NM</td><td>NS</td><td>ZE</td><td>PS</td></tr>
+<tr><td>NS</td><td>NB</td><td>NB</td><td>NM</td><td>NS</td><td>ZE</td><td>PS</td><td>PM</td></tr>
+<tr><td>ZE</td><td>NB</td><td>NM</td><td>NS</td><td>ZE</td><td>PS</td><td>PM</td><td>PB</td></tr>
+<tr><td>PS</td><td>NM</td><td>NS</td><td>ZE</td><td>PS</td><td>PM</td><td>PB</td><td>PB</td></tr>
+<tr><td>PM</td><td>NS</td><td>ZE</td><td>PS</td><td>PM</td><td>PB</td><td>PB</td><td>PB</td></tr>
+<tr><td>PB</td><td>ZE</td><td>PS</td><td>PM</td><td>PB</td><td>PB</td><td>PB</td><td>PB</td></tr>
+</table>
+<p><b>Inference and defuzzification.</b> Product t-norm for &quot;and&quot;, singleton consequents
+C = (NB -1, NM -0.6, NS -0.25, ZE 0, PS 0.25, PM 0.6, PB 1), weighted average
+u = uN*sum(mu_i(E) mu_j(DE) C_ij)/sum(mu_i(E) mu_j(DE)) (zero-order Sugeno). The consequents
+are spaced more closely near ZE, so the controller is gentler near zero error (slope 0.75 per
+unit of E + DE) and steeper far from it, and it saturates at uN.</p>
+</html>"));
+end FuzzyPD;

@@ -1,0 +1,67 @@
+within HexLow.Controllers;
+block PID "PID altitude and attitude controller with clamped integrators (anti-windup) and output limits"
+  extends HexLow.Interfaces.PartialController;
+  parameter Real pz(unit="rad/s", min=0) = 4 "Triple closed-loop pole of the altitude loop (K_P = 3p^2, K_I = p^3, K_D = 3p)"
+    annotation(Dialog(group="Gains"));
+  parameter Real pAtt(unit="rad/s", min=0) = 35 "Triple closed-loop pole of the roll and pitch loops"
+    annotation(Dialog(group="Gains"));
+  parameter Real pYaw(unit="rad/s", min=0) = 20 "Triple closed-loop pole of the yaw loop"
+    annotation(Dialog(group="Gains"));
+  parameter Real KPz(unit="1/s2") = 3*pz^2 "Altitude proportional gain (per unit mass)" annotation(Dialog(group="Gains"));
+  parameter Real KIz(unit="1/s3") = pz^3 "Altitude integral gain (per unit mass)" annotation(Dialog(group="Gains"));
+  parameter Real KDz(unit="1/s") = 3*pz "Altitude derivative gain (per unit mass)" annotation(Dialog(group="Gains"));
+  parameter Real KPatt(unit="1/s2") = 3*pAtt^2 "Roll/pitch proportional gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  parameter Real KIatt(unit="1/s3") = pAtt^3 "Roll/pitch integral gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  parameter Real KDatt(unit="1/s") = 3*pAtt "Roll/pitch derivative gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  parameter Real KPyaw(unit="1/s2") = 3*pYaw^2 "Yaw proportional gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  parameter Real KIyaw(unit="1/s3") = pYaw^3 "Yaw integral gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  parameter Real KDyaw(unit="1/s") = 3*pYaw "Yaw derivative gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  parameter Real aImax(unit="m/s2", min=0) = 3 "Largest vertical acceleration the altitude integrator may contribute"
+    annotation(Dialog(group="Anti-windup"));
+  parameter Real UImax(unit="N.m", min=0) = 8 "Largest torque an attitude integrator may contribute"
+    annotation(Dialog(group="Anti-windup"));
+  parameter Real U1max(unit="N", min=0) = 120 "Largest thrust command" annotation(Dialog(group="Output limits"));
+  parameter Real Umax(unit="N.m", min=0) = 15 "Largest roll and pitch torque command" annotation(Dialog(group="Output limits"));
+  parameter Real U4max(unit="N.m", min=0) = 8 "Largest yaw torque command" annotation(Dialog(group="Output limits"));
+  parameter Real xiZmax(unit="m.s") = aImax/max(KIz, 1e-12) "Clamp of the altitude error integral (derived)";
+  parameter Real xiPhiMax(unit="rad.s") = UImax/max(par.Ix*KIatt, 1e-12) "Clamp of the roll error integral (derived)";
+  parameter Real xiThetaMax(unit="rad.s") = UImax/max(par.Iy*KIatt, 1e-12) "Clamp of the pitch error integral (derived)";
+  parameter Real xiPsiMax(unit="rad.s") = UImax/max(par.Iz*KIyaw, 1e-12) "Clamp of the yaw error integral (derived)";
+
+  Real xiZ(unit="m.s", start=0, fixed=true) "Integral of the altitude error (clamped)";
+  Real xiPhi(unit="rad.s", start=0, fixed=true) "Integral of the roll error (clamped)";
+  Real xiTheta(unit="rad.s", start=0, fixed=true) "Integral of the pitch error (clamped)";
+  Real xiPsi(unit="rad.s", start=0, fixed=true) "Integral of the yaw error (clamped)";
+  Real azCmd(unit="m/s2") "Vertical acceleration asked of the thrust";
+  Real U2c(unit="N.m") "Roll torque before the output limit";
+  Real U3c(unit="N.m") "Pitch torque before the output limit";
+  Real U4c(unit="N.m") "Yaw torque before the output limit";
+equation
+  assert(U1max > 0 and Umax > 0 and U4max > 0, "HexLow.Controllers.PID: output limits must be positive");
+  assert(aImax >= 0 and UImax >= 0, "HexLow.Controllers.PID: integrator limits must not be negative");
+  // clamped integrators: stop integrating outwards at the limit
+  der(xiZ) = noEvent(if (xiZ >= xiZmax and z_e > 0) or (xiZ <= -xiZmax and z_e < 0) then 0 else z_e);
+  der(xiPhi) = noEvent(if (xiPhi >= xiPhiMax and phi_e > 0) or (xiPhi <= -xiPhiMax and phi_e < 0) then 0 else phi_e);
+  der(xiTheta) = noEvent(if (xiTheta >= xiThetaMax and theta_e > 0) or (xiTheta <= -xiThetaMax and theta_e < 0) then 0 else theta_e);
+  der(xiPsi) = noEvent(if (xiPsi >= xiPsiMax and psi_e > 0) or (xiPsi <= -xiPsiMax and psi_e < 0) then 0 else psi_e);
+  // derivative on the measurement (the desired rates are taken as zero): no derivative kick
+  azCmd = az_d + KPz*z_e + KIz*xiZ + KDz*(vz_d - vz);
+  U1c = min(par.m*(par.g + azCmd)/cosTilt, U1max);
+  U2c = par.Ix*(KPatt*phi_e + KIatt*xiPhi - KDatt*phi_dot);
+  U3c = par.Iy*(KPatt*theta_e + KIatt*xiTheta - KDatt*theta_dot);
+  U4c = par.Iz*(KPyaw*psi_e + KIyaw*xiPsi - KDyaw*psi_dot);
+  U2 = min(max(U2c, -Umax), Umax);
+  U3 = min(max(U3c, -Umax), Umax);
+  U4 = min(max(U4c, -U4max), U4max);
+  annotation(Documentation(info="<html>
+<p>Per axis U = I*(K_P e + K_I &int;e + K_D de) (roll, pitch, yaw, with the inertia of the axis)
+and U1 = m*(g + az_d + K_P z_e + K_I &int;z_e + K_D dz_e)/(cos(phi) cos(theta)). The gains
+place a triple closed-loop pole at p: K_P = 3p^2, K_D = 3p, K_I = p^3 (altitude p = 4 rad/s,
+roll/pitch 35 rad/s, yaw 20 rad/s). The roll/pitch proportional gain is then
+Ix*3p^2 = 20.6 N.m/rad, against the SMC's 400 N.m/rad inside its boundary layer.</p>
+<p><b>Anti-windup</b>: each integrator is clamped; at its limit it stops integrating errors that
+would drive it further out (conditional integration). The limits are given as the largest
+contribution of the integral term (aImax, UImax). <b>Output limits</b>: U1 &le; U1max (and
+&ge; 0 by the interface), |U2|, |U3| &le; Umax, |U4| &le; U4max.</p>
+</html>"));
+end PID;

@@ -1,0 +1,89 @@
+within HexLow.Controllers;
+block SMC "Sliding-mode controllers PL-SMC (eq 15-20) and AL-SMC (eq 25-29), sign-corrected, with the boundary layer of eq (19)"
+  extends HexLow.Interfaces.PartialController;
+  parameter Real k1z(unit="1/s", min=0) = 2 "PL-SMC surface gain k1 on z_e (sigma_z = k1z*z_e + k2z*dz_e)"
+    annotation(Dialog(group="PL-SMC (altitude)"));
+  parameter Real k2z(unit="1", min=1e-6) = 1 "PL-SMC surface gain k2 on dz_e" annotation(Dialog(group="PL-SMC (altitude)"));
+  parameter Real lambdaz(unit="N", min=0) = 10 "PL-SMC switching gain lambda_z (> largest |d_z|)"
+    annotation(Dialog(group="PL-SMC (altitude)"));
+  parameter Real deltaz(unit="m/s", min=1e-9) = 0.05 "PL-SMC boundary-layer width delta_z"
+    annotation(Dialog(group="PL-SMC (altitude)"));
+  parameter Real k1phi(unit="1/s", min=0) = 4 "AL-SMC surface gain k1 for roll" annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real k1theta(unit="1/s", min=0) = 4 "AL-SMC surface gain k1 for pitch" annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real k1psi(unit="1/s", min=0) = 4 "AL-SMC surface gain k1 for yaw" annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real k2phi(unit="1", min=1e-6) = 1 "AL-SMC surface gain k2 for roll" annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real k2theta(unit="1", min=1e-6) = 1 "AL-SMC surface gain k2 for pitch" annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real k2psi(unit="1", min=1e-6) = 1 "AL-SMC surface gain k2 for yaw" annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real lambdaphi(unit="N.m", min=0) = 10 "AL-SMC switching gain for roll (> largest |d_phi|)"
+    annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real lambdatheta(unit="N.m", min=0) = 10 "AL-SMC switching gain for pitch (> largest |d_theta|)"
+    annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real lambdapsi(unit="N.m", min=0) = 10 "AL-SMC switching gain for yaw (> largest |d_psi|)"
+    annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real deltaphi(unit="rad/s", min=1e-9) = 0.1 "AL-SMC boundary-layer width for roll"
+    annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real deltatheta(unit="rad/s", min=1e-9) = 0.1 "AL-SMC boundary-layer width for pitch"
+    annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real deltapsi(unit="rad/s", min=1e-9) = 0.1 "AL-SMC boundary-layer width for yaw"
+    annotation(Dialog(group="AL-SMC (attitude)"));
+
+  Real dz_e(unit="m/s") "Vertical velocity error vz_d - vz";
+  Real dphi_e(unit="rad/s") "Roll rate error (desired rate 0)";
+  Real dtheta_e(unit="rad/s") "Pitch rate error (desired rate 0)";
+  Real dpsi_e(unit="rad/s") "Yaw rate error (desired rate 0)";
+  Real sigma_z(unit="m/s") "Altitude sliding variable (eq 15)";
+  Real sigma_phi(unit="rad/s") "Roll sliding variable (eq 25)";
+  Real sigma_theta(unit="rad/s") "Pitch sliding variable (eq 25)";
+  Real sigma_psi(unit="rad/s") "Yaw sliding variable (eq 25)";
+  Real v[3](each unit="rad/s2") "Equivalent Euler-angle acceleration (k1/k2)*deta_e";
+  Real U1eq(unit="N") "Equivalent thrust (eq 16, sign-corrected)";
+  Real Ueq[3](each unit="N.m") "Equivalent torques I*W*v (eq 26, sign-corrected, A_eta^-1 = I*W)";
+equation
+  assert(deltaz > 0 and deltaphi > 0 and deltatheta > 0 and deltapsi > 0,
+    "HexLow.Controllers.SMC: every boundary-layer width delta must be > 0");
+  dz_e = vz_d - vz;
+  dphi_e = -phi_dot;
+  dtheta_e = -theta_dot;
+  dpsi_e = -psi_dot;
+  sigma_z = k1z*z_e + k2z*dz_e;
+  sigma_phi = k1phi*phi_e + k2phi*dphi_e;
+  sigma_theta = k1theta*theta_e + k2theta*dtheta_e;
+  sigma_psi = k1psi*psi_e + k2psi*dpsi_e;
+
+  // PL-SMC: U1 = m/(cos(phi) cos(theta))*(g + az_d + (k1/k2)*dz_e) + lambda*sat(sigma_z)
+  U1eq = par.m/cosTilt*(par.g + az_d + k1z/k2z*dz_e);
+  U1c = U1eq + lambdaz*HexLow.Functions.sat(sigma_z, deltaz);
+
+  // AL-SMC: U_eta = I*W*(ddeta_d + (k1/k2)*deta_e) + lambda*sat(sigma_eta), ddeta_d = 0
+  v[1] = k1phi/k2phi*dphi_e;
+  v[2] = k1theta/k2theta*dtheta_e;
+  v[3] = k1psi/k2psi*dpsi_e;
+  Ueq[1] = par.Ix*(v[1] - sin(theta)*v[3]);
+  Ueq[2] = par.Iy*(cos(phi)*v[2] + sin(phi)*cos(theta)*v[3]);
+  Ueq[3] = par.Iz*(-sin(phi)*v[2] + cos(phi)*cos(theta)*v[3]);
+  U2 = Ueq[1] + lambdaphi*HexLow.Functions.sat(sigma_phi, deltaphi);
+  U3 = Ueq[2] + lambdatheta*HexLow.Functions.sat(sigma_theta, deltatheta);
+  U4 = Ueq[3] + lambdapsi*HexLow.Functions.sat(sigma_psi, deltapsi);
+  annotation(Documentation(info="<html>
+<p>With errors e = desired - actual (eq 7) the printed laws (20) and (29) reduce thrust and torque
+when the vehicle lags its target, which is unstable; they equal the forms below when the errors
+are taken as actual - desired and the desired accelerations are zero. Implemented:</p>
+<ul>
+<li>PL-SMC: sigma_z = k1z*z_e + k2z*dz_e (15),
+U1 = m/(cos(phi) cos(theta))*(g + az_d + (k1z/k2z)*dz_e) + lambdaz*sat(sigma_z) (16, 18, 20);</li>
+<li>AL-SMC: sigma = k1*eta_e + k2*deta_e per axis (25),
+U_eta = I*W*((k1/k2)*deta_e) + lambda*sat(sigma) (26, 28, 29), element-wise sat (19).
+A_eta of eq (6) is taken as W^-1*I^-1 (the printed matrix times I cannot be right
+dimensionally), so A_eta^-1 = I*W with W the map from Euler rates to body rates.</li>
+</ul>
+<p>The Euler-angle rates are the AVC outputs of the plant; the desired Euler rates and
+accelerations are taken as zero (the ACM gives no derivatives). The vertical feed-forward
+vz_d, az_d is used when connected. Near the surface the law is linear with gains
+lambda*k1/delta and lambda*k2/delta; with the defaults (k1 = 4, k2 = 1, lambda = 10 N.m,
+delta = 0.1 rad/s) that is 400 N.m/rad and 100 N.m.s/rad in roll, which puts a closed-loop pole
+at lambda*k2/(delta*Ix) = 17 860 1/s: a co-simulation with the controller held between
+communication points needs a macro step below about 1e-4 s.</p>
+<p>Theorems 1 and 2: with the boundary layer the error converges to a band of about
+delta*d_max/(lambda*k1), not to zero.</p>
+</html>"));
+end SMC;

@@ -1,0 +1,57 @@
+within HexLow.Interfaces;
+partial block PartialController "Altitude and attitude tracking controller: (z_d, eta_d, measurements) -> (U1, U2, U3, U4)"
+  parameter HexLow.Parameters.Table1 par "Vehicle parameters (Table 1)" annotation(Dialog(group="Vehicle"));
+  parameter Real zLand(unit="m", min=0) = 0.02
+    "Thrust is cut when z_d and z are both below this height and the sink rate is small"
+    annotation(Dialog(group="Landing"));
+  parameter Real vLand(unit="m/s", min=0) = 0.3
+    "Largest |vz| at which the vehicle counts as landed" annotation(Dialog(group="Landing"));
+  parameter Real cosTiltMin(unit="1", min=0.1, max=1) = 0.5
+    "Lower bound on cos(phi)*cos(theta) in the thrust tilt compensation" annotation(Dialog(group="Limits"));
+
+  input Real z_d(unit="m", start=0) "Desired altitude (positive up)";
+  input Real phi_d(unit="rad", start=0) "Desired roll angle";
+  input Real theta_d(unit="rad", start=0) "Desired pitch angle";
+  input Real psi_d(unit="rad", start=0) "Desired yaw angle";
+  input Real vz_d(unit="m/s", start=0) "Desired vertical velocity (feed-forward, 0 if unknown)";
+  input Real az_d(unit="m/s2", start=0) "Desired vertical acceleration (feed-forward, 0 if unknown)";
+  input Real z(unit="m", start=0) "Measured altitude";
+  input Real vz(unit="m/s", start=0) "Measured vertical velocity";
+  input Real phi(unit="rad", start=0) "Measured roll angle";
+  input Real theta(unit="rad", start=0) "Measured pitch angle";
+  input Real psi(unit="rad", start=0) "Measured yaw angle";
+  input Real phi_dot(unit="rad/s", start=0) "Measured roll rate (Euler-angle rate, AVC)";
+  input Real theta_dot(unit="rad/s", start=0) "Measured pitch rate (Euler-angle rate, AVC)";
+  input Real psi_dot(unit="rad/s", start=0) "Measured yaw rate (Euler-angle rate, AVC)";
+
+  output Real U1(unit="N") "Total thrust command";
+  output Real U2(unit="N.m") "Roll torque command";
+  output Real U3(unit="N.m") "Pitch torque command";
+  output Real U4(unit="N.m") "Yaw torque command";
+  output Boolean landed "= true, if the vehicle is on the ground with a ground target, so that thrust is cut";
+
+  Real U1c(unit="N") "Thrust demanded by the control law, before the landing cut";
+  Real z_e(unit="m") "Altitude error z_d - z";
+  Real phi_e(unit="rad") "Roll error phi_d - phi";
+  Real theta_e(unit="rad") "Pitch error theta_d - theta";
+  Real psi_e(unit="rad") "Yaw error psi_d - psi, wrapped to (-pi, pi]";
+  Real cosTilt(unit="1") "cos(phi)*cos(theta), bounded below by cosTiltMin";
+equation
+  z_e = z_d - z;
+  phi_e = phi_d - phi;
+  theta_e = theta_d - theta;
+  psi_e = HexLow.Functions.wrapAngle(psi_d - psi);
+  cosTilt = max(cos(phi)*cos(theta), cosTiltMin);
+  landed = noEvent(if z_d <= zLand and z <= zLand and abs(vz) <= vLand then true else false);
+  U1 = noEvent(if landed then 0 else max(U1c, 0));
+  annotation(Documentation(info="<html>
+<p>The common interface of <code>SMC</code>, <code>PID</code> and <code>FLC</code>: any of them can
+sit in the controller slot of a closed loop or be exported as the controller FMU.</p>
+<p>A concrete controller computes <code>U1c</code>, <code>U2</code>, <code>U3</code>,
+<code>U4</code>. This partial block forms the errors (desired - actual, eq 7; the yaw error is
+wrapped) and applies the landing cut: when the desired and the measured altitude are both below
+<code>zLand</code> and |vz| &le; <code>vLand</code>, thrust is zero (the vehicle stands on its
+landing gear); otherwise U1 = max(U1c, 0), since rotors cannot pull downwards.
+<code>vz_d</code> and <code>az_d</code> are feed-forward inputs that default to 0.</p>
+</html>"));
+end PartialController;

@@ -1,0 +1,176 @@
+within HexLow.Planner;
+block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-13): reference and measurements -> z_d, eta_d"
+  parameter HexLow.Parameters.Table1 par "Vehicle parameters (Table 1; uses m, g, z_cg)" annotation(Dialog(group="Vehicle"));
+  parameter Boolean useATCGP = true "= true, if ATCGP zeroes the desired attitude while z <= z_cg"
+    annotation(Dialog(group="Planners"));
+  parameter Boolean useALCGP = true "= true, if ALCGP raises the desired altitude near the ground"
+    annotation(Dialog(group="Planners"));
+  parameter Boolean atcgpZeroesYaw = true
+    "= true, if ATCGP also zeroes the desired yaw (eq 11'), = false to zero roll and pitch only"
+    annotation(Dialog(group="Planners"));
+  parameter Real Kp(unit="1/s2", min=0) = 1.0 "Proportional gain of the horizontal position loop"
+    annotation(Dialog(group="Position loop"));
+  parameter Real Kd(unit="1/s", min=0) = 1.8 "Derivative (velocity) gain of the horizontal position loop"
+    annotation(Dialog(group="Position loop"));
+  parameter Real tiltMax(unit="rad", min=0, max=1.5) = 0.6
+    "Largest tilt the position loop may ask for (horizontal acceleration <= g*tan(tiltMax))"
+    annotation(Dialog(group="Position loop"));
+  parameter Real U1minFraction(unit="1", min=0.05, max=2) = 1
+    "The ACM divides by max(U1, U1minFraction*m*g) (1: never by less than the hover thrust)" annotation(Dialog(group="ACM"));
+  parameter Real k_z(unit="m/rad", min=0) = 60
+    "Altitude compensation coefficient k_z of eq (12) (60 = dhMax/eLim: any deviation that fires gives dhMax)"
+    annotation(Dialog(group="ALCGP"));
+  parameter Real dhMax(unit="m", min=0) = 3 "Largest altitude compensation Delta_h" annotation(Dialog(group="ALCGP"));
+  parameter Real eLim(unit="rad", min=0) = 0.05
+    "ALCGP fires when ||(phi_acm - phi, theta_acm - theta)|| exceeds this limit" annotation(Dialog(group="ALCGP"));
+  parameter Real vDescend(unit="m/s", min=0) = 0.05
+    "ALCGP fires only while descending faster than this (never during climb-out)" annotation(Dialog(group="ALCGP"));
+  parameter Real rReach(unit="m", min=0) = 0.3
+    "ALCGP releases Delta_h when the horizontal distance to the reference is below this" annotation(Dialog(group="ALCGP"));
+  parameter Real dhLatch(unit="m", min=0) = 1e-3
+    "Once Delta_h exceeds this, ALCGP keeps firing until Delta_h reaches its target" annotation(Dialog(group="ALCGP"));
+  parameter Real vReach(unit="m/s", min=0) = 0.2
+    "The target counts as reached when the horizontal speeds of the reference and of the vehicle are below this"
+    annotation(Dialog(group="ALCGP"));
+  parameter Real zRearm(unit="m", min=0) = 0.5
+    "ALCGP is re-armed after a release once Delta_h has decayed and z > z_cg + zRearm" annotation(Dialog(group="ALCGP"));
+  parameter Real tauLatch(unit="s", min=1e-4) = 0.02 "Time constant of the release latch" annotation(Dialog(group="ALCGP"));
+  parameter Real tauRise(unit="s", min=1e-3) = 0.05 "Time constant with which Delta_h is set while firing"
+    annotation(Dialog(group="ALCGP"));
+  parameter Real tauRelease(unit="s", min=1e-3) = 2 "Time constant with which Delta_h decays after release"
+    annotation(Dialog(group="ALCGP"));
+
+  input Real x_ref(unit="m", start=0) "Reference x position";
+  input Real y_ref(unit="m", start=0) "Reference y position";
+  input Real z_ref(unit="m", start=0) "Reference altitude";
+  input Real psi_ref(unit="rad", start=0) "Reference yaw";
+  input Real vx_ref(unit="m/s", start=0) "Reference velocity along x (0 if unknown)";
+  input Real vy_ref(unit="m/s", start=0) "Reference velocity along y (0 if unknown)";
+  input Real vz_ref(unit="m/s", start=0) "Reference vertical velocity (0 if unknown)";
+  input Real ax_ref(unit="m/s2", start=0) "Reference acceleration along x (0 if unknown)";
+  input Real ay_ref(unit="m/s2", start=0) "Reference acceleration along y (0 if unknown)";
+  input Real az_ref(unit="m/s2", start=0) "Reference vertical acceleration (0 if unknown)";
+  input Real x(unit="m", start=0) "Measured x position";
+  input Real y(unit="m", start=0) "Measured y position";
+  input Real z(unit="m", start=0) "Measured altitude";
+  input Real vx(unit="m/s", start=0) "Measured velocity along x";
+  input Real vy(unit="m/s", start=0) "Measured velocity along y";
+  input Real vz(unit="m/s", start=0) "Measured vertical velocity";
+  input Real phi(unit="rad", start=0) "Measured roll angle";
+  input Real theta(unit="rad", start=0) "Measured pitch angle";
+  input Real psi(unit="rad", start=0) "Measured yaw angle";
+  input Real U1(unit="N", start=51.012) "Thrust from the controller (used by the ACM, eq 22)";
+  input Real phi_mis(unit="rad", start=0) "Misoperation added to the roll command before the CG planners";
+  input Real theta_mis(unit="rad", start=0) "Misoperation added to the pitch command before the CG planners";
+
+  output Real z_d(unit="m") "Desired altitude z_ref + Delta_h (eq 13)";
+  output Real phi_d(unit="rad") "Desired roll after ATCGP";
+  output Real theta_d(unit="rad") "Desired pitch after ATCGP";
+  output Real psi_d(unit="rad") "Desired yaw after ATCGP";
+  output Real c_z(unit="1") "Near-ground indicator of eq (11): 1 if z <= z_cg, else 0";
+  output Real vz_d(unit="m/s") "Desired vertical velocity (reference feed-forward)";
+  output Real az_d(unit="m/s2") "Desired vertical acceleration (reference feed-forward)";
+  output Real phi_acm(unit="rad") "Roll demand of the ACM plus misoperation, before ATCGP";
+  output Real theta_acm(unit="rad") "Pitch demand of the ACM plus misoperation, before ATCGP";
+  output Real psi_acm(unit="rad") "Yaw demand before ATCGP (eq 23: the reference yaw)";
+  output Real dh(unit="m", start=0, fixed=true) "Altitude compensation Delta_h of ALCGP (latched state)";
+  output Boolean alcgpFiring "= true, if ALCGP is setting Delta_h";
+  output Boolean alcgpReleased "= true, if the target has been reached, so that Delta_h decays and ALCGP cannot fire";
+  Real released(unit="1", start=0, fixed=true)
+    "Release latch in [0, 1]: set when the target is reached, reset once Delta_h has decayed and the vehicle is above z_cg + zRearm";
+
+  Real ax_c(unit="m/s2") "Commanded acceleration along x before the tilt limit";
+  Real ay_c(unit="m/s2") "Commanded acceleration along y before the tilt limit";
+  Real aScale(unit="1") "Scale factor of the tilt limit, in (0, 1]";
+  Real ax(unit="m/s2") "Commanded acceleration along x";
+  Real ay(unit="m/s2") "Commanded acceleration along y";
+  Real U1a(unit="N") "Thrust used by the ACM, max(U1, U1minFraction*m*g)";
+  Real phiAcmRaw(unit="rad") "Roll from eq (22)";
+  Real thetaAcmRaw(unit="rad") "Pitch from eq (22)";
+  Real eNorm(unit="rad") "||e_eta-phi-theta||: norm of the roll and pitch deviation from the ACM demand";
+  Real dhTarget(unit="m") "min(k_z*max(||e||, eLim), dhMax) of eq (12)";
+  Boolean alcgpTrigger "= true, if the vehicle is below z_cg, descending, and the ACM demand is not met";
+  Real rHor(unit="m") "Horizontal distance to the reference position";
+  Real vRef(unit="m/s") "Horizontal speed of the reference";
+  Real vHor(unit="m/s") "Horizontal speed of the vehicle";
+equation
+  // outer position loop: a = a_ref + Kp*(p_ref - p) + Kd*(v_ref - v), tilt limited
+  ax_c = ax_ref + Kp*(x_ref - x) + Kd*(vx_ref - vx);
+  ay_c = ay_ref + Kp*(y_ref - y) + Kd*(vy_ref - vy);
+  aScale = min(1, par.g*tan(tiltMax)/max(sqrt(ax_c^2 + ay_c^2), 1e-9));
+  ax = aScale*ax_c;
+  ay = aScale*ay_c;
+
+  // ACM (eq 22, 23), asin arguments clamped to [-1, 1]
+  U1a = max(U1, U1minFraction*par.m*par.g);
+  phiAcmRaw = asin(HexLow.Functions.clamp(par.m*(ax*sin(psi) - ay*cos(psi))/U1a, -1, 1));
+  thetaAcmRaw = asin(HexLow.Functions.clamp(par.m*(ax*cos(psi) + ay*sin(psi))/(U1a*cos(phiAcmRaw)), -1, 1));
+  phi_acm = phiAcmRaw + phi_mis;
+  theta_acm = thetaAcmRaw + theta_mis;
+  psi_acm = psi_ref;
+
+  // ATCGP (eq 11) with c_z = 1 iff z <= z_cg (sign(0) would give 1/2)
+  c_z = noEvent(if z <= par.z_cg then 1 else 0);
+  phi_d = if useATCGP then phi_acm*(1 - c_z) else phi_acm;
+  theta_d = if useATCGP then theta_acm*(1 - c_z) else theta_acm;
+  psi_d = if useATCGP and atcgpZeroesYaw then psi_acm*(1 - c_z) else psi_acm;
+
+  // ALCGP (eq 12, 13): fire once on the way down, hold, release at the target
+  eNorm = sqrt((phi_acm - phi)^2 + (theta_acm - theta)^2);
+  dhTarget = min(k_z*max(eNorm, eLim), dhMax);
+  rHor = sqrt((x_ref - x)^2 + (y_ref - y)^2);
+  vRef = sqrt(vx_ref^2 + vy_ref^2);
+  vHor = sqrt(vx^2 + vy^2);
+  alcgpTrigger = noEvent(if z <= par.z_cg and vz < -vDescend and eNorm > eLim then true else false);
+  der(released) = noEvent(if rHor < rReach and vRef < vReach and vHor < vReach and dh > dhLatch then (1 - released)/tauLatch
+    elseif z > par.z_cg + zRearm and dh <= dhLatch then -released/tauLatch else 0);
+  alcgpReleased = noEvent(if released > 0.5 then true else false);
+  alcgpFiring = noEvent(if useALCGP and dh < dhTarget and not alcgpReleased
+    and (alcgpTrigger or dh > dhLatch) then true else false);
+  der(dh) = noEvent(if alcgpFiring then (dhTarget - dh)/tauRise
+    elseif alcgpReleased then -dh/tauRelease else 0);
+  z_d = z_ref + dh;
+  vz_d = vz_ref;
+  az_d = az_ref;
+  annotation(Documentation(info="<html>
+<h4>Position loop (not in the paper)</h4>
+<p>The ACM needs the accelerations the vehicle should have; they come from a PD loop on the
+horizontal position with the reference's feed-forward,
+a = a_ref + Kp*(p_ref - p) + Kd*(v_ref - v), scaled down to |a| &le; g*tan(tiltMax).</p>
+<h4>ACM (eq 22, 23)</h4>
+<p>phi = asin(m*(a_x sin(psi) - a_y cos(psi))/U1), theta = asin(m*(a_x cos(psi) + a_y sin(psi))/(U1 cos(phi)))
+with the measured yaw and the thrust U1 of the controller, bounded below by
+U1minFraction*m*g (default: the hover thrust) so that the resting vehicle, U1 = 0, does not ask
+for 90 degrees; both
+arguments are clamped to [-1, 1]. The yaw demand is the reference yaw (eq 23).
+The misoperation inputs <code>phi_mis</code>, <code>theta_mis</code> (an operator's stick input)
+are added here, before the CG planners, so that ATCGP can block them.</p>
+<h4>ATCGP (eq 11)</h4>
+<p>c_z = 1 if z &le; z_cg, else 0 (eq 11 would give 1/2 at z = z_cg); then eta_d' = eta_d*(1 - c_z).
+As in eq (11') and Case 1 (yaw 10 degrees reset to 0), all three angles are zeroed; set
+<code>atcgpZeroesYaw = false</code> to zero roll and pitch only, as the text says.
+With <code>useATCGP = false</code> the ACM demand passes unchanged; c_z is output either way.</p>
+<h4>ALCGP (eq 12, 13)</h4>
+<p>A static offset z_d + c_z*Delta_h would drop back as soon as z &gt; z_cg and chatter about
+z_cg; as printed, repeated application would integrate. Here Delta_h is a continuous state
+that acts as a latch without events:</p>
+<ul>
+<li><b>fire</b> when the vehicle is below z_cg, descending (vz &lt; -vDescend, so never during
+climb-out) and the roll/pitch demand of the ACM is not met, ||e|| &gt; eLim (the trigger), and
+keep firing once Delta_h &gt; dhLatch (whatever z does meanwhile), until Delta_h reaches its target:
+d(Delta_h)/dt = (min(k_z*max(||e||, eLim), dhMax) - Delta_h)/tauRise. The default
+k_z = dhMax/eLim makes every firing give the full dhMax (+3 m, as in Case 2);</li>
+<li><b>hold</b> otherwise: d(Delta_h)/dt = 0, so Delta_h keeps its value after z has risen above z_cg;</li>
+<li><b>release</b> once the target is reached: the reference has arrived (horizontal speed
+below vReach), the vehicle is within rReach of it and has stopped (horizontal speed below
+vReach; below z_cg ATCGP would not let it brake). A second
+state, the latch <code>released</code>, remembers this (set with tauLatch while the target is
+reached and Delta_h &gt; dhLatch; reset only once Delta_h has decayed and the vehicle is above
+z_cg + zRearm), so that a horizontal drift during the vertical descent that follows cannot
+fire ALCGP again:
+d(Delta_h)/dt = -Delta_h/tauRelease.</li>
+</ul>
+<p>z_d = z_ref + Delta_h. The jump of Delta_h is not fed forward to vz_d (it would ask for
+tens of m/s); vz_d and az_d are the reference's.</p>
+</html>"));
+end CGPlanner;

@@ -1,0 +1,64 @@
+within HexLow.Plant;
+block Allocation "Control allocation U -> squared rotor speeds through the pseudo-inverse of the mixer K (eq 2), with rotor limits"
+  parameter HexLow.Parameters.Table1 par "Vehicle parameters (Table 1)" annotation(Dialog(group="Vehicle"));
+  parameter Boolean limitRotors = true
+    "= true, if the squared rotor speeds are limited to [omegaMin^2, omegaMax^2] (no negative thrust)"
+    annotation(Dialog(group="Rotor limits"));
+  parameter Real omegaMin(unit="rad/s", min=0) = 0 "Smallest rotor speed" annotation(Dialog(group="Rotor limits"));
+  parameter Real omegaMax(unit="rad/s", min=0) = 450
+    "Largest rotor speed (450 rad/s: 22.8 N per rotor, 2.7 times the hover thrust)"
+    annotation(Dialog(group="Rotor limits"));
+  parameter Real M[4,6] = {{1, 1, 1, 1, 1, 1},
+      {-0.5, -1, -0.5, 0.5, 1, 0.5},
+      {0.866025403784439, 0, -0.866025403784439, -0.866025403784439, 0, 0.866025403784439},
+      {-1, 1, -1, 1, -1, 1}}
+    "Sign and lever pattern of K (eq 2, rows: lift, roll, pitch, yaw)";
+  parameter Real K[4,6] = {{1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT},
+      {(-0.5)*par.kT*par.l, (-1)*par.kT*par.l, (-0.5)*par.kT*par.l, 0.5*par.kT*par.l, 1*par.kT*par.l, 0.5*par.kT*par.l},
+      {0.866025403784439*par.kT*par.l, 0*par.kT*par.l, (-0.866025403784439)*par.kT*par.l, (-0.866025403784439)*par.kT*par.l, 0*par.kT*par.l, 0.866025403784439*par.kT*par.l},
+      {(-1)*par.kQ, 1*par.kQ, (-1)*par.kQ, 1*par.kQ, (-1)*par.kQ, 1*par.kQ}}
+    "Mixer K of eq (2): u = K*omega^2";
+  parameter Real Kinv[6,4] = {{1/(6*par.kT), (-0.5)/(3*par.kT*par.l), 0.866025403784439/(3*par.kT*par.l), (-1)/(6*par.kQ)},
+      {1/(6*par.kT), (-1)/(3*par.kT*par.l), 0/(3*par.kT*par.l), 1/(6*par.kQ)},
+      {1/(6*par.kT), (-0.5)/(3*par.kT*par.l), (-0.866025403784439)/(3*par.kT*par.l), (-1)/(6*par.kQ)},
+      {1/(6*par.kT), 0.5/(3*par.kT*par.l), (-0.866025403784439)/(3*par.kT*par.l), 1/(6*par.kQ)},
+      {1/(6*par.kT), 1/(3*par.kT*par.l), 0/(3*par.kT*par.l), (-1)/(6*par.kQ)},
+      {1/(6*par.kT), 0.5/(3*par.kT*par.l), 0.866025403784439/(3*par.kT*par.l), 1/(6*par.kQ)}}
+    "Pseudo-inverse K' (M*M' = diag(6, 3, 3, 6), so K+ = M'*diag(1/(6 kT), 1/(3 kT l), 1/(3 kT l), 1/(6 kQ)))";
+
+  input Real U1(unit="N") "Total thrust command";
+  input Real U2(unit="N.m") "Roll torque command";
+  input Real U3(unit="N.m") "Pitch torque command";
+  input Real U4(unit="N.m") "Yaw torque command";
+  output Real omegaSqCmd[6](each unit="rad2/s2") "Squared rotor speeds K+*u, before the limits";
+  output Real omegaSq[6](each unit="rad2/s2") "Squared rotor speeds after the limits";
+  output Real T(unit="N") "Total thrust produced, row 1 of K*omegaSq";
+  output Real tauRoll(unit="N.m") "Roll torque produced, row 2 of K*omegaSq";
+  output Real tauPitch(unit="N.m") "Pitch torque produced, row 3 of K*omegaSq";
+  output Real tauYaw(unit="N.m") "Yaw torque produced, row 4 of K*omegaSq";
+  Real u[4](each unit="1") "K*omegaSq in SI units of each row (N, N.m, N.m, N.m)";
+equation
+  assert(omegaMax > omegaMin, "HexLow.Plant.Allocation: omegaMax must be larger than omegaMin");
+  for i in 1:6 loop
+    omegaSqCmd[i] = Kinv[i,1]*U1 + Kinv[i,2]*U2 + Kinv[i,3]*U3 + Kinv[i,4]*U4;
+    omegaSq[i] = if limitRotors then min(max(omegaSqCmd[i], omegaMin^2), omegaMax^2) else omegaSqCmd[i];
+  end for;
+  for j in 1:4 loop
+    u[j] = K[j,1]*omegaSq[1] + K[j,2]*omegaSq[2] + K[j,3]*omegaSq[3]
+         + K[j,4]*omegaSq[4] + K[j,5]*omegaSq[5] + K[j,6]*omegaSq[6];
+  end for;
+  T = u[1];
+  tauRoll = u[2];
+  tauPitch = u[3];
+  tauYaw = u[4];
+  annotation(Documentation(info="<html>
+<p>Rows of K as printed in eq (2). The fourth row's sign is the reverse of eq (1)'s
+(-1)^(i+1); since the same K is used here and in the plant, the choice is immaterial.
+The rows of the pattern M are orthogonal (M*M' = diag(6, 3, 3, 6)), so the Moore-Penrose
+pseudo-inverse has the closed form given in <code>Kinv</code> and K*Kinv is the 4x4 identity.</p>
+<p>With <code>limitRotors = true</code> each squared speed is clipped to
+[omegaMin^2, omegaMax^2] (element-wise, no re-allocation), so thrust is never negative; with
+<code>limitRotors = false</code> the allocation is linear, as in the paper's simulations, and may
+ask for negative squared speeds. <code>T</code>, <code>tauRoll</code>, <code>tauPitch</code>, <code>tauYaw</code> are what the rotors then produce.</p>
+</html>"));
+end Allocation;

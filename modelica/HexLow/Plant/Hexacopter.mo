@@ -1,0 +1,181 @@
+within HexLow.Plant;
+block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturbance inputs, wind drag and continuous ground contact"
+  parameter HexLow.Parameters.Table1 par "Vehicle parameters (Table 1)" annotation(Dialog(group="Vehicle"));
+  parameter Boolean limitRotors = true
+    "= true, if the rotor speeds are limited to [omegaMin, omegaMax] (no negative thrust)"
+    annotation(Dialog(group="Rotors"));
+  parameter Real omegaMin(unit="rad/s", min=0) = 0 "Smallest rotor speed" annotation(Dialog(group="Rotors"));
+  parameter Real omegaMax(unit="rad/s", min=0) = 450 "Largest rotor speed" annotation(Dialog(group="Rotors"));
+  parameter Real hGear(unit="m", min=0) = 0.35
+    "Height of the body origin (centre of gravity) above the ground when resting level"
+    annotation(Dialog(group="Geometry"));
+  parameter Real hRotor(unit="m") = 0.10 "Height of the rotor plane above the body origin"
+    annotation(Dialog(group="Geometry"));
+  parameter Real tiltOverturn(unit="rad", min=0, max=3.14159265358979) = 1.0471975511966
+    "Tilt angle acos(cos(phi)*cos(theta)) beyond which the vehicle counts as overturned (60 deg)"
+    annotation(Dialog(group="Geometry"));
+  parameter Real cDrag(unit="kg/s", min=0) = 0.6
+    "Linear horizontal drag coefficient, F = cDrag*(wind - v)" annotation(Dialog(group="Aerodynamics"));
+  parameter Real tauGround(unit="s", min=1e-4) = 0.01
+    "Time constant with which the ground stops a downward velocity" annotation(Dialog(group="Ground contact"));
+  parameter Real tauPenetration(unit="s", min=1e-4) = 0.01
+    "Time constant with which a penetration below z = 0 is removed" annotation(Dialog(group="Ground contact"));
+  parameter Real tauFriction(unit="s", min=1e-4) = 0.05
+    "Time constant of the horizontal ground friction at full weight on the gear" annotation(Dialog(group="Ground contact"));
+  parameter Real omegaGround(unit="rad/s", min=0) = 150
+    "Natural frequency of the roll/pitch support of the landing gear at full weight" annotation(Dialog(group="Ground contact"));
+  parameter Real zetaGround(unit="1", min=0) = 1 "Damping ratio of the landing-gear support" annotation(Dialog(group="Ground contact"));
+  parameter Real x0(unit="m") = 0 "Initial x position" annotation(Dialog(group="Initialization"));
+  parameter Real y0(unit="m") = 0 "Initial y position" annotation(Dialog(group="Initialization"));
+  parameter Real z0(unit="m", min=0) = 0 "Initial altitude (0: resting on the ground)" annotation(Dialog(group="Initialization"));
+  parameter Real vz0(unit="m/s") = 0 "Initial vertical velocity" annotation(Dialog(group="Initialization"));
+  parameter Real phi0(unit="rad") = 0 "Initial roll angle" annotation(Dialog(group="Initialization"));
+  parameter Real theta0(unit="rad") = 0 "Initial pitch angle" annotation(Dialog(group="Initialization"));
+  parameter Real psi0(unit="rad") = 0 "Initial yaw angle" annotation(Dialog(group="Initialization"));
+  parameter Real kGround(unit="N.m/rad") = par.Ix*omegaGround^2 "Roll/pitch stiffness of the landing gear (derived)";
+  parameter Real cGround(unit="N.m.s/rad") = 2*zetaGround*par.Ix*omegaGround "Roll/pitch damping of the landing gear (derived)";
+  parameter Real cGroundYaw(unit="N.m.s/rad") = 2*zetaGround*par.Iz*omegaGround "Yaw damping of the landing gear (derived)";
+
+  input Real U1(unit="N", start=0) "Total thrust command";
+  input Real U2(unit="N.m", start=0) "Roll torque command";
+  input Real U3(unit="N.m", start=0) "Pitch torque command";
+  input Real U4(unit="N.m", start=0) "Yaw torque command";
+  input Real d_z(unit="N", start=0) "Disturbance force along the thrust axis (d_z of eq 5)";
+  input Real d_phi(unit="N.m", start=0) "Disturbance torque about the body x-axis (eq 6)";
+  input Real d_theta(unit="N.m", start=0) "Disturbance torque about the body y-axis (eq 6)";
+  input Real d_psi(unit="N.m", start=0) "Disturbance torque about the body z-axis (eq 6)";
+  input Real wind_x(unit="m/s", start=0) "Wind velocity along x (drag input)";
+  input Real wind_y(unit="m/s", start=0) "Wind velocity along y (drag input)";
+
+  output Real x(unit="m", start=x0, fixed=true) "Position x (inertial frame)";
+  output Real y(unit="m", start=y0, fixed=true) "Position y (inertial frame)";
+  output Real z(unit="m", start=z0, fixed=true) "Altitude, positive up; 0 when resting on the ground";
+  output Real vx(unit="m/s", start=0, fixed=true) "Velocity along x";
+  output Real vy(unit="m/s", start=0, fixed=true) "Velocity along y";
+  output Real vz(unit="m/s", start=vz0, fixed=true) "Vertical velocity, positive up";
+  output Real phi(unit="rad", start=phi0, fixed=true) "Roll angle (ZYX Euler)";
+  output Real theta(unit="rad", start=theta0, fixed=true) "Pitch angle (ZYX Euler)";
+  output Real psi(unit="rad", start=psi0, fixed=true) "Yaw angle (ZYX Euler)";
+  output Real p(unit="rad/s", start=0, fixed=true) "Body roll rate";
+  output Real q(unit="rad/s", start=0, fixed=true) "Body pitch rate";
+  output Real r(unit="rad/s", start=0, fixed=true) "Body yaw rate";
+  output Real phi_dot(unit="rad/s") "Roll Euler-angle rate (AVC)";
+  output Real theta_dot(unit="rad/s") "Pitch Euler-angle rate (AVC)";
+  output Real psi_dot(unit="rad/s") "Yaw Euler-angle rate (AVC)";
+  output Real tipHeight(unit="m") "Height above ground of the lowest rotor-disc point";
+  output Boolean overturned
+    "= true, if a rotor disc touches the ground or the tilt exceeds tiltOverturn";
+  output Boolean onGround "= true, if the vehicle is in contact with the ground (z <= 0)";
+  output Real normalForce(unit="N") "Ground reaction force";
+  output Real thrust(unit="N") "Total rotor thrust produced";
+  output Real omega[6](each unit="rad/s") "Rotor speeds";
+
+  HexLow.Plant.Allocation alloc(par=par, limitRotors=limitRotors, omegaMin=omegaMin, omegaMax=omegaMax)
+    "Allocation of U to squared rotor speeds";
+  Real R[3,3](each unit="1") "Rotation matrix body -> inertial, R = Rz(psi)*Ry(theta)*Rx(phi)";
+  Real ax_free(unit="m/s2") "Acceleration along x without ground contact";
+  Real ay_free(unit="m/s2") "Acceleration along y without ground contact";
+  Real az_free(unit="m/s2") "Vertical acceleration without ground contact";
+  Real az(unit="m/s2") "Vertical acceleration";
+  Real weightOnGear(unit="1") "Share of the weight carried by the ground, in [0, 1]";
+  Real tauGroundX(unit="N.m") "Ground support torque about the body x-axis";
+  Real tauGroundY(unit="N.m") "Ground support torque about the body y-axis";
+  Real tauGroundZ(unit="N.m") "Ground friction torque about the body z-axis";
+  Real hubHeight[6](each unit="m") "Height above ground of each rotor hub";
+  Real discDrop(unit="m") "Drop of the lowest rotor-disc point below its hub, r*sin(tilt)";
+  Real tilt(unit="rad") "Angle between body z-axis and vertical";
+equation
+  // allocation and rotors (eq 1, 2)
+  alloc.U1 = U1;
+  alloc.U2 = U2;
+  alloc.U3 = U3;
+  alloc.U4 = U4;
+  for i in 1:6 loop
+    omega[i] = sqrt(max(alloc.omegaSq[i], 0));
+  end for;
+  thrust = alloc.T;
+
+  // attitude
+  R[1,1] = cos(psi)*cos(theta);
+  R[1,2] = cos(psi)*sin(theta)*sin(phi) - sin(psi)*cos(phi);
+  R[1,3] = cos(psi)*sin(theta)*cos(phi) + sin(psi)*sin(phi);
+  R[2,1] = sin(psi)*cos(theta);
+  R[2,2] = sin(psi)*sin(theta)*sin(phi) + cos(psi)*cos(phi);
+  R[2,3] = sin(psi)*sin(theta)*cos(phi) - cos(psi)*sin(phi);
+  R[3,1] = -sin(theta);
+  R[3,2] = cos(theta)*sin(phi);
+  R[3,3] = cos(theta)*cos(phi);
+
+  // translation (eq 5, thrust + d_z along the body z-axis, gravity down, linear drag)
+  ax_free = ((alloc.T + d_z)*R[1,3] + cDrag*(wind_x - vx))/par.m;
+  ay_free = ((alloc.T + d_z)*R[2,3] + cDrag*(wind_y - vy))/par.m;
+  az_free = (alloc.T + d_z)*R[3,3]/par.m - par.g;
+
+  // ground contact: the ground pushes, never pulls, and stops a downward velocity
+  onGround = noEvent(if z <= 0 then true else false);
+  az = noEvent(if z <= 0 then max(az_free, -vz/tauGround) else az_free);
+  normalForce = par.m*(az - az_free);
+  weightOnGear = min(normalForce/(par.m*par.g), 1);
+  der(x) = vx;
+  der(y) = vy;
+  der(z) = noEvent(if z <= 0 then max(vz, 0) - z/tauPenetration else vz);
+  der(vx) = ax_free - weightOnGear*vx/tauFriction;
+  der(vy) = ay_free - weightOnGear*vy/tauFriction;
+  der(vz) = az;
+
+  // rotation (eq 3 in body axes) with the landing-gear support while weight is on it
+  tauGroundX = -weightOnGear*(kGround*phi + cGround*p);
+  tauGroundY = -weightOnGear*(kGround*theta + cGround*q);
+  tauGroundZ = -weightOnGear*cGroundYaw*r;
+  par.Ix*der(p) = (par.Iy - par.Iz)*q*r + alloc.tauRoll + d_phi + tauGroundX;
+  par.Iy*der(q) = (par.Iz - par.Ix)*p*r + alloc.tauPitch + d_theta + tauGroundY;
+  par.Iz*der(r) = (par.Ix - par.Iy)*p*q + alloc.tauYaw + d_psi + tauGroundZ;
+
+  // Euler-angle kinematics (eq 4), the AVC: eta_dot = W^-1 * Omega
+  phi_dot = p + (q*sin(phi) + r*cos(phi))*tan(theta);
+  theta_dot = q*cos(phi) - r*sin(phi);
+  psi_dot = (q*sin(phi) + r*cos(phi))/cos(theta);
+  der(phi) = phi_dot;
+  der(theta) = theta_dot;
+  der(psi) = psi_dot;
+
+  // rotor-tip clearance and overturn
+  for i in 1:6 loop
+    hubHeight[i] = z + hGear - R[3,1]*par.l*alloc.M[3,i] + R[3,2]*par.l*alloc.M[2,i] + R[3,3]*hRotor;
+  end for;
+  discDrop = par.r*sqrt(max(1 - R[3,3]^2, 0));
+  tipHeight = min(min(min(hubHeight[1], hubHeight[2]), min(hubHeight[3], hubHeight[4])),
+                  min(hubHeight[5], hubHeight[6])) - discDrop;
+  tilt = acos(min(max(R[3,3], -1), 1));
+  overturned = noEvent(if tipHeight <= 0 or tilt > tiltOverturn then true else false);
+  annotation(Documentation(info="<html>
+<p>States: position x, y, z (z altitude, positive up), velocity vx, vy, vz in the inertial frame,
+ZYX Euler angles phi, theta, psi and body rates p, q, r. The commands U pass through
+<code>Allocation</code> (pseudo-inverse of K and rotor limits); the thrust and torques the rotors
+then produce drive</p>
+<ul>
+<li>translation: m*a = R*[0, 0, T + d_z] - [0, 0, m*g] + cDrag*(wind - v) (eq 5 with the
+disturbance d_z read as a force along the thrust axis, plus optional linear wind drag);</li>
+<li>rotation: I*dOmega/dt + Omega x I*Omega = tau + d_eta (eq 3, d_eta in N.m about the body axes);</li>
+<li>Euler-angle rates from the body rates (eq 4): these are the outputs
+<code>phi_dot</code>, <code>theta_dot</code>, <code>psi_dot</code> (the paper's AVC).</li>
+</ul>
+<h4>Ground contact</h4>
+<p>Continuous, without events. At z &le; 0 the ground supplies a normal force
+N = m*(max(az_free, -vz/tauGround) - az_free) &ge; 0: it cancels any net downward acceleration
+and stops a downward velocity with time constant <code>tauGround</code>. A penetration below
+z = 0 (at most one integrator step times the impact speed) is removed with
+<code>tauPenetration</code>, and der(z) is never negative at z &le; 0. With the weight share
+N/(m*g), the landing gear also resists horizontal sliding (<code>tauFriction</code>) and holds the
+attitude level (stiffness and damping of natural frequency <code>omegaGround</code>); as the
+thrust takes the weight, these supports fade out, so the vehicle takes off smoothly. The
+fastest eigenvalues are 1/tauGround = 100 1/s and omegaGround = 150 rad/s: a fixed-step RK4
+needs an internal step of 1e-3 s or smaller (1e-4 s recommended with the harsh disturbances).</p>
+<h4>Clearance</h4>
+<p>Rotor hubs sit at the arm ends (positions from the pattern of K, radius l) at height
+<code>hRotor</code> above the body origin, which is <code>hGear</code> above the ground when
+resting. <code>tipHeight</code> is the lowest point of the six rotor discs (radius r).
+<code>overturned</code> is true while a rotor disc touches the ground (tipHeight &le; 0) or the tilt
+exceeds <code>tiltOverturn</code> (60 degrees); it is not latched.</p>
+</html>"));
+end Hexacopter;
