@@ -1,0 +1,12 @@
+"""The paper reproduced: fresh runs of every scenario, the claims C1-C23 judged, a report.
+
+* :mod:`reproduction.runs`    -- which runs (every scenario, every declared variant, the macro-step
+  sweep), run through the harness into ``results/``;
+* :mod:`reproduction.signals` -- the measurements the claims share (windows, peaks, settling, RMS);
+* :mod:`reproduction.claims`  -- each claim's metric, computed from the runs, and its pass rule;
+* :mod:`reproduction.gains`   -- the controllers' small-signal gains, measured on their FMUs;
+* :mod:`reproduction.figures` -- the analogues of the paper's figures, as PNG;
+* :mod:`reproduction.report`  -- ``report/index.html`` (self-contained) and ``report/claims.json``.
+"""
+
+__all__: list[str] = []

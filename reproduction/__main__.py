@@ -1,0 +1,48 @@
+"""``python -m reproduction``: run every scenario, judge the claims, write the report.
+
+    python -m reproduction [--scenarios scenarios] [--results results] [--out report] [--fmus fmus]
+
+Exit code 0 when the report was written (failing claims are reported, not fatal),
+2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from pyharness.errors import InputError
+from reproduction.claims import judge_all
+from reproduction.figures import draw_all
+from reproduction.gains import small_signal_gains
+from reproduction.report import write_report
+from reproduction.runs import run_all
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m reproduction", description=__doc__.splitlines()[0])
+    parser.add_argument("--scenarios", type=Path, default=Path("scenarios"))
+    parser.add_argument("--results", type=Path, default=Path("results"))
+    parser.add_argument("--out", type=Path, default=Path("report"))
+    parser.add_argument("--fmus", type=Path, default=Path("fmus"))
+    args = parser.parse_args(argv)
+    try:
+        runs = run_all(args.scenarios, args.results)
+    except InputError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    claims = judge_all(runs)
+    figures = draw_all(runs, args.out)
+    gains = small_signal_gains({n: args.fmus / f"{n}.fmu" for n in ("SMC", "PID", "FLC")})
+    summary = {k: {"status": "completed" if r.ok else f"failed: {r.error}", "wall": r.metrics["wall_time_s"]}
+               for k, r in runs.items()}
+    path = write_report(args.out, claims, figures, gains, summary)
+    for c in claims:
+        print(f"{c.id:>4} {c.kind} {'pass' if c.passed else 'FAIL'}  {c.measured}")
+    print(f"{sum(c.passed for c in claims)}/{len(claims)} claims pass; report: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,398 @@
+"""The paper's claims C1-C23, each computed from fresh runs and judged by its rule.
+
+Kinds, as in the reading of the paper for reproduction: **O** claims are orderings or
+directions and must hold; **M** claims are magnitudes that must fall in a band (the
+authors' gains are unknown).  A claim the reproduction does not meet is reported as
+failing with its measured value; it is never loosened here.  Windows and event times
+come from the scenarios' references (scenarios/*.toml and the examples they are
+generated from); where this module chooses a definition the paper leaves open
+(a settling band, a steady window), the docstring of the claim says so.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from reproduction.runs import Run
+from reproduction.signals import between, crossing, peak, rms, series, settling_time
+
+__all__ = ["CLAIMS", "Claim", "judge_all"]
+
+DEG = 180 / math.pi
+TABLE2 = {"FLC": {"x": 0.0619, "y": 0.0552, "z": 0.0436, "phi": 0.0017, "theta": 0.0042},
+          "SMC": {"x": 0.0528, "y": 0.0483, "z": 0.0432, "phi": 0.0014, "theta": 0.0038}}
+CASE2_EVENTS = (5.0, 11.5, 14.0, 22.0, 27.0)  # reference changes of Case 2 (see Case2Landing)
+AXES = ("phi", "theta", "psi")
+
+
+@dataclass
+class Claim:
+    id: str
+    kind: str  # "O" or "M"
+    text: str
+    paper: str
+    measured: str
+    rule: str
+    passed: bool
+    value: float | None = None  # the headline number, for the test that perturbs a scenario
+    note: str = ""
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _angle_error(run: Run, axis: str) -> np.ndarray:
+    e = series(run.frame, f"planner.{axis}_d") - series(run.frame, f"plant.{axis}")
+    return (e + math.pi) % (2 * math.pi) - math.pi
+
+
+def _within(value: float, target: float, factor: float) -> bool:
+    return target / factor <= value <= target * factor
+
+
+# -- Case 1 -----------------------------------------------------------------------------
+
+
+def c1(runs):
+    r = runs["case1_takeoff"]
+    low = series(r.frame, "plant.z") < 2.0
+    demand = np.max(np.abs(np.column_stack([series(r.frame, f"planner.{a}_d") for a in AXES])[low]))
+    return Claim("C1", "O", "ATCGP zeroes the desired attitude while z < z_cg (III.B, V.2)", "0",
+                 f"max |eta'_d| = {demand:.3g} rad over {int(low.sum())} samples below 2 m",
+                 "max |eta'_d| = 0 exactly while z < 2 m", bool(low.any() and demand == 0.0), demand)
+
+
+def c2(runs):
+    t = crossing(runs["case1_takeoff"].frame, "plant.z", 2.0, rising=True)
+    ok = t is not None and abs(t - 1.5) <= 0.3
+    return Claim("C2", "M", "ACM demand reset while t < 1.5 s: the climb crosses 2 m at about 1.5 s (V.2)",
+                 "1.5 s", "never" if t is None else f"{t:.3f} s", "first z >= 2 m at 1.5 +/- 0.3 s", ok, t)
+
+
+def c3(runs):
+    f = runs["case1_takeoff"].frame
+    w = between(f, 0.0, 1.5)
+    value = max(peak(series(f, "plant.phi")[w]), peak(series(f, "plant.theta")[w])) * DEG
+    return Claim("C3", "M", "Roll and pitch stay near zero during take-off (V.2)", "~0 deg",
+                 f"{value:.3f} deg", "max |phi|, |theta| < 2 deg for t < 1.5 s", value < 2.0, value)
+
+
+def c4(runs):
+    """2 % settling of roll and pitch after each attitude transient (the 2 m crossing,
+    5.2 s and 12.5 s): band 2 % of the transient's size, size at least 1 deg."""
+    r = runs["case1_takeoff"]
+    f = r.frame
+    t_cross = crossing(f, "plant.z", 2.0, rising=True) or 1.5
+    events = [t_cross, 5.2, 12.5, f["time"].iloc[-1]]
+    times = []
+    for k in range(3):
+        t0, t1 = events[k], events[k + 1]
+        end = between(f, t1 - 1.0, t1)
+        start = between(f, t0, t0 + 0.02)
+        for axis in ("phi", "theta"):
+            x = series(f, f"plant.{axis}")
+            target = float(np.mean(series(f, f"planner.{axis}_d")[end]))
+            size = abs(target - float(np.mean(x[start])))
+            if size < math.radians(1):
+                continue
+            times.append(settling_time(f, x - target, t0, t1, 0.02 * size))
+    value = float(np.median(times)) if times else float("nan")
+    return Claim("C4", "M", "Attitude converges in about 1.5 s after each reference change (V.2)", "1.5 s",
+                 f"median {value:.2f} s of {len(times)} transients ({', '.join(f'{t:.2f}' for t in times)})",
+                 "2 % settling 0.75-3 s", bool(times) and 0.75 <= value <= 3.0, value)
+
+
+def c5(runs):
+    f = runs["case1_takeoff"].frame
+    w = between(f, 2.0, math.inf)
+    e = (series(f, "planner.z_d") - series(f, "plant.z"))[w]
+    return Claim("C5", "M", "Altitude error 'nearly negligible' (V.2)", "negligible",
+                 f"RMS {rms(e):.4f} m, max {peak(e):.4f} m", "RMS < 0.05 m and max < 0.2 m for t > 2 s",
+                 rms(e) < 0.05 and peak(e) < 0.2, rms(e))
+
+
+# -- Case 2 -----------------------------------------------------------------------------
+
+
+def c6(runs):
+    f = runs["case2_landing"].frame
+    t = crossing(f, "plant.z", 2.0, rising=False, after=5.0)
+    if t is None:
+        return Claim("C6", "M", "z = 2 m at t = 11.5 s with non-zero ACM demand (V.3)", "11.5 s",
+                     "z never reaches 2 m", "11.5 +/- 0.2 s; demand > 0", False)
+    k = int(np.searchsorted(f["time"].to_numpy(), t))
+    demand = math.hypot(series(f, "planner.phi_acm")[k], series(f, "planner.theta_acm")[k])
+    ok = abs(t - 11.5) <= 0.2 and demand > 1e-3
+    return Claim("C6", "M", "z = 2 m at t = 11.5 s with non-zero ACM demand (V.3)", "11.5 s, demand > 0",
+                 f"{t:.2f} s, ACM demand {demand * DEG:.2f} deg", "11.5 +/- 0.2 s (M); demand > 0 (O)", ok, t)
+
+
+def c7(runs):
+    dh = float(np.max(series(runs["case2_landing"].frame, "planner.dh")))
+    return Claim("C7", "M", "ALCGP raises z_d from 2 m to 5 m (V.3)", "3 m", f"{dh:.3f} m",
+                 "jump 3 +/- 0.1 m", abs(dh - 3.0) <= 0.1, dh)
+
+
+def c8(runs):
+    rows = []
+    ok = True
+    for key in ("case2_landing", "case2_landing.pid", "case2_landing.flc"):
+        f = runs[key].frame
+        x, y, z = (series(f, f"plant.{a}")[-1] for a in "xyz")
+        over = float(np.max(series(f, "plant.overturned")))
+        miss = math.hypot(x - 6.0, y - 5.0)
+        good = runs[key].ok and miss < 0.3 and z < 0.05 and over == 0
+        ok &= good if key == "case2_landing" else True
+        rows.append(f"{key.split('.')[-1] if '.' in key else 'smc'}: miss {miss:.2f} m, z {z:.3f} m, "
+                    f"overturned {'yes' if over else 'no'}")
+    return Claim("C8", "O", "Then level flight, hover, landing at the target (V.3)", "lands at (6, 5)",
+                 "; ".join(rows), "SMC lands within 0.3 m of the target, z < 5 cm, no overturn", ok)
+
+
+def _attitude_rms(run: Run, mask: np.ndarray) -> float:
+    e = np.column_stack([_angle_error(run, a) for a in AXES])[mask]
+    return float(np.sqrt(np.mean(np.sum(e * e, axis=1)))) if e.size else float("nan")
+
+
+def c9(runs):
+    r = runs["case2_landing.pid"]
+    inside = between(r.frame, 11.0, 13.0)
+    outside = ~inside & between(r.frame, 1.0, math.inf)
+    a, b = _attitude_rms(r, inside), _attitude_rms(r, outside)
+    return Claim("C9", "O", "PID fluctuates, worst in 11 < t < 13 s (V.3)", "worst in 11-13 s",
+                 f"RMS |e_eta| {a * DEG:.2f} deg inside, {b * DEG:.2f} deg outside",
+                 "PID error RMS larger inside the window than outside", a > b, a / b if b else None)
+
+
+def _peaks(run: Run, t0=11.0, t1=13.0, error=False) -> dict[str, float]:
+    w = between(run.frame, t0, t1)
+    return {a: peak((_angle_error(run, a) if error else series(run.frame, f"plant.{a}"))[w]) * DEG
+            for a in AXES}
+
+
+def c10(runs):
+    p = _peaks(runs["case2_landing.pid"])
+    paper = {"phi": 13.0, "theta": 2.0, "psi": 5.2}
+    ok = all(_within(p[a], paper[a], 2.0) for a in AXES)
+    return Claim("C10", "M", "PID peaks about 13 deg roll, 2 deg pitch, 5.2 deg yaw in 11 < t < 13 s (V.3)",
+                 "13, 2, 5.2 deg", ", ".join(f"{a} {p[a]:.2f}" for a in AXES) + " deg",
+                 "each within x/÷ 2", ok, p["phi"])
+
+
+def c11(runs):
+    peaks = {c: _peaks(runs[k], error=True) for c, k in
+             (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))}
+    ok = all(peaks["PID"][a] > peaks["FLC"][a] > peaks["SMC"][a] for a in AXES)
+    text = "; ".join(f"{a}: " + " / ".join(f"{peaks[c][a]:.2f}" for c in peaks) for a in AXES)
+    return Claim("C11", "O", "FLC removes the violent fluctuation, a small one remains (V.3)", "PID > FLC > SMC",
+                 f"peak |e| in 11-13 s, PID / FLC / SMC [deg]: {text}", "peak PID > FLC > SMC on each axis", ok)
+
+
+def c12(runs):
+    p = _peaks(runs["case2_landing"])
+    ok = p["phi"] < 1 and p["theta"] < 1 and 1.4 <= p["psi"] <= 5.6
+    return Claim("C12", "M", "SMC roll and pitch nearly zero, yaw 2.8 deg (V.3)", "~0, ~0, 2.8 deg",
+                 ", ".join(f"{a} {p[a]:.2f}" for a in AXES) + " deg", "roll, pitch < 1 deg; yaw 1.4-5.6 deg",
+                 ok, p["psi"])
+
+
+def _hf_fraction(run: Run, above: float = 20.0) -> float:
+    f = run.frame
+    t = f["time"].to_numpy()
+    dt = float(np.median(np.diff(t)))
+    energy_hf = energy = 0.0
+    for u in ("ctrl.U2", "ctrl.U3", "ctrl.U4"):
+        x = series(f, u)
+        spectrum = np.abs(np.fft.rfft(x - np.mean(x))) ** 2
+        freq = np.fft.rfftfreq(len(x), dt)
+        energy += spectrum.sum()
+        energy_hf += spectrum[freq > above].sum()
+    return energy_hf / energy if energy else 0.0
+
+
+def c13(runs):
+    """Overshoot: peak attitude error in the 2 s after each reference change; residual: RMS
+    attitude error in the hover before the landing (19-22 s); chattering: share of the
+    torque commands' energy above 20 Hz."""
+    table = {}
+    for c, k in (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing")):
+        r = runs[k]
+        over = max(max(_peaks(r, t, t + 2.0, error=True).values()) for t in CASE2_EVENTS)
+        residual = _attitude_rms(r, between(r.frame, 19.0, 22.0)) * DEG
+        table[c] = (over, residual, _hf_fraction(r))
+    ok = all(table["SMC"][i] <= min(table["PID"][i], table["FLC"][i]) for i in range(3))
+    text = "; ".join(f"{c}: overshoot {v[0]:.2f} deg, residual {v[1]:.3f} deg, >20 Hz {100 * v[2]:.2f} %"
+                     for c, v in table.items())
+    return Claim("C13", "O", "SMC: no oscillation, no steady-state error, no chattering (V.3)", "SMC best",
+                 text, "SMC least overshoot, residual error and >20 Hz control energy of the three", ok)
+
+
+def _outside_events(run: Run) -> np.ndarray:
+    mask = between(run.frame, 1.0, math.inf)
+    for t in CASE2_EVENTS:
+        mask &= ~between(run.frame, t, t + 2.0)
+    return mask
+
+
+def c14(runs):
+    v = {c: _attitude_rms(runs[k], _outside_events(runs[k])) * DEG
+         for c, k in (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))}
+    ok = v["PID"] > 2 * v["FLC"] and v["FLC"] >= v["SMC"]
+    return Claim("C14", "O", "Disturbance-caused error almost eliminated by FLC and SMC (V.3)", "PID >> FLC >= SMC",
+                 ", ".join(f"{c} {x:.3f}" for c, x in v.items()) + " deg RMS outside the 2 s after reference changes",
+                 "PID > 2 x FLC and FLC >= SMC", ok)
+
+
+def c15(runs):
+    """5 % settling of the pitch error after the ALCGP event: band 5 % of its peak in the window."""
+    r = runs["case2_landing"]
+    e = _angle_error(r, "theta")
+    w = between(r.frame, 11.0, 14.0)
+    band = 0.05 * peak(e[w])
+    start = float(r.frame["time"].to_numpy()[w][np.argmax(np.abs(e[w]))])
+    value = settling_time(r.frame, e, start, 14.0, band)
+    return Claim("C15", "M", "SMC pitch settles in < 0.5 s (V.3)", "< 0.5 s", f"{value:.3f} s from the peak",
+                 "5 % settling < 1 s (strict < 0.5 s)", value < 1.0, value,
+                 note="" if value < 0.5 else "meets the 1 s band, not the strict 0.5 s")
+
+
+def c16(runs):
+    """Steady roll error (t > 8 s) of the disturbed hover against the boundary-layer bound
+    delta d_max / (lambda k1), with lambda above and below d_max."""
+    base, low = runs["hover_disturbed"], runs["hover_disturbed.lambda_below_dmax"]
+    delta, d_max, lam, k1 = 0.05, 5.5, 10.0, 4.0
+    bound = delta * d_max / (lam * k1)
+    e = {k: peak(_angle_error(r, "phi")[between(r.frame, 8.0, math.inf)]) for k, r in
+         (("lambda 10", base), ("lambda 2", low))}
+    ok = e["lambda 10"] <= bound and e["lambda 2"] > e["lambda 10"]
+    return Claim("C16", "O", "Theorems 1-2: bounded error when d_max <= lambda", f"bound {bound:.4f} rad",
+                 f"peak |phi_e| {e['lambda 10']:.4f} rad (lambda 10 N m), {e['lambda 2']:.4f} rad (lambda 2 N m)",
+                 "steady error within delta d_max/(lambda k1); worse when lambda < d_max", ok, e["lambda 10"])
+
+
+# -- Flight -----------------------------------------------------------------------------
+
+FLIGHT_ADJUSTMENTS = ((13.0, 17.0), (27.0, 33.0), (36.0, 41.0))  # climb, ALCGP, arrival
+FLIGHT_STEADY = ((9.0, 12.5), (18.0, 26.0))
+
+
+def _flight_rms(run: Run, windows) -> dict[str, float]:
+    mask = np.zeros(len(run.frame), dtype=bool)
+    for t0, t1 in windows:
+        mask |= between(run.frame, t0, t1)
+    return {a: rms(_angle_error(run, a)[mask]) for a in ("phi", "theta")}
+
+
+def c17(runs):
+    smc, flc = _flight_rms(runs["flight60"], FLIGHT_ADJUSTMENTS), _flight_rms(runs["flight60.flc"], FLIGHT_ADJUSTMENTS)
+    cut = 1 - (smc["phi"] + smc["theta"]) / (flc["phi"] + flc["theta"])
+    ok = cut > 0 and 0.2 <= cut <= 0.6
+    return Claim("C17", "M", "Flight: angle fluctuation cut by about 40 % (V.4)", "~40 %",
+                 f"{100 * cut:.1f} % (RMS roll+pitch error during the attitude adjustments)",
+                 "SMC < FLC (O); cut 20-60 % (M)", ok, cut)
+
+
+def c18(runs):
+    f = runs["flight60"].frame
+    mask = np.zeros(len(f), dtype=bool)
+    for t0, t1 in FLIGHT_STEADY:
+        mask |= between(f, t0, t1)
+    value = max(peak(series(f, "plant.phi")[mask]), peak(series(f, "plant.theta")[mask])) * DEG
+    return Claim("C18", "M", "Roll and pitch below 2 deg in steady flight (V.4)", "< 2 deg", f"{value:.2f} deg",
+                 "max |phi|, |theta| < 2 deg in steady flight (9-12.5 s, 18-26 s)", value < 2.0, value)
+
+
+def c19(runs):
+    f = runs["flight60"].frame
+    t = f["time"].to_numpy()
+    rate = np.hypot(series(f, "plant.p"), series(f, "plant.q"))
+    kernel = np.ones(101) / 101
+    smooth = np.convolve(rate, kernel, mode="same")
+    found = []
+    for target in (15.0, 25.0, 30.0, 38.0):
+        near = (t > target - 2) & (t < target + 2)
+        baseline = np.median(smooth[between(f, target - 6, target + 6)])
+        found.append(bool(near.any() and np.max(smooth[near]) > 1.5 * baseline))
+    return Claim("C19", "O", "Rate peaks at t = 15, 25, 30, 38 s match the attitude adjustments (V.4)",
+                 "15, 25, 30, 38 s", ", ".join(f"{tt:g} s: {'peak' if ok else 'none'}"
+                                              for tt, ok in zip((15, 25, 30, 38), found)),
+                 "a rate peak (1.5 x the local median) within +/- 2 s of each", all(found))
+
+
+def c20(runs):
+    def top(key):
+        f = runs[key].frame
+        w = between(f, 1.0, math.inf)
+        return max(peak(series(f, "plant.p")[w]), peak(series(f, "plant.q")[w]))
+
+    smc, flc = top("flight60"), top("flight60.flc")
+    ok = smc < flc and 0.5 <= smc <= 1.5 and 1.0 <= flc <= 3.0
+    return Claim("C20", "O", "Body rates: FLC < 2 rad/s, SMC < 1 rad/s (V.4)", "FLC 2, SMC 1 rad/s",
+                 f"FLC {flc:.2f} rad/s, SMC {smc:.2f} rad/s", "SMC < FLC (O); each within +/- 50 % (M)", ok, smc)
+
+
+def _table2_row(run: Run) -> dict[str, float]:
+    f = run.frame
+    w = between(f, 1.0, math.inf)
+    row = {a: rms((series(f, f"ref.{a}_ref") - series(f, f"plant.{a}"))[w]) for a in ("x", "y")}
+    row["z"] = rms((series(f, "planner.z_d") - series(f, "plant.z"))[w])
+    row.update({a: rms(_angle_error(run, a)[w]) for a in ("phi", "theta")})
+    return row
+
+
+def c21(runs):
+    smc, flc = _table2_row(runs["flight60"]), _table2_row(runs["flight60.flc"])
+    order = all(smc[a] <= flc[a] for a in smc)
+    bands = all(_within(smc[a], TABLE2["SMC"][a], 2) and _within(flc[a], TABLE2["FLC"][a], 2) for a in smc)
+    text = "; ".join(f"{a}: FLC {flc[a]:.4f} / SMC {smc[a]:.4f}" for a in smc)
+    return Claim("C21", "M", "Table 2: SMC RMS <= FLC RMS on x, y, z, phi, theta (V.4)",
+                 "; ".join(f"{a}: {TABLE2['FLC'][a]} / {TABLE2['SMC'][a]}" for a in smc), text,
+                 "SMC <= FLC on all five (O); each within x/÷ 2 of the table (M)", order and bands,
+                 note="" if order else "ordering fails", value=smc["phi"])
+
+
+def c22(runs):
+    smc, flc = _table2_row(runs["flight60"]), _table2_row(runs["flight60.flc"])
+    cut = {a: 1 - smc[a] / flc[a] for a in ("phi", "theta")}
+    table = {a: 1 - TABLE2["SMC"][a] / TABLE2["FLC"][a] for a in ("phi", "theta")}
+    ok = all(0.05 <= cut[a] <= 0.30 for a in cut)
+    return Claim("C22", "M", "Roll and pitch RMS reduced by 15.48 % and 8.17 % (V.4)",
+                 f"15.48 %, 8.17 % (Table 2 itself gives {100 * table['phi']:.2f} %, {100 * table['theta']:.2f} %)",
+                 f"roll {100 * cut['phi']:.1f} %, pitch {100 * cut['theta']:.1f} %", "> 0 (O); 5-30 % (M)", ok,
+                 cut["phi"])
+
+
+def c23(runs):
+    def channel_rms(key):
+        r = runs[key]
+        w = between(r.frame, 1.0, math.inf)
+        out = {"z": rms((series(r.frame, "planner.z_d") - series(r.frame, "plant.z"))[w])}
+        out.update({a: rms(_angle_error(r, a)[w]) for a in AXES})
+        return out
+
+    v = {c: channel_rms(k) for c, k in (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"),
+                                         ("SMC", "case2_landing"))}
+    ok = all(v["PID"][a] > v["SMC"][a] and v["FLC"][a] > v["SMC"][a] for a in v["SMC"])
+    text = "; ".join(f"{a}: " + " / ".join(f"{v[c][a]:.4f}" for c in v) for a in v["SMC"])
+    return Claim("C23", "O", "PID and FLC oscillate more in z, phi, theta, psi (V.5)", "PID, FLC > SMC",
+                 f"error RMS PID / FLC / SMC: {text}", "PID > SMC and FLC > SMC on each channel", ok)
+
+
+CLAIMS: tuple[Callable, ...] = (c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11, c12, c13, c14, c15, c16, c17,
+                                c18, c19, c20, c21, c22, c23)
+
+
+def judge_all(runs: dict[str, Run]) -> list[Claim]:
+    """Every claim whose runs exist; a claim whose computation fails is reported as failed."""
+    claims = []
+    for function in CLAIMS:
+        cid = f"C{function.__name__[1:]}"
+        try:
+            claims.append(function(runs))
+        except KeyError as missing:
+            claims.append(Claim(cid, "?", function.__doc__ or "", "", f"not computed: {missing}", "", False))
+    return claims

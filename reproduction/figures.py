@@ -1,0 +1,153 @@
+"""The analogues of the paper's figures, drawn from fresh runs, as PNG files."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from reproduction.runs import MACRO_STEPS, STEP_STUDY, Run  # noqa: E402
+from reproduction.signals import between, rms, series  # noqa: E402
+
+__all__ = ["draw_all"]
+
+DEG = 180 / math.pi
+CONTROLLERS = (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))
+
+
+def _save(fig, out: Path, name: str) -> Path:
+    path = out / f"{name}.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def _desired(run: Run, out: Path, name: str, title: str) -> Path:
+    f, t = run.frame, run.frame["time"]
+    fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8, 8))
+    axes[0].plot(t, series(f, "ref.z_ref"), "--", label="z_ref (raw)")
+    axes[0].plot(t, series(f, "planner.z_d"), label="z_d (planned, ALCGP)")
+    axes[0].set_ylabel("z [m]")
+    for ax, a in zip(axes[1:], ("phi", "theta", "psi")):
+        ax.plot(t, series(f, f"planner.{a}_acm") * DEG, "--", label=f"{a} ACM (raw)")
+        ax.plot(t, series(f, f"planner.{a}_d") * DEG, label=f"{a}_d (planned, ATCGP)")
+        ax.set_ylabel(f"{a} [deg]")
+    for ax in axes:
+        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title)
+    return _save(fig, out, name)
+
+
+def _outputs(runs: list[tuple[str, Run]], out: Path, name: str, title: str, errors: bool = False) -> Path:
+    fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8, 8))
+    for label, run in runs:
+        f, t = run.frame, run.frame["time"]
+        if errors:
+            axes[0].plot(t, series(f, "planner.z_d") - series(f, "plant.z"), label=label, lw=0.8)
+        else:
+            axes[0].plot(t, series(f, "plant.z"), label=label, lw=0.8)
+        for ax, a in zip(axes[1:], ("phi", "theta", "psi")):
+            x = series(f, f"planner.{a}_d") - series(f, f"plant.{a}") if errors else series(f, f"plant.{a}")
+            ax.plot(t, x * DEG, label=label, lw=0.8)
+    if not errors and len(runs) == 1:
+        f, t = runs[0][1].frame, runs[0][1].frame["time"]
+        axes[0].plot(t, series(f, "planner.z_d"), "k--", lw=0.8, label="z_d")
+        for ax, a in zip(axes[1:], ("phi", "theta", "psi")):
+            ax.plot(t, series(f, f"planner.{a}_d") * DEG, "k--", lw=0.8, label=f"{a}_d")
+    prefix = "e_" if errors else ""
+    for ax, label in zip(axes, (f"{prefix}z [m]", f"{prefix}phi [deg]", f"{prefix}theta [deg]", f"{prefix}psi [deg]")):
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title)
+    return _save(fig, out, name)
+
+
+def _flight(runs: dict[str, Run], out: Path) -> list[Path]:
+    pair = (("FLC", runs["flight60.flc"]), ("SMC", runs["flight60"]))
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
+    for label, run in pair:
+        f, t = run.frame, run.frame["time"]
+        axes[0].plot(t, series(f, "plant.z"), label=label, lw=0.8)
+        axes[1].plot(t, series(f, "plant.phi") * DEG, label=label, lw=0.8)
+        axes[2].plot(t, series(f, "plant.theta") * DEG, label=label, lw=0.8)
+    for ax, label in zip(axes, ("z [m]", "phi [deg]", "theta [deg]")):
+        ax.set_ylabel(label)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Fig. 11 analogue: flight, altitude and attitude, FLC and SMC")
+    first = _save(fig, out, "fig11_flight")
+    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 5))
+    for label, run in pair:
+        f, t = run.frame, run.frame["time"]
+        axes[0].plot(t, series(f, "plant.p"), label=label, lw=0.8)
+        axes[1].plot(t, series(f, "plant.q"), label=label, lw=0.8)
+    for ax, label in zip(axes, ("p [rad/s]", "q [rad/s]")):
+        ax.set_ylabel(label)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Fig. 12 analogue: body rates, FLC and SMC")
+    return [first, _save(fig, out, "fig12_rates")]
+
+
+def _ablation(runs: dict[str, Run], out: Path) -> Path:
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
+    for label, key in (("planners on", "ablation_misoperation"), ("planners off", "ablation_misoperation.planners_off")):
+        f, t = runs[key].frame, runs[key].frame["time"]
+        axes[0].plot(t, series(f, "plant.phi") * DEG, label=label)
+        axes[1].plot(t, series(f, "plant.tipHeight"), label=label)
+        axes[2].plot(t, series(f, "plant.overturned"), label=label)
+    for ax, label in zip(axes, ("phi [deg]", "lowest tip [m]", "overturned")):
+        ax.set_ylabel(label)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Ablation: 1.5 rad roll misoperation at 0.5 m, CG planners on and off")
+    return _save(fig, out, "ablation")
+
+
+def _macro_step(runs: dict[str, Run], out: Path) -> Path:
+    steps, errors = [], []
+    for h in MACRO_STEPS:
+        key = f"{STEP_STUDY}.h{h:g}"
+        if key in runs and runs[key].ok:
+            f = runs[key].frame
+            w = between(f, 8.0, math.inf)
+            steps.append(h)
+            errors.append(rms((series(f, "planner.phi_d") - series(f, "plant.phi"))[w]) * DEG)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.loglog(steps, errors, "o-")
+    ax.set_xlabel("macro step h [s]")
+    ax.set_ylabel("RMS roll error, hover with disturbances [deg]")
+    ax.grid(alpha=0.3, which="both")
+    ax.set_title("Tracking error against macro step (SMC)")
+    return _save(fig, out, "macro_step")
+
+
+def draw_all(runs: dict[str, Run], out: Path) -> list[Path]:
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [
+        _desired(runs["case1_takeoff"], out, "fig4_case1_desired", "Fig. 4 analogue: Case 1 desired (raw ACM and planned)"),
+        _outputs([("SMC", runs["case1_takeoff"])], out, "fig5_case1_outputs", "Fig. 5 analogue: Case 1 outputs"),
+        _outputs([("SMC", runs["case1_takeoff"])], out, "fig6_case1_errors", "Fig. 6 analogue: Case 1 errors", True),
+        _desired(runs["case2_landing"], out, "fig7_case2_desired", "Fig. 7 analogue: Case 2 desired (raw ACM and planned)"),
+        _outputs([(c, runs[k]) for c, k in CONTROLLERS], out, "fig8_case2_outputs",
+                 "Fig. 8 analogue: Case 2 outputs, PID vs FLC vs SMC"),
+        _outputs([(c, runs[k]) for c, k in CONTROLLERS], out, "fig9_case2_errors",
+                 "Fig. 9 analogue: Case 2 errors, PID vs FLC vs SMC", True),
+        *_flight(runs, out),
+        _ablation(runs, out),
+        _macro_step(runs, out),
+    ]
+    return paths

@@ -1,0 +1,34 @@
+"""The reproduction's claims are computed from runs made in the same invocation.
+
+A claim's measured value must follow the simulation: changing a scenario parameter
+(the altitude reference's waypoint time) moves the measured time of the 2 m crossing
+of Case 1 (claim C2), and the ATCGP check (C1) holds on the fresh run.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from pyharness.runner import run_scenario
+from pyharness.scenario import load_scenario
+from reproduction.claims import c1, c2
+from reproduction.runs import Run
+from tests.conftest import ROOT
+
+
+def _case1(tmp_path, overrides):
+    scenario = load_scenario(ROOT / "scenarios" / "case1_takeoff.toml").with_overrides(
+        ["run.stop_time=3.0", *overrides])
+    result = run_scenario(scenario)
+    assert result.ok, result.error
+    return {"case1_takeoff": Run("case1_takeoff", scenario, result.frame, result.metrics, True, None)}
+
+
+@pytest.mark.closedloop
+def test_claims_follow_a_changed_scenario(hexlow_systems, tmp_path):
+    base = _case1(tmp_path, [])
+    slower = _case1(tmp_path, ["ref.t2=6.6"])  # the climb to 5 m takes twice as long
+    assert c1(base).passed and c1(slower).passed
+    t_base, t_slow = c2(base).value, c2(slower).value
+    assert t_base == pytest.approx(1.5, abs=0.3)
+    assert t_slow > t_base + 0.5
