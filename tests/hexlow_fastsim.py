@@ -118,5 +118,9 @@ class FastModel:
 
 
 def _workspace(py: Emitter) -> int:
-    code_len = len(py.observed)
-    return code_len + 64
+    """One slot per observed variable, plus room for latches and the mode slot.
+
+    HexLow's models have no event relations (the tests assert it), so no latch is ever read;
+    the margin only keeps a model that does from writing out of bounds.
+    """
+    return len(py.observed) + 64

@@ -356,7 +356,7 @@ def closed_loop(name, stop, h=1e-4):
     return FastModel(system_of(name)).run(stop, h, every=int(round(0.01 / h)))
 
 
-@pytest.mark.closedloop
+@pytest.mark.slow  # the same checks run on the FMUs in tests/test_library_fmus.py
 def test_hover_settles():
     t, d = closed_loop("HexLow.Examples.Hover", 15)
     late = t > 10
@@ -365,7 +365,7 @@ def test_hover_settles():
     assert d["plant.z"].min() >= -1e-6
 
 
-@pytest.mark.closedloop
+@pytest.mark.slow  # the same checks run on the FMUs in tests/test_library_fmus.py
 def test_hover_with_default_disturbance_stays_within_2_degrees():
     t, d = closed_loop("HexLow.Examples.HoverDisturbed", 20)
     late = t > 8

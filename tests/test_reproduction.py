@@ -24,7 +24,6 @@ def _case1(tmp_path, overrides):
     return {"case1_takeoff": Run("case1_takeoff", scenario, result.frame, result.metrics, True, None)}
 
 
-@pytest.mark.closedloop
 def test_claims_follow_a_changed_scenario(hexlow_systems, tmp_path):
     base = _case1(tmp_path, [])
     slower = _case1(tmp_path, ["ref.t2=6.6"])  # the climb to 5 m takes twice as long
