@@ -1,6 +1,7 @@
 # HexLow: Modelica blocks -> FMI 2.0 FMUs -> co-simulation harness -> paper checks.
-#   make all     set up, build every FMU of exports.toml, check each one (the main job)
-#   make test    set up, build, run the test suite (what CI runs)
+#   make all     set up, build and check every FMU, package the scenarios, run them all, write report/ (the main job)
+#   make test    set up, build, package, run the test suite (what CI runs)
+#   make ssp     one SSP 1.0 package per scenario: fmus/<scenario>.ssp
 # Everything installs itself: make setup creates .venv from requirements.txt.
 
 # The front end (the modelica package) needs Python >= 3.12; pyenv provides it here.
@@ -11,9 +12,9 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup fmus check test test-slow clean
+.PHONY: all setup fmus ssp check test test-slow report clean
 
-all: check
+all: check ssp report
 
 $(VENV)/.installed: requirements.txt pyproject.toml
 	@test -n "$(PYTHON)" || { echo "error: Python 3.12 not found (set PYTHON=/path/to/python3.12)"; exit 2; }
@@ -24,17 +25,29 @@ $(VENV)/.installed: requirements.txt pyproject.toml
 
 setup: $(VENV)/.installed
 
+# the cross-check references (tests/references/<Name>_ref.csv, _ref.opt, _in.csv) go next to the FMUs
+REFERENCE_FILES = $(wildcard tests/references/*_ref.csv tests/references/*_ref.opt tests/references/*_in.csv)
+SCENARIOS = $(basename $(notdir $(wildcard scenarios/*.toml)))
+
 fmus: setup
 	$(PY) -m fmuexport build --exports exports.toml --out fmus --exporter $(EXPORTER)
+	$(if $(REFERENCE_FILES),cp $(REFERENCE_FILES) fmus/)
+
+ssp: fmus
+	@for s in $(SCENARIOS); do $(PY) -m pyharness package scenarios/$$s.toml --out fmus/$$s.ssp || exit 1; done
 
 check: fmus
 	$(PY) -m fmuexport check fmus/*.fmu
 
-test: fmus
+test: fmus ssp
 	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS)
 
-test-slow: fmus
+test-slow: fmus ssp
 	$(PY) -m pytest -m slow $(PYTEST_ARGS)
 
+# every scenario and variant, fresh, then the claims and figures: report/index.html
+report: fmus
+	$(PY) -m reproduction --scenarios scenarios --results results --out report
+
 clean:
-	rm -rf fmus/*.fmu fmus/.build
+	rm -rf fmus/*.fmu fmus/*.ssp fmus/*_ref.csv fmus/*_ref.opt fmus/*_in.csv fmus/.build
