@@ -108,19 +108,23 @@ def read_exports_all(path: Path) -> tuple[list[Path], list[Declaration], list[Sy
     return paths, declarations, systems
 
 
-def _hash_files(files: list[Path]) -> str:
+def _hash_files(files: list[Path], root: Path) -> str:
+    """Names relative to ``root`` and contents: the same tree hashes the same from any cwd."""
     digest = hashlib.sha256()
     for f in sorted(files):
-        digest.update(str(f).encode() + b"\0" + f.read_bytes() + b"\0")
+        digest.update(f.resolve().relative_to(root.resolve()).as_posix().encode() + b"\0"
+                      + f.read_bytes() + b"\0")
     return digest.hexdigest()
 
 
 def _input_key(library_paths: list[Path], declaration: Declaration) -> str:
-    sources = [p for root in library_paths for p in (root.rglob("*") if root.is_dir() else [root])
-               if p.is_file() and p.suffix in (".mo", ".order")]
-    exporter = [p for p in _EXPORTER_DIR.rglob("*") if p.is_file() and p.suffix in (".py", ".c", ".h")]
     digest = hashlib.sha256(f"{declaration.class_name}\0{declaration.name}\0".encode())
-    digest.update(_hash_files(sources).encode() + _hash_files(exporter).encode())
+    for root in library_paths:
+        files = [p for p in (root.rglob("*") if root.is_dir() else [root])
+                 if p.is_file() and p.suffix in (".mo", ".order")]
+        digest.update(_hash_files(files, root if root.is_dir() else root.parent).encode())
+    exporter = [p for p in _EXPORTER_DIR.rglob("*") if p.is_file() and p.suffix in (".py", ".c", ".h")]
+    digest.update(_hash_files(exporter, _EXPORTER_DIR).encode())
     return digest.hexdigest()
 
 
