@@ -1,8 +1,9 @@
 """The reproduction's claims are computed from runs made in the same invocation.
 
 A claim's measured value must follow the simulation: changing a scenario parameter
-(the altitude reference's waypoint time) moves the measured time of the 2 m crossing
-of Case 1 (claim C2), and the ATCGP check (C1) holds on the fresh run.
+(the altitude of the reference's second waypoint, reached in the same 3.3 s) moves the
+measured time of the 2 m crossing of Case 1 (claim C2), and the ATCGP check (C1) holds
+on the fresh run.
 """
 
 from __future__ import annotations
@@ -26,8 +27,8 @@ def _case1(tmp_path, overrides):
 
 def test_claims_follow_a_changed_scenario(hexlow_systems, tmp_path):
     base = _case1(tmp_path, [])
-    slower = _case1(tmp_path, ["ref.t2=6.6"])  # the climb to 5 m takes twice as long
+    slower = _case1(tmp_path, ["ref.z2=3.0"])  # climbing to 3 m, 2 m is two thirds of the way
     assert c1(base).passed and c1(slower).passed
     t_base, t_slow = c2(base).value, c2(slower).value
     assert t_base == pytest.approx(1.5, abs=0.3)
-    assert t_slow > t_base + 0.5
+    assert t_slow > t_base + 0.2
