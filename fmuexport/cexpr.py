@@ -53,10 +53,19 @@ def _where(node: object) -> str:
     return f" at {span.file}:{span.line}" if span is not None else ""
 
 
-def to_c(node: ir.Expr, variable: Callable[[str, ir.Expr], str]) -> str:
-    """C text for ``node``; ``variable(name, node)`` gives the C lvalue of a variable."""
+def to_c(node: ir.Expr, variable: Callable[[str, ir.Expr], str],
+         substitute: Callable[[ir.Expr], str | None] | None = None) -> str:
+    """C text for ``node``; ``variable(name, node)`` gives the C lvalue of a variable.
+
+    ``substitute(n)``, when given, is asked first at every node: C text to use
+    for the whole subexpression ``n`` instead of translating it, or None.
+    """
 
     def go(n: ir.Expr) -> str:
+        if substitute is not None:
+            replaced = substitute(n)
+            if replaced is not None:
+                return replaced
         match n:
             case ir.RealLiteral(value=v) | ir.IntLiteral(value=v):
                 return _double(v) if v >= 0 else f"({_double(v)})"

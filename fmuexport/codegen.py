@@ -11,11 +11,12 @@ from __future__ import annotations
 import re
 
 from modelica import ir
+from modelica.ir.rewrite import names
 
-from fmuexport.cexpr import CExpressionError, to_c
+from fmuexport.cexpr import _FUNCTIONS, _TRANSPARENT, CExpressionError, to_c
 from fmuexport.frontend import INTERNAL_STEP, ExportError, Model, Variable
 
-__all__ = ["c_identifier_map", "generate_config", "generate_model"]
+__all__ = ["c_identifier_map", "generate_config", "generate_model", "hoisted_expressions"]
 
 _CAUSALITY = {
     "parameter": "CausalityParameter",
@@ -82,6 +83,7 @@ def generate_config(model: Model, identifier: str, guid: str) -> str:
         f"#define N_INTEGERS {max(counts['Integer'], 1)}",
         f"#define N_BOOLEANS {max(counts['Boolean'], 1)}",
         f"#define N_STATES {len(model.states)}",
+        f"#define N_HOISTED {max(len(hoisted_expressions(model)), 1)}",
         "",
         f"#define DEFAULT_INTERNAL_STEP {_double(step.start)}",
         f"#define VR_INTERNAL_STEP {step.vr}",
@@ -121,15 +123,17 @@ class _Writer:
             raise ExportError(f"{self.model.class_name}: unknown variable {name!r}{where}")
         return f"{_MACRO[v.type]}({self.ids[name]})"
 
-    def expr(self, node: ir.Expr) -> str:
+    def expr(self, node: ir.Expr, substitute=None) -> str:
         try:
-            return to_c(node, self.ref)
+            return to_c(node, self.ref, substitute)
         except CExpressionError as error:
             raise ExportError(f"{self.model.class_name}: {error}") from None
 
-    def assign(self, target: str, node: ir.Expr) -> str:
+    def assign(self, target: str, node: ir.Expr, substitute=None) -> str:
+        return self.assign_text(target, self.expr(node, substitute))
+
+    def assign_text(self, target: str, value: str) -> str:
         v = self.model.by_name[target]
-        value = self.expr(node)
         lhs = f"{_MACRO[v.type]}({self.ids[target]})"
         if v.type == "Boolean":
             value = f"({value}) ? fmi2True : fmi2False"
@@ -138,11 +142,259 @@ class _Writer:
         return f"    {lhs} = {value};  /* {target} */"
 
 
+#: Hoist parameter-only subexpressions out of modelEvaluate (see _Hoister); False generates
+#: the equations exactly as written (a test compares the two FMUs bit for bit).
+HOIST_PARAMETER_EXPRESSIONS = True
+
+_ARITHMETIC = {"+", "-", "*", "/", "^"}
+_PARAMETER_CAUSALITIES = {"parameter", "calculatedParameter"}
+
+
+class _Hoister:
+    """Parameter-only subexpressions of ``modelEvaluate``, computed once.
+
+    A subexpression hoists when it is Real arithmetic (``+ - * / ^``, unary
+    minus, math functions) of literals and Real parameters, calculated
+    parameters or constants only, with at least one operation and one variable.
+    Each distinct one (by its C text) gets a slot ``H(k)`` in ``ModelData.h``;
+    ``modelCalculateParameters`` computes the slots after the calculated
+    parameters, and ``modelEvaluate`` reads them.  The C text is the same as it
+    was inline, so the value is the same to the bit; parameters are fixed
+    after initialisation (when the framework calls ``modelCalculateParameters``
+    last), so the slots never go stale.
+    """
+
+    def __init__(self, model: Model, writer: "_Writer") -> None:
+        self.model = model
+        self.writer = writer
+        self.slots: dict[str, int] = {}
+        self._memo: dict[int, bool] = {}
+
+    def _parameter(self, name: str) -> bool:
+        v = self.model.by_name.get(name)
+        return (v is not None and v.type == "Real"
+                and (v.causality in _PARAMETER_CAUSALITIES or v.variability == "constant"))
+
+    def _only_parameters(self, n: ir.Expr) -> bool:
+        key = id(n)
+        if key not in self._memo:
+            self._memo[key] = self._check(n)
+        return self._memo[key]
+
+    def _check(self, n: ir.Expr) -> bool:
+        match n:
+            case ir.RealLiteral() | ir.IntLiteral():
+                return True
+            case ir.Ref(name=name):
+                return name != "time" and self._parameter(name)
+            case ir.Subscript(base=base, indices=indices):
+                if not all(isinstance(i, ir.IntLiteral) for i in indices):
+                    return False
+                return self._parameter(f"{base.name}[{', '.join(str(i.value) for i in indices)}]")
+            case ir.Unary(op="-" | "+", operand=o):
+                return self._only_parameters(o)
+            case ir.Binary(op=op, lhs=lhs, rhs=rhs) if op in _ARITHMETIC:
+                return self._only_parameters(lhs) and self._only_parameters(rhs)
+            case ir.Call(name=name, args=args) if name in _TRANSPARENT:
+                return len(args) > _TRANSPARENT[name] and self._only_parameters(args[_TRANSPARENT[name]])
+            case ir.Call(name=name, args=args) if name in _FUNCTIONS:
+                return len(args) == _FUNCTIONS[name][1] and all(self._only_parameters(a) for a in args)
+        return False
+
+    @staticmethod
+    def _has_variable(n: ir.Expr) -> bool:
+        match n:
+            case ir.Ref() | ir.Subscript():
+                return True
+            case ir.Unary(operand=o):
+                return _Hoister._has_variable(o)
+            case ir.Binary(lhs=lhs, rhs=rhs):
+                return _Hoister._has_variable(lhs) or _Hoister._has_variable(rhs)
+            case ir.Call(args=args):
+                return any(_Hoister._has_variable(a) for a in args)
+        return False
+
+    def substitute(self, n: ir.Expr) -> str | None:
+        if not HOIST_PARAMETER_EXPRESSIONS:
+            return None
+        if isinstance(n, (ir.Ref, ir.Subscript, ir.RealLiteral, ir.IntLiteral)):
+            return None
+        if isinstance(n, ir.Call) and n.name in _TRANSPARENT:
+            return None  # decided at the argument it stands for
+        if isinstance(n, ir.Unary) and isinstance(n.operand, (ir.Ref, ir.Subscript, ir.RealLiteral,
+                                                              ir.IntLiteral)):
+            return None  # a sign change is no work worth a slot
+        if not self._only_parameters(n) or not self._has_variable(n):
+            return None
+        text = self.writer.expr(n)
+        slot = self.slots.setdefault(text, len(self.slots))
+        return f"H({slot})"
+
+
+#: Read back a variable modelEvaluate has already computed wherever its expression occurs again
+#: inside another equation (see _Reuser); False generates every equation fully inlined.
+REUSE_COMPUTED_VARIABLES = True
+
+
+def _children(n: ir.Expr) -> list[ir.Expr]:
+    match n:
+        case ir.Unary(operand=o):
+            return [o]
+        case ir.Binary(lhs=lhs, rhs=rhs):
+            return [lhs, rhs]
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            return [c, t, o]
+        case ir.Call(args=args):
+            return list(args)
+    return []
+
+
+class _Reuser:
+    """Subexpressions that are the expression of a variable ``modelEvaluate`` computes anyway.
+
+    The front end substitutes eliminated variables into the equations that use
+    them, and keeps computing the variables too: a fuzzy controller's membership
+    degrees appear, inlined, hundreds of times in its outputs.  Here every Real
+    variable assigned in ``modelEvaluate`` by a double-valued expression is
+    indexed by that expression's C text; wherever the same text occurs inside
+    another equation, and it is double-valued there too, the equation reads the
+    variable instead (the first variable with that text stands for the others).
+    The variable holds exactly the value of that same C expression, computed in
+    the same call from the same inputs (every variable is assigned once per
+    call, after everything it reads), so the result is the same to the bit; the
+    equations are then put in an order where each reads only what is computed
+    before it.  Equal C text means equal computation: the text names every
+    variable and operation.
+    """
+
+    def __init__(self, model: Model, writer: "_Writer") -> None:
+        self.model = model
+        self.writer = writer
+        self._text: dict[int, str] = {}
+        self._double: dict[int, bool] = {}
+        self.holder: dict[str, str] = {}  # C text -> the variable that holds its value
+        if not REUSE_COMPUTED_VARIABLES:
+            return
+        for a in model.equations:
+            if (model.by_name[a.target].type == "Real" and self.is_double(a.expression)
+                    and _children(a.expression)):
+                self.holder.setdefault(self.text(a.expression), a.target)
+
+    def text(self, n: ir.Expr) -> str:
+        """The C text of ``n`` as written inline (no substitution), memoized bottom-up."""
+        key = id(n)
+        found = self._text.get(key)
+        if found is None:
+            for child in _children(n):
+                self.text(child)
+            found = self.writer.expr(n, lambda m: None if m is n else self._text.get(id(m)))
+            self._text[key] = found
+        return found
+
+    def is_double(self, n: ir.Expr) -> bool:
+        """Whether the C expression of ``n`` has type double (not int, as comparisons have)."""
+        key = id(n)
+        if key not in self._double:
+            self._double[key] = self._is_double(n)
+        return self._double[key]
+
+    def _is_double(self, n: ir.Expr) -> bool:
+        match n:
+            case ir.RealLiteral() | ir.IntLiteral():
+                return True  # cexpr writes every number as a double
+            case ir.Ref(name=name):
+                v = self.model.by_name.get(name)
+                return name == "time" or (v is not None and v.type == "Real")
+            case ir.Subscript():
+                return False  # conservatively: its element's type is not looked up here
+            case ir.Unary(op="-" | "+", operand=o):
+                return self.is_double(o)
+            case ir.Binary(op="^"):
+                return True
+            case ir.Binary(op=op, lhs=lhs, rhs=rhs) if op in _ARITHMETIC:
+                return self.is_double(lhs) or self.is_double(rhs)
+            case ir.IfExpr(then=t, otherwise=o):
+                return self.is_double(t) or self.is_double(o)
+            case ir.Call(name=name, args=args) if name in _TRANSPARENT:
+                return len(args) > _TRANSPARENT[name] and self.is_double(args[_TRANSPARENT[name]])
+            case ir.Call(name=name) if name in _FUNCTIONS:
+                return True  # libm and the hx_ helpers return double
+        return False
+
+    def holding(self, n: ir.Expr, target: str) -> str | None:
+        """The variable (other than ``target``) holding the value of ``n``, if any."""
+        if not self.holder or not _children(n) or not self.is_double(n):
+            return None
+        holder = self.holder.get(self.text(n))
+        return holder if holder is not None and holder != target else None
+
+
+def _evaluate_code(model: Model, writer: "_Writer") -> tuple[_Hoister, list[str]]:
+    """The body of ``modelEvaluate`` (and the hoister that computed its slots).
+
+    Each equation reads back the variables computed before it (:class:`_Reuser`)
+    and the hoisted parameter-only slots (:class:`_Hoister`); the equations come
+    in the front end's order, moved only as far as their new reads require."""
+    import heapq
+
+    hoister = _Hoister(model, writer)
+    reuser = _Reuser(model, writer)
+    targets = {a.target for a in model.equations}
+    lines: list[str] = []
+    reads: list[set[str]] = []
+    for a in model.equations:
+        used = {name for name in names(a.expression) if name in targets and name != a.target}
+        holder = reuser.holding(a.expression, a.target)
+
+        def substitute(n: ir.Expr, root=a.expression, target=a.target, used=used) -> str | None:
+            if n is not root:
+                held = reuser.holding(n, target)
+                if held is not None:
+                    used.add(held)
+                    return writer.ref(held, n)
+            return hoister.substitute(n)
+
+        if holder is not None:  # the same expression as an earlier variable's: read that one
+            used = {holder}
+            lines.append(writer.assign_text(a.target, writer.ref(holder, a.expression)))
+        else:
+            lines.append(writer.assign(a.target, a.expression, substitute))
+        reads.append(used)
+    # a stable topological order: the front end's, except where a read moved a variable earlier
+    position = {a.target: k for k, a in enumerate(model.equations)}
+    waiting = [len({position[n] for n in r}) for r in reads]
+    readers: dict[int, list[int]] = {}
+    for k, r in enumerate(reads):
+        for n in r:
+            readers.setdefault(position[n], []).append(k)
+    ready = [k for k, w in enumerate(waiting) if w == 0]
+    heapq.heapify(ready)
+    body = []
+    while ready:
+        k = heapq.heappop(ready)
+        body.append(lines[k])
+        for reader in readers.get(k, []):
+            waiting[reader] -= 1
+            if waiting[reader] == 0:
+                heapq.heappush(ready, reader)
+    if len(body) != len(lines):
+        raise ExportError(f"{model.class_name}: cyclic equations after reusing computed variables")
+    return hoister, body
+
+
+def hoisted_expressions(model: Model) -> list[str]:
+    """The C text of each hoisted parameter-only subexpression, by slot."""
+    hoister, _ = _evaluate_code(model, _Writer(model))
+    return list(hoister.slots)
+
+
 def generate_model(model: Model) -> str:
     w = _Writer(model)
+    hoister, evaluate_body = _evaluate_code(model, w)
     out = [
         f"/* model.c -- generated by fmuexport from {model.class_name}; do not edit.",
-        " * The equations below are in the order the front end sorted them. */",
+        " * The equations below are in the order the front end sorted them, each reading the",
+        " * variables computed before it rather than recomputing their expressions. */",
         "#include <math.h>",
         "#include <stddef.h>",
         "",
@@ -151,6 +403,7 @@ def generate_model(model: Model) -> str:
         "#define R(vr) d->r[vr]",
         "#define I(vr) d->i[vr]",
         "#define B(vr) d->b[vr]",
+        "#define H(k) d->h[k]  /* a parameter-only subexpression, see modelCalculateParameters */",
         "",
         "/* Modelica semantics where C differs: NaN propagates through min/max, sign(0) = 0. */",
         "static inline double hx_min(double a, double b) { return (a < b || a != a) ? a : b; }",
@@ -184,9 +437,13 @@ def generate_model(model: Model) -> str:
         "",
         "void modelCalculateParameters(ModelData *d) {",
     ]
-    out += [w.assign(a.target, a.expression) for a in model.parameter_code] or ["    (void)d;"]
+    calculate = [w.assign(a.target, a.expression) for a in model.parameter_code]
+    if hoister.slots:
+        calculate.append("    /* parameter-only subexpressions of modelEvaluate, computed once here */")
+        calculate += [f"    H({k}) = {text};" for text, k in hoister.slots.items()]
+    out += calculate or ["    (void)d;"]
     out += ["}", "", "void modelEvaluate(ModelData *d) {"]
-    out += [w.assign(a.target, a.expression) for a in model.equations] or ["    (void)d;"]
+    out += evaluate_body or ["    (void)d;"]
     out += ["}", "", "const char *modelCheck(const ModelData *d) {"]
     for a in model.assertions:
         out.append(f"    if (!({w.expr(a.condition)})) return {_c_string(a.message)};")

@@ -14,7 +14,7 @@ __all__ = ["CFLAGS", "CompileError", "compile_binary", "fmi_headers"]
 #: Warnings are errors: generated code that warns is a generator bug.  Only the
 #: FMI functions are exported (the headers mark them with visibility default).
 CFLAGS = (
-    "-std=c99", "-O2", "-fPIC", "-shared",
+    "-std=c99", "-O2", "-fno-math-errno", "-fPIC", "-shared",
     "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-fvisibility=hidden",
 )
 

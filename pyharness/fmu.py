@@ -6,7 +6,10 @@ additions the master needs: a bad status becomes a typed
 time and the FMU's last log message; and the per-step calls (one ``fmi2SetReal``
 of all inputs, one ``fmi2DoStep``, one ``fmi2GetReal`` of all outputs) go straight
 to the library's C functions with value-reference and value arrays allocated
-once, so a macro step allocates nothing.
+once, so a macro step allocates nothing.  The set/get functions are called
+through prototypes without ``argtypes`` on ctypes objects made once (the
+instance handle, the arrays, the ``size_t`` count), so a call converts nothing:
+about half the cost of a call through fmpy's typed wrappers.
 """
 
 from __future__ import annotations
@@ -68,6 +71,7 @@ class IOBinding:
         self.buffer = (ctype * max(n, 1))()
         self.values = np.ctypeslib.as_array(self.buffer)[:n]
         self.n = n
+        self.count = ctypes.c_size_t(n)  # the size_t argument, made once
 
 
 class FMUInstance:
@@ -101,8 +105,9 @@ class FMUInstance:
                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance)
         self._callbacks = self._make_callbacks()
         self._time = 0.0
-        self._raw = self._raw_functions()
+        self._raw, self._untyped = self._raw_functions()
         self._instantiated = False
+        self.handle = ctypes.c_void_p()  # the fmi2Component, as a ctypes object for untyped calls
         self._saved = ctypes.c_void_p()
         self.failed = False  # an FMU that returned fmi2Error is only freed, not terminated
 
@@ -123,7 +128,12 @@ class FMUInstance:
         self._logger = logger  # the C side keeps pointers to both
         return callbacks
 
-    def _raw_functions(self) -> dict[str, ctypes._CFuncPtr]:
+    def _raw_functions(self) -> tuple[dict[str, ctypes._CFuncPtr], dict[str, ctypes._CFuncPtr]]:
+        """Typed prototypes of the per-step functions, and untyped ones of set/get/doStep.
+
+        An untyped prototype passes its ctypes arguments as they are (pointers
+        for arrays and ``c_void_p``, ``size_t`` for ``c_size_t``, ``double`` for
+        ``c_double``): no conversion; the caller must pass exactly those types."""
         dll = self._fmu.dll
         signatures = {
             "fmi2DoStep": [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int],
@@ -137,12 +147,13 @@ class FMUInstance:
             "fmi2SetFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
             "fmi2FreeFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
         }
-        raw = {}
+        raw, untyped = {}, {}
         for name, argtypes in signatures.items():
-            function = getattr(dll, name)
-            prototype = ctypes.CFUNCTYPE(ctypes.c_int, *argtypes)
-            raw[name] = prototype(ctypes.cast(function, ctypes.c_void_p).value)
-        return raw
+            address = ctypes.cast(getattr(dll, name), ctypes.c_void_p).value
+            raw[name] = ctypes.CFUNCTYPE(ctypes.c_int, *argtypes)(address)
+            if (name[4:7] in ("Set", "Get") and name[7:] in _TYPES) or name == "fmi2DoStep":
+                untyped[name] = ctypes.CFUNCTYPE(ctypes.c_int)(address)
+        return raw, untyped
 
     def _call(self, function: str, *args):
         try:
@@ -159,6 +170,7 @@ class FMUInstance:
             raise FMUCallError(self.instance, "fmi2Instantiate", 3, self._time,
                                list(self.messages) + [str(error)]) from None
         self._component = self._fmu.component
+        self.handle.value = self._component
         self._instantiated = True
 
     def setup_experiment(self, start_time: float, stop_time: float | None = None) -> None:
@@ -232,19 +244,27 @@ class FMUInstance:
             self.failed = True
             raise FMUCallError(self.instance, function, status, self._time, list(self.messages))
 
-    def set_inputs(self, bindings: dict[str, IOBinding]) -> None:
+    def calls(self, bindings: dict[str, IOBinding], direction: str) -> list[tuple]:
+        """``(function, name, handle, vr, count, buffer)`` per binding: one
+        ``fmi2Set<Type>`` (``direction`` "Set") or ``fmi2Get<Type>`` ("Get") each,
+        ready to be called as ``function(handle, vr, count, buffer)``."""
+        result = []
         for type_, b in bindings.items():
-            name = f"fmi2Set{type_}"
-            self._check(name, self._raw[name](self._component, self._addr(b.vr), b.n, self._addr(b.buffer)))
+            name = f"fmi2{direction}{type_}"
+            result.append((self._untyped[name], name, self.handle, b.vr, b.count, b.buffer))
+        return result
+
+    def set_inputs(self, bindings: dict[str, IOBinding]) -> None:
+        for function, name, handle, vr, count, buffer in self.calls(bindings, "Set"):
+            status = function(handle, vr, count, buffer)
+            if status > _WARNING:
+                self._check(name, status)
 
     def get_outputs(self, bindings: dict[str, IOBinding]) -> None:
-        for type_, b in bindings.items():
-            name = f"fmi2Get{type_}"
-            self._check(name, self._raw[name](self._component, self._addr(b.vr), b.n, self._addr(b.buffer)))
-
-    @staticmethod
-    def _addr(array) -> int:
-        return ctypes.addressof(array)
+        for function, name, handle, vr, count, buffer in self.calls(bindings, "Get"):
+            status = function(handle, vr, count, buffer)
+            if status > _WARNING:
+                self._check(name, status)
 
     def do_step(self, time: float, step: float) -> int:
         """``fmi2DoStep``; returns the status (fmi2Discard is the caller's to handle)."""

@@ -2,10 +2,15 @@
 
 Macro step n goes from t_n = t_0 + n h to t_{n+1}; time is always computed so,
 never accumulated.  Every value read from an FMU lands in one signal bus (a
-NumPy vector); each component's inputs are gathered from it with ``np.take``
-into that component's preallocated input buffer.  Per macro step and component
+NumPy vector); each component's inputs are gathered from it with ``take`` into
+that component's preallocated input buffer.  Per macro step and component
 that is one ``fmi2SetReal`` (and one per other type in use), one ``fmi2DoStep``
 and one ``fmi2GetReal``.
+
+Stepping in Python goes through a plan made once per run (:meth:`Master._plan`):
+per component a tuple of bound methods, index arrays, buffers and untyped FMI
+calls on ctypes objects, so a macro step looks nothing up and converts nothing.
+The compiled core (:mod:`pyharness.core`) steps the same plan in C.
 
 *Gauss-Seidel* steps the components in the order of
 :mod:`pyharness.ordering`: a component reads the outputs that components before
@@ -20,7 +25,9 @@ retried as two half steps, recursively, ``run.max_retries`` times at most.
 
 from __future__ import annotations
 
+import ctypes
 import logging
+import math
 import time as wallclock
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -38,7 +45,18 @@ __all__ = ["Master"]
 
 log = logging.getLogger(__name__)
 
-_DISCARD = 2
+_WARNING, _DISCARD = 1, 2
+
+
+def _finite(values: memoryview) -> bool:
+    """True when every value is finite, and sometimes False when all are (then check exactly).
+
+    ``math.fsum`` is exact: its result is NaN or infinite only if a value is, and it
+    raises on an infinity of each sign or on an overflow of the sum (the false alarm)."""
+    try:
+        return math.isfinite(math.fsum(values))
+    except (OverflowError, ValueError):
+        return False
 
 
 class _StepFailed(Exception):
@@ -108,6 +126,9 @@ class Master:
         self.rollback = run.rollback and all(f.can_get_set_state for f in fmus.values())
         self.retries = 0
         self.fmu_seconds = 0.0
+        # time inside each component's fmi2DoStep, by instance (in stepping order)
+        self.fmu_seconds_by = {name: 0.0 for name in ordering.order}
+        self._steps: list[tuple] | None = None  # the stepping plan, made after instantiation
 
     # -- data movement ---------------------------------------------------------------
 
@@ -161,24 +182,88 @@ class Master:
 
     # -- stepping --------------------------------------------------------------------
 
-    def _step(self, time: float, step: float) -> None:
-        """One pass over all components from ``time`` to ``time + step``."""
-        source = self.bus
-        if self.jacobi:
-            np.copyto(self.previous, self.bus)
-            source = self.previous
+    def _plan(self) -> list[tuple]:
+        """Per component, in order, everything one macro step needs, bound once.
+
+        The arithmetic is :meth:`_gather` and :meth:`_scatter`'s, call for call."""
+        source = self.previous if self.jacobi else self.bus
+        steps = []
         for name in self.ordering.order:
             port = self.ports[name]
-            self._gather(port, source)
-            port.fmu.set_inputs(port.inputs)
-            began = wallclock.perf_counter()
-            status = port.fmu.do_step(time, step)
-            self.fmu_seconds += wallclock.perf_counter() - began
-            if status == _DISCARD:
-                raise _StepFailed(FMUCallError(name, "fmi2DoStep", status, time,
-                                               list(port.fmu.messages)))
-            port.fmu.get_outputs(port.outputs)
-            self._scatter(name, port, time + step)
+            fmu = port.fmu
+            real = port.inputs.get("Real")
+            gather = None
+            if real is not None:
+                gather = (port.input_sources["Real"], real.values,
+                          port.input_factor["Real"], port.input_offset["Real"])
+            others = [(port.input_sources[t], b.values) for t, b in port.inputs.items() if t != "Real"]
+            real = port.outputs.get("Real")
+            check = None
+            if real is not None:
+                # fsum over a memoryview of the buffer: a fast test that is finite
+                # whenever every value is (see _finite)
+                check = (port.output_slots["Real"], real.values,
+                         memoryview(real.buffer).cast("B").cast("d")[: real.n], real.names)
+            scatter = [(port.output_slots[t], b.values) for t, b in port.outputs.items() if t != "Real"]
+            steps.append((name, fmu, gather, others, fmu.calls(port.inputs, "Set"),
+                          fmu._untyped["fmi2DoStep"], fmu.handle, fmu.calls(port.outputs, "Get"),
+                          check, scatter))
+        self._take = source.take
+        self._source = source
+        # the untyped fmi2DoStep's arguments: set once per call, passed as they are
+        self._time_arg, self._step_arg, self._true_arg = ctypes.c_double(), ctypes.c_double(), ctypes.c_int(1)
+        return steps
+
+    def _step(self, time: float, step: float) -> None:
+        """One pass over all components from ``time`` to ``time + step``."""
+        if self._steps is None:
+            self._steps = self._plan()
+        bus, source, take = self.bus, self._source, self._take
+        if self.jacobi:
+            np.copyto(source, bus)
+        clock = wallclock.perf_counter
+        seconds = self.fmu_seconds_by
+        time_arg, step_arg, true_arg = self._time_arg, self._step_arg, self._true_arg
+        time_arg.value, step_arg.value = time, step
+        for name, fmu, gather, others, sets, do_step, component, gets, check, scatter in self._steps:
+            if gather is not None:
+                indices, values, factor, offset = gather
+                take(indices, None, values, "clip")  # indices are valid: clip only skips buffering
+                if factor is not None:
+                    np.multiply(values, factor, out=values)
+                    np.add(values, offset, out=values)
+            for indices, values in others:
+                values[:] = source[indices]
+            for function, function_name, handle, vr, count, buffer in sets:
+                status = function(handle, vr, count, buffer)
+                if status > _WARNING:
+                    fmu._check(function_name, status)
+            fmu._time = time
+            began = clock()
+            status = do_step(component, time_arg, step_arg, true_arg)
+            elapsed = clock() - began
+            self.fmu_seconds += elapsed
+            seconds[name] += elapsed
+            if status > _WARNING:
+                if status == _DISCARD:
+                    raise _StepFailed(FMUCallError(name, "fmi2DoStep", status, time, list(fmu.messages)))
+                fmu._check("fmi2DoStep", status)
+            for function, function_name, handle, vr, count, buffer in gets:
+                status = function(handle, vr, count, buffer)
+                if status > _WARNING:
+                    fmu._check(function_name, status)
+            if check is not None:
+                slots, values, view, names = check
+                bus[slots] = values
+                if not _finite(view):
+                    bad = np.flatnonzero(~np.isfinite(values))
+                    if bad.size:
+                        end = time + step
+                        bad = names[int(bad[0])]
+                        raise SimulationError(f"{name}.{bad} is not finite at t = {end:.16g}",
+                                              end, name, bad)
+            for slots, values in scatter:
+                bus[slots] = values
 
     def _save(self) -> None:
         for fmu in self.fmus.values():
@@ -219,19 +304,25 @@ class Master:
                 self._simulate_compiled(stepper, n_steps, progress)
                 return
         saved_bus = np.empty_like(self.bus)
+        start, step, rollback = run.start_time, run.step, self.rollback
+        take, slots = self.bus.take, self.recorded_slots
         for n in range(n_steps):
-            time = run.start_time + n * run.step
-            if self.rollback:
+            time = start + n * step
+            if rollback:
                 self._save()
                 np.copyto(saved_bus, self.bus)
-                self._step_with_retry(time, run.step, 0, saved_bus)
+                self._step_with_retry(time, step, 0, saved_bus)
             else:
                 try:
-                    self._step(time, run.step)
+                    self._step(time, step)
                 except _StepFailed as failure:
                     raise failure.error from None
             if (n + 1) % every == 0:
-                recorder.record(run.start_time + (n + 1) * run.step, self.bus[self.recorded_slots])
+                # recorder.record without the temporary row: the bus straight into the buffer
+                row = recorder.rows
+                recorder.time[row] = start + (n + 1) * step
+                take(slots, None, recorder.values[row], "clip")
+                recorder.rows = row + 1
             if progress is not None and (n & 1023) == 0:
                 progress(n, n_steps)
         if progress is not None:
@@ -252,6 +343,7 @@ class Master:
             last = min(first + chunk, n_steps)
             status = stepper.run(first, last)
             self.fmu_seconds = stepper.plan.fmuSeconds
+            self.fmu_seconds_by = stepper.seconds()
             if status:
                 plan = stepper.plan
                 name = stepper.order[plan.failedComponent]

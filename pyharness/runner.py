@@ -108,6 +108,7 @@ def _metrics(scenario: Scenario, result_frame, wall: float, master: Master | Non
         metrics["real_time_factor"] = (t[-1] - t[0]) / wall if wall > 0 else None
     if master is not None:
         metrics["fmu_time_s"] = master.fmu_seconds
+        metrics["fmu_time_by_instance_s"] = dict(master.fmu_seconds_by)
         metrics["retries"] = master.retries
     errors = {}
     for name, spec in scenario.errors.items():

@@ -58,11 +58,19 @@ typedef struct {
     double max;
 } VariableInfo;
 
+/* config.h may define N_HOISTED (>= 1): the number of parameter-only
+ * subexpressions of modelEvaluate that modelCalculateParameters computes once
+ * into h[] (a model without any leaves it undefined or 1, and h unused). */
+#ifndef N_HOISTED
+#define N_HOISTED 1
+#endif
+
 typedef struct {
     double time;
     double r[N_REALS];
     fmi2Integer i[N_INTEGERS];
     fmi2Boolean b[N_BOOLEANS];
+    double h[N_HOISTED];
 } ModelData;
 
 /* Tables, generated in model.c. */
@@ -83,8 +91,10 @@ extern const fmi2ValueReference modelDerivativeVR[N_STATES > 0 ? N_STATES : 1];
  *
  * modelCalculateParameters: compute calculated parameters from the parameters,
  *   and the states and other variables whose start value is an expression of
- *   parameters (initial="calculated").  Called when initialisation is entered
- *   and again when it is left, so that values set in initialisation mode count.
+ *   parameters (initial="calculated"), then the parameter-only subexpressions
+ *   h[] of modelEvaluate.  Called when initialisation is entered, at every
+ *   evaluation in initialisation mode, and when it is left, so that values set
+ *   in initialisation mode count; parameters are fixed after that.
  *
  * modelEvaluate: from time, states, inputs and parameters, compute every
  *   derivative, algebraic variable and output, in sorted order.

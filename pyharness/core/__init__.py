@@ -50,6 +50,7 @@ class _Component(ctypes.Structure):
         ("intIn", ctypes.c_void_p * 3),
         ("realOut", ctypes.c_void_p),
         ("intOut", ctypes.c_void_p * 3),
+        ("seconds", ctypes.c_double),
     ]
 
 
@@ -194,6 +195,10 @@ class Stepper:
         self.plan = plan
         self.recorder = recorder
         self.order = order
+
+    def seconds(self) -> dict[str, float]:
+        """Time inside each component's ``fmi2DoStep`` so far, by instance name."""
+        return {name: self._components[k].seconds for k, name in enumerate(self.order)}
 
     def run(self, first: int, last: int) -> int:
         """Steps ``first`` .. ``last - 1``; 0 on success (see stepper.c for the codes)."""

@@ -40,6 +40,7 @@ typedef struct {
     int *intIn[N_TYPES];
     double *realOut;
     int *intOut[N_TYPES];
+    double seconds;                  /* out: time inside this component's fmi2DoStep */
 } Component;
 
 typedef struct {
@@ -87,7 +88,7 @@ int hexlow_run(Plan *p) {
         for (c = 0; c < p->nComponents; c++) {
             Component *m = &p->components[c];
             int status, call = 0;
-            double began;
+            double began, elapsed;
             for (k = 0; k < m->nIn[REAL]; k++) {
                 double v = source[m->inSource[REAL][k]];
                 if (m->inFactor) {
@@ -111,7 +112,9 @@ int hexlow_run(Plan *p) {
             call = 1;
             began = now();
             status = m->doStep(m->instance, time, p->step, 1);
-            p->fmuSeconds += now() - began;
+            elapsed = now() - began;
+            m->seconds += elapsed;
+            p->fmuSeconds += elapsed;
             if (status > 1) goto failed;
             call = 2;
             if (m->nOut[REAL] > 0) {

@@ -1,0 +1,114 @@
+"""``python -m bench``: measure, write ``bench/results.json``, print the table and the targets.
+
+    python -m bench [--quick] [--span S] [--repeats N] [--scenarios NAME ...]
+                    [--skip trivial,closed-loop,build,clean,memory] [--monolithic N] [--out FILE]
+
+``--quick`` is a smoke run (short spans, one repetition, no clean clone, no
+monolithic build, a 60 000-step memory run): the numbers are not the
+benchmark's.  Exit code 0 whether or not the targets are met (they are
+reported); 1 if a measurement itself failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from bench.common import ROOT, machine, paper_scenarios
+from bench.targets import judge, table
+
+__all__ = ["main"]
+
+SECTIONS = ("trivial", "closed-loop", "build", "clean", "memory")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench", description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="a smoke run, not the benchmark")
+    parser.add_argument("--span", type=float, help="seconds of each scenario (default 2)")
+    parser.add_argument("--repeats", type=int, help="repetitions (default 5)")
+    parser.add_argument("--scenarios", nargs="*", help="only these scenario names")
+    parser.add_argument("--skip", default="", help=f"comma-separated sections: {', '.join(SECTIONS)}")
+    parser.add_argument("--monolithic", type=int, help="monolithic examples whose build is timed (default 1)")
+    parser.add_argument("--memory-steps", type=int, help="steps of the memory run (default 600000)")
+    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results.json")
+    args = parser.parse_args(argv)
+    skip = {s.strip() for s in args.skip.split(",") if s.strip()}
+    unknown = skip - set(SECTIONS)
+    if unknown:
+        parser.error(f"--skip: unknown section {sorted(unknown)[0]!r} (sections: {', '.join(SECTIONS)})")
+    quick = args.quick
+    span = args.span or (0.2 if quick else 2.0)
+    repeats = args.repeats or (1 if quick else 5)
+    monolithic = args.monolithic if args.monolithic is not None else (0 if quick else 1)
+    memory_steps = args.memory_steps or (60_000 if quick else 600_000)
+    if quick:
+        skip.add("clean")
+
+    def log(text: str) -> None:
+        print(text, file=sys.stderr, flush=True)
+
+    results: dict = {"machine": machine(),
+                     "settings": {"span_s": span, "repeats": repeats, "quick": quick, "skipped": sorted(skip),
+                                  "memory_steps": memory_steps}}
+    failures = []
+    began = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="hexlow-bench-") as directory:
+        work = Path(directory)
+        if "trivial" not in skip:
+            from bench.trivial import measure_trivial
+
+            log("trivial system")
+            results["trivial"] = _guard(failures, "trivial", lambda: measure_trivial(work, repeats, log=log))
+        if "closed-loop" not in skip:
+            from bench.closed_loop import measure_scenario
+
+            results["scenarios"] = {}
+            for paper in paper_scenarios(args.scenarios):
+                log(f"scenario {paper.name}")
+                r = _guard(failures, paper.name, lambda p=paper: measure_scenario(p, span, repeats, work, log=log))
+                if r is not None:
+                    results["scenarios"][paper.name] = r
+        if "build" not in skip:
+            from bench.build import measure_per_fmu
+
+            log("build time per FMU")
+            results["build"] = _guard(failures, "build", lambda: measure_per_fmu(work, monolithic, log=log))
+        if "clean" not in skip:
+            from bench.build import measure_clean_clone
+
+            log("clean clone: build, run every scenario, report (several minutes)")
+            results["clean_clone"] = _guard(failures, "clean clone", lambda: measure_clean_clone(work, log=log))
+        if "memory" not in skip:
+            from bench.memory import measure_memory
+
+            log("memory")
+            results["memory"] = _guard(failures, "memory",
+                                       lambda: measure_memory(work, steps=memory_steps, log=log))
+    results = {k: v for k, v in results.items() if v is not None}
+    results["machine"]["load_average_at_end"] = list(__import__("os").getloadavg())
+    results["bench_wall_s"] = time.perf_counter() - began
+    results["targets"] = judge(results)
+    results["failures"] = failures
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=2) + "\n")
+    print(table(results))
+    print(f"\nwritten: {args.out}  ({results['bench_wall_s']:.0f} s)")
+    for f in failures:
+        print(f"measurement failed: {f}", file=sys.stderr)
+    return 1 if failures else 0
+
+
+def _guard(failures: list[str], what: str, measure):
+    try:
+        return measure()
+    except Exception as error:  # noqa: BLE001 - one failed measurement must not lose the others
+        import traceback
+
+        failures.append(f"{what}: {type(error).__name__}: {error}")
+        traceback.print_exc()
+        return None

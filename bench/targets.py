@@ -1,0 +1,155 @@
+"""The issue's targets, judged from the measurements, and the printed table."""
+
+from __future__ import annotations
+
+__all__ = ["judge", "table"]
+
+COMPILED = ("compiled_gauss_seidel", "compiled_jacobi")
+LABEL = {"compiled_gauss_seidel": "compiled GS", "compiled_jacobi": "compiled Jacobi",
+         "python_gauss_seidel": "python GS"}
+
+
+def _m(x):
+    return x.get("median") if isinstance(x, dict) else x
+
+
+def judge(results: dict) -> list[dict]:
+    targets = []
+    scenarios = results.get("scenarios", {})
+    if scenarios:
+        speedups = [(name, key, _m(s["harness"][key]["speedup_vs_libcosim"]))
+                    for name, s in scenarios.items() for key in COMPILED if key in s["harness"]]
+        speedups = [x for x in speedups if x[2] is not None]
+        if speedups:
+            worst = min(speedups, key=lambda x: x[2])
+            targets.append({"target": "closed loop: harness >= 3x faster than libcosim (same .ssp, step, run)",
+                            "value": worst[2], "limit": 3.0, "met": worst[2] >= 3.0,
+                            "detail": f"worst: {worst[0]}, {LABEL[worst[1]]} "
+                                      f"(median of per-repetition ratios)"})
+        overheads = [(name, key, _m(s["harness"][key]["overhead_us_per_fmu_step"]))
+                     for name, s in scenarios.items() for key in COMPILED if key in s["harness"]]
+        worst = max(overheads, key=lambda x: x[2])
+        python = [_m(s["harness"]["python_gauss_seidel"]["overhead_us_per_fmu_step"])
+                  for s in scenarios.values() if "python_gauss_seidel" in s["harness"]]
+        targets.append({"target": "master overhead <= 3 us per FMU per macro step",
+                        "value": worst[2], "limit": 3.0, "met": worst[2] <= 3.0,
+                        "detail": f"worst: {worst[0]}, {LABEL[worst[1]]}"
+                                  + (f"; the Python engine (fallback): {max(python):.1f} us" if python else "")})
+    clean = results.get("clean_clone")
+    if clean and "minimal_total_s" in clean:
+        report = clean["report"]
+        ok = clean["minimal_build"]["ok"] and report["returncode"] == 0 and report["report_written"]
+        targets.append({"target": "clean clone: build what the scenarios need, every scenario, the report: "
+                                  "< 60 s on 2 cores",
+                        "value": clean["minimal_total_s"], "limit": 60.0,
+                        "met": ok and clean["minimal_total_s"] < 60.0,
+                        "detail": f"build {clean['minimal_build']['wall_s']:.1f} s + python -m reproduction "
+                                  f"{report['wall_s']:.1f} s (of which simulating "
+                                  f"{report['runs_simulating_s']:.1f} s, {len(report['runs'])} runs)"
+                                  + ("" if ok else " (something FAILED, see results.json)")})
+        if "full_build" in clean:
+            ok_full = clean["full_build"]["returncode"] == 0 and ok
+            targets.append({"target": "clean clone: make fmus (every FMU), every scenario, the report: < 60 s",
+                            "value": clean["full_total_s"], "limit": 60.0,
+                            "met": ok_full and clean["full_total_s"] < 60.0,
+                            "detail": f"make fmus {clean['full_build']['wall_s']:.1f} s + the report as above"})
+    memory = results.get("memory")
+    if memory and "peak_rss_bytes" in memory:
+        targets.append({"target": f"memory: {memory['steps']} steps recording every signal <= 1 GiB",
+                        "value": memory["peak_rss_gib"], "limit": 1.0,
+                        "met": memory["returncode"] == 0 and memory["peak_rss_gib"] <= 1.0,
+                        "detail": f"{memory['recorded_signals']} signals, peak RSS of the run's process"
+                                  + ("" if memory["returncode"] == 0 else " (the run FAILED)")})
+    return targets
+
+
+def _f(x, digits=2):
+    x = _m(x)
+    if x is None:
+        return "-"
+    return f"{x:.{digits}f}"
+
+
+def table(results: dict) -> str:
+    out = []
+    m = results["machine"]
+    s = results["settings"]
+    out.append(f"HexLow benchmark  {m['date']}  {m['cpus']} CPUs ({m['processor']})  "
+               f"load average at start {m['load_average'][0]:.2f}")
+    scenarios = results.get("scenarios", {})
+    if scenarios:
+        out.append("")
+        out.append(f"Closed loop: {s['span_s']:g} s of each scenario at its step, {s['repeats']} repetitions, "
+                   "medians (ratios: per repetition, then the median)")
+        out.append(f"{'scenario':<22} {'run':<16} {'wall s':>7} {'RTF':>6} {'us/step':>8} "
+                   f"{'FMU us/step':>11} {'overhead us/FMU/step':>21} {'x libcosim':>10} {'/floor':>7}")
+        for name, r in scenarios.items():
+            for key, h in r["harness"].items():
+                out.append(f"{name:<22} {LABEL[key]:<16} {_f(h['wall_s'], 3):>7} {_f(h['real_time_factor'], 1):>6} "
+                           f"{_f(h['us_per_step'], 1):>8} {_f(h['fmu_us_per_step'], 1):>11} "
+                           f"{_f(h['overhead_us_per_fmu_step'], 2):>21} {_f(h['speedup_vs_libcosim'], 1):>10} "
+                           f"{_f(h['wall_vs_floor_fmpy'], 2):>7}")
+                name = ""
+            lc = r["libcosim"]
+            if "wall_s" in lc:
+                out.append(f"{'':<22} {'libcosim':<16} {_f(lc['wall_s'], 3):>7} "
+                           f"{_f(r['span_s'] / _m(lc['wall_s']), 1):>6} {_f(lc['us_per_step'], 1):>8}")
+            fl = r["floor"]
+            if "fmpy_wall_s" in fl:
+                out.append(f"{'':<22} {'floor (fmpy)':<16} {_f(fl['fmpy_wall_s'], 3):>7} "
+                           f"{_f(r['span_s'] / _m(fl['fmpy_wall_s']), 1):>6} {_f(fl['fmpy_us_per_step'], 1):>8}"
+                           f"   {fl['fmu']} alone")
+                out.append(f"{'':<22} {'floor (core)':<16} {_f(fl['core_wall_s'], 3):>7} "
+                           f"{_f(r['span_s'] / _m(fl['core_wall_s']), 1):>6} {'':>8} "
+                           f"{_f(fl['core_fmu_us_per_step'], 1):>11}")
+            by = r["harness"].get("compiled_gauss_seidel", {}).get("fmu_us_per_step_by_instance", {})
+            if by:
+                out.append(f"{'':<22} doStep us/step by FMU: "
+                           + ", ".join(f"{k} {v:.2f}" for k, v in by.items()))
+    trivial = results.get("trivial")
+    if trivial:
+        out.append("")
+        out.append(f"Trivial system ({trivial['system']}): us per FMU per macro step")
+        per = trivial["us_per_fmu_step"]
+        out.append("  " + "   ".join(f"{k} {_f(v, 2)}" for k, v in per.items()))
+        out.append("  faster than libcosim: " + "   ".join(f"{k} {_f(v, 1)}x"
+                                                        for k, v in trivial["speedup_vs_libcosim"].items()))
+    build = results.get("build")
+    if build:
+        out.append("")
+        out.append("FMU build time (one at a time): front end + codegen + compile/zip")
+        for name, b in build["fmus"].items():
+            if "error" in b:
+                out.append(f"  {name:<26} FAILED: {b['error'][:80]}")
+                continue
+            out.append(f"  {name:<26} {b['total_s']:6.1f} s  = {b['front_end_s']:5.1f} + {b['codegen_s']:4.1f} "
+                       f"+ {b['compile_zip_s']:5.1f}   ({b['kind']}, model.c {b['model_c_bytes'] // 1024} KiB)")
+        if build.get("monolithic_not_measured"):
+            out.append(f"  not measured: {', '.join(build['monolithic_not_measured'])}")
+    clean = results.get("clean_clone")
+    if clean:
+        out.append("")
+        out.append(f"Clean clone ({clean['jobs']} build jobs)")
+        mb, rep = clean["minimal_build"], clean["report"]
+        out.append(f"  blocks + systems build {mb['wall_s']:6.1f} s   python -m reproduction {rep['wall_s']:6.1f} s "
+                   f"(simulating {rep['runs_simulating_s']:.1f} s in {len(rep['runs'])} runs, one after the other; "
+                   f"the rest {rep['outside_simulation_s']:.1f} s)   total {clean['minimal_total_s']:6.1f} s")
+        out.append("    " + ", ".join(f"{k} {v:.1f}" for k, v in rep["runs"].items() if v is not None))
+        if "full_build" in clean:
+            out.append(f"  make fmus (all, --force) {clean['full_build']['wall_s']:6.1f} s   "
+                       f"total with the report {clean['full_total_s']:6.1f} s")
+    memory = results.get("memory")
+    if memory and "peak_rss_bytes" in memory:
+        out.append("")
+        out.append(f"Memory: {memory['steps']} steps of {memory['system']}, {memory['recorded_signals']} signals "
+                   f"every step: peak RSS {memory['peak_rss_gib']:.3f} GiB (recorder "
+                   f"{memory['recorder_bytes'] / 1024 ** 3:.3f} GiB); process {memory['process_wall_s']:.0f} s, "
+                   f"of which simulating {_f(memory['simulate_wall_s'], 1)} s")
+        out.append(f"  every variable ({memory['all_variables']}) would need a "
+                   f"{memory['all_variables_recorder_gib']:.2f} GiB recorder (not run)")
+    out.append("")
+    out.append("Targets")
+    for t in results.get("targets", []):
+        out.append(f"  [{'met' if t['met'] else 'MISSED':>6}] {t['target']}: {t['value']:.2f} "
+                   f"(limit {t['limit']:g})  {t['detail']}")
+    return "\n".join(out)
