@@ -12,7 +12,7 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup fmus ssp check test test-slow report clean
+.PHONY: all setup fmus ssp references check test test-slow report bench clean
 
 all: check ssp report
 
@@ -36,6 +36,11 @@ fmus: setup
 ssp: fmus
 	@for s in $(SCENARIOS); do $(PY) -m pyharness package scenarios/$$s.toml --out fmus/$$s.ssp || exit 1; done
 
+# regenerate tests/references/ from fresh runs of the FMUs (after a change to the library)
+references: fmus
+	$(PY) -m tests.make_references --out tests/references
+	cp tests/references/*_ref.csv tests/references/*_ref.opt tests/references/*_in.csv fmus/
+
 check: fmus
 	$(PY) -m fmuexport check fmus/*.fmu
 
@@ -48,6 +53,12 @@ test-slow: fmus ssp
 # every scenario and variant, fresh, then the claims and figures: report/index.html
 report: fmus
 	$(PY) -m reproduction --scenarios scenarios --results results --out report
+
+# timings against OSP libcosim and the monolithic FMUs, the issue's targets: bench/results.json
+# (about 10 minutes; BENCH_ARGS=--quick for a smoke run)
+BENCH_ARGS ?=
+bench: fmus
+	$(PY) -m bench $(BENCH_ARGS)
 
 clean:
 	rm -rf fmus/*.fmu fmus/*.ssp fmus/*_ref.csv fmus/*_ref.opt fmus/*_in.csv fmus/.build

@@ -1,7 +1,8 @@
 """Export one Modelica class as an FMI 2.0 FMU (Model Exchange and Co-Simulation).
 
 The FMU holds ``modelDescription.xml``, ``sources/`` (the framework, the
-generated ``config.h`` and ``model.c``), ``binaries/linux64/<id>.so`` and
+generated ``config.h`` and ``model.c``, a ``CMakeLists.txt`` that rebuilds the
+binary without the exporter), ``binaries/linux64/<id>.so`` and
 ``documentation/``.  Its GUID is a hash of everything generated, so it changes
 exactly when the model does.
 """
@@ -62,6 +63,43 @@ def _documentation(model: Model, identifier: str) -> bytes:
     ).encode()
 
 
+def _cmakelists(identifier: str) -> bytes:
+    """``sources/CMakeLists.txt``: the binary rebuilt from the sources, without this exporter."""
+    options = " ".join(f for f in CFLAGS if f not in ("-fPIC", "-shared", "-Werror") and not f.startswith("-std"))
+    return f"""# Builds binaries/<platform>/{identifier} from these sources, without HexLow's exporter:
+#   cmake -S sources -B build -DFMI_HEADERS=<directory with fmi2Functions.h>
+#   cmake --build build --target install
+# FMI_HEADERS: the FMI 2.0 headers fmi2Functions.h, fmi2FunctionTypes.h, fmi2TypesPlatform.h
+# (github.com/modelica/fmi-standard, tag v2.0.4, headers/; or fmpy's c-code directory).
+cmake_minimum_required(VERSION 3.13)
+project({identifier} C)
+set(FMI_HEADERS "" CACHE PATH "directory with the FMI 2.0 headers")
+find_path(FMI2_HEADER_DIR fmi2Functions.h HINTS "${{FMI_HEADERS}}" NO_DEFAULT_PATH)
+if(NOT FMI2_HEADER_DIR)
+  message(FATAL_ERROR "fmi2Functions.h not found: pass -DFMI_HEADERS=<directory with the FMI 2.0 headers>")
+endif()
+add_library({identifier} SHARED {" ".join(SOURCE_FILES)})
+target_include_directories({identifier} PRIVATE "${{CMAKE_CURRENT_SOURCE_DIR}}" "${{FMI2_HEADER_DIR}}")
+set_target_properties({identifier} PROPERTIES PREFIX "" C_STANDARD 99 C_STANDARD_REQUIRED ON
+                      C_EXTENSIONS OFF C_VISIBILITY_PRESET hidden)
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options({identifier} PRIVATE {options})   # as fmuexport compiles
+endif()
+if(UNIX)
+  target_link_libraries({identifier} PRIVATE m)
+endif()
+if(WIN32)
+  set(FMI_PLATFORM win64)
+elseif(APPLE)
+  set(FMI_PLATFORM darwin64)
+else()
+  set(FMI_PLATFORM linux64)
+endif()
+install(TARGETS {identifier} LIBRARY DESTINATION "${{CMAKE_CURRENT_SOURCE_DIR}}/../binaries/${{FMI_PLATFORM}}"
+        RUNTIME DESTINATION "${{CMAKE_CURRENT_SOURCE_DIR}}/../binaries/${{FMI_PLATFORM}}")
+""".encode()
+
+
 def generate(model: Model, identifier: str) -> Generated:
     framework = {f"sources/{name}": (FRAMEWORK / name).read_bytes() for name in _FRAMEWORK_FILES}
     model_c = generate_model(model).encode()
@@ -76,6 +114,7 @@ def generate(model: Model, identifier: str) -> Generated:
     files["sources/config.h"] = generate_config(model, identifier, guid).encode()
     files["modelDescription.xml"] = model_description(model, identifier, guid, GENERATION_TOOL)
     files["documentation/index.html"] = _documentation(model, identifier)
+    files["sources/CMakeLists.txt"] = _cmakelists(identifier)
     return Generated(identifier, guid, files)
 
 

@@ -1,0 +1,160 @@
+"""Cross-tool agreement: OSP libcosim runs each scenario's package ``fmus/<scenario>.ssp``, and
+its trajectories match the harness's run of the same package, same macro step, same ordering.
+
+libcosim's fixed-step algorithm steps every FMU from the values of the previous step: that is
+the harness's Jacobi master (``run.algorithm = "jacobi"``), so the comparison runs the harness
+that way.  What still differs is how time is computed.  libcosim counts integer nanoseconds and
+calls ``fmi2DoStep(t_n, t_{n+1} - t_n)`` with ``t_n = (n * h_ns) / 1e9``; the harness calls
+``fmi2DoStep(t_0 + n * h, h)``.  The two are the same doubles exactly when h is a whole number of
+nanoseconds that is also a binary fraction: a multiple of 5^9 ns = 1.953125 ms.
+
+1. At h = 2^-9 s (1.953125 ms), 2 s: every recorded signal agrees **bit for bit** (atol 0).  That
+   shows the rest is the same arithmetic: the wiring libcosim reads from the .ssd, the .ssv
+   parameter sets, initialisation, the order of set/step/get.  (The controllers need a finer
+   step to fly well; what is compared here is the co-simulation, not the flight.)  libcosim also
+   holds every parameter value of the package's parameter sets (where it has any).
+2. At h = 5e-5 s, 2 s: the times differ in the last bit (3 * 5e-5 is not 1.5e-4), and nothing
+   amplifies that: the plant's position and attitude agree to **1e-12** (m, rad; measured
+   2026-12-14: at most 3e-14).
+3. At the scenarios' own h = 1e-4 s, 2 s: over the first 10 ms the plant agrees to 1e-12.  After
+   that, under a Jacobi master at this step, the sliding-mode attitude commands U2, U3 flip
+   sign from one step to the next with the amplitude of the switching gain (10 N m): the extra
+   step of delay Jacobi puts in the loop is too much for the boundary layer at 1e-4 s
+   (Gauss-Seidel at 1e-4 s and Jacobi at 5e-5 s do not chatter).  That limit cycle amplifies a
+   one-ulp difference of the time to about 1e-3 within 2 s -- as much as the harness alone shows
+   when the initial roll angle changes by 1e-15 rad (measured: 1e-4 to 2e-3 rad, 2e-4 to
+   3e-3 m, both ways).  So the tolerance is the limit cycle's, not arithmetic: **1 cm** in x, y,
+   z and **0.01 rad** in roll, pitch, yaw (measured at most 3.3 mm and 1.9e-3 rad).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from libcosimpy.CosimEnums import CosimVariableType
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimObserver import CosimObserver
+
+from pyharness.runner import run_scenario
+from pyharness.scenario import Record, load_scenario
+from pyharness.ssp import read_ssp
+from tests import libcosim_run  # noqa: F401  (sets libcosim's log level)
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = sorted(p.stem for p in (ROOT / "scenarios").glob("*.toml"))
+STOP = 2.0
+BINARY_STEP = 2.0 ** -9          # 1953125 ns, a binary fraction
+PLANT = ("plant.x", "plant.y", "plant.z", "plant.phi", "plant.theta", "plant.psi")
+TOLERANCE = {"plant.x": 0.01, "plant.y": 0.01, "plant.z": 0.01,
+             "plant.phi": 0.01, "plant.theta": 0.01, "plant.psi": 0.01}
+EARLY_STEPS, EARLY_TOLERANCE = 100, 1e-12
+SMOOTH_STEP, SMOOTH_TOLERANCE = 5e-5, 1e-12
+
+def _name(v) -> str:
+    return v.name.decode() if isinstance(v.name, bytes) else v.name
+
+
+def libcosim(ssp: Path, step: float, stop: float, signals: list[str], parameters: dict[str, dict]):
+    """Trajectories of Real ``signals`` (rows at t = k * step) and the final parameter values."""
+    n = round(stop / step)
+    execution = CosimExecution.from_ssp_file(ssp_path=str(ssp), step_size=round(step * 1e9))
+    slaves = {_name(s): s.index for s in execution.slave_infos()}
+    series = CosimObserver.create_time_series(buffer_size=n + 2)   # the default keeps 10000 samples
+    last = CosimObserver.create_last_value()
+    execution.add_observer(observer=series)
+    execution.add_observer(observer=last)
+    variables = {i: {_name(v): v for v in execution.slave_variables(s)} for i, s in slaves.items()}
+    for signal in signals:
+        instance, _, variable = signal.partition(".")
+        series.start_time_series(slave_index=slaves[instance], value_reference=variables[instance][variable].reference,
+                                 variable_type=CosimVariableType.REAL)
+    assert execution.simulate_until(target_time=round(stop * 1e9)), f"libcosim failed to run {ssp}"
+    out = {}
+    for signal in signals:
+        instance, _, variable = signal.partition(".")
+        times, _, values = series.time_series_real_samples(
+            slave_index=slaves[instance], value_reference=variables[instance][variable].reference,
+            from_step=0, sample_count=n + 1)
+        out["rows"] = np.rint(np.array(times) / (step * 1e9)).astype(int)
+        out[signal] = np.array(values)
+    held = {}
+    for instance, values in parameters.items():
+        for name, value in values.items():
+            v = variables[instance][name]
+            read = {CosimVariableType.REAL.value: last.last_real_values,
+                    CosimVariableType.INTEGER.value: last.last_integer_values,
+                    CosimVariableType.BOOLEAN.value: last.last_boolean_values}[v.type]
+            held[f"{instance}.{name}"] = (read(slave_index=slaves[instance], variable_references=[v.reference])[0], value)
+    return out, held
+
+
+def harness(scenario_path: Path, ssp: Path, step: float, stop: float, signals: list[str]):
+    scenario = load_scenario(scenario_path)
+    scenario = replace(scenario, system=ssp,
+                       controller=replace(scenario.controller, choice=None),   # the package's controller
+                       run=replace(scenario.run, start_time=0.0, stop_time=stop, step=step, algorithm="jacobi"),
+                       record=Record(tuple(s.replace("[", "[[]") for s in signals), None), errors={})
+    result = run_scenario(scenario)
+    assert result.ok, result.error
+    return result.frame
+
+
+@pytest.fixture(scope="module")
+def packages(hexlow_ssps, tmp_path_factory):
+    systems = {name: read_ssp(path, tmp_path_factory.mktemp(f"ssp-{name}")) for name, path in hexlow_ssps.items()}
+    return hexlow_ssps, systems
+
+
+def _signals(system) -> list[str]:
+    connected = sorted({c.start for c in system.connections})
+    return connected + [s for s in PLANT if s not in connected]
+
+
+def test_every_scenario_has_a_package(hexlow_ssps):
+    assert sorted(hexlow_ssps) == SCENARIOS
+    assert all(p.exists() and p.parent == ROOT / "fmus" for p in hexlow_ssps.values())
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_bit_for_bit_at_a_binary_step(name, packages):
+    paths, systems = packages
+    signals = _signals(systems[name])
+    parameters = {c.name: c.parameters for c in systems[name].components.values() if c.parameters}
+    theirs, held = libcosim(paths[name], BINARY_STEP, STOP, signals, parameters)
+    ours = harness(ROOT / "scenarios" / f"{name}.toml", paths[name], BINARY_STEP, STOP, signals)
+    rows = theirs["rows"]
+    assert rows[0] == 0 and rows[-1] >= round(STOP / BINARY_STEP) - 1
+    for signal in signals:
+        a, b = theirs[signal], ours[signal].to_numpy()[rows]
+        assert np.array_equal(a, b), (signal, float(np.max(np.abs(a - b))))
+    for parameter, (value, bound) in held.items():
+        assert value == bound, parameter
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_agreement_to_rounding_where_jacobi_does_not_chatter(name, packages):
+    paths, _ = packages
+    theirs, _ = libcosim(paths[name], SMOOTH_STEP, STOP, list(PLANT), {})
+    ours = harness(ROOT / "scenarios" / f"{name}.toml", paths[name], SMOOTH_STEP, STOP, list(PLANT))
+    rows = theirs["rows"]
+    assert rows[0] == 0 and rows[-1] >= round(STOP / SMOOTH_STEP) - 1
+    worst = {s: float(np.max(np.abs(theirs[s] - ours[s].to_numpy()[rows]))) for s in PLANT}
+    assert max(worst.values()) <= SMOOTH_TOLERANCE, worst
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_agreement_at_the_scenario_step(name, packages):
+    paths, systems = packages
+    step = load_scenario(ROOT / "scenarios" / f"{name}.toml").run.step
+    theirs, _ = libcosim(paths[name], step, STOP, list(PLANT), {})
+    ours = harness(ROOT / "scenarios" / f"{name}.toml", paths[name], step, STOP, list(PLANT))
+    rows = theirs["rows"]
+    assert rows[0] == 0 and rows[-1] >= round(STOP / step) - 1
+    deviation = {s: np.abs(theirs[s] - ours[s].to_numpy()[rows]) for s in PLANT}
+    early = {s: float(np.max(d[rows <= EARLY_STEPS])) for s, d in deviation.items()}
+    assert max(early.values()) <= EARLY_TOLERANCE, early
+    worst = {s: float(np.max(d)) for s, d in deviation.items()}
+    assert all(worst[s] <= TOLERANCE[s] for s in PLANT), worst
