@@ -33,6 +33,12 @@ _VARIABILITY = {
     "discrete": "VariabilityDiscrete",
     "continuous": "VariabilityContinuous",
 }
+_INITIAL = {
+    "exact": "InitialExact",
+    "approx": "InitialApprox",
+    "calculated": "InitialCalculated",
+    None: "InitialNone",
+}
 _ARRAY = {"Real": "r", "Integer": "i", "Boolean": "b"}
 _MACRO = {"Real": "R", "Integer": "I", "Boolean": "B"}
 
@@ -82,6 +88,9 @@ def generate_config(model: Model, identifier: str, guid: str) -> str:
         f"#define N_REALS {max(counts['Real'], 1)}",
         f"#define N_INTEGERS {max(counts['Integer'], 1)}",
         f"#define N_BOOLEANS {max(counts['Boolean'], 1)}",
+        f"#define N_REAL_VARIABLES {counts['Real']}",
+        f"#define N_INTEGER_VARIABLES {counts['Integer']}",
+        f"#define N_BOOLEAN_VARIABLES {counts['Boolean']}",
         f"#define N_STATES {len(model.states)}",
         f"#define N_HOISTED {max(len(hoisted_expressions(model)), 1)}",
         "",
@@ -105,7 +114,7 @@ def generate_config(model: Model, identifier: str, guid: str) -> str:
 def _info_row(v: Variable) -> str:
     return (
         f"    {{{_c_string(v.fmi_name)}, {_CAUSALITY[v.causality]}, {_VARIABILITY[v.variability]}, "
-        f"{_double(v.start)}, {_double(v.minimum if v.minimum is not None else float('-inf'))}, "
+        f"{_INITIAL[v.initial]}, {_double(v.start)}, {_double(v.minimum if v.minimum is not None else float('-inf'))}, "
         f"{_double(v.maximum if v.maximum is not None else float('inf'))}}},"
     )
 
@@ -418,7 +427,7 @@ def generate_model(model: Model) -> str:
         variables = model.of_type(type_)
         out.append(f"const VariableInfo model{type_}Info[N_{type_.upper()}S] = {{")
         out += [_info_row(v) for v in variables] or [
-            '    {"", CausalityLocal, VariabilityConstant, 0.0, -INFINITY, INFINITY},'
+            '    {"", CausalityLocal, VariabilityConstant, InitialNone, 0.0, -INFINITY, INFINITY},'
         ]
         out.append("};")
         out.append("")

@@ -134,6 +134,9 @@ def write_fmu(generated: Generated, path: Path) -> Path:
             with zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED) as archive:
                 for file in sorted(p for p in root.rglob("*") if p.is_file()):
                     archive.write(file, file.relative_to(root).as_posix())
+            umask = os.umask(0)   # mkstemp's 0600 would make the FMU unreadable to others
+            os.umask(umask)
+            os.chmod(temporary, 0o666 & ~umask)
             os.replace(temporary, path)
         finally:
             if os.path.exists(temporary):

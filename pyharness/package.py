@@ -10,7 +10,6 @@ used, no tool-specific annotations.
 
 from __future__ import annotations
 
-import os
 import tempfile
 import zipfile
 from pathlib import Path
@@ -18,6 +17,7 @@ from pathlib import Path
 from fmuexport.units import base_units
 from pyharness.errors import InputError
 from pyharness.fmu import FMUInstance
+from pyharness.results import write_atomic
 from pyharness.runner import prepare
 from pyharness.scenario import Scenario
 from pyharness.ssp import write_parameter_set, write_ssd
@@ -59,22 +59,18 @@ def package_scenario(scenario: Scenario, path: Path) -> Path:
             write_ssd(packaged, root / "SystemStructure.ssd",
                       source_of=lambda c: f"resources/{c.source.name}",
                       parameter_sources=sources, units=units)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, temporary = tempfile.mkstemp(dir=path.parent, suffix=".ssp.part")
-            os.close(fd)
-            try:
-                with zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED) as archive:
-                    archive.write(root / "SystemStructure.ssd", "SystemStructure.ssd")
+
+            def archive(temporary: Path) -> None:
+                with zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED) as zipped:
+                    zipped.write(root / "SystemStructure.ssd", "SystemStructure.ssd")
                     for ssv in sorted((root / "resources").glob("*.ssv")):
-                        archive.write(ssv, f"resources/{ssv.name}")
+                        zipped.write(ssv, f"resources/{ssv.name}")
                     for name, source in sorted(resources.items()):
                         if not source.exists():
                             raise InputError(f"{source}: no such FMU")
-                        archive.write(source, f"resources/{name}")
-                os.replace(temporary, path)
-            finally:
-                if os.path.exists(temporary):
-                    os.unlink(temporary)
+                        zipped.write(source, f"resources/{name}")
+
+            write_atomic(path, archive)
     finally:
         prepared.close()
     return path

@@ -37,7 +37,9 @@ def run_ssp_in_libcosim(ssp: Path, step: float, stop_time: float, signals: list[
     """Trajectories of ``instance.variable`` signals of an SSP run in libcosim at ``step``."""
     execution = CosimExecution.from_ssp_file(ssp_path=str(ssp), step_size=round(step * 1e9))
     slaves = {_name(s): s.index for s in execution.slave_infos()}
-    observer = CosimObserver.create_time_series()
+    n = round(stop_time / step)
+    # the default buffer keeps the last 10 000 samples only: size it for the whole run
+    observer = CosimObserver.create_time_series(buffer_size=n + 1)
     execution.add_observer(observer=observer)
     refs = {}
     for signal in signals:
@@ -47,7 +49,6 @@ def run_ssp_in_libcosim(ssp: Path, step: float, stop_time: float, signals: list[
         refs[signal] = (index, variables[variable])
         observer.start_time_series(slave_index=index, value_reference=variables[variable],
                                    variable_type=CosimVariableType.REAL)
-    n = round(stop_time / step)
     if not execution.simulate_until(target_time=round(stop_time * 1e9)):
         raise RuntimeError(f"libcosim failed to run {ssp}")
     out = {}

@@ -383,19 +383,32 @@ def test_set_and_get_by_variable_kind(subject):
 
 
 def test_state_with_a_calculated_start_is_not_settable(hexlow_fmus, tmp_path):
-    """FMI 2.0 allows fmi2SetReal before initialisation only for initial = exact or approx."""
+    """FMI 2.0 allows fmi2SetReal before initialisation only for initial = exact or approx:
+    the plant's z starts at the ground contact height, computed from its parameters."""
     subject = Subject.load("Hexacopter", hexlow_fmus["Hexacopter"], tmp_path)
     z = next(v for v in subject.kinds["state with calculated start"] if v.name == "z")
+    assert z.initial == "calculated"
     fmu = subject.instance()
     try:
-        fmu.setReal([z.valueReference], [2.0])
-    except FMICallException:
-        pass   # the standard's answer
-    else:
-        fmu.enterInitializationMode()
-        value = fmu.getReal([z.valueReference])[0]
-        pytest.xfail(f"fmi2SetReal(z = 2) was accepted and then discarded (z = {value} in "
-                     "initialisation): the framework allows setting every state, whatever its initial")
+        before = len(fmu.messages)
+        _error(fmu, fmu.setReal, [z.valueReference], [2.0])
+        assert "z" in fmu.messages[before] and "calculated" in fmu.messages[before]
+    finally:
+        _free(fmu)
+
+
+def test_value_references_past_the_last_are_refused(subject):
+    """Per type, value references run 0..n-1; n is refused, also when n = 0 (the C table then
+    holds one padding row that no value reference may reach)."""
+    fmu = subject.instance()
+    try:
+        _initialize(fmu)
+        for type_ in ("Real", "Integer", "Boolean"):
+            n = len(subject.variables(type_))
+            _error(fmu, getattr(fmu, f"get{type_}"), [n])
+            _error(fmu, getattr(fmu, f"set{type_}"), [n], [0.0 if type_ == "Real" else 0])
+            expected = f"no {type_} variables" if n == 0 else f"0..{n - 1}"
+            assert expected in fmu.messages[-1], fmu.messages[-1]
     finally:
         _free(fmu)
 

@@ -777,6 +777,9 @@ def test_framework_without_states(tmp_path):
         #define N_REALS    3
         #define N_INTEGERS 1
         #define N_BOOLEANS 1
+        #define N_REAL_VARIABLES    3
+        #define N_INTEGER_VARIABLES 0
+        #define N_BOOLEAN_VARIABLES 0
         #define N_STATES   0
         #define DEFAULT_INTERNAL_STEP 1e-3
         #define VR_INTERNAL_STEP      1
@@ -785,14 +788,14 @@ def test_framework_without_states(tmp_path):
         #include <math.h>
         #include "model.h"
         const VariableInfo modelRealInfo[N_REALS] = {
-            { "y", CausalityOutput, VariabilityContinuous, 0, -INFINITY, INFINITY },
-            { "internalStepSize", CausalityParameter, VariabilityTunable, 1e-3, 1e-12, INFINITY },
-            { "k", CausalityParameter, VariabilityFixed, 2, -INFINITY, INFINITY },
+            { "y", CausalityOutput, VariabilityContinuous, InitialCalculated, 0, -INFINITY, INFINITY },
+            { "internalStepSize", CausalityParameter, VariabilityTunable, InitialExact, 1e-3, 1e-12, INFINITY },
+            { "k", CausalityParameter, VariabilityFixed, InitialExact, 2, -INFINITY, INFINITY },
         };
         const VariableInfo modelIntegerInfo[N_INTEGERS] = {
-            { "unusedInteger", CausalityLocal, VariabilityConstant, 0, -INFINITY, INFINITY } };
+            { "unusedInteger", CausalityLocal, VariabilityConstant, InitialNone, 0, -INFINITY, INFINITY } };
         const VariableInfo modelBooleanInfo[N_BOOLEANS] = {
-            { "unusedBoolean", CausalityLocal, VariabilityConstant, 0, -INFINITY, INFINITY } };
+            { "unusedBoolean", CausalityLocal, VariabilityConstant, InitialNone, 0, -INFINITY, INFINITY } };
         const fmi2ValueReference modelStateVR[1] = { 0 };
         const fmi2ValueReference modelDerivativeVR[1] = { 0 };
         void modelSetStartValues(ModelData *d) { d->r[0] = 0; d->r[1] = 1e-3; d->r[2] = 2;

@@ -115,3 +115,22 @@ def test_cmakelists_asks_for_the_fmi_headers(hexlow_fmus, tmp_path):
     done = subprocess.run(["cmake", "-S", str(unzipped / "sources"), "-B", str(tmp_path / "build")],
                           capture_output=True, text=True, check=False)
     assert done.returncode != 0 and "FMI_HEADERS" in done.stderr
+
+
+def _plain_file_mode(tmp_path: Path) -> int:
+    plain = tmp_path / "plain"
+    plain.write_bytes(b"")
+    return plain.stat().st_mode & 0o777
+
+
+def test_fmus_and_packages_get_the_mode_of_a_plainly_written_file(test_fmus, hexlow_fmus, tmp_path):
+    """Written atomically through a temporary file (mode 0600), but then given the mode open()
+    would give, so that another user or a CI cache can read them."""
+    from pyharness.package import package_scenario
+    from pyharness.scenario import load_scenario
+
+    expected = _plain_file_mode(tmp_path)
+    assert test_fmus["Gain"].stat().st_mode & 0o777 == expected
+    scenario = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "case1_takeoff.toml")
+    package = package_scenario(scenario, tmp_path / "case1_takeoff.ssp")
+    assert package.stat().st_mode & 0o777 == expected

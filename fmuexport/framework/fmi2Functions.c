@@ -236,7 +236,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     BEGIN(fmi2GetReal, FOR_BOTH);
     CHECK_ARRAYS(fmi2GetReal);
     for (k = 0; k < nvr; k++)
-        if (vrOutOfRange(inst, "fmi2GetReal", "Real", vr[k], N_REALS)) return fmi2Error;
+        if (vrOutOfRange(inst, "fmi2GetReal", "Real", vr[k], N_REAL_VARIABLES)) return fmi2Error;
     if (nvr > 0 && hexlowEnsureEvaluated(inst, "fmi2GetReal") != fmi2OK) return fmi2Error;
     for (k = 0; k < nvr; k++) value[k] = inst->s.d.r[vr[k]];
     return fmi2OK;
@@ -248,7 +248,7 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     BEGIN(fmi2GetInteger, FOR_BOTH);
     CHECK_ARRAYS(fmi2GetInteger);
     for (k = 0; k < nvr; k++)
-        if (vrOutOfRange(inst, "fmi2GetInteger", "Integer", vr[k], N_INTEGERS)) return fmi2Error;
+        if (vrOutOfRange(inst, "fmi2GetInteger", "Integer", vr[k], N_INTEGER_VARIABLES)) return fmi2Error;
     if (nvr > 0 && hexlowEnsureEvaluated(inst, "fmi2GetInteger") != fmi2OK) return fmi2Error;
     for (k = 0; k < nvr; k++) value[k] = inst->s.d.i[vr[k]];
     return fmi2OK;
@@ -260,7 +260,7 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     BEGIN(fmi2GetBoolean, FOR_BOTH);
     CHECK_ARRAYS(fmi2GetBoolean);
     for (k = 0; k < nvr; k++)
-        if (vrOutOfRange(inst, "fmi2GetBoolean", "Boolean", vr[k], N_BOOLEANS)) return fmi2Error;
+        if (vrOutOfRange(inst, "fmi2GetBoolean", "Boolean", vr[k], N_BOOLEAN_VARIABLES)) return fmi2Error;
     if (nvr > 0 && hexlowEnsureEvaluated(inst, "fmi2GetBoolean") != fmi2OK) return fmi2Error;
     for (k = 0; k < nvr; k++) value[k] = inst->s.d.b[vr[k]] ? fmi2True : fmi2False;
     return fmi2OK;
@@ -294,7 +294,7 @@ static bool isStateVR(fmi2ValueReference vr) {
 
 /* May variable `v` be set in the current state?  (FMI 2.0 spec 3.2.3 / 4.2.4,
  * conditions on fmi2SetXXX.)  "Has a start value that may be set" means a
- * parameter, an input, or a continuous state. */
+ * parameter, an input, or a continuous state with initial exact or approx. */
 static bool settable(ModelInstance *inst, const char *fn, const VariableInfo *v, bool isState) {
     int allowed = 0;
     const char *never = NULL;
@@ -308,6 +308,8 @@ static bool settable(ModelInstance *inst, const char *fn, const VariableInfo *v,
     else if (v->causality == CausalityInput)
         allowed = Instantiated | InitializationMode | EventMode | StepComplete
                   | (v->variability == VariabilityContinuous ? ContinuousTimeMode : 0);
+    else if (isState && v->initial == InitialCalculated)
+        never = "its start value is calculated from parameters (initial=\"calculated\")";
     else if (isState)
         allowed = Instantiated | InitializationMode;   /* start value of a state */
     else
@@ -349,7 +351,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     BEGIN(fmi2SetReal, FOR_BOTH);
     CHECK_ARRAYS(fmi2SetReal);
     for (k = 0; k < nvr; k++) {
-        if (vrOutOfRange(inst, "fmi2SetReal", "Real", vr[k], N_REALS)) return fmi2Error;
+        if (vrOutOfRange(inst, "fmi2SetReal", "Real", vr[k], N_REAL_VARIABLES)) return fmi2Error;
         if (!settable(inst, "fmi2SetReal", &modelRealInfo[vr[k]], isStateVR(vr[k]))
             || !acceptable(inst, "fmi2SetReal", &modelRealInfo[vr[k]], value[k]))
             return fmi2Error;
@@ -365,7 +367,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     BEGIN(fmi2SetInteger, FOR_BOTH);
     CHECK_ARRAYS(fmi2SetInteger);
     for (k = 0; k < nvr; k++) {
-        if (vrOutOfRange(inst, "fmi2SetInteger", "Integer", vr[k], N_INTEGERS)) return fmi2Error;
+        if (vrOutOfRange(inst, "fmi2SetInteger", "Integer", vr[k], N_INTEGER_VARIABLES)) return fmi2Error;
         if (!settable(inst, "fmi2SetInteger", &modelIntegerInfo[vr[k]], false)
             || !acceptable(inst, "fmi2SetInteger", &modelIntegerInfo[vr[k]], (double)value[k]))
             return fmi2Error;
@@ -381,7 +383,7 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     BEGIN(fmi2SetBoolean, FOR_BOTH);
     CHECK_ARRAYS(fmi2SetBoolean);
     for (k = 0; k < nvr; k++) {
-        if (vrOutOfRange(inst, "fmi2SetBoolean", "Boolean", vr[k], N_BOOLEANS)) return fmi2Error;
+        if (vrOutOfRange(inst, "fmi2SetBoolean", "Boolean", vr[k], N_BOOLEAN_VARIABLES)) return fmi2Error;
         if (!settable(inst, "fmi2SetBoolean", &modelBooleanInfo[vr[k]], false)) return fmi2Error;
     }
     /* Any non-zero is true; stored as exactly 0/1. */

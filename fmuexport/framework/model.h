@@ -22,6 +22,10 @@
  *   MODEL_IDENTIFIER      the FMU's modelIdentifier (a C identifier)
  *   INSTANTIATION_TOKEN   the GUID string of modelDescription.xml
  *   N_REALS, N_INTEGERS, N_BOOLEANS   sizes of the variable arrays (each >= 1)
+ *   N_REAL_VARIABLES, N_INTEGER_VARIABLES, N_BOOLEAN_VARIABLES
+ *                         how many variables of each type there are (may be 0:
+ *                         the array then holds one padding row that no value
+ *                         reference reaches)
  *   N_STATES              number of continuous states (may be 0)
  *   DEFAULT_INTERNAL_STEP default fixed step of the CS integrator [s]
  *   VR_INTERNAL_STEP      Real value reference of the parameter holding the
@@ -45,6 +49,15 @@ typedef enum {
     VariabilityContinuous
 } Variability;
 
+/* The initial attribute of modelDescription.xml; InitialNone where it has none
+ * (the independent variable). */
+typedef enum {
+    InitialExact,
+    InitialApprox,
+    InitialCalculated,
+    InitialNone
+} Initial;
+
 /* One row of a variable table.  min/max are -INFINITY/INFINITY when unbounded
  * (Integers and Booleans use them too, as doubles).  start is the value an
  * instance holds after fmi2Instantiate and fmi2Reset; for calculated variables
@@ -53,6 +66,7 @@ typedef struct {
     const char *name;
     Causality causality;
     Variability variability;
+    Initial initial;
     double start;
     double min;
     double max;

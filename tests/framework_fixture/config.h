@@ -9,6 +9,9 @@
 #define N_REALS    8
 #define N_INTEGERS 1
 #define N_BOOLEANS 2
+#define N_REAL_VARIABLES    8
+#define N_INTEGER_VARIABLES 1
+#define N_BOOLEAN_VARIABLES 2
 #define N_STATES   2
 
 #define DEFAULT_INTERNAL_STEP 1e-3

@@ -24,23 +24,23 @@ enum { VR_flag, VR_big };
 #define UNBOUNDED -INFINITY, INFINITY
 
 const VariableInfo modelRealInfo[N_REALS] = {
-    { "x0",               CausalityOutput,              VariabilityContinuous, 2.0,  UNBOUNDED },
-    { "der(x0)",          CausalityLocal,               VariabilityContinuous, 0.0,  UNBOUNDED },
-    { "x1",               CausalityOutput,              VariabilityContinuous, 0.0,  UNBOUNDED },
-    { "der(x1)",          CausalityLocal,               VariabilityContinuous, 0.0,  UNBOUNDED },
-    { "mu",               CausalityParameter,           VariabilityFixed,      1.0,  0.0, INFINITY },
-    { "mu2",              CausalityCalculatedParameter, VariabilityFixed,      0.0,  UNBOUNDED },
-    { "u",                CausalityInput,               VariabilityContinuous, 0.0,  UNBOUNDED },
-    { "internalStepSize", CausalityParameter,           VariabilityTunable,    DEFAULT_INTERNAL_STEP, 1e-12, INFINITY },
+    { "x0",               CausalityOutput,              VariabilityContinuous, InitialExact, 2.0,  UNBOUNDED },
+    { "der(x0)",          CausalityLocal,               VariabilityContinuous, InitialCalculated, 0.0,  UNBOUNDED },
+    { "x1",               CausalityOutput,              VariabilityContinuous, InitialExact, 0.0,  UNBOUNDED },
+    { "der(x1)",          CausalityLocal,               VariabilityContinuous, InitialCalculated, 0.0,  UNBOUNDED },
+    { "mu",               CausalityParameter,           VariabilityFixed,      InitialExact, 1.0,  0.0, INFINITY },
+    { "mu2",              CausalityCalculatedParameter, VariabilityFixed,      InitialCalculated, 0.0,  UNBOUNDED },
+    { "u",                CausalityInput,               VariabilityContinuous, InitialNone, 0.0,  UNBOUNDED },
+    { "internalStepSize", CausalityParameter,           VariabilityTunable,    InitialExact, DEFAULT_INTERNAL_STEP, 1e-12, INFINITY },
 };
 
 const VariableInfo modelIntegerInfo[N_INTEGERS] = {
-    { "n", CausalityParameter, VariabilityFixed, 3.0, 0.0, 10.0 },
+    { "n", CausalityParameter, VariabilityFixed, InitialExact, 3.0, 0.0, 10.0 },
 };
 
 const VariableInfo modelBooleanInfo[N_BOOLEANS] = {
-    { "flag", CausalityParameter, VariabilityTunable,  1.0, UNBOUNDED },
-    { "big",  CausalityOutput,    VariabilityDiscrete, 0.0, UNBOUNDED },
+    { "flag", CausalityParameter, VariabilityTunable,  InitialExact, 1.0, UNBOUNDED },
+    { "big",  CausalityOutput,    VariabilityDiscrete, InitialCalculated, 0.0, UNBOUNDED },
 };
 
 const fmi2ValueReference modelStateVR[N_STATES]      = { VR_x0, VR_x1 };
