@@ -70,14 +70,19 @@ def _parameter_values(parameter_set: ET.Element, where: str) -> dict[str, object
     return values
 
 
-def read_parameter_set(path: Path) -> dict[str, object]:
+def _root(path: Path, namespace: str, tag: str, what: str) -> ET.Element:
+    """The root element of ``path``, which must be ``namespace:tag``."""
     try:
         root = ET.parse(path).getroot()
     except (OSError, ET.ParseError) as error:
         raise InputError(f"{path}: {error}") from None
-    if root.tag != _q("ssv", "ParameterSet"):
-        raise InputError(f"{path}: not an SSP parameter set (root is {root.tag})")
-    return _parameter_values(root, str(path))
+    if root.tag != _q(namespace, tag):
+        raise InputError(f"{path}: not an SSP {what} (root is {root.tag})")
+    return root
+
+
+def read_parameter_set(path: Path) -> dict[str, object]:
+    return _parameter_values(_root(path, "ssv", "ParameterSet", "parameter set"), str(path))
 
 
 def _parameter_set_element(name: str, values: dict[str, object]) -> ET.Element:
@@ -128,12 +133,7 @@ def read_ssd(path: Path, base: Path | None = None) -> System:
     path = Path(path)
     base = path.parent if base is None else base
     where = str(path)
-    try:
-        root = ET.parse(path).getroot()
-    except (OSError, ET.ParseError) as error:
-        raise InputError(f"{path}: {error}") from None
-    if root.tag != _q("ssd", "SystemStructureDescription"):
-        raise InputError(f"{path}: not an SSP system structure description (root is {root.tag})")
+    root = _root(path, "ssd", "SystemStructureDescription", "system structure description")
     system_element = root.find("ssd:System", NS)
     if system_element is None:
         raise InputError(f"{path}: no <ssd:System>")

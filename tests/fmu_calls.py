@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import itertools
 import shutil
 import tempfile
+from ctypes import byref
 from pathlib import Path
 
 from fmpy import extract, read_model_description
+from fmpy.fmi1 import calloc, free
 from fmpy.fmi2 import (
     FMU2Model,
     FMU2Slave,
@@ -15,30 +18,45 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
-from fmpy.fmi1 import calloc, free
 from fmpy.logging import addLoggerProxy
-from ctypes import byref
 
-__all__ = ["cs_instance", "me_instance"]
+__all__ = ["cs_instance", "instantiate", "me_instance", "remove"]
+
+# fmpy's logger proxy (fmpy.logging) keeps ONE Python logger for the whole process, the one of
+# the last addLoggerProxy call: with several live instances, messages are told apart by the
+# instance name the FMU passes, which is made unique per instance.
+_LOGS: dict[str, list[str]] = {}
+_INSTANCES = itertools.count()
+
+
+def _log(env, instance, status, category, message) -> None:
+    _LOGS.setdefault(instance.decode("utf-8", "replace"), []).append(message.decode("utf-8", "replace"))
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_log)
+
+
+def instantiate(cls, md, directory: str, name: str = "instance"):
+    """An instantiated ``cls`` (FMU2Slave or FMU2Model) of the unzipped FMU in ``directory``,
+    logging on; ``.messages`` holds its log, and only its own."""
+    identifier = (md.coSimulation if cls is FMU2Slave else md.modelExchange).modelIdentifier
+    unique = f"{name}#{next(_INSTANCES)}"
+    fmu = cls(guid=md.guid, unzipDirectory=directory, modelIdentifier=identifier, instanceName=unique)
+    fmu.messages = _LOGS.setdefault(unique, [])
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _LOGGER
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(callbacks))
+    fmu._keep = callbacks  # the C side holds pointers into this
+    fmu.instantiate(callbacks=callbacks, loggingOn=True)
+    return fmu
 
 
 def _instance(path: Path, cls, name: str, unzipped: str | None = None):
     md = read_model_description(str(path))
     directory = unzipped or extract(str(path), unzipdir=tempfile.mkdtemp(prefix="fmutest-"))
-    identifier = (md.coSimulation if cls is FMU2Slave else md.modelExchange).modelIdentifier
-    fmu = cls(guid=md.guid, unzipDirectory=directory, modelIdentifier=identifier, instanceName=name)
-    fmu.messages = []
-
-    def log(env, instance, status, category, message):
-        fmu.messages.append(message.decode("utf-8", "replace"))
-
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(log)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(byref(callbacks))
-    fmu._keep = (callbacks, log)  # the C side holds pointers to these
-    fmu.instantiate(callbacks=callbacks, loggingOn=True)
+    fmu = instantiate(cls, md, directory, name)
     fmu.vr = {v.name: v.valueReference for v in md.modelVariables}
     fmu.model_description = md
     fmu.directory = directory

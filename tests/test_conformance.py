@@ -27,28 +27,19 @@ file, tests/references/<Name>_in.csv), so the closed-loop FMUs stay fast.
 from __future__ import annotations
 
 import ctypes
-import itertools
 import math
-from ctypes import byref
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
-from fmpy.fmi1 import FMICallException, calloc, free
-from fmpy.fmi2 import (
-    FMU2Model,
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-)
-from fmpy.logging import addLoggerProxy
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Model, FMU2Slave
 from fmpy.util import read_csv
 
 from fmuexport.build import read_exports_all
+from tests.fmu_calls import instantiate
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCES = ROOT / "tests" / "references"
@@ -66,20 +57,6 @@ def _cases():
 
 
 # -- the FMU under test ------------------------------------------------------------------
-
-# fmpy's logger proxy (fmpy.logging) keeps ONE Python logger for the whole process, the one of
-# the last addLoggerProxy call: with several live instances, messages are told apart by the
-# instance name the FMU passes, which is made unique per instance.
-_LOGS: dict[str, list[str]] = {}
-_INSTANCES = itertools.count()
-
-
-def _log(env, instance, status, category, message) -> None:
-    _LOGS.setdefault(instance.decode("utf-8", "replace"), []).append(message.decode("utf-8", "replace"))
-
-
-_LOGGER = fmi2CallbackLoggerTYPE(_log)
-
 
 def _kind(v, states: set[str]) -> str:
     if v.variability == "constant":
@@ -133,19 +110,7 @@ class Subject:
 
     def instance(self, interface=FMU2Slave, name: str = "instance"):
         """An instantiated instance with logging on; ``.messages`` holds its log."""
-        identifier = (self.md.coSimulation if interface is FMU2Slave else self.md.modelExchange).modelIdentifier
-        unique = f"{name}#{next(_INSTANCES)}"
-        fmu = interface(guid=self.md.guid, unzipDirectory=self.directory, modelIdentifier=identifier,
-                        instanceName=unique)
-        fmu.messages = _LOGS.setdefault(unique, [])
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = _LOGGER
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(callbacks))
-        fmu._keep = callbacks  # the C side holds pointers into this
-        fmu.instantiate(callbacks=callbacks, loggingOn=True)
-        return fmu
+        return instantiate(interface, self.md, self.directory, name)
 
     def read(self, fmu) -> np.ndarray:
         """Every Real, Integer and Boolean value, as float64."""

@@ -230,41 +230,27 @@ fmi2Status fmi2Reset(fmi2Component c) {
 /* Getters                                                                    */
 /* ------------------------------------------------------------------------- */
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                       fmi2Real value[]) {
-    size_t k;
-    BEGIN(fmi2GetReal, FOR_BOTH);
-    CHECK_ARRAYS(fmi2GetReal);
-    for (k = 0; k < nvr; k++)
-        if (vrOutOfRange(inst, "fmi2GetReal", "Real", vr[k], N_REAL_VARIABLES)) return fmi2Error;
-    if (nvr > 0 && hexlowEnsureEvaluated(inst, "fmi2GetReal") != fmi2OK) return fmi2Error;
-    for (k = 0; k < nvr; k++) value[k] = inst->s.d.r[vr[k]];
-    return fmi2OK;
-}
+/* fmi2GetReal, fmi2GetInteger, fmi2GetBoolean: the same checks, then a copy out
+ * of the type's array. */
+#define AS_IS(x)      (x)
+#define AS_BOOLEAN(x) ((x) ? fmi2True : fmi2False)   /* exactly 0/1 */
 
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          fmi2Integer value[]) {
-    size_t k;
-    BEGIN(fmi2GetInteger, FOR_BOTH);
-    CHECK_ARRAYS(fmi2GetInteger);
-    for (k = 0; k < nvr; k++)
-        if (vrOutOfRange(inst, "fmi2GetInteger", "Integer", vr[k], N_INTEGER_VARIABLES)) return fmi2Error;
-    if (nvr > 0 && hexlowEnsureEvaluated(inst, "fmi2GetInteger") != fmi2OK) return fmi2Error;
-    for (k = 0; k < nvr; k++) value[k] = inst->s.d.i[vr[k]];
-    return fmi2OK;
-}
+#define DEFINE_GETTER(T, N, array, convert)                                              \
+    fmi2Status fmi2Get##T(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,    \
+                          fmi2##T value[]) {                                             \
+        size_t k;                                                                        \
+        BEGIN(fmi2Get##T, FOR_BOTH);                                                     \
+        CHECK_ARRAYS(fmi2Get##T);                                                        \
+        for (k = 0; k < nvr; k++)                                                        \
+            if (vrOutOfRange(inst, "fmi2Get" #T, #T, vr[k], N)) return fmi2Error;        \
+        if (nvr > 0 && hexlowEnsureEvaluated(inst, "fmi2Get" #T) != fmi2OK) return fmi2Error; \
+        for (k = 0; k < nvr; k++) value[k] = convert(inst->s.d.array[vr[k]]);            \
+        return fmi2OK;                                                                   \
+    }
 
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          fmi2Boolean value[]) {
-    size_t k;
-    BEGIN(fmi2GetBoolean, FOR_BOTH);
-    CHECK_ARRAYS(fmi2GetBoolean);
-    for (k = 0; k < nvr; k++)
-        if (vrOutOfRange(inst, "fmi2GetBoolean", "Boolean", vr[k], N_BOOLEAN_VARIABLES)) return fmi2Error;
-    if (nvr > 0 && hexlowEnsureEvaluated(inst, "fmi2GetBoolean") != fmi2OK) return fmi2Error;
-    for (k = 0; k < nvr; k++) value[k] = inst->s.d.b[vr[k]] ? fmi2True : fmi2False;
-    return fmi2OK;
-}
+DEFINE_GETTER(Real, N_REAL_VARIABLES, r, AS_IS)
+DEFINE_GETTER(Integer, N_INTEGER_VARIABLES, i, AS_IS)
+DEFINE_GETTER(Boolean, N_BOOLEAN_VARIABLES, b, AS_BOOLEAN)
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          fmi2String value[]) {
@@ -343,54 +329,33 @@ static bool acceptable(ModelInstance *inst, const char *fn, const VariableInfo *
     return true;
 }
 
-/* Setters validate the whole call before storing anything, so a refused
- * call leaves every value as it was. */
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                       const fmi2Real value[]) {
-    size_t k;
-    BEGIN(fmi2SetReal, FOR_BOTH);
-    CHECK_ARRAYS(fmi2SetReal);
-    for (k = 0; k < nvr; k++) {
-        if (vrOutOfRange(inst, "fmi2SetReal", "Real", vr[k], N_REAL_VARIABLES)) return fmi2Error;
-        if (!settable(inst, "fmi2SetReal", &modelRealInfo[vr[k]], isStateVR(vr[k]))
-            || !acceptable(inst, "fmi2SetReal", &modelRealInfo[vr[k]], value[k]))
-            return fmi2Error;
-    }
-    for (k = 0; k < nvr; k++) inst->s.d.r[vr[k]] = value[k];
-    if (nvr > 0) inst->s.isDirtyValues = true;
-    return fmi2OK;
+static bool notAState(fmi2ValueReference vr) {
+    (void)vr;
+    return false;
 }
 
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          const fmi2Integer value[]) {
-    size_t k;
-    BEGIN(fmi2SetInteger, FOR_BOTH);
-    CHECK_ARRAYS(fmi2SetInteger);
-    for (k = 0; k < nvr; k++) {
-        if (vrOutOfRange(inst, "fmi2SetInteger", "Integer", vr[k], N_INTEGER_VARIABLES)) return fmi2Error;
-        if (!settable(inst, "fmi2SetInteger", &modelIntegerInfo[vr[k]], false)
-            || !acceptable(inst, "fmi2SetInteger", &modelIntegerInfo[vr[k]], (double)value[k]))
-            return fmi2Error;
+/* fmi2SetReal, fmi2SetInteger, fmi2SetBoolean validate the whole call before
+ * storing anything, so a refused call leaves every value as it was.  Only
+ * Reals can be states; any non-zero Boolean is stored as fmi2True. */
+#define DEFINE_SETTER(T, N, array, info, isState, convert)                               \
+    fmi2Status fmi2Set##T(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,    \
+                          const fmi2##T value[]) {                                       \
+        size_t k;                                                                        \
+        BEGIN(fmi2Set##T, FOR_BOTH);                                                     \
+        CHECK_ARRAYS(fmi2Set##T);                                                        \
+        for (k = 0; k < nvr; k++)                                                        \
+            if (vrOutOfRange(inst, "fmi2Set" #T, #T, vr[k], N)                           \
+                || !settable(inst, "fmi2Set" #T, &info[vr[k]], isState(vr[k]))           \
+                || !acceptable(inst, "fmi2Set" #T, &info[vr[k]], (double)value[k]))      \
+                return fmi2Error;                                                        \
+        for (k = 0; k < nvr; k++) inst->s.d.array[vr[k]] = convert(value[k]);            \
+        if (nvr > 0) inst->s.isDirtyValues = true;                                       \
+        return fmi2OK;                                                                   \
     }
-    for (k = 0; k < nvr; k++) inst->s.d.i[vr[k]] = value[k];
-    if (nvr > 0) inst->s.isDirtyValues = true;
-    return fmi2OK;
-}
 
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          const fmi2Boolean value[]) {
-    size_t k;
-    BEGIN(fmi2SetBoolean, FOR_BOTH);
-    CHECK_ARRAYS(fmi2SetBoolean);
-    for (k = 0; k < nvr; k++) {
-        if (vrOutOfRange(inst, "fmi2SetBoolean", "Boolean", vr[k], N_BOOLEAN_VARIABLES)) return fmi2Error;
-        if (!settable(inst, "fmi2SetBoolean", &modelBooleanInfo[vr[k]], false)) return fmi2Error;
-    }
-    /* Any non-zero is true; stored as exactly 0/1. */
-    for (k = 0; k < nvr; k++) inst->s.d.b[vr[k]] = value[k] ? fmi2True : fmi2False;
-    if (nvr > 0) inst->s.isDirtyValues = true;
-    return fmi2OK;
-}
+DEFINE_SETTER(Real, N_REAL_VARIABLES, r, modelRealInfo, isStateVR, AS_IS)
+DEFINE_SETTER(Integer, N_INTEGER_VARIABLES, i, modelIntegerInfo, notAState, AS_IS)
+DEFINE_SETTER(Boolean, N_BOOLEAN_VARIABLES, b, modelBooleanInfo, notAState, AS_BOOLEAN)
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          const fmi2String value[]) {

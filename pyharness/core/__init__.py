@@ -150,10 +150,7 @@ class Stepper:
                     c.getInt[t] = _function(fmu, f"fmi2Get{type_}")
                 binding = port.inputs.get(type_)
                 if binding is not None:
-                    vr = np.array(binding.vr[: binding.n], dtype=np.uint32)
-                    src = np.asarray(port.input_sources[type_], dtype=np.int64)
-                    work = np.zeros(binding.n, dtype=np.float64 if t == 0 else np.int32)
-                    c.nIn[t], c.inVR[t], c.inSource[t] = binding.n, _pointer(vr), _pointer(src)
+                    c.nIn[t], c.inVR[t], c.inSource[t], work = self._plan(binding, port.input_sources[type_], t)
                     if t == 0:
                         c.realIn = _pointer(work)
                         if port.input_factor[type_] is not None:
@@ -163,18 +160,13 @@ class Stepper:
                             self._keep += [factor, offset]
                     else:
                         c.intIn[t] = _pointer(work)
-                    self._keep += [vr, src, work]
                 binding = port.outputs.get(type_)
                 if binding is not None:
-                    vr = np.array(binding.vr[: binding.n], dtype=np.uint32)
-                    slot = np.asarray(port.output_slots[type_], dtype=np.int64)
-                    work = np.zeros(binding.n, dtype=np.float64 if t == 0 else np.int32)
-                    c.nOut[t], c.outVR[t], c.outSlot[t] = binding.n, _pointer(vr), _pointer(slot)
+                    c.nOut[t], c.outVR[t], c.outSlot[t], work = self._plan(binding, port.output_slots[type_], t)
                     if t == 0:
                         c.realOut = _pointer(work)
                     else:
                         c.intOut[t] = _pointer(work)
-                    self._keep += [vr, slot, work]
         self._components = components
         self._record_slots = np.asarray(master.recorded_slots, dtype=np.int64)
         run = master.run
@@ -195,6 +187,15 @@ class Stepper:
         self.plan = plan
         self.recorder = recorder
         self.order = order
+
+    def _plan(self, binding, slots, t: int):
+        """A binding's value references, the master's slots it reads or writes, and a work
+        buffer of its type, as C pointers (the arrays are kept alive with the stepper)."""
+        vr = np.array(binding.vr[: binding.n], dtype=np.uint32)
+        slots = np.asarray(slots, dtype=np.int64)
+        work = np.zeros(binding.n, dtype=np.float64 if t == 0 else np.int32)
+        self._keep += [vr, slots, work]
+        return binding.n, _pointer(vr), _pointer(slots), work
 
     def seconds(self) -> dict[str, float]:
         """Time inside each component's ``fmi2DoStep`` so far, by instance name."""
