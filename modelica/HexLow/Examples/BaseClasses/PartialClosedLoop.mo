@@ -8,10 +8,20 @@ partial model PartialClosedLoop "Reference, disturbance, planner, controller and
   replaceable HexLow.Controllers.SMC ctrl(par=par) constrainedby HexLow.Interfaces.PartialController
     "Altitude and attitude controller";
   HexLow.Plant.Hexacopter plant(par=par) "Hexacopter";
-  Real z_e(unit="m") "Altitude error z_d - z";
-  Real phiDeg(unit="deg") "Roll angle in degrees";
-  Real thetaDeg(unit="deg") "Pitch angle in degrees";
-  Real psiDeg(unit="deg") "Yaw angle in degrees";
+  // outputs, so that a tool importing the monolithic FMU alone sees the flight
+  output Real x(unit="m") = plant.x "Position x (inertial frame)";
+  output Real y(unit="m") = plant.y "Position y (inertial frame)";
+  output Real z(unit="m") = plant.z "Altitude, positive up";
+  output Real phi(unit="rad") = plant.phi "Roll angle";
+  output Real theta(unit="rad") = plant.theta "Pitch angle";
+  output Real psi(unit="rad") = plant.psi "Yaw angle";
+  output Real z_d(unit="m") = planner.z_d "Planned altitude (ALCGP's output)";
+  output Boolean onGround = plant.onGround "= true, if the vehicle is in contact with the ground";
+  output Boolean overturned = plant.overturned "= true, if a rotor disc touches the ground or the tilt exceeds tiltOverturn";
+  output Real z_e(unit="m") "Altitude error z_d - z";
+  output Real phiDeg(unit="deg") "Roll angle in degrees";
+  output Real thetaDeg(unit="deg") "Pitch angle in degrees";
+  output Real psiDeg(unit="deg") "Yaw angle in degrees";
 equation
   // reference -> planner
   planner.x_ref = ref.x_ref;
