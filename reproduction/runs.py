@@ -3,10 +3,18 @@
 Every scenario runs as declared and once per variant in its ``[variants]``.  The
 study of tracking error against macro step reruns ``hover_disturbed`` at the steps
 of :data:`MACRO_STEPS`, the only run parameters that live here.
+
+The runs are independent, so they run ``jobs`` at a time in worker processes
+(one per core by default), longest first so that no long run starts last.  Each
+run is deterministic whichever process makes it; the returned runs and the log
+lines keep the plan's order.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,7 +23,7 @@ import pandas as pd
 from pyharness.runner import run_scenario
 from pyharness.scenario import Scenario, load_scenario
 
-__all__ = ["MACRO_STEPS", "Run", "run_all"]
+__all__ = ["MACRO_STEPS", "Run", "plan_runs", "run_all"]
 
 #: Macro steps of the study of tracking error against step size (on hover_disturbed).
 MACRO_STEPS = (1e-3, 5e-4, 2.5e-4, 1e-4, 5e-5)
@@ -36,9 +44,8 @@ def _scenarios(directory: Path) -> list[Scenario]:
     return [load_scenario(p) for p in sorted(directory.glob("*.toml"))]
 
 
-def run_all(scenarios: Path, out: Path, only: list[str] | None = None, log=print) -> dict[str, Run]:
-    """Run every scenario and variant (and the macro-step study) into ``out/<key>/``."""
-    runs: dict[str, Run] = {}
+def plan_runs(scenarios: Path, only: list[str] | None = None) -> list[tuple[str, Scenario]]:
+    """Every run's key and scenario, in the report's order."""
     plan: list[tuple[str, Scenario]] = []
     for scenario in _scenarios(scenarios):
         plan.append((scenario.name, scenario))
@@ -46,10 +53,32 @@ def run_all(scenarios: Path, out: Path, only: list[str] | None = None, log=print
         if scenario.name == STEP_STUDY:
             plan += [(f"{scenario.name}.h{h:g}", scenario.with_overrides([f"run.step={h!r}"]))
                      for h in MACRO_STEPS]
-    for key, scenario in plan:
-        if only and key.split(".")[0] not in only:
-            continue
-        result = run_scenario(scenario, out / key)
-        log(f"{result.status:>9}  {key:<34} {result.metrics['wall_time_s']:6.1f} s")
-        runs[key] = Run(key, scenario, result.frame, result.metrics, result.ok, result.error)
-    return runs
+    return [(key, s) for key, s in plan if not only or key.split(".")[0] in only]
+
+
+def _run(key: str, scenario: Scenario, out: Path) -> Run:
+    result = run_scenario(scenario, out / key)
+    return Run(key, scenario, result.frame, result.metrics, result.ok, result.error)
+
+
+def run_all(scenarios: Path, out: Path, only: list[str] | None = None, log=print,
+            jobs: int | None = None) -> dict[str, Run]:
+    """Run every scenario and variant (and the macro-step study) into ``out/<key>/``,
+    ``jobs`` at a time (default: one per core; 1 runs them in this process)."""
+    plan = plan_runs(scenarios, only)
+    workers = max(1, min(jobs or os.cpu_count() or 1, len(plan)))
+
+    def logged(run: Run) -> Run:
+        log(f"{'completed' if run.ok else 'failed':>9}  {run.key:<34} {run.metrics['wall_time_s']:6.1f} s")
+        return run
+
+    if workers == 1:
+        return {key: logged(_run(key, scenario, out)) for key, scenario in plan}
+    # spawn, not fork: the caller may have threads; macro steps approximate a run's cost
+    longest_first = sorted(plan, key=lambda p: p[1].run.n_steps, reverse=True)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    try:
+        futures = {key: pool.submit(_run, key, scenario, out) for key, scenario in longest_first}
+        return {key: logged(futures[key].result()) for key, _ in plan}
+    finally:  # after bad input in one run, the others that have not started are not started
+        pool.shutdown(cancel_futures=True)
