@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["CoreUnavailable", "Stepper", "load_core"]
+__all__ = ["CoreUnavailable", "Stepper", "csv_rows", "load_core"]
 
-_SOURCE = Path(__file__).with_name("stepper.c")
+_SOURCES = tuple(Path(__file__).with_name(n) for n in ("stepper.c", "csvrows.c"))
 _FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-D_POSIX_C_SOURCE=199309L",
           "-Wall", "-Wextra", "-Werror")
 _TYPES = ("Real", "Integer", "Boolean")
@@ -94,7 +94,7 @@ def load_core() -> ctypes.CDLL:
     global _loaded
     if _loaded is not None:
         return _loaded
-    source = _SOURCE.read_bytes()
+    source = b"".join(s.read_bytes() for s in _SOURCES)
     digest = hashlib.sha256(source + " ".join(_FLAGS).encode()).hexdigest()[:16]
     library = _cache_dir() / f"stepper-{digest}.so"
     if not library.exists():
@@ -103,10 +103,10 @@ def load_core() -> ctypes.CDLL:
         os.close(fd)
         cc = os.environ.get("CC", "cc")
         try:
-            run = subprocess.run([cc, *_FLAGS, str(_SOURCE), "-o", temporary, "-lm"],
+            run = subprocess.run([cc, *_FLAGS, *map(str, _SOURCES), "-o", temporary, "-lm"],
                                  capture_output=True, text=True)
             if run.returncode != 0:
-                raise CoreUnavailable(f"{cc} failed on {_SOURCE}:\n{run.stderr}")
+                raise CoreUnavailable(f"{cc} failed on {', '.join(map(str, _SOURCES))}:\n{run.stderr}")
             os.replace(temporary, library)
         except FileNotFoundError:
             raise CoreUnavailable(f"no C compiler {cc!r}") from None
@@ -116,7 +116,23 @@ def load_core() -> ctypes.CDLL:
     _loaded = ctypes.CDLL(str(library))
     _loaded.hexlow_run.argtypes = [ctypes.POINTER(_Plan)]
     _loaded.hexlow_run.restype = ctypes.c_int
+    _loaded.hexlow_csv_value_chars.restype = ctypes.c_long
+    _loaded.hexlow_csv_rows.argtypes = [ctypes.c_void_p, ctypes.c_long, ctypes.c_long, ctypes.c_char_p,
+                                        ctypes.c_char_p]
+    _loaded.hexlow_csv_rows.restype = ctypes.c_long
     return _loaded
+
+
+def csv_rows(block: np.ndarray, eol: str) -> bytes:
+    """The rows of a 2-D float64 array as CSV lines, each value as ``"%.17g" % value`` writes it
+    (csvrows.c), each line ending in ``eol``; raises :class:`CoreUnavailable` without a compiler."""
+    core = load_core()
+    block = np.ascontiguousarray(block, dtype=np.float64)
+    rows, columns = block.shape
+    end = eol.encode()
+    out = ctypes.create_string_buffer(rows * (columns * core.hexlow_csv_value_chars() + len(end)) + 1)
+    n = core.hexlow_csv_rows(block.ctypes.data, rows, columns, end, out)
+    return out.raw[:n]
 
 
 def _pointer(array: np.ndarray | None) -> int | None:
