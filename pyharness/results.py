@@ -92,7 +92,7 @@ def _json_safe(value):
 
 
 def write_csv(frame: pd.DataFrame, path: Path, chunk: int = 4096) -> None:
-    """``frame.to_csv(path, index=False, float_format="%.17g")``, byte for byte, about 20x faster.
+    """``frame.to_csv(path, index=False, float_format="%.17g")``, byte for byte, about 10x faster.
 
     Every value is written with ``%.17g`` (exact: it reads back as the same
     double): by the compiled core's formatter (:func:`pyharness.core.csv_rows`),
