@@ -2,6 +2,7 @@
 #   make all     set up, build and check every FMU, package the scenarios, run them all, write report/ (the main job)
 #   make test    set up, build, package, run the test suite (what CI runs)
 #   make ssp     one SSP 1.0 package per scenario: fmus/<scenario>.ssp
+#   make report  build the block FMUs and the systems, run every scenario, write report/ (no monolithic FMUs)
 # Everything installs itself: make setup creates .venv from requirements.txt.
 
 # The front end (the modelica package) needs Python >= 3.12; pyenv provides it here.
@@ -12,7 +13,7 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup fmus ssp references check test test-slow report bench clean
+.PHONY: all setup fmus blocks ssp references check test test-slow report bench clean
 
 all: check ssp report
 
@@ -33,6 +34,10 @@ fmus: setup
 	$(PY) -m fmuexport build --exports exports.toml --out fmus --exporter $(EXPORTER)
 	$(if $(REFERENCE_FILES),cp $(REFERENCE_FILES) fmus/)
 
+# the block FMUs and the generated systems, not the monolithic examples: what the scenarios run
+blocks: setup
+	$(PY) -m fmuexport build --exports exports.toml --out fmus --exporter $(EXPORTER) --systems-only
+
 ssp: fmus
 	@for s in $(SCENARIOS); do $(PY) -m pyharness package scenarios/$$s.toml --out fmus/$$s.ssp || exit 1; done
 
@@ -51,7 +56,7 @@ test-slow: fmus ssp
 	$(PY) -m pytest -m slow $(PYTEST_ARGS)
 
 # every scenario and variant, fresh, then the claims and figures: report/index.html
-report: fmus
+report: blocks
 	$(PY) -m reproduction --scenarios scenarios --results results --out report
 
 # timings against OSP libcosim and the monolithic FMUs, the issue's targets: bench/results.json

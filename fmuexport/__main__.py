@@ -1,7 +1,7 @@
 """Command line: ``python -m fmuexport build|export``.
 
     python -m fmuexport build [--exports exports.toml] [--out fmus] [--exporter hexlow|omc]
-                              [--only NAME ...] [--force]
+                              [--only NAME ... | --systems-only] [--force] [--jobs N]
     python -m fmuexport export PATH... --class CLASS [--out DIR] [--name ID]
     python -m fmuexport check FMU...
 
@@ -25,7 +25,9 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--exports", type=Path, default=Path("exports.toml"))
     b.add_argument("--out", type=Path, default=Path("fmus"))
     b.add_argument("--exporter", choices=("hexlow", "omc"), default="hexlow")
-    b.add_argument("--only", nargs="*", help="build only these FMU names")
+    b.add_argument("--only", nargs="*", help="build only these FMU names (and no systems)")
+    b.add_argument("--systems-only", action="store_true",
+                   help="build only the systems and the FMUs they are made of, not the monolithic examples")
     b.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
     b.add_argument("--jobs", type=int, help="FMUs built at once (default: one per core)")
     e = sub.add_parser("export", help="export one class")
@@ -48,7 +50,8 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"error: {error}", file=sys.stderr)
                     return 2
             else:
-                results = build_all(args.exports, args.out, args.only, args.force, jobs=args.jobs)
+                results = build_all(args.exports, args.out, args.only, args.force, jobs=args.jobs,
+                                    systems_only=args.systems_only)
             return 1 if any(r.action == "failed" for r in results) else 0
         if args.command == "check":
             from fmuexport.check import check_fmu

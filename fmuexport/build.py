@@ -28,6 +28,7 @@ import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 import json
 import sys
+import time
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,7 +37,7 @@ from fmuexport.export import Generated, generate, write_fmu
 from fmuexport.frontend import ExportError, read_model
 
 __all__ = ["BuildResult", "Declaration", "ExportsError", "SystemDeclaration", "build_all", "build_system",
-           "read_exports", "read_exports_all"]
+           "read_exports", "read_exports_all", "system_blocks"]
 
 _EXPORTER_DIR = Path(__file__).parent
 
@@ -108,6 +109,14 @@ def read_exports_all(path: Path) -> tuple[list[Path], list[Declaration], list[Sy
     return paths, declarations, systems
 
 
+def system_blocks(declarations: list[Declaration], systems: list[SystemDeclaration]) -> list[Declaration]:
+    """The FMUs the systems are made of: every declaration outside the packages of the systems'
+    examples (those hold the monolithic closed loops, which no system uses).  A block this misses
+    makes :func:`build_system` fail, naming the sub-component that has no FMU."""
+    packages = {s.example.rpartition(".")[0] for s in systems}
+    return [d for d in declarations if d.class_name.rpartition(".")[0] not in packages]
+
+
 def _hash_files(files: list[Path], root: Path) -> str:
     """Names relative to ``root`` and contents: the same tree hashes the same from any cwd."""
     digest = hashlib.sha256()
@@ -136,6 +145,7 @@ def build_one(library_paths: list[Path], declaration: Declaration, out: Path,
     key = _input_key(library_paths, declaration)
     if not force and fmu.exists() and state.get("input") == key:
         return BuildResult(declaration.name, fmu, "unchanged")
+    began = time.perf_counter()
     model = read_model(library_paths, declaration.class_name)
     generated: Generated = generate(model, declaration.name)
     if not force and fmu.exists() and state.get("output") == generated.fingerprint:
@@ -145,7 +155,8 @@ def build_one(library_paths: list[Path], declaration: Declaration, out: Path,
         action = "built"
     state_file.parent.mkdir(parents=True, exist_ok=True)
     state_file.write_text(json.dumps({"input": key, "output": generated.fingerprint,
-                                      "class": declaration.class_name, "guid": generated.guid}))
+                                      "class": declaration.class_name, "guid": generated.guid,
+                                      "seconds": time.perf_counter() - began}))
     return BuildResult(declaration.name, fmu, action)
 
 
@@ -179,39 +190,61 @@ def _build_reporting(library_paths: list[Path], declaration: Declaration, out: P
                            f"{type(error).__name__}: {error}")
 
 
+def _system_reporting(library_paths: list[Path], system: SystemDeclaration, fmus: dict[str, Path],
+                      out: Path) -> BuildResult:
+    try:
+        return build_system(library_paths, system, fmus, out)
+    except ExportError as error:
+        return BuildResult(system.name, out / f"{system.name}.ssd", "failed", str(error))
+
+
+def _last_seconds(out: Path, declaration: Declaration) -> float:
+    """How long the last build of ``declaration`` took (0 when unknown)."""
+    try:
+        return float(json.loads((out / ".build" / f"{declaration.name}.json").read_text()).get("seconds", 0))
+    except (OSError, ValueError):
+        return 0.0
+
+
 def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bool = False,
-              log=print, jobs: int | None = None) -> list[BuildResult]:
-    """Build the declared FMUs (``jobs`` at a time, default: one per core), then the systems."""
+              log=print, jobs: int | None = None, systems_only: bool = False) -> list[BuildResult]:
+    """Build the declared FMUs (``jobs`` at a time, default: one per core), then the systems.
+
+    ``only``: these FMUs, and no systems; ``systems_only``: the FMUs the systems are made of
+    (:func:`system_blocks`, not the monolithic examples), and the systems."""
     library_paths, declarations, systems = read_exports_all(exports)
     if only:
         missing = set(only) - {d.name for d in declarations}
         if missing:
             raise ExportsError(f"{exports}: no FMU named {sorted(missing)[0]!r}")
         declarations = [d for d in declarations if d.name in only]
+    elif systems_only:
+        declarations = system_blocks(declarations, systems)
     results = []
     workers = max(1, min(jobs or os.cpu_count() or 1, len(declarations)))
+    # the slowest last time first, so that it does not start last (declaration order when unknown)
+    queue = sorted(declarations, key=lambda d: -_last_seconds(out, d))
     # spawn, not fork: the caller may have threads (pytest, libcosim)
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = {pool.submit(_build_reporting, library_paths, d, out, force): d for d in declarations}
+        futures = {pool.submit(_build_reporting, library_paths, d, out, force): d for d in queue}
         for future in as_completed(futures):
             declaration = futures[future]
             result = future.result()
             log(f"{result.action:>9}  {declaration.name:<24} {declaration.class_name}"
                 + (f"\n{result.message}" if result.message else ""))
             results.append(result)
-    order = {d.name: k for k, d in enumerate(declarations)}
-    results.sort(key=lambda r: order[r.name])
-    if only:
-        return results
-    fmus = {r.name: r.path for r in results if r.action != "failed"}
-    for system in systems:
-        try:
-            result = build_system(library_paths, system, fmus, out)
-        except ExportError as error:
-            result = BuildResult(system.name, out / f"{system.name}.ssd", "failed", str(error))
-        log(f"{result.action:>9}  {system.name + '.ssd':<24} {system.example}"
-            + (f"\n{result.message}" if result.message else ""))
-        results.append(result)
+        order = {d.name: k for k, d in enumerate(declarations)}
+        results.sort(key=lambda r: order[r.name])
+        if only:
+            return results
+        fmus = {r.name: r.path for r in results if r.action != "failed"}
+        # each system flattens its example: independent of the others, so in the pool too
+        built = [pool.submit(_system_reporting, library_paths, system, fmus, out) for system in systems]
+        for system, future in zip(systems, built):
+            result = future.result()
+            log(f"{result.action:>9}  {system.name + '.ssd':<24} {system.example}"
+                + (f"\n{result.message}" if result.message else ""))
+            results.append(result)
     return results
 
 

@@ -78,6 +78,19 @@ def test_incremental_build(library, tmp_path):
     assert _start(out / "FirstOrder.fmu", "k") == "2.5"
 
 
+def test_systems_only_selects_the_blocks_not_the_monolithic_examples():
+    from fmuexport.build import read_exports_all, system_blocks
+
+    _, declarations, systems = read_exports_all(ROOT / "exports.toml")
+    chosen = {d.class_name for d in system_blocks(declarations, systems)}
+    examples = {s.example for s in systems}
+    assert chosen and not chosen & examples
+    assert not {c for c in chosen if c.startswith("HexLow.Examples.")}
+    assert {"HexLow.Plant.Hexacopter", "HexLow.Controllers.SMC", "HexLow.Controllers.FLC"} <= chosen
+    assert chosen | {d.class_name for d in declarations if d.class_name.startswith("HexLow.Examples.")} \
+        == {d.class_name for d in declarations}
+
+
 def test_exports_file_errors_name_the_key(tmp_path):
     exports = tmp_path / "exports.toml"
     exports.write_text('[library]\npaths = ["x"]\n[[fmu]]\nclass = "A"\ncolour = "red"\n')
