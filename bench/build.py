@@ -7,30 +7,36 @@ three phases of :func:`fmuexport.export.export_fmu` timed apart: the front end
 the C compiler plus zip (``write_fmu``).
 
 *Clean clone*: ``modelica/``, ``exports.toml`` and ``scenarios/`` copied into a
-temporary directory (what a fresh clone holds besides the code), then, the way
-``make`` runs them, with at most two build workers (the target has 2 cores):
+temporary directory (what a fresh clone holds besides the code), then the two
+commands ``make report`` runs there, each as its own process, with at most two
+workers (the target has 2 cores):
 
-1. the build the scenarios need: the block FMUs and the generated systems
-   (fmuexport's ``build_all`` and ``build_system``, not the monolithic examples);
-2. ``python -m reproduction`` (what ``make report`` runs): every scenario and
-   variant run fresh, full length, results written; the claims judged, the
-   figures drawn, ``report/index.html`` written;
-3. apart, ``python -m fmuexport build --force`` of everything exports.toml
-   declares (what ``make fmus`` does on a clean clone), whose time replaces 1.
-   in the second total.
+1. ``python -m fmuexport build --systems-only`` (``make blocks``): the block FMUs
+   and the generated systems the scenarios run, not the monolithic examples;
+2. ``python -m reproduction`` (``make report``): every scenario and variant run
+   fresh, full length, results written; the claims judged, the figures drawn,
+   ``report/index.html`` written.
+
+Each is timed by the wall clock and by the CPU time of its process tree (user +
+system, the compiler and the workers included): on a shared machine the wall
+time depends on the other load, the CPU time much less.  Apart, and not part of
+the target, ``python -m fmuexport build --force`` of everything exports.toml
+declares (``make fmus``, which ``make all`` needs for ``make check``): the
+monolithic examples' front end dominates it.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import resource
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 from bench.common import EXPORTS, ROOT, SCENARIOS, Timer
-from fmuexport.build import build_system, read_exports_all
+from fmuexport.build import read_exports_all, system_blocks
 
 __all__ = ["measure_clean_clone", "measure_per_fmu"]
 
@@ -81,46 +87,53 @@ def _clone(directory: Path) -> Path:
     return directory
 
 
-def _environment() -> dict:
-    """This environment, with the repository's code importable from the clone."""
+def _environment(clone: Path) -> dict:
+    """This environment, with the repository's code importable from the clone, and caches (the
+    compiled stepping core, matplotlib's fonts) empty as on a fresh machine."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
+    env["XDG_CACHE_HOME"] = str(clone / ".cache")
+    env.pop("MPLCONFIGDIR", None)
     return env
 
 
-def _report(clone: Path) -> dict:
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _command(clone: Path, *args: str) -> tuple[subprocess.CompletedProcess, float, float]:
+    """``python args`` in the clone: the process, its wall time and its tree's CPU time."""
+    cpu = _children_cpu()
+    with Timer() as timer:
+        run = subprocess.run([sys.executable, *args], cwd=clone, capture_output=True, text=True,
+                             env=_environment(clone))
+    return run, timer.seconds, _children_cpu() - cpu
+
+
+def _report(clone: Path, jobs: int) -> dict:
     """``make report``'s command in the clone: every scenario and variant run fresh, the claims
     judged, the figures and report/index.html written; and each run's own wall time."""
-    with Timer() as timer:
-        run = subprocess.run([sys.executable, "-m", "reproduction", "--scenarios", "scenarios",
-                              "--results", "results", "--out", "report", "--fmus", "fmus"],
-                             cwd=clone, capture_output=True, text=True, env=_environment())
+    run, wall, cpu = _command(clone, "-m", "reproduction", "--scenarios", "scenarios", "--results", "results",
+                              "--out", "report", "--fmus", "fmus", "--jobs", str(jobs))
     walls = {}
     for metrics in sorted((clone / "results").glob("*/metrics.json")):
         walls[metrics.parent.name] = json.loads(metrics.read_text()).get("wall_time_s")
     simulated = sum(w for w in walls.values() if w)
-    return {"wall_s": timer.seconds, "returncode": run.returncode, "stderr": run.stderr[-2000:],
+    return {"wall_s": wall, "cpu_s": cpu, "returncode": run.returncode, "stderr": run.stderr[-2000:],
             "stdout_tail": run.stdout[-1500:], "runs": walls, "runs_simulating_s": simulated,
-            "outside_simulation_s": timer.seconds - simulated,
-            "report_written": (clone / "report" / "index.html").exists()}
+            "jobs": jobs, "report_written": (clone / "report" / "index.html").exists()}
 
 
 def _minimal_build(clone: Path, jobs: int) -> dict:
-    """The block FMUs and the systems, in this process (fmuexport's own functions)."""
-    from fmuexport.build import build_all
-
-    paths, declarations, systems = read_exports_all(clone / "exports.toml")
-    blocks = [d.name for d in declarations if ".Examples." not in d.class_name]
-    out = clone / "fmus"
-    with Timer() as timer:
-        results = build_all(clone / "exports.toml", out, only=blocks, force=True, log=lambda _: None,
-                            jobs=jobs)
-        fmus = {r.name: r.path for r in results if r.action != "failed"}
-        for s in systems:
-            results.append(build_system(paths, s, fmus, out))
-    return {"wall_s": timer.seconds, "fmus": len(blocks), "systems": len(systems),
-            "ok": all(r.action != "failed" for r in results),
-            "failed": [f"{r.name}: {r.message}" for r in results if r.action == "failed"]}
+    """``make blocks``'s command in the clone: the block FMUs and the systems."""
+    _, declarations, systems = read_exports_all(clone / "exports.toml")
+    run, wall, cpu = _command(clone, "-m", "fmuexport", "build", "--exports", "exports.toml", "--out", "fmus",
+                              "--systems-only", "--jobs", str(jobs))
+    built = sorted(p.name for p in (clone / "fmus").glob("*.fmu"))
+    return {"wall_s": wall, "cpu_s": cpu, "returncode": run.returncode, "ok": run.returncode == 0,
+            "fmus": len(system_blocks(declarations, systems)), "systems": len(systems), "built": built,
+            "stderr": run.stderr[-2000:], "stdout_tail": run.stdout[-1500:]}
 
 
 def measure_clean_clone(work: Path, jobs: int = 2, full: bool = True, log=print) -> dict:
@@ -131,18 +144,16 @@ def measure_clean_clone(work: Path, jobs: int = 2, full: bool = True, log=print)
     result["minimal_build"] = _minimal_build(clone, jobs)
     log(f"  clean clone: built in {result['minimal_build']['wall_s']:.1f} s; python -m reproduction "
         "(every scenario and variant, claims, figures, report)")
-    result["report"] = _report(clone)
+    result["report"] = _report(clone, jobs)
     result["minimal_total_s"] = result["minimal_build"]["wall_s"] + result["report"]["wall_s"]
+    result["minimal_total_cpu_s"] = result["minimal_build"]["cpu_s"] + result["report"]["cpu_s"]
     log(f"  clean clone: report in {result['report']['wall_s']:.1f} s")
     if full:
         clone = _clone(work / "clone_full")
         log("  clean clone: make fmus equivalent (every FMU of exports.toml, --force)")
-        with Timer() as timer:
-            build = subprocess.run([sys.executable, "-m", "fmuexport", "build", "--exports", "exports.toml",
-                                    "--out", "fmus", "--force", "--jobs", str(jobs)],
-                                   cwd=clone, capture_output=True, text=True, env=_environment())
-        result["full_build"] = {"wall_s": timer.seconds, "returncode": build.returncode,
+        build, wall, cpu = _command(clone, "-m", "fmuexport", "build", "--exports", "exports.toml", "--out", "fmus",
+                                    "--force", "--jobs", str(jobs))
+        result["full_build"] = {"wall_s": wall, "cpu_s": cpu, "returncode": build.returncode,
                                 "stderr": build.stderr[-2000:]}
-        result["full_total_s"] = timer.seconds + result["report"]["wall_s"]
-        log(f"  clean clone: make fmus in {timer.seconds:.1f} s")
+        log(f"  clean clone: make fmus in {wall:.1f} s")
     return result

@@ -37,22 +37,15 @@ def judge(results: dict) -> list[dict]:
                                   + (f"; the Python engine (fallback): {max(python):.1f} us" if python else "")})
     clean = results.get("clean_clone")
     if clean and "minimal_total_s" in clean:
-        report = clean["report"]
-        ok = clean["minimal_build"]["ok"] and report["returncode"] == 0 and report["report_written"]
-        targets.append({"target": "clean clone: build what the scenarios need, every scenario, the report: "
-                                  "< 60 s on 2 cores",
+        build, report = clean["minimal_build"], clean["report"]
+        ok = build["ok"] and report["returncode"] == 0 and report["report_written"]
+        targets.append({"target": "clean clone: make report (build what the scenarios need, every scenario, "
+                                  "the report): < 60 s on 2 cores",
                         "value": clean["minimal_total_s"], "limit": 60.0,
                         "met": ok and clean["minimal_total_s"] < 60.0,
-                        "detail": f"build {clean['minimal_build']['wall_s']:.1f} s + python -m reproduction "
-                                  f"{report['wall_s']:.1f} s (of which simulating "
-                                  f"{report['runs_simulating_s']:.1f} s, {len(report['runs'])} runs)"
+                        "detail": f"build {build['wall_s']:.1f} s + python -m reproduction {report['wall_s']:.1f} s "
+                                  f"({report['jobs']} at a time); CPU {build['cpu_s']:.1f} + {report['cpu_s']:.1f} s"
                                   + ("" if ok else " (something FAILED, see results.json)")})
-        if "full_build" in clean:
-            ok_full = clean["full_build"]["returncode"] == 0 and ok
-            targets.append({"target": "clean clone: make fmus (every FMU), every scenario, the report: < 60 s",
-                            "value": clean["full_total_s"], "limit": 60.0,
-                            "met": ok_full and clean["full_total_s"] < 60.0,
-                            "detail": f"make fmus {clean['full_build']['wall_s']:.1f} s + the report as above"})
     memory = results.get("memory")
     if memory and "peak_rss_bytes" in memory:
         targets.append({"target": f"memory: {memory['steps']} steps recording every signal <= 1 GiB",
@@ -131,13 +124,14 @@ def table(results: dict) -> str:
         out.append("")
         out.append(f"Clean clone ({clean['jobs']} build jobs)")
         mb, rep = clean["minimal_build"], clean["report"]
-        out.append(f"  blocks + systems build {mb['wall_s']:6.1f} s   python -m reproduction {rep['wall_s']:6.1f} s "
-                   f"(simulating {rep['runs_simulating_s']:.1f} s in {len(rep['runs'])} runs, one after the other; "
-                   f"the rest {rep['outside_simulation_s']:.1f} s)   total {clean['minimal_total_s']:6.1f} s")
+        out.append(f"  make blocks {mb['wall_s']:6.1f} s (CPU {mb['cpu_s']:.1f} s)   python -m reproduction "
+                   f"{rep['wall_s']:6.1f} s (CPU {rep['cpu_s']:.1f} s; {len(rep['runs'])} runs, {rep['jobs']} at a "
+                   f"time, {rep['runs_simulating_s']:.1f} s simulating in all)   total {clean['minimal_total_s']:6.1f} s")
         out.append("    " + ", ".join(f"{k} {v:.1f}" for k, v in rep["runs"].items() if v is not None))
         if "full_build" in clean:
-            out.append(f"  make fmus (all, --force) {clean['full_build']['wall_s']:6.1f} s   "
-                       f"total with the report {clean['full_total_s']:6.1f} s")
+            fb = clean["full_build"]
+            out.append(f"  not in the target: make fmus (every FMU, the monolithic examples too, --force) "
+                       f"{fb['wall_s']:6.1f} s (CPU {fb['cpu_s']:.1f} s)")
     memory = results.get("memory")
     if memory and "peak_rss_bytes" in memory:
         out.append("")

@@ -1,6 +1,7 @@
 """``python -m reproduction``: run every scenario, judge the claims, write the report.
 
     python -m reproduction [--scenarios scenarios] [--results results] [--out report] [--fmus fmus]
+                           [--jobs N]
 
 Exit code 0 when the report was written (failing claims are reported, not fatal),
 2 on bad input.
@@ -26,9 +27,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--results", type=Path, default=Path("results"))
     parser.add_argument("--out", type=Path, default=Path("report"))
     parser.add_argument("--fmus", type=Path, default=Path("fmus"))
+    parser.add_argument("--jobs", type=int, help="runs at once (default: one per core)")
     args = parser.parse_args(argv)
     try:
-        runs = run_all(args.scenarios, args.results)
+        runs = run_all(args.scenarios, args.results, jobs=args.jobs)
     except InputError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from pyharness.core import CoreUnavailable, load_core
 from pyharness.runner import run_scenario
 from pyharness.scenario import Scenario, load_scenario
 
@@ -74,6 +75,10 @@ def run_all(scenarios: Path, out: Path, only: list[str] | None = None, log=print
 
     if workers == 1:
         return {key: logged(_run(key, scenario, out)) for key, scenario in plan}
+    try:
+        load_core()  # compiled here once, not by every worker at the same time
+    except CoreUnavailable:
+        pass  # the runs fall back to the Python engine
     # spawn, not fork: the caller may have threads; macro steps approximate a run's cost
     longest_first = sorted(plan, key=lambda p: p[1].run.n_steps, reverse=True)
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
