@@ -15,7 +15,7 @@ from pathlib import Path
 
 from pyharness.errors import InputError
 from reproduction.claims import judge_all
-from reproduction.figures import draw_all
+from reproduction.figures import Drawing
 from reproduction.gains import small_signal_gains
 from reproduction.report import write_report
 from reproduction.runs import run_all
@@ -30,12 +30,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, help="runs at once (default: one per core)")
     args = parser.parse_args(argv)
     try:
-        runs = run_all(args.scenarios, args.results, jobs=args.jobs)
+        drawing = Drawing(args.out)
+        runs = run_all(args.scenarios, args.results, jobs=args.jobs, on_run=drawing.add)
     except InputError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     claims = judge_all(runs)
-    figures = draw_all(runs, args.out)
+    figures = drawing.finish()
     gains = small_signal_gains({n: args.fmus / f"{n}.fmu" for n in ("SMC", "PID", "FLC")})
     summary = {k: {"status": "completed" if r.ok else f"failed: {r.error}", "wall": r.metrics["wall_time_s"]}
                for k, r in runs.items()}

@@ -1,8 +1,13 @@
-"""The analogues of the paper's figures, drawn from fresh runs, as PNG files."""
+"""The analogues of the paper's figures, drawn from fresh runs, as PNG files.
+
+Each figure is drawn once the runs it shows are in (:class:`Drawing`): while the
+reproduction's other runs go on in worker processes, not after all of them."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -14,7 +19,7 @@ import numpy as np  # noqa: E402
 from reproduction.runs import MACRO_STEPS, STEP_STUDY, Run  # noqa: E402
 from reproduction.signals import between, rms, series  # noqa: E402
 
-__all__ = ["draw_all"]
+__all__ = ["FIGURES", "Drawing", "draw_all"]
 
 DEG = 180 / math.pi
 CONTROLLERS = (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))
@@ -72,10 +77,9 @@ def _outputs(runs: list[tuple[str, Run]], out: Path, name: str, title: str, erro
     return _save(fig, out, name)
 
 
-def _flight(runs: dict[str, Run], out: Path) -> list[Path]:
-    pair = (("FLC", runs["flight60.flc"]), ("SMC", runs["flight60"]))
+def _flight(runs: dict[str, Run], out: Path) -> Path:
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
-    for label, run in pair:
+    for label, run in _flight_pair(runs):
         f, t = run.frame, run.frame["time"]
         axes[0].plot(t, series(f, "plant.z"), label=label, lw=0.8)
         axes[1].plot(t, series(f, "plant.phi") * DEG, label=label, lw=0.8)
@@ -86,9 +90,12 @@ def _flight(runs: dict[str, Run], out: Path) -> list[Path]:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Fig. 11 analogue: flight, altitude and attitude, FLC and SMC")
-    first = _save(fig, out, "fig11_flight")
+    return _save(fig, out, "fig11_flight")
+
+
+def _rates(runs: dict[str, Run], out: Path) -> Path:
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 5))
-    for label, run in pair:
+    for label, run in _flight_pair(runs):
         f, t = run.frame, run.frame["time"]
         axes[0].plot(t, series(f, "plant.p"), label=label, lw=0.8)
         axes[1].plot(t, series(f, "plant.q"), label=label, lw=0.8)
@@ -98,7 +105,11 @@ def _flight(runs: dict[str, Run], out: Path) -> list[Path]:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Fig. 12 analogue: body rates, FLC and SMC")
-    return [first, _save(fig, out, "fig12_rates")]
+    return _save(fig, out, "fig12_rates")
+
+
+def _flight_pair(runs: dict[str, Run]) -> tuple[tuple[str, Run], ...]:
+    return ("FLC", runs["flight60.flc"]), ("SMC", runs["flight60"])
 
 
 def _ablation(runs: dict[str, Run], out: Path) -> Path:
@@ -135,19 +146,62 @@ def _macro_step(runs: dict[str, Run], out: Path) -> Path:
     return _save(fig, out, "macro_step")
 
 
+@dataclass(frozen=True)
+class Figure:
+    runs: tuple[str, ...]  # the keys of the runs it is drawn from
+    draw: Callable[[dict[str, Run], Path], Path]
+
+
+_CASE2 = tuple(k for _, k in CONTROLLERS)
+
+#: Every figure, in the report's order.
+FIGURES = (
+    Figure(("case1_takeoff",), lambda r, out: _desired(
+        r["case1_takeoff"], out, "fig4_case1_desired", "Fig. 4 analogue: Case 1 desired (raw ACM and planned)")),
+    Figure(("case1_takeoff",), lambda r, out: _outputs(
+        [("SMC", r["case1_takeoff"])], out, "fig5_case1_outputs", "Fig. 5 analogue: Case 1 outputs")),
+    Figure(("case1_takeoff",), lambda r, out: _outputs(
+        [("SMC", r["case1_takeoff"])], out, "fig6_case1_errors", "Fig. 6 analogue: Case 1 errors", True)),
+    Figure(("case2_landing",), lambda r, out: _desired(
+        r["case2_landing"], out, "fig7_case2_desired", "Fig. 7 analogue: Case 2 desired (raw ACM and planned)")),
+    Figure(_CASE2, lambda r, out: _outputs(
+        [(c, r[k]) for c, k in CONTROLLERS], out, "fig8_case2_outputs",
+        "Fig. 8 analogue: Case 2 outputs, PID vs FLC vs SMC")),
+    Figure(_CASE2, lambda r, out: _outputs(
+        [(c, r[k]) for c, k in CONTROLLERS], out, "fig9_case2_errors",
+        "Fig. 9 analogue: Case 2 errors, PID vs FLC vs SMC", True)),
+    Figure(("flight60", "flight60.flc"), _flight),
+    Figure(("flight60", "flight60.flc"), _rates),
+    Figure(("ablation_misoperation", "ablation_misoperation.planners_off"), _ablation),
+    Figure(tuple(f"{STEP_STUDY}.h{h:g}" for h in MACRO_STEPS), _macro_step),
+)
+
+
+class Drawing:
+    """Draws each figure as soon as the runs it needs are in (:meth:`add`), so that the
+    figures are drawn while the other runs go on; :meth:`finish` draws the rest."""
+
+    def __init__(self, out: Path) -> None:
+        out.mkdir(parents=True, exist_ok=True)
+        self.out = out
+        self.runs: dict[str, Run] = {}
+        self.paths: dict[int, Path] = {}
+
+    def add(self, run: Run) -> None:
+        self.runs[run.key] = run
+        for k, figure in enumerate(FIGURES):
+            if k not in self.paths and all(key in self.runs for key in figure.runs):
+                self.paths[k] = figure.draw(self.runs, self.out)
+
+    def finish(self) -> list[Path]:
+        """Every figure's PNG, in the report's order (those whose runs are missing drawn with what there is)."""
+        for k, figure in enumerate(FIGURES):
+            if k not in self.paths:
+                self.paths[k] = figure.draw(self.runs, self.out)
+        return [self.paths[k] for k in range(len(FIGURES))]
+
+
 def draw_all(runs: dict[str, Run], out: Path) -> list[Path]:
-    out.mkdir(parents=True, exist_ok=True)
-    paths = [
-        _desired(runs["case1_takeoff"], out, "fig4_case1_desired", "Fig. 4 analogue: Case 1 desired (raw ACM and planned)"),
-        _outputs([("SMC", runs["case1_takeoff"])], out, "fig5_case1_outputs", "Fig. 5 analogue: Case 1 outputs"),
-        _outputs([("SMC", runs["case1_takeoff"])], out, "fig6_case1_errors", "Fig. 6 analogue: Case 1 errors", True),
-        _desired(runs["case2_landing"], out, "fig7_case2_desired", "Fig. 7 analogue: Case 2 desired (raw ACM and planned)"),
-        _outputs([(c, runs[k]) for c, k in CONTROLLERS], out, "fig8_case2_outputs",
-                 "Fig. 8 analogue: Case 2 outputs, PID vs FLC vs SMC"),
-        _outputs([(c, runs[k]) for c, k in CONTROLLERS], out, "fig9_case2_errors",
-                 "Fig. 9 analogue: Case 2 errors, PID vs FLC vs SMC", True),
-        *_flight(runs, out),
-        _ablation(runs, out),
-        _macro_step(runs, out),
-    ]
-    return paths
+    drawing = Drawing(out)
+    drawing.runs.update(runs)
+    return drawing.finish()

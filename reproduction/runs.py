@@ -7,14 +7,15 @@ of :data:`MACRO_STEPS`, the only run parameters that live here.
 The runs are independent, so they run ``jobs`` at a time in worker processes
 (one per core by default), longest first so that no long run starts last.  Each
 run is deterministic whichever process makes it; the returned runs and the log
-lines keep the plan's order.
+lines keep the plan's order (the log once every run is in).
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -63,9 +64,11 @@ def _run(key: str, scenario: Scenario, out: Path) -> Run:
 
 
 def run_all(scenarios: Path, out: Path, only: list[str] | None = None, log=print,
-            jobs: int | None = None) -> dict[str, Run]:
+            jobs: int | None = None, on_run: Callable[[Run], None] | None = None) -> dict[str, Run]:
     """Run every scenario and variant (and the macro-step study) into ``out/<key>/``,
-    ``jobs`` at a time (default: one per core; 1 runs them in this process)."""
+    ``jobs`` at a time (default: one per core; 1 runs them in this process).
+
+    ``on_run(run)`` is called in this process as each run ends, in the order they end."""
     plan = plan_runs(scenarios, only)
     workers = max(1, min(jobs or os.cpu_count() or 1, len(plan)))
 
@@ -73,8 +76,13 @@ def run_all(scenarios: Path, out: Path, only: list[str] | None = None, log=print
         log(f"{'completed' if run.ok else 'failed':>9}  {run.key:<34} {run.metrics['wall_time_s']:6.1f} s")
         return run
 
+    def ended(run: Run) -> Run:
+        if on_run is not None:
+            on_run(run)
+        return run
+
     if workers == 1:
-        return {key: logged(_run(key, scenario, out)) for key, scenario in plan}
+        return {key: logged(ended(_run(key, scenario, out))) for key, scenario in plan}
     try:
         load_core()  # compiled here once, not by every worker at the same time
     except CoreUnavailable:
@@ -83,7 +91,8 @@ def run_all(scenarios: Path, out: Path, only: list[str] | None = None, log=print
     longest_first = sorted(plan, key=lambda p: p[1].run.n_steps, reverse=True)
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
     try:
-        futures = {key: pool.submit(_run, key, scenario, out) for key, scenario in longest_first}
-        return {key: logged(futures[key].result()) for key, _ in plan}
+        futures = {pool.submit(_run, key, scenario, out): key for key, scenario in longest_first}
+        runs = {futures[f]: ended(f.result()) for f in as_completed(futures)}
+        return {key: logged(runs[key]) for key, _ in plan}
     finally:  # after bad input in one run, the others that have not started are not started
         pool.shutdown(cancel_futures=True)
