@@ -1,7 +1,7 @@
 """``python -m bench``: measure, write ``bench/results.json``, print the table and the targets.
 
     python -m bench [--quick] [--span S] [--repeats N] [--scenarios NAME ...]
-                    [--skip trivial,closed-loop,build,clean,memory] [--monolithic N] [--out FILE]
+                    [--skip trivial,closed-loop,build,clean,make-fmus,memory] [--monolithic N] [--out FILE]
 
 ``--quick`` is a smoke run (short spans, one repetition, no clean clone, no
 monolithic build, a 60 000-step memory run): the numbers are not the
@@ -23,7 +23,7 @@ from bench.targets import judge, table
 
 __all__ = ["main"]
 
-SECTIONS = ("trivial", "closed-loop", "build", "clean", "memory")
+SECTIONS = ("trivial", "closed-loop", "build", "clean", "make-fmus", "memory")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -81,8 +81,9 @@ def main(argv: list[str] | None = None) -> int:
         if "clean" not in skip:
             from bench.build import measure_clean_clone
 
-            log("clean clone: build, run every scenario, report (several minutes)")
-            results["clean_clone"] = _guard(failures, "clean clone", lambda: measure_clean_clone(work, log=log))
+            log("clean clone: make report (build, run every scenario, report), then make fmus apart")
+            results["clean_clone"] = _guard(failures, "clean clone", lambda: measure_clean_clone(
+                work, full="make-fmus" not in skip, log=log))
         if "memory" not in skip:
             from bench.memory import measure_memory
 
