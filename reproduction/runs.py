@@ -87,8 +87,9 @@ def run_all(scenarios: Path, out: Path, only: list[str] | None = None, log=print
         load_core()  # compiled here once, not by every worker at the same time
     except CoreUnavailable:
         pass  # the runs fall back to the Python engine
-    # spawn, not fork: the caller may have threads; macro steps approximate a run's cost
+    # macro steps approximate a run's cost
     longest_first = sorted(plan, key=lambda p: p[1].run.n_steps, reverse=True)
+    # spawn, not fork: the caller may have threads
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
     try:
         futures = {pool.submit(_run, key, scenario, out): key for key, scenario in longest_first}
