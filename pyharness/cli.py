@@ -6,6 +6,8 @@
     python -m pyharness validate SCENARIO
     python -m pyharness plot DIR
     python -m pyharness package SCENARIO --out FILE.ssp
+    python -m pyharness sweep SCENARIO --samples N --seed S --out DIR [--scheduler ADDRESS]
+                              [--workers K] [--set key=value ...] [--quiet]
 
 Exit codes: 0 success, 2 bad input (file, key, FMU, variable, connection),
 3 the simulation started and failed (results up to the last good step are written).
@@ -132,6 +134,29 @@ def _package(args) -> int:
     return EXIT_OK
 
 
+def _sweep(args) -> int:
+    from pyharness.scenario import load_scenario
+    from pyharness.sweep import sweep
+
+    overrides = list(args.set or [])
+    scenario = load_scenario(args.scenario).with_overrides(overrides)
+    try:
+        frame = sweep(scenario, args.samples, args.seed, args.out, scheduler=args.scheduler,
+                      workers=args.workers, overrides=overrides, progress=not args.quiet,
+                      log=(lambda _: None) if args.quiet else print)
+    except KeyboardInterrupt:
+        print(f"interrupted: finished runs are kept in {args.out}/rows; the same command resumes",
+              file=sys.stderr)
+        return 130
+    failed = frame[~frame["ok"].astype(bool)]
+    if not args.quiet:
+        print(f"{scenario.name}: {len(frame)} runs ({frame['sample'].nunique()} samples x "
+              f"{frame['run'].nunique()} runs), {len(failed)} not completed -> {args.out}/results.parquet")
+        for row in failed.head(5).itertuples():
+            print(f"  sample {row.sample} {row.run}: {row.status}: {row.error}")
+    return EXIT_OK
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m pyharness", description="HexLow co-simulation harness")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -154,11 +179,20 @@ def main(argv: list[str] | None = None) -> int:
     k.add_argument("scenario", type=Path)
     k.add_argument("--out", type=Path, required=True)
     k.add_argument("--set", action="append", metavar="KEY=VALUE")
+    w = sub.add_parser("sweep", help="a robustness campaign: the scenario's [sweep] samples, every controller")
+    w.add_argument("scenario", type=Path)
+    w.add_argument("--samples", type=int, required=True, help="number of samples (each run with every controller)")
+    w.add_argument("--seed", type=int, required=True, help="the sample table is a function of seed and index")
+    w.add_argument("--out", type=Path, required=True, help="campaign directory (resumed if it holds one)")
+    w.add_argument("--scheduler", help="address of a running dask scheduler (default: a local cluster)")
+    w.add_argument("--workers", type=int, help="local cluster workers (default: one per core)")
+    w.add_argument("--set", action="append", metavar="KEY=VALUE", help="override run.* or a parameter")
+    w.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     args = parser.parse_args(argv)
     logging.basicConfig(format="%(name)s: %(message)s",
                         level=logging.ERROR if getattr(args, "quiet", False) else logging.WARNING)
     handler = {"run": _run, "validate": _validate, "list": _list, "plot": _plot,
-               "package": _package}[args.command]
+               "package": _package, "sweep": _sweep}[args.command]
     try:
         return handler(args)
     except InputError as error:

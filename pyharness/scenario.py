@@ -37,6 +37,9 @@ controller slot, the signals to record and the errors to measure::
     [variants.planners_off]                 # named variants: run with --variant planners_off
     controller = "pid"                      # optional: another controller choice
     parameters = { "planner.useATCGP" = false }
+
+    [sweep.disturbance.parameters]          # what a robustness campaign draws (pyharness.sampling)
+    "dist.A_phi1" = { uniform = [1.5, 8.0] }
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 from pyharness.errors import InputError
+from pyharness.sampling import SweepSpec, parse_sweep
 
 __all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "Variant", "load_scenario"]
 
@@ -124,6 +128,7 @@ class Scenario:
     record: Record = Record()
     errors: dict[str, ErrorMetric] = field(default_factory=dict)
     variants: dict[str, Variant] = field(default_factory=dict)
+    sweep: SweepSpec | None = None
 
     def variant(self, name: str) -> Scenario:
         """This scenario with the variant ``name`` applied (its controller and parameters)."""
@@ -155,7 +160,7 @@ class Scenario:
                 scenario = replace(scenario, run=_run(data, f"--set {key}"))
             elif head == "controller" and rest == "choice":
                 scenario = replace(scenario, controller=replace(scenario.controller, choice=str(value)))
-            elif head in ("record", "metrics", "controller", "system", "name"):
+            elif head in ("record", "metrics", "controller", "system", "name", "sweep"):
                 raise InputError(f"--set {key}: this key cannot be overridden")
             else:
                 parameters = dict(scenario.parameters)
@@ -221,7 +226,7 @@ def load_scenario(path: Path | str) -> Scenario:
     except tomllib.TOMLDecodeError as error:
         raise InputError(f"{path}: {error}") from None
     _check_keys(data, {"name", "description", "system", "run", "controller", "parameters",
-                       "record", "metrics", "variants"}, where)
+                       "record", "metrics", "variants", "sweep"}, where)
     if "system" not in data:
         raise InputError(f"{where}: missing key 'system' (the .ssd or .ssp to run)")
     base = path.parent
@@ -269,6 +274,7 @@ def load_scenario(path: Path | str) -> Scenario:
                       else _number(record["interval"], f"{where}: record.interval", positive=True)),
         errors=errors,
         variants=variants,
+        sweep=None if "sweep" not in data else parse_sweep(data["sweep"], where, list(variants)),
     )
     _validate(scenario, where)
     return scenario

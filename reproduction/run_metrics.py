@@ -1,0 +1,114 @@
+"""The claim metrics of one run, for robustness campaigns (``[sweep] metrics`` names them).
+
+A campaign keeps one row per sample and controller, not the recorded signals, so
+everything a claim measures on one run is computed here, on the worker, with the
+definitions of :mod:`reproduction.claims` (its helpers, the same windows).  The
+orderings between controllers are judged afterwards from these rows
+(:mod:`reproduction.campaign`).  A window the run did not reach (a shortened or
+failed run) gives NaN, not an error.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pyharness.results import RunResult
+from pyharness.scenario import Scenario
+from reproduction.claims import (AXES, CASE2_EVENTS, DEG, _angle_error, _attitude_rms, _hf_fraction,
+                                 _outside_events, _peaks)
+from reproduction.runs import Run
+from reproduction.signals import between, crossing, peak, rms, series, settling_time
+
+__all__ = ["case2_landing", "peak_attitude_error"]
+
+NAN = math.nan
+TARGET = (6.0, 5.0)  # Case 2's landing point (C8)
+
+
+def peak_attitude_error(run: Run, after: float = 1.0) -> float:
+    """Largest |desired - actual| of roll, pitch and yaw after ``after`` seconds [deg]."""
+    w = between(run.frame, after, math.inf)
+    if not w.any():
+        return NAN
+    return max(peak(_angle_error(run, a)[w]) for a in AXES) * DEG
+
+
+def _reached(run: Run, t: float) -> bool:
+    return len(run.frame) > 1 and float(run.frame["time"].iloc[-1]) >= t
+
+
+def _landing(run: Run) -> dict:
+    f = run.frame
+    x, y, z = (float(series(f, f"plant.{a}")[-1]) for a in "xyz")
+    miss = math.hypot(x - TARGET[0], y - TARGET[1])
+    overturned = bool(np.max(series(f, "plant.overturned")) > 0)
+    return {"c8_miss_m": miss, "c8_final_z_m": z, "c8_overturned": overturned,
+            "c8_lands": bool(run.ok and miss < 0.3 and z < 0.05 and not overturned)}
+
+
+def _window_rms(run: Run, t0: float, t1: float) -> float:
+    mask = between(run.frame, t0, t1)
+    return _attitude_rms(run, mask) * DEG if mask.any() else NAN
+
+
+def _c9(run: Run) -> dict:
+    inside = between(run.frame, 11.0, 13.0)
+    outside = ~inside & between(run.frame, 1.0, math.inf)
+    return {"c9_rms_inside_deg": _attitude_rms(run, inside) * DEG if inside.any() else NAN,
+            "c9_rms_outside_deg": _attitude_rms(run, outside) * DEG if outside.any() else NAN}
+
+
+def _c11_c12(run: Run) -> dict:
+    if not between(run.frame, 11.0, 13.0).any():
+        return {**{f"c11_peak_error_{a}_deg": NAN for a in AXES}, **{f"c12_peak_{a}_deg": NAN for a in AXES}}
+    errors, angles = _peaks(run, error=True), _peaks(run)
+    return {**{f"c11_peak_error_{a}_deg": errors[a] for a in AXES},
+            **{f"c12_peak_{a}_deg": angles[a] for a in AXES}}
+
+
+def _c13(run: Run) -> dict:
+    windows = [t for t in CASE2_EVENTS if between(run.frame, t, t + 2.0).any()]
+    over = max(max(_peaks(run, t, t + 2.0, error=True).values()) for t in windows) if windows else NAN
+    return {"c13_overshoot_deg": over if len(windows) == len(CASE2_EVENTS) else NAN,
+            "c13_residual_deg": _window_rms(run, 19.0, 22.0),
+            "c13_hf_fraction": _hf_fraction(run) if len(run.frame) > 2 else NAN}
+
+
+def _c14(run: Run) -> dict:
+    mask = _outside_events(run)
+    return {"c14_rms_deg": _attitude_rms(run, mask) * DEG if mask.any() else NAN}
+
+
+def _c23(run: Run) -> dict:
+    w = between(run.frame, 1.0, math.inf)
+    if not w.any():
+        return {f"c23_rms_{a}": NAN for a in ("z", *AXES)}
+    out = {"c23_rms_z": rms((series(run.frame, "planner.z_d") - series(run.frame, "plant.z"))[w])}
+    out.update({f"c23_rms_{a}": rms(_angle_error(run, a)[w]) for a in AXES})
+    return out
+
+
+def _c6_c7(run: Run) -> dict:
+    t = crossing(run.frame, "plant.z", 2.0, rising=False, after=5.0)
+    return {"c6_time_2m_s": NAN if t is None else t,
+            "c7_dh_m": float(np.max(series(run.frame, "planner.dh")))}
+
+
+def _c15(run: Run) -> dict:
+    w = between(run.frame, 11.0, 14.0)
+    if not _reached(run, 14.0) or not w.any():
+        return {"c15_settling_s": NAN}
+    e = _angle_error(run, "theta")
+    start = float(run.frame["time"].to_numpy()[w][np.argmax(np.abs(e[w]))])
+    return {"c15_settling_s": settling_time(run.frame, e, start, 14.0, 0.05 * peak(e[w]))}
+
+
+def case2_landing(result: RunResult, scenario: Scenario) -> dict:
+    """Every per-run quantity of claims C6-C15 and C23 on a Case 2 run, and the peak attitude error."""
+    run = Run(scenario.name, scenario, result.frame, result.metrics, result.ok, result.error)
+    out = {"peak_attitude_error_deg": peak_attitude_error(run)}
+    for part in (_c6_c7, _landing, _c9, _c11_c12, _c13, _c14, _c15, _c23):
+        out.update(part(run))
+    return out
