@@ -50,9 +50,11 @@ test: fmus ssp
 test-slow: fmus ssp
 	$(PY) -m pytest -m slow $(PYTEST_ARGS)
 
-# every scenario and variant, fresh, then the claims and figures: report/index.html
+# every scenario and variant, fresh, then the claims and figures: report/index.html;
+# with a robustness campaign of Case 2 on dask (SWEEP_SAMPLES samples x 3 controllers, full runs)
+SWEEP_SAMPLES ?= 20
 report: fmus
-	$(PY) -m reproduction --scenarios scenarios --results results --out report
+	$(PY) -m reproduction --scenarios scenarios --results results --out report --sweep-samples $(SWEEP_SAMPLES)
 
 # timings against OSP libcosim and the monolithic FMUs, the issue's targets: bench/results.json
 # (about 10 minutes; BENCH_ARGS=--quick for a smoke run)

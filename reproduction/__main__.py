@@ -1,6 +1,10 @@
 """``python -m reproduction``: run every scenario, judge the claims, write the report.
 
     python -m reproduction [--scenarios scenarios] [--results results] [--out report] [--fmus fmus]
+                           [--sweep-samples N] [--sweep-seed S] [--sweep-workers K]
+
+``--sweep-samples N`` (make report: SWEEP_SAMPLES, default 20) adds the robustness
+campaign of Case 2 (reproduction.campaign); 0, the default here, leaves it out.
 
 Exit code 0 when the report was written (failing claims are reported, not fatal),
 2 on bad input.
@@ -26,6 +30,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--results", type=Path, default=Path("results"))
     parser.add_argument("--out", type=Path, default=Path("report"))
     parser.add_argument("--fmus", type=Path, default=Path("fmus"))
+    parser.add_argument("--sweep-samples", type=int, default=0, help="Case 2 campaign samples (0: none)")
+    parser.add_argument("--sweep-seed", type=int, default=0)
+    parser.add_argument("--sweep-workers", type=int, help="local dask workers (default: one per core)")
     args = parser.parse_args(argv)
     try:
         runs = run_all(args.scenarios, args.results)
@@ -37,7 +44,19 @@ def main(argv: list[str] | None = None) -> int:
     gains = small_signal_gains({n: args.fmus / f"{n}.fmu" for n in ("SMC", "PID", "FLC")})
     summary = {k: {"status": "completed" if r.ok else f"failed: {r.error}", "wall": r.metrics["wall_time_s"]}
                for k, r in runs.items()}
-    path = write_report(args.out, claims, figures, gains, summary)
+    sections = []
+    if args.sweep_samples > 0:
+        from reproduction.campaign import run_campaign
+
+        try:
+            section, more = run_campaign(args.scenarios, args.results, args.out, args.sweep_samples,
+                                         args.sweep_seed, args.sweep_workers)
+        except InputError as error:
+            print(f"error: {error}", file=sys.stderr)
+            return 2
+        sections.append(section)
+        figures += more
+    path = write_report(args.out, claims, figures, gains, summary, sections)
     for c in claims:
         print(f"{c.id:>4} {c.kind} {'pass' if c.passed else 'FAIL'}  {c.measured}")
     print(f"{sum(c.passed for c in claims)}/{len(claims)} claims pass; report: {path}")

@@ -22,7 +22,9 @@ def _image(path: Path) -> str:
     return f'<figure><img alt="{path.stem}" src="data:image/png;base64,{data}"><figcaption>{path.stem}</figcaption></figure>'
 
 
-def write_report(out: Path, claims: list[Claim], figures: list[Path], gains: dict, runs_summary: dict) -> Path:
+def write_report(out: Path, claims: list[Claim], figures: list[Path], gains: dict, runs_summary: dict,
+                 sections: list[str] = ()) -> Path:
+    """``sections``: more HTML (the robustness campaign's), placed after the claims."""
     out.mkdir(parents=True, exist_ok=True)
     (out / "claims.json").write_text(json.dumps(
         [{"id": c.id, "text": c.text, "paper": c.paper, "measured": c.measured, "rule": c.rule,
@@ -50,6 +52,7 @@ FMUs by pyharness). {passed} of {len(claims)} claims pass.</p>
 <h2>Claims</h2>
 <table><tr><th>id</th><th>kind</th><th>claim</th><th>paper</th><th>measured</th><th>rule</th><th>result</th></tr>
 {rows}</table>
+{''.join(sections)}
 <h2>Table 2 as printed</h2>
 <table><tr><th></th><th>x [m]</th><th>y [m]</th><th>z [m]</th><th>phi [rad]</th><th>theta [rad]</th></tr>{table2}</table>
 <p>The paper states RMS reductions of 15.48 % (roll) and 8.17 % (pitch); its own table gives

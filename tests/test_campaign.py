@@ -1,0 +1,110 @@
+"""The campaign's verdicts (reproduction.campaign on reproduction.run_metrics rows) are the claims'
+(reproduction.claims on the runs themselves), the Wilson interval, and the slow 200-sample campaign."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pyharness.results import RunResult
+from pyharness.scenario import load_scenario
+from reproduction.campaign import CASE2_O_CLAIMS, judge_samples, summarize, wilson
+from reproduction.claims import c8, c9, c11, c13, c14, c23
+from reproduction.run_metrics import case2_landing
+from reproduction.runs import Run
+from tests.conftest import ROOT
+
+CLAIMS = {"C8": c8, "C9": c9, "C11": c11, "C13": c13, "C14": c14, "C23": c23}
+KEYS = {"smc": "case2_landing", "pid": "case2_landing.pid", "flc": "case2_landing.flc"}
+
+
+def _frame(rng: np.random.Generator, level: float, burst: float, landing: tuple[float, float]) -> pd.DataFrame:
+    """A Case 2 record: attitude errors of RMS ``level`` plus a burst in 11-13 s, an altitude
+    error, noisy torque commands, a landing at ``landing``."""
+    t = np.arange(0.0, 32.0 + 1e-9, 0.01)
+    frame = {"time": t}
+    in_window = (t >= 11.0) & (t < 13.0)
+    for a in ("phi", "theta", "psi"):
+        desired = 0.05 * np.sin(0.3 * t + rng.uniform(0, 6))
+        frame[f"planner.{a}_d"] = desired
+        error = level * rng.standard_normal(t.size) + burst * in_window * np.sin(20 * t)
+        frame[f"plant.{a}"] = desired - error
+    frame["planner.z_d"] = 5.0 - 5.0 * (t > 27)
+    frame["plant.z"] = frame["planner.z_d"] - level * rng.standard_normal(t.size)
+    frame["plant.z"][-1] = 0.0
+    frame["plant.x"] = np.full(t.size, landing[0])
+    frame["plant.y"] = np.full(t.size, landing[1])
+    frame["planner.dh"] = 3.0 * in_window
+    frame["plant.overturned"] = np.zeros(t.size)
+    for u in ("U2", "U3", "U4"):
+        frame[f"ctrl.{u}"] = np.sin(2 * t) + level * rng.standard_normal(t.size)
+    return pd.DataFrame(frame)
+
+
+def _sample(seed: int):
+    """Three synthetic runs of one sample (in half the seeds ordered PID > FLC > SMC), as runs
+    for reproduction.claims and as rows of a campaign."""
+    rng = np.random.default_rng(seed)
+    scenario = load_scenario(ROOT / "scenarios" / "case2_landing.toml")
+    levels, bursts = rng.uniform(0.001, 0.05, 3), rng.uniform(0.0, 0.2, 3)
+    if rng.random() < 0.5:
+        levels, bursts = np.sort(levels)[::-1], np.sort(bursts)[::-1]
+    runs, rows = {}, []
+    for (label, key), level, burst in zip((("pid", KEYS["pid"]), ("flc", KEYS["flc"]), ("smc", KEYS["smc"])),
+                                          levels, bursts):
+        frame = _frame(rng, level, burst, landing=(6.0 + rng.uniform(-0.4, 0.4), 5.0))
+        ok = bool(rng.random() > 0.1)
+        runs[key] = Run(key, scenario, frame, {}, ok, None if ok else "failed")
+        result = RunResult(frame=frame, status="completed" if ok else "failed")
+        rows.append({"sample": seed, "run": label, "ok": ok, **case2_landing(result, scenario)})
+    return runs, judge_samples(pd.DataFrame(rows)).iloc[0]
+
+
+SEEDS = range(16)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_campaign_verdicts_are_the_claims_verdicts(seed):
+    runs, verdicts = _sample(seed)
+    for claim in CASE2_O_CLAIMS:
+        expected = CLAIMS[claim.id](runs).passed
+        if not all(runs[KEYS[r]].ok for r in claim.needs):
+            expected = False  # the campaign counts a failed run against the claim
+        assert verdicts[claim.id] == expected, claim.id
+
+
+def test_the_synthetic_samples_exercise_both_verdicts():
+    """The comparison above is not vacuous: over its seeds each claim both holds and fails."""
+    verdicts = [_sample(seed)[1] for seed in SEEDS]
+    seen = {c.id: {bool(v[c.id]) for v in verdicts} for c in CASE2_O_CLAIMS}
+    assert all(v == {True, False} for v in seen.values()), seen
+
+
+def test_wilson_interval():
+    assert wilson(0, 0) == (0.0, 1.0)
+    low, high = wilson(0, 20)
+    assert low == 0.0 and high == pytest.approx(0.1611, abs=1e-4)
+    low, high = wilson(10, 20)
+    assert (low, high) == (pytest.approx(0.2993, abs=1e-4), pytest.approx(0.7007, abs=1e-4))
+    low, high = wilson(200, 200)
+    assert high == 1.0 and low == pytest.approx(0.9812, abs=1e-4)
+    summary = summarize(pd.DataFrame({"sample": range(4), **{c.id: [True, False, True, True]
+                                                             for c in CASE2_O_CLAIMS}}))
+    assert [s["holds"] for s in summary] == [3] * len(CASE2_O_CLAIMS)
+    assert all(math.isclose(s["fraction"], 0.75) for s in summary)
+
+
+@pytest.mark.slow
+def test_case2_campaign_of_200_samples(hexlow_systems, tmp_path):
+    """The issue's campaign: 200 samples of Case 2, SMC, PID and FLC, full runs, on a local cluster."""
+    from reproduction.campaign import run_campaign
+
+    section, figures = run_campaign(ROOT / "scenarios", tmp_path / "results", tmp_path / "report", 200, seed=0)
+    table = pd.read_parquet(tmp_path / "results" / "campaign_case2_landing" / "results.parquet")
+    assert len(table) == 600 and table["sample"].nunique() == 200
+    assert set(table["run"]) == {"smc", "pid", "flc"}
+    assert not (table["status"] == "error").any(), table.loc[table["status"] == "error", "error"].head().tolist()
+    assert figures[0].exists() and "C11" in section and "Wilson" in section
