@@ -11,6 +11,7 @@ One module per measurement concern:
 ``closed_loop`` the paper scenarios, all of the above in the same repetitions
 ``build``       FMU build time per FMU, and build + ``make report`` from a clean clone
 ``memory``      peak memory of a 600 000-step run recording every signal
+``sweep``       a robustness campaign on 1 and 2 local dask workers: the speed-up
 ``targets``     the issue's targets judged, and the printed table
 ``run``         the command line; writes ``bench/results.json``
 =============== ======================================================================

@@ -1,7 +1,7 @@
 """``python -m bench``: measure, write ``bench/results.json``, print the table and the targets.
 
     python -m bench [--quick] [--span S] [--repeats N] [--scenarios NAME ...]
-                    [--skip trivial,closed-loop,build,clean,memory] [--monolithic N] [--out FILE]
+                    [--skip trivial,closed-loop,build,clean,memory,sweep] [--monolithic N] [--out FILE]
 
 ``--quick`` is a smoke run (short spans, one repetition, no clean clone, no
 monolithic build, a 60 000-step memory run): the numbers are not the
@@ -23,7 +23,7 @@ from bench.targets import judge, table
 
 __all__ = ["main"]
 
-SECTIONS = ("trivial", "closed-loop", "build", "clean", "memory")
+SECTIONS = ("trivial", "closed-loop", "build", "clean", "memory", "sweep")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -89,6 +89,12 @@ def main(argv: list[str] | None = None) -> int:
             log("memory")
             results["memory"] = _guard(failures, "memory",
                                        lambda: measure_memory(work, steps=memory_steps, log=log))
+        if "sweep" not in skip:
+            from bench.sweep import measure_sweep
+
+            log("campaign on 1 and 2 local dask workers")
+            results["sweep"] = _guard(failures, "sweep", lambda: measure_sweep(
+                work, samples=2 if quick else 4, span=0.5 if quick else 8.0, repeats=min(repeats, 3), log=log))
     results = {k: v for k, v in results.items() if v is not None}
     results["machine"]["load_average_at_end"] = list(__import__("os").getloadavg())
     results["bench_wall_s"] = time.perf_counter() - began

@@ -60,6 +60,14 @@ def judge(results: dict) -> list[dict]:
                         "met": memory["returncode"] == 0 and memory["peak_rss_gib"] <= 1.0,
                         "detail": f"{memory['recorded_signals']} signals, peak RSS of the run's process"
                                   + ("" if memory["returncode"] == 0 else " (the run FAILED)")})
+    campaign = results.get("sweep")
+    if campaign and campaign.get("speedup_median") is not None:
+        speedup = campaign["speedup_median"]
+        targets.append({"target": "campaign: 2 local dask workers ~2x faster than 1 (2 cores)",
+                        "value": speedup, "limit": 1.7, "met": speedup >= 1.7,
+                        "detail": f"{campaign['runs']} runs of {campaign['span_s']:g} s of case2_landing: "
+                                  f"{_f(campaign['one_worker_s'], 1)} s on 1 worker, "
+                                  f"{_f(campaign['two_workers_s'], 1)} s on 2 (median of per-repetition ratios)"})
     return targets
 
 
@@ -147,6 +155,12 @@ def table(results: dict) -> str:
                    f"of which simulating {_f(memory['simulate_wall_s'], 1)} s")
         out.append(f"  every variable ({memory['all_variables']}) would need a "
                    f"{memory['all_variables_recorder_gib']:.2f} GiB recorder (not run)")
+    campaign = results.get("sweep")
+    if campaign:
+        out.append("")
+        out.append(f"Campaign ({campaign['scenario']}, {campaign['runs']} runs of {campaign['span_s']:g} s): "
+                   f"1 worker {_f(campaign['one_worker_s'], 1)} s, 2 workers {_f(campaign['two_workers_s'], 1)} s, "
+                   f"speed-up {_f(campaign['speedup'], 2)}x")
     out.append("")
     out.append("Targets")
     for t in results.get("targets", []):
