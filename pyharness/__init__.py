@@ -11,7 +11,9 @@ One module per concern:
 * :mod:`pyharness.master`    -- the fixed-step masters (Gauss-Seidel, Jacobi), with rollback;
 * :mod:`pyharness.results`   -- recording, the DataFrame, and ``results.csv``/``metrics.json``/``run.json``;
 * :mod:`pyharness.runner`    -- a scenario in, a written run out;
-* :mod:`pyharness.cli`       -- ``python -m pyharness run|list|validate|plot``.
+* :mod:`pyharness.sampling`  -- a scenario's ``[sweep]`` table, and the seeded sample table;
+* :mod:`pyharness.sweep`     -- robustness campaigns on dask.distributed, resumable, Parquet and CSV;
+* :mod:`pyharness.cli`       -- ``python -m pyharness run|list|validate|plot|package|sweep``.
 """
 
 __version__ = "0.1.0"

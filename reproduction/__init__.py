@@ -4,6 +4,8 @@
   sweep), run through the harness into ``results/``;
 * :mod:`reproduction.signals` -- the measurements the claims share (windows, peaks, settling, RMS);
 * :mod:`reproduction.claims`  -- each claim's metric, computed from the runs, and its pass rule;
+* :mod:`reproduction.run_metrics` -- what the claims measure on one run, for campaign rows;
+* :mod:`reproduction.campaign` -- the Case 2 campaign: O-claim pass fractions, Wilson intervals;
 * :mod:`reproduction.gains`   -- the controllers' small-signal gains, measured on their FMUs;
 * :mod:`reproduction.figures` -- the analogues of the paper's figures, as PNG;
 * :mod:`reproduction.report`  -- ``report/index.html`` (self-contained) and ``report/claims.json``.
