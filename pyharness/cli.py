@@ -95,6 +95,14 @@ def _validate(args) -> int:
             print(f"  warning: {w}")
     finally:
         prepared.close()
+    if prepared.scenario.sweep is not None:
+        from pyharness.sweep import check_sweep, runs_of
+
+        check_sweep(prepared.scenario)
+        spec = prepared.scenario.sweep
+        print(f"  [sweep]: {len(spec.parameters)} parameters in groups "
+              + ", ".join(f"{g.name} (p = {g.probability:g})" for g in spec.groups)
+              + "; runs " + ", ".join(label for label, _ in runs_of(prepared.scenario)))
     return EXIT_OK
 
 

@@ -250,8 +250,9 @@ def sweep(scenario: Scenario, samples: int, seed: int, out: Path, scheduler: str
     table = draw_samples(scenario.sweep, seed, samples)
     _claim_directory(out, manifest(scenario, seed, overrides or []))
     done = read_rows(out)
-    tasks = [t for t in plan(scenario, table) if t.name not in done]
-    total = len(tasks) + sum(1 for t in plan(scenario, table) if t.name in done)
+    everything = plan(scenario, table)
+    tasks = [t for t in everything if t.name not in done]
+    total = len(everything)
     if tasks:
         log(f"{scenario.name}: {len(tasks)} of {total} runs to do ({total - len(tasks)} already in {out / ROWS})")
         client, cluster = _client(scheduler, workers)
@@ -284,8 +285,10 @@ def _run(client, scenario: Scenario, tasks: list[Task], out: Path, total: int, p
             try:
                 row = future.result()
             except Exception as error:  # noqa: BLE001 - a dead worker or a lost task is one failed row
-                row = {"sample": task.sample, "run": task.run, "controller": None, "status": "error",
-                       "ok": False, "error": f"{type(error).__name__}: {error}", "wall_time_s": math.nan}
+                variant = scenario if task.variant is None else scenario.variant(task.variant)
+                row = {"sample": task.sample, "run": task.run, "controller": variant.controller.choice,
+                       "status": "error", "ok": False, "error": f"{type(error).__name__}: {error}",
+                       "wall_time_s": math.nan}
             _write_row(out, task.name, row)
             future.release()
             bar.update(1)

@@ -101,10 +101,15 @@ def test_bad_sweep_tables_name_the_file_and_field(tmp_path, table, message):
     assert message in str(error.value)
 
 
-def test_a_name_the_fmu_lacks_is_refused_before_running(hexlow_systems, tmp_path):
+def test_a_name_the_fmu_lacks_is_refused_before_running(hexlow_systems, tmp_path, capsys):
+    from pyharness.cli import main
+
     path = _scenario_file(tmp_path, '[sweep.d.parameters]\n"dist.A_zz" = { uniform = [1, 2] }')
     with pytest.raises(InputError, match=r"\[sweep\].d.parameters.'dist.A_zz'.*no variable 'A_zz'"):
         sweep(load_scenario(path), 1, 0, tmp_path / "out", scheduler="tcp://127.0.0.1:9")
+    assert main(["sweep", str(path), "--samples", "1", "--seed", "0", "--out", str(tmp_path / "o")]) == 2
+    assert "case2_sweep.toml: [sweep].d.parameters.'dist.A_zz'" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()  # nothing ran, nothing was claimed
 
 
 # -- campaigns ----------------------------------------------------------------------------
