@@ -24,6 +24,7 @@ import json
 import logging
 import math
 import os
+import sys
 import time
 import uuid
 from dataclasses import dataclass, replace
@@ -278,7 +279,9 @@ def _run(client, scenario: Scenario, tasks: list[Task], out: Path, total: int, p
         future = client.submit(run_task, scenario, task, key=f"hexlow-sweep-{token}-{task.name}", pure=False)
         by_key[future.key] = task
         futures.append(future)
-    bar = tqdm(total=total, initial=total - len(tasks), unit="run", disable=not progress, mininterval=0.5)
+    # into a log (not a terminal) a line every 30 s, not one per run
+    bar = tqdm(total=total, initial=total - len(tasks), unit="run", disable=not progress,
+               mininterval=0.5 if sys.stderr.isatty() else 30.0)
     try:
         for future in as_completed(futures):
             task = by_key[future.key]
