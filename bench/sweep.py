@@ -7,6 +7,10 @@ imported the harness and the claim metrics), and ``pyharness.sweep.sweep`` is ti
 against it into a fresh directory: drawing the samples, the check of the scenario
 (once, in this process), every run, writing the rows and the table.  The speed-up is
 the ratio of the two times within a repetition, then the median.
+
+The sum of the tasks' own wall times is kept too: on two idle cores it is the same
+with one worker and with two; when it grows with two, the second core was busy with
+something else (the machine is shared), and the speed-up says so, not dask.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from pyharness.scenario import load_scenario
 __all__ = ["measure_sweep"]
 
 
-def _timed(scenario, samples: int, workers: int, out: Path) -> float:
+def _timed(scenario, samples: int, workers: int, out: Path) -> tuple[float, float]:
     from dask.distributed import Client, LocalCluster
 
     from pyharness.sweep import sweep
@@ -35,20 +39,22 @@ def _timed(scenario, samples: int, workers: int, out: Path) -> float:
                           log=lambda _: None)
     if not table["ok"].all():
         raise RuntimeError(f"campaign runs failed: {table.loc[~table['ok'], 'error'].iloc[0]}")
-    return t.seconds
+    return t.seconds, float(table["wall_time_s"].sum())
 
 
 def measure_sweep(work: Path, samples: int, span: float, repeats: int, log=print) -> dict:
     scenario = shortened(load_scenario(SCENARIOS / "case2_landing.toml"), span)
-    one, two, ratios = [], [], []
+    one, two, ratios, slowdown = [], [], [], []
     for k in range(repeats):
-        t1 = _timed(scenario, samples, 1, work / f"sweep-{k}-1")
-        t2 = _timed(scenario, samples, 2, work / f"sweep-{k}-2")
+        t1, tasks1 = _timed(scenario, samples, 1, work / f"sweep-{k}-1")
+        t2, tasks2 = _timed(scenario, samples, 2, work / f"sweep-{k}-2")
         one.append(t1)
         two.append(t2)
         ratios.append(t1 / t2)
+        slowdown.append(tasks2 / tasks1)
         log(f"  campaign {samples} samples x 3 runs of {span:g} s: 1 worker {t1:.1f} s, 2 workers {t2:.1f} s "
-            f"({t1 / t2:.2f}x)")
+            f"({t1 / t2:.2f}x); the tasks' own time {tasks1:.1f} s and {tasks2:.1f} s")
     return {"scenario": "case2_landing", "samples": samples, "runs": 3 * samples, "span_s": span,
             "one_worker_s": spread(one), "two_workers_s": spread(two), "speedup": spread(ratios),
-            "speedup_median": median(ratios)}
+            "speedup_median": median(ratios),
+            "task_time_two_over_one": spread(slowdown)}  # > 1: the second core was not free

@@ -67,7 +67,9 @@ def judge(results: dict) -> list[dict]:
                         "value": speedup, "limit": 1.7, "met": speedup >= 1.7,
                         "detail": f"{campaign['runs']} runs of {campaign['span_s']:g} s of case2_landing: "
                                   f"{_f(campaign['one_worker_s'], 1)} s on 1 worker, "
-                                  f"{_f(campaign['two_workers_s'], 1)} s on 2 (median of per-repetition ratios)"})
+                                  f"{_f(campaign['two_workers_s'], 1)} s on 2 (median of per-repetition ratios); "
+                                  f"each task took {_f(campaign['task_time_two_over_one'], 2)}x as long on 2 "
+                                  "workers (1.0: both cores free)"})
     return targets
 
 
