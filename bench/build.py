@@ -13,9 +13,11 @@ workers (the target has 2 cores):
 
 1. ``python -m fmuexport build --systems-only`` (``make blocks``): the block FMUs
    and the generated systems the scenarios run, not the monolithic examples;
-2. ``python -m reproduction`` (``make report``): every scenario and variant run
-   fresh, full length, results written; the claims judged, the figures drawn,
-   ``report/index.html`` written.
+2. ``python -m reproduction`` (``make report`` without ``--sweep-samples``): every
+   scenario and variant run fresh, full length, results written; the claims
+   judged, the figures drawn, ``report/index.html`` written.  The robustness
+   campaign that ``make report`` adds is hundreds of runs, not a paper scenario:
+   ``bench/sweep.py`` times it apart.
 
 Each is timed by the wall clock and by the CPU time of its process tree (user +
 system, the compiler and the workers included): on a shared machine the wall

@@ -39,8 +39,8 @@ def judge(results: dict) -> list[dict]:
     if clean and "minimal_total_s" in clean:
         build, report = clean["minimal_build"], clean["report"]
         ok = build["ok"] and report["returncode"] == 0 and report["report_written"]
-        targets.append({"target": "clean clone: make report (build what the scenarios need, every scenario, "
-                                  "the report): < 60 s on 2 cores",
+        targets.append({"target": "clean clone: build what the scenarios need, every paper scenario, "
+                                  "the report (the campaign apart, see sweep): < 60 s on 2 cores",
                         "value": clean["minimal_total_s"], "limit": 60.0,
                         "met": ok and clean["minimal_total_s"] < 60.0,
                         "detail": f"build {build['wall_s']:.1f} s + python -m reproduction {report['wall_s']:.1f} s "
@@ -53,6 +53,16 @@ def judge(results: dict) -> list[dict]:
                         "met": memory["returncode"] == 0 and memory["peak_rss_gib"] <= 1.0,
                         "detail": f"{memory['recorded_signals']} signals, peak RSS of the run's process"
                                   + ("" if memory["returncode"] == 0 else " (the run FAILED)")})
+    campaign = results.get("sweep")
+    if campaign and campaign.get("speedup_median") is not None:
+        speedup = campaign["speedup_median"]
+        targets.append({"target": "campaign: 2 local dask workers ~2x faster than 1 (2 cores)",
+                        "value": speedup, "limit": 1.7, "met": speedup >= 1.7,
+                        "detail": f"{campaign['runs']} runs of {campaign['span_s']:g} s of case2_landing: "
+                                  f"{_f(campaign['one_worker_s'], 1)} s on 1 worker, "
+                                  f"{_f(campaign['two_workers_s'], 1)} s on 2 (median of per-repetition ratios); "
+                                  f"each task took {_f(campaign['task_time_two_over_one'], 2)}x as long on 2 "
+                                  "workers (1.0: both cores free)"})
     return targets
 
 
@@ -141,6 +151,12 @@ def table(results: dict) -> str:
                    f"of which simulating {_f(memory['simulate_wall_s'], 1)} s")
         out.append(f"  every variable ({memory['all_variables']}) would need a "
                    f"{memory['all_variables_recorder_gib']:.2f} GiB recorder (not run)")
+    campaign = results.get("sweep")
+    if campaign:
+        out.append("")
+        out.append(f"Campaign ({campaign['scenario']}, {campaign['runs']} runs of {campaign['span_s']:g} s): "
+                   f"1 worker {_f(campaign['one_worker_s'], 1)} s, 2 workers {_f(campaign['two_workers_s'], 1)} s, "
+                   f"speed-up {_f(campaign['speedup'], 2)}x")
     out.append("")
     out.append("Targets")
     for t in results.get("targets", []):
