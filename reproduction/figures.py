@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 from reproduction.runs import MACRO_STEPS, STEP_STUDY, Run  # noqa: E402
 from reproduction.signals import between, rms, series  # noqa: E402
 
-__all__ = ["draw_all"]
+__all__ = ["case1_figures", "draw_all"]
 
 DEG = 180 / math.pi
 CONTROLLERS = (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))
@@ -135,12 +135,20 @@ def _macro_step(runs: dict[str, Run], out: Path) -> Path:
     return _save(fig, out, "macro_step")
 
 
+def case1_figures(run: Run, out: Path) -> list[Path]:
+    """Figs 4-6 of Case 1 from one run (also what the browser test draws from a short run)."""
+    out.mkdir(parents=True, exist_ok=True)
+    return [
+        _desired(run, out, "fig4_case1_desired", "Fig. 4 analogue: Case 1 desired (raw ACM and planned)"),
+        _outputs([("SMC", run)], out, "fig5_case1_outputs", "Fig. 5 analogue: Case 1 outputs"),
+        _outputs([("SMC", run)], out, "fig6_case1_errors", "Fig. 6 analogue: Case 1 errors", True),
+    ]
+
+
 def draw_all(runs: dict[str, Run], out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     paths = [
-        _desired(runs["case1_takeoff"], out, "fig4_case1_desired", "Fig. 4 analogue: Case 1 desired (raw ACM and planned)"),
-        _outputs([("SMC", runs["case1_takeoff"])], out, "fig5_case1_outputs", "Fig. 5 analogue: Case 1 outputs"),
-        _outputs([("SMC", runs["case1_takeoff"])], out, "fig6_case1_errors", "Fig. 6 analogue: Case 1 errors", True),
+        *case1_figures(runs["case1_takeoff"], out),
         _desired(runs["case2_landing"], out, "fig7_case2_desired", "Fig. 7 analogue: Case 2 desired (raw ACM and planned)"),
         _outputs([(c, runs[k]) for c, k in CONTROLLERS], out, "fig8_case2_outputs",
                  "Fig. 8 analogue: Case 2 outputs, PID vs FLC vs SMC"),
