@@ -4,13 +4,14 @@ block SMC "Sliding-mode controllers PL-SMC (eq 15-20) and AL-SMC (eq 25-29), sig
   parameter Real k1z(unit="1/s", min=0) = 2 "PL-SMC surface gain k1 on z_e (sigma_z = k1z*z_e + k2z*dz_e)"
     annotation(Dialog(group="PL-SMC (altitude)"));
   parameter Real k2z(unit="1", min=1e-6) = 1 "PL-SMC surface gain k2 on dz_e" annotation(Dialog(group="PL-SMC (altitude)"));
-  parameter Real lambdaz(unit="N", min=0) = 10 "PL-SMC switching gain lambda_z (> largest |d_z|)"
+  parameter Real lambdaz(unit="N", min=0) = 30
+    "PL-SMC switching gain lambda_z (> largest |d_z|; 30 N reaches the surface after ALCGP's 3 m jump in about 1.4 s)"
     annotation(Dialog(group="PL-SMC (altitude)"));
   parameter Real deltaz(unit="m/s", min=1e-9) = 0.05 "PL-SMC boundary-layer width delta_z"
     annotation(Dialog(group="PL-SMC (altitude)"));
-  parameter Real k1phi(unit="1/s", min=0) = 4 "AL-SMC surface gain k1 for roll" annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real k1theta(unit="1/s", min=0) = 4 "AL-SMC surface gain k1 for pitch" annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real k1psi(unit="1/s", min=0) = 4 "AL-SMC surface gain k1 for yaw" annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real k1phi(unit="1/s", min=0) = 6 "AL-SMC surface gain k1 for roll" annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real k1theta(unit="1/s", min=0) = 6 "AL-SMC surface gain k1 for pitch" annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real k1psi(unit="1/s", min=0) = 6 "AL-SMC surface gain k1 for yaw" annotation(Dialog(group="AL-SMC (attitude)"));
   parameter Real k2phi(unit="1", min=1e-6) = 1 "AL-SMC surface gain k2 for roll" annotation(Dialog(group="AL-SMC (attitude)"));
   parameter Real k2theta(unit="1", min=1e-6) = 1 "AL-SMC surface gain k2 for pitch" annotation(Dialog(group="AL-SMC (attitude)"));
   parameter Real k2psi(unit="1", min=1e-6) = 1 "AL-SMC surface gain k2 for yaw" annotation(Dialog(group="AL-SMC (attitude)"));
@@ -28,9 +29,9 @@ block SMC "Sliding-mode controllers PL-SMC (eq 15-20) and AL-SMC (eq 25-29), sig
     annotation(Dialog(group="AL-SMC (attitude)"));
 
   Real dz_e(unit="m/s") "Vertical velocity error vz_d - vz";
-  Real dphi_e(unit="rad/s") "Roll rate error (desired rate 0)";
-  Real dtheta_e(unit="rad/s") "Pitch rate error (desired rate 0)";
-  Real dpsi_e(unit="rad/s") "Yaw rate error (desired rate 0)";
+  Real dphi_e(unit="rad/s") "Roll rate error phi_d_dot - phi_dot";
+  Real dtheta_e(unit="rad/s") "Pitch rate error theta_d_dot - theta_dot";
+  Real dpsi_e(unit="rad/s") "Yaw rate error psi_d_dot - psi_dot";
   Real sigma_z(unit="m/s") "Altitude sliding variable (eq 15)";
   Real sigma_phi(unit="rad/s") "Roll sliding variable (eq 25)";
   Real sigma_theta(unit="rad/s") "Pitch sliding variable (eq 25)";
@@ -42,9 +43,9 @@ equation
   assert(deltaz > 0 and deltaphi > 0 and deltatheta > 0 and deltapsi > 0,
     "HexLow.Controllers.SMC: every boundary-layer width delta must be > 0");
   dz_e = vz_d - vz;
-  dphi_e = -phi_dot;
-  dtheta_e = -theta_dot;
-  dpsi_e = -psi_dot;
+  dphi_e = phi_d_dot - phi_dot;
+  dtheta_e = theta_d_dot - theta_dot;
+  dpsi_e = psi_d_dot - psi_dot;
   sigma_z = k1z*z_e + k2z*dz_e;
   sigma_phi = k1phi*phi_e + k2phi*dphi_e;
   sigma_theta = k1theta*theta_e + k2theta*dtheta_e;
@@ -76,13 +77,19 @@ U_eta = I*W*((k1/k2)*deta_e) + lambda*sat(sigma) (26, 28, 29), element-wise sat 
 A_eta of eq (6) is taken as W^-1*I^-1 (the printed matrix times I cannot be right
 dimensionally), so A_eta^-1 = I*W with W the map from Euler rates to body rates.</li>
 </ul>
-<p>The Euler-angle rates are the AVC outputs of the plant; the desired Euler rates and
-accelerations are taken as zero (the ACM gives no derivatives). The vertical feed-forward
+<p>The Euler-angle rates are the AVC outputs of the plant; the desired Euler rates are the
+planner's filtered derivatives of the ACM demand (inputs, default 0), the desired Euler
+accelerations are taken as zero (their term I*W*ddeta_d is below 0.1 N.m against lambda = 10 N.m). The vertical feed-forward
 vz_d, az_d is used when connected. Near the surface the law is linear with gains
-lambda*k1/delta and lambda*k2/delta; with the defaults (k1 = 4, k2 = 1, lambda = 10 N.m,
-delta = 0.1 rad/s) that is 400 N.m/rad and 100 N.m.s/rad in roll, which puts a closed-loop pole
+lambda*k1/delta and lambda*k2/delta; with the defaults (k1 = 6, k2 = 1, lambda = 10 N.m,
+delta = 0.1 rad/s) that is 600 N.m/rad and 100 N.m.s/rad in roll, which puts a closed-loop pole
 at lambda*k2/(delta*Ix) = 17 860 1/s: a co-simulation with the controller held between
 communication points needs a macro step below about 1e-4 s.</p>
+<p>Gains (not in the paper): k1/k2 = 6 1/s on the attitude surfaces, so that an error on the
+surface decays to 5 % in ln(20)/6 = 0.5 s (the paper's pitch settling, t_s &lt; 0.5 s);
+lambda_z = 30 N rather than just above max|d_z| = 8 N: far from the surface the PL-SMC climbs
+at only about lambda_z/(m k1z/k2z), so with 10 N the 3 m jump of ALCGP took 3 s to reach
+(1 m/s); with 30 N the reaching time m k2z |sigma_z(0)|/(lambda_z - d_max) is about 1.4 s.</p>
 <p>Theorems 1 and 2: with the boundary layer the error converges to a band of about
 delta*d_max/(lambda*k1), not to zero.</p>
 </html>"));

@@ -13,6 +13,9 @@ partial block PartialController "Altitude and attitude tracking controller: (z_d
   input Real phi_d(unit="rad", start=0) "Desired roll angle";
   input Real theta_d(unit="rad", start=0) "Desired pitch angle";
   input Real psi_d(unit="rad", start=0) "Desired yaw angle";
+  input Real phi_d_dot(unit="rad/s", start=0) "Desired roll rate (feed-forward, 0 if unknown)";
+  input Real theta_d_dot(unit="rad/s", start=0) "Desired pitch rate (feed-forward, 0 if unknown)";
+  input Real psi_d_dot(unit="rad/s", start=0) "Desired yaw rate (feed-forward, 0 if unknown)";
   input Real vz_d(unit="m/s", start=0) "Desired vertical velocity (feed-forward, 0 if unknown)";
   input Real az_d(unit="m/s2", start=0) "Desired vertical acceleration (feed-forward, 0 if unknown)";
   input Real z(unit="m", start=0) "Measured altitude";
@@ -52,6 +55,9 @@ sit in the controller slot of a closed loop or be exported as the controller FMU
 wrapped) and applies the landing cut: when the desired and the measured altitude are both below
 <code>zLand</code> and |vz| &le; <code>vLand</code>, thrust is zero (the vehicle stands on its
 landing gear); otherwise U1 = max(U1c, 0), since rotors cannot pull downwards.
-<code>vz_d</code> and <code>az_d</code> are feed-forward inputs that default to 0.</p>
+<code>vz_d</code>, <code>az_d</code> and the desired attitude rates <code>phi_d_dot</code>,
+<code>theta_d_dot</code>, <code>psi_d_dot</code> are feed-forward inputs that default to 0; the
+SMC uses the rates in its error rates (eq 25), the PID and the FLC take the derivative on the
+measurement (no derivative kick) and ignore them.</p>
 </html>"));
 end PartialController;

@@ -39,6 +39,9 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
     annotation(Dialog(group="ALCGP"));
   parameter Real tauRelease(unit="s", min=1e-3) = 2 "Time constant with which Delta_h decays after release"
     annotation(Dialog(group="ALCGP"));
+  parameter Real tauRate(unit="s", min=1e-4) = 0.02
+    "Time constant of the filtered derivative that gives the desired attitude rates"
+    annotation(Dialog(group="Attitude rates"));
 
   input Real x_ref(unit="m", start=0) "Reference x position";
   input Real y_ref(unit="m", start=0) "Reference y position";
@@ -73,12 +76,18 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
   output Real phi_acm(unit="rad") "Roll demand of the ACM plus misoperation, before ATCGP";
   output Real theta_acm(unit="rad") "Pitch demand of the ACM plus misoperation, before ATCGP";
   output Real psi_acm(unit="rad") "Yaw demand before ATCGP (eq 23: the reference yaw)";
+  output Real phi_d_dot(unit="rad/s") "Desired roll rate: filtered derivative of the ACM demand, zero while ATCGP holds";
+  output Real theta_d_dot(unit="rad/s") "Desired pitch rate: filtered derivative of the ACM demand, zero while ATCGP holds";
+  output Real psi_d_dot(unit="rad/s") "Desired yaw rate: filtered derivative of the yaw demand, zero while ATCGP holds";
   output Real dh(unit="m", start=0, fixed=true) "Altitude compensation Delta_h of ALCGP (latched state)";
   output Boolean alcgpFiring "= true, if ALCGP is setting Delta_h";
   output Boolean alcgpReleased "= true, if the target has been reached, so that Delta_h decays and ALCGP cannot fire";
   Real released(unit="1", start=0, fixed=true)
     "Release latch in [0, 1]: set when the target is reached, reset once Delta_h has decayed and the vehicle is above z_cg + zRearm";
 
+  Real phiAcmLag(unit="rad", start=0, fixed=true) "First-order lag of phi_acm (for its filtered derivative)";
+  Real thetaAcmLag(unit="rad", start=0, fixed=true) "First-order lag of theta_acm (for its filtered derivative)";
+  Real psiAcmLag(unit="rad", start=0, fixed=true) "First-order lag of psi_acm (for its filtered derivative)";
   Real ax_c(unit="m/s2") "Commanded acceleration along x before the tilt limit";
   Real ay_c(unit="m/s2") "Commanded acceleration along y before the tilt limit";
   Real aScale(unit="1") "Scale factor of the tilt limit, in (0, 1]";
@@ -114,6 +123,16 @@ equation
   phi_d = if useATCGP then phi_acm*(1 - c_z) else phi_acm;
   theta_d = if useATCGP then theta_acm*(1 - c_z) else theta_acm;
   psi_d = if useATCGP and atcgpZeroesYaw then psi_acm*(1 - c_z) else psi_acm;
+
+  // desired attitude rates for the control laws (eta_dot_d of eq 25-29): the derivative of the
+  // ACM demand through a first-order filter, (u - lag)/tauRate; not of the ATCGP output, whose
+  // jumps at z_cg would give impulses, so zero while ATCGP holds the attitude
+  der(phiAcmLag) = (phi_acm - phiAcmLag)/tauRate;
+  der(thetaAcmLag) = (theta_acm - thetaAcmLag)/tauRate;
+  der(psiAcmLag) = (psi_acm - psiAcmLag)/tauRate;
+  phi_d_dot = (if useATCGP then 1 - c_z else 1)*(phi_acm - phiAcmLag)/tauRate;
+  theta_d_dot = (if useATCGP then 1 - c_z else 1)*(theta_acm - thetaAcmLag)/tauRate;
+  psi_d_dot = (if useATCGP and atcgpZeroesYaw then 1 - c_z else 1)*(psi_acm - psiAcmLag)/tauRate;
 
   // ALCGP (eq 12, 13): fire once on the way down, hold, release at the target
   eNorm = sqrt((phi_acm - phi)^2 + (theta_acm - theta)^2);
@@ -170,7 +189,13 @@ z_cg + zRearm), so that a horizontal drift during the vertical descent that foll
 fire ALCGP again:
 d(Delta_h)/dt = -Delta_h/tauRelease.</li>
 </ul>
-<p>z_d = z_ref + Delta_h. The jump of Delta_h is not fed forward to vz_d (it would ask for
-tens of m/s); vz_d and az_d are the reference's.</p>
+<p>z_d = z_ref + Delta_h. The jump of Delta_h (the paper's (13) is a jump) is not fed forward
+to vz_d (it would ask for tens of m/s); vz_d and az_d are the reference's.</p>
+<h4>Desired attitude rates</h4>
+<p>The sliding surfaces (25) use the error rate deta_e = deta_d - deta. The ACM gives no
+derivative, so deta_d is the ACM demand through a filtered derivative (time constant
+tauRate), set to zero while ATCGP holds the desired attitude at zero (the jumps of eta_d' at
+z_cg are not differentiated). The filter states start at 0: a demand present at t = 0 gives a
+transient of a few tauRate, harmless on the ground where ATCGP holds the output at zero.</p>
 </html>"));
 end CGPlanner;

@@ -42,6 +42,9 @@ equation
   ctrl.phi_d = planner.phi_d;
   ctrl.theta_d = planner.theta_d;
   ctrl.psi_d = planner.psi_d;
+  ctrl.phi_d_dot = planner.phi_d_dot;
+  ctrl.theta_d_dot = planner.theta_d_dot;
+  ctrl.psi_d_dot = planner.psi_d_dot;
   ctrl.vz_d = planner.vz_d;
   ctrl.az_d = planner.az_d;
   ctrl.z = plant.z;
