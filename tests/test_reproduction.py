@@ -1,7 +1,7 @@
 """The reproduction's claims are computed from runs made in the same invocation.
 
 A claim's measured value must follow the simulation: changing a scenario parameter
-(the altitude of the reference's second waypoint, reached in the same 3.3 s) moves the
+(the altitude of the reference's second waypoint, reached in the same 3.4 s) moves the
 measured time of the 2 m crossing of Case 1 (claim C2), and the ATCGP check (C1) holds
 on the fresh run.
 """
