@@ -15,8 +15,10 @@ import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
+import fmpy
 import numpy as np
 
+from pyharness.ssp import read_system
 from reproduction.runs import Run
 from reproduction.signals import between, crossing, peak, rms, series, settling_time
 
@@ -48,6 +50,31 @@ class Claim:
 def _angle_error(run: Run, axis: str) -> np.ndarray:
     e = series(run.frame, f"planner.{axis}_d") - series(run.frame, f"plant.{axis}")
     return (e + math.pi) % (2 * math.pi) - math.pi
+
+
+def _parameter(run: Run, name: str) -> float:
+    """The value ``component.variable`` had in ``run``: the scenario's, else the system's, else the
+    FMU's start value (the claims use the parameters a run was made with, never assumed ones)."""
+    scenario = run.scenario
+    if name in scenario.parameters:
+        return float(scenario.parameters[name])
+    component, variable = name.split(".", 1)
+    slot = scenario.controller
+    if component == slot.component and variable in slot.parameters.get(slot.choice, {}):
+        return float(slot.parameters[slot.choice][variable])
+    system = read_system(scenario.system)
+    if variable in system.components[component].parameters:
+        return float(system.components[component].parameters[variable])
+    path = (slot.fmus[slot.choice] if component == slot.component and slot.choice is not None
+            else system.components[component].source)
+    for v in fmpy.read_model_description(str(path)).modelVariables:
+        if v.name == variable:
+            return float(v.start)
+    raise KeyError(f"parameter {name!r} not found")
+
+
+def _order_note(order: bool) -> str:
+    return "ordering (O part) holds, magnitude (M part) fails" if order else "ordering (O part) fails"
 
 
 def _within(value: float, target: float, factor: float) -> bool:
@@ -82,24 +109,29 @@ def c3(runs):
 
 
 def c4(runs):
-    """2 % settling of roll and pitch after each attitude transient (the 2 m crossing,
-    5.2 s and 12.5 s): band 2 % of the transient's size, size at least 1 deg."""
-    r = runs["case1_takeoff"]
+    """Settling of the roll and pitch tracking errors after each attitude transient (the 2 m
+    crossing, 5.2 s and 12.5 s).  The paper's sentence is about "the time convergence to the
+    steady state of attitude feedback in these controllers", shown in the errors of Fig. 6, so
+    the error is measured, not the attitude (whose final value the slow position loop sets).
+    Band: 2 % of the error's peak after the event, but not narrower than the steady band, the
+    peak error the same controller leaves under the same disturbances in steady hover
+    (hover_disturbed, t > 8 s), which a 2 % band of a small transient would lie inside of.
+    Transients whose peak error is below 1 deg are not counted."""
+    r, hover = runs["case1_takeoff"], runs["hover_disturbed"]
     f = r.frame
     t_cross = crossing(f, "plant.z", 2.0, rising=True) or 1.5
     events = [t_cross, 5.2, 12.5, f["time"].iloc[-1]]
+    floor = {a: peak(_angle_error(hover, a)[between(hover.frame, 8.0, math.inf)]) for a in ("phi", "theta")}
     times = []
     for k in range(3):
         t0, t1 = events[k], events[k + 1]
-        end = between(f, t1 - 1.0, t1)
-        start = between(f, t0, t0 + 0.02)
+        window = between(f, t0, t1)
         for axis in ("phi", "theta"):
-            x = series(f, f"plant.{axis}")
-            target = float(np.mean(series(f, f"planner.{axis}_d")[end]))
-            size = abs(target - float(np.mean(x[start])))
+            e = _angle_error(r, axis)
+            size = peak(e[window])
             if size < math.radians(1):
                 continue
-            times.append(settling_time(f, x - target, t0, t1, 0.02 * size))
+            times.append(settling_time(f, e, t0, t1, max(0.02 * size, floor[axis])))
     value = float(np.median(times)) if times else float("nan")
     return Claim("C4", "M", "Attitude converges in about 1.5 s after each reference change (V.2)", "1.5 s",
                  f"median {value:.2f} s of {len(times)} transients ({', '.join(f'{t:.2f}' for t in times)})",
@@ -161,11 +193,11 @@ def _attitude_rms(run: Run, mask: np.ndarray) -> float:
 def c9(runs):
     r = runs["case2_landing.pid"]
     inside = between(r.frame, 11.0, 13.0)
-    outside = ~inside & between(r.frame, 1.0, math.inf)
+    outside = ~inside & _airborne(r)
     a, b = _attitude_rms(r, inside), _attitude_rms(r, outside)
     return Claim("C9", "O", "PID fluctuates, worst in 11 < t < 13 s (V.3)", "worst in 11-13 s",
                  f"RMS |e_eta| {a * DEG:.2f} deg inside, {b * DEG:.2f} deg outside",
-                 "PID error RMS larger inside the window than outside", a > b, a / b if b else None)
+                 "PID error RMS larger inside the window than outside it (airborne)", a > b, a / b if b else None)
 
 
 def _peaks(run: Run, t0=11.0, t1=13.0, error=False) -> dict[str, float]:
@@ -184,12 +216,16 @@ def c10(runs):
 
 
 def c11(runs):
-    peaks = {c: _peaks(runs[k], error=True) for c, k in
+    """The sentence of C10 and C12 ("reached about 13 deg for roll ...; for FLC the violent
+    fluctuation is eliminated ...; for AL-SMC the corresponding values are nearly zero") compares
+    the attitude each controller reaches in 11-13 s, so the peaks are of the attitude, as in C10
+    and C12 (the tracking errors are C13's and C14's)."""
+    peaks = {c: _peaks(runs[k]) for c, k in
              (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))}
     ok = all(peaks["PID"][a] > peaks["FLC"][a] > peaks["SMC"][a] for a in AXES)
     text = "; ".join(f"{a}: " + " / ".join(f"{peaks[c][a]:.2f}" for c in peaks) for a in AXES)
     return Claim("C11", "O", "FLC removes the violent fluctuation, a small one remains (V.3)", "PID > FLC > SMC",
-                 f"peak |e| in 11-13 s, PID / FLC / SMC [deg]: {text}", "peak PID > FLC > SMC on each axis", ok)
+                 f"peak |eta| in 11-13 s, PID / FLC / SMC [deg]: {text}", "peak PID > FLC > SMC on each axis", ok)
 
 
 def c12(runs):
@@ -200,39 +236,58 @@ def c12(runs):
                  ok, p["psi"])
 
 
-def _hf_fraction(run: Run, above: float = 20.0) -> float:
+CHATTER_FLOOR = 1e-9  # below this the >20 Hz share is the window's leakage of the disturbance sinusoids
+
+
+def _hf_fraction(run: Run, mask: np.ndarray, above: float = 20.0) -> float:
+    """Share of the torque commands' energy above ``above`` Hz in ``mask`` (Hann window: without
+    it the leakage of the 0.05-1.25 Hz disturbance sinusoids, the same for every controller that
+    cancels them, would swamp the measure); shares below CHATTER_FLOOR count as 0."""
     f = run.frame
     t = f["time"].to_numpy()
     dt = float(np.median(np.diff(t)))
     energy_hf = energy = 0.0
     for u in ("ctrl.U2", "ctrl.U3", "ctrl.U4"):
-        x = series(f, u)
-        spectrum = np.abs(np.fft.rfft(x - np.mean(x))) ** 2
+        x = series(f, u)[mask]
+        spectrum = np.abs(np.fft.rfft((x - np.mean(x)) * np.hanning(len(x)))) ** 2
         freq = np.fft.rfftfreq(len(x), dt)
         energy += spectrum.sum()
         energy_hf += spectrum[freq > above].sum()
-    return energy_hf / energy if energy else 0.0
+    share = energy_hf / energy if energy else 0.0
+    return share if share >= CHATTER_FLOOR else 0.0
 
 
 def c13(runs):
     """Overshoot: peak attitude error in the 2 s after each reference change; residual: RMS
     attitude error in the hover before the landing (19-22 s); chattering: share of the
-    torque commands' energy above 20 Hz."""
+    torque commands' energy above 20 Hz in that hover.  Chattering is a steady-state
+    phenomenon: over the whole run the spectrum would be dominated by the torque steps that
+    answer the jumps of the desired attitude at z_cg (broadband, and not chattering)."""
     table = {}
     for c, k in (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing")):
         r = runs[k]
         over = max(max(_peaks(r, t, t + 2.0, error=True).values()) for t in CASE2_EVENTS)
-        residual = _attitude_rms(r, between(r.frame, 19.0, 22.0)) * DEG
-        table[c] = (over, residual, _hf_fraction(r))
+        hover = between(r.frame, 19.0, 22.0)
+        table[c] = (over, _attitude_rms(r, hover) * DEG, _hf_fraction(r, hover))
     ok = all(table["SMC"][i] <= min(table["PID"][i], table["FLC"][i]) for i in range(3))
-    text = "; ".join(f"{c}: overshoot {v[0]:.2f} deg, residual {v[1]:.3f} deg, >20 Hz {100 * v[2]:.2f} %"
+    text = "; ".join(f"{c}: overshoot {v[0]:.2f} deg, residual {v[1]:.3f} deg, >20 Hz {v[2]:.2g}"
                      for c, v in table.items())
     return Claim("C13", "O", "SMC: no oscillation, no steady-state error, no chattering (V.3)", "SMC best",
                  text, "SMC least overshoot, residual error and >20 Hz control energy of the three", ok)
 
 
+def _airborne(run: Run) -> np.ndarray:
+    """From 1 s to the touchdown of Case 2's landing (after it the thrust is cut and the landing
+    gear holds the vehicle: the errors there are not the controller's)."""
+    t, z = run.frame["time"].to_numpy(), series(run.frame, "plant.z")
+    landed = np.flatnonzero((t > CASE2_EVENTS[-2]) & (z <= 0.02))
+    return between(run.frame, 1.0, t[landed[0]] if landed.size else math.inf)
+
+
 def _outside_events(run: Run) -> np.ndarray:
-    mask = between(run.frame, 1.0, math.inf)
+    """Airborne and not in the 2 s after a reference change: the errors the disturbances cause
+    (the paper's Err_ED, V.3), not those of sudden changes of the desired values (Err_SCD)."""
+    mask = _airborne(run)
     for t in CASE2_EVENTS:
         mask &= ~between(run.frame, t, t + 2.0)
     return mask
@@ -243,16 +298,19 @@ def c14(runs):
          for c, k in (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))}
     ok = v["PID"] > 2 * v["FLC"] and v["FLC"] >= v["SMC"]
     return Claim("C14", "O", "Disturbance-caused error almost eliminated by FLC and SMC (V.3)", "PID >> FLC >= SMC",
-                 ", ".join(f"{c} {x:.3f}" for c, x in v.items()) + " deg RMS outside the 2 s after reference changes",
+                 ", ".join(f"{c} {x:.3f}" for c, x in v.items()) + " deg RMS outside the 2 s after reference changes, airborne",
                  "PID > 2 x FLC and FLC >= SMC", ok)
 
 
 def c15(runs):
-    """5 % settling of the pitch error after the ALCGP event: band 5 % of its peak in the window."""
-    r = runs["case2_landing"]
+    """5 % settling of the pitch error after the ALCGP event: band 5 % of its peak in the window,
+    but not narrower than the steady band (the peak pitch error of the disturbed hover, t > 8 s),
+    as in C4."""
+    r, hover = runs["case2_landing"], runs["hover_disturbed"]
     e = _angle_error(r, "theta")
     w = between(r.frame, 11.0, 14.0)
-    band = 0.05 * peak(e[w])
+    floor = peak(_angle_error(hover, "theta")[between(hover.frame, 8.0, math.inf)])
+    band = max(0.05 * peak(e[w]), floor)
     start = float(r.frame["time"].to_numpy()[w][np.argmax(np.abs(e[w]))])
     value = settling_time(r.frame, e, start, 14.0, band)
     return Claim("C15", "M", "SMC pitch settles in < 0.5 s (V.3)", "< 0.5 s", f"{value:.3f} s from the peak",
@@ -262,22 +320,43 @@ def c15(runs):
 
 def c16(runs):
     """Steady roll error (t > 8 s) of the disturbed hover against the boundary-layer bound
-    delta d_max / (lambda k1), with lambda above and below d_max."""
+    delta d_max / (lambda k1), with lambda above and below d_max.  delta, lambda and k1 are the
+    controller's parameters in the run, d_max the peak of the recorded roll disturbance."""
     base, low = runs["hover_disturbed"], runs["hover_disturbed.lambda_below_dmax"]
-    delta, d_max, lam, k1 = 0.05, 5.5, 10.0, 4.0
+    steady = between(base.frame, 8.0, math.inf)
+    delta, lam, k1 = (_parameter(base, f"ctrl.{p}") for p in ("deltaphi", "lambdaphi", "k1phi"))
+    d_max = peak(series(base.frame, "dist.d_phi")[steady])
     bound = delta * d_max / (lam * k1)
     e = {k: peak(_angle_error(r, "phi")[between(r.frame, 8.0, math.inf)]) for k, r in
-         (("lambda 10", base), ("lambda 2", low))}
-    ok = e["lambda 10"] <= bound and e["lambda 2"] > e["lambda 10"]
-    return Claim("C16", "O", "Theorems 1-2: bounded error when d_max <= lambda", f"bound {bound:.4f} rad",
-                 f"peak |phi_e| {e['lambda 10']:.4f} rad (lambda 10 N m), {e['lambda 2']:.4f} rad (lambda 2 N m)",
-                 "steady error within delta d_max/(lambda k1); worse when lambda < d_max", ok, e["lambda 10"])
+         (("base", base), ("low", low))}
+    lam_low = _parameter(low, "ctrl.lambdaphi")
+    ok = e["base"] <= bound and e["low"] > e["base"]
+    return Claim("C16", "O", "Theorems 1-2: bounded error when d_max <= lambda",
+                 f"bound delta d_max/(lambda k1) = {delta:g} x {d_max:.2f}/({lam:g} x {k1:g}) = {bound:.4f} rad",
+                 f"peak |phi_e| {e['base']:.4f} rad (lambda {lam:g} N m), {e['low']:.4f} rad (lambda {lam_low:g} N m)",
+                 "steady error within delta d_max/(lambda k1); worse when lambda < d_max", ok, e["base"])
 
 
 # -- Flight -----------------------------------------------------------------------------
 
-FLIGHT_ADJUSTMENTS = ((13.0, 17.0), (27.0, 33.0), (36.0, 41.0))  # climb, ALCGP, arrival
-FLIGHT_STEADY = ((9.0, 12.5), (18.0, 26.0))
+# the attitude adjustments of Flight60 (HexLow.Examples.Flight60): forward flight from 15 s,
+# descent from 25 s, ATCGP/ALCGP at 2 m near 28.5 s, arrival at 38 s
+FLIGHT_ADJUSTMENTS = ((13.0, 17.0), (23.0, 27.0), (27.0, 33.0), (36.0, 41.0))
+
+
+def _steady_flight(run: Run) -> np.ndarray:
+    """Steady flight: airborne above z_cg (the position loop and the ACM active), the reference
+    not accelerating (|a_ref| < 0.1 m/s^2), ALCGP's Delta_h not moving, after the take-off
+    (t > 9 s) and not within 2 s of ATCGP releasing the attitude."""
+    f = run.frame
+    t = f["time"].to_numpy()
+    a = np.sqrt(sum(series(f, f"ref.a{c}_ref") ** 2 for c in "xyz"))
+    low = series(f, "planner.c_z") > 0.5
+    recent = np.zeros(len(t), dtype=bool)
+    for k in np.flatnonzero(low[:-1] & ~low[1:]):
+        recent |= (t > t[k]) & (t < t[k] + 2.0)
+    moving = np.abs(np.gradient(series(f, "planner.dh"), t)) > 1e-3
+    return (t > 9.0) & (a < 0.1) & ~low & ~recent & ~moving
 
 
 def _flight_rms(run: Run, windows) -> dict[str, float]:
@@ -293,17 +372,17 @@ def c17(runs):
     ok = cut > 0 and 0.2 <= cut <= 0.6
     return Claim("C17", "M", "Flight: angle fluctuation cut by about 40 % (V.4)", "~40 %",
                  f"{100 * cut:.1f} % (RMS roll+pitch error during the attitude adjustments)",
-                 "SMC < FLC (O); cut 20-60 % (M)", ok, cut)
+                 "SMC < FLC (O); cut 20-60 % (M)", ok, cut, note="" if ok else _order_note(cut > 0))
 
 
 def c18(runs):
-    f = runs["flight60"].frame
-    mask = np.zeros(len(f), dtype=bool)
-    for t0, t1 in FLIGHT_STEADY:
-        mask |= between(f, t0, t1)
+    r = runs["flight60"]
+    f, mask = r.frame, _steady_flight(r)
     value = max(peak(series(f, "plant.phi")[mask]), peak(series(f, "plant.theta")[mask])) * DEG
-    return Claim("C18", "M", "Roll and pitch below 2 deg in steady flight (V.4)", "< 2 deg", f"{value:.2f} deg",
-                 "max |phi|, |theta| < 2 deg in steady flight (9-12.5 s, 18-26 s)", value < 2.0, value)
+    return Claim("C18", "M", "Roll and pitch below 2 deg in steady flight (V.4)", "< 2 deg",
+                 f"{value:.2f} deg over {mask.sum() * float(np.median(np.diff(f['time']))):.1f} s of steady flight",
+                 "max |phi|, |theta| < 2 deg in steady flight (above z_cg, reference not accelerating)",
+                 value < 2.0, value)
 
 
 def c19(runs):
@@ -330,14 +409,22 @@ def c20(runs):
         return max(peak(series(f, "plant.p")[w]), peak(series(f, "plant.q")[w]))
 
     smc, flc = top("flight60"), top("flight60.flc")
-    ok = smc < flc and 0.5 <= smc <= 1.5 and 1.0 <= flc <= 3.0
-    return Claim("C20", "O", "Body rates: FLC < 2 rad/s, SMC < 1 rad/s (V.4)", "FLC 2, SMC 1 rad/s",
-                 f"FLC {flc:.2f} rad/s, SMC {smc:.2f} rad/s", "SMC < FLC (O); each within +/- 50 % (M)", ok, smc)
+    order = smc < flc
+    ok = order and 0.5 <= smc <= 1.5 and 1.0 <= flc <= 3.0
+    # kind M like C6, C17, C21, C22, whose rules also join an ordering and a band; the note says
+    # whether the ordering holds
+    return Claim("C20", "M", "Body rates: FLC < 2 rad/s, SMC < 1 rad/s (V.4)", "FLC 2, SMC 1 rad/s",
+                 f"FLC {flc:.2f} rad/s, SMC {smc:.2f} rad/s", "SMC < FLC (O); each within +/- 50 % (M)", ok, smc,
+                 note=_order_note(order))
 
 
 def _table2_row(run: Run) -> dict[str, float]:
+    """RMS errors against the planned trajectory while the scheme controls the position:
+    airborne above z_cg.  Below z_cg ATCGP holds the attitude at zero by design, so the
+    vehicle drifts with the wind (2.45 m/s) and x, y are not controlled there; over the whole
+    run the landing drift (metres) would be all that x and y measure."""
     f = run.frame
-    w = between(f, 1.0, math.inf)
+    w = between(f, 1.0, math.inf) & (series(f, "planner.c_z") < 0.5)
     row = {a: rms((series(f, f"ref.{a}_ref") - series(f, f"plant.{a}"))[w]) for a in ("x", "y")}
     row["z"] = rms((series(f, "planner.z_d") - series(f, "plant.z"))[w])
     row.update({a: rms(_angle_error(run, a)[w]) for a in ("phi", "theta")})
@@ -352,24 +439,30 @@ def c21(runs):
     return Claim("C21", "M", "Table 2: SMC RMS <= FLC RMS on x, y, z, phi, theta (V.4)",
                  "; ".join(f"{a}: {TABLE2['FLC'][a]} / {TABLE2['SMC'][a]}" for a in smc), text,
                  "SMC <= FLC on all five (O); each within x/÷ 2 of the table (M)", order and bands,
-                 note="" if order else "ordering fails", value=smc["phi"])
+                 note="" if order and bands else _order_note(order), value=smc["phi"])
 
 
 def c22(runs):
     smc, flc = _table2_row(runs["flight60"]), _table2_row(runs["flight60.flc"])
     cut = {a: 1 - smc[a] / flc[a] for a in ("phi", "theta")}
     table = {a: 1 - TABLE2["SMC"][a] / TABLE2["FLC"][a] for a in ("phi", "theta")}
-    ok = all(0.05 <= cut[a] <= 0.30 for a in cut)
+    order = all(cut[a] > 0 for a in cut)
+    ok = order and all(0.05 <= cut[a] <= 0.30 for a in cut)
     return Claim("C22", "M", "Roll and pitch RMS reduced by 15.48 % and 8.17 % (V.4)",
                  f"15.48 %, 8.17 % (Table 2 itself gives {100 * table['phi']:.2f} %, {100 * table['theta']:.2f} %)",
                  f"roll {100 * cut['phi']:.1f} %, pitch {100 * cut['theta']:.1f} %", "> 0 (O); 5-30 % (M)", ok,
-                 cut["phi"])
+                 cut["phi"], note="" if ok else _order_note(order))
 
 
 def c23(runs):
+    """The summary (V.5) says PID and FLC "did not adapt well to these random disturbances,
+    resulting in relatively large oscillations in altitude, roll, pitch and yaw": the error RMS
+    per channel is taken where the disturbances, not the jumps of the desired values, cause it
+    (the mask of C14).  Over the whole run the altitude RMS would measure how fast each
+    controller climbs after ALCGP's 3 m jump of z_d."""
     def channel_rms(key):
         r = runs[key]
-        w = between(r.frame, 1.0, math.inf)
+        w = _outside_events(r)
         out = {"z": rms((series(r.frame, "planner.z_d") - series(r.frame, "plant.z"))[w])}
         out.update({a: rms(_angle_error(r, a)[w]) for a in AXES})
         return out
@@ -379,18 +472,38 @@ def c23(runs):
     ok = all(v["PID"][a] > v["SMC"][a] and v["FLC"][a] > v["SMC"][a] for a in v["SMC"])
     text = "; ".join(f"{a}: " + " / ".join(f"{v[c][a]:.4f}" for c in v) for a in v["SMC"])
     return Claim("C23", "O", "PID and FLC oscillate more in z, phi, theta, psi (V.5)", "PID, FLC > SMC",
-                 f"error RMS PID / FLC / SMC: {text}", "PID > SMC and FLC > SMC on each channel", ok)
+                 f"error RMS outside the 2 s after reference changes, airborne, PID / FLC / SMC: {text}",
+                 "PID > SMC and FLC > SMC on each channel", ok)
+
+
+def ablation(runs):
+    """Not a claim of the paper but its point: the misoperation near the ground (1.5 rad of roll
+    at 0.5 m) strikes a rotor or overturns the vehicle with the CG planners off, and does
+    neither with them on."""
+    rows, result = [], {}
+    for label, key in (("on", "ablation_misoperation"), ("off", "ablation_misoperation.planners_off")):
+        f = runs[key].frame
+        over = bool(np.max(series(f, "plant.overturned")) > 0)
+        tip = float(np.min(series(f, "plant.tipHeight")))
+        tilt = peak(series(f, "plant.phi")) * DEG
+        result[label] = over or tip <= 0
+        rows.append(f"planners {label}: max |phi| {tilt:.1f} deg, lowest rotor tip {tip:.2f} m, "
+                    f"overturned {'yes' if over else 'no'}")
+    ok = result["off"] and not result["on"]
+    return Claim("A1", "O", "Ablation: a misoperation near the ground, CG planners on and off (not in the paper)",
+                 "off: strike or overturn; on: neither", "; ".join(rows),
+                 "strike or overturn with the planners off, none with them on", ok)
 
 
 CLAIMS: tuple[Callable, ...] = (c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11, c12, c13, c14, c15, c16, c17,
-                                c18, c19, c20, c21, c22, c23)
+                                c18, c19, c20, c21, c22, c23, ablation)
 
 
 def judge_all(runs: dict[str, Run]) -> list[Claim]:
-    """Every claim whose runs exist; a claim whose computation fails is reported as failed."""
+    """C1-C23 and the ablation A1; a claim whose runs are missing is reported as not computed."""
     claims = []
     for function in CLAIMS:
-        cid = f"C{function.__name__[1:]}"
+        cid = "A1" if function is ablation else f"C{function.__name__[1:]}"
         try:
             claims.append(function(runs))
         except KeyError as missing:

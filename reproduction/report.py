@@ -46,7 +46,8 @@ def write_report(out: Path, claims: list[Claim], figures: list[Path], gains: dic
 <style>{_STYLE}</style></head><body>
 <h1>HexLow: reproduction of Chen et al., IEEE Access 2019</h1>
 <p>Every number below was computed from simulations run for this report (co-simulation of the
-FMUs by pyharness). {passed} of {len(claims)} claims pass.</p>
+FMUs by pyharness). {passed} of {len(claims)} claims pass (C1-C23 from the paper, A1 the ablation
+that is its point).</p>
 <h2>Claims</h2>
 <table><tr><th>id</th><th>kind</th><th>claim</th><th>paper</th><th>measured</th><th>rule</th><th>result</th></tr>
 {rows}</table>

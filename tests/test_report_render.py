@@ -63,7 +63,8 @@ def test_report_renders_in_headless_chromium(small_report, tmp_path):
                 "Array.from(document.images).map(i => ({alt: i.alt, complete: i.complete, width: i.naturalWidth}))")
             header = page.evaluate("Array.from(document.querySelectorAll('table')[0].rows[0].cells)"
                                    ".map(c => c.textContent)")
-            rows = page.evaluate("document.querySelectorAll('table')[0].rows.length")
+            ids = page.evaluate("Array.from(document.querySelectorAll('table')[0].rows).slice(1)"
+                        ".map(r => r.cells[0].textContent)")
             title = page.title()
         finally:
             browser.close()
@@ -73,5 +74,6 @@ def test_report_renders_in_headless_chromium(small_report, tmp_path):
     assert not broken, f"figures that did not load: {broken}"
     assert header[:3] == ["id", "kind", "claim"] and header[-1] == "result"
     claims = json.loads((small_report.parent / "claims.json").read_text())
-    assert rows == len(claims) + 1 == 24, "one row per claim C1-C23 under the header"
+    assert ids == [c["id"] for c in claims], "one row per claim, in the order of claims.json"
+    assert ids[:23] == [f"C{k}" for k in range(1, 24)] and ids[23:] == ["A1"]
     assert (tmp_path / "report.png").stat().st_size > 10_000
