@@ -243,6 +243,22 @@ def test_alcgp_latch_holds_and_releases():
     assert at(3.0) == pytest.approx(3 * math.exp(-2 / 2), rel=3e-2)  # released, tauRelease 2 s
 
 
+@pytest.mark.parametrize("z, gated", [(5.0, False), (1.5, True)])
+def test_desired_rates_are_the_filtered_derivative_of_the_acm_demand(z, gated):
+    # a demand that ramps: ay_ref = -0.5 t gives phi_acm = asin(m 0.5 t/U1); above z_cg the rate
+    # output follows its derivative after a few tauRate (0.02 s), below z_cg ATCGP holds it at 0
+    inputs = {"ay_ref": "-0.5*time", "U1": str(M * G), "z": str(z)}
+    t, d = rk4(wrap("HexLow.Planner.CGPlanner", inputs), 1.0, 1e-3, ["b.phi_d_dot", "b.phi_acm"])
+    if gated:
+        assert max(abs(x) for x in d["b.phi_d_dot"]) == 0.0
+    else:
+        u = M * 0.5 * t[-1] / (M * G)
+        exact = M * 0.5 / (M * G) / math.sqrt(1 - u * u)
+        lag = 0.02 * exact  # a first-order filter lags a ramp by tauRate
+        assert d["b.phi_d_dot"][-1] == pytest.approx(exact, rel=1e-3)
+        assert d["b.phi_acm"][-1] == pytest.approx(math.asin(u), abs=lag + 1e-9)
+
+
 # ----------------------------------------------------------------------------- controllers
 def controller(name, inputs, modifiers=""):
     return evaluate(wrap(f"HexLow.Controllers.{name}", inputs, modifiers))
@@ -266,13 +282,15 @@ def test_all_zero_inputs_and_landing_cut(name):
 
 
 def test_smc_laws_by_hand():
-    z_e, vz, phi_e, dphi = 0.01, -0.02, 0.004, 0.03
-    v = controller("SMC", {"z_d": str(5 + z_e), "z": "5", "vz": str(vz), "phi_d": str(phi_e), "phi_dot": str(dphi)})
+    z_e, vz, phi_e, dphi, dphi_d = 0.01, -0.02, 0.004, 0.03, 0.02
+    v = controller("SMC", {"z_d": str(5 + z_e), "z": "5", "vz": str(vz), "phi_d": str(phi_e), "phi_dot": str(dphi),
+                           "phi_d_dot": str(dphi_d)})
     sigma_z = 2 * z_e + 1 * (0 - vz)
-    U1 = M * (G + 2 / 1 * (0 - vz)) + 10 * max(-1, min(1, sigma_z / 0.05))
+    U1 = M * (G + 2 / 1 * (0 - vz)) + 30 * max(-1, min(1, sigma_z / 0.05))
     assert v["b.U1"] == pytest.approx(U1, rel=1e-12)
-    sigma = 4 * phi_e - dphi
-    assert v["b.U2"] == pytest.approx(IX * 4 * (-dphi) + 10 * max(-1, min(1, sigma / 0.1)), rel=1e-12)
+    # the error rate uses the desired rate (eq 25): deta_e = phi_d_dot - phi_dot
+    sigma = 6 * phi_e + (dphi_d - dphi)
+    assert v["b.U2"] == pytest.approx(IX * 6 * (dphi_d - dphi) + 10 * max(-1, min(1, sigma / 0.1)), rel=1e-12)
     # far outside the boundary layer the switching term is +-lambda
     v = controller("SMC", {"z_d": "5", "z": "5", "theta_d": "0.5", "psi_d": "-1"})
     assert v["b.U3"] == pytest.approx(10) and v["b.U4"] == pytest.approx(-10)
