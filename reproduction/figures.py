@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 from reproduction.runs import MACRO_STEPS, STEP_STUDY, Run  # noqa: E402
 from reproduction.signals import between, rms, series  # noqa: E402
 
-__all__ = ["FIGURES", "Drawing", "draw_all"]
+__all__ = ["FIGURES", "Drawing", "case1_figures", "draw_all"]
 
 DEG = 180 / math.pi
 CONTROLLERS = (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))
@@ -205,3 +205,10 @@ def draw_all(runs: dict[str, Run], out: Path) -> list[Path]:
     drawing = Drawing(out)
     drawing.runs.update(runs)
     return drawing.finish()
+
+
+def case1_figures(run: Run, out: Path) -> list[Path]:
+    """Figs 4-6 of Case 1 from one run (also what the browser test draws from a short run)."""
+    out.mkdir(parents=True, exist_ok=True)
+    runs = {"case1_takeoff": run}
+    return [f.draw(runs, out) for f in FIGURES if f.runs == ("case1_takeoff",)]
