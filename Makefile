@@ -13,7 +13,7 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup fmus blocks ssp references check test test-slow report bench clean
+.PHONY: all setup browser fmus blocks ssp references check test test-slow report bench clean
 
 all: check ssp report
 
@@ -49,7 +49,14 @@ references: fmus
 check: fmus
 	$(PY) -m fmuexport check fmus/*.fmu
 
-test: fmus ssp
+# Debian's chromium, in which tests/test_report_render.py renders the report: installed when
+# missing and we are root (a fresh CI machine); otherwise that test skips and says why
+browser:
+	@command -v chromium >/dev/null || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null \
+	    && apt-get update -qq && apt-get install -y -qq chromium; } \
+	    || echo "note: chromium is not installed (apt-get install chromium, as root): tests/test_report_render.py will skip"
+
+test: fmus ssp browser
 	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS)
 
 test-slow: fmus ssp
