@@ -46,8 +46,8 @@ class CampaignClaim:
 
 
 def _c11(r):
-    return all(r["pid"][f"c11_peak_error_{a}_deg"] > r["flc"][f"c11_peak_error_{a}_deg"]
-               > r["smc"][f"c11_peak_error_{a}_deg"] for a in AXES)
+    return all(r["pid"][f"c12_peak_{a}_deg"] > r["flc"][f"c12_peak_{a}_deg"] > r["smc"][f"c12_peak_{a}_deg"]
+               for a in AXES)
 
 
 def _c13(r):
@@ -65,18 +65,18 @@ CASE2_O_CLAIMS = (
                   "SMC lands within 0.3 m of the target, z < 5 cm, no overturn", ("smc",),
                   lambda r: bool(r["smc"]["c8_lands"])),
     CampaignClaim("C9", "PID fluctuates, worst in 11 < t < 13 s (V.3)",
-                  "PID error RMS larger inside the window than outside", ("pid",),
+                  "PID error RMS larger inside the window than outside it (airborne)", ("pid",),
                   lambda r: r["pid"]["c9_rms_inside_deg"] > r["pid"]["c9_rms_outside_deg"]),
     CampaignClaim("C11", "FLC removes the violent fluctuation, a small one remains (V.3)",
-                  "peak |e| in 11-13 s: PID > FLC > SMC on each axis", CONTROLLERS, _c11),
+                  "peak |eta| in 11-13 s: PID > FLC > SMC on each axis", CONTROLLERS, _c11),
     CampaignClaim("C13", "SMC: no oscillation, no steady-state error, no chattering (V.3)",
                   "SMC least overshoot, residual error and >20 Hz control energy of the three", CONTROLLERS, _c13),
     CampaignClaim("C14", "Disturbance-caused error almost eliminated by FLC and SMC (V.3)",
-                  "attitude RMS outside the 2 s after reference changes: PID > 2 x FLC and FLC >= SMC",
+                  "attitude RMS airborne, outside the 2 s after reference changes: PID > 2 x FLC and FLC >= SMC",
                   CONTROLLERS, lambda r: r["pid"]["c14_rms_deg"] > 2 * r["flc"]["c14_rms_deg"]
                   and r["flc"]["c14_rms_deg"] >= r["smc"]["c14_rms_deg"]),
     CampaignClaim("C23", "PID and FLC oscillate more in z, phi, theta, psi (V.5)",
-                  "error RMS PID > SMC and FLC > SMC on each channel", CONTROLLERS, _c23),
+                  "error RMS (C14's mask) PID > SMC and FLC > SMC on each channel", CONTROLLERS, _c23),
 )
 
 

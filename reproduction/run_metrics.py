@@ -16,10 +16,10 @@ import numpy as np
 
 from pyharness.results import RunResult
 from pyharness.scenario import Scenario
-from reproduction.claims import (AXES, CASE2_EVENTS, DEG, _angle_error, _attitude_rms, _hf_fraction,
-                                 _outside_events, _peaks)
+from reproduction.claims import (AXES, CASE2_EVENTS, DEG, _airborne, _angle_error, _attitude_rms,
+                                 _hf_fraction, _outside_events, _peaks)
 from reproduction.runs import Run
-from reproduction.signals import between, crossing, peak, rms, series, settling_time
+from reproduction.signals import between, crossing, peak, rms, series
 
 __all__ = ["case2_landing", "peak_attitude_error"]
 
@@ -55,25 +55,26 @@ def _window_rms(run: Run, t0: float, t1: float) -> float:
 
 def _c9(run: Run) -> dict:
     inside = between(run.frame, 11.0, 13.0)
-    outside = ~inside & between(run.frame, 1.0, math.inf)
+    outside = ~inside & _airborne(run)
     return {"c9_rms_inside_deg": _attitude_rms(run, inside) * DEG if inside.any() else NAN,
             "c9_rms_outside_deg": _attitude_rms(run, outside) * DEG if outside.any() else NAN}
 
 
 def _c11_c12(run: Run) -> dict:
+    """The attitude's peaks in 11-13 s: C12's magnitudes, and C11's ordering between controllers."""
     if not between(run.frame, 11.0, 13.0).any():
-        return {**{f"c11_peak_error_{a}_deg": NAN for a in AXES}, **{f"c12_peak_{a}_deg": NAN for a in AXES}}
-    errors, angles = _peaks(run, error=True), _peaks(run)
-    return {**{f"c11_peak_error_{a}_deg": errors[a] for a in AXES},
-            **{f"c12_peak_{a}_deg": angles[a] for a in AXES}}
+        return {f"c12_peak_{a}_deg": NAN for a in AXES}
+    angles = _peaks(run)
+    return {f"c12_peak_{a}_deg": angles[a] for a in AXES}
 
 
 def _c13(run: Run) -> dict:
     windows = [t for t in CASE2_EVENTS if between(run.frame, t, t + 2.0).any()]
     over = max(max(_peaks(run, t, t + 2.0, error=True).values()) for t in windows) if windows else NAN
+    hover = between(run.frame, 19.0, 22.0)
     return {"c13_overshoot_deg": over if len(windows) == len(CASE2_EVENTS) else NAN,
             "c13_residual_deg": _window_rms(run, 19.0, 22.0),
-            "c13_hf_fraction": _hf_fraction(run) if len(run.frame) > 2 else NAN}
+            "c13_hf_fraction": _hf_fraction(run, hover) if hover.sum() > 2 else NAN}
 
 
 def _c14(run: Run) -> dict:
@@ -82,7 +83,7 @@ def _c14(run: Run) -> dict:
 
 
 def _c23(run: Run) -> dict:
-    w = between(run.frame, 1.0, math.inf)
+    w = _outside_events(run)   # C23's mask is C14's
     if not w.any():
         return {f"c23_rms_{a}": NAN for a in ("z", *AXES)}
     out = {"c23_rms_z": rms((series(run.frame, "planner.z_d") - series(run.frame, "plant.z"))[w])}
@@ -96,19 +97,11 @@ def _c6_c7(run: Run) -> dict:
             "c7_dh_m": float(np.max(series(run.frame, "planner.dh")))}
 
 
-def _c15(run: Run) -> dict:
-    w = between(run.frame, 11.0, 14.0)
-    if not _reached(run, 14.0) or not w.any():
-        return {"c15_settling_s": NAN}
-    e = _angle_error(run, "theta")
-    start = float(run.frame["time"].to_numpy()[w][np.argmax(np.abs(e[w]))])
-    return {"c15_settling_s": settling_time(run.frame, e, start, 14.0, 0.05 * peak(e[w]))}
-
-
 def case2_landing(result: RunResult, scenario: Scenario) -> dict:
-    """Every per-run quantity of claims C6-C15 and C23 on a Case 2 run, and the peak attitude error."""
+    """Every per-run quantity of claims C6-C14 and C23 on a Case 2 run, and the peak attitude error.
+    (C15's band needs the disturbed hover's run, which a campaign sample does not have.)"""
     run = Run(scenario.name, scenario, result.frame, result.metrics, result.ok, result.error)
     out = {"peak_attitude_error_deg": peak_attitude_error(run)}
-    for part in (_c6_c7, _landing, _c9, _c11_c12, _c13, _c14, _c15, _c23):
+    for part in (_c6_c7, _landing, _c9, _c11_c12, _c13, _c14, _c23):
         out.update(part(run))
     return out
