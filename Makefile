@@ -63,8 +63,9 @@ test-slow: fmus ssp
 	$(PY) -m pytest -m slow $(PYTEST_ARGS)
 
 # every scenario and variant, fresh, then the claims and figures: report/index.html;
-# with a robustness campaign of Case 2 on dask (SWEEP_SAMPLES samples x 3 controllers, full runs)
-SWEEP_SAMPLES ?= 20
+# with a robustness campaign of Case 2 on dask (SWEEP_SAMPLES samples x 3 controllers, full runs:
+# about 12 min for the default 200 on 2 cores; SWEEP_SAMPLES=20 for a quick report, 0 for none)
+SWEEP_SAMPLES ?= 200
 report: blocks
 	$(PY) -m reproduction --scenarios scenarios --results results --out report --sweep-samples $(SWEEP_SAMPLES)
 

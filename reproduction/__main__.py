@@ -3,7 +3,7 @@
     python -m reproduction [--scenarios scenarios] [--results results] [--out report] [--fmus fmus]
                            [--jobs N] [--sweep-samples N] [--sweep-seed S] [--sweep-workers K]
 
-``--sweep-samples N`` (make report: SWEEP_SAMPLES, default 20) adds the robustness
+``--sweep-samples N`` (make report: SWEEP_SAMPLES, default 200) adds the robustness
 campaign of Case 2 (reproduction.campaign); 0, the default here, leaves it out.
 
 Exit code 0 when the report was written (failing claims are reported, not fatal),
