@@ -77,35 +77,32 @@ def _outputs(runs: list[tuple[str, Run]], out: Path, name: str, title: str, erro
     return _save(fig, out, name)
 
 
-def _flight(runs: dict[str, Run], out: Path) -> Path:
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
-    for label, run in _flight_pair(runs):
+def _time_panels(curves, panels, title: str, name: str, out: Path, lw: float | None = None) -> Path:
+    """One panel per (signal, factor, y label), every (label, run) of ``curves`` on each."""
+    fig, axes = plt.subplots(len(panels), 1, sharex=True, figsize=(8, 1 + 2 * len(panels)))
+    style = {} if lw is None else {"lw": lw}
+    for label, run in curves:
         f, t = run.frame, run.frame["time"]
-        axes[0].plot(t, series(f, "plant.z"), label=label, lw=0.8)
-        axes[1].plot(t, series(f, "plant.phi") * DEG, label=label, lw=0.8)
-        axes[2].plot(t, series(f, "plant.theta") * DEG, label=label, lw=0.8)
-    for ax, label in zip(axes, ("z [m]", "phi [deg]", "theta [deg]")):
-        ax.set_ylabel(label)
+        for ax, (signal, factor, _) in zip(axes, panels):
+            ax.plot(t, series(f, signal) * factor, label=label, **style)
+    for ax, (_, _, ylabel) in zip(axes, panels):
+        ax.set_ylabel(ylabel)
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Fig. 11 analogue: flight, altitude and attitude, FLC and SMC")
-    return _save(fig, out, "fig11_flight")
+    fig.suptitle(title)
+    return _save(fig, out, name)
+
+
+def _flight(runs: dict[str, Run], out: Path) -> Path:
+    return _time_panels(_flight_pair(runs), (("plant.z", 1.0, "z [m]"), ("plant.phi", DEG, "phi [deg]"),
+                                            ("plant.theta", DEG, "theta [deg]")),
+                        "Fig. 11 analogue: flight, altitude and attitude, FLC and SMC", "fig11_flight", out, lw=0.8)
 
 
 def _rates(runs: dict[str, Run], out: Path) -> Path:
-    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 5))
-    for label, run in _flight_pair(runs):
-        f, t = run.frame, run.frame["time"]
-        axes[0].plot(t, series(f, "plant.p"), label=label, lw=0.8)
-        axes[1].plot(t, series(f, "plant.q"), label=label, lw=0.8)
-    for ax, label in zip(axes, ("p [rad/s]", "q [rad/s]")):
-        ax.set_ylabel(label)
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Fig. 12 analogue: body rates, FLC and SMC")
-    return _save(fig, out, "fig12_rates")
+    return _time_panels(_flight_pair(runs), (("plant.p", 1.0, "p [rad/s]"), ("plant.q", 1.0, "q [rad/s]")),
+                        "Fig. 12 analogue: body rates, FLC and SMC", "fig12_rates", out, lw=0.8)
 
 
 def _flight_pair(runs: dict[str, Run]) -> tuple[tuple[str, Run], ...]:
@@ -113,19 +110,11 @@ def _flight_pair(runs: dict[str, Run]) -> tuple[tuple[str, Run], ...]:
 
 
 def _ablation(runs: dict[str, Run], out: Path) -> Path:
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
-    for label, key in (("planners on", "ablation_misoperation"), ("planners off", "ablation_misoperation.planners_off")):
-        f, t = runs[key].frame, runs[key].frame["time"]
-        axes[0].plot(t, series(f, "plant.phi") * DEG, label=label)
-        axes[1].plot(t, series(f, "plant.tipHeight"), label=label)
-        axes[2].plot(t, series(f, "plant.overturned"), label=label)
-    for ax, label in zip(axes, ("phi [deg]", "lowest tip [m]", "overturned")):
-        ax.set_ylabel(label)
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Ablation: 1.5 rad roll misoperation at 0.5 m, CG planners on and off")
-    return _save(fig, out, "ablation")
+    curves = (("planners on", runs["ablation_misoperation"]),
+              ("planners off", runs["ablation_misoperation.planners_off"]))
+    return _time_panels(curves, (("plant.phi", DEG, "phi [deg]"), ("plant.tipHeight", 1.0, "lowest tip [m]"),
+                                 ("plant.overturned", 1.0, "overturned")),
+                        "Ablation: 1.5 rad roll misoperation at 0.5 m, CG planners on and off", "ablation", out)
 
 
 def _macro_step(runs: dict[str, Run], out: Path) -> Path:
