@@ -36,10 +36,13 @@ equation
   ftheta.de = -theta_dot;
   fpsi.e = psi_e;
   fpsi.de = -psi_dot;
-  der(xiZ) = noEvent(if (xiZ >= xiZmax and z_e > 0) or (xiZ <= -xiZmax and z_e < 0) then 0 else z_e);
-  der(xiPhi) = noEvent(if (xiPhi >= xiAttMax and phi_e > 0) or (xiPhi <= -xiAttMax and phi_e < 0) then 0 else phi_e);
-  der(xiTheta) = noEvent(if (xiTheta >= xiAttMax and theta_e > 0) or (xiTheta <= -xiAttMax and theta_e < 0) then 0 else theta_e);
-  der(xiPsi) = noEvent(if (xiPsi >= xiYawMax and psi_e > 0) or (xiPsi <= -xiYawMax and psi_e < 0) then 0 else psi_e);
+  // conditional integration (anti-windup): an integral runs only while its error is inside the
+  // fuzzy universe, where the PD is not saturated, and stops outwards at its clamp; with the clamp
+  // alone, a 4.5 m jump of z_d wound xiZ up to its limit and the vehicle overshot by 4 m
+  der(xiZ) = noEvent(if abs(z_e) >= ezN or (xiZ >= xiZmax and z_e > 0) or (xiZ <= -xiZmax and z_e < 0) then 0 else z_e);
+  der(xiPhi) = noEvent(if abs(phi_e) >= eAttN or (xiPhi >= xiAttMax and phi_e > 0) or (xiPhi <= -xiAttMax and phi_e < 0) then 0 else phi_e);
+  der(xiTheta) = noEvent(if abs(theta_e) >= eAttN or (xiTheta >= xiAttMax and theta_e > 0) or (xiTheta <= -xiAttMax and theta_e < 0) then 0 else theta_e);
+  der(xiPsi) = noEvent(if abs(psi_e) >= eYawN or (xiPsi >= xiYawMax and psi_e > 0) or (xiPsi <= -xiYawMax and psi_e < 0) then 0 else psi_e);
   U1c = par.m*(par.g + az_d + fz.u + KIz*xiZ)/cosTilt;
   U2 = fphi.u + KIatt*xiPhi;
   U3 = ftheta.u + KIatt*xiTheta;
@@ -48,8 +51,10 @@ equation
 <p>Each channel (altitude, roll, pitch, yaw) has a fuzzy PD,
 <code>Internal.FuzzyPD</code> (seven triangular membership functions on the normalised error and
 error rate, a 49-rule table, singleton consequents, weighted-average defuzzification; see its
-documentation for the rule table), plus a clamped integral (stops integrating outwards at its
-limit) that removes the steady error the PD alone would leave.</p>
+documentation for the rule table), plus an integral that removes the steady error the PD alone
+would leave. Anti-windup by conditional integration: the integral runs only while its error is
+inside the fuzzy universe (|e| &lt; eN, the PD not saturated) and stops integrating outwards at its
+clamp.</p>
 <ul>
 <li>U1 = m*(g + az_d + a_fuzzy + KIz*&int;z_e)/(cos(phi) cos(theta)), a_fuzzy in [-azN, azN];</li>
 <li>U2, U3, U4 = torque_fuzzy + KI*&int;e, torque_fuzzy in [-UN, UN].</li>
