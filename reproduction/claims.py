@@ -22,7 +22,7 @@ from pyharness.ssp import read_system
 from reproduction.runs import Run
 from reproduction.signals import between, crossing, peak, rms, series, settling_time
 
-__all__ = ["CLAIMS", "Claim", "judge_all"]
+__all__ = ["CLAIMS", "CLAIM_IDS", "Claim", "judge_all"]
 
 DEG = 180 / math.pi
 TABLE2 = {"FLC": {"x": 0.0619, "y": 0.0552, "z": 0.0436, "phi": 0.0017, "theta": 0.0042},
@@ -42,6 +42,9 @@ class Claim:
     passed: bool
     value: float | None = None  # the headline number, for the test that perturbs a scenario
     note: str = ""
+    # the verdict of the ordering part of an M rule that joins an ordering (which must hold,
+    # like an O claim) and a magnitude band: C6, C17, C20, C21, C22; None for the others
+    ordering: bool | None = None
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -155,12 +158,14 @@ def c6(runs):
     t = crossing(f, "plant.z", 2.0, rising=False, after=5.0)
     if t is None:
         return Claim("C6", "M", "z = 2 m at t = 11.5 s with non-zero ACM demand (V.3)", "11.5 s",
-                     "z never reaches 2 m", "11.5 +/- 0.2 s; demand > 0", False)
+                     "z never reaches 2 m", "11.5 +/- 0.2 s; demand > 0", False, ordering=False)
     k = int(np.searchsorted(f["time"].to_numpy(), t))
     demand = math.hypot(series(f, "planner.phi_acm")[k], series(f, "planner.theta_acm")[k])
-    ok = abs(t - 11.5) <= 0.2 and demand > 1e-3
+    order = demand > 1e-3
+    ok = abs(t - 11.5) <= 0.2 and order
     return Claim("C6", "M", "z = 2 m at t = 11.5 s with non-zero ACM demand (V.3)", "11.5 s, demand > 0",
-                 f"{t:.2f} s, ACM demand {demand * DEG:.2f} deg", "11.5 +/- 0.2 s (M); demand > 0 (O)", ok, t)
+                 f"{t:.2f} s, ACM demand {demand * DEG:.2f} deg", "11.5 +/- 0.2 s (M); demand > 0 (O)", ok, t,
+                 ordering=order)
 
 
 def c7(runs):
@@ -372,7 +377,8 @@ def c17(runs):
     ok = cut > 0 and 0.2 <= cut <= 0.6
     return Claim("C17", "M", "Flight: angle fluctuation cut by about 40 % (V.4)", "~40 %",
                  f"{100 * cut:.1f} % (RMS roll+pitch error during the attitude adjustments)",
-                 "SMC < FLC (O); cut 20-60 % (M)", ok, cut, note="" if ok else _order_note(cut > 0))
+                 "SMC < FLC (O); cut 20-60 % (M)", ok, cut, note="" if ok else _order_note(cut > 0),
+                 ordering=cut > 0)
 
 
 def c18(runs):
@@ -415,7 +421,7 @@ def c20(runs):
     # whether the ordering holds
     return Claim("C20", "M", "Body rates: FLC < 2 rad/s, SMC < 1 rad/s (V.4)", "FLC 2, SMC 1 rad/s",
                  f"FLC {flc:.2f} rad/s, SMC {smc:.2f} rad/s", "SMC < FLC (O); each within +/- 50 % (M)", ok, smc,
-                 note=_order_note(order))
+                 note="" if ok else _order_note(order), ordering=order)
 
 
 def _table2_row(run: Run) -> dict[str, float]:
@@ -439,7 +445,7 @@ def c21(runs):
     return Claim("C21", "M", "Table 2: SMC RMS <= FLC RMS on x, y, z, phi, theta (V.4)",
                  "; ".join(f"{a}: {TABLE2['FLC'][a]} / {TABLE2['SMC'][a]}" for a in smc), text,
                  "SMC <= FLC on all five (O); each within x/÷ 2 of the table (M)", order and bands,
-                 note="" if order and bands else _order_note(order), value=smc["phi"])
+                 note="" if order and bands else _order_note(order), value=smc["phi"], ordering=order)
 
 
 def c22(runs):
@@ -451,7 +457,7 @@ def c22(runs):
     return Claim("C22", "M", "Roll and pitch RMS reduced by 15.48 % and 8.17 % (V.4)",
                  f"15.48 %, 8.17 % (Table 2 itself gives {100 * table['phi']:.2f} %, {100 * table['theta']:.2f} %)",
                  f"roll {100 * cut['phi']:.1f} %, pitch {100 * cut['theta']:.1f} %", "> 0 (O); 5-30 % (M)", ok,
-                 cut["phi"], note="" if ok else _order_note(order))
+                 cut["phi"], note="" if ok else _order_note(order), ordering=order)
 
 
 def c23(runs):
@@ -497,13 +503,14 @@ def ablation(runs):
 
 CLAIMS: tuple[Callable, ...] = (c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11, c12, c13, c14, c15, c16, c17,
                                 c18, c19, c20, c21, c22, c23, ablation)
+#: The claims' ids, in the order of CLAIMS.
+CLAIM_IDS: tuple[str, ...] = tuple("A1" if f is ablation else f"C{f.__name__[1:]}" for f in CLAIMS)
 
 
 def judge_all(runs: dict[str, Run]) -> list[Claim]:
     """C1-C23 and the ablation A1; a claim whose runs are missing is reported as not computed."""
     claims = []
-    for function in CLAIMS:
-        cid = "A1" if function is ablation else f"C{function.__name__[1:]}"
+    for function, cid in zip(CLAIMS, CLAIM_IDS):
         try:
             claims.append(function(runs))
         except KeyError as missing:

@@ -28,7 +28,8 @@ def write_report(out: Path, claims: list[Claim], figures: list[Path], gains: dic
     out.mkdir(parents=True, exist_ok=True)
     (out / "claims.json").write_text(json.dumps(
         [{"id": c.id, "text": c.text, "paper": c.paper, "measured": c.measured, "rule": c.rule,
-          "kind": c.kind, "pass": c.passed, "note": c.note} for c in claims], indent=2) + "\n")
+          "kind": c.kind, "pass": c.passed, "ordering": c.ordering, "note": c.note} for c in claims],
+        indent=2) + "\n")
     passed = sum(c.passed for c in claims)
     rows = "\n".join(
         f'<tr class="{"pass" if c.passed else "fail"}"><td>{c.id}</td><td>{c.kind}</td><td>{html.escape(c.text)}</td>'
