@@ -18,7 +18,7 @@ from tests.conftest import ROOT
 #: The M claims that fail, each explained under "Claims that fail" in docs/paper-notes.md.
 CANNOT_MEET = {
     "C10": "PID pitch and yaw peaks: our PID is equally weak on every axis against 1.5-8 N m",
-    "C12": "SMC roll and pitch follow the ACM demand of 2.5-3.5 deg still present in 11-13 s",
+    "C12": "SMC roll and pitch follow the ACM demand of 2.5-3.5 deg still present in 11-13 s (yaw holds)",
     "C15": "SMC pitch error leaves the steady band again at the arrival at 14 s",
     "C18": "wind drag and the torque disturbances need 2.3 deg of tilt in steady flight",
     "C20": "body-rate peaks answer the jump of the attitude demand when ATCGP releases it",
