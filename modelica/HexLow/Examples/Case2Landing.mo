@@ -14,9 +14,9 @@ model Case2Landing "Paper Case 2 (Figs 7-9): landing with repositioning; ALCGP r
   annotation(experiment(StopTime=32, Interval=0.01),
     Documentation(info="<html><p>Hover at 5 m, then from t = 5 s descend while repositioning to (6, 5) m; the
 reference passes 2 m at about 11.5 s before the target is reached, so the ACM demand is not zero
-there (the yaw too: the heading turns towards the target, 0 to 2.8 degrees from 5 s to 14 s, the
-yaw the paper's SMC holds in 11-13 s). ATCGP zeroes the attitude, ALCGP raises z_d by Delta_h = 3 m; level flight to the target
-at z_ref + 3 m, release of Delta_h at the target, hover, and a vertical landing (z_ref 1.5 m to 0
-from 22 s to 27 s). Default disturbances. The same scenario with the other controllers is
-<code>Case2LandingPID</code> and <code>Case2LandingFLC</code>.</p></html>"));
+there, the yaw's included: the heading turns towards the target, from 0 to 2.8 degrees
+(0.0489 rad, the yaw the paper's SMC holds in 11-13 s) between 5 s and 14 s. ATCGP zeroes the
+attitude, ALCGP raises z_d by Delta_h = 3 m; level flight to the target at z_ref + 3 m, release
+of Delta_h at the target, hover, and a vertical landing (z_ref 1.5 m to 0 from 22 s to 27 s).
+Default disturbances. The same scenario with the other controllers is <code>Case2LandingPID</code> and <code>Case2LandingFLC</code>.</p></html>"));
 end Case2Landing;
