@@ -314,6 +314,18 @@ def test_pid_integrator_clamps():
     assert d["b.xiPhi"].max() <= d["b.xiPhiMax"][-1] * 1.01
 
 
+@pytest.mark.parametrize("inputs, xi_z, xi_phi", [
+    ({"z_d": "7", "z": "5", "phi_d": "0.05"}, 0.0, 0.05 * 0.2),  # |z_e| = 2 m outside e_N = 1 m
+    ({"z_d": "5.5", "z": "5", "phi_d": "0.2"}, 0.5 * 0.2, 0.0),  # |phi_e| = 0.2 rad outside 0.1 rad
+])
+def test_flc_integrates_only_inside_the_fuzzy_universe(inputs, xi_z, xi_phi):
+    """Conditional integration: an FLC integral stands still while its fuzzy PD is saturated
+    (a 2 m jump of z_d used to wind the altitude integral up to its clamp)."""
+    _, d = rk4(wrap("HexLow.Controllers.FLC", inputs), 0.2, 1e-3, ["b.xiZ", "b.xiPhi"])
+    assert d["b.xiZ"][-1] == pytest.approx(xi_z, rel=1e-9, abs=1e-15)
+    assert d["b.xiPhi"][-1] == pytest.approx(xi_phi, rel=1e-9, abs=1e-15)
+
+
 def fuzzy(e, de):
     """Hand-computed zero-order Sugeno output of Internal.FuzzyPD (unit scaling)."""
     c = [-1, -2 / 3, -1 / 3, 0, 1 / 3, 2 / 3, 1]
