@@ -20,7 +20,7 @@ CANNOT_MEET = {
     "C10": "PID pitch and yaw peaks: our PID is equally weak on every axis against 1.5-8 N m",
     "C12": "SMC roll and pitch follow the ACM demand of 2.5-3.5 deg still present in 11-13 s (yaw holds)",
     "C15": "SMC pitch error leaves the steady band again at the arrival at 14 s",
-    "C18": "wind drag and the torque disturbances need 2.3 deg of tilt in steady flight",
+    "C18": "2.3 deg of pitch where braking into the 25 s waypoint starts, on 1.6 deg of wind tilt",
     "C20": "body-rate peaks answer the jump of the attitude demand when ATCGP releases it",
     "C21": "Table 2 is of an outdoor flight; the analogue carries the simulation's disturbances",
     "C22": "the cut measures the rejection of the simulation's torque disturbances",
