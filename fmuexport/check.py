@@ -34,11 +34,13 @@ def check_fmu(path: Path) -> CheckResult:
     if result.problems:
         return result
     md = read_model_description(str(path))
-    stop = float(md.defaultExperiment.stopTime) if md.defaultExperiment else 1.0
+    experiment = md.defaultExperiment
+    stop = float(experiment.stopTime) if experiment and experiment.stopTime else 1.0
+    # the output interval an importer takes: the experiment's stepSize, else 500 intervals
+    interval = float(experiment.stepSize) if experiment and experiment.stepSize else stop / 500
     for kind in ("ModelExchange", "CoSimulation"):
         try:
-            out = simulate_fmu(str(path), fmi_type=kind, stop_time=stop,
-                               output_interval=stop / 500)
+            out = simulate_fmu(str(path), fmi_type=kind, stop_time=stop, output_interval=interval)
         except Exception as error:  # noqa: BLE001 - any failure of the run is the finding
             result.problems.append(f"{kind}: {type(error).__name__}: {error}")
             continue

@@ -138,10 +138,10 @@ def test_plant_at_rest_on_the_ground_stays_at_rest():
 
 
 def test_free_fall_lands_and_stops():
-    t, d = rk4(wrap("HexLow.Plant.Hexacopter", modifiers="z0=3"), 2.0, 1e-4, ["b.z", "b.vz", "b.normalForce"], every=10)
-    impact = math.sqrt(2 * G * 3)
+    t, d = rk4(wrap("HexLow.Plant.Hexacopter", modifiers="z0=3"), 2.0, 1e-4, ["b.z", "b.vz", "b.normalForce"])
+    impact = math.sqrt(2 * G * (3 - G / 100**2))  # the gear touches at z = g/omegaContact^2
     assert d["b.vz"].min() == pytest.approx(-impact, rel=1e-3)
-    assert d["b.z"].min() > -impact * 1e-4 - 1e-4      # at most about one step of penetration
+    assert -0.015 < d["b.z"].min() < -0.005            # the gear spring: about 9 mm (Hunt-Crossley)
     assert abs(d["b.z"][-1]) < 1e-6 and abs(d["b.vz"][-1]) < 1e-6
     assert d["b.normalForce"][-1] == pytest.approx(M * G, rel=1e-6)
 

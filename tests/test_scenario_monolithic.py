@@ -16,9 +16,10 @@ take-off from the ground (a non-smooth contact) dominates it.
 
 A variant built to lose control (hover_disturbed.lambda_below_dmax: switching gains below the
 disturbance bound, the vehicle overturns after about 0.6 s) is compared while it is still
-controlled, up to the first time the co-simulated tilt acos(cos phi cos theta) passes 60 deg
-(the plant's ``tiltOverturn``): a tumbling trajectory is not reproducible from one integration
-scheme to another.
+controlled, up to the first time the co-simulated tilt acos(cos phi cos theta) passes 30 deg
+(it holds 2 deg on the gear, lifts off near 0.45 s and is past 30 deg 0.1 s later): a tumbling
+trajectory is not reproducible from one integration scheme to another (the roll deviation,
+3e-6 rad until the lift-off, doubles from 30 to 60 deg).
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ STOP = 3.0
 STEP = 1e-4
 INTERVAL = 0.01
 POSITION, ATTITUDE = 5e-3, np.radians(0.05)
-OVERTURNED = np.radians(60)
+OVERTURNED = np.radians(30)  # lost: compared no further
 SIGNALS = ("plant.x", "plant.y", "plant.z", "plant.phi", "plant.theta", "plant.psi")
 #: a variant's closed loop as an example of its own (the base scenario's comes from exports.toml);
 #: a variant that only sets parameters and is not listed runs the base example with the same

@@ -32,6 +32,8 @@ partial block PartialController "Altitude and attitude tracking controller: (z_d
   output Real U3(unit="N.m") "Pitch torque command";
   output Real U4(unit="N.m") "Yaw torque command";
   output Boolean landed "= true, if the vehicle is on the ground with a ground target, so that thrust is cut";
+  Real landCut(unit="1")
+    "Share of the thrust the landing cut removes, in [0, 1]: 1 at z <= 0 with |vz| <= vLand and z_d <= zLand";
 
   Real U1c(unit="N") "Thrust demanded by the control law, before the landing cut";
   Real z_e(unit="m") "Altitude error z_d - z";
@@ -45,16 +47,24 @@ equation
   theta_e = theta_d - theta;
   psi_e = HexLow.Functions.wrapAngle(psi_d - psi);
   cosTilt = max(cos(phi)*cos(theta), cosTiltMin);
-  landed = noEvent(if z_d <= zLand and z <= zLand and abs(vz) <= vLand then true else false);
-  U1 = noEvent(if landed then 0 else max(U1c, 0));
+  // the cut fades in over the last zLand of height and out between vLand and 2 vLand of sink
+  // rate: continuous in z and vz, because a cut switched on them made the thrust toggle at
+  // touchdown (cut, fall faster than vLand, thrust back), which stalls a variable-step solver
+  landCut = noEvent(if z_d <= zLand then 1 else 0)*HexLow.Functions.clamp(1 - z/max(zLand, 1e-6), 0, 1)
+    *HexLow.Functions.clamp(2 - abs(vz)/max(vLand, 1e-6), 0, 1);
+  landed = noEvent(if landCut > 0.5 then true else false);
+  U1 = (1 - landCut)*max(U1c, 0);
   annotation(Documentation(info="<html>
 <p>The common interface of <code>SMC</code>, <code>PID</code> and <code>FLC</code>: any of them can
 sit in the controller slot of a closed loop or be exported as the controller FMU.</p>
 <p>A concrete controller computes <code>U1c</code>, <code>U2</code>, <code>U3</code>,
 <code>U4</code>. This partial block forms the errors (desired - actual, eq 7; the yaw error is
-wrapped) and applies the landing cut: when the desired and the measured altitude are both below
-<code>zLand</code> and |vz| &le; <code>vLand</code>, thrust is zero (the vehicle stands on its
-landing gear); otherwise U1 = max(U1c, 0), since rotors cannot pull downwards.
+wrapped) and applies the landing cut: once the desired altitude is below <code>zLand</code>, the thrust
+U1 = (1 - landCut)*max(U1c, 0) (rotors cannot pull downwards) fades to zero over the last
+<code>zLand</code> of height (zero at z &le; 0: the vehicle stands on its landing gear), unless
+the vehicle sinks faster than <code>vLand</code> (fully kept above 2 vLand). The cut is continuous
+in z and vz, so that a variable-step solver does not stall on a thrust switched on and off at
+touchdown; <code>landed</code> is landCut &gt; 0.5.
 <code>vz_d</code>, <code>az_d</code> and the desired attitude rates <code>phi_d_dot</code>,
 <code>theta_d_dot</code>, <code>psi_d_dot</code> are feed-forward inputs that default to 0; the
 SMC uses the rates in its error rates (eq 25), the PID and the FLC take the derivative on the

@@ -16,10 +16,10 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
     annotation(Dialog(group="Geometry"));
   parameter Real cDrag(unit="kg/s", min=0) = 0.6
     "Linear horizontal drag coefficient, F = cDrag*(wind - v)" annotation(Dialog(group="Aerodynamics"));
-  parameter Real tauGround(unit="s", min=1e-4) = 0.01
-    "Time constant with which the ground stops a downward velocity" annotation(Dialog(group="Ground contact"));
-  parameter Real tauPenetration(unit="s", min=1e-4) = 0.01
-    "Time constant with which a penetration below z = 0 is removed" annotation(Dialog(group="Ground contact"));
+  parameter Real omegaContact(unit="rad/s", min=1) = 100
+    "Natural frequency of the vertical landing-gear spring under the full weight" annotation(Dialog(group="Ground contact"));
+  parameter Real zetaContact(unit="1", min=0) = 1
+    "Damping ratio of the vertical landing-gear spring at rest under the full weight" annotation(Dialog(group="Ground contact"));
   parameter Real tauFriction(unit="s", min=1e-4) = 0.05
     "Time constant of the horizontal ground friction at full weight on the gear" annotation(Dialog(group="Ground contact"));
   parameter Real omegaGround(unit="rad/s", min=0) = 150
@@ -32,6 +32,10 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
   parameter Real phi0(unit="rad") = 0 "Initial roll angle" annotation(Dialog(group="Initialization"));
   parameter Real theta0(unit="rad") = 0 "Initial pitch angle" annotation(Dialog(group="Initialization"));
   parameter Real psi0(unit="rad") = 0 "Initial yaw angle" annotation(Dialog(group="Initialization"));
+  parameter Real zTouch(unit="m") = par.g/omegaContact^2
+    "Altitude at which the gear touches the ground: its spring carries the full weight at z = 0 (derived)";
+  parameter Real aContact(unit="s/m") = 2*zetaContact*omegaContact/par.g
+    "Hunt-Crossley damping factor of the gear spring (derived from zetaContact)";
   parameter Real kGround(unit="N.m/rad") = par.Ix*omegaGround^2 "Roll/pitch stiffness of the landing gear (derived)";
   parameter Real cGround(unit="N.m.s/rad") = 2*zetaGround*par.Ix*omegaGround "Roll/pitch damping of the landing gear (derived)";
   parameter Real cGroundYaw(unit="N.m.s/rad") = 2*zetaGround*par.Iz*omegaGround "Yaw damping of the landing gear (derived)";
@@ -65,7 +69,7 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
   output Real tipHeight(unit="m") "Height above ground of the lowest rotor-disc point";
   output Boolean overturned
     "= true, if a rotor disc touches the ground or the tilt exceeds tiltOverturn";
-  output Boolean onGround "= true, if the vehicle is in contact with the ground (z <= 0)";
+  output Boolean onGround "= true, if the landing gear touches the ground (z < zTouch)";
   output Real normalForce(unit="N") "Ground reaction force";
   output Real thrust(unit="N") "Total rotor thrust produced";
   output Real omega[6](each unit="rad/s") "Rotor speeds";
@@ -111,14 +115,16 @@ equation
   ay_free = ((alloc.T + d_z)*R[2,3] + cDrag*(wind_y - vy))/par.m;
   az_free = (alloc.T + d_z)*R[3,3]/par.m - par.g;
 
-  // ground contact: the ground pushes, never pulls, and stops a downward velocity
-  onGround = noEvent(if z <= 0 then true else false);
-  az = noEvent(if z <= 0 then max(az_free, -vz/tauGround) else az_free);
-  normalForce = par.m*(az - az_free);
+  // ground contact: a Hunt-Crossley gear spring, N = m*w^2*d*(1 - a*vz) >= 0 with the
+  // compression d = max(zTouch - z, 0); continuous in z and vz (zero at touch), so that a
+  // variable-step solver can rest on it (a force switched at z = 0 made CVode stall there)
+  onGround = noEvent(if z < zTouch then true else false);
+  normalForce = par.m*omegaContact^2*max(zTouch - z, 0)*max(1 - aContact*vz, 0);
+  az = az_free + normalForce/par.m;
   weightOnGear = min(normalForce/(par.m*par.g), 1);
   der(x) = vx;
   der(y) = vy;
-  der(z) = noEvent(if z <= 0 then max(vz, 0) - z/tauPenetration else vz);
+  der(z) = vz;
   der(vx) = ax_free - weightOnGear*vx/tauFriction;
   der(vy) = ay_free - weightOnGear*vy/tauFriction;
   der(vz) = az;
@@ -161,15 +167,18 @@ disturbance d_z read as a force along the thrust axis, plus optional linear wind
 <code>phi_dot</code>, <code>theta_dot</code>, <code>psi_dot</code> (the paper's AVC).</li>
 </ul>
 <h4>Ground contact</h4>
-<p>Continuous, without events. At z &le; 0 the ground supplies a normal force
-N = m*(max(az_free, -vz/tauGround) - az_free) &ge; 0: it cancels any net downward acceleration
-and stops a downward velocity with time constant <code>tauGround</code>. A penetration below
-z = 0 (at most one integrator step times the impact speed) is removed with
-<code>tauPenetration</code>, and der(z) is never negative at z &le; 0. With the weight share
+<p>Continuous, without events. The landing gear is a vertical spring with Hunt-Crossley
+damping: below zTouch = g/omegaContact^2 (1 mm) the ground pushes with
+N = m*omegaContact^2*d*max(1 - aContact*vz, 0), d = zTouch - z, never pulls, so that the
+resting vehicle carries its weight at exactly z = 0, with damping ratio <code>zetaContact</code>
+there. The force is zero at touch and continuous in z and vz: a variable-step solver (CVode in
+Model Exchange) settles on it instead of stalling on a switched force. A 3 m free fall
+compresses the gear by about 9 mm. With the weight share
 N/(m*g), the landing gear also resists horizontal sliding (<code>tauFriction</code>) and holds the
 attitude level (stiffness and damping of natural frequency <code>omegaGround</code>); as the
 thrust takes the weight, these supports fade out, so the vehicle takes off smoothly. The
-fastest eigenvalues are 1/tauGround = 100 1/s and omegaGround = 150 rad/s: a fixed-step RK4
+fastest eigenvalues are omegaContact = 100 rad/s (about 1 800 1/s of damping at a hard impact)
+and omegaGround = 150 rad/s: a fixed-step RK4
 needs an internal step of 1e-3 s or smaller (1e-4 s recommended with the harsh disturbances).</p>
 <h4>Clearance</h4>
 <p>Rotor hubs sit at the arm ends (positions from the pattern of K, radius l) at height
