@@ -46,6 +46,11 @@ class Claim:
     # like an O claim) and a magnitude band: C6, C17, C20, C21, C22; None for the others
     ordering: bool | None = None
 
+    def __post_init__(self):
+        # a mixed rule that fails says which of its parts did
+        if not self.passed and not self.note and self.ordering is not None:
+            self.note = _order_note(self.ordering)
+
     def as_dict(self) -> dict:
         return asdict(self)
 
@@ -377,8 +382,7 @@ def c17(runs):
     ok = cut > 0 and 0.2 <= cut <= 0.6
     return Claim("C17", "M", "Flight: angle fluctuation cut by about 40 % (V.4)", "~40 %",
                  f"{100 * cut:.1f} % (RMS roll+pitch error during the attitude adjustments)",
-                 "SMC < FLC (O); cut 20-60 % (M)", ok, cut, note="" if ok else _order_note(cut > 0),
-                 ordering=cut > 0)
+                 "SMC < FLC (O); cut 20-60 % (M)", ok, cut, ordering=cut > 0)
 
 
 def c18(runs):
@@ -421,7 +425,7 @@ def c20(runs):
     # whether the ordering holds
     return Claim("C20", "M", "Body rates: FLC < 2 rad/s, SMC < 1 rad/s (V.4)", "FLC 2, SMC 1 rad/s",
                  f"FLC {flc:.2f} rad/s, SMC {smc:.2f} rad/s", "SMC < FLC (O); each within +/- 50 % (M)", ok, smc,
-                 note="" if ok else _order_note(order), ordering=order)
+                 ordering=order)
 
 
 def _table2_row(run: Run) -> dict[str, float]:
@@ -445,7 +449,7 @@ def c21(runs):
     return Claim("C21", "M", "Table 2: SMC RMS <= FLC RMS on x, y, z, phi, theta (V.4)",
                  "; ".join(f"{a}: {TABLE2['FLC'][a]} / {TABLE2['SMC'][a]}" for a in smc), text,
                  "SMC <= FLC on all five (O); each within x/÷ 2 of the table (M)", order and bands,
-                 note="" if order and bands else _order_note(order), value=smc["phi"], ordering=order)
+                 value=smc["phi"], ordering=order)
 
 
 def c22(runs):
@@ -457,7 +461,7 @@ def c22(runs):
     return Claim("C22", "M", "Roll and pitch RMS reduced by 15.48 % and 8.17 % (V.4)",
                  f"15.48 %, 8.17 % (Table 2 itself gives {100 * table['phi']:.2f} %, {100 * table['theta']:.2f} %)",
                  f"roll {100 * cut['phi']:.1f} %, pitch {100 * cut['theta']:.1f} %", "> 0 (O); 5-30 % (M)", ok,
-                 cut["phi"], note="" if ok else _order_note(order), ordering=order)
+                 cut["phi"], ordering=order)
 
 
 def c23(runs):
