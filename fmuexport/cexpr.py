@@ -53,17 +53,29 @@ def _where(node: object) -> str:
     return f" at {span.file}:{span.line}" if span is not None else ""
 
 
+#: A hook for what needs the model's event bookkeeping (relations, pre, sample, ...):
+#: ``special(n, go, plain)`` returns C text for ``n`` or None; ``go`` translates a child,
+#: ``plain`` is True inside noEvent/smooth, where relations generate no events.
+Special = Callable[[ir.Expr, Callable[[ir.Expr], str], bool], str | None]
+
+
 def to_c(node: ir.Expr, variable: Callable[[str, ir.Expr], str],
-         substitute: Callable[[ir.Expr], str | None] | None = None) -> str:
+         substitute: Callable[[ir.Expr], str | None] | None = None,
+         special: Special | None = None) -> str:
     """C text for ``node``; ``variable(name, node)`` gives the C lvalue of a variable.
 
     ``substitute(n)``, when given, is asked first at every node: C text to use
     for the whole subexpression ``n`` instead of translating it, or None.
+    ``special`` (see :data:`Special`) is asked next.
     """
 
-    def go(n: ir.Expr) -> str:
+    def go(n: ir.Expr, plain: bool = False) -> str:
         if substitute is not None:
             replaced = substitute(n)
+            if replaced is not None:
+                return replaced
+        if special is not None:
+            replaced = special(n, lambda m: go(m, plain), plain)
             if replaced is not None:
                 return replaced
         match n:
@@ -81,26 +93,26 @@ def to_c(node: ir.Expr, variable: Callable[[str, ir.Expr], str],
                     subs.append(str(i.value))
                 return variable(f"{base.name}[{', '.join(subs)}]", n)
             case ir.Unary(op="-", operand=o):
-                return f"(-{go(o)})"
+                return f"(-{go(o, plain)})"
             case ir.Unary(op="+", operand=o):
-                return go(o)
+                return go(o, plain)
             case ir.Unary(op="not", operand=o):
-                return f"(!{go(o)})"
+                return f"(!{go(o, plain)})"
             case ir.Binary(op="^", lhs=lhs, rhs=rhs):
-                return _power(go(lhs), rhs, go)
+                return _power(go(lhs, plain), rhs, lambda m: go(m, plain))
             case ir.Binary(op=op, lhs=lhs, rhs=rhs) if op in _BINARY:
-                return f"({go(lhs)} {_BINARY[op]} {go(rhs)})"
+                return f"({go(lhs, plain)} {_BINARY[op]} {go(rhs, plain)})"
             case ir.IfExpr(condition=c, then=t, otherwise=o):
-                return f"({go(c)} ? {go(t)} : {go(o)})"
+                return f"({go(c, plain)} ? {go(t, plain)} : {go(o, plain)})"
             case ir.Call(name=name, args=args) if name in _TRANSPARENT:
-                return go(args[_TRANSPARENT[name]])
+                return go(args[_TRANSPARENT[name]], plain or name != "homotopy")
             case ir.Call(name=name, args=args) if name in _FUNCTIONS:
                 c_name, arity = _FUNCTIONS[name]
                 if len(args) != arity:
                     raise CExpressionError(
                         f"{name}() takes {arity} argument(s), got {len(args)}{_where(n)}"
                     )
-                return f"{c_name}({', '.join(go(a) for a in args)})"
+                return f"{c_name}({', '.join(go(a, plain) for a in args)})"
             case ir.Call(name=name):
                 raise CExpressionError(f"function {name}() is not supported by the exporter{_where(n)}")
         raise CExpressionError(f"expression {type(n).__name__} is not supported{_where(n)}")

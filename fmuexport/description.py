@@ -12,6 +12,7 @@ import xml.etree.ElementTree as ET
 
 from modelica.ir.rewrite import names
 
+from fmuexport.codegen import event_counts
 from fmuexport.frontend import Model, Variable
 from fmuexport.units import base_units
 
@@ -81,7 +82,7 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
         description=model.description,
         generationTool=generation_tool,
         variableNamingConvention="structured",
-        numberOfEventIndicators="0",
+        numberOfEventIndicators=str(event_counts(model)["indicators"]),
     )
     for kind, extra in (
         ("ModelExchange", {"completedIntegratorStepNotNeeded": "true"}),

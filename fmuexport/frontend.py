@@ -11,12 +11,14 @@ with the file and line where the front end knows them.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from modelica import ir
+from modelica.ir import causalize as _causalize_module
 from modelica.ir.causalize import CausalizationError, causalize
 from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatModel
@@ -26,10 +28,57 @@ from modelica.ir.rewrite import names
 
 from fmuexport.library import LibraryError, SourceFile, load_files
 
-__all__ = ["Assignment", "ExportError", "Experiment", "Model", "Variable", "parameter_values", "read_model"]
+__all__ = ["Assignment", "ExportError", "Experiment", "Model", "Variable", "WhenClause",
+           "parameter_values", "read_model"]
 
-#: The Real parameter every FMU carries for the step of its Co-Simulation RK4.
+#: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
 INTERNAL_STEP = "internalStepSize"
+#: The Boolean parameter that selects that RK4 instead of the adaptive Rosenbrock integrator.
+FIXED_STEP = "fixedStepSolver"
+_RESERVED = (INTERNAL_STEP, FIXED_STEP)
+
+_RELATIONS = {"<", "<=", ">", ">="}
+
+
+def _piecewise(node: ir.Expr) -> bool:
+    """Whether ``node`` holds a relation, an if-expression or another function that is
+    constant piecewise: symbolically its derivative is 0, though its value moves."""
+    match node:
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
+            return op in _RELATIONS or op in ("==", "<>") or _piecewise(lhs) or _piecewise(rhs)
+        case ir.Unary(operand=o):
+            return _piecewise(o)
+        case ir.IfExpr():
+            return True
+        case ir.Call(name=name, args=args):
+            return (name in ("sign", "floor", "ceil", "integer", "div", "mod", "rem", "pre",
+                             "edge", "change", "sample", "initial")
+                    or any(_piecewise(a) for a in args))
+    return False
+
+
+_front_end_affine = _causalize_module._affine
+
+
+def _affine_guarded(work, equation):
+    """The front end's affine reading, refused where it would be wrong.
+
+    ``modelica`` 0.0.205 reads ``y = if h > 0.5 then 1 else 2`` as affine in ``y`` alone
+    (the derivative in ``h`` is 0) and then substitutes h = 0 into the offset, so ``y``
+    becomes a constant: a silent wrong answer.  An equation whose residual is piecewise
+    in an unknown that the reading drops is left to causalization proper instead.
+    """
+    found = _front_end_affine(work, equation)
+    if found is None:
+        return None
+    expression = _causalize_module.residual(equation)
+    appearing = {n for n in names(expression) if work.is_unknown(n)}
+    if appearing - set(found.unknowns) and _piecewise(expression):
+        return None
+    return found
+
+
+_causalize_module._affine = _affine_guarded
 
 
 class ExportError(Exception):
@@ -78,6 +127,21 @@ class Experiment:
 
 
 @dataclass(frozen=True)
+class WhenBranch:
+    """One ``when``/``elsewhen`` branch: its condition (a Boolean or a vector of them) and
+    its body, each statement ``("assign", target, value)`` or ``("reinit", state, value)``."""
+
+    condition: ir.Expr
+    statements: tuple[tuple[str, str, ir.Expr], ...]
+
+
+@dataclass(frozen=True)
+class WhenClause:
+    branches: tuple[WhenBranch, ...]
+    span: ir.Span | None = None
+
+
+@dataclass(frozen=True)
 class Assertion:
     condition: ir.Expr
     message: str
@@ -96,6 +160,7 @@ class Model:
     equations: list[Assignment]  # everything else, in evaluation order
     assertions: list[Assertion]
     experiment: Experiment
+    whens: list[WhenClause] = field(default_factory=list)
     source_files: list[Path] = field(default_factory=list)
     parameter_values: dict[str, float] = field(default_factory=dict)  # defaults, calculated ones too
 
@@ -263,8 +328,6 @@ class _Reader:
     def check_supported(self) -> None:
         if len(self.system.modes) > 1:
             raise self.refuse("dynamic state selection (several state sets) is not supported")
-        if self.system.whens:
-            raise self.refuse("'when' clauses (discrete events) are not supported")
         if self.system.initial_equations:
             eq = self.system.initial_equations[0]
             raise self.refuse("initial equations are not supported; use start values", eq.span)
@@ -282,6 +345,28 @@ class _Reader:
             if s in self.system.aliases:
                 raise self.refuse(f"state {s!r} was eliminated as an alias; not supported")
 
+    def when_clauses(self, when_assigned: set[str]) -> list[WhenClause]:
+        clauses = []
+        for when in self.system.whens:
+            branches = []
+            for branch in when.branches:
+                body = []
+                for statement in branch.body:
+                    match statement:
+                        case ir.Assign(target=target, value=value):
+                            body.append(("assign", _target_name(target, self.where), value))
+                        case ir.Reinit(target=target, value=value):
+                            if target.name not in self.derivative:
+                                raise self.refuse(f"reinit({target.name}, ...): {target.name!r} "
+                                                  "is not a continuous state")
+                            body.append(("reinit", target.name, value))
+                        case _:
+                            raise self.refuse(f"'{type(statement).__name__}' in a when clause is "
+                                              "not supported (only v = expr and reinit(x, expr))")
+                branches.append(WhenBranch(branch.condition, tuple(body)))
+            clauses.append(WhenClause(tuple(branches)))
+        return clauses
+
     def bound(self, node: ir.Expr | None, env: dict[str, float], what: str) -> float | None:
         if node is None:
             return None
@@ -296,13 +381,16 @@ class _Reader:
         env = _default_values(self.flat, independent, calculated, self.where)
         calculated_set = set(calculated)
         computed = {b.unknowns[0] for b in self.mode.blocks} | set(self.system.aliases)
+        when_assigned = {name for clause in self.system.whens for branch in clause.branches
+                         for st in branch.body if isinstance(st, ir.Assign)
+                         for name in [_target_name(st.target, self.where)]}
         variables: list[Variable] = []
         parameter_code: list[Assignment] = []
         declared_state_starts: list[Assignment] = []
 
         for v in self.all_variables:
-            if v.name == INTERNAL_STEP:
-                raise self.refuse(f"the name {INTERNAL_STEP!r} is reserved for the CS solver step")
+            if v.name in _RESERVED:
+                raise self.refuse(f"the name {v.name!r} is reserved for the Co-Simulation solver")
             common = dict(
                 name=v.name,
                 type=v.base_type,
@@ -358,6 +446,13 @@ class _Reader:
                              variability="continuous", initial="calculated", start=None,
                              derivative_of=state, **common)
                 )
+            elif v.name in when_assigned:
+                # discrete-time: keeps its value between the events that assign it
+                start = self.bound(v.start, env, f"start of {v.name}") if v.start is not None else 0.0
+                variables.append(
+                    Variable(causality="output" if v.causality == "output" else "local",
+                             variability="discrete", initial="exact", start=start, **common)
+                )
             elif v.name in computed:
                 variables.append(
                     Variable(causality="output" if v.causality == "output" else "local",
@@ -384,14 +479,35 @@ class _Reader:
             if v.name in self.der_of:
                 v.derivative_of = self.der_of[v.name]
         equations = _sorted(equations, {v.name for v in variables if v.name not in computed})
+        discrete = {v.name for v in variables if v.type != "Real" or v.variability == "discrete"
+                    or v.causality in ("parameter", "calculatedParameter")
+                    or v.variability == "constant"}
+        for a in equations:
+            if self.flat[a.target].base_type != "Real":
+                culprit = _continuous_in_noevent(a.expression, discrete)
+                if culprit is not None:
+                    raise self.refuse(
+                        f"{self.flat[a.target].base_type} variable {a.target!r} is computed from "
+                        f"{culprit} inside noEvent(): a {self.flat[a.target].base_type} must be a "
+                        "discrete-time expression (Modelica 3.8); write the relation without "
+                        "noEvent so that it generates an event", a.span)
 
         assertions = [
             Assertion(a.condition, _message(a, self.where)) for a in self.system.asserts
         ]
+        experiment = _experiment(self.cls)
         variables.append(
             Variable(name=INTERNAL_STEP, type="Real", causality="parameter", variability="fixed",
-                     initial="exact", start=_experiment(self.cls).internal_step, unit="s",
-                     minimum=1e-12, description="Fixed step of the Co-Simulation RK4 integrator")
+                     initial="exact", start=experiment.internal_step, unit="s",
+                     minimum=1e-12,
+                     description="Step of the fixed-step Co-Simulation RK4 (used when fixedStepSolver)")
+        )
+        variables.append(
+            Variable(name=FIXED_STEP, type="Boolean", causality="parameter", variability="fixed",
+                     initial="exact", start=1.0 if _vendor(self.cls, FIXED_STEP) else 0.0,
+                     description="= true, if Co-Simulation integrates with fixed-step RK4 at "
+                                 "internalStepSize instead of the adaptive Rosenbrock integrator "
+                                 "at the experiment's tolerance")
         )
         _number_value_references(variables)
         return Model(
@@ -403,9 +519,59 @@ class _Reader:
             parameter_code=parameter_code + declared_state_starts,
             equations=equations,
             assertions=assertions,
-            experiment=_experiment(self.cls),
+            experiment=experiment,
+            whens=self.when_clauses(when_assigned),
             parameter_values=env,
         )
+
+
+def _target_name(target: ir.Expr, where: str) -> str:
+    """The scalar name a when clause assigns: ``v`` or ``v[1, 2]``."""
+    match target:
+        case ir.Ref(name=name):
+            return name
+        case ir.Subscript(base=ir.Ref(name=base), indices=indices) if all(
+                isinstance(i, ir.IntLiteral) for i in indices):
+            return f"{base}[{', '.join(str(i.value) for i in indices)}]"
+    raise ExportError(f"{where}: unsupported assignment target {target!r} in a when clause")
+
+
+def _continuous_in_noevent(node: ir.Expr, discrete: set[str], inside: bool = False) -> str | None:
+    """The first relation on a continuous-time variable inside noEvent/smooth, as text."""
+    match node:
+        case ir.Call(name="noEvent" | "smooth", args=args):
+            for a in args:
+                found = _continuous_in_noevent(a, discrete, True)
+                if found:
+                    return found
+            return None
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
+            if inside and op in _RELATIONS and any(
+                    n == "time" or n not in discrete for n in [*names(lhs), *names(rhs)]):
+                return f"a relation '{op}' on {sorted(n for n in [*names(lhs), *names(rhs)] if n == 'time' or n not in discrete)[0]}"
+            return _continuous_in_noevent(lhs, discrete, inside) or _continuous_in_noevent(rhs, discrete, inside)
+        case ir.Unary(operand=o):
+            return _continuous_in_noevent(o, discrete, inside)
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            return (_continuous_in_noevent(c, discrete, inside) or _continuous_in_noevent(t, discrete, inside)
+                    or _continuous_in_noevent(o, discrete, inside))
+        case ir.Call(args=args):
+            for a in args:
+                found = _continuous_in_noevent(a, discrete, inside)
+                if found:
+                    return found
+    return None
+
+
+def _vendor(cls: ir.Class, key: str) -> float | None:
+    """A value of the class's ``__HexLow(...)`` vendor annotation."""
+    vendor = cls.annotation.entries.get("__HexLow")
+    if vendor is None or key not in vendor.entries:
+        return None
+    mod = vendor.entries[key].value
+    if isinstance(mod, ir.BoolLiteral):
+        return 1.0 if mod.value else 0.0
+    return _literal(mod)
 
 
 def _derivative_unit(unit: str) -> str:
@@ -457,6 +623,18 @@ def _number_value_references(variables: list[Variable]) -> None:
         counters[v.type] += 1
 
 
+def _discrete_when_targets(flat: FlatModel, where: str) -> FlatModel:
+    """Mark what when clauses assign as discrete, so that causalization takes it as known
+    (the front end would otherwise report it as determined by no equation)."""
+    assigned = {_target_name(st.target, where) for when in flat.whens for branch in when.branches
+                for st in branch.body if isinstance(st, ir.Assign)}
+    if not assigned:
+        return flat
+    return dataclasses.replace(flat, variables=tuple(
+        dataclasses.replace(v, variability="discrete") if v.name in assigned and not v.is_constant
+        else v for v in flat.variables))
+
+
 def read_model(paths: list[Path], class_name: str) -> Model:
     """Flatten and causalize ``class_name`` from the library files or directories ``paths``."""
     try:
@@ -468,7 +646,7 @@ def read_model(paths: list[Path], class_name: str) -> Model:
     if cls.partial:
         raise ExportError(f"{where}: {class_name} is partial and cannot be exported")
     try:
-        flat = flatten(program, class_name)
+        flat = _discrete_when_targets(flatten(program, class_name), where)
         system = causalize(flat)
     except (FlattenError, CausalizationError, EvaluationError) as error:
         raise ExportError(f"{where}: {class_name}: {error}") from None

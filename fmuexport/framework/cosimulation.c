@@ -1,6 +1,15 @@
 /* cosimulation.c -- HexLow instance services: lifecycle, logging, evaluation
  * with result checks, FMU states, and the fixed-step RK4 Co-Simulation solver.
  *
+ * Events follow Modelica: relations are evaluated only in event mode (and
+ * initialization) and frozen in continuous time; the framework iterates the
+ * equations and when clauses to a fixed point at each event.  The
+ * Co-Simulation integrator is an adaptive, L-stable Rosenbrock method (the
+ * modified Rosenbrock 2(3) pair of Shampine and Reichelt, MATLAB's ode23s)
+ * with a finite-difference Jacobian, state events located on its continuous
+ * extension and time events hit exactly; a fixed-step RK4 remains for users
+ * who ask for it (parameter fixedStepSolver).
+ *
  * No mutable static data anywhere: two instances in one process share nothing.
  * All memory comes from the environment's allocateMemory/freeMemory. */
 #include <math.h>
@@ -270,6 +279,19 @@ fmi2Status hexlowEvaluate(ModelInstance *inst, const char *caller) {
 
 fmi2Status hexlowEnsureEvaluated(ModelInstance *inst, const char *caller) {
     if (!inst->s.isDirtyValues || inst->s.state == Error) return fmi2OK;
+#if MODEL_HAS_EVENTS && (N_RELATIONS > 0 || N_WHEN_CONDITIONS > 0)
+    /* CS: new inputs at a communication point are an event there, so that
+     * outputs read before the next step already see the relations they switch. */
+    if (inst->type == fmi2CoSimulation && inst->s.state == StepComplete && inst->s.inputsChanged) {
+        bool moved;
+        hexlowBeginEvent(inst);
+        if (hexlowEventIteration(inst, caller, &moved) != fmi2OK) return fmi2Error;
+        hexlowEndEvent(inst);
+        inst->s.inputsChanged = false;
+        if (moved) inst->s.hNext = 0.0;
+        return fmi2OK;
+    }
+#endif
     return hexlowEvaluate(inst, caller);
 }
 
@@ -466,113 +488,656 @@ fmi2Status hexlowDeSerializeFMUstate(ModelInstance *inst, const fmi2Byte seriali
 }
 
 /* ------------------------------------------------------------------------- */
-/* Co-Simulation: fixed-step classical Runge-Kutta (RK4)                      */
+/* Events                                                                     */
 /* ------------------------------------------------------------------------- */
 
+/* Two times closer than this are one instant (sample instants computed as
+ * start + k*interval meet communication points computed as t0 + n*h). */
+static double sameInstant(double t) {
+    return 1e-12 * fmax(1.0, fabs(t));
+}
+
+#if N_SAMPLES > 0
+static double sampleNext(const ModelData *d, size_t j) {
+    return d->sampleStart[j] + d->sampleCount[j] * d->sampleInterval[j];
+}
+#endif
+
+#if MODEL_HAS_EVENTS
+static void savePre(ModelData *d) {
+    memcpy(d->pre_r, d->r, sizeof d->r);
+    memcpy(d->pre_i, d->i, sizeof d->i);
+    memcpy(d->pre_b, d->b, sizeof d->b);
+    memcpy(d->pre_wc, d->wc, sizeof d->wc);
+}
+
+/* Did a discrete-time variable or a when condition change in the last pass? */
+static bool discreteChanged(const ModelData *d) {
+#if N_INTEGER_VARIABLES > 0 || N_BOOLEAN_VARIABLES > 0 || N_DISCRETE_REALS > 0 || N_WHEN_CONDITIONS > 0
+    size_t k;
+#endif
+#if N_INTEGER_VARIABLES > 0
+    for (k = 0; k < N_INTEGER_VARIABLES; k++)
+        if (d->i[k] != d->pre_i[k]) return true;
+#endif
+#if N_BOOLEAN_VARIABLES > 0
+    for (k = 0; k < N_BOOLEAN_VARIABLES; k++)
+        if (d->b[k] != d->pre_b[k]) return true;
+#endif
+#if N_DISCRETE_REALS > 0
+    for (k = 0; k < N_DISCRETE_REALS; k++) {
+        fmi2ValueReference vr = modelDiscreteRealVR[k];
+        if (d->r[vr] != d->pre_r[vr] && !(isnan(d->r[vr]) && isnan(d->pre_r[vr]))) return true;
+    }
+#endif
+#if N_WHEN_CONDITIONS > 0
+    for (k = 0; k < N_WHEN_CONDITIONS; k++)
+        if (d->wc[k] != d->pre_wc[k]) return true;
+#endif
+    return false;
+}
+#endif
+
+/* Relations that C's short-circuit || && ?: did not reach keep an old value;
+ * give every relation with an indicator its value here, so that what is frozen
+ * for continuous time is the relation at the event, everywhere. */
+static void syncRelations(ModelInstance *inst) {
+#if N_EVENT_INDICATORS > 0
+    ModelData *d = &inst->s.d;
+    size_t k;
+    modelEventIndicators(d, inst->zNew);
+    for (k = 0; k < N_EVENT_INDICATORS; k++) {
+        const double z = inst->zNew[k];
+        d->rel[modelIndicatorRelation[k]] = (modelIndicatorStrict[k] ? z > 0.0 : z >= 0.0)
+                                                ? fmi2True : fmi2False;
+    }
+#else
+    (void)inst;
+#endif
+}
+
+static fmi2Status checkResults(ModelInstance *inst, const char *caller) {
+    if (hexlowCheckFinite(inst, caller) != fmi2OK || hexlowRunModelCheck(inst, caller) != fmi2OK) {
+        inst->s.state = Error;
+        return fmi2Error;
+    }
+    return fmi2OK;
+}
+
+void hexlowBeginEvent(ModelInstance *inst) {
+    ModelData *d = &inst->s.d;
+#if N_SAMPLES > 0
+    size_t j;
+    for (j = 0; j < N_SAMPLES; j++) {
+        double next = sampleNext(d, j);
+        d->sampleActive[j] = d->time >= next - sameInstant(next);
+    }
+#endif
+    d->eventMode = 1;
+}
+
+fmi2Status hexlowEventPass(ModelInstance *inst, const char *caller, bool *changed,
+                           bool *statesChanged) {
+    ModelData *d = &inst->s.d;
+    *changed = false;
+    *statesChanged = false;
+    d->eventMode = 1;
+    if (inst->s.state == InitializationMode || d->isInitial) modelCalculateParameters(d);
+#if MODEL_HAS_EVENTS
+    savePre(d);
+    d->reinitDone = 0;
+    modelEvaluate(d);
+    modelWhen(d);
+    if (d->reinitDone) {
+        *statesChanged = true;
+        modelEvaluate(d);   /* the equations at the new states */
+    }
+    syncRelations(inst);
+    *changed = discreteChanged(d);
+#else
+    modelEvaluate(d);
+#endif
+    inst->s.isDirtyValues = false;
+    return checkResults(inst, caller);
+}
+
+/* Passes until no discrete variable changes: Modelica's event iteration. */
+#define MAX_EVENT_PASSES 100
+
+fmi2Status hexlowEventIteration(ModelInstance *inst, const char *caller, bool *statesChanged) {
+    int pass;
+    bool changed = true, moved;
+    *statesChanged = false;
+    for (pass = 0; pass < MAX_EVENT_PASSES && changed; pass++) {
+        if (hexlowEventPass(inst, caller, &changed, &moved) != fmi2OK) return fmi2Error;
+        *statesChanged = *statesChanged || moved;
+    }
+    if (changed) {
+        logError(inst, "%s: event iteration at t = %.16g did not converge in %d passes "
+                 "(a discrete variable keeps changing)", caller, inst->s.d.time, MAX_EVENT_PASSES);
+        inst->s.state = Error;
+        return fmi2Error;
+    }
+    return fmi2OK;
+}
+
+void hexlowEndEvent(ModelInstance *inst) {
+    ModelData *d = &inst->s.d;
+#if N_SAMPLES > 0
+    size_t j;
+    for (j = 0; j < N_SAMPLES; j++) {
+        if (d->sampleActive[j])
+            while (sampleNext(d, j) <= d->time + sameInstant(d->time)) d->sampleCount[j] += 1.0;
+        d->sampleActive[j] = 0;
+    }
+#endif
+    d->eventMode = 0;
+    inst->s.nEvents++;
+    logEvent(inst, "event at t = %.16g handled", d->time);
+}
+
+double hexlowNextEventTime(const ModelInstance *inst) {
+    const ModelData *d = &inst->s.d;
+    double next = INFINITY;
+#if N_SAMPLES > 0
+    size_t j;
+#endif
+#if MODEL_HAS_EVENTS
+    next = modelNextTimeEvent(d);
+#endif
+#if N_SAMPLES > 0
+    for (j = 0; j < N_SAMPLES; j++) {
+        double count = d->sampleCount[j], t;
+        do {   /* the first instant strictly after now (an active one is now) */
+            t = d->sampleStart[j] + count * d->sampleInterval[j];
+            count += 1.0;
+        } while (t <= d->time + sameInstant(d->time));
+        if (t < next) next = t;
+    }
+#endif
+    return next;
+}
+
+fmi2Status hexlowInitialize(ModelInstance *inst, const char *caller) {
+    ModelData *d = &inst->s.d;
+    bool moved;
+#if N_SAMPLES > 0
+    size_t j;
+#endif
+    d->isInitial = 1;
+    if (hexlowEventIteration(inst, caller, &moved) != fmi2OK) return fmi2Error;
+    d->isInitial = 0;
+#if N_SAMPLES > 0
+    for (j = 0; j < N_SAMPLES; j++) {
+        double k;
+        if (!(d->sampleInterval[j] > 0.0) || !isfinite(d->sampleInterval[j])
+            || !isfinite(d->sampleStart[j])) {
+            logError(inst, "%s: sample(%.16g, %.16g): the interval must be positive and finite",
+                     caller, d->sampleStart[j], d->sampleInterval[j]);
+            inst->s.state = Error;
+            return fmi2Error;
+        }
+        /* the first instant at or after the start time */
+        k = ceil((d->time - d->sampleStart[j]) / d->sampleInterval[j] - 1e-9);
+        d->sampleCount[j] = k > 0.0 ? k : 0.0;
+    }
+#endif
+    return fmi2OK;
+}
+
+fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double z[]) {
+    if (hexlowEnsureEvaluated(inst, caller) != fmi2OK) return fmi2Error;
+#if MODEL_HAS_EVENTS && N_EVENT_INDICATORS > 0
+    modelEventIndicators(&inst->s.d, z);
+#else
+    (void)z;
+#endif
+    return fmi2OK;
+}
+
+/* ------------------------------------------------------------------------- */
+/* Co-Simulation                                                              */
+/* ------------------------------------------------------------------------- */
+
+static bool fixedStep(const ModelInstance *inst) {
+#ifdef VR_FIXED_STEP
+    return inst->s.d.b[VR_FIXED_STEP] != fmi2False;
+#else
+    (void)inst;
+    return true;
+#endif
+}
+
+static double relativeTolerance(const ModelInstance *inst) {
+#ifdef DEFAULT_TOLERANCE
+    double fallback = DEFAULT_TOLERANCE;
+#else
+    double fallback = 1e-6;
+#endif
+    return inst->s.toleranceDefined && inst->s.tolerance > 0.0 ? inst->s.tolerance : fallback;
+}
+
+#if N_EVENT_INDICATORS > 0
+/* Indicator k says its relation now differs from the frozen value. */
+static bool crossed(const ModelData *d, const double z[], size_t k) {
+    bool live = modelIndicatorStrict[k] ? z[k] > 0.0 : z[k] >= 0.0;
+    return live != (d->rel[modelIndicatorRelation[k]] != 0);
+}
+
+static bool anyCrossed(const ModelData *d, const double z[]) {
+    size_t k;
+    for (k = 0; k < N_EVENT_INDICATORS; k++)
+        if (crossed(d, z, k)) return true;
+    return false;
+}
+#endif
+
 #if N_STATES > 0
-/* Derivatives at time t for the states currently in d, into k[]. */
-static void derivativesAt(ModelData *d, double t, double k[]) {
+static void putStates(ModelData *d, const double x[]) {
+    size_t i;
+    for (i = 0; i < N_STATES; i++) d->r[modelStateVR[i]] = x[i];
+}
+
+static void getStates(const ModelData *d, double x[]) {
+    size_t i;
+    for (i = 0; i < N_STATES; i++) x[i] = d->r[modelStateVR[i]];
+}
+
+/* f(t, x) into f[]; leaves d evaluated at (t, x). */
+static void rhs(ModelData *d, double t, const double x[], double f[]) {
     size_t i;
     d->time = t;
+    putStates(d, x);
     modelEvaluate(d);
-    for (i = 0; i < N_STATES; i++) k[i] = d->r[modelDerivativeVR[i]];
+    for (i = 0; i < N_STATES; i++) f[i] = d->r[modelDerivativeVR[i]];
 }
 
-static void setStates(ModelData *d, const double x0[], double a, const double k[]) {
+static bool allFinite(const double v[], size_t n) {
     size_t i;
-    for (i = 0; i < N_STATES; i++) d->r[modelStateVR[i]] = x0[i] + a * k[i];
+    for (i = 0; i < n; i++)
+        if (!isfinite(v[i])) return false;
+    return true;
 }
 
-/* Index of the first non-finite entry, or -1. */
-static long firstNonFinite(const double v[]) {
+/* LU decomposition with partial pivoting of the n x n column-major a, in place. */
+static bool luFactor(double a[], int piv[], size_t n) {
+    size_t i, j, k;
+    for (k = 0; k < n; k++) {
+        size_t p = k;
+        double big = fabs(a[k + k * n]);
+        for (i = k + 1; i < n; i++)
+            if (fabs(a[i + k * n]) > big) { big = fabs(a[i + k * n]); p = i; }
+        piv[k] = (int)p;
+        if (!(big > 0.0) || !isfinite(big)) return false;
+        if (p != k)
+            for (j = 0; j < n; j++) {
+                double t = a[k + j * n]; a[k + j * n] = a[p + j * n]; a[p + j * n] = t;
+            }
+        for (i = k + 1; i < n; i++) {
+            double m = a[i + k * n] / a[k + k * n];
+            a[i + k * n] = m;
+            if (m != 0.0)
+                for (j = k + 1; j < n; j++) a[i + j * n] -= m * a[k + j * n];
+        }
+    }
+    return true;
+}
+
+static void luSolve(const double a[], const int piv[], size_t n, double b[]) {
+    size_t i, j, k;
+    for (k = 0; k < n; k++) {
+        size_t p = (size_t)piv[k];
+        if (p != k) { double t = b[k]; b[k] = b[p]; b[p] = t; }
+        for (i = k + 1; i < n; i++) b[i] -= a[i + k * n] * b[k];
+    }
+    for (j = n; j-- > 0;) {
+        b[j] /= a[j + j * n];
+        for (i = 0; i < j; i++) b[i] -= a[i + j * n] * b[j];
+    }
+}
+
+/* ode23s coefficients: d = 1/(2 + sqrt(2)), e32 = 6 + sqrt(2). */
+#define ROS_D   0.29289321881345247560
+#define ROS_E32 7.41421356237309504880
+
+/* Finite-difference Jacobian df/dx at (t, x) with f0 = f(t, x), and
+ * dfdt (into inst->rosT, unscaled).  Leaves d at (t, x) unevaluated. */
+static void jacobian(ModelInstance *inst, double t, const double x[], const double f0[]) {
+    ModelData *d = &inst->s.d;
+    double *J = inst->rosJ, *col = inst->rosF1, *xp = inst->rosXNew;
+    const double sqrtEps = 1.4901161193847656e-08;
+    size_t i, j;
+    double dt;
+    memcpy(xp, x, sizeof(double) * N_STATES);
+    for (j = 0; j < N_STATES; j++) {
+        double del = sqrtEps * fmax(fabs(x[j]), 1e-3);
+        volatile double xj = x[j] + del;   /* the step actually taken, after rounding */
+        del = xj - x[j];
+        xp[j] = xj;
+        rhs(d, t, xp, col);
+        for (i = 0; i < N_STATES; i++) J[i + j * N_STATES] = (col[i] - f0[i]) / del;
+        xp[j] = x[j];
+    }
+    dt = sqrtEps * fmax(fabs(t), 1.0);
+    {
+        volatile double tp = t + dt;
+        dt = tp - t;
+        rhs(d, tp, x, col);
+    }
+    for (i = 0; i < N_STATES; i++) inst->rosT[i] = (col[i] - f0[i]) / dt;
+}
+
+/* The continuous extension of ode23s at theta in [0, 1] of the step (x, h, k1, k2). */
+static void denseOutput(const double x[], double h, const double k1[], const double k2[],
+                        double theta, double out[]) {
+    const double a = theta * (1.0 - theta) / (1.0 - 2.0 * ROS_D);
+    const double b = theta * (theta - 2.0 * ROS_D) / (1.0 - 2.0 * ROS_D);
     size_t i;
-    for (i = 0; i < N_STATES; i++)
-        if (!isfinite(v[i])) return (long)i;
-    return -1;
+    for (i = 0; i < N_STATES; i++) out[i] = x[i] + h * (a * k1[i] + b * k2[i]);
+}
+#endif /* N_STATES > 0 */
+
+/* Bisection for the first crossing in (t0, t1]: on entry d is at t1, where an
+ * indicator has crossed; `at(theta)` puts d at t0 + theta*(t1 - t0) and
+ * evaluates it.  Leaves d at the earliest point found past the crossing, and
+ * returns its theta. */
+#if N_EVENT_INDICATORS > 0
+typedef struct {
+    ModelInstance *inst;
+    double t0, t1;
+#if N_STATES > 0
+    const double *x, *k1, *k2;
+    double h;
+    double *buf;
+#endif
+} Segment;
+
+static void segmentAt(const Segment *g, double theta) {
+    ModelData *d = &g->inst->s.d;
+    double t = theta >= 1.0 ? g->t1 : g->t0 + theta * (g->t1 - g->t0);
+#if N_STATES > 0
+    if (g->x) {
+        denseOutput(g->x, g->h, g->k1, g->k2, theta, g->buf);
+        putStates(d, g->buf);
+    }
+#endif
+    d->time = t;
+    modelEvaluate(d);
+}
+
+static double locate(const Segment *g) {
+    ModelInstance *inst = g->inst;
+    double lo = 0.0, hi = 1.0;
+    const double span = g->t1 - g->t0;
+    const double resolution = 1e-12 * fmax(1.0, fabs(g->t1));
+    int iter;
+    for (iter = 0; iter < 100 && (hi - lo) * span > resolution; iter++) {
+        double mid = 0.5 * (lo + hi);
+        segmentAt(g, mid);
+        modelEventIndicators(&inst->s.d, inst->zNew);
+        if (anyCrossed(&inst->s.d, inst->zNew)) hi = mid; else lo = mid;
+    }
+    segmentAt(g, hi);
+    return hi;
+}
+#endif
+
+/* Handle the event at the current time (d evaluated there).  After a state
+ * or time event the dynamics may have changed, so the step size starts afresh
+ * (restart); after new inputs at a communication point it is kept. */
+static fmi2Status handleEvent(ModelInstance *inst, bool restart) {
+    bool moved;
+    hexlowBeginEvent(inst);
+    if (hexlowEventIteration(inst, "fmi2DoStep", &moved) != fmi2OK) return fmi2Error;
+    hexlowEndEvent(inst);
+    inst->s.inputsChanged = false;
+    if (restart || moved) inst->s.hNext = 0.0;
+    return fmi2OK;
+}
+
+/* Fixed-step RK4 from d->time to t1 in equal substeps no longer than the
+ * internal step; stops early at the end of the first substep where an
+ * indicator crossed (no location: the event is at the substep end). */
+static fmi2Status integrateFixed(ModelInstance *inst, double t1, bool *stateEvent) {
+    ModelData *d = &inst->s.d;
+    const double t0 = d->time;
+    const double step = d->r[VR_INTERNAL_STEP];
+    double n_ = ceil((t1 - t0) / step - 1e-9);
+    unsigned long n, j;
+    *stateEvent = false;
+    if (n_ < 1.0) n_ = 1.0;
+    if (n_ > 1e12) {
+        logError(inst, "fmi2DoStep: the span %.16g needs %.16g substeps of %s = %.16g; refusing "
+                 "(increase %s)", t1 - t0, n_, modelRealInfo[VR_INTERNAL_STEP].name, step,
+                 modelRealInfo[VR_INTERNAL_STEP].name);
+        return fmi2Error;
+    }
+    n = (unsigned long)n_;
+    for (j = 0; j < n; j++) {
+        /* times from the span start, never by accumulation */
+        const double ta = t0 + (double)j * (t1 - t0) / (double)n;
+        const double tb = (j + 1 == n) ? t1 : t0 + (double)(j + 1) * (t1 - t0) / (double)n;
+#if N_STATES > 0
+        const double dt = tb - ta, tm = ta + 0.5 * dt;
+        double *x0 = inst->rkX0;
+        double (*k)[HEXLOW_DIM(N_STATES)] = inst->rkK;
+        size_t i;
+        getStates(d, x0);
+        rhs(d, ta, x0, k[0]);
+        for (i = 0; i < N_STATES; i++) inst->rosXNew[i] = x0[i] + 0.5 * dt * k[0][i];
+        rhs(d, tm, inst->rosXNew, k[1]);
+        for (i = 0; i < N_STATES; i++) inst->rosXNew[i] = x0[i] + 0.5 * dt * k[1][i];
+        rhs(d, tm, inst->rosXNew, k[2]);
+        for (i = 0; i < N_STATES; i++) inst->rosXNew[i] = x0[i] + dt * k[2][i];
+        rhs(d, tb, inst->rosXNew, k[3]);
+        for (i = 0; i < N_STATES; i++)
+            inst->rosXNew[i] = x0[i] + dt / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+        if (!allFinite(inst->rosXNew, N_STATES)) {
+            for (i = 0; i < N_STATES && isfinite(inst->rosXNew[i]); i++) {}
+            logError(inst, "fmi2DoStep: %s = %.16g is not finite at t = %.16g (fixed-step RK4, "
+                     "substep of %.16g s)", modelRealInfo[modelStateVR[i]].name,
+                     inst->rosXNew[i], tb, dt);
+            return fmi2Error;
+        }
+        rhs(d, tb, inst->rosXNew, k[0]);
+#else
+        (void)ta;
+        d->time = tb;
+        modelEvaluate(d);
+#endif
+#if N_EVENT_INDICATORS > 0
+        modelEventIndicators(d, inst->zNew);
+        if (anyCrossed(d, inst->zNew)) {
+            *stateEvent = true;
+            return fmi2OK;
+        }
+#endif
+    }
+    return fmi2OK;
+}
+
+#if N_STATES > 0
+/* Adaptive ode23s from d->time to t1 (d evaluated at its time); stops at the
+ * first located state event. */
+static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateEvent) {
+    ModelData *d = &inst->s.d;
+    const size_t n = N_STATES;
+    const double rtol = relativeTolerance(inst), atol = rtol;
+    double *x = inst->rkX0, *f0 = inst->rosF0, *f1 = inst->rosF1, *f2 = inst->rosF2;
+    double *k1 = inst->rkK[0], *k2 = inst->rkK[1], *k3 = inst->rkK[2], *xm = inst->rkK[3];
+    double *xNew = inst->rosXNew, *W = inst->rosW, *T = inst->rosT;
+    double t = d->time, h = inst->s.hNext;
+    unsigned long rejected = 0;
+    size_t i, j;
+
+    *stateEvent = false;
+    getStates(d, x);
+    rhs(d, t, x, f0);
+    if (!(h > 0.0)) {   /* a first step from the size of x and f (Hairer, Norsett, Wanner) */
+        double d0 = 0.0, d1 = 0.0;
+        for (i = 0; i < n; i++) {
+            double sc = atol + rtol * fabs(x[i]);
+            d0 = fmax(d0, fabs(x[i]) / sc);
+            d1 = fmax(d1, fabs(f0[i]) / sc);
+        }
+        h = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+        h = fmin(h, 1e-3);
+    }
+    while (t < t1) {
+        bool newJacobian = true, last;
+        double err;
+        for (;;) {   /* attempts at a step from t */
+            double hd, remaining = t1 - t;
+            last = h >= remaining * (1.0 - 1e-12);
+            if (last) h = remaining;
+            else if (h > 0.5 * remaining && h < remaining) h = 0.5 * remaining;  /* no sliver */
+            if (h < 1e-14 * fmax(1.0, fabs(t))) {
+                logError(inst, "fmi2DoStep: the adaptive integrator's step fell to %.3g s at "
+                         "t = %.16g (the model may be discontinuous without an event there, or "
+                         "stiffer than it can follow)", h, t);
+                return fmi2Error;
+            }
+            if (newJacobian) {
+                jacobian(inst, t, x, f0);
+                newJacobian = false;
+            }
+            hd = h * ROS_D;
+            for (j = 0; j < n; j++)
+                for (i = 0; i < n; i++)
+                    W[i + j * n] = (i == j ? 1.0 : 0.0) - hd * inst->rosJ[i + j * n];
+            if (luFactor(W, inst->rosPivot, n)) {
+                for (i = 0; i < n; i++) k1[i] = f0[i] + hd * T[i];
+                luSolve(W, inst->rosPivot, n, k1);
+                for (i = 0; i < n; i++) xm[i] = x[i] + 0.5 * h * k1[i];
+                rhs(d, t + 0.5 * h, xm, f1);
+                for (i = 0; i < n; i++) k2[i] = f1[i] - k1[i];
+                luSolve(W, inst->rosPivot, n, k2);
+                for (i = 0; i < n; i++) {
+                    k2[i] += k1[i];
+                    xNew[i] = x[i] + h * k2[i];
+                }
+                rhs(d, last ? t1 : t + h, xNew, f2);
+                for (i = 0; i < n; i++)
+                    k3[i] = f2[i] - ROS_E32 * (k2[i] - f1[i]) - 2.0 * (k1[i] - f0[i]) + hd * T[i];
+                luSolve(W, inst->rosPivot, n, k3);
+                err = 0.0;
+                for (i = 0; i < n; i++) {
+                    double e = h / 6.0 * (k1[i] - 2.0 * k2[i] + k3[i]);
+                    double sc = atol + rtol * fmax(fabs(x[i]), fabs(xNew[i]));
+                    err = fmax(err, fabs(e) / sc);
+                }
+                if (!allFinite(xNew, n) || !allFinite(f2, n)) err = INFINITY;
+            } else {
+                err = INFINITY;   /* I - h*d*J singular: a smaller step makes it regular */
+            }
+            if (err <= 1.0) break;
+            rejected++;
+            h *= isfinite(err) ? fmax(0.1, 0.8 * pow(err, -1.0 / 3.0)) : 0.1;
+        }
+        {
+            const double tNew = last ? t1 : t + h;
+            /* d is at (tNew, xNew), evaluated: f2 was the last evaluation */
+#if N_EVENT_INDICATORS > 0
+            modelEventIndicators(d, inst->zNew);
+            if (anyCrossed(d, inst->zNew)) {
+                Segment g;
+                double theta;
+                g.inst = inst; g.t0 = t; g.t1 = tNew;
+                g.x = x; g.k1 = k1; g.k2 = k2; g.h = h; g.buf = xm;
+                theta = locate(&g);
+                logDebug(inst, "fmi2DoStep: state event located at t = %.16g", d->time);
+                (void)theta;
+                *stateEvent = true;
+                inst->s.hNext = h;
+                return fmi2OK;
+            }
+#endif
+            t = tNew;
+            memcpy(x, xNew, sizeof(double) * n);
+            memcpy(f0, f2, sizeof(double) * n);
+            /* the next step: the classical controller for an error of order 3 */
+            h *= err > 0.0 ? fmin(5.0, 0.8 * pow(err, -1.0 / 3.0)) : 5.0;
+            if (!last) inst->s.hNext = h;
+            else if (h > inst->s.hNext) inst->s.hNext = h;
+        }
+    }
+    (void)rejected;
+    /* d holds (t1, x) evaluated: the last evaluation was f2 at the accepted end */
+    return fmi2OK;
 }
 #endif
 
 fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
     ModelData *d = &inst->s.d;
     const double tEnd = tc + h;
+    const bool fixed = fixedStep(inst);
     double step = d->r[VR_INTERNAL_STEP];
-    double n_;
-    unsigned long n;
     fmi2Status status;
+#if N_STATES > 0
+    double *xStart = inst->rkXStart;
+#endif
 
-    if (!isfinite(step) || step <= 0.0) {
+    if (fixed && (!isfinite(step) || step <= 0.0)) {
         logError(inst, "fmi2DoStep: %s = %.16g must be a positive finite step size",
                  modelRealInfo[VR_INTERNAL_STEP].name, step);
         return fmi2Error;
     }
-    /* n substeps of equal length h/n, none longer than the internal step; the
-     * 1e-9 keeps h = 2*step from becoming 3 substeps through rounding. */
-    n_ = ceil(h / step - 1e-9);
-    if (n_ < 1.0) n_ = 1.0;
-    if (n_ > 1e12) {
-        logError(inst, "fmi2DoStep: communication step %.16g needs %.16g substeps of %s = %.16g; "
-                 "refusing (increase %s)", h, n_, modelRealInfo[VR_INTERNAL_STEP].name, step,
-                 modelRealInfo[VR_INTERNAL_STEP].name);
-        return fmi2Error;
-    }
-    n = (unsigned long)n_;
-    logDebug(inst, "fmi2DoStep: t = %.16g, h = %.16g, %lu RK4 substeps", tc, h, n);
-
+    logDebug(inst, "fmi2DoStep: t = %.16g, h = %.16g (%s)", tc, h,
+             fixed ? "fixed-step RK4" : "adaptive Rosenbrock");
 #if N_STATES > 0
-    {
-        const double dt = h / (double)n;
-        double *x0 = inst->rkX0;
-        double (*k)[HEXLOW_DIM(N_STATES)] = inst->rkK;
-        double *xStart = inst->rkXStart;
-        unsigned long j;
-        size_t i;
-        long bad;
-
-        for (i = 0; i < N_STATES; i++) xStart[i] = d->r[modelStateVR[i]];
-
-        for (j = 0; j < n; j++) {
-            /* Times from the step start, never by accumulation, so that
-             * rounding does not drift over many substeps. */
-            const double t0 = tc + (double)j * dt;
-            const double t1 = (j + 1 == n) ? tEnd : tc + (double)(j + 1) * dt;
-            const double tm = t0 + 0.5 * dt;
-
-            for (i = 0; i < N_STATES; i++) x0[i] = d->r[modelStateVR[i]];
-            derivativesAt(d, t0, k[0]);
-            setStates(d, x0, 0.5 * dt, k[0]);
-            derivativesAt(d, tm, k[1]);
-            setStates(d, x0, 0.5 * dt, k[1]);
-            derivativesAt(d, tm, k[2]);
-            setStates(d, x0, dt, k[2]);
-            derivativesAt(d, t1, k[3]);
-            for (i = 0; i < N_STATES; i++)
-                d->r[modelStateVR[i]] = x0[i] + dt / 6.0 * (k[0][i] + 2.0 * k[1][i]
-                                                             + 2.0 * k[2][i] + k[3][i]);
-
-            for (i = 0; i < N_STATES; i++) x0[i] = d->r[modelStateVR[i]];
-            bad = firstNonFinite(x0);
-            if (bad >= 0) {
-                fmi2ValueReference vr = modelStateVR[bad];
-                logError(inst, "fmi2DoStep: %s = %.16g is not finite at t = %.16g "
-                         "(substep %lu of %lu, step from t = %.16g, h = %.16g)",
-                         modelRealInfo[vr].name, d->r[vr], t1, j + 1, n, tc, h);
-                /* Leave the values of the last communication point readable. */
-                for (i = 0; i < N_STATES; i++) d->r[modelStateVR[i]] = xStart[i];
-                d->time = tc;
-                modelEvaluate(d);
-                inst->s.isDirtyValues = false;
-                inst->s.state = Error;
-                return fmi2Error;
-            }
-        }
-    }
+    getStates(d, xStart);
 #endif
+    /* Inputs that changed at this communication point may switch relations:
+     * an event there (a model without relations or when clauses needs none). */
+#if MODEL_HAS_EVENTS && (N_RELATIONS > 0 || N_WHEN_CONDITIONS > 0)
+    if (inst->s.inputsChanged && handleEvent(inst, false) != fmi2OK) goto failed;
+#endif
+    inst->s.inputsChanged = false;
+    d->time = tc;
+
+    while (d->time < tEnd) {
+        double tNext = hexlowNextEventTime(inst);
+        bool timeEvent = tNext <= tEnd + sameInstant(tEnd);
+        double tStop = timeEvent ? fmin(tNext, tEnd) : tEnd;
+        bool stateEvent = false;
+        if (timeEvent && tNext > tEnd) tStop = tEnd;
+        if (tStop - d->time > 0.0) {
+            d->eventMode = 0;
+#if N_STATES > 0
+            if (fixed) status = integrateFixed(inst, tStop, &stateEvent);
+            else status = integrateAdaptive(inst, tStop, &stateEvent);
+#else
+            status = integrateFixed(inst, tStop, &stateEvent);
+#endif
+            if (status != fmi2OK) goto failed;
+        }
+        if (!stateEvent) d->time = tStop;
+        if (stateEvent || (timeEvent && d->time >= tStop)) {
+            if (handleEvent(inst, true) != fmi2OK) goto failed;
+        } else {
+            break;
+        }
+        if (inst->s.terminateRequested) break;
+    }
 
     d->time = tEnd;
+    d->eventMode = 0;
     /* Outputs must belong to the new time, and are checked there. */
     status = hexlowEvaluate(inst, "fmi2DoStep");
     if (status != fmi2OK) return status;
     inst->s.nSteps++;
     inst->s.lastSuccessfulTime = tEnd;
     return fmi2OK;
+
+failed:
+    /* Leave the values of the last communication point readable. */
+#if N_STATES > 0
+    putStates(d, xStart);
+#endif
+    d->time = tc;
+    d->eventMode = 0;
+    modelEvaluate(d);
+    inst->s.isDirtyValues = false;
+    inst->s.state = Error;
+    return fmi2Error;
 }

@@ -60,6 +60,10 @@ typedef struct {
     double tolerance;
     uint64_t nSteps;           /* CS: number of successful fmi2DoStep calls */
     double lastSuccessfulTime; /* CS: end of the last successful communication step */
+    double hNext;              /* CS adaptive integrator: the step it would take next (0: none yet) */
+    bool inputsChanged;        /* an input got a new value since the last event or step */
+    bool terminateRequested;   /* a terminate() or failed event iteration asked to stop */
+    uint64_t nEvents;          /* events handled (state, time and step events) */
 } InstanceData;
 
 typedef struct {
@@ -68,10 +72,22 @@ typedef struct {
     char *instanceName;
     fmi2CallbackFunctions cb;  /* a copy: the environment's struct may be temporary */
     bool logOn[N_LOG_CATEGORIES];
+    bool statesChangedInEvent;  /* ME: a reinit() in the current event */
     /* CS solver workspace (not part of the FMU state) */
     double rkXStart[HEXLOW_DIM(N_STATES)];  /* states at the communication point */
     double rkX0[HEXLOW_DIM(N_STATES)];      /* states at the start of a substep */
     double rkK[4][HEXLOW_DIM(N_STATES)];
+    double rosF0[HEXLOW_DIM(N_STATES)];     /* Rosenbrock: f at the step start */
+    double rosF1[HEXLOW_DIM(N_STATES)];
+    double rosF2[HEXLOW_DIM(N_STATES)];
+    double rosT[HEXLOW_DIM(N_STATES)];      /* h*d*df/dt */
+    double rosXNew[HEXLOW_DIM(N_STATES)];
+    double rosErr[HEXLOW_DIM(N_STATES)];
+    double rosW[HEXLOW_DIM(N_STATES) * HEXLOW_DIM(N_STATES)];  /* LU of I - h*d*J */
+    double rosJ[HEXLOW_DIM(N_STATES) * HEXLOW_DIM(N_STATES)];  /* df/dx, column-major */
+    int rosPivot[HEXLOW_DIM(N_STATES)];
+    double zOld[HEXLOW_DIM(N_EVENT_INDICATORS)];
+    double zNew[HEXLOW_DIM(N_EVENT_INDICATORS)];
 } ModelInstance;
 
 /* Names of states and base-type attributes, for messages. */
@@ -126,7 +142,27 @@ fmi2Status hexlowSerializeFMUstate(ModelInstance *inst, fmi2FMUstate FMUstate,
 fmi2Status hexlowDeSerializeFMUstate(ModelInstance *inst, const fmi2Byte serializedState[],
                                      size_t size, fmi2FMUstate *FMUstate);
 
-/* Co-Simulation: one communication step with fixed-step classical RK4. */
+/* Events.  hexlowBeginEvent marks the samples due at the current time;
+ * hexlowEventPass runs one event-iteration pass (pre := current, equations,
+ * when clauses) and says whether a discrete variable changed (another pass is
+ * needed) and whether a reinit() changed the states; hexlowEventIteration
+ * repeats passes until nothing changes; hexlowEndEvent advances the samples
+ * and freezes the relations for continuous time.  hexlowNextEventTime is the
+ * next time event after the current time, INFINITY if none. */
+void hexlowBeginEvent(ModelInstance *inst);
+fmi2Status hexlowEventPass(ModelInstance *inst, const char *caller, bool *changed,
+                           bool *statesChanged);
+fmi2Status hexlowEventIteration(ModelInstance *inst, const char *caller, bool *statesChanged);
+void hexlowEndEvent(ModelInstance *inst);
+double hexlowNextEventTime(const ModelInstance *inst);
+/* Initialization: the equations and the when clauses with initial() true,
+ * iterated to a fixed point; then the samples are set to their first instant. */
+fmi2Status hexlowInitialize(ModelInstance *inst, const char *caller);
+/* Event indicators at the current values (relations frozen). */
+fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double z[]);
+
+/* Co-Simulation: one communication step, with the adaptive Rosenbrock
+ * integrator (default) or the fixed-step RK4, events handled inside. */
 fmi2Status hexlowDoStep(ModelInstance *inst, double currentCommunicationPoint,
                         double communicationStepSize);
 

@@ -180,8 +180,8 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
                  stopTime, startTime);
         return fmi2Error;
     }
-    /* The tolerance is recorded only: the CS solver is fixed-step, its
-     * accuracy is set through the internal step size parameter. */
+    /* The tolerance is the adaptive CS integrator's (relative and absolute);
+     * without one it uses the experiment's (DEFAULT_TOLERANCE). */
     inst->s.toleranceDefined = toleranceDefined != fmi2False;
     inst->s.tolerance = inst->s.toleranceDefined ? tolerance : 0.0;
     inst->s.startTime = startTime;
@@ -196,6 +196,9 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     BEGIN(fmi2EnterInitializationMode, FOR_BOTH);
     modelCalculateParameters(&inst->s.d);
+    /* relations are evaluated during initialization, and initial() is true */
+    inst->s.d.eventMode = 1;
+    inst->s.d.isInitial = 1;
     inst->s.state = InitializationMode;
     inst->s.isDirtyValues = true;
     return fmi2OK;
@@ -204,12 +207,25 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     fmi2Status status;
     BEGIN(fmi2ExitInitializationMode, FOR_BOTH);
-    /* Still in InitializationMode here, so hexlowEvaluate recalculates the
+    /* Still in InitializationMode here, so the passes recalculate the
      * parameters first: values set during initialisation count. */
-    status = hexlowEvaluate(inst, "fmi2ExitInitializationMode");
+    status = hexlowInitialize(inst, "fmi2ExitInitializationMode");
     if (status != fmi2OK) return status;
     inst->s.lastSuccessfulTime = inst->s.d.time;
-    inst->s.state = inst->type == fmi2ModelExchange ? EventMode : StepComplete;
+    /* The start time is an event instant (samples at t0, when-clauses on
+     * values that initialization set): ME leaves it to the importer's
+     * fmi2NewDiscreteStates, as FMI 2.0 prescribes; CS handles it here. */
+    hexlowBeginEvent(inst);
+    inst->statesChangedInEvent = false;
+    if (inst->type == fmi2ModelExchange) {
+        inst->s.state = EventMode;
+    } else {
+        bool moved;
+        inst->s.state = StepComplete;
+        if (hexlowEventIteration(inst, "fmi2ExitInitializationMode", &moved) != fmi2OK)
+            return fmi2Error;
+        hexlowEndEvent(inst);
+    }
     logEvent(inst, "fmi2ExitInitializationMode: initialized at t = %.16g", inst->s.d.time);
     return fmi2OK;
 }
@@ -348,7 +364,12 @@ static bool notAState(fmi2ValueReference vr) {
                 || !settable(inst, "fmi2Set" #T, &info[vr[k]], isState(vr[k]))           \
                 || !acceptable(inst, "fmi2Set" #T, &info[vr[k]], (double)value[k]))      \
                 return fmi2Error;                                                        \
-        for (k = 0; k < nvr; k++) inst->s.d.array[vr[k]] = convert(value[k]);            \
+        for (k = 0; k < nvr; k++) {                                                      \
+            if (info[vr[k]].causality == CausalityInput                                  \
+                && inst->s.d.array[vr[k]] != convert(value[k]))                          \
+                inst->s.inputsChanged = true;                                            \
+            inst->s.d.array[vr[k]] = convert(value[k]);                                  \
+        }                                                                                \
         if (nvr > 0) inst->s.isDirtyValues = true;                                       \
         return fmi2OK;                                                                   \
     }
@@ -433,6 +454,10 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 
 fmi2Status fmi2EnterEventMode(fmi2Component c) {
     BEGIN(fmi2EnterEventMode, FOR_ME);
+    if (inst->s.state == ContinuousTimeMode) {
+        hexlowBeginEvent(inst);
+        inst->statesChangedInEvent = false;
+    }
     inst->s.state = EventMode;
     logEvent(inst, "fmi2EnterEventMode: event mode at t = %.16g", inst->s.d.time);
     return fmi2OK;
@@ -441,18 +466,31 @@ fmi2Status fmi2EnterEventMode(fmi2Component c) {
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo) {
     BEGIN(fmi2NewDiscreteStates, FOR_ME);
     if (nullArg(inst, "fmi2NewDiscreteStates", "eventInfo", eventInfo)) return fmi2Error;
-    /* No discrete states, no time events: one event iteration always converges. */
-    eventInfo->newDiscreteStatesNeeded = fmi2False;
-    eventInfo->terminateSimulation = fmi2False;
-    eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
-    eventInfo->valuesOfContinuousStatesChanged = fmi2False;
-    eventInfo->nextEventTimeDefined = fmi2False;
-    eventInfo->nextEventTime = 0.0;
+    {
+        /* One pass of the event iteration per call; the importer calls again while
+         * newDiscreteStatesNeeded.  A reinit() anywhere in this event is reported
+         * in every later call of it, as importers read the flag of the last one. */
+        bool changed, moved;
+        double next;
+        if (hexlowEventPass(inst, "fmi2NewDiscreteStates", &changed, &moved) != fmi2OK)
+            return fmi2Error;
+        inst->statesChangedInEvent = inst->statesChangedInEvent || moved;
+        next = hexlowNextEventTime(inst);
+        eventInfo->newDiscreteStatesNeeded = changed ? fmi2True : fmi2False;
+        eventInfo->terminateSimulation = inst->s.terminateRequested ? fmi2True : fmi2False;
+        eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
+        eventInfo->valuesOfContinuousStatesChanged = inst->statesChangedInEvent ? fmi2True : fmi2False;
+        eventInfo->nextEventTimeDefined = isfinite(next) ? fmi2True : fmi2False;
+        eventInfo->nextEventTime = isfinite(next) ? next : 0.0;
+        if (moved) logEvent(inst, "fmi2NewDiscreteStates: states reinitialized at t = %.16g",
+                            inst->s.d.time);
+    }
     return fmi2OK;
 }
 
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
     BEGIN(fmi2EnterContinuousTimeMode, FOR_ME);
+    hexlowEndEvent(inst);   /* relations freeze; samples move on */
     inst->s.state = ContinuousTimeMode;
     return fmi2OK;
 }
@@ -509,11 +547,11 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
-    (void)eventIndicators;
     BEGIN(fmi2GetEventIndicators, FOR_ME);
-    /* HexLow FMUs have no event indicators (numberOfEventIndicators = 0). */
-    if (wrongSize(inst, "fmi2GetEventIndicators", "ni", ni, 0)) return fmi2Error;
-    return fmi2OK;
+    if (wrongSize(inst, "fmi2GetEventIndicators", "ni", ni, N_EVENT_INDICATORS)) return fmi2Error;
+    if (ni > 0 && nullArg(inst, "fmi2GetEventIndicators", "eventIndicators[]", eventIndicators))
+        return fmi2Error;
+    return hexlowEventIndicators(inst, "fmi2GetEventIndicators", eventIndicators);
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
@@ -626,7 +664,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
     BEGIN(fmi2GetBooleanStatus, FOR_CS);
     if (s != fmi2Terminated) return asyncOnly(inst, "fmi2GetBooleanStatus", s);
     if (nullArg(inst, "fmi2GetBooleanStatus", "value", value)) return fmi2Error;
-    *value = fmi2False;   /* the FMU never asks to stop the simulation */
+    *value = inst->s.terminateRequested ? fmi2True : fmi2False;
     return fmi2OK;
 }
 

@@ -30,6 +30,11 @@
  *   DEFAULT_INTERNAL_STEP default fixed step of the CS integrator [s]
  *   VR_INTERNAL_STEP      Real value reference of the parameter holding the
  *                         CS integrator step (the user may set it)
+ *   DEFAULT_TOLERANCE     relative tolerance of the adaptive CS integrator when
+ *                         fmi2SetupExperiment defines none (the experiment's)
+ *   VR_FIXED_STEP         Boolean value reference of the parameter that selects
+ *                         the fixed-step RK4 instead of the adaptive integrator;
+ *                         a model without it always integrates fixed-step
  */
 
 typedef enum {
@@ -79,12 +84,58 @@ typedef struct {
 #define N_HOISTED 1
 #endif
 
+/* Events (Modelica semantics, FMI 2.0 event mode).  config.h defines
+ * MODEL_HAS_EVENTS 1 when the model provides the event callbacks below, with
+ *   N_RELATIONS         relations whose value is frozen in continuous time
+ *   N_EVENT_INDICATORS  of them, the ones on continuous variables (zero crossings)
+ *   N_WHEN_CONDITIONS   conditions of when/elsewhen branches (vector elements apart)
+ *   N_SAMPLES           sample(start, interval) operators
+ *   N_DISCRETE_REALS    discrete-time Real variables (assigned in when clauses)
+ * A model without them (hand-written fixtures) is purely continuous. */
+#ifndef MODEL_HAS_EVENTS
+#define MODEL_HAS_EVENTS 0
+#endif
+#ifndef N_RELATIONS
+#define N_RELATIONS 0
+#endif
+#ifndef N_EVENT_INDICATORS
+#define N_EVENT_INDICATORS 0
+#endif
+#ifndef N_WHEN_CONDITIONS
+#define N_WHEN_CONDITIONS 0
+#endif
+#ifndef N_SAMPLES
+#define N_SAMPLES 0
+#endif
+#ifndef N_DISCRETE_REALS
+#define N_DISCRETE_REALS 0
+#endif
+
+/* Array length that stays legal C when a count is 0. */
+#define MODEL_DIM(n) ((n) > 0 ? (n) : 1)
+
 typedef struct {
     double time;
     double r[N_REALS];
     fmi2Integer i[N_INTEGERS];
     fmi2Boolean b[N_BOOLEANS];
     double h[N_HOISTED];
+    /* Event handling.  pre_* hold the values at the start of the current
+     * event-iteration pass (Modelica's pre()); outside event mode they equal
+     * the current values of every discrete variable. */
+    double pre_r[N_REALS];
+    fmi2Integer pre_i[N_INTEGERS];
+    fmi2Boolean pre_b[N_BOOLEANS];
+    fmi2Boolean rel[MODEL_DIM(N_RELATIONS)];       /* relation values, frozen outside events */
+    fmi2Boolean wc[MODEL_DIM(N_WHEN_CONDITIONS)];  /* when conditions, and their pre values */
+    fmi2Boolean pre_wc[MODEL_DIM(N_WHEN_CONDITIONS)];
+    double sampleStart[MODEL_DIM(N_SAMPLES)];      /* set by modelCalculateParameters */
+    double sampleInterval[MODEL_DIM(N_SAMPLES)];
+    double sampleCount[MODEL_DIM(N_SAMPLES)];      /* index of the next sample instant */
+    fmi2Boolean sampleActive[MODEL_DIM(N_SAMPLES)];
+    int eventMode;   /* 1: relations are evaluated (initialization, event mode); 0: frozen */
+    int isInitial;   /* initial() */
+    int reinitDone;  /* a reinit() in the last modelWhen call */
 } ModelData;
 
 /* Tables, generated in model.c. */
@@ -120,5 +171,26 @@ void modelSetStartValues(ModelData *d);
 void modelCalculateParameters(ModelData *d);
 void modelEvaluate(ModelData *d);
 const char *modelCheck(const ModelData *d);
+
+#if MODEL_HAS_EVENTS
+/* modelWhen: the when clauses, in event mode after modelEvaluate: evaluate
+ *   every when condition into wc[]; execute each clause whose condition became
+ *   true (wc && !pre_wc; during initialization only branches with initial());
+ *   a reinit() sets its state and reinitDone.
+ *
+ * modelEventIndicators: z[k] for the relations on continuous variables, read
+ *   after modelEvaluate; relation modelIndicatorRelation[k] is true exactly
+ *   when z[k] > 0 (or z[k] >= 0 where modelIndicatorStrict[k] is 0).
+ *
+ * modelNextTimeEvent: the earliest threshold after d->time of the relations on
+ *   time (time >= T and the like), INFINITY if none.  Samples are the
+ *   framework's, from sampleStart/sampleInterval. */
+void modelWhen(ModelData *d);
+void modelEventIndicators(ModelData *d, double z[]);
+double modelNextTimeEvent(const ModelData *d);
+extern const int modelIndicatorRelation[MODEL_DIM(N_EVENT_INDICATORS)];
+extern const int modelIndicatorStrict[MODEL_DIM(N_EVENT_INDICATORS)];
+extern const fmi2ValueReference modelDiscreteRealVR[MODEL_DIM(N_DISCRETE_REALS)];
+#endif
 
 #endif /* HEXLOW_MODEL_H */
