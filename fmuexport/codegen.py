@@ -639,9 +639,10 @@ def _calls_in(node: ir.Expr):
 
 
 def _generated(model: Model) -> _Generated:
+    key = (REUSE_COMPUTED_VARIABLES, HOIST_PARAMETER_EXPRESSIONS)  # tests switch them
     cached = model.__dict__.get("_generated")
-    if cached is not None:
-        return cached
+    if cached is not None and cached[0] == key:
+        return cached[1]
     events = _Events(model)
     w = _Writer(model, events)
     hoister, evaluate_body = _evaluate_code(model, w)
@@ -650,7 +651,7 @@ def _generated(model: Model) -> _Generated:
     texts, relations = events.finish(evaluate_body + when_body)
     generated = _Generated(list(hoister.slots), texts[:n_eval], texts[n_eval:], relations,
                            list(events.samples), n_conditions)
-    model.__dict__["_generated"] = generated
+    model.__dict__["_generated"] = (key, generated)
     return generated
 
 

@@ -28,14 +28,16 @@ from modelica.ir.rewrite import names
 
 from fmuexport.library import LibraryError, SourceFile, load_files
 
-__all__ = ["Assignment", "ExportError", "Experiment", "Model", "Variable", "WhenClause",
+__all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Model", "Variable", "WhenClause",
            "parameter_values", "read_model"]
 
 #: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
 INTERNAL_STEP = "internalStepSize"
 #: The Boolean parameter that selects that RK4 instead of the adaptive Rosenbrock integrator.
 FIXED_STEP = "fixedStepSolver"
-_RESERVED = (INTERNAL_STEP, FIXED_STEP)
+#: The parameters every FMU adds for its Co-Simulation solver (no Modelica variable has them).
+SOLVER_PARAMETERS = (INTERNAL_STEP, FIXED_STEP)
+_RESERVED = SOLVER_PARAMETERS
 
 _RELATIONS = {"<", "<=", ">", ">="}
 

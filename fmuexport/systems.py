@@ -23,7 +23,7 @@ from fmpy import read_model_description
 from modelica import ir
 from modelica.ir.flatten import flatten
 
-from fmuexport.frontend import ExportError, _class_of, _experiment, parameter_values
+from fmuexport.frontend import SOLVER_PARAMETERS, ExportError, _class_of, _experiment, parameter_values
 from fmuexport.library import load_files
 
 __all__ = ["example_system"]
@@ -66,7 +66,7 @@ def example_system(paths: list[Path], example: str, fmus: dict[str, Path], name:
         own = variables_of[fmu]
         parameters: dict[str, object] = {}
         for var_name, v in own.items():
-            if v.causality != "parameter" or var_name == "internalStepSize":
+            if v.causality != "parameter" or var_name in SOLVER_PARAMETERS:
                 continue
             key = f"{instance}.{var_name.replace(',', ', ')}"
             if key not in values:
@@ -111,9 +111,9 @@ def example_system(paths: list[Path], example: str, fmus: dict[str, Path], name:
 
 def _own_names(variables: dict) -> set[str]:
     """An FMU's variables as the flat model names them: without the generated
-    derivative variables and the CS solver's step."""
+    derivative variables and the CS solver's parameters."""
     return {k.replace(",", ", ") for k, v in variables.items()
-            if k != "internalStepSize" and not (v.derivative is not None and k.startswith("der_"))}
+            if k not in SOLVER_PARAMETERS and not (v.derivative is not None and k.startswith("der_"))}
 
 
 def _fmu_name(component, fmus: dict[str, Path]) -> str:

@@ -37,7 +37,7 @@ def _scenario(tmp_path, ssd, step):
 @pytest.fixture(scope="module")
 def monolithic(hexlow_fmus):
     result = simulate_fmu(str(hexlow_fmus["Hover"]), stop_time=STOP, output_interval=0.01,
-                          start_values={"internalStepSize": 2.5e-5},
+                          start_values={"internalStepSize": 2.5e-5, "fixedStepSolver": True},
                           output=["plant.z", "plant.phi", "plant.theta", "plant.psi"])
     return result
 

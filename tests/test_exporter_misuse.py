@@ -110,6 +110,8 @@ def test_two_instances_are_independent(test_fmus):
     b = cs_instance(test_fmus["FirstOrder"], "b", unzipped=a.directory)
     a.setReal([a.vr["k"]], [1.0])
     b.setReal([b.vr["k"]], [3.0])
+    for fmu in (a, b):  # the same substeps in both: y scales exactly with k
+        fmu.setBoolean([fmu.vr["fixedStepSolver"]], [True])
     for fmu in (a, b):
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()

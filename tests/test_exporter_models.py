@@ -47,7 +47,7 @@ def test_harmonic_oscillator_cs_is_rk4(test_fmus, step):
     w = 2 * math.pi * 0.25
     A = np.array([[0.0, 1.0], [-w * w, 0.0]])
     r = simulate_fmu(str(test_fmus["HarmonicOscillator"]), fmi_type="CoSimulation",
-                     output_interval=0.1, start_values={"internalStepSize": step})
+                     output_interval=0.1, start_values={"internalStepSize": step, "fixedStepSolver": True})
     P = np.linalg.matrix_power(rk4_matrix(A, step), round(0.1 / step))
     state = np.array([1.0, 0.0])
     expected = []
@@ -62,7 +62,7 @@ def test_rk4_error_falls_as_h4(test_fmus):
     errors = []
     for step in (0.04, 0.02, 0.01):
         r = simulate_fmu(str(test_fmus["HarmonicOscillator"]), fmi_type="CoSimulation",
-                         output_interval=0.2, start_values={"internalStepSize": step})
+                         output_interval=0.2, start_values={"internalStepSize": step, "fixedStepSolver": True})
         errors.append(np.max(np.abs(r["x"] - np.cos(w * r["time"]))))
     ratios = [errors[0] / errors[1], errors[1] / errors[2]]
     assert all(13 < q < 19 for q in ratios), ratios  # 2^4 = 16
@@ -70,7 +70,9 @@ def test_rk4_error_falls_as_h4(test_fmus):
 
 def test_first_order_both_modes(test_fmus):
     k, T, u = 1.5, 0.4, 2.0  # u's start is modified to 2 in the extends clause
-    for kind, tol in (("ModelExchange", 1e-6), ("CoSimulation", 1e-9)):
+    # CS: the adaptive Rosenbrock 2(3) at the experiment's tolerance (1e-10 per step) accumulates
+    # over its steps to ~1e-8 of the range; the fixed-step RK4 is checked above
+    for kind, tol in (("ModelExchange", 1e-6), ("CoSimulation", 1e-7)):
         r = simulate_fmu(str(test_fmus["FirstOrder"]), fmi_type=kind, output_interval=0.01)
         assert_allclose(r["y"], k * u * (1 - np.exp(-r["time"] / T)), rtol=0, atol=tol * k * u)
 
@@ -115,7 +117,7 @@ def test_array_model(test_fmus):
     h = 1e-3
     P = np.linalg.matrix_power(rk4_matrix(Aa, h), 10)
     r = simulate_fmu(str(test_fmus["ArrayModel"]), fmi_type="CoSimulation", output_interval=0.01,
-                     output=["x[1]", "x[2]", "x[3]"])
+                     output=["x[1]", "x[2]", "x[3]"], start_values={"fixedStepSolver": True})
     state, expected = np.append(x0, 1.0), []
     for _ in r["time"]:
         expected.append(state[:3])

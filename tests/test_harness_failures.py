@@ -119,14 +119,14 @@ def test_nan_mid_run_keeps_results_and_names_the_failure(test_fmus, tmp_path):
 
 
 def test_failed_step_without_rollback(test_fmus, tmp_path):
-    ssd = _single(test_fmus, tmp_path, "StiffDecay", {"internalStepSize": 1.0})
+    ssd = _single(test_fmus, tmp_path, "StiffDecay", {"internalStepSize": 1.0, "fixedStepSolver": True})
     result = run_scenario(load_scenario(write_scenario(tmp_path / "r.toml", str(ssd), stop_time=1.0,
                                                        step=0.1)))
     assert not result.ok and result.error_time == 0.0 and result.error_instance == "m"
 
 
 def test_rollback_retries_with_smaller_steps(test_fmus, tmp_path):
-    ssd = _single(test_fmus, tmp_path, "StiffDecay", {"internalStepSize": 1.0})
+    ssd = _single(test_fmus, tmp_path, "StiffDecay", {"internalStepSize": 1.0, "fixedStepSolver": True})
     scenario = write_scenario(tmp_path / "r.toml", str(ssd), stop_time=1.0, step=0.1,
                               extra="rollback = true\n")
     result = run_scenario(load_scenario(scenario))

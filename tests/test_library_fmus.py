@@ -20,7 +20,7 @@ BLOCKS = ["Hexacopter", "CGPlanner", "SMC", "PID", "FLC", "Reference", "Disturba
 
 def _run(path, stop, outputs):
     return simulate_fmu(str(path), stop_time=stop, output_interval=0.01,
-                        start_values={"internalStepSize": 1e-4}, output=outputs)
+                        start_values={"internalStepSize": 1e-4, "fixedStepSolver": True}, output=outputs)
 
 
 @pytest.mark.parametrize("name", BLOCKS)

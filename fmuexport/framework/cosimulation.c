@@ -152,6 +152,10 @@ void hexlowResetInstance(ModelInstance *inst) {
     s->tolerance = 0.0;
     s->nSteps = 0;
     s->lastSuccessfulTime = 0.0;
+    s->hNext = 0.0;
+    s->inputsChanged = false;
+    s->terminateRequested = false;
+    s->nEvents = 0;
 }
 
 ModelInstance *hexlowCreateInstance(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -541,6 +545,7 @@ static bool discreteChanged(const ModelData *d) {
 /* Relations that C's short-circuit || && ?: did not reach keep an old value;
  * give every relation with an indicator its value here, so that what is frozen
  * for continuous time is the relation at the event, everywhere. */
+#if MODEL_HAS_EVENTS
 static void syncRelations(ModelInstance *inst) {
 #if N_EVENT_INDICATORS > 0
     ModelData *d = &inst->s.d;
@@ -555,6 +560,7 @@ static void syncRelations(ModelInstance *inst) {
     (void)inst;
 #endif
 }
+#endif
 
 static fmi2Status checkResults(ModelInstance *inst, const char *caller) {
     if (hexlowCheckFinite(inst, caller) != fmi2OK || hexlowRunModelCheck(inst, caller) != fmi2OK) {
@@ -639,6 +645,7 @@ void hexlowEndEvent(ModelInstance *inst) {
 double hexlowNextEventTime(const ModelInstance *inst) {
     const ModelData *d = &inst->s.d;
     double next = INFINITY;
+    (void)d;
 #if N_SAMPLES > 0
     size_t j;
 #endif
@@ -708,6 +715,7 @@ static bool fixedStep(const ModelInstance *inst) {
 #endif
 }
 
+#if N_STATES > 0
 static double relativeTolerance(const ModelInstance *inst) {
 #ifdef DEFAULT_TOLERANCE
     double fallback = DEFAULT_TOLERANCE;
@@ -716,6 +724,7 @@ static double relativeTolerance(const ModelInstance *inst) {
 #endif
     return inst->s.toleranceDefined && inst->s.tolerance > 0.0 ? inst->s.tolerance : fallback;
 }
+#endif
 
 #if N_EVENT_INDICATORS > 0
 /* Indicator k says its relation now differs from the frozen value. */
@@ -827,6 +836,7 @@ static void jacobian(ModelInstance *inst, double t, const double x[], const doub
     for (i = 0; i < N_STATES; i++) inst->rosT[i] = (col[i] - f0[i]) / dt;
 }
 
+#if N_EVENT_INDICATORS > 0
 /* The continuous extension of ode23s at theta in [0, 1] of the step (x, h, k1, k2). */
 static void denseOutput(const double x[], double h, const double k1[], const double k2[],
                         double theta, double out[]) {
@@ -835,13 +845,14 @@ static void denseOutput(const double x[], double h, const double k1[], const dou
     size_t i;
     for (i = 0; i < N_STATES; i++) out[i] = x[i] + h * (a * k1[i] + b * k2[i]);
 }
+#endif
 #endif /* N_STATES > 0 */
 
 /* Bisection for the first crossing in (t0, t1]: on entry d is at t1, where an
  * indicator has crossed; `at(theta)` puts d at t0 + theta*(t1 - t0) and
  * evaluates it.  Leaves d at the earliest point found past the crossing, and
  * returns its theta. */
-#if N_EVENT_INDICATORS > 0
+#if N_EVENT_INDICATORS > 0 && N_STATES > 0
 typedef struct {
     ModelInstance *inst;
     double t0, t1;
@@ -898,27 +909,31 @@ static fmi2Status handleEvent(ModelInstance *inst, bool restart) {
 /* Fixed-step RK4 from d->time to t1 in equal substeps no longer than the
  * internal step; stops early at the end of the first substep where an
  * indicator crossed (no location: the event is at the substep end). */
-static fmi2Status integrateFixed(ModelInstance *inst, double t1, bool *stateEvent) {
+static fmi2Status integrateFixed(ModelInstance *inst, double t1, double span, bool *stateEvent) {
     ModelData *d = &inst->s.d;
     const double t0 = d->time;
     const double step = d->r[VR_INTERNAL_STEP];
-    double n_ = ceil((t1 - t0) / step - 1e-9);
+    /* n substeps of equal length span/n (span = t1 - t0, passed as the communication step
+     * itself where it is the whole step, so that no rounding of t1 - t0 enters); the 1e-9
+     * keeps span = 2*step from becoming 3 substeps through rounding */
+    double n_ = ceil(span / step - 1e-9);
     unsigned long n, j;
     *stateEvent = false;
     if (n_ < 1.0) n_ = 1.0;
     if (n_ > 1e12) {
         logError(inst, "fmi2DoStep: the span %.16g needs %.16g substeps of %s = %.16g; refusing "
-                 "(increase %s)", t1 - t0, n_, modelRealInfo[VR_INTERNAL_STEP].name, step,
+                 "(increase %s)", span, n_, modelRealInfo[VR_INTERNAL_STEP].name, step,
                  modelRealInfo[VR_INTERNAL_STEP].name);
         return fmi2Error;
     }
     n = (unsigned long)n_;
     for (j = 0; j < n; j++) {
         /* times from the span start, never by accumulation */
-        const double ta = t0 + (double)j * (t1 - t0) / (double)n;
-        const double tb = (j + 1 == n) ? t1 : t0 + (double)(j + 1) * (t1 - t0) / (double)n;
+        const double dt_ = span / (double)n;
+        const double ta = t0 + (double)j * dt_;
+        const double tb = (j + 1 == n) ? t1 : t0 + (double)(j + 1) * dt_;
 #if N_STATES > 0
-        const double dt = tb - ta, tm = ta + 0.5 * dt;
+        const double dt = dt_, tm = ta + 0.5 * dt;
         double *x0 = inst->rkX0;
         double (*k)[HEXLOW_DIM(N_STATES)] = inst->rkK;
         size_t i;
@@ -939,13 +954,13 @@ static fmi2Status integrateFixed(ModelInstance *inst, double t1, bool *stateEven
                      inst->rosXNew[i], tb, dt);
             return fmi2Error;
         }
-        rhs(d, tb, inst->rosXNew, k[0]);
+        putStates(d, inst->rosXNew);
 #else
         (void)ta;
-        d->time = tb;
-        modelEvaluate(d);
 #endif
+        d->time = tb;
 #if N_EVENT_INDICATORS > 0
+        modelEvaluate(d);   /* the indicators at the substep end */
         modelEventIndicators(d, inst->zNew);
         if (anyCrossed(d, inst->zNew)) {
             *stateEvent = true;
@@ -1102,12 +1117,13 @@ fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
         bool stateEvent = false;
         if (timeEvent && tNext > tEnd) tStop = tEnd;
         if (tStop - d->time > 0.0) {
+            const double span = (d->time == tc && tStop == tEnd) ? h : tStop - d->time;
             d->eventMode = 0;
 #if N_STATES > 0
-            if (fixed) status = integrateFixed(inst, tStop, &stateEvent);
+            if (fixed) status = integrateFixed(inst, tStop, span, &stateEvent);
             else status = integrateAdaptive(inst, tStop, &stateEvent);
 #else
-            status = integrateFixed(inst, tStop, &stateEvent);
+            status = integrateFixed(inst, tStop, span, &stateEvent);
 #endif
             if (status != fmi2OK) goto failed;
         }

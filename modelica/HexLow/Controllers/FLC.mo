@@ -39,6 +39,9 @@ equation
   // conditional integration (anti-windup): an integral runs only while its error is inside the
   // fuzzy universe, where the PD is not saturated, and stops outwards at its clamp; with the clamp
   // alone, a 4.5 m jump of z_d wound xiZ up to its limit and the vehicle overshot by 4 m
+  // noEvent on purpose: the clamp switches only der(xi), xi itself stays continuous, and an
+  // event at every sign change of the error would stop the integrator at each oscillation about
+  // the reference; the error-controlled integrators step over the kink (no event indicator)
   der(xiZ) = noEvent(if abs(z_e) >= ezN or (xiZ >= xiZmax and z_e > 0) or (xiZ <= -xiZmax and z_e < 0) then 0 else z_e);
   der(xiPhi) = noEvent(if abs(phi_e) >= eAttN or (xiPhi >= xiAttMax and phi_e > 0) or (xiPhi <= -xiAttMax and phi_e < 0) then 0 else phi_e);
   der(xiTheta) = noEvent(if abs(theta_e) >= eAttN or (xiTheta >= xiAttMax and theta_e > 0) or (xiTheta <= -xiAttMax and theta_e < 0) then 0 else theta_e);

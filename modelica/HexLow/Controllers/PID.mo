@@ -40,6 +40,9 @@ equation
   assert(U1max > 0 and Umax > 0 and U4max > 0, "HexLow.Controllers.PID: output limits must be positive");
   assert(aImax >= 0 and UImax >= 0, "HexLow.Controllers.PID: integrator limits must not be negative");
   // clamped integrators: stop integrating outwards at the limit
+  // noEvent on purpose: the clamp switches only der(xi), xi itself stays continuous, and an
+  // event at every sign change of the error would stop the integrator at each oscillation about
+  // the reference; the error-controlled integrators step over the kink (no event indicator)
   der(xiZ) = noEvent(if (xiZ >= xiZmax and z_e > 0) or (xiZ <= -xiZmax and z_e < 0) then 0 else z_e);
   der(xiPhi) = noEvent(if (xiPhi >= xiPhiMax and phi_e > 0) or (xiPhi <= -xiPhiMax and phi_e < 0) then 0 else phi_e);
   der(xiTheta) = noEvent(if (xiTheta >= xiThetaMax and theta_e > 0) or (xiTheta <= -xiThetaMax and theta_e < 0) then 0 else theta_e);

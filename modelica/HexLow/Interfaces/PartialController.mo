@@ -50,9 +50,9 @@ equation
   // the cut fades in over the last zLand of height and out between vLand and 2 vLand of sink
   // rate: continuous in z and vz, because a cut switched on them made the thrust toggle at
   // touchdown (cut, fall faster than vLand, thrust back), which stalls a variable-step solver
-  landCut = noEvent(if z_d <= zLand then 1 else 0)*HexLow.Functions.clamp(1 - z/max(zLand, 1e-6), 0, 1)
+  landCut = (if z_d <= zLand then 1 else 0)*HexLow.Functions.clamp(1 - z/max(zLand, 1e-6), 0, 1)
     *HexLow.Functions.clamp(2 - abs(vz)/max(vLand, 1e-6), 0, 1);
-  landed = noEvent(if landCut > 0.5 then true else false);
+  landed = landCut > 0.5;
   U1 = (1 - landCut)*max(U1c, 0);
   annotation(Documentation(info="<html>
 <p>The common interface of <code>SMC</code>, <code>PID</code> and <code>FLC</code>: any of them can

@@ -34,7 +34,6 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
     annotation(Dialog(group="ALCGP"));
   parameter Real zRearm(unit="m", min=0) = 0.5
     "ALCGP is re-armed after a release once Delta_h has decayed and z > z_cg + zRearm" annotation(Dialog(group="ALCGP"));
-  parameter Real tauLatch(unit="s", min=1e-4) = 0.02 "Time constant of the release latch" annotation(Dialog(group="ALCGP"));
   parameter Real tauRise(unit="s", min=1e-3) = 0.05 "Time constant with which Delta_h is set while firing"
     annotation(Dialog(group="ALCGP"));
   parameter Real tauRelease(unit="s", min=1e-3) = 2 "Time constant with which Delta_h decays after release"
@@ -81,9 +80,11 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
   output Real psi_d_dot(unit="rad/s") "Desired yaw rate: filtered derivative of the yaw demand, zero while ATCGP holds";
   output Real dh(unit="m", start=0, fixed=true) "Altitude compensation Delta_h of ALCGP (latched state)";
   output Boolean alcgpFiring "= true, if ALCGP is setting Delta_h";
-  output Boolean alcgpReleased "= true, if the target has been reached, so that Delta_h decays and ALCGP cannot fire";
-  Real released(unit="1", start=0, fixed=true)
-    "Release latch in [0, 1]: set when the target is reached, reset once Delta_h has decayed and the vehicle is above z_cg + zRearm";
+  output Boolean alcgpReleased(start=false, fixed=true)
+    "= true, if the target has been reached, so that Delta_h decays and ALCGP cannot fire (latched)";
+  Boolean targetReached
+    "= true, if the vehicle is at the target (rHor < rReach, slow) while Delta_h is set: releases ALCGP";
+  Boolean rearm "= true, if Delta_h has decayed and the vehicle is above z_cg + zRearm: re-arms ALCGP";
 
   Real phiAcmLag(unit="rad", start=0, fixed=true) "First-order lag of phi_acm (for its filtered derivative)";
   Real thetaAcmLag(unit="rad", start=0, fixed=true) "First-order lag of theta_acm (for its filtered derivative)";
@@ -119,7 +120,7 @@ equation
   psi_acm = psi_ref;
 
   // ATCGP (eq 11) with c_z = 1 iff z <= z_cg (sign(0) would give 1/2)
-  c_z = noEvent(if z <= par.z_cg then 1 else 0);
+  c_z = if z <= par.z_cg then 1 else 0;
   phi_d = if useATCGP then phi_acm*(1 - c_z) else phi_acm;
   theta_d = if useATCGP then theta_acm*(1 - c_z) else theta_acm;
   psi_d = if useATCGP and atcgpZeroesYaw then psi_acm*(1 - c_z) else psi_acm;
@@ -140,14 +141,17 @@ equation
   rHor = sqrt((x_ref - x)^2 + (y_ref - y)^2);
   vRef = sqrt(vx_ref^2 + vy_ref^2);
   vHor = sqrt(vx^2 + vy^2);
-  alcgpTrigger = noEvent(if z <= par.z_cg and vz < -vDescend and eNorm > eLim then true else false);
-  der(released) = noEvent(if rHor < rReach and vRef < vReach and vHor < vReach and dh > dhLatch then (1 - released)/tauLatch
-    elseif z > par.z_cg + zRearm and dh <= dhLatch then -released/tauLatch else 0);
-  alcgpReleased = noEvent(if released > 0.5 then true else false);
-  alcgpFiring = noEvent(if useALCGP and dh < dhTarget and not alcgpReleased
-    and (alcgpTrigger or dh > dhLatch) then true else false);
-  der(dh) = noEvent(if alcgpFiring then (dhTarget - dh)/tauRise
-    elseif alcgpReleased then -dh/tauRelease else 0);
+  alcgpTrigger = z <= par.z_cg and vz < -vDescend and eNorm > eLim;
+  // the release latch: set at the target, reset (re-armed) once Delta_h has decayed above z_cg
+  targetReached = rHor < rReach and vRef < vReach and vHor < vReach and dh > dhLatch;
+  rearm = z > par.z_cg + zRearm and dh <= dhLatch;
+  when targetReached then
+    alcgpReleased = true;
+  elsewhen rearm then
+    alcgpReleased = false;
+  end when;
+  alcgpFiring = useALCGP and dh < dhTarget and not alcgpReleased and (alcgpTrigger or dh > dhLatch);
+  der(dh) = if alcgpFiring then (dhTarget - dh)/tauRise elseif alcgpReleased then -dh/tauRelease else 0;
   z_d = z_ref + dh;
   vz_d = vz_ref;
   az_d = az_ref;
@@ -172,7 +176,7 @@ With <code>useATCGP = false</code> the ACM demand passes unchanged; c_z is outpu
 <h4>ALCGP (eq 12, 13)</h4>
 <p>A static offset z_d + c_z*Delta_h would drop back as soon as z &gt; z_cg and chatter about
 z_cg; as printed, repeated application would integrate. Here Delta_h is a continuous state
-that acts as a latch without events:</p>
+that acts as a latch:</p>
 <ul>
 <li><b>fire</b> when the vehicle is below z_cg, descending (vz &lt; -vDescend, so never during
 climb-out) and the roll/pitch demand of the ACM is not met, ||e|| &gt; eLim (the trigger), and
@@ -182,9 +186,9 @@ k_z = dhMax/eLim makes every firing give the full dhMax (+3 m, as in Case 2);</l
 <li><b>hold</b> otherwise: d(Delta_h)/dt = 0, so Delta_h keeps its value after z has risen above z_cg;</li>
 <li><b>release</b> once the target is reached: the reference has arrived (horizontal speed
 below vReach), the vehicle is within rReach of it and has stopped (horizontal speed below
-vReach; below z_cg ATCGP would not let it brake). A second
-state, the latch <code>released</code>, remembers this (set with tauLatch while the target is
-reached and Delta_h &gt; dhLatch; reset only once Delta_h has decayed and the vehicle is above
+vReach; below z_cg ATCGP would not let it brake). The discrete latch
+<code>alcgpReleased</code> (a when clause) remembers this (set when the target is reached
+while Delta_h &gt; dhLatch; reset only once Delta_h has decayed and the vehicle is above
 z_cg + zRearm), so that a horizontal drift during the vertical descent that follows cannot
 fire ALCGP again:
 d(Delta_h)/dt = -Delta_h/tauRelease.</li>

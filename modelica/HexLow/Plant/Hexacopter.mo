@@ -118,7 +118,7 @@ equation
   // ground contact: a Hunt-Crossley gear spring, N = m*w^2*d*(1 - a*vz) >= 0 with the
   // compression d = max(zTouch - z, 0); continuous in z and vz (zero at touch), so that a
   // variable-step solver can rest on it (a force switched at z = 0 made CVode stall there)
-  onGround = noEvent(if z < zTouch then true else false);
+  onGround = z < zTouch;
   normalForce = par.m*omegaContact^2*max(zTouch - z, 0)*max(1 - aContact*vz, 0);
   az = az_free + normalForce/par.m;
   weightOnGear = min(normalForce/(par.m*par.g), 1);
@@ -153,7 +153,7 @@ equation
   tipHeight = min(min(min(hubHeight[1], hubHeight[2]), min(hubHeight[3], hubHeight[4])),
                   min(hubHeight[5], hubHeight[6])) - discDrop;
   tilt = acos(min(max(R[3,3], -1), 1));
-  overturned = noEvent(if tipHeight <= 0 or tilt > tiltOverturn then true else false);
+  overturned = tipHeight <= 0 or tilt > tiltOverturn;
   annotation(Documentation(info="<html>
 <p>States: position x, y, z (z altitude, positive up), velocity vx, vy, vz in the inertial frame,
 ZYX Euler angles phi, theta, psi and body rates p, q, r. The commands U pass through

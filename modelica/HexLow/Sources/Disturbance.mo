@@ -50,7 +50,7 @@ block Disturbance "Disturbances on the z, phi, theta, psi channels (sums of sinu
   Real pulse(unit="1") "Smooth misoperation pulse shape in [0, 1]";
   Real windMagnitude(unit="m/s") "Wind speed including the gust";
 equation
-  active = if enable then noEvent(if time >= tStart then gain else 0) else 0;
+  active = if enable and time >= tStart then gain else 0;  // a time event at tStart
   d_z = active*(A_z1*sin(w_z1*time + ph_z1) + A_z2*sin(w_z2*time + ph_z2));
   d_phi = active*(A_phi1*sin(w_phi1*time + ph_phi1) + A_phi2*sin(w_phi2*time + ph_phi2));
   d_theta = active*(A_theta1*sin(w_theta1*time + ph_theta1) + A_theta2*sin(w_theta2*time + ph_theta2));
