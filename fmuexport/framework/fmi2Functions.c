@@ -474,7 +474,10 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo) {
         double next;
         if (hexlowEventPass(inst, "fmi2NewDiscreteStates", &changed, &moved) != fmi2OK)
             return fmi2Error;
-        inst->statesChangedInEvent = inst->statesChangedInEvent || moved;
+        /* Also where only discrete variables changed: the right-hand side then jumps, and an
+         * importer that keeps its integrator's history across the event (fmusim with CVODE
+         * does, unless told the states changed) steps on with a stale one. */
+        inst->statesChangedInEvent = inst->statesChangedInEvent || moved || changed;
         next = hexlowNextEventTime(inst);
         eventInfo->newDiscreteStatesNeeded = changed ? fmi2True : fmi2False;
         eventInfo->terminateSimulation = inst->s.terminateRequested ? fmi2True : fmi2False;
