@@ -1,0 +1,2 @@
+within UserModels.Blocks;
+type Mode = enumeration(Slow "slow decay", Fast "fast decay") "Decay mode";

@@ -1,0 +1,2 @@
+within UserModels.Blocks;
+connector RealInput = input Real "Real input signal";

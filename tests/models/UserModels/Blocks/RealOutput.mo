@@ -1,0 +1,2 @@
+within UserModels.Blocks;
+connector RealOutput = output Real "Real output signal";

@@ -1,0 +1,5 @@
+within UserModels.Blocks;
+partial block SISO "Single input, single output"
+  RealInput u "Input";
+  RealOutput y "Output";
+end SISO;

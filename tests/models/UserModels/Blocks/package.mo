@@ -1,0 +1,3 @@
+within UserModels;
+package Blocks "Small block library the user models are wired from"
+end Blocks;

@@ -1,0 +1,3 @@
+within UserModels;
+package Math "Modelica.Math-style functions, declared locally"
+end Math;
