@@ -140,9 +140,25 @@ def probe_modelica(model: str, library: Path) -> dict:
     except Exception as error:  # noqa: BLE001
         out["causalize"] = f"{type(error).__name__}: {error}"
         out["causalize_s"] = round(time.perf_counter() - t0, 3)
-        return out
-    out["causalize"] = "ok"
-    out["causalize_s"] = round(time.perf_counter() - t0, 3)
+        assigned = _when_assigned(flat)
+        if not assigned:
+            return out
+        # what a pre-pass of ours would do: the variables a when-clause assigns are
+        # discrete, known between events; hide them from the continuous causalization
+        import dataclasses
+
+        flat = dataclasses.replace(flat, variables=tuple(
+            dataclasses.replace(v, variability="parameter") if v.name in assigned else v
+            for v in flat.variables))
+        try:
+            system = causalize(flat)
+        except Exception as error2:  # noqa: BLE001
+            out["prepass"] = f"{type(error2).__name__}: {error2}"
+            return out
+        out["prepass"] = f"ok: {sorted(assigned)} taken out of the continuous part"
+    else:
+        out["causalize"] = "ok"
+        out["causalize_s"] = round(time.perf_counter() - t0, 3)
     implicit = [b for b in system.blocks if b.assignment is None or b.torn or len(b.unknowns) != 1]
     out["system"] = {
         "states": len(system.states), "blocks": len(system.blocks), "index": system.index,
@@ -169,6 +185,28 @@ def probe_modelica(model: str, library: Path) -> dict:
         out["sim"] = f"{type(error).__name__}: {str(error)[:300]}"
     out["sim_s"] = round(time.perf_counter() - t0, 3)
     return out
+
+
+def _when_assigned(flat) -> set[str]:
+    """The variables assigned (``v = ...`` in a when body) by the flat model's when-clauses."""
+    import dataclasses
+
+    from modelica.ir import nodes as ir
+
+    found: set[str] = set()
+
+    def walk(node) -> None:
+        if isinstance(node, ir.Assign) and isinstance(node.target, ir.Ref):
+            found.add(".".join(node.target.parts))
+        if dataclasses.is_dataclass(node) and not isinstance(node, type):
+            for f in dataclasses.fields(node):
+                walk(getattr(node, f.name))
+        elif isinstance(node, (tuple, list)):
+            for item in node:
+                walk(item)
+
+    walk(flat.whens)
+    return found
 
 
 def probe_fmu(fmu: str, index: int, fmi_type: str) -> dict:
@@ -243,6 +281,13 @@ try:
             values[name] = {repr(float(t)): float(np.interp(t, np.asarray(r.time), series)) for t in ts}
     out["sim_values"] = values
     out["stage"] = "sim"
+    if start_values:
+        # the parameters report kind "tunable", but simulate(params=...) may not apply a
+        # structural one; with_params(recompile=True) rebuilds the model with the value
+        r = m.with_params(recompile=True, **start_values).simulate(t=(0.0, stop), dt=0.01)
+        out["recompiled_values"] = {name: {repr(float(t)): float(np.interp(t, np.asarray(r.time), np.asarray(r[name], dtype=float)))
+                                           for t in ts} for name, ts in requests.items() if name in r.names}
+        out["kinds"] = {name: m.parameters[name].kind for name in start_values if name in m.parameters}
 except Exception as error:
     out["stage"] = "sim-error"
     out["error"] = (type(error).__name__ + ": " + " | ".join(str(error).splitlines()))[:400]
@@ -338,6 +383,8 @@ def measure(models: list[str], rumoca: str | None, do_export: bool, timeout: flo
                 entry["rumoca_probe"] = rr
                 if rr.get("stage") == "sim":
                     entry["rumoca"], entry["rumoca_problems"] = _verdict(case, rr.get("sim_values"))
+                    if "recompiled_values" in rr:
+                        entry["rumoca_recompiled"], _ = _verdict(case, rr["recompiled_values"])
                 else:
                     entry["rumoca"] = f"fails at {rr.get('stage')}"
             row["cases"].append(entry)
@@ -354,7 +401,10 @@ def _modelica_cell(m: dict) -> str:
     if m.get("flatten") != "ok":
         return "flatten: " + _short(m.get("flatten", m.get("parse", "?")), 50)
     if m.get("causalize") != "ok":
-        return "causalize: " + _short(m["causalize"], 50)
+        cell = "causalize: " + _short(m["causalize"], 50)
+        if "prepass" in m:
+            cell += "; with when-assigned variables taken out: " + _short(m["prepass"], 40)
+        return cell
     s = m["system"]
     bits = []
     if s["whens"]:
@@ -391,6 +441,9 @@ def summary(rows: list[dict]) -> dict:
         "cases": len(cases),
         "modelica_flatten": sum(r["modelica"].get("flatten") == "ok" for r in rows),
         "modelica_causalize": sum(r["modelica"].get("causalize") == "ok" for r in rows),
+        "modelica_causalize_with_prepass": sum(r["modelica"].get("causalize") == "ok"
+                                               or str(r["modelica"].get("prepass", "")).startswith("ok")
+                                               for r in rows),
         "modelica_sim_pass": sum(c["modelica_sim"] == "pass" for c in cases),
         "exported_models": sum(r["exporter"].get("status") == "exported" for r in rows),
         "tracebacks": sum(r["exporter"].get("status") == "traceback" for r in rows),
