@@ -337,8 +337,17 @@ def export(model: str, library: Path, out: Path, timeout: float) -> dict:
 
 
 def measure(models: list[str], rumoca: str | None, do_export: bool, timeout: float) -> list[dict]:
-    rows = []
+    import shutil
+
     work = Path(tempfile.mkdtemp(prefix="measure-frontends-"))
+    try:
+        return _measure(models, rumoca, do_export, timeout, work)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def _measure(models: list[str], rumoca: str | None, do_export: bool, timeout: float, work: Path) -> list[dict]:
+    rows = []
     for model in models:
         print(f"... {model}", file=sys.stderr, flush=True)
         row: dict = {"model": model, "feature": _cases_of(model)[0].feature}
