@@ -92,7 +92,9 @@ void hexlowResetInstance(ModelInstance *inst);
  * under logAll. */
 void hexlowLog(const ModelInstance *inst, fmi2Status status, LogCategory category,
                const char *fmt, ...)
-#if defined(__GNUC__)
+#if defined(__MINGW32__)   /* gnu_printf with __USE_MINGW_ANSI_STDIO (%zu), else ms_printf */
+    __attribute__((format(__MINGW_PRINTF_FORMAT, 4, 5)))
+#elif defined(__GNUC__)
     __attribute__((format(printf, 4, 5)))
 #endif
     ;
