@@ -2,7 +2,8 @@
 
     python -m fmuexport build [--exports exports.toml] [--out fmus] [--exporter hexlow|omc]
                               [--only NAME ... | --systems-only] [--force] [--jobs N]
-    python -m fmuexport export PATH... --class CLASS [--out DIR] [--name ID]
+                              [--platforms linux64 win64 aarch64-linux]
+    python -m fmuexport export PATH... --class CLASS [--out DIR] [--name ID] [--platforms ...]
     python -m fmuexport check FMU...
 
 Exit codes: 0 success, 1 an FMU failed to build, 2 bad input (files, keys, classes).
@@ -15,6 +16,7 @@ import sys
 from pathlib import Path
 
 from fmuexport.build import ExportsError, build_all
+from fmuexport.compiler import CompileError
 from fmuexport.frontend import ExportError
 
 
@@ -30,11 +32,15 @@ def main(argv: list[str] | None = None) -> int:
                    help="build only the systems and the FMUs they are made of, not the monolithic examples")
     b.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
     b.add_argument("--jobs", type=int, help="FMUs built at once (default: one per core)")
+    platforms_help = ("binaries to compile (default: $HEXLOW_PLATFORMS, else linux64 and every cross "
+                      "platform whose compiler is installed)")
+    b.add_argument("--platforms", nargs="+", help=platforms_help)
     e = sub.add_parser("export", help="export one class")
     e.add_argument("paths", nargs="+", type=Path, help=".mo files or library directories")
     e.add_argument("--class", dest="class_name", required=True)
     e.add_argument("--out", type=Path, default=Path("."))
     e.add_argument("--name", help="modelIdentifier (default: the class's last name)")
+    e.add_argument("--platforms", nargs="+", help=platforms_help)
     c = sub.add_parser("check", help="validate FMUs and run them in ME and CS")
     c.add_argument("fmus", nargs="+", type=Path)
     args = parser.parse_args(argv)
@@ -51,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
                     return 2
             else:
                 results = build_all(args.exports, args.out, args.only, args.force, jobs=args.jobs,
-                                    systems_only=args.systems_only)
+                                    systems_only=args.systems_only, platforms=args.platforms)
             return 1 if any(r.action == "failed" for r in results) else 0
         if args.command == "check":
             from fmuexport.check import check_fmu
@@ -67,12 +73,13 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"        {problem}")
                 failed += not result.ok
             return 1 if failed else 0
+        from fmuexport.compiler import resolve_platforms
         from fmuexport.export import export_fmu
 
-        path = export_fmu(args.paths, args.class_name, args.out, args.name)
+        path = export_fmu(args.paths, args.class_name, args.out, args.name, resolve_platforms(args.platforms))
         print(path)
         return 0
-    except (ExportsError, ExportError) as error:
+    except (ExportsError, ExportError, CompileError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
 

@@ -17,7 +17,8 @@ Incremental in two steps.  When neither the library files, the exporter nor the
 declaration of an FMU changed since its last build, nothing is read.  Otherwise
 the class is flattened and its code generated; only if the generated files
 differ from the last build's is it compiled again.  The fingerprints are kept
-in ``<out>/.build/``.
+in ``<out>/.build/``; both include the platforms built (:mod:`fmuexport.compiler`), so that
+installing or removing a cross-compiler rebuilds every FMU.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from fmuexport.compiler import WIN64, Platform, resolve_platforms
 from fmuexport.export import Generated, generate, write_fmu
 from fmuexport.frontend import ExportError, read_model
 
@@ -126,8 +128,9 @@ def _hash_files(files: list[Path], root: Path) -> str:
     return digest.hexdigest()
 
 
-def _input_key(library_paths: list[Path], declaration: Declaration) -> str:
+def _input_key(library_paths: list[Path], declaration: Declaration, platforms: tuple[Platform, ...]) -> str:
     digest = hashlib.sha256(f"{declaration.class_name}\0{declaration.name}\0".encode())
+    digest.update("\n".join(p.key for p in platforms).encode() + b"\0")
     for root in library_paths:
         files = [p for p in (root.rglob("*") if root.is_dir() else [root])
                  if p.is_file() and p.suffix in (".mo", ".order")]
@@ -138,23 +141,26 @@ def _input_key(library_paths: list[Path], declaration: Declaration) -> str:
 
 
 def build_one(library_paths: list[Path], declaration: Declaration, out: Path,
-              force: bool = False) -> BuildResult:
+              force: bool = False, platforms: tuple[Platform, ...] | None = None) -> BuildResult:
+    platforms = resolve_platforms() if platforms is None else platforms
     fmu = out / f"{declaration.name}.fmu"
     state_file = out / ".build" / f"{declaration.name}.json"
     state = json.loads(state_file.read_text()) if state_file.exists() else {}
-    key = _input_key(library_paths, declaration)
+    key = _input_key(library_paths, declaration, platforms)
     if not force and fmu.exists() and state.get("input") == key:
         return BuildResult(declaration.name, fmu, "unchanged")
     began = time.perf_counter()
     model = read_model(library_paths, declaration.class_name)
     generated: Generated = generate(model, declaration.name)
-    if not force and fmu.exists() and state.get("output") == generated.fingerprint:
+    output = generated.fingerprint(platforms)
+    if not force and fmu.exists() and state.get("output") == output:
         action = "unchanged"
     else:
-        write_fmu(generated, fmu)
+        write_fmu(generated, fmu, platforms)
         action = "built"
     state_file.parent.mkdir(parents=True, exist_ok=True)
-    state_file.write_text(json.dumps({"input": key, "output": generated.fingerprint,
+    state_file.write_text(json.dumps({"input": key, "output": output,
+                                      "platforms": [p.name for p in platforms],
                                       "class": declaration.class_name, "guid": generated.guid,
                                       "seconds": time.perf_counter() - began}))
     return BuildResult(declaration.name, fmu, action)
@@ -179,10 +185,10 @@ def build_system(library_paths: list[Path], system: SystemDeclaration, fmus: dic
 
 
 def _build_reporting(library_paths: list[Path], declaration: Declaration, out: Path,
-                     force: bool) -> BuildResult:
+                     force: bool, platforms: tuple[Platform, ...]) -> BuildResult:
     """build_one, with every failure turned into a result (it runs in a worker process)."""
     try:
-        return build_one(library_paths, declaration, out, force)
+        return build_one(library_paths, declaration, out, force, platforms)
     except ExportError as error:
         return BuildResult(declaration.name, out / f"{declaration.name}.fmu", "failed", str(error))
     except Exception as error:  # noqa: BLE001 - a compiler failure is reported per FMU
@@ -207,12 +213,19 @@ def _last_seconds(out: Path, declaration: Declaration) -> float:
 
 
 def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bool = False,
-              log=print, jobs: int | None = None, systems_only: bool = False) -> list[BuildResult]:
+              log=print, jobs: int | None = None, systems_only: bool = False,
+              platforms: list[str] | None = None) -> list[BuildResult]:
     """Build the declared FMUs (``jobs`` at a time, default: one per core), then the systems.
 
     ``only``: these FMUs, and no systems; ``systems_only``: the FMUs the systems are made of
-    (:func:`system_blocks`, not the monolithic examples), and the systems."""
+    (:func:`system_blocks`, not the monolithic examples), and the systems; ``platforms``: the
+    binaries' platform names (default: :func:`~fmuexport.compiler.resolve_platforms`, every one
+    whose compiler is installed; a named one that is missing raises CompileError)."""
     library_paths, declarations, systems = read_exports_all(exports)
+    chosen = resolve_platforms(platforms)
+    if WIN64 not in chosen and not WIN64.available():
+        log(f"     note  {WIN64.command()} not found: linux64 binaries only "
+            f"(apt-get install {WIN64.package}, or make cross-tools as root)")
     if only:
         missing = set(only) - {d.name for d in declarations}
         if missing:
@@ -226,7 +239,7 @@ def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bo
     queue = sorted(declarations, key=lambda d: -_last_seconds(out, d))
     # spawn, not fork: the caller may have threads (pytest, libcosim)
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = {pool.submit(_build_reporting, library_paths, d, out, force): d for d in queue}
+        futures = {pool.submit(_build_reporting, library_paths, d, out, force, chosen): d for d in queue}
         for future in as_completed(futures):
             declaration = futures[future]
             result = future.result()

@@ -2,9 +2,11 @@
 
 The FMU holds ``modelDescription.xml``, ``sources/`` (the framework, the
 generated ``config.h`` and ``model.c``, a ``CMakeLists.txt`` that rebuilds the
-binary without the exporter), ``binaries/linux64/<id>.so`` and
-``documentation/``.  Its GUID is a hash of everything generated, so it changes
-exactly when the model does.
+binary without the exporter), ``binaries/linux64/<id>.so`` (and
+``binaries/win64/<id>.dll``, ``binaries/aarch64-linux/<id>.so`` where their cross-compilers are
+installed, see :mod:`fmuexport.compiler`) and ``documentation/``.  Its GUID is a hash of
+everything generated, so it changes exactly when the model does (not with the platforms: every
+binary is compiled from the same sources).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from pathlib import Path
 
 from fmuexport import __version__
 from fmuexport.codegen import generate_config, generate_model
-from fmuexport.compiler import CFLAGS, compile_binary
+from fmuexport.compiler import CFLAGS, LINUX64, Platform, compile_binary, resolve_platforms
 from fmuexport.description import SOURCE_FILES, model_description
 from fmuexport.frontend import Model, read_model
 
@@ -38,9 +40,9 @@ class Generated:
     guid: str
     files: dict[str, bytes]  # path inside the FMU -> content (sources and XML)
 
-    @property
-    def fingerprint(self) -> str:
-        digest = hashlib.sha256(" ".join(CFLAGS).encode())
+    def fingerprint(self, platforms: tuple[Platform, ...] = (LINUX64,)) -> str:
+        """Of the files and of how they are compiled: the same exactly when the FMU would be."""
+        digest = hashlib.sha256("\n".join(p.key for p in platforms).encode())
         for name in sorted(self.files):
             digest.update(name.encode() + b"\0" + self.files[name] + b"\0")
         return digest.hexdigest()
@@ -88,10 +90,16 @@ endif()
 if(UNIX)
   target_link_libraries({identifier} PRIVATE m)
 endif()
+if(MINGW)   # mingw's C99 printf (%zu), and no libgcc DLL to ship
+  target_compile_definitions({identifier} PRIVATE __USE_MINGW_ANSI_STDIO=1)
+  target_link_options({identifier} PRIVATE -static-libgcc)
+endif()
 if(WIN32)
   set(FMI_PLATFORM win64)
 elseif(APPLE)
   set(FMI_PLATFORM darwin64)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64")
+  set(FMI_PLATFORM aarch64-linux)   # outside FMI 2.0's platform names (FMI 3.0's name)
 else()
   set(FMI_PLATFORM linux64)
 endif()
@@ -118,16 +126,19 @@ def generate(model: Model, identifier: str) -> Generated:
     return Generated(identifier, guid, files)
 
 
-def write_fmu(generated: Generated, path: Path) -> Path:
-    """Compile and zip ``generated`` into ``path``, atomically (no half-written FMU)."""
+def write_fmu(generated: Generated, path: Path, platforms: tuple[Platform, ...] | None = None) -> Path:
+    """Compile ``generated`` for each platform (default :func:`~fmuexport.compiler.resolve_platforms`)
+    and zip it into ``path``, atomically (no half-written FMU)."""
+    platforms = resolve_platforms() if platforms is None else platforms
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="fmuexport-") as work:
         root = Path(work)
         for name, content in generated.files.items():
             (root / name).parent.mkdir(parents=True, exist_ok=True)
             (root / name).write_bytes(content)
-        binary = root / "binaries" / "linux64" / f"{generated.identifier}.so"
-        compile_binary(root / "sources", SOURCE_FILES, binary)
+        for platform in platforms:
+            binary = root / "binaries" / platform.name / f"{generated.identifier}{platform.suffix}"
+            compile_binary(root / "sources", SOURCE_FILES, binary, platform)
         fd, temporary = tempfile.mkstemp(dir=path.parent, suffix=".fmu.part")
         os.close(fd)
         try:
@@ -145,9 +156,9 @@ def write_fmu(generated: Generated, path: Path) -> Path:
 
 
 def export_fmu(paths: list[Path | str], class_name: str, output_dir: Path | str,
-               identifier: str | None = None) -> Path:
+               identifier: str | None = None, platforms: tuple[Platform, ...] | None = None) -> Path:
     """Export ``class_name`` found in ``paths`` to ``output_dir/<identifier>.fmu``."""
     model = read_model([Path(p) for p in paths], class_name)
     identifier = identifier or class_name.rsplit(".", 1)[-1]
     generated = generate(model, identifier)
-    return write_fmu(generated, Path(output_dir) / f"{identifier}.fmu")
+    return write_fmu(generated, Path(output_dir) / f"{identifier}.fmu", platforms)
