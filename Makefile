@@ -13,7 +13,7 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup browser fmus blocks ssp references check test test-slow report bench clean
+.PHONY: all setup browser cross-tools fmus blocks ssp references check test test-slow report bench clean
 
 all: check ssp report
 
@@ -56,7 +56,22 @@ browser:
 	    && apt-get update -qq && apt-get install -y -qq chromium; } \
 	    || echo "note: chromium is not installed (apt-get install chromium, as root): tests/test_report_render.py will skip"
 
-test: fmus ssp browser
+# Debian's cross-compilers and emulators, for binaries/win64/ (mingw-w64; tests/test_win64.py runs
+# them under wine64) and binaries/aarch64-linux/ (an extension; run under qemu-aarch64): installed
+# when one is missing and we are root (a fresh CI machine), in one apt-get; with them all present
+# this is four `command -v`.  Otherwise make fmus builds what it can and says what it left out.
+CROSS_TOOLS = x86_64-w64-mingw32-gcc:gcc-mingw-w64-x86-64 /usr/lib/wine/wine64:wine64 \
+    aarch64-linux-gnu-gcc:gcc-aarch64-linux-gnu qemu-aarch64:qemu-user
+cross-tools:
+	@missing=$$(for t in $(CROSS_TOOLS); do command -v $${t%%:*} >/dev/null || echo $${t#*:}; done); \
+	if [ -n "$$missing" ]; then \
+	    if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	        echo "installing $$missing" && apt-get update -qq && \
+	        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
+	    else echo "note: not installed: $$missing (make cross-tools as root): FMUs without those binaries, \
+	tests/test_win64.py skips them"; fi; fi
+
+test: cross-tools fmus ssp browser
 	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS)
 
 test-slow: fmus ssp
