@@ -174,6 +174,10 @@ def _jobs(runner: Runner, fmus: dict[str, Path], work: Path) -> tuple[Path, dict
             kind = {"Real": "r", "Integer": "i", "Boolean": "b"}
             lines += [f"output {kind[v.type]} {v.valueReference} {v.name}" for v in _recorded(name, md)]
             lines += [f"result {runner.path(result)}", "end"]
+    # a job that must fail, with the FMU's own message through the logger callback
+    lines += ["job wrong-guid", f"library {runner.path(library)}", f"identifier {name}", "guid {not-this-fmu}",
+              "interface cs", f"start {_bits(0.0)}", f"step {_bits(0.01)}", "steps 1",
+              f"result {runner.path(work / 'wrong-guid.csv')}", "end"]
     jobs = work / "jobs.txt"
     jobs.write_text("\n".join(lines) + "\n")
     return jobs, results
@@ -281,6 +285,16 @@ def test_linux64_importer_runs(runs, name, interface):
     assert len(_read(results[(name, interface)])[1]) == _case(name, interface).steps // _case(name, interface).every + 1
 
 
+@pytest.mark.parametrize("platform", [LINUX64, WIN64, AARCH64_LINUX], ids=lambda p: p.name)
+def test_importer_reports_a_failed_job(runs, platform):
+    """A wrong GUID: the job fails, the FMU's message arrives through the logger callback, and the
+    other jobs still ran."""
+    _, report, stderr = runs(platform)
+    assert report["wrong-guid"].startswith("FAILED wrong-guid: fmi2Instantiate returned NULL"), report["wrong-guid"]
+    assert 'wrong GUID "{not-this-fmu}"' in stderr, stderr[-2000:]
+    assert sum(line.startswith("ok ") for line in report.values()) == len(CASES)
+
+
 @pytest.mark.parametrize("name,interface", CASES)
 def test_win64_matches_linux64(runs, hexlow_fmus, name, interface, record_property):
     _check(runs, hexlow_fmus, WIN64, name, interface, record_property)
@@ -324,14 +338,33 @@ def test_win64_dll_exports_fmi2_and_needs_only_system_dlls(name, hexlow_fmus, tm
         dll = Path(archive.extract(member, tmp_path))
     header = subprocess.run(["file", "-b", str(dll)], capture_output=True, text=True, check=False).stdout
     assert not header or header.startswith("PE32+ executable (DLL)") and "x86-64" in header, header
+    _assert_exports_fmi2_and_needs_only_system_dlls(dll)
+
+
+def _assert_exports_fmi2_and_needs_only_system_dlls(dll: Path) -> None:
     dump = _objdump(dll)
-    exports = set()
     table = dump.split("[Ordinal/Name Pointer] Table", 1)[1].split("\n\n", 1)[0]
-    for line in table.splitlines()[1:]:
-        exports.add(line.split()[-1])
+    exports = {line.split()[-1] for line in table.splitlines()[1:] if line.strip()}
     imports = {line.split("DLL Name:")[1].strip() for line in dump.splitlines() if "DLL Name:" in line}
     assert exports == FMI2_FUNCTIONS, exports ^ FMI2_FUNCTIONS
     assert imports <= WINDOWS_SYSTEM_DLLS, imports
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake is not installed")
+def test_cmakelists_cross_compiles_the_win64_dll(hexlow_fmus, tmp_path):
+    """The FMU's own sources/CMakeLists.txt, with mingw-w64 as the compiler of a Windows target,
+    installs binaries/win64/<id>.dll with the same exports and imports as the shipped one."""
+    if not WIN64.available():
+        _skip_or_fail(WIN64, _runner(WIN64).missing)
+    with zipfile.ZipFile(hexlow_fmus["PID"]) as archive:
+        archive.extractall(tmp_path / "PID", [m for m in archive.namelist() if not m.startswith("binaries/")])
+    sources, build = tmp_path / "PID" / "sources", tmp_path / "build"
+    for command in (["cmake", "-S", str(sources), "-B", str(build), f"-DFMI_HEADERS={fmi_headers()}",
+                     "-DCMAKE_SYSTEM_NAME=Windows", f"-DCMAKE_C_COMPILER={WIN64.command()}"],
+                    ["cmake", "--build", str(build), "--target", "install"]):
+        done = subprocess.run(command, capture_output=True, text=True, check=False)
+        assert done.returncode == 0, done.stdout + done.stderr
+    _assert_exports_fmi2_and_needs_only_system_dlls(tmp_path / "PID" / "binaries" / "win64" / "PID.dll")
 
 
 def test_guid_does_not_depend_on_the_platforms(tmp_path):
