@@ -224,7 +224,7 @@ def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bo
     library_paths, declarations, systems = read_exports_all(exports)
     chosen = resolve_platforms(platforms)
     if WIN64 not in chosen and not WIN64.available():
-        log(f"     note  {WIN64.command()} not found: linux64 binaries only "
+        log(f"     note  {WIN64.command()} not found: no win64 binaries "
             f"(apt-get install {WIN64.package}, or make cross-tools as root)")
     if only:
         missing = set(only) - {d.name for d in declarations}

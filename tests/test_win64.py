@@ -402,3 +402,18 @@ def test_incremental_build_notices_a_change_of_platforms(tmp_path):
     assert build(["linux64", "win64"]) == {"Gain": "unchanged"}
     assert build(["linux64"]) == {"Gain": "built"}
     assert "binaries/win64/Gain.dll" not in zipfile.ZipFile(out / "Gain.fmu").namelist()
+
+
+@pytest.mark.parametrize("name", [d.name for d in read_exports_all(ROOT / "exports.toml")[1]])
+def test_aarch64_library_is_arm64_and_needs_only_libc_and_libm(name, hexlow_fmus, tmp_path):
+    if not AARCH64_LINUX.available():
+        _skip_or_fail(AARCH64_LINUX, _runner(AARCH64_LINUX).missing)
+    member = f"binaries/aarch64-linux/{name}.so"
+    with zipfile.ZipFile(hexlow_fmus[name]) as archive:
+        assert member in archive.namelist(), f"{hexlow_fmus[name]} has no {member}"
+        library = Path(archive.extract(member, tmp_path))
+    header = subprocess.run(["readelf", "-h", str(library)], capture_output=True, text=True, check=True).stdout
+    assert "AArch64" in header, header
+    dynamic = subprocess.run(["readelf", "-d", str(library)], capture_output=True, text=True, check=True).stdout
+    needed = {line.split("[")[1].split("]")[0] for line in dynamic.splitlines() if "(NEEDED)" in line}
+    assert "libc.so.6" in needed and needed <= {"libc.so.6", "libm.so.6"}, needed
