@@ -211,29 +211,42 @@ def _run_importer(runner: Runner, executable: Path, jobs: Path, work: Path) -> s
 
 @pytest.fixture(scope="module")
 def runs(hexlow_fmus, tmp_path_factory):
-    """platform name -> (result CSV per case, the importer's report per job), or the skip reason."""
-    cache: dict[str, object] = {}
+    """platform -> (result CSV per case, the importer's line per job, its stderr); one importer
+    process per platform, run once for all the tests (a failure to run it is kept too)."""
+    cache: dict[str, tuple] = {}
 
     def run(platform: Platform):
         if platform.name not in cache:
             runner = _runner(platform)
             if runner.missing:
-                cache[platform.name] = runner.missing
+                cache[platform.name] = ("skip", runner.missing)
             else:
-                work = tmp_path_factory.mktemp(f"importer-{platform.name}")
-                executable = _compile_importer(runner, work)
-                jobs, results = _jobs(runner, hexlow_fmus, work)
-                done = _run_importer(runner, executable, jobs, work)
-                report = {line.split()[1].rstrip(":"): line for line in done.stdout.splitlines()
-                          if line.startswith(("ok ", "FAILED "))}
-                assert report, f"{platform.name} importer ran no job:\n{done.stdout}{done.stderr[-4000:]}"
-                cache[platform.name] = (results, report, done.stderr)
-        value = cache[platform.name]
-        if isinstance(value, str):
+                try:
+                    work = tmp_path_factory.mktemp(f"importer-{platform.name}")
+                    executable = _compile_importer(runner, work)
+                    jobs, results = _jobs(runner, hexlow_fmus, work)
+                    done = _run_importer(runner, executable, jobs, work)
+                    report = {line.split()[1].rstrip(":"): line for line in done.stdout.splitlines()
+                              if line.startswith(("ok ", "FAILED "))}
+                    assert report, f"{platform.name} importer ran no job:\n{done.stdout}{done.stderr[-4000:]}"
+                    cache[platform.name] = ("ran", (results, _Report(report), done.stderr))
+                except (AssertionError, OSError, subprocess.SubprocessError) as error:
+                    cache[platform.name] = ("fail", f"{type(error).__name__}: {error}")
+        outcome, value = cache[platform.name]
+        if outcome == "skip":
             _skip_or_fail(platform, value)
+        if outcome == "fail":
+            pytest.fail(value)
         return value
 
     return run
+
+
+class _Report(dict):
+    """The importer's line per job; a job it never reached says so."""
+
+    def __missing__(self, job: str) -> str:
+        return f"MISSING {job}: the importer stopped before this job (see its stderr)"
 
 
 def _read(path: Path) -> tuple[list[str], np.ndarray]:
