@@ -1,7 +1,10 @@
 """Command line of the harness.
 
     python -m pyharness run SCENARIO --out DIR [--controller smc|pid|flc] [--variant NAME]
-                            [--set key=value ...] [--quiet]
+                            [--set key=value ...] [--quiet] [--compare REFERENCE_DIR] [--junit FILE]
+    python -m pyharness compare RESULTS.csv REFERENCE.csv [--signals S ...] [--out DIR]
+                                [--rtol R] [--atol A] [--time-tol T]
+    python -m pyharness reference SCENARIO... --out DIR [--signals S ...] [--exclude RUN ...]
     python -m pyharness list [--scenarios DIR] [--fmus DIR]
     python -m pyharness validate SCENARIO
     python -m pyharness plot DIR
@@ -10,7 +13,8 @@
                               [--workers K] [--set key=value ...] [--quiet]
 
 Exit codes: 0 success, 2 bad input (file, key, FMU, variable, connection),
-3 the simulation started and failed (results up to the last good step are written).
+3 the simulation started and failed (results up to the last good step are written),
+4 the run completed and a declared check or the comparison with a reference failed.
 """
 
 from __future__ import annotations
@@ -21,16 +25,21 @@ import sys
 import time
 from pathlib import Path
 
-from pyharness.errors import EXIT_BAD_INPUT, EXIT_OK, EXIT_SIMULATION_FAILED, InputError
+from pyharness.errors import EXIT_BAD_INPUT, EXIT_CHECKS_FAILED, EXIT_OK, EXIT_SIMULATION_FAILED, InputError
 
 __all__ = ["main"]
 
 
+def _on_terminal() -> bool:
+    """Progress bars only for a person at a terminal, never in CI logs."""
+    return sys.stdout.isatty() and sys.stderr.isatty()
+
+
 class _Progress:
-    """A progress bar on stderr, shown once a run has taken longer than a second."""
+    """A progress bar on stderr, shown once a run has taken longer than a second (on a terminal)."""
 
     def __init__(self, quiet: bool) -> None:
-        self.quiet = quiet
+        self.quiet = quiet or not _on_terminal()
         self.start = time.perf_counter()
         self.bar = None
 
@@ -62,6 +71,10 @@ def _run(args) -> int:
     if args.controller:
         overrides.append(f'controller.choice="{args.controller}"')
     scenario = scenario.with_overrides(overrides)
+    if args.compare:
+        from pyharness.verdict import reference_for
+
+        reference_for(args.compare, scenario)  # a wrong directory is bad input, before the run
     progress = _Progress(args.quiet)
     try:
         result = run_scenario(scenario, args.out, progress)
@@ -75,11 +88,38 @@ def _run(args) -> int:
             print(f"  {name}: rms {e['rms']:.4g}, max |e| {e['max_abs']:.4g}")
         for w in result.info.get("warnings", []):
             print(f"  warning: {w}")
+    from pyharness.verdict import judge_run
+
+    verdict = judge_run(scenario, result, args.out, args.variant, args.compare, args.junit,
+                        log=(lambda _: None) if args.quiet else print)
+    if verdict == EXIT_CHECKS_FAILED:
+        print(f"error: {scenario.name}: checks failed (see above and {args.out}/checks.json)", file=sys.stderr)
     if not result.ok:
         print(f"error: {result.error}", file=sys.stderr)
         print(f"results up to t = {result.frame['time'].iloc[-1]:.16g} written to {args.out}",
               file=sys.stderr)
         return EXIT_SIMULATION_FAILED
+    return verdict
+
+
+def _compare(args) -> int:
+    from pyharness.compare import Tolerance, compare_files
+
+    tolerance = Tolerance(args.rtol, args.atol, args.time_tol)
+    verdict = compare_files(args.results, args.reference, args.out, args.signals, tolerance)
+    for s in verdict.signals:
+        print(f"  {'PASS' if s.passed else 'FAIL':<7} {s.signal}: {s.summary()}  ({s.seconds * 1e3:.1f} ms)"
+              + (f" -> {s.plot}" if s.plot else ""))
+    out = args.out or args.results.parent / "compare"
+    print(f"{'pass' if verdict.passed else 'FAIL'}: {len(verdict.signals) - len(verdict.failed)} of "
+          f"{len(verdict.signals)} signals inside the tube -> {out}/compare.json")
+    return EXIT_OK if verdict.passed else EXIT_CHECKS_FAILED
+
+
+def _reference(args) -> int:
+    from pyharness.references import write_references
+
+    write_references(args.scenarios, args.out, args.signals, args.exclude or [], args.workers)
     return EXIT_OK
 
 
@@ -150,7 +190,7 @@ def _sweep(args) -> int:
     scenario = load_scenario(args.scenario).with_overrides(overrides)
     try:
         frame = sweep(scenario, args.samples, args.seed, args.out, scheduler=args.scheduler,
-                      workers=args.workers, overrides=overrides, progress=not args.quiet,
+                      workers=args.workers, overrides=overrides, progress=not args.quiet and _on_terminal(),
                       log=(lambda _: None) if args.quiet else print)
     except KeyboardInterrupt:
         print(f"interrupted: finished runs are kept in {args.out}/rows; the same command resumes",
@@ -176,6 +216,23 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override run.*, controller.choice, or a parameter component.variable")
     r.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    r.add_argument("--compare", type=Path, metavar="REFERENCE_DIR",
+                   help="compare results.csv with REFERENCE_DIR/<run>.csv.gz (make references)")
+    r.add_argument("--junit", type=Path, metavar="FILE", help="write the checks as JUnit XML")
+    c = sub.add_parser("compare", help="compare results with a reference: tolerance tubes (csv-compare)")
+    c.add_argument("results", type=Path)
+    c.add_argument("reference", type=Path)
+    c.add_argument("--signals", nargs="+", metavar="S", help="names or glob patterns (default: the reference's)")
+    c.add_argument("--out", type=Path, help="directory for compare.json and plots (default: compare/ beside RESULTS)")
+    c.add_argument("--rtol", type=float, default=2e-3, help="tube half-height relative to the signal's range")
+    c.add_argument("--atol", type=float, default=1e-9, help="tube half-height added [signal's unit]")
+    c.add_argument("--time-tol", type=float, help="tube half-width in time [s] (default: 2 recording steps)")
+    f = sub.add_parser("reference", help="write reference results of scenarios and their variants")
+    f.add_argument("scenarios", type=Path, nargs="+")
+    f.add_argument("--out", type=Path, required=True)
+    f.add_argument("--signals", nargs="+", metavar="S", help="default: those [metrics.errors] and [checks] read")
+    f.add_argument("--exclude", nargs="+", metavar="RUN", help="run names (glob patterns) to leave out")
+    f.add_argument("--workers", type=int, help="runs at a time (default: one per core)")
     v = sub.add_parser("validate", help="check a scenario's wiring, units and names without running")
     v.add_argument("scenario", type=Path)
     ls = sub.add_parser("list", help="list scenarios and FMUs")
@@ -200,7 +257,8 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(format="%(name)s: %(message)s",
                         level=logging.ERROR if getattr(args, "quiet", False) else logging.WARNING)
     handler = {"run": _run, "validate": _validate, "list": _list, "plot": _plot,
-               "package": _package, "sweep": _sweep}[args.command]
+               "package": _package, "sweep": _sweep,
+               "compare": _compare, "reference": _reference}[args.command]
     try:
         return handler(args)
     except InputError as error:

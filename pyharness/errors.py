@@ -8,6 +8,7 @@ from __future__ import annotations
 
 __all__ = [
     "EXIT_BAD_INPUT",
+    "EXIT_CHECKS_FAILED",
     "EXIT_OK",
     "EXIT_SIMULATION_FAILED",
     "FMUCallError",
@@ -19,6 +20,8 @@ __all__ = [
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
 EXIT_SIMULATION_FAILED = 3
+#: the run completed and a declared check (or the comparison with a reference) failed
+EXIT_CHECKS_FAILED = 4
 
 
 class HarnessError(Exception):

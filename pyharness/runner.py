@@ -17,6 +17,7 @@ import fmpy
 import numpy as np
 
 from pyharness import __version__
+from pyharness.checks import check_signals
 from pyharness.errors import InputError, SimulationError
 from pyharness.fmu import FMUInstance
 from pyharness.master import Master
@@ -94,6 +95,8 @@ def prepare(scenario: Scenario) -> Prepared:
         for loop in ordering.algebraic_loops:
             warnings.append("algebraic loop through " + " -> ".join(loop))
         recorded = _recorded(scenario, system, fmus)
+        check_signals(scenario.checks, scenario.errors, recorded,  # [checks] names, before the run
+                      {f"{n}.{v}": i.type for n, f in fmus.items() for v, i in f.variables.items()}, list(fmus))
     except BaseException:
         for fmu in fmus.values():
             fmu.free()

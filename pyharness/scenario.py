@@ -40,6 +40,10 @@ controller slot, the signals to record and the errors to measure::
 
     [sweep.disturbance.parameters]          # what a robustness campaign draws (pyharness.sampling)
     "dist.A_phi1" = { uniform = [1.5, 8.0] }
+
+    [checks.no_overturn]                    # pass/fail criteria of a run (pyharness.checks)
+    signal = "plant.overturned"
+    never = true
 """
 
 from __future__ import annotations
@@ -49,6 +53,7 @@ import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
+from pyharness.checks import Check, parse_checks
 from pyharness.errors import InputError
 from pyharness.sampling import SweepSpec, parse_sweep
 
@@ -129,6 +134,7 @@ class Scenario:
     errors: dict[str, ErrorMetric] = field(default_factory=dict)
     variants: dict[str, Variant] = field(default_factory=dict)
     sweep: SweepSpec | None = None
+    checks: dict[str, Check] = field(default_factory=dict)  # [checks]: pyharness.checks
 
     def variant(self, name: str) -> Scenario:
         """This scenario with the variant ``name`` applied (its controller and parameters)."""
@@ -226,7 +232,7 @@ def load_scenario(path: Path | str) -> Scenario:
     except tomllib.TOMLDecodeError as error:
         raise InputError(f"{path}: {error}") from None
     _check_keys(data, {"name", "description", "system", "run", "controller", "parameters",
-                       "record", "metrics", "variants", "sweep"}, where)
+                       "record", "metrics", "variants", "sweep", "checks"}, where)
     if "system" not in data:
         raise InputError(f"{where}: missing key 'system' (the .ssd or .ssp to run)")
     base = path.parent
@@ -275,6 +281,7 @@ def load_scenario(path: Path | str) -> Scenario:
         errors=errors,
         variants=variants,
         sweep=None if "sweep" not in data else parse_sweep(data["sweep"], where, list(variants)),
+        checks=parse_checks(data.get("checks", {}), where, errors, list(variants)),
     )
     _validate(scenario, where)
     return scenario

@@ -1,0 +1,106 @@
+"""A run's verdict for CI: its declared checks, its comparison with a reference, JUnit XML.
+
+:func:`judge_run` is what ``python -m pyharness run`` does after the simulation:
+evaluate the scenario's ``[checks]`` (:mod:`pyharness.checks`) and write them to
+``checks.json``; with a reference directory, compare ``results.csv`` with
+``REFERENCE_DIR/<run>.csv.gz`` (or ``.csv``) (:mod:`pyharness.compare`, into
+``compare/``); with a JUnit path, write one test suite for the run
+(:mod:`pyharness.junit`): a case ``simulation``, one per check, one per compared
+signal.  It prints one line per check and per compared signal, with timing, and
+returns the exit code: :data:`~pyharness.errors.EXIT_CHECKS_FAILED` when a check
+or a comparison failed, else :data:`~pyharness.errors.EXIT_OK`.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from pyharness.checks import CheckResult, evaluate_checks, format_results
+from pyharness.compare import Tolerance, Verdict, compare_files
+from pyharness.errors import EXIT_CHECKS_FAILED, EXIT_OK, InputError
+from pyharness.junit import Case, Suite, write_junit
+from pyharness.results import RunResult, write_atomic
+from pyharness.scenario import Scenario
+
+__all__ = ["REFERENCE_SUFFIXES", "judge_run", "reference_for", "write_checks"]
+
+#: a run's reference is REFERENCE_DIR/<scenario name>.csv.gz (make references writes those) or .csv
+REFERENCE_SUFFIXES = (".csv.gz", ".csv")
+
+
+def reference_for(directory: Path | str, scenario: Scenario) -> Path | None:
+    """The reference of ``scenario`` (name ``case2_landing`` or ``case2_landing.pid``) in
+    ``directory``, None if it has none; :class:`InputError` if ``directory`` is not a directory."""
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise InputError(f"--compare {directory}: no such directory (make references writes "
+                         "tests/references/scenarios)")
+    for suffix in REFERENCE_SUFFIXES:
+        path = directory / f"{scenario.name}{suffix}"
+        if path.exists():
+            return path
+    return None
+
+
+def write_checks(path: Path, scenario: Scenario, variant: str | None, results: list[CheckResult]) -> None:
+    """``checks.json``: the run, whether every check passed, each check's outcome."""
+    content = {"scenario": scenario.name, "path": str(scenario.path), "variant": variant,
+               "passed": all(r.ok for r in results),
+               "counts": {s: sum(r.status == s for r in results) for s in ("pass", "fail", "skipped")},
+               "checks": [r.as_dict() for r in results]}
+    text = json.dumps(content, indent=2, allow_nan=False, default=str) + "\n"
+    write_atomic(Path(path), lambda p: p.write_text(text))
+
+
+def _cases(name: str, result: RunResult, checks: list[CheckResult], verdict: Verdict | None,
+           reference_note: str | None) -> list[Case]:
+    wall = float(result.metrics.get("wall_time_s") or 0.0)
+    cases = [Case(name, "simulation", "pass" if result.ok else "error", wall,
+                  "" if result.ok else str(result.error))]
+    for r in checks:
+        outcome = {"pass": "pass", "fail": "fail", "skipped": "skipped"}[r.status]
+        text = f"{r.criterion}\n{r.message}" + (f"\n{r.description}" if r.description else "")
+        cases.append(Case(name, r.name, outcome, r.seconds, "" if r.status == "pass" else r.message, text))
+    if verdict is not None:
+        for s in verdict.signals:
+            cases.append(Case(name, f"compare {s.signal}", "pass" if s.passed else "fail", s.seconds,
+                              "" if s.passed else s.summary(),
+                              f"{s.summary()}\nreference: {verdict.reference}"
+                              + (f"\nplot: {s.plot}" if s.plot else "")))
+    elif reference_note:
+        cases.append(Case(name, "compare", "skipped", 0.0, reference_note))
+    return cases
+
+
+def judge_run(scenario: Scenario, result: RunResult, out: Path, variant: str | None = None,
+              references: Path | None = None, junit: Path | None = None,
+              tolerance: Tolerance = Tolerance(), log=print) -> int:
+    """Checks (``out/checks.json``), the comparison with ``references`` (``out/compare/``) and
+    ``junit`` for a run written to ``out``; the exit code (checks failed: 4)."""
+    out = Path(out)
+    checks = evaluate_checks(scenario.checks, result.frame, result.metrics, scenario.errors, variant)
+    write_checks(out / "checks.json", scenario, variant, checks)
+    for line in format_results(checks):
+        log(line)
+    verdict, note = None, None
+    if references is not None:
+        reference = reference_for(references, scenario)
+        if reference is None:
+            note = f"no reference {scenario.name}.csv.gz in {references} (make references writes it)"
+            log(f"compare: skipped: {note}")
+        else:
+            began = time.perf_counter()
+            verdict = compare_files(out / "results.csv", reference, out / "compare", tolerance=tolerance)
+            for s in verdict.signals:
+                log(f"  {'PASS' if s.passed else 'FAIL':<7} compare {s.signal}: {s.summary()}"
+                    f"  ({s.seconds * 1e3:.1f} ms)")
+            log(f"compare: {len(verdict.signals) - len(verdict.failed)} passed, {len(verdict.failed)} failed "
+                f"against {reference} ({(time.perf_counter() - began):.2f} s) -> {out / 'compare'}")
+    if junit is not None:
+        properties = {"scenario": str(scenario.path), "variant": variant or "", "results": str(out)}
+        write_junit(junit, [Suite(scenario.name, _cases(scenario.name, result, checks, verdict, note),
+                                  properties)])
+    failed = any(not r.ok for r in checks) or (verdict is not None and not verdict.passed)
+    return EXIT_CHECKS_FAILED if failed else EXIT_OK
