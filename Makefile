@@ -3,6 +3,7 @@
 #   make test    set up, build, package, run the test suite (what CI runs)
 #   make ssp     one SSP 1.0 package per scenario: fmus/<scenario>.ssp
 #   make report  build the block FMUs and the systems, run every scenario, write report/ (no monolithic FMUs)
+#   make scenario-checks  every scenario and variant: its [checks] and its reference (the CI recipe, JUnit XML)
 # Everything installs itself: make setup creates .venv from requirements.txt.
 
 # The front end (the modelica package) needs Python >= 3.12; pyenv provides it here.
@@ -13,7 +14,7 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup browser fmus blocks ssp references check test test-slow report bench clean
+.PHONY: all setup browser fmus blocks ssp references check test test-slow report bench clean scenario-checks
 
 all: check ssp report
 
@@ -41,10 +42,26 @@ blocks: setup
 ssp: fmus
 	@for s in $(SCENARIOS); do $(PY) -m pyharness package scenarios/$$s.toml --out fmus/$$s.ssp || exit 1; done
 
+# the reference results of every scenario and variant that `pyharness check --compare` compares with:
+# position, attitude and z_d, decimated and gzipped (pyharness/references.py, docs/ci.md)
+SCENARIO_REFERENCES = tests/references/scenarios
+REFERENCE_SIGNALS = plant.x plant.y plant.z plant.phi plant.theta plant.psi planner.z_d
+# overturns at 0.56 s and tumbles on the ground: chaotic, nothing a reference pins down (its check does)
+REFERENCE_EXCLUDE = hover_disturbed.lambda_below_dmax
+
 # regenerate tests/references/ from fresh runs of the FMUs (after a change to the library)
 references: fmus
 	$(PY) -m tests.make_references --out tests/references
 	cp tests/references/*_ref.csv tests/references/*_ref.opt tests/references/*_in.csv fmus/
+	rm -f $(SCENARIO_REFERENCES)/*.csv.gz
+	$(PY) -m pyharness reference scenarios/*.toml --out $(SCENARIO_REFERENCES) \
+	    --signals $(REFERENCE_SIGNALS) --exclude $(REFERENCE_EXCLUDE)
+
+# the CI recipe (README): every scenario and variant with its [checks] and the comparison with its
+# reference; JUnit XML in results/ci/junit.xml, a plot of each failing signal in results/ci/<run>/compare/
+scenario-checks: blocks
+	$(PY) -m pyharness check scenarios/*.toml --out results/ci --compare $(SCENARIO_REFERENCES) \
+	    --junit results/ci/junit.xml
 
 check: fmus
 	$(PY) -m fmuexport check fmus/*.fmu

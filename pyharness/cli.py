@@ -4,6 +4,8 @@
                             [--set key=value ...] [--quiet] [--compare REFERENCE_DIR] [--junit FILE]
     python -m pyharness compare RESULTS.csv REFERENCE.csv [--signals S ...] [--out DIR]
                                 [--rtol R] [--atol A] [--time-tol T]
+    python -m pyharness check SCENARIO... --out DIR [--compare REFERENCE_DIR] [--junit FILE]
+                              [--set key=value ...] [--workers K]
     python -m pyharness reference SCENARIO... --out DIR [--signals S ...] [--exclude RUN ...]
     python -m pyharness list [--scenarios DIR] [--fmus DIR]
     python -m pyharness validate SCENARIO
@@ -114,6 +116,13 @@ def _compare(args) -> int:
     print(f"{'pass' if verdict.passed else 'FAIL'}: {len(verdict.signals) - len(verdict.failed)} of "
           f"{len(verdict.signals)} signals inside the tube -> {out}/compare.json")
     return EXIT_OK if verdict.passed else EXIT_CHECKS_FAILED
+
+
+def _check(args) -> int:
+    from pyharness.verdict import check_scenarios
+
+    return check_scenarios(args.scenarios, args.out, args.compare, args.junit, list(args.set or []),
+                           workers=args.workers)
 
 
 def _reference(args) -> int:
@@ -227,6 +236,13 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--rtol", type=float, default=2e-3, help="tube half-height relative to the signal's range")
     c.add_argument("--atol", type=float, default=1e-9, help="tube half-height added [signal's unit]")
     c.add_argument("--time-tol", type=float, help="tube half-width in time [s] (default: 2 recording steps)")
+    h = sub.add_parser("check", help="run scenarios and every variant, judge checks and references (CI)")
+    h.add_argument("scenarios", type=Path, nargs="+")
+    h.add_argument("--out", type=Path, required=True, help="one directory per run: DIR/<run>/")
+    h.add_argument("--compare", type=Path, metavar="REFERENCE_DIR", help="compare each run with its reference")
+    h.add_argument("--junit", type=Path, metavar="FILE", help="one JUnit XML file, a test suite per run")
+    h.add_argument("--set", action="append", metavar="KEY=VALUE", help="override, in every run")
+    h.add_argument("--workers", type=int, help="runs at a time (default: one per core)")
     f = sub.add_parser("reference", help="write reference results of scenarios and their variants")
     f.add_argument("scenarios", type=Path, nargs="+")
     f.add_argument("--out", type=Path, required=True)
@@ -258,7 +274,7 @@ def main(argv: list[str] | None = None) -> int:
                         level=logging.ERROR if getattr(args, "quiet", False) else logging.WARNING)
     handler = {"run": _run, "validate": _validate, "list": _list, "plot": _plot,
                "package": _package, "sweep": _sweep,
-               "compare": _compare, "reference": _reference}[args.command]
+               "compare": _compare, "check": _check, "reference": _reference}[args.command]
     try:
         return handler(args)
     except InputError as error:

@@ -9,22 +9,28 @@ evaluate the scenario's ``[checks]`` (:mod:`pyharness.checks`) and write them to
 signal.  It prints one line per check and per compared signal, with timing, and
 returns the exit code: :data:`~pyharness.errors.EXIT_CHECKS_FAILED` when a check
 or a comparison failed, else :data:`~pyharness.errors.EXIT_OK`.
+
+:func:`check_scenarios` is ``python -m pyharness check``, the CI command: every
+scenario as declared and in each variant, in parallel, judged, one JUnit file.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 
 from pyharness.checks import CheckResult, evaluate_checks, format_results
 from pyharness.compare import Tolerance, Verdict, compare_files
-from pyharness.errors import EXIT_CHECKS_FAILED, EXIT_OK, InputError
+from pyharness.errors import EXIT_BAD_INPUT, EXIT_CHECKS_FAILED, EXIT_OK, EXIT_SIMULATION_FAILED, InputError
 from pyharness.junit import Case, Suite, write_junit
 from pyharness.results import RunResult, write_atomic
-from pyharness.scenario import Scenario
+from pyharness.scenario import Scenario, load_scenario
 
-__all__ = ["REFERENCE_SUFFIXES", "judge_run", "reference_for", "write_checks"]
+__all__ = ["REFERENCE_SUFFIXES", "check_scenarios", "judge_run", "reference_for", "write_checks"]
 
 #: a run's reference is REFERENCE_DIR/<scenario name>.csv.gz (make references writes those) or .csv
 REFERENCE_SUFFIXES = (".csv.gz", ".csv")
@@ -79,6 +85,14 @@ def judge_run(scenario: Scenario, result: RunResult, out: Path, variant: str | N
               tolerance: Tolerance = Tolerance(), log=print) -> int:
     """Checks (``out/checks.json``), the comparison with ``references`` (``out/compare/``) and
     ``junit`` for a run written to ``out``; the exit code (checks failed: 4)."""
+    code, suite = _judge(scenario, result, out, variant, references, tolerance, log)
+    if junit is not None:
+        write_junit(junit, [suite])
+    return code
+
+
+def _judge(scenario: Scenario, result: RunResult, out: Path, variant: str | None, references: Path | None,
+           tolerance: Tolerance, log) -> tuple[int, Suite]:
     out = Path(out)
     checks = evaluate_checks(scenario.checks, result.frame, result.metrics, scenario.errors, variant)
     write_checks(out / "checks.json", scenario, variant, checks)
@@ -98,9 +112,70 @@ def judge_run(scenario: Scenario, result: RunResult, out: Path, variant: str | N
                     f"  ({s.seconds * 1e3:.1f} ms)")
             log(f"compare: {len(verdict.signals) - len(verdict.failed)} passed, {len(verdict.failed)} failed "
                 f"against {reference} ({(time.perf_counter() - began):.2f} s) -> {out / 'compare'}")
-    if junit is not None:
-        properties = {"scenario": str(scenario.path), "variant": variant or "", "results": str(out)}
-        write_junit(junit, [Suite(scenario.name, _cases(scenario.name, result, checks, verdict, note),
-                                  properties)])
+    properties = {"scenario": str(scenario.path), "variant": variant or "", "results": str(out)}
+    suite = Suite(scenario.name, _cases(scenario.name, result, checks, verdict, note), properties)
     failed = any(not r.ok for r in checks) or (verdict is not None and not verdict.passed)
-    return EXIT_CHECKS_FAILED if failed else EXIT_OK
+    return (EXIT_CHECKS_FAILED if failed else EXIT_OK), suite
+
+
+@dataclass
+class _Outcome:
+    name: str
+    code: int
+    lines: list[str]
+    suite: Suite
+
+
+def _check_one(job: tuple) -> _Outcome:
+    from pyharness.runner import run_scenario
+
+    toml, variant, out, references, overrides, tolerance = job
+    lines: list[str] = []
+    name = f"{Path(toml).stem}" + (f".{variant}" if variant else "")
+    try:
+        scenario = load_scenario(toml)
+        if variant:
+            scenario = scenario.variant(variant)
+        scenario = scenario.with_overrides(overrides)
+        name = scenario.name
+        result = run_scenario(scenario, Path(out) / scenario.name)
+    except InputError as error:
+        return _Outcome(name, EXIT_BAD_INPUT, [f"{name}: error: {error}"],
+                        Suite(name, [Case(name, "simulation", "error", 0.0, str(error))]))
+    lines.append(f"{scenario.name}: {result.status} ({len(result.frame)} rows, "
+                 f"{result.metrics['wall_time_s']:.2f} s wall) -> {Path(out) / scenario.name}")
+    if not result.ok:
+        lines.append(f"  error: {result.error}")
+    code, suite = _judge(scenario, result, Path(out) / scenario.name, variant, references, tolerance, lines.append)
+    return _Outcome(scenario.name, EXIT_SIMULATION_FAILED if not result.ok else code, lines, suite)
+
+
+def check_scenarios(tomls: list[Path], out: Path, references: Path | None = None, junit: Path | None = None,
+                    overrides: list[str] = (), tolerance: Tolerance = Tolerance(), workers: int | None = None,
+                    log=print) -> int:
+    """Run every scenario of ``tomls`` as declared and in each variant into ``out/<run>/``, judge
+    each (:func:`judge_run`), write one JUnit file with a suite per run.  The exit code is the
+    worst: bad input 2, a failed run 3, a failed check or comparison 4, else 0."""
+    jobs = []
+    for toml in tomls:
+        scenario = load_scenario(toml)  # a malformed declaration stops everything before any run
+        if references is not None:
+            reference_for(references, scenario)
+        jobs += [(Path(toml), v, Path(out), references, list(overrides), tolerance)
+                 for v in [None, *scenario.variants]]
+    began = time.perf_counter()
+    outcomes: list[_Outcome] = []
+    with ProcessPoolExecutor(max_workers=min(len(jobs), workers or os.cpu_count() or 1)) as pool:
+        for outcome in pool.map(_check_one, jobs):
+            for line in outcome.lines:
+                log(line)
+            outcomes.append(outcome)
+    if junit is not None:
+        write_junit(junit, [o.suite for o in outcomes])
+    codes = [o.code for o in outcomes]
+    worst = next((c for c in (EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_CHECKS_FAILED) if c in codes), EXIT_OK)
+    bad = [o.name for o in outcomes if o.code != EXIT_OK]
+    log(f"{len(outcomes)} runs in {time.perf_counter() - began:.1f} s: "
+        + (f"{len(bad)} not passed: {', '.join(bad)}" if bad else "all passed")
+        + (f" -> {junit}" if junit is not None else ""))
+    return worst
