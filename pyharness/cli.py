@@ -87,7 +87,8 @@ def _run(args) -> int:
         print(f"{scenario.name}: {result.status} ({len(result.frame)} rows, "
               f"{result.metrics['wall_time_s']:.2f} s wall) -> {args.out}")
         for name, e in errors.items():
-            print(f"  {name}: rms {e['rms']:.4g}, max |e| {e['max_abs']:.4g}")
+            print(f"  {name}: " + (f"no samples from t = {e['start']:g} s" if e["rms"] is None
+                                   else f"rms {e['rms']:.4g}, max |e| {e['max_abs']:.4g}"))
         for w in result.info.get("warnings", []):
             print(f"  warning: {w}")
     from pyharness.verdict import judge_run
