@@ -278,28 +278,45 @@ def compare_frames(results: pd.DataFrame, reference: pd.DataFrame, signals: list
 
 
 def _plot(path: Path, verdict: SignalVerdict, data: dict) -> None:
+    """The result in its tube over the whole span, a zoom around the worst point, and the
+    difference from the reference with the tube's bounds relative to it."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     t, y, lower, upper, bad = data["t"], data["y"], data["lower"], data["upper"], data["bad"]
-    reference_at_t = np.interp(t, data["t_ref"], data["y_ref"])
-    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(9, 6), height_ratios=(2, 1))
-    top.fill_between(t, lower, upper, color="tab:green", alpha=0.25, lw=0, label="tolerance tube")
-    top.plot(data["t_ref"], data["y_ref"], color="tab:green", lw=1, label="reference")
-    top.plot(t, y, color="tab:blue", lw=1, label="result")
-    if bad.size:
-        top.plot(t[bad], y[bad], "x", color="tab:red", ms=3, label=f"outside ({bad.size})")
-    top.set_ylabel(verdict.signal)
+    t_ref, y_ref = data["t_ref"], data["y_ref"]
+    reference_at_t = np.interp(t, t_ref, y_ref)
+    fig, (top, zoom, bottom) = plt.subplots(3, 1, figsize=(9, 8), height_ratios=(2, 2, 1.4))
+    centre = verdict.max_excess_time if verdict.max_excess_time is not None else verdict.max_difference_time
+    half = max(25 * verdict.time_tolerance, 0.01 * float(t[-1] - t[0]))
+    near = (t >= centre - half) & (t <= centre + half)
+    for ax, mask in ((top, slice(None)), (zoom, near)):
+        ax.fill_between(t[mask], lower[mask], upper[mask], color="tab:green", alpha=0.25, lw=0,
+                        label="tolerance tube")
+        ref_mask = slice(None) if mask is not near else (t_ref >= centre - half) & (t_ref <= centre + half)
+        ax.plot(t_ref[ref_mask], y_ref[ref_mask], ".-" if mask is near else "-", color="tab:green", lw=1,
+                ms=3, label="reference")
+        ax.plot(t[mask], y[mask], color="tab:blue", lw=1, label="result")
+        sel = bad if mask is not near else bad[near[bad]]
+        if sel.size:
+            ax.plot(t[sel], y[sel], "x", color="tab:red", ms=4, label=f"outside the tube ({bad.size})")
+        ax.set_ylabel(verdict.signal)
+        ax.grid(alpha=0.3)
     top.legend(loc="best", fontsize=8)
-    top.grid(alpha=0.3)
     top.set_title(f"{verdict.signal}: {'pass' if verdict.passed else 'FAIL'} "
                   f"(tube +/-{verdict.tube_height:.3g}, dt {verdict.time_tolerance:.3g} s)", fontsize=10)
+    zoom.set_title(f"around t = {centre:.6g} s", fontsize=9)
+    difference = y - reference_at_t
     bottom.fill_between(t, lower - reference_at_t, upper - reference_at_t, color="tab:green", alpha=0.25, lw=0)
-    bottom.plot(t, y - reference_at_t, color="tab:blue", lw=1)
+    bottom.plot(t, difference, color="tab:blue", lw=1)
     if bad.size:
-        bottom.plot(t[bad], (y - reference_at_t)[bad], "x", color="tab:red", ms=3)
+        bottom.plot(t[bad], difference[bad], "x", color="tab:red", ms=3)
+    outside = np.abs(difference[bad])
+    outside = outside[np.isfinite(outside)]
+    limit = max(4 * verdict.tube_height, 1.2 * float(outside.max()) if outside.size else 0.0)
+    bottom.set_ylim(-(limit or 1.0), limit or 1.0)
     bottom.set_ylabel("result - reference")
     bottom.set_xlabel("time [s]")
     bottom.grid(alpha=0.3)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import fnmatch
 import os
+import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -106,7 +107,8 @@ def write_references(tomls: list[Path], out: Path, signals: list[str] | None = N
                 continue
             jobs.append((Path(toml), variant, Path(out), signals))
     written = []
-    with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+    with ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
+                             mp_context=multiprocessing.get_context("spawn")) as pool:
         for name, path, size in pool.map(_one, jobs):
             log(f"  {name:<36} {size / 1024:7.1f} KB  {path}")
             written.append(path)

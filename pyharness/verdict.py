@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import os
 import time
+import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -150,6 +151,27 @@ def _check_one(job: tuple) -> _Outcome:
     return _Outcome(scenario.name, EXIT_SIMULATION_FAILED if not result.ok else code, lines, suite)
 
 
+class _InProcess:
+    """The pool of one worker: this process."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    @staticmethod
+    def map(function, jobs):
+        return map(function, jobs)
+
+
+def _pool(workers: int):
+    """``workers`` processes, started by spawn (the harness's threads make fork unsafe), or this one."""
+    if workers <= 1:
+        return _InProcess()
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+
+
 def check_scenarios(tomls: list[Path], out: Path, references: Path | None = None, junit: Path | None = None,
                     overrides: list[str] = (), tolerance: Tolerance = Tolerance(), workers: int | None = None,
                     log=print) -> int:
@@ -165,7 +187,8 @@ def check_scenarios(tomls: list[Path], out: Path, references: Path | None = None
                  for v in [None, *scenario.variants]]
     began = time.perf_counter()
     outcomes: list[_Outcome] = []
-    with ProcessPoolExecutor(max_workers=min(len(jobs), workers or os.cpu_count() or 1)) as pool:
+    workers = min(len(jobs), workers or os.cpu_count() or 1)
+    with _pool(workers) as pool:
         for outcome in pool.map(_check_one, jobs):
             for line in outcome.lines:
                 log(line)
