@@ -13,7 +13,12 @@ One module per concern:
 * :mod:`pyharness.runner`    -- a scenario in, a written run out;
 * :mod:`pyharness.sampling`  -- a scenario's ``[sweep]`` table, and the seeded sample table;
 * :mod:`pyharness.sweep`     -- robustness campaigns on dask.distributed, resumable, Parquet and CSV;
-* :mod:`pyharness.cli`       -- ``python -m pyharness run|list|validate|plot|package|sweep``.
+* :mod:`pyharness.checks`    -- a scenario's ``[checks]``: declared pass/fail criteria of a run;
+* :mod:`pyharness.compare`   -- results against a reference with csv-compare tolerance tubes;
+* :mod:`pyharness.references` -- reference results of scenarios, decimated;
+* :mod:`pyharness.junit`     -- JUnit XML reports;
+* :mod:`pyharness.verdict`   -- a run's checks, comparison and report, and the exit code;
+* :mod:`pyharness.cli`       -- ``python -m pyharness run|list|validate|plot|package|sweep|check|compare|reference``.
 """
 
 __version__ = "0.1.0"
