@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import math
 import time as wallclock
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 import pandas as pd
@@ -206,9 +206,7 @@ class Check:
         """The check in words: ``max_abs(error phi) <= 0.01 from 19 s to 22 s``."""
         if self.measure in ("never", "ever"):
             return f"{self.quantity()} {self.measure} true {self.window.describe()}"
-        if self.measure == "metric":
-            head = self.quantity()
-        elif self.measure in ("all", "value"):
+        if self.measure in ("metric", "all", "value"):
             head = self.quantity()
         else:
             head = f"{self.measure}({self.quantity()})"
@@ -401,7 +399,6 @@ class _Outcome:
     value: float | None = None
     time: float | None = None
     message: str = ""
-    extra: dict = field(default_factory=dict)
 
 
 def _limits(check: Check, value: float, what: str, at: float | None = None) -> _Outcome:

@@ -120,14 +120,14 @@ def _judge(scenario: Scenario, result: RunResult, out: Path, variant: str | None
 
 
 @dataclass
-class _Outcome:
+class _RunOutcome:
     name: str
     code: int
     lines: list[str]
     suite: Suite
 
 
-def _check_one(job: tuple) -> _Outcome:
+def _check_one(job: tuple) -> _RunOutcome:
     from pyharness.runner import run_scenario
 
     toml, variant, out, references, overrides, tolerance = job
@@ -141,14 +141,14 @@ def _check_one(job: tuple) -> _Outcome:
         name = scenario.name
         result = run_scenario(scenario, Path(out) / scenario.name)
     except InputError as error:
-        return _Outcome(name, EXIT_BAD_INPUT, [f"{name}: error: {error}"],
+        return _RunOutcome(name, EXIT_BAD_INPUT, [f"{name}: error: {error}"],
                         Suite(name, [Case(name, "simulation", "error", 0.0, str(error))]))
     lines.append(f"{scenario.name}: {result.status} ({len(result.frame)} rows, "
                  f"{result.metrics['wall_time_s']:.2f} s wall) -> {Path(out) / scenario.name}")
     if not result.ok:
         lines.append(f"  error: {result.error}")
     code, suite = _judge(scenario, result, Path(out) / scenario.name, variant, references, tolerance, lines.append)
-    return _Outcome(scenario.name, EXIT_SIMULATION_FAILED if not result.ok else code, lines, suite)
+    return _RunOutcome(scenario.name, EXIT_SIMULATION_FAILED if not result.ok else code, lines, suite)
 
 
 class _InProcess:
@@ -186,7 +186,7 @@ def check_scenarios(tomls: list[Path], out: Path, references: Path | None = None
         jobs += [(Path(toml), v, Path(out), references, list(overrides), tolerance)
                  for v in [None, *scenario.variants]]
     began = time.perf_counter()
-    outcomes: list[_Outcome] = []
+    outcomes: list[_RunOutcome] = []
     workers = min(len(jobs), workers or os.cpu_count() or 1)
     with _pool(workers) as pool:
         for outcome in pool.map(_check_one, jobs):

@@ -146,7 +146,8 @@ def test_a_decimated_reference_passes_a_rerun_and_fails_the_gain(hover_runs, tmp
     assert len(small) < len(reference) / 3
     path = tmp_path / "hover_disturbed.csv.gz"
     small.to_csv(path, index=False, float_format="%.9g")
-    assert main(["compare", str(hover_runs / "rerun" / "results.csv"), str(path), "--out", str(tmp_path / "a")]) == EXIT_OK
+    assert main(["compare", str(hover_runs / "rerun" / "results.csv"), str(path),
+                 "--out", str(tmp_path / "a")]) == EXIT_OK
     assert main(["compare", str(hover_runs / "gain" / "results.csv"), str(path),
                  "--out", str(tmp_path / "b")]) == EXIT_CHECKS_FAILED
 
