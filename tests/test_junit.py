@@ -1,6 +1,7 @@
 """JUnit XML (pyharness.junit): the structure pytest's own ``--junitxml`` writer produces (read
-here with xml.etree: junitparser is not a dependency), from ``pyharness check`` over a scenario
-and its variant with a broken gain."""
+here with xml.etree: junitparser is not a dependency) and validity against the JUnit format's
+schema (tests/schemas/junit.xsd, with lxml), from ``pyharness check`` over a scenario and its
+variant with a broken gain."""
 
 from __future__ import annotations
 
@@ -101,3 +102,27 @@ def test_error_outcome_and_escaping():
     assert tree.getroot().get("errors") == "1"
     with pytest.raises(ValueError, match="outcome"):
         Case("s", "x", "broken")
+
+
+def _schema():
+    from lxml import etree  # pinned in requirements.txt
+
+    return etree, etree.XMLSchema(etree.parse(str(ROOT / "tests" / "schemas" / "junit.xsd")))
+
+
+def test_ours_and_pytests_validate_against_the_junit_schema(pytest_junit, check_junit):
+    etree, schema = _schema()
+    for root in (check_junit, pytest_junit):
+        document = etree.fromstring(ET.tostring(root))
+        assert schema.validate(document), schema.error_log
+
+
+def test_the_schema_rejects_a_malformed_report(check_junit):
+    """The schema can fail: a case without a name, a count that is not a number."""
+    etree, schema = _schema()
+    broken = ET.fromstring(ET.tostring(check_junit))
+    del broken.find("testsuite/testcase").attrib["name"]
+    assert not schema.validate(etree.fromstring(ET.tostring(broken)))
+    broken = ET.fromstring(ET.tostring(check_junit))
+    broken.find("testsuite").set("failures", "one")
+    assert not schema.validate(etree.fromstring(ET.tostring(broken)))
