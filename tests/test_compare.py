@@ -13,7 +13,8 @@ import pytest
 from pyharness.cli import main
 from pyharness.compare import Tolerance, compare_frames, decimate, tube, tube_height
 from pyharness.errors import EXIT_BAD_INPUT, EXIT_CHECKS_FAILED, EXIT_OK
-from pyharness.references import reference_frame
+from pyharness.references import reference_frame, runs, write_reference
+from pyharness.scenario import load_scenario
 from tests.conftest import ROOT
 
 HOVER = ROOT / "scenarios" / "hover_disturbed.toml"
@@ -184,3 +185,21 @@ def test_bad_compare_input_exits_2(tmp_path, capsys):
     out = tmp_path / "never"
     assert main(["run", str(HOVER), "--out", str(out), "--compare", str(tmp_path / "nowhere")]) == EXIT_BAD_INPUT
     assert "--compare" in capsys.readouterr().err and not out.exists()
+
+
+def test_write_reference_is_small_and_deterministic(tmp_path):
+    scenario = load_scenario(HOVER).with_overrides(["run.stop_time=4"])
+    a, b = (write_reference(scenario, tmp_path / d, ["plant.z", "plant.phi"]) for d in "ab")
+    assert a.name == "hover_disturbed.csv.gz" and a.read_bytes() == b.read_bytes()
+    frame = pd.read_csv(a)
+    assert list(frame.columns) == ["time", "plant.z", "plant.phi"] and len(frame) < 4001 / 4
+    assert frame["plant.z"].notna().sum() < frame["plant.phi"].notna().sum()  # each signal its own rows
+
+
+def test_the_repository_keeps_a_small_reference_for_every_run():
+    """make references writes one per scenario and variant (Makefile's REFERENCE_EXCLUDE aside)."""
+    expected = {name for toml in (ROOT / "scenarios").glob("*.toml") for name, _, _ in runs(load_scenario(toml))}
+    expected -= {"hover_disturbed.lambda_below_dmax"}
+    kept = {p.name.removesuffix(".csv.gz"): p for p in REFERENCES.glob("*.csv.gz")}
+    assert set(kept) == expected
+    assert sum(p.stat().st_size for p in kept.values()) < 300_000
