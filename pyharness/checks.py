@@ -390,7 +390,8 @@ class CheckResult:
         return self.status != "fail"
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        """The fields, JSON-ready (a non-finite value or time becomes None)."""
+        return {k: None if isinstance(v, float) and not math.isfinite(v) else v for k, v in asdict(self).items()}
 
 
 @dataclass

@@ -241,3 +241,13 @@ def test_every_scenario_declares_the_expected_checks():
 
 def test_no_progress_bar_off_a_terminal():
     assert _Progress(quiet=False).quiet  # pytest captures stdout and stderr: not a terminal
+
+
+def test_an_infinite_value_fails_and_is_written_as_null(tmp_path):
+    from pyharness.verdict import write_checks
+
+    frame = FRAME.assign(**{"a.x": np.where(T > 3.0, np.inf, T)})
+    r = judge({"signal": "a.x", "measure": "max", "max": 100.0}, frame=frame)
+    assert r.status == "fail" and r.value == math.inf
+    write_checks(tmp_path / "checks.json", load_scenario(SCENARIO), None, [r])
+    assert json.loads((tmp_path / "checks.json").read_text())["checks"][0]["value"] is None

@@ -126,3 +126,23 @@ def test_the_schema_rejects_a_malformed_report(check_junit):
     broken = ET.fromstring(ET.tostring(check_junit))
     broken.find("testsuite").set("failures", "one")
     assert not schema.validate(etree.fromstring(ET.tostring(broken)))
+
+
+def test_a_failed_simulation_is_an_error_case_and_unreached_checks_are_skipped(tmp_path):
+    import pandas as pd
+
+    from pyharness.results import RunResult
+    from pyharness.scenario import load_scenario
+    from pyharness.verdict import judge_run
+
+    frame = pd.DataFrame({"time": [0.0, 0.001], "plant.overturned": [0.0, 0.0], "planner.z_d": [0.0, 0.0],
+                          "plant.z": [0.0, 0.0], "planner.phi_d": [0.0, 0.0], "plant.phi": [0.0, 0.0],
+                          "planner.theta_d": [0.0, 0.0], "plant.theta": [0.0, 0.0]})
+    result = RunResult(frame, "failed", error="plant: fmi2DoStep returned fmi2Error at t = 0.001",
+                       metrics={"wall_time_s": 0.1, "errors": {"phi": {"rms": None}}})
+    junit = tmp_path / "junit.xml"
+    assert judge_run(load_scenario(HOVER), result, tmp_path, junit=junit, log=lambda _: None) == 0
+    cases = {c.get("name"): c for c in ET.parse(junit).getroot().iter("testcase")}
+    assert "fmi2Error" in cases["simulation"].find("error").get("message")
+    assert cases["no_overturn"].find("*") is None  # passed up to where the run got
+    assert all(cases[n].find("skipped") is not None for n in ("roll_error_hover", "roll_error_rms"))
