@@ -178,13 +178,17 @@ def check_scenarios(tomls: list[Path], out: Path, references: Path | None = None
     """Run every scenario of ``tomls`` as declared and in each variant into ``out/<run>/``, judge
     each (:func:`judge_run`), write one JUnit file with a suite per run.  The exit code is the
     worst: bad input 2, a failed run 3, a failed check or comparison 4, else 0."""
+    from pyharness.runner import prepare
+
     jobs = []
     for toml in tomls:
-        scenario = load_scenario(toml)  # a malformed declaration stops everything before any run
+        scenario = load_scenario(toml)
         if references is not None:
             reference_for(references, scenario)
-        jobs += [(Path(toml), v, Path(out), references, list(overrides), tolerance)
-                 for v in [None, *scenario.variants]]
+        for variant in [None, *scenario.variants]:
+            # bad input (a declaration, a signal a check reads) stops everything before any run
+            prepare((scenario.variant(variant) if variant else scenario).with_overrides(list(overrides))).close()
+            jobs.append((Path(toml), variant, Path(out), references, list(overrides), tolerance))
     began = time.perf_counter()
     outcomes: list[_RunOutcome] = []
     workers = min(len(jobs), workers or os.cpu_count() or 1)

@@ -251,3 +251,12 @@ def test_an_infinite_value_fails_and_is_written_as_null(tmp_path):
     assert r.status == "fail" and r.value == math.inf
     write_checks(tmp_path / "checks.json", load_scenario(SCENARIO), None, [r])
     assert json.loads((tmp_path / "checks.json").read_text())["checks"][0]["value"] is None
+
+
+def test_check_rejects_a_bad_signal_before_any_run(tmp_path, capsys):
+    path = _scenario_with(tmp_path, '[checks.bad]\nsignal = "plant.altitude"\nmax = 1.0\n')
+    out = tmp_path / "runs"
+    assert main(["check", str(SCENARIO), path, "--out", str(out), "--workers", "1",
+                 "--set", "run.stop_time=0.5"]) == EXIT_BAD_INPUT
+    assert "checks.bad: signal 'plant.altitude'" in capsys.readouterr().err
+    assert not out.exists()  # not even the good scenario ran
