@@ -180,6 +180,7 @@ class _Events:
         else:
             kind, threshold, cond = "state", None, f"({a} {op} {b})"
         key = f"{kind}:{cond}"
+        z = f"({b}) - ({a})" if op in ("<", "<=") else f"({a}) - ({b})"
         k = self.keys.get(key)
         if k is None:
             k = self.keys[key] = len(self.relations)
@@ -189,6 +190,8 @@ class _Events:
                 indicator = f"({a}) - ({b})"
             self.relations.append(dict(kind=kind, threshold=threshold, indicator=indicator,
                                        strict=op in ("<", ">"), text=f"{a} {op} {b}"))
+        if kind == "state":  # through its indicator, so that event mode and detection agree
+            return f"HX_ZREL({k}, {z}, {1 if op in ('<', '>') else 0})"
         return f"HX_REL({k}, {cond})"
 
     def sample(self, n: ir.Call, go) -> str:
@@ -202,7 +205,7 @@ class _Events:
     def finish(self, texts: list[str]) -> tuple[list[str], list[dict]]:
         """Renumber the relation slots the final code uses, in order of first use."""
         used: dict[int, int] = {}
-        pattern = re.compile(r"HX_REL\((\d+),")
+        pattern = re.compile(r"HX_Z?REL\((\d+),")
         for text in texts:
             for m in pattern.finditer(text):
                 used.setdefault(int(m.group(1)), len(used))
@@ -212,7 +215,8 @@ class _Events:
                 used.setdefault(int(m.group(1)), len(used))
 
         def renumber(text: str) -> str:
-            return pattern.sub(lambda m: f"HX_REL({used[int(m.group(1))]},", text)
+            return pattern.sub(lambda m: m.group(0).split("(")[0] + f"({used[int(m.group(1))]},",
+                               text)
 
         relations = [None] * len(used)
         for old, new in used.items():
@@ -696,6 +700,9 @@ def generate_model(model: Model) -> str:
         "#define H(k) d->h[k]  /* a parameter-only subexpression, see modelCalculateParameters */",
         "/* a relation: evaluated in event mode (and initialization), frozen in continuous time */",
         "#define HX_REL(k, cond) (d->eventMode ? (d->rel[k] = (cond) ? fmi2True : fmi2False) : d->rel[k])",
+        "/* a relation on continuous variables, true when its indicator z > 0 (>= 0 if not strict);",
+        " * see hx_crossing in model.h for the event-mode rule */",
+        "#define HX_ZREL(k, z, strict) (d->eventMode ? hx_crossing(d, k, (z), strict) : d->rel[k])",
         "/* sample(start, interval): true in the event at one of its instants */",
         "#define HX_SAMPLE(j) (d->eventMode && d->sampleActive[j])",
         "#define W(k) d->wc[k]",

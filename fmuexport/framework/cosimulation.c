@@ -552,9 +552,8 @@ static void syncRelations(ModelInstance *inst) {
     size_t k;
     modelEventIndicators(d, inst->zNew);
     for (k = 0; k < N_EVENT_INDICATORS; k++) {
-        const double z = inst->zNew[k];
-        d->rel[modelIndicatorRelation[k]] = (modelIndicatorStrict[k] ? z > 0.0 : z >= 0.0)
-                                                ? fmi2True : fmi2False;
+        const int r = modelIndicatorRelation[k];
+        if (!d->relSeen[r]) hx_crossing(d, r, inst->zNew[k], modelIndicatorStrict[k]);
     }
 #else
     (void)inst;
@@ -572,6 +571,7 @@ static fmi2Status checkResults(ModelInstance *inst, const char *caller) {
 
 void hexlowBeginEvent(ModelInstance *inst) {
     ModelData *d = &inst->s.d;
+    memcpy(d->relLeft, d->rel, sizeof d->rel);
 #if N_SAMPLES > 0
     size_t j;
     for (j = 0; j < N_SAMPLES; j++) {
@@ -592,6 +592,7 @@ fmi2Status hexlowEventPass(ModelInstance *inst, const char *caller, bool *change
 #if MODEL_HAS_EVENTS
     savePre(d);
     d->reinitDone = 0;
+    memset(d->relSeen, 0, sizeof d->relSeen);
     modelEvaluate(d);
     modelWhen(d);
     if (d->reinitDone) {

@@ -127,6 +127,8 @@ typedef struct {
     fmi2Integer pre_i[N_INTEGERS];
     fmi2Boolean pre_b[N_BOOLEANS];
     fmi2Boolean rel[MODEL_DIM(N_RELATIONS)];       /* relation values, frozen outside events */
+    fmi2Boolean relSeen[MODEL_DIM(N_RELATIONS)];   /* evaluated in the current event pass */
+    fmi2Boolean relLeft[MODEL_DIM(N_RELATIONS)];   /* their values when the event began */
     fmi2Boolean wc[MODEL_DIM(N_WHEN_CONDITIONS)];  /* when conditions, and their pre values */
     fmi2Boolean pre_wc[MODEL_DIM(N_WHEN_CONDITIONS)];
     double sampleStart[MODEL_DIM(N_SAMPLES)];      /* set by modelCalculateParameters */
@@ -171,6 +173,23 @@ void modelSetStartValues(ModelData *d);
 void modelCalculateParameters(ModelData *d);
 void modelEvaluate(ModelData *d);
 const char *modelCheck(const ModelData *d);
+
+/* The value of relation k with indicator z in event mode.  An importer may
+ * locate a zero crossing just before it (CVODE's root finding returns either
+ * side, within its time tolerance): an indicator within HX_ZERO_CROSSING of
+ * zero on the far side of its frozen value counts as crossed, so that the
+ * relation changes at the event the crossing caused.  Exact at initialization. */
+#ifndef HX_ZERO_CROSSING
+#define HX_ZERO_CROSSING 1e-9
+#endif
+static inline fmi2Boolean hx_crossing(ModelData *d, int k, double z, int strict) {
+    /* the side is the one before the event, the same in every pass of it */
+    const double eps = d->isInitial ? 0.0 : (d->relLeft[k] ? -HX_ZERO_CROSSING : HX_ZERO_CROSSING);
+    const double zz = z + eps;
+    d->relSeen[k] = fmi2True;
+    d->rel[k] = (strict ? zz > 0.0 : zz >= 0.0) ? fmi2True : fmi2False;
+    return d->rel[k];
+}
 
 #if MODEL_HAS_EVENTS
 /* modelWhen: the when clauses, in event mode after modelEvaluate: evaluate
