@@ -33,7 +33,7 @@ __all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Mode
 
 #: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
 INTERNAL_STEP = "internalStepSize"
-#: The Boolean parameter that selects that RK4 instead of the adaptive Rosenbrock integrator.
+#: The Boolean parameter that selects that RK4 instead of the adaptive TR-BDF2 integrator.
 FIXED_STEP = "fixedStepSolver"
 #: The parameters every FMU adds for its Co-Simulation solver (no Modelica variable has them).
 SOLVER_PARAMETERS = (INTERNAL_STEP, FIXED_STEP)
@@ -508,7 +508,7 @@ class _Reader:
             Variable(name=FIXED_STEP, type="Boolean", causality="parameter", variability="fixed",
                      initial="exact", start=1.0 if _vendor(self.cls, FIXED_STEP) else 0.0,
                      description="= true, if Co-Simulation integrates with fixed-step RK4 at "
-                                 "internalStepSize instead of the adaptive Rosenbrock integrator "
+                                 "internalStepSize instead of the adaptive TR-BDF2 integrator "
                                  "at the experiment's tolerance")
         )
         _number_value_references(variables)

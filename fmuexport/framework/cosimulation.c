@@ -4,10 +4,10 @@
  * Events follow Modelica: relations are evaluated only in event mode (and
  * initialization) and frozen in continuous time; the framework iterates the
  * equations and when clauses to a fixed point at each event.  The
- * Co-Simulation integrator is an adaptive, L-stable Rosenbrock method (the
- * modified Rosenbrock 2(3) pair of Shampine and Reichelt, MATLAB's ode23s)
- * with a finite-difference Jacobian, state events located on its continuous
- * extension and time events hit exactly; a fixed-step RK4 remains for users
+ * Co-Simulation integrator is the adaptive, L-stable TR-BDF2 (an implicit
+ * Runge-Kutta method of order 2; Hosea and Shampine's ode23tb) with Newton's
+ * method on a finite-difference Jacobian, state events located on a cubic
+ * Hermite interpolant and time events hit exactly; a fixed-step RK4 remains for users
  * who ask for it (parameter fixedStepSolver).
  *
  * No mutable static data anywhere: two instances in one process share nothing.
@@ -156,6 +156,10 @@ void hexlowResetInstance(ModelInstance *inst) {
     s->inputsChanged = false;
     s->terminateRequested = false;
     s->nEvents = 0;
+    s->nIntegratorSteps = 0;
+    s->nRejectedSteps = 0;
+    s->nJacobians = 0;
+    s->jacValid = false;
 }
 
 ModelInstance *hexlowCreateInstance(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -806,18 +810,21 @@ static void luSolve(const double a[], const int piv[], size_t n, double b[]) {
     }
 }
 
-/* ode23s coefficients: d = 1/(2 + sqrt(2)), e32 = 6 + sqrt(2). */
-#define ROS_D   0.29289321881345247560
-#define ROS_E32 7.41421356237309504880
+/* TR-BDF2 (Bank et al. 1985; Hosea and Shampine 1996, MATLAB's ode23tb): a
+ * trapezoidal stage to t + GAMMA*h, then a BDF2 stage to t + h, both with the
+ * iteration matrix I - TRBDF_D*h*J; L-stable, second order. */
+#define TRBDF_GAMMA 0.58578643762690495120   /* 2 - sqrt(2) */
+#define TRBDF_D     0.29289321881345247560   /* GAMMA/2 */
+/* local error = TRBDF_C * h^3 * (third derivative), C = (-3 g^2 + 4 g - 2)/(12 (2 - g)) */
+#define TRBDF_C     (-0.04044011451217694)
 
-/* Finite-difference Jacobian df/dx at (t, x) with f0 = f(t, x), and
- * dfdt (into inst->rosT, unscaled).  Leaves d at (t, x) unevaluated. */
+/* Finite-difference Jacobian df/dx at (t, x) with f0 = f(t, x) into inst->s.jac.
+ * Leaves d at (t, x) unevaluated. */
 static void jacobian(ModelInstance *inst, double t, const double x[], const double f0[]) {
     ModelData *d = &inst->s.d;
-    double *J = inst->rosJ, *col = inst->rosF1, *xp = inst->rosXNew;
+    double *J = inst->s.jac, *col = inst->rosF1, *xp = inst->rosXNew;
     const double sqrtEps = 1.4901161193847656e-08;
     size_t i, j;
-    double dt;
     memcpy(xp, x, sizeof(double) * N_STATES);
     for (j = 0; j < N_STATES; j++) {
         double del = sqrtEps * fmax(fabs(x[j]), 1e-3);
@@ -828,23 +835,21 @@ static void jacobian(ModelInstance *inst, double t, const double x[], const doub
         for (i = 0; i < N_STATES; i++) J[i + j * N_STATES] = (col[i] - f0[i]) / del;
         xp[j] = x[j];
     }
-    dt = sqrtEps * fmax(fabs(t), 1.0);
-    {
-        volatile double tp = t + dt;
-        dt = tp - t;
-        rhs(d, tp, x, col);
-    }
-    for (i = 0; i < N_STATES; i++) inst->rosT[i] = (col[i] - f0[i]) / dt;
+    inst->s.nJacobians++;
+    inst->s.jacValid = true;
 }
 
 #if N_EVENT_INDICATORS > 0
-/* The continuous extension of ode23s at theta in [0, 1] of the step (x, h, k1, k2). */
-static void denseOutput(const double x[], double h, const double k1[], const double k2[],
-                        double theta, double out[]) {
-    const double a = theta * (1.0 - theta) / (1.0 - 2.0 * ROS_D);
-    const double b = theta * (theta - 2.0 * ROS_D) / (1.0 - 2.0 * ROS_D);
+/* The cubic Hermite interpolant of a step at theta in [0, 1]: states x0, x1
+ * and slopes f0, f1 at its ends, h its length. */
+static void denseOutput(const double x0[], const double f0[], const double x1[],
+                        const double f1[], double h, double theta, double out[]) {
+    const double t2 = theta * theta, t3 = t2 * theta;
+    const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = t3 - 2.0 * t2 + theta;
+    const double h01 = -2.0 * t3 + 3.0 * t2, h11 = t3 - t2;
     size_t i;
-    for (i = 0; i < N_STATES; i++) out[i] = x[i] + h * (a * k1[i] + b * k2[i]);
+    for (i = 0; i < N_STATES; i++)
+        out[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
 }
 #endif
 #endif /* N_STATES > 0 */
@@ -858,7 +863,7 @@ typedef struct {
     ModelInstance *inst;
     double t0, t1;
 #if N_STATES > 0
-    const double *x, *k1, *k2;
+    const double *x, *f0, *x1, *f1;
     double h;
     double *buf;
 #endif
@@ -869,7 +874,7 @@ static void segmentAt(const Segment *g, double theta) {
     double t = theta >= 1.0 ? g->t1 : g->t0 + theta * (g->t1 - g->t0);
 #if N_STATES > 0
     if (g->x) {
-        denseOutput(g->x, g->h, g->k1, g->k2, theta, g->buf);
+        denseOutput(g->x, g->f0, g->x1, g->f1, g->h, theta, g->buf);
         putStates(d, g->buf);
     }
 #endif
@@ -903,7 +908,10 @@ static fmi2Status handleEvent(ModelInstance *inst, bool restart) {
     if (hexlowEventIteration(inst, "fmi2DoStep", &moved) != fmi2OK) return fmi2Error;
     hexlowEndEvent(inst);
     inst->s.inputsChanged = false;
-    if (restart || moved) inst->s.hNext = 0.0;
+    if (restart || moved) {
+        inst->s.hNext = 0.0;
+        inst->s.jacValid = false;
+    }
     return fmi2OK;
 }
 
@@ -973,22 +981,75 @@ static fmi2Status integrateFixed(ModelInstance *inst, double t1, double span, bo
 }
 
 #if N_STATES > 0
-/* Adaptive ode23s from d->time to t1 (d evaluated at its time); stops at the
- * first located state event. */
+/* Scaled max norm of v: |v_i| / (atol + rtol*max(|x_i|, |y_i|)); NaN if any is. */
+static double scaledNorm(const double v[], const double x[], const double y[], double rtol,
+                         double atol) {
+    double m = 0.0;
+    size_t i;
+    for (i = 0; i < N_STATES; i++) {
+        double e = fabs(v[i]) / (atol + rtol * fmax(fabs(x[i]), fabs(y[i])));
+        if (!(e <= m)) m = e;
+    }
+    return m;
+}
+
+/* Newton's method on z - c - hd*f(tz, z) = 0 with the factored iteration matrix;
+ * z holds the predictor on entry and the solution on exit.  False when it does
+ * not converge (the caller then refreshes the Jacobian or shrinks the step). */
+static bool newton(ModelInstance *inst, double tz, double hd, const double c[], double z[],
+                   const double x[], double rtol, double atol, double *rate) {
+    ModelData *d = &inst->s.d;
+    double *F = inst->rosF2, *dz = inst->rosErr;
+    double previous = 0.0;
+    size_t i;
+    int it;
+    *rate = 0.0;
+    for (it = 0; it < 6; it++) {
+        double norm;
+        rhs(d, tz, z, F);
+        for (i = 0; i < N_STATES; i++) dz[i] = -(z[i] - c[i] - hd * F[i]);
+        luSolve(inst->rosW, inst->rosPivot, N_STATES, dz);
+        for (i = 0; i < N_STATES; i++) z[i] += dz[i];
+        norm = scaledNorm(dz, x, z, rtol, atol);
+        if (!isfinite(norm)) return false;
+        if (it > 0) {
+            double r = norm / previous;
+            if (r > *rate) *rate = r;
+            if (r >= 0.9) return false;   /* diverging, or too slow to be worth it */
+            if (r / (1.0 - r) * norm <= 0.05) return true;
+        } else if (norm <= 1e-3) {
+            return true;
+        }
+        previous = norm;
+    }
+    return false;
+}
+
+/* Adaptive TR-BDF2 from d->time to t1 (d evaluated at its time); stops at the
+ * first located state event.  The Jacobian is computed at the start and kept
+ * while Newton converges fast; the iteration matrix is refactored when h changes. */
 static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateEvent) {
     ModelData *d = &inst->s.d;
     const size_t n = N_STATES;
     const double rtol = relativeTolerance(inst), atol = rtol;
-    double *x = inst->rkX0, *f0 = inst->rosF0, *f1 = inst->rosF1, *f2 = inst->rosF2;
-    double *k1 = inst->rkK[0], *k2 = inst->rkK[1], *k3 = inst->rkK[2], *xm = inst->rkK[3];
-    double *xNew = inst->rosXNew, *W = inst->rosW, *T = inst->rosT;
-    double t = d->time, h = inst->s.hNext;
-    unsigned long rejected = 0;
+    /* the BDF2 stage: z2 - hd*f(z2) = a*z1 + b*x */
+    const double a = 1.0 / (TRBDF_GAMMA * (2.0 - TRBDF_GAMMA));
+    const double b = -(1.0 - TRBDF_GAMMA) * (1.0 - TRBDF_GAMMA) / (TRBDF_GAMMA * (2.0 - TRBDF_GAMMA));
+    double *x = inst->rkX0, *f0 = inst->rosF0, *z1 = inst->rkK[0], *f1 = inst->rkK[1];
+    double *z2 = inst->rosXNew, *f2 = inst->rkK[2], *c = inst->rkK[3], *est = inst->rosT;
+    double *W = inst->rosW;
+    double t = d->time, h = inst->s.hNext, wHd = -1.0;
+    bool fresh, rejectedLast = false;
     size_t i, j;
 
     *stateEvent = false;
     getStates(d, x);
     rhs(d, t, x, f0);
+    fresh = !inst->s.jacValid;
+    if (fresh) {
+        jacobian(inst, t, x, f0);
+        rhs(d, t, x, f0);
+    }
     if (!(h > 0.0)) {   /* a first step from the size of x and f (Hairer, Norsett, Wanner) */
         double d0 = 0.0, d1 = 0.0;
         for (i = 0; i < n; i++) {
@@ -1000,10 +1061,11 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
         h = fmin(h, 1e-3);
     }
     while (t < t1) {
-        bool newJacobian = true, last;
-        double err;
+        bool last;
+        double err = 0.0, rate = 0.0;
         for (;;) {   /* attempts at a step from t */
             double hd, remaining = t1 - t;
+            bool ok;
             last = h >= remaining * (1.0 - 1e-12);
             if (last) h = remaining;
             else if (h > 0.5 * remaining && h < remaining) h = 0.5 * remaining;  /* no sliver */
@@ -1013,73 +1075,90 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
                          "stiffer than it can follow)", h, t);
                 return fmi2Error;
             }
-            if (newJacobian) {
-                jacobian(inst, t, x, f0);
-                newJacobian = false;
+            hd = h * TRBDF_D;
+            if (hd != wHd) {
+                for (j = 0; j < n; j++)
+                    for (i = 0; i < n; i++)
+                        W[i + j * n] = (i == j ? 1.0 : 0.0) - hd * inst->s.jac[i + j * n];
+                wHd = luFactor(W, inst->rosPivot, n) ? hd : -2.0;
             }
-            hd = h * ROS_D;
-            for (j = 0; j < n; j++)
-                for (i = 0; i < n; i++)
-                    W[i + j * n] = (i == j ? 1.0 : 0.0) - hd * inst->rosJ[i + j * n];
-            if (luFactor(W, inst->rosPivot, n)) {
-                for (i = 0; i < n; i++) k1[i] = f0[i] + hd * T[i];
-                luSolve(W, inst->rosPivot, n, k1);
-                for (i = 0; i < n; i++) xm[i] = x[i] + 0.5 * h * k1[i];
-                rhs(d, t + 0.5 * h, xm, f1);
-                for (i = 0; i < n; i++) k2[i] = f1[i] - k1[i];
-                luSolve(W, inst->rosPivot, n, k2);
+            ok = wHd == hd;
+            if (ok) {   /* trapezoidal stage to t + g*h */
                 for (i = 0; i < n; i++) {
-                    k2[i] += k1[i];
-                    xNew[i] = x[i] + h * k2[i];
+                    z1[i] = x[i] + TRBDF_GAMMA * h * f0[i];
+                    c[i] = x[i] + hd * f0[i];
                 }
-                rhs(d, last ? t1 : t + h, xNew, f2);
-                for (i = 0; i < n; i++)
-                    k3[i] = f2[i] - ROS_E32 * (k2[i] - f1[i]) - 2.0 * (k1[i] - f0[i]) + hd * T[i];
-                luSolve(W, inst->rosPivot, n, k3);
-                err = 0.0;
-                for (i = 0; i < n; i++) {
-                    double e = h / 6.0 * (k1[i] - 2.0 * k2[i] + k3[i]);
-                    double sc = atol + rtol * fmax(fabs(x[i]), fabs(xNew[i]));
-                    err = fmax(err, fabs(e) / sc);
-                }
-                if (!allFinite(xNew, n) || !allFinite(f2, n)) err = INFINITY;
-            } else {
-                err = INFINITY;   /* I - h*d*J singular: a smaller step makes it regular */
+                ok = newton(inst, t + TRBDF_GAMMA * h, hd, c, z1, x, rtol, atol, &rate);
             }
+            if (ok) {   /* BDF2 stage to t + h */
+                for (i = 0; i < n; i++) {
+                    f1[i] = (z1[i] - c[i]) / hd;   /* f(z1), from the stage equation */
+                    c[i] = a * z1[i] + b * x[i];
+                    z2[i] = z1[i] + (1.0 - TRBDF_GAMMA) * h * f1[i];
+                }
+                ok = newton(inst, last ? t1 : t + h, hd, c, z2, x, rtol, atol, &rate);
+            }
+            if (!ok) {
+                inst->s.nRejectedSteps++;
+                if (!fresh) {   /* first a Jacobian here, then smaller steps */
+                    rhs(d, t, x, f0);
+                    jacobian(inst, t, x, f0);
+                    fresh = true;
+                    wHd = -1.0;
+                } else {
+                    h *= 0.25;
+                }
+                rejectedLast = true;
+                continue;
+            }
+            for (i = 0; i < n; i++) {
+                f2[i] = (z2[i] - c[i]) / hd;
+                est[i] = 2.0 * TRBDF_C * h * (f0[i] / TRBDF_GAMMA
+                                              - f1[i] / (TRBDF_GAMMA * (1.0 - TRBDF_GAMMA))
+                                              + f2[i] / (1.0 - TRBDF_GAMMA));
+            }
+            luSolve(W, inst->rosPivot, n, est);   /* filtered, for the stiff components */
+            err = scaledNorm(est, x, z2, rtol, atol);
             if (err <= 1.0) break;
-            rejected++;
-            h *= isfinite(err) ? fmax(0.1, 0.8 * pow(err, -1.0 / 3.0)) : 0.1;
+            inst->s.nRejectedSteps++;
+            h *= isfinite(err) ? fmax(0.2, 0.9 * pow(err, -1.0 / 3.0)) : 0.2;
+            rejectedLast = true;
         }
+        inst->s.nIntegratorSteps++;
         {
             const double tNew = last ? t1 : t + h;
-            /* d is at (tNew, xNew), evaluated: f2 was the last evaluation */
+            rhs(d, tNew, z2, f2);   /* d at (tNew, z2), evaluated; f there for the next step */
 #if N_EVENT_INDICATORS > 0
             modelEventIndicators(d, inst->zNew);
             if (anyCrossed(d, inst->zNew)) {
                 Segment g;
-                double theta;
                 g.inst = inst; g.t0 = t; g.t1 = tNew;
-                g.x = x; g.k1 = k1; g.k2 = k2; g.h = h; g.buf = xm;
-                theta = locate(&g);
+                g.x = x; g.f0 = f0; g.x1 = z2; g.f1 = f2; g.h = tNew - t; g.buf = inst->rosF1;
+                (void)locate(&g);
                 logDebug(inst, "fmi2DoStep: state event located at t = %.16g", d->time);
-                (void)theta;
                 *stateEvent = true;
                 inst->s.hNext = h;
                 return fmi2OK;
             }
 #endif
             t = tNew;
-            memcpy(x, xNew, sizeof(double) * n);
+            memcpy(x, z2, sizeof(double) * n);
             memcpy(f0, f2, sizeof(double) * n);
-            /* the next step: the classical controller for an error of order 3 */
-            h *= err > 0.0 ? fmin(5.0, 0.8 * pow(err, -1.0 / 3.0)) : 5.0;
+            fresh = false;
+            /* the next step: order 2, error estimate of order 3; no growth right after a rejection */
+            h *= err > 0.0 ? fmin(rejectedLast ? 1.0 : 4.0, 0.9 * pow(err, -1.0 / 3.0)) : 4.0;
+            rejectedLast = false;
+            if (rate > 0.3 && t < t1) {   /* Newton slowed down: the Jacobian is out of date */
+                jacobian(inst, t, x, f0);
+                rhs(d, t, x, f0);
+                fresh = true;
+                wHd = -1.0;
+            }
             if (!last) inst->s.hNext = h;
             else if (h > inst->s.hNext) inst->s.hNext = h;
         }
     }
-    (void)rejected;
-    /* d holds (t1, x) evaluated: the last evaluation was f2 at the accepted end */
-    return fmi2OK;
+    return fmi2OK;   /* d holds (t1, x), evaluated */
 }
 #endif
 
@@ -1099,7 +1178,7 @@ fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
         return fmi2Error;
     }
     logDebug(inst, "fmi2DoStep: t = %.16g, h = %.16g (%s)", tc, h,
-             fixed ? "fixed-step RK4" : "adaptive Rosenbrock");
+             fixed ? "fixed-step RK4" : "adaptive TR-BDF2");
 #if N_STATES > 0
     getStates(d, xStart);
 #endif

@@ -64,6 +64,13 @@ typedef struct {
     bool inputsChanged;        /* an input got a new value since the last event or step */
     bool terminateRequested;   /* a terminate() or failed event iteration asked to stop */
     uint64_t nEvents;          /* events handled (state, time and step events) */
+    uint64_t nIntegratorSteps; /* CS: accepted steps of the integrator */
+    uint64_t nRejectedSteps;   /* CS: rejected attempts of the adaptive integrator */
+    uint64_t nJacobians;       /* CS: Jacobians of the adaptive integrator */
+    /* CS adaptive integrator: df/dx (column-major), kept from step to step while Newton
+     * converges with it; part of the FMU state, so that a restored state steps the same */
+    bool jacValid;
+    double jac[HEXLOW_DIM(N_STATES) * HEXLOW_DIM(N_STATES)];
 } InstanceData;
 
 typedef struct {
@@ -77,14 +84,13 @@ typedef struct {
     double rkXStart[HEXLOW_DIM(N_STATES)];  /* states at the communication point */
     double rkX0[HEXLOW_DIM(N_STATES)];      /* states at the start of a substep */
     double rkK[4][HEXLOW_DIM(N_STATES)];
-    double rosF0[HEXLOW_DIM(N_STATES)];     /* Rosenbrock: f at the step start */
+    double rosF0[HEXLOW_DIM(N_STATES)];     /* adaptive integrator: f at the step start */
     double rosF1[HEXLOW_DIM(N_STATES)];
     double rosF2[HEXLOW_DIM(N_STATES)];
     double rosT[HEXLOW_DIM(N_STATES)];      /* h*d*df/dt */
     double rosXNew[HEXLOW_DIM(N_STATES)];
     double rosErr[HEXLOW_DIM(N_STATES)];
     double rosW[HEXLOW_DIM(N_STATES) * HEXLOW_DIM(N_STATES)];  /* LU of I - h*d*J */
-    double rosJ[HEXLOW_DIM(N_STATES) * HEXLOW_DIM(N_STATES)];  /* df/dx, column-major */
     int rosPivot[HEXLOW_DIM(N_STATES)];
     double zOld[HEXLOW_DIM(N_EVENT_INDICATORS)];
     double zNew[HEXLOW_DIM(N_EVENT_INDICATORS)];
@@ -163,7 +169,7 @@ fmi2Status hexlowInitialize(ModelInstance *inst, const char *caller);
 /* Event indicators at the current values (relations frozen). */
 fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double z[]);
 
-/* Co-Simulation: one communication step, with the adaptive Rosenbrock
+/* Co-Simulation: one communication step, with the adaptive TR-BDF2
  * integrator (default) or the fixed-step RK4, events handled inside. */
 fmi2Status hexlowDoStep(ModelInstance *inst, double currentCommunicationPoint,
                         double communicationStepSize);

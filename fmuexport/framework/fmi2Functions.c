@@ -232,6 +232,10 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
 
 fmi2Status fmi2Terminate(fmi2Component c) {
     BEGIN(fmi2Terminate, FOR_BOTH);
+    logEvent(inst, "fmi2Terminate at t = %.16g: %llu events; CS integrator: %llu steps, %llu "
+             "rejected, %llu Jacobians", inst->s.d.time, (unsigned long long)inst->s.nEvents,
+             (unsigned long long)inst->s.nIntegratorSteps,
+             (unsigned long long)inst->s.nRejectedSteps, (unsigned long long)inst->s.nJacobians);
     inst->s.state = Terminated;
     return fmi2OK;
 }

@@ -10,7 +10,7 @@ model Case1Takeoff "Paper Case 1 (Figs 4-6): autonomous take-off with near-groun
       t6=14.5, x6=2.5, y6=-2.5, z6=5, psi6=0,
       t7=100, x7=2.5, y7=-2.5, z7=5, psi7=0,
       t8=101, x8=2.5, y8=-2.5, z8=5, psi8=0));
-  annotation(experiment(StopTime=20, Interval=0.01),
+  annotation(experiment(StopTime=20, Interval=1e-4),
     Documentation(info="<html><p>The vehicle rests on the ground at the origin; the horizontal reference is already at
 (1.5, -5.6) m with yaw 10 degrees, so the ACM asks for about 32 degrees of roll and 9.5 degrees
 of pitch from the start. ATCGP holds the desired attitude at zero while z &le; z_cg = 2 m; the

@@ -11,7 +11,7 @@ model Case2Landing "Paper Case 2 (Figs 7-9): landing with repositioning; ALCGP r
       t7=101, x7=6, y7=5, z7=0, psi7=0.0488692190558412,
       t8=102, x8=6, y8=5, z8=0, psi8=0.0488692190558412),
     plant(z0=5));
-  annotation(experiment(StopTime=32, Interval=0.01),
+  annotation(experiment(StopTime=32, Interval=1e-4),
     Documentation(info="<html><p>Hover at 5 m, then from t = 5 s descend while repositioning to (6, 5) m; the
 reference passes 2 m at about 11.5 s before the target is reached, so the ACM demand is not zero
 there, the yaw's included: the heading turns towards the target, from 0 to 2.8 degrees

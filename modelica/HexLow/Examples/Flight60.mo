@@ -11,7 +11,7 @@ model Flight60 "Simulated analogue of the 60 s outdoor flight (Figs 11-12, Table
       t7=31, x7=14, y7=0, z7=0, psi7=0,
       t8=38, x8=22, y8=0, z8=0, psi8=0),
     planner(dhMax=4.5, k_z=90), dist(windSpeed=2.45, windGust=0.85, windDirection=0.785398163397448, windGustFrequency=0.6));
-  annotation(experiment(StopTime=60, Interval=0.01),
+  annotation(experiment(StopTime=60, Interval=1e-4),
     Documentation(info="<html><p>Take off to 3 m, hold, climb to 6 m, fly forward at 6 m from 15 s to (8, 0) at 25 s, then
 descend while flying on to (14, 0, 0) at 31 s and (22, 0, 0) at 38 s, so that the attitude
 adjustments fall at 15, 25, 30 and 38 s as in Fig. 12: the reference passes 2 m near 28.7 s with

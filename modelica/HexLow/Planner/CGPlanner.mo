@@ -85,6 +85,8 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
   Boolean targetReached
     "= true, if the vehicle is at the target (rHor < rReach, slow) while Delta_h is set: releases ALCGP";
   Boolean rearm "= true, if Delta_h has decayed and the vehicle is above z_cg + zRearm: re-arms ALCGP";
+  Boolean alcgpArmed(start=false, fixed=true)
+    "= true, from a trigger until Delta_h exceeds dhLatch: keeps ALCGP firing through its first instants";
 
   Real phiAcmLag(unit="rad", start=0, fixed=true) "First-order lag of phi_acm (for its filtered derivative)";
   Real thetaAcmLag(unit="rad", start=0, fixed=true) "First-order lag of theta_acm (for its filtered derivative)";
@@ -150,7 +152,16 @@ equation
   elsewhen rearm then
     alcgpReleased = false;
   end when;
-  alcgpFiring = useALCGP and dh < dhTarget and not alcgpReleased and (alcgpTrigger or dh > dhLatch);
+  // the trigger's ||e|| > eLim reacts at once to Delta_h (through the thrust and the ACM): without
+  // this latch the vehicle slides on ||e|| = eLim, the trigger switching at every instant, until
+  // Delta_h has crept past dhLatch
+  when alcgpTrigger then
+    alcgpArmed = true;
+  elsewhen dh > dhLatch or alcgpReleased then
+    alcgpArmed = false;
+  end when;
+  alcgpFiring = useALCGP and dh < dhTarget and not alcgpReleased
+    and (alcgpTrigger or alcgpArmed or dh > dhLatch);
   der(dh) = if alcgpFiring then (dhTarget - dh)/tauRise elseif alcgpReleased then -dh/tauRelease else 0;
   z_d = z_ref + dh;
   vz_d = vz_ref;
