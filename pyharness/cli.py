@@ -1,7 +1,7 @@
 """Command line of the harness.
 
     python -m pyharness run SCENARIO --out DIR [--controller smc|pid|flc] [--variant NAME]
-                            [--set key=value ...] [--quiet]
+                            [--set key=value ...] [--timeout S] [--quiet]
     python -m pyharness list [--scenarios DIR] [--fmus DIR]
     python -m pyharness validate SCENARIO
     python -m pyharness plot DIR
@@ -9,8 +9,9 @@
     python -m pyharness sweep SCENARIO --samples N --seed S --out DIR [--scheduler ADDRESS]
                               [--workers K] [--set key=value ...] [--quiet]
 
-Exit codes: 0 success, 2 bad input (file, key, FMU, variable, connection),
-3 the simulation started and failed (results up to the last good step are written).
+Exit codes: 0 success, 2 bad input (file, key, FMU, variable, connection, value, --out),
+3 the simulation started and failed or timed out (results up to the last good step are written),
+130 / 143 the run was ended by SIGINT / SIGTERM (what it computed is written).
 """
 
 from __future__ import annotations
@@ -21,7 +22,15 @@ import sys
 import time
 from pathlib import Path
 
-from pyharness.errors import EXIT_BAD_INPUT, EXIT_OK, EXIT_SIMULATION_FAILED, InputError
+from pyharness.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    EXIT_SIMULATION_FAILED,
+    HarnessError,
+    InputError,
+    RunInterrupted,
+    exit_code_of_signal,
+)
 
 __all__ = ["main"]
 
@@ -61,6 +70,8 @@ def _run(args) -> int:
     overrides = list(args.set or [])
     if args.controller:
         overrides.append(f'controller.choice="{args.controller}"')
+    if args.timeout is not None:
+        overrides.append(f"run.timeout_s={args.timeout!r}")
     scenario = scenario.with_overrides(overrides)
     progress = _Progress(args.quiet)
     try:
@@ -72,13 +83,22 @@ def _run(args) -> int:
         print(f"{scenario.name}: {result.status} ({len(result.frame)} rows, "
               f"{result.metrics['wall_time_s']:.2f} s wall) -> {args.out}")
         for name, e in errors.items():
-            print(f"  {name}: rms {e['rms']:.4g}, max |e| {e['max_abs']:.4g}")
+            if e["rms"] is None:
+                print(f"  {name}: not measured (no recorded time at or after t = {e['start']:g})")
+            else:
+                print(f"  {name}: rms {e['rms']:.4g}, max |e| {e['max_abs']:.4g}")
         for w in result.info.get("warnings", []):
             print(f"  warning: {w}")
     if not result.ok:
-        print(f"error: {result.error}", file=sys.stderr)
-        print(f"results up to t = {result.frame['time'].iloc[-1]:.16g} written to {args.out}",
-              file=sys.stderr)
+        print(f"{'error' if result.signal is None else 'stopped'}: {result.error}", file=sys.stderr)
+        if len(result.frame) > 0:
+            print(f"results up to t = {result.frame['time'].iloc[-1]:.16g} written to {args.out}",
+                  file=sys.stderr)
+        else:
+            print(f"the run failed during initialisation, before its first row; run.json in {args.out} "
+                  "says why", file=sys.stderr)
+        if result.signal is not None:
+            return exit_code_of_signal(result.signal)
         return EXIT_SIMULATION_FAILED
     return EXIT_OK
 
@@ -87,10 +107,14 @@ def _validate(args) -> int:
     from pyharness.runner import prepare
     from pyharness.scenario import load_scenario
 
-    prepared = prepare(load_scenario(args.scenario))
+    scenario = load_scenario(args.scenario)
+    prepared = prepare(scenario)
     try:
+        for name in scenario.variants:  # each variant as it would run: its controller, its values
+            prepare(scenario.variant(name)).close()
         print(f"{args.scenario}: ok: {len(prepared.fmus)} components, "
-              f"{len(prepared.system.connections)} connections, order {' -> '.join(prepared.ordering.order)}")
+              f"{len(prepared.system.connections)} connections, order {' -> '.join(prepared.ordering.order)}"
+              + (f"; variants {', '.join(scenario.variants)} ok" if scenario.variants else ""))
         for w in prepared.warnings:
             print(f"  warning: {w}")
     finally:
@@ -175,6 +199,8 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--variant", help="a variant declared in the scenario's [variants]")
     r.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override run.*, controller.choice, or a parameter component.variable")
+    r.add_argument("--timeout", type=float, metavar="S",
+                   help="end the run as failed (exit 3) after S seconds of wall time (run.timeout_s)")
     r.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     v = sub.add_parser("validate", help="check a scenario's wiring, units and names without running")
     v.add_argument("scenario", type=Path)
@@ -206,3 +232,9 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except RunInterrupted as interruption:
+        print(f"stopped: {interruption}", file=sys.stderr)
+        return exit_code_of_signal(interruption.signum)
+    except HarnessError as error:  # a run that started and failed outside a run's own result
+        print(f"error: {error}", file=sys.stderr)
+        return EXIT_SIMULATION_FAILED

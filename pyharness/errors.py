@@ -13,12 +13,20 @@ __all__ = [
     "FMUCallError",
     "HarnessError",
     "InputError",
+    "RunInterrupted",
+    "RunTimeout",
     "SimulationError",
+    "exit_code_of_signal",
 ]
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
 EXIT_SIMULATION_FAILED = 3
+
+
+def exit_code_of_signal(signum: int) -> int:
+    """The shell's exit code of a run ended by signal ``signum``: 130 for SIGINT, 143 for SIGTERM."""
+    return 128 + signum
 
 
 class HarnessError(Exception):
@@ -42,6 +50,21 @@ class SimulationError(HarnessError):
         self.time = time
         self.instance = instance
         self.variable = variable
+
+
+class RunTimeout(SimulationError):
+    """A run that went on longer than its ``run.timeout_s`` (or ``--timeout``) of wall time."""
+
+
+class RunInterrupted(HarnessError):
+    """A run ended by SIGINT or SIGTERM (``signum``) at simulated time ``time``; what it computed is kept."""
+
+    def __init__(self, signum: int, time: float) -> None:
+        import signal
+
+        super().__init__(f"interrupted by {signal.Signals(signum).name} at t = {time:.16g}")
+        self.signum = signum
+        self.time = time
 
 
 class FMUCallError(SimulationError):

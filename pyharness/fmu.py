@@ -15,7 +15,9 @@ about half the cost of a call through fmpy's typed wrappers.
 from __future__ import annotations
 
 import ctypes
+import itertools
 import logging
+import math
 import shutil
 import tempfile
 from collections import deque
@@ -40,6 +42,20 @@ __all__ = ["FMUInstance", "IOBinding", "VariableInfo"]
 
 log = logging.getLogger(__name__)
 
+# without the compiled core: instances by the key fmpy's proxy passes back as componentEnvironment
+_by_key: dict[int, FMUInstance] = {}
+_keys = itertools.count(1)
+
+
+@fmi2CallbackLoggerTYPE
+def _dispatch(env, instance, status, category, message):
+    fmu = _by_key.get(env or 0)
+    text = message.decode("utf-8", "replace")
+    if fmu is not None:
+        fmu.log_message(status, (category or b"").decode("utf-8", "replace"), text)
+    else:
+        log.warning("%s: %s", (instance or b"?").decode("utf-8", "replace"), text)
+
 _OK, _WARNING, _DISCARD = 0, 1, 2
 _TYPES = ("Real", "Integer", "Boolean")
 
@@ -53,6 +69,19 @@ class VariableInfo:
     variability: str
     unit: str
     start: str | None
+    min: float | None = None
+    max: float | None = None
+
+
+def _bound(variable, name: str) -> float | None:
+    """The variable's ``min`` or ``max``, or its declared type's, as a number (None: unbounded)."""
+    value = getattr(variable, name, None)
+    if value is None and variable.declaredType is not None:
+        value = getattr(variable.declaredType, name, None)
+    try:
+        return None if value is None else float(value)
+    except (TypeError, ValueError):
+        return None
 
 
 class IOBinding:
@@ -95,17 +124,24 @@ class FMUInstance:
         self.variables: dict[str, VariableInfo] = {
             v.name: VariableInfo(v.name, v.type, v.valueReference, v.causality, v.variability,
                                  v.unit or (v.declaredType.unit if v.declaredType else "") or "",
-                                 v.start)
+                                 v.start, _bound(v, "min"), _bound(v, "max"))
             for v in md.modelVariables
         }
         self.can_get_set_state = bool(md.coSimulation.canGetAndSetFMUstate)
         self.messages: deque[str] = deque(maxlen=50)
-        self._directory = extract(str(self.path), unzipdir=tempfile.mkdtemp(prefix="pyharness-"))
-        self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._directory,
-                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance)
+        self._instantiated = False
+        self._directory = tempfile.mkdtemp(prefix="pyharness-")
+        try:
+            extract(str(self.path), unzipdir=self._directory)
+            self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._directory,
+                                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance)
+            self._raw, self._untyped = self._raw_functions()
+        except Exception as error:  # noqa: BLE001 - no binary for this platform, a missing symbol
+            shutil.rmtree(self._directory, ignore_errors=True)
+            raise InputError(f"{self.path}: cannot load the FMU's binary (component {instance!r}): "
+                             f"{error}") from None
         self._callbacks = self._make_callbacks()
         self._time = 0.0
-        self._raw, self._untyped = self._raw_functions()
         self._instantiated = False
         self.handle = ctypes.c_void_p()  # the fmi2Component, as a ctypes object for untyped calls
         self._saved = ctypes.c_void_p()
@@ -113,19 +149,36 @@ class FMUInstance:
 
     # -- lifecycle -----------------------------------------------------------------
 
-    def _make_callbacks(self) -> fmi2CallbackFunctions:
-        def logger(env, instance, status, category, message):
-            text = message.decode("utf-8", "replace")
-            self.messages.append(text)
-            # errors reach the user inside the FMUCallError; warnings only here
-            log.log(logging.WARNING if status == _WARNING else logging.DEBUG, "%s: %s", self.instance, text)
+    def log_message(self, status: int, category: str, text: str) -> None:
+        """One message the FMU logged: kept for the error it may explain, warnings shown at once."""
+        self.messages.append(text)
+        # errors reach the user inside the FMUCallError; warnings only here
+        log.log(logging.WARNING if status == _WARNING else logging.DEBUG, "%s: %s", self.instance, text)
 
+    def _make_callbacks(self) -> fmi2CallbackFunctions:
+        """The FMI callbacks of this instance, whose logger reaches this instance's :meth:`log_message`.
+
+        fmpy's logger proxy (which formats the variadic message) keeps one global
+        Python callback, the last one registered: so the proxy used here is the
+        compiled core's, whose ``componentEnvironment`` is this instance's own sink.
+        Without a C compiler, fmpy's proxy calls one dispatcher that routes by
+        ``componentEnvironment``."""
         callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(ctypes.byref(callbacks))
-        self._logger = logger  # the C side keeps pointers to both
+        from pyharness.core import CoreUnavailable, log_target
+
+        try:
+            proxy, self._log_target = log_target(self.log_message)
+            callbacks.logger = ctypes.cast(proxy, fmi2CallbackLoggerTYPE)
+            callbacks.componentEnvironment = ctypes.addressof(self._log_target)
+        except CoreUnavailable:
+            key = next(_keys)
+            _by_key[key] = self
+            self._log_key = key
+            callbacks.logger = _dispatch
+            callbacks.componentEnvironment = key
+            addLoggerProxy(ctypes.byref(callbacks))
         return callbacks
 
     def _raw_functions(self) -> tuple[dict[str, ctypes._CFuncPtr], dict[str, ctypes._CFuncPtr]]:
@@ -192,6 +245,7 @@ class FMUInstance:
             self._fmu.freeInstance()
             self._instantiated = False
         shutil.rmtree(self._directory, ignore_errors=True)
+        _by_key.pop(getattr(self, "_log_key", None), None)
 
     # -- variables -----------------------------------------------------------------
 
@@ -201,6 +255,38 @@ class FMUInstance:
         except KeyError:
             raise InputError(f"{where}: FMU {self.path.name} (component {self.instance!r}) "
                              f"has no variable {name!r}") from None
+
+    def check_value(self, name: str, value: object, where: str) -> object:
+        """``value`` as the variable ``name`` takes it, checked against its type, ``min`` and ``max``.
+
+        A Boolean is not a Real (TOML's ``true`` is no 1.0), a string is not a
+        number, a Real must be finite; raises :class:`InputError` naming ``where``."""
+        v = self.variable(name, where)
+        at = f"{where}: {self.instance}.{name}"
+        if v.type == "Boolean":
+            if not isinstance(value, bool):
+                raise InputError(f"{at} is a Boolean, got {value!r}")
+            return value
+        if v.type not in ("Real", "Integer"):
+            raise InputError(f"{at}: {v.type} variables are not supported")
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            shown = f"the Boolean {str(value).lower()}" if isinstance(value, bool) else \
+                f"{type(value).__name__} {value!r}"
+            raise InputError(f"{at} is a{'n' if v.type == 'Integer' else ''} {v.type}, got {shown}")
+        if v.type == "Integer":
+            if int(value) != value:
+                raise InputError(f"{at} is an Integer, got {value!r}")
+            value = int(value)
+        else:
+            value = float(value)
+            if not math.isfinite(value):
+                raise InputError(f"{at} = {value!r}: a Real parameter must be finite")
+        if (v.min is not None and value < v.min) or (v.max is not None and value > v.max):
+            low = "-inf" if v.min is None else f"{v.min:g}"
+            high = "inf" if v.max is None else f"{v.max:g}"
+            raise InputError(f"{at} = {value!r} is outside its range [{low}, {high}] "
+                             f"(FMU {self.path.name})")
+        return value
 
     def set_value(self, name: str, value: object, where: str) -> None:
         """Set one variable by name, converting ``value`` to its type."""

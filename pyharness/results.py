@@ -2,9 +2,14 @@
 
 Values are recorded into one preallocated NumPy array (rows: recorded times,
 columns: ``instance.variable``), so recording costs a row copy per recorded
-step.  Files are written atomically (to a temporary name, then renamed): a
-reader never sees half a file, and a failed run still leaves everything up to
-its last good step.
+step.  :class:`RunWriter` writes a run as it goes, so a run that crashes or is
+killed leaves what it computed: ``run.json`` first, with status ``running``;
+the rows of ``results.csv`` streamed from the recorder's buffer as they are
+recorded, flushed at least every ``flush_interval_s`` of wall time; at the end
+``metrics.json`` and ``run.json`` with the final status (``completed``,
+``failed``, ``interrupted``), both written atomically (to a temporary name,
+then renamed).  A run directory whose ``run.json`` does not say ``completed``
+holds a partial run.
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ import json
 import math
 import os
 import tempfile
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,8 +28,13 @@ import numpy as np
 import pandas as pd
 
 from pyharness.core import CoreUnavailable, csv_rows
+from pyharness.errors import InputError
 
-__all__ = ["Recorder", "RunResult", "write_atomic", "write_csv", "write_run"]
+__all__ = ["RUN_FILES", "Recorder", "RunResult", "RunWriter", "check_out", "write_atomic", "write_csv",
+           "write_run"]
+
+#: the files of a run directory (and ``plots/``, made from them)
+RUN_FILES = ("results.csv", "metrics.json", "run.json")
 
 
 class Recorder:
@@ -51,11 +62,12 @@ class RunResult:
     """The outcome of a run: its data, and what went wrong if anything did."""
 
     frame: pd.DataFrame
-    status: str  # "completed" or "failed"
+    status: str  # "completed", "failed" or "interrupted"
     error: str | None = None
     error_time: float | None = None
     error_instance: str | None = None
     error_variable: str | None = None
+    signal: int | None = None  # the signal that interrupted the run
     metrics: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
 
@@ -111,15 +123,16 @@ def write_csv(frame: pd.DataFrame, path: Path, chunk: int = 4096) -> None:
     if any(c.dtype != np.float64 or np.isnan(c).any() for c in columns) or not frame.columns.is_unique:
         frame.to_csv(path, index=False, float_format="%.17g")
         return
-    header = io.StringIO()
-    csv.writer(header, lineterminator=os.linesep).writerow(frame.columns)  # pandas' header quoting
     with open(path, "wb") as f:
-        f.write(header.getvalue().encode("utf-8"))
+        f.write(_header(list(frame.columns)))
         for start in range(0, len(frame) if columns else 0, chunk):
             f.write(_rows(np.column_stack([c[start:start + chunk] for c in columns])))
 
 
 def _rows(block: np.ndarray) -> bytes:
+    if np.isnan(block).any():  # pandas writes NaN as an empty field
+        return "".join(",".join("" if v != v else "%.17g" % v for v in values) + os.linesep
+                       for values in block.tolist()).encode()
     try:
         return csv_rows(block, os.linesep)
     except CoreUnavailable:
@@ -127,17 +140,105 @@ def _rows(block: np.ndarray) -> bytes:
         return "".join(row % values for values in map(tuple, block.tolist())).encode()
 
 
-def write_run(result: RunResult, out: Path) -> None:
-    """``results.csv``, ``metrics.json`` and ``run.json`` into ``out``."""
-    out = Path(out)
-    write_atomic(out / "results.csv", lambda p: write_csv(result.frame, p))
-    for name, content in (("metrics.json", result.metrics), ("run.json", {
+def _header(columns: list[str]) -> bytes:
+    header = io.StringIO()
+    csv.writer(header, lineterminator=os.linesep).writerow(columns)  # pandas' header quoting
+    return header.getvalue().encode("utf-8")
+
+
+def _run_json(result: RunResult) -> dict:
+    return {
         "status": result.status,
         "error": None if result.ok else {
             "message": result.error, "time": result.error_time,
             "instance": result.error_instance, "variable": result.error_variable,
         },
         **result.info,
-    })):
-        text = json.dumps(_json_safe(content), indent=2, sort_keys=False) + "\n"
-        write_atomic(out / name, lambda p, t=text: p.write_text(t))
+    }
+
+
+def _write_json(path: Path, content: dict) -> None:
+    text = json.dumps(_json_safe(content), indent=2, sort_keys=False) + "\n"
+    write_atomic(path, lambda p: p.write_text(text))
+
+
+def write_run(result: RunResult, out: Path) -> None:
+    """``results.csv``, ``metrics.json`` and ``run.json`` into ``out``, each at once."""
+    out = Path(out)
+    write_atomic(out / "results.csv", lambda p: write_csv(result.frame, p))
+    _write_json(out / "metrics.json", result.metrics)
+    _write_json(out / "run.json", _run_json(result))
+
+
+def check_out(out: Path) -> Path:
+    """``out`` as a run directory that can be written: made if missing; raises :class:`InputError`
+    when it is a file or cannot be written (before the run, not after it)."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: is a file, not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=out, prefix=".write-test.")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as error:
+        raise InputError(f"--out {out}: cannot write there: {error.strerror or error}") from None
+    return out
+
+
+class RunWriter:
+    """The files of one run in ``out``, written as the run goes (see the module's docstring).
+
+    ``start(info)`` clears an earlier run's files from ``out`` and writes
+    ``run.json`` with status ``running``; ``rows(recorder)`` streams the rows
+    recorded since the last call, at most once per ``flush_interval_s`` unless
+    ``force``; ``finish(result)`` writes the last rows, ``metrics.json`` and the
+    final ``run.json``."""
+
+    def __init__(self, out: Path, columns: list[str], flush_interval_s: float = 1.0) -> None:
+        self.out = check_out(out)
+        self.columns = ["time", *columns]
+        self.flush_interval_s = flush_interval_s
+        self.written = 0
+        self._file = None
+        self._last = 0.0
+
+    def start(self, info: dict) -> None:
+        _write_json(self.out / "run.json", {"status": "running", "error": None, **info})
+        for name in RUN_FILES[:-1]:
+            (self.out / name).unlink(missing_ok=True)
+        for png in (self.out / "plots").glob("*.png"):
+            png.unlink()
+        self._file = open(self.out / "results.csv", "wb")
+        self._file.write(_header(self.columns))
+        self._file.flush()
+        self._last = time.monotonic()
+
+    def rows(self, recorder: Recorder, force: bool = False) -> None:
+        if self._file is None or recorder.rows == self.written:
+            return
+        now = time.monotonic()
+        if not force and now - self._last < self.flush_interval_s:
+            return
+        for start in range(self.written, recorder.rows, 4096):
+            stop = min(start + 4096, recorder.rows)
+            block = np.column_stack([recorder.time[start:stop], recorder.values[start:stop]])
+            self._file.write(_rows(block))
+        self._file.flush()
+        self.written = recorder.rows
+        self._last = now
+
+    def finish(self, result: RunResult, recorder: Recorder) -> None:
+        try:
+            self.rows(recorder, force=True)
+            if self._file is not None:
+                os.fsync(self._file.fileno())
+        finally:
+            self.close()
+        _write_json(self.out / "metrics.json", result.metrics)
+        _write_json(self.out / "run.json", _run_json(result))
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+            self._file = None

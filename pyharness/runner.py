@@ -1,14 +1,23 @@
 """A scenario in, a run out: load the system, check it, simulate, measure, write.
 
-:func:`prepare` does everything but stepping (it is ``validate``); :func:`simulate`
-runs and returns a :class:`~pyharness.results.RunResult` whether the run
-completed or failed; :func:`run_scenario` also writes it to disk.
+:func:`prepare` does everything but stepping (it is ``validate``): besides the
+wiring, every parameter value against its FMU variable's type, ``min`` and
+``max``, the metrics' signals against the recorded ones, and the recording's
+size against the memory available.  :func:`simulate` runs and returns a
+:class:`~pyharness.results.RunResult` whether the run completed, failed, timed
+out or was interrupted, streaming it to a :class:`~pyharness.results.RunWriter`
+as it goes; :func:`run_scenario` also writes it to disk, and turns SIGINT and
+SIGTERM into an interrupted run that keeps what it computed.
 """
 
 from __future__ import annotations
 
+import contextlib
 import fnmatch
+import os
 import platform
+import signal
+import threading
 import time as wallclock
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -17,16 +26,16 @@ import fmpy
 import numpy as np
 
 from pyharness import __version__
-from pyharness.errors import InputError, SimulationError
+from pyharness.errors import InputError, RunInterrupted, RunTimeout, SimulationError
 from pyharness.fmu import FMUInstance
 from pyharness.master import Master
 from pyharness.ordering import Ordering, order_components
-from pyharness.results import Recorder, RunResult, write_run
+from pyharness.results import Recorder, RunResult, RunWriter
 from pyharness.scenario import Scenario
 from pyharness.ssp import read_system
 from pyharness.system import System, check_against_fmus
 
-__all__ = ["Prepared", "prepare", "run_scenario", "simulate"]
+__all__ = ["Prepared", "prepare", "recording_rows", "run_scenario", "simulate"]
 
 
 @dataclass
@@ -76,9 +85,15 @@ def prepare(scenario: Scenario) -> Prepared:
         warnings = check_against_fmus(system, fmus)
         parameters: dict[str, dict[str, object]] = {n: dict(c.parameters)
                                                     for n, c in system.components.items()}
+        where = str(system.origin or scenario.system)
+        for name, values in parameters.items():
+            for variable, value in values.items():
+                values[variable] = fmus[name].check_value(variable, value,
+                                                          f"{where}: parameter binding of {name!r}")
         if slot.choice is not None:
             for key, value in slot.parameters.get(slot.choice, {}).items():
-                parameters[slot.component][key] = value
+                parameters[slot.component][key] = fmus[slot.component].check_value(
+                    key, value, f"{scenario.path}: [controller.parameters.{slot.choice}]")
         for key, value in scenario.parameters.items():
             instance, _, variable = key.partition(".")
             if instance not in fmus:
@@ -87,18 +102,67 @@ def prepare(scenario: Scenario) -> Prepared:
             if info.causality not in ("parameter", "input"):
                 raise InputError(f"{scenario.path}: parameter {key!r} is a {info.causality}, "
                                  "not a parameter")
-            parameters[instance][variable] = value
+            parameters[instance][variable] = fmus[instance].check_value(
+                variable, value, f"{scenario.path}: parameter {key!r}")
         ordering = order_components(system, fmus)
         for c in ordering.delayed:
             warnings.append(f"feedthrough cycle: {c.start} -> {c.end} uses the previous macro step's value")
         for loop in ordering.algebraic_loops:
             warnings.append("algebraic loop through " + " -> ".join(loop))
         recorded = _recorded(scenario, system, fmus)
+        warnings += _check_metrics(scenario, recorded)
+        _check_memory(scenario, recorded)
     except BaseException:
         for fmu in fmus.values():
             fmu.free()
         raise
     return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings)
+
+
+def _check_metrics(scenario: Scenario, recorded: list[str]) -> list[str]:
+    """Each error's signals are recorded; a window that starts at or after the stop is a warning."""
+    warnings = []
+    for name, spec in scenario.errors.items():
+        for key in ("desired", "actual"):
+            signal_ = getattr(spec, key)
+            if signal_ not in recorded:
+                raise InputError(f"{scenario.path}: metrics.errors.{name}.{key}: {signal_!r} is not a "
+                                 "recorded signal (record.signals, or every connection and output)")
+        if spec.start >= scenario.run.stop_time:
+            warnings.append(f"metrics.errors.{name}: its window starts at t = {spec.start:g}, not before "
+                            f"stop_time = {scenario.run.stop_time:g}: not measured")
+    return warnings
+
+
+def _available_memory() -> int | None:
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def recording_rows(scenario: Scenario) -> tuple[int, int]:
+    """``(every, rows)``: a row is recorded every ``every`` macro steps, ``rows`` at most."""
+    run = scenario.run
+    every = max(1, round((scenario.record.interval or run.step) / run.step))
+    return every, run.n_steps // every + 2
+
+
+def _check_memory(scenario: Scenario, recorded: list[str]) -> None:
+    _, rows = recording_rows(scenario)
+    needed = rows * (len(recorded) + 1) * 8
+    available = _available_memory()
+    if available is not None and needed > 0.8 * available:
+        raise InputError(f"{scenario.path}: recording {rows} rows x {len(recorded)} signals needs "
+                         f"{needed / 2**30:.3g} GiB, more than the {available / 2**30:.3g} GiB of memory "
+                         "available: shorten [run], or set record.interval or record.signals")
 
 
 def _metrics(scenario: Scenario, result_frame, wall: float, master: Master | None) -> dict:
@@ -124,23 +188,45 @@ def _metrics(scenario: Scenario, result_frame, wall: float, master: Master | Non
     return metrics
 
 
-def simulate(prepared: Prepared, progress=None) -> RunResult:
+class _Watch:
+    """Called by the master between chunks of steps: streams the rows, and ends the run when it is
+    past its timeout or a stop was requested (SIGINT, SIGTERM)."""
+
+    def __init__(self, progress, recorder: Recorder, writer: RunWriter | None, timeout_s: float | None,
+                 stop, run) -> None:
+        self.progress, self.recorder, self.writer, self.stop = progress, recorder, writer, stop
+        self.deadline = None if timeout_s is None else wallclock.monotonic() + timeout_s
+        self.timeout_s, self.run = timeout_s, run
+
+    def now(self) -> float:
+        """The simulated time of the last recorded row."""
+        rows = self.recorder.rows
+        return float(self.recorder.time[rows - 1]) if rows else self.run.start_time
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.progress is not None:
+            self.progress(done, total)
+        if self.writer is not None:
+            try:
+                self.writer.rows(self.recorder)
+            except OSError as error:
+                raise SimulationError(f"{self.writer.out / 'results.csv'}: cannot write: "
+                                      f"{error.strerror or error}", self.now()) from None
+        self.check()
+
+    def check(self) -> None:
+        signum = None if self.stop is None else self.stop()
+        if signum:
+            raise RunInterrupted(signum, self.now())
+        if self.deadline is not None and wallclock.monotonic() > self.deadline:
+            t = self.now()
+            raise RunTimeout(f"timeout: the run took longer than {self.timeout_s:g} s of wall time "
+                             f"(run.timeout_s or --timeout); stopped at t = {t:.16g}", t)
+
+
+def _info(prepared: Prepared) -> dict:
     scenario, run = prepared.scenario, prepared.scenario.run
-    every = round((scenario.record.interval or run.step) / run.step)
-    recorder = Recorder(prepared.recorded, run.n_steps // every + 2)
-    master = Master(prepared.system, prepared.fmus, prepared.ordering, run, prepared.recorded)
-    began = wallclock.perf_counter()
-    status, error = "completed", None
-    try:
-        master.initialize(prepared.parameters, str(scenario.path))
-        master.simulate(recorder, every, progress)
-    except SimulationError as failure:
-        status, error = "failed", failure
-    finally:
-        master.terminate()
-    wall = wallclock.perf_counter() - began
-    frame = recorder.frame()
-    info = {
+    return {
         "scenario": {"name": scenario.name, "path": str(scenario.path), "system": str(scenario.system),
                      "run": vars(run), "controller": scenario.controller.choice,
                      "parameters": prepared.parameters},
@@ -153,21 +239,81 @@ def simulate(prepared: Prepared, progress=None) -> RunResult:
         "harness": {"pyharness": __version__, "fmpy": fmpy.__version__,
                     "python": platform.python_version()},
     }
+
+
+def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None, stop=None) -> RunResult:
+    """Run ``prepared``; ``writer`` receives the rows as they are recorded, ``stop()`` returns a
+    signal number when the run should end (checked between chunks of steps)."""
+    scenario, run = prepared.scenario, prepared.scenario.run
+    every, rows = recording_rows(scenario)
+    recorder = Recorder(prepared.recorded, rows)
+    master = Master(prepared.system, prepared.fmus, prepared.ordering, run, prepared.recorded)
+    watch = _Watch(progress, recorder, writer, run.timeout_s, stop, run)
+    info = _info(prepared)
+    if writer is not None:
+        writer.start(info)
+    began = wallclock.perf_counter()
+    status, error = "completed", None
+    try:
+        try:
+            master.initialize(prepared.parameters, str(scenario.path))
+            watch.check()
+            master.simulate(recorder, every, watch)
+        except KeyboardInterrupt:  # no handler installed (not the main thread): the same, at once
+            raise RunInterrupted(signal.SIGINT, watch.now()) from None
+    except SimulationError as failure:
+        status, error = "failed", failure
+    except RunInterrupted as interruption:
+        status, error = "interrupted", interruption
+    finally:
+        master.terminate()
+    wall = wallclock.perf_counter() - began
+    frame = recorder.frame()
     result = RunResult(frame=frame, status=status, info=info)
-    if error is not None:
+    if isinstance(error, RunInterrupted):
+        result.error, result.error_time = str(error), error.time
+        result.signal = error.signum
+    elif error is not None:
         result.error, result.error_time = str(error), error.time
         result.error_instance, result.error_variable = error.instance, error.variable
     result.metrics = _metrics(scenario, frame, wall, master)
+    if writer is not None:
+        writer.finish(result, recorder)
     return result
 
 
+@contextlib.contextmanager
+def _stop_on_signals():
+    """SIGINT and SIGTERM ask the run to stop (between chunks of steps) instead of killing it; a
+    second signal of either kind ends it at once.  Yields ``stop()``: the signal received, or 0."""
+    if threading.current_thread() is not threading.main_thread():
+        yield None
+        return
+    received = []
+
+    def handler(signum, frame):
+        if received:
+            raise KeyboardInterrupt
+        received.append(signum)
+
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield lambda: received[0] if received else 0
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
 def run_scenario(scenario: Scenario, out: Path | None = None, progress=None) -> RunResult:
-    """Prepare, simulate and (if ``out`` is given) write; the FMUs are freed at the end."""
+    """Prepare, simulate and (if ``out`` is given) write as the run goes; the FMUs are freed at the end.
+
+    ``out`` is checked before the run; an earlier run's files in it are removed when the run
+    starts.  A run ended by SIGINT or SIGTERM returns with status ``interrupted`` (``result.signal``)."""
     prepared = prepare(scenario)
     try:
-        result = simulate(prepared, progress)
+        writer = None if out is None else RunWriter(Path(out), prepared.recorded)
+        with _stop_on_signals() as stop:
+            result = simulate(prepared, progress, writer, stop)
     finally:
         prepared.close()
-    if out is not None:
-        write_run(result, Path(out))
     return result

@@ -16,6 +16,7 @@ controller slot, the signals to record and the errors to measure::
     rollback = false                        # retry a failed macro step from saved FMU states
     max_retries = 4                         # each retry halves the step
     engine = "compiled"                     # the C stepping core, or "python" (same results)
+    timeout_s = 600.0                       # optional: wall-clock limit of the run (exit 3 past it)
 
     [controller]
     component = "controller"                # the slot in the system
@@ -56,6 +57,11 @@ __all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "Varian
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 ENGINES = ("compiled", "python")
+#: how far a communication point may be from the FMUs' own time: the framework's tolerance (relative
+#: to max(1, |t|)) in fmi2DoStep
+STEP_TOLERANCE = 1e-9
+#: macro steps in a run, at most: beyond 2^53, start + n * step no longer tells n from n + 1
+MAX_STEPS = float(2**53)
 
 
 def _check_keys(data: dict, allowed: set[str], where: str) -> None:
@@ -63,6 +69,34 @@ def _check_keys(data: dict, allowed: set[str], where: str) -> None:
     if unknown:
         raise InputError(f"{where}: unknown key {sorted(unknown)[0]!r} "
                          f"(allowed: {', '.join(sorted(allowed))})")
+
+
+def _table(data: dict, key: str, where: str) -> dict:
+    """``data[key]`` (default: empty), which must be a TOML table."""
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        raise InputError(f"{where}: {key!r} must be a table, got {type(value).__name__} {value!r}")
+    return value
+
+
+def _string(value: object, where: str) -> str:
+    if not isinstance(value, str):
+        raise InputError(f"{where}: expected a string, got {value!r}")
+    return value
+
+
+def _value(value: object, where: str) -> object:
+    """A parameter value as TOML gives it: a number, a Boolean or a string (the FMU's type decides)."""
+    if isinstance(value, (bool, int, float, str)):
+        return value
+    raise InputError(f"{where}: expected a number, a Boolean or a string, got {type(value).__name__} "
+                     f"{value!r}")
+
+
+def _parameters(data: object, where: str) -> dict[str, object]:
+    if not isinstance(data, dict):
+        raise InputError(f"{where}: must be a table of component.variable = value, got {data!r}")
+    return {key: _value(value, f"{where}: {key!r}") for key, value in data.items()}
 
 
 def _number(value: object, where: str, positive: bool = False) -> float:
@@ -82,6 +116,7 @@ class Run:
     rollback: bool = False
     max_retries: int = 4
     engine: str = "compiled"
+    timeout_s: float | None = None  # wall-clock limit of the run; None: none
 
     @property
     def n_steps(self) -> int:
@@ -157,14 +192,14 @@ class Scenario:
                     raise InputError(f"--set {key}: unknown key {rest!r} in [run]")
                 data = {f.name: getattr(scenario.run, f.name) for f in fields(Run)}
                 data[rest] = value
-                scenario = replace(scenario, run=_run(data, f"--set {key}"))
+                scenario = replace(scenario, run=_run(data, "--set run"))
             elif head == "controller" and rest == "choice":
                 scenario = replace(scenario, controller=replace(scenario.controller, choice=str(value)))
             elif head in ("record", "metrics", "controller", "system", "name", "sweep"):
                 raise InputError(f"--set {key}: this key cannot be overridden")
             else:
                 parameters = dict(scenario.parameters)
-                parameters[key.removeprefix("parameters.")] = value
+                parameters[key.removeprefix("parameters.")] = _value(value, f"--set {key}")
                 scenario = replace(scenario, parameters=parameters)
         _validate(scenario, "--set")
         return scenario
@@ -187,21 +222,33 @@ def _run(data: dict, where: str) -> Run:
         rollback=data.get("rollback", False),
         max_retries=data.get("max_retries", 4),
         engine=data.get("engine", "compiled"),
+        timeout_s=None if data.get("timeout_s") is None
+        else _number(data["timeout_s"], f"{where}.timeout_s", positive=True),
     )
-    if run.engine not in ENGINES:
+    if not isinstance(run.engine, str) or run.engine not in ENGINES:
         raise InputError(f"{where}.engine: {run.engine!r} is not one of {', '.join(ENGINES)}")
-    if run.algorithm not in ALGORITHMS:
+    if not isinstance(run.algorithm, str) or run.algorithm not in ALGORITHMS:
         raise InputError(f"{where}.algorithm: {run.algorithm!r} is not one of {', '.join(ALGORITHMS)}")
     if not isinstance(run.rollback, bool):
         raise InputError(f"{where}.rollback: expected true or false")
-    if not isinstance(run.max_retries, int) or run.max_retries < 0:
+    if isinstance(run.max_retries, bool) or not isinstance(run.max_retries, int) or run.max_retries < 0:
         raise InputError(f"{where}.max_retries: expected a non-negative integer")
     if run.stop_time <= run.start_time:
         raise InputError(f"{where}.stop_time: must be after start_time")
     span = (run.stop_time - run.start_time) / run.step
-    if abs(span - round(span)) > 1e-6 * max(1.0, span):
+    if span > MAX_STEPS:
+        raise InputError(f"{where}.step: {run.step!r} makes {span:.3g} macro steps of the span "
+                         f"{run.start_time!r}..{run.stop_time!r}, more than {MAX_STEPS:.3g} (2^53, where "
+                         "start + n * step stops resolving n)")
+    if run.start_time + run.step == run.start_time or run.stop_time - run.step == run.stop_time:
+        raise InputError(f"{where}.step: {run.step!r} is below the resolution of time at "
+                         f"{max(abs(run.start_time), abs(run.stop_time))!r}")
+    end = run.start_time + run.n_steps * run.step
+    if abs(end - run.stop_time) > STEP_TOLERANCE * max(1.0, abs(run.stop_time)):
         raise InputError(f"{where}.step: {run.step!r} does not divide the span "
-                         f"{run.start_time!r}..{run.stop_time!r} into whole steps")
+                         f"{run.start_time!r}..{run.stop_time!r} into whole steps: {run.n_steps} steps end "
+                         f"at {end!r}, {end - run.stop_time:.3g} from stop_time (the FMUs allow "
+                         f"{STEP_TOLERANCE:g} relative)")
     return run
 
 
@@ -220,9 +267,19 @@ def load_scenario(path: Path | str) -> Scenario:
     path = Path(path)
     where = str(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        raw = path.read_bytes()
     except OSError as error:
         raise InputError(f"{path}: {error.strerror}") from None
+    if raw.startswith(b"PK\x03\x04") or path.suffix in (".ssp", ".ssd"):
+        raise InputError(f"{path}: is a {'system description' if path.suffix == '.ssd' else 'package'}, "
+                         "not a scenario: run it from a scenario (.toml) whose system = "
+                         f'"{path.name}" (with its [run] span and step)')
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as error:
+        line = raw[: error.start].count(b"\n") + 1
+        raise InputError(f"{path}: not UTF-8 text (byte {raw[error.start]:#04x} on line {line}); "
+                         "a scenario is a UTF-8 TOML file") from None
     except tomllib.TOMLDecodeError as error:
         raise InputError(f"{path}: {error}") from None
     _check_keys(data, {"name", "description", "system", "run", "controller", "parameters",
@@ -230,33 +287,53 @@ def load_scenario(path: Path | str) -> Scenario:
     if "system" not in data:
         raise InputError(f"{where}: missing key 'system' (the .ssd or .ssp to run)")
     base = path.parent
-    controller = data.get("controller", {})
+    for key in ("name", "description", "system"):
+        if key in data:
+            _string(data[key], f"{where}: {key}")
+    controller = _table(data, "controller", where)
     _check_keys(controller, {"component", "choice", "fmus", "parameters"}, f"{where}: [controller]")
-    fmus = {k: (base / v).resolve() for k, v in controller.get("fmus", {}).items()}
-    per_choice = controller.get("parameters", {})
+    for key in ("component", "choice"):
+        if key in controller:
+            _string(controller[key], f"{where}: controller.{key}")
+    fmus = {k: (base / _string(v, f"{where}: controller.fmus.{k}")).resolve()
+            for k, v in _table(controller, "fmus", f"{where}: [controller]").items()}
+    per_choice = {choice: _parameters(values, f"{where}: [controller.parameters.{choice}]")
+                  for choice, values in _table(controller, "parameters", f"{where}: [controller]").items()}
     for choice in per_choice:
         if fmus and choice not in fmus:
             raise InputError(f"{where}: [controller.parameters.{choice}] names no controller in "
                              "controller.fmus")
-    record = data.get("record", {})
+    record = _table(data, "record", where)
     _check_keys(record, {"signals", "interval"}, f"{where}: [record]")
     signals = record.get("signals", [])
     if not isinstance(signals, list) or not all(isinstance(s, str) for s in signals):
         raise InputError(f"{where}: record.signals must be a list of strings")
-    metrics = data.get("metrics", {})
+    metrics = _table(data, "metrics", where)
     _check_keys(metrics, {"errors"}, f"{where}: [metrics]")
     errors = {}
-    for name, spec in metrics.get("errors", {}).items():
-        _check_keys(spec, {"desired", "actual", "start"}, f"{where}: metrics.errors.{name}")
+    for name, spec in _table(metrics, "errors", f"{where}: [metrics]").items():
+        at = f"{where}: metrics.errors.{name}"
+        if not isinstance(spec, dict):
+            raise InputError(f"{at}: expected a table {{ desired = ..., actual = ... }}, got {spec!r}")
+        _check_keys(spec, {"desired", "actual", "start"}, at)
         if "desired" not in spec or "actual" not in spec:
             raise InputError(f"{where}: metrics.errors.{name} needs 'desired' and 'actual'")
-        errors[name] = ErrorMetric(spec["desired"], spec["actual"],
+        errors[name] = ErrorMetric(_string(spec["desired"], f"{at}.desired"),
+                                   _string(spec["actual"], f"{at}.actual"),
                                    _number(spec.get("start", 0.0), f"{where}: metrics.errors.{name}.start"))
     variants = {}
-    for name, spec in data.get("variants", {}).items():
-        _check_keys(spec, {"controller", "parameters"}, f"{where}: variants.{name}")
-        variants[name] = Variant(spec.get("controller"), dict(spec.get("parameters", {})))
-    parameters = data.get("parameters", {})
+    for name, spec in _table(data, "variants", where).items():
+        at = f"{where}: variants.{name}"
+        if not isinstance(spec, dict):
+            raise InputError(f"{at}: expected a table (controller, parameters), got {spec!r}")
+        _check_keys(spec, {"controller", "parameters"}, at)
+        choice = spec.get("controller")
+        if choice is not None:
+            _string(choice, f"{at}.controller")
+            if fmus and choice not in fmus:
+                raise InputError(f"{at}.controller: {choice!r} is not one of {', '.join(fmus)}")
+        variants[name] = Variant(choice, _parameters(spec.get("parameters", {}), f"{at}.parameters"))
+    parameters = _parameters(data.get("parameters", {}), f"{where}: [parameters]")
     for key in [*parameters, *(k for v in variants.values() for k in v.parameters)]:
         if "." not in key:
             raise InputError(f"{where}: parameter {key!r} must be written component.variable")
@@ -265,7 +342,7 @@ def load_scenario(path: Path | str) -> Scenario:
         path=path,
         system=(base / data["system"]).resolve(),
         description=data.get("description", ""),
-        run=_run(data.get("run", {}), f"{where}: [run]"),
+        run=_run(_table(data, "run", where), f"{where}: [run]"),
         controller=ControllerSlot(controller.get("component", "controller"), controller.get("choice"),
                                   fmus, per_choice),
         parameters=parameters,

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["CoreUnavailable", "Stepper", "csv_rows", "load_core"]
+__all__ = ["CoreUnavailable", "Stepper", "csv_rows", "load_core", "log_target"]
 
-_SOURCES = tuple(Path(__file__).with_name(n) for n in ("stepper.c", "csvrows.c"))
+_SOURCES = tuple(Path(__file__).with_name(n) for n in ("stepper.c", "csvrows.c", "logproxy.c"))
 _FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-D_POSIX_C_SOURCE=199309L",
           "-Wall", "-Wextra", "-Werror")
 _TYPES = ("Real", "Integer", "Boolean")
@@ -121,6 +121,29 @@ def load_core() -> ctypes.CDLL:
                                         ctypes.c_char_p]
     _loaded.hexlow_csv_rows.restype = ctypes.c_long
     return _loaded
+
+
+_LogSink = ctypes.CFUNCTYPE(None, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
+
+
+class _LogTarget(ctypes.Structure):
+    _fields_ = [("sink", _LogSink)]
+
+
+def log_target(receive) -> tuple[int, ctypes.Structure]:
+    """The address of the core's FMI logger (logproxy.c), and the ``componentEnvironment`` that
+    makes it call ``receive(status, category, text)``: keep the structure alive while the FMU lives."""
+    core = load_core()
+
+    def sink(instance, status, category, message):
+        try:
+            receive(status, (category or b"").decode("utf-8", "replace"),
+                    (message or b"").decode("utf-8", "replace"))
+        except Exception:  # noqa: BLE001 - never raise through the FMU's C stack
+            pass
+
+    target = _LogTarget(_LogSink(sink))
+    return ctypes.cast(core.hexlow_log_proxy, ctypes.c_void_p).value, target
 
 
 def csv_rows(block: np.ndarray, eol: str) -> bytes:
