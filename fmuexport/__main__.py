@@ -56,17 +56,23 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "check":
             from fmuexport.check import check_fmu
 
-            failed = 0
+            import zipfile
+
+            failed = unreadable = 0
             for path in args.fmus:
                 if not path.exists():
                     print(f"error: {path}: no such FMU (run make fmus)", file=sys.stderr)
                     return 2
+                if not zipfile.is_zipfile(path):  # bad input, not a failed check: the others go on
+                    print(f"error: {path}: not an FMU (not a zip file)", file=sys.stderr)
+                    unreadable += 1
+                    continue
                 result = check_fmu(path)
                 print(f"{'ok' if result.ok else 'FAILED':>6}  {path}")
                 for problem in result.problems:
                     print(f"        {problem}")
                 failed += not result.ok
-            return 1 if failed else 0
+            return 2 if unreadable else 1 if failed else 0
         from fmuexport.export import export_fmu
 
         path = export_fmu(args.paths, args.class_name, args.out, args.name)

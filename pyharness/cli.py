@@ -171,6 +171,8 @@ def _sweep(args) -> int:
     from pyharness.sweep import sweep
 
     overrides = list(args.set or [])
+    if args.timeout is not None:
+        overrides.append(f"run.timeout_s={args.timeout!r}")
     scenario = load_scenario(args.scenario).with_overrides(overrides)
     try:
         frame = sweep(scenario, args.samples, args.seed, args.out, scheduler=args.scheduler,
@@ -221,6 +223,8 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--scheduler", help="address of a running dask scheduler (default: a local cluster)")
     w.add_argument("--workers", type=int, help="local cluster workers (default: one per core)")
     w.add_argument("--set", action="append", metavar="KEY=VALUE", help="override run.* or a parameter")
+    w.add_argument("--timeout", type=float, metavar="S",
+                   help="each run ends as a failed row after S seconds of wall time (run.timeout_s)")
     w.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     args = parser.parse_args(argv)
     logging.basicConfig(format="%(name)s: %(message)s",

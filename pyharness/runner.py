@@ -51,6 +51,7 @@ class Prepared:
     def close(self) -> None:
         for fmu in self.fmus.values():
             fmu.free()
+        self.system.close()
 
 
 def _recorded(scenario: Scenario, system: System, fmus: dict[str, FMUInstance]) -> list[str]:
@@ -74,12 +75,12 @@ def prepare(scenario: Scenario) -> Prepared:
     """Load and check everything a run needs; raise :class:`InputError` on the first problem."""
     system = read_system(scenario.system)
     slot = scenario.controller
-    if slot.choice is not None:
-        component = system.component(slot.component, f"{scenario.path}: controller.component")
-        if slot.fmus:
-            system.components[component.name] = replace(component, source=slot.fmus[slot.choice])
     fmus: dict[str, FMUInstance] = {}
     try:
+        if slot.choice is not None:
+            component = system.component(slot.component, f"{scenario.path}: controller.component")
+            if slot.fmus:
+                system.components[component.name] = replace(component, source=slot.fmus[slot.choice])
         for name, component in system.components.items():
             fmus[name] = FMUInstance(component.source, name)
         warnings = check_against_fmus(system, fmus)
@@ -115,6 +116,7 @@ def prepare(scenario: Scenario) -> Prepared:
     except BaseException:
         for fmu in fmus.values():
             fmu.free()
+        system.close()
         raise
     return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings)
 

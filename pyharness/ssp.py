@@ -10,15 +10,18 @@ type and unit), ``ssd:Connections`` with an optional ``ssc:LinearTransformation`
 
 from __future__ import annotations
 
+import math
+import shutil
 import tempfile
+import weakref
 import xml.etree.ElementTree as ET
 import zipfile
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 from pyharness.errors import InputError
 from pyharness.system import Component, Connection, Connector, System
 
-__all__ = ["NS", "read_parameter_set", "read_ssd", "read_ssp", "read_system", "write_parameter_set",
+__all__ = ["MAX_PACKAGE_BYTES", "NS", "read_parameter_set", "read_ssd", "read_ssp", "read_system", "write_parameter_set",
            "write_ssd"]
 
 NS = {
@@ -30,6 +33,8 @@ for _prefix, _uri in NS.items():
     ET.register_namespace(_prefix, _uri)
 
 _TYPES = ("Real", "Integer", "Boolean")
+#: the most an .ssp package may hold, uncompressed (a zip bomb is refused, not extracted)
+MAX_PACKAGE_BYTES = 1 << 30
 _BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
 
@@ -70,6 +75,26 @@ def _parameter_values(parameter_set: ET.Element, where: str) -> dict[str, object
     return values
 
 
+def _float(text: str | None, where: str) -> float:
+    """``text`` as a finite number; raises :class:`InputError` naming ``where``."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise InputError(f"{where}: {text!r} is not a finite number")
+    return value
+
+
+def _inside(base: Path, source: str, confine: Path | None, where: str) -> Path:
+    """``source`` resolved against ``base``; inside ``confine`` (a package's directory) when given."""
+    path = (base / source).resolve()
+    if confine is not None and not path.is_relative_to(confine.resolve()):
+        raise InputError(f"{where}: source {source!r} points outside the package; a package's "
+                         "components and parameter sets must be inside it")
+    return path
+
+
 def _root(path: Path, namespace: str, tag: str, what: str) -> ET.Element:
     """The root element of ``path``, which must be ``namespace:tag``."""
     try:
@@ -105,7 +130,7 @@ def write_parameter_set(path: Path, name: str, values: dict[str, object]) -> Non
     ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
 
 
-def _bindings(element: ET.Element, base: Path, where: str) -> dict[str, object]:
+def _bindings(element: ET.Element, base: Path, where: str, confine: Path | None = None) -> dict[str, object]:
     values: dict[str, object] = {}
     bindings = element.find("ssd:ParameterBindings", NS)
     for binding in [] if bindings is None else bindings.findall("ssd:ParameterBinding", NS):
@@ -113,7 +138,7 @@ def _bindings(element: ET.Element, base: Path, where: str) -> dict[str, object]:
         source = binding.get("source")
         inline = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
         if source is not None:
-            found = read_parameter_set(base / source)
+            found = read_parameter_set(_inside(base, source, confine, f"{where}: ParameterBinding"))
         elif inline is not None:
             found = _parameter_values(inline, where)
         else:
@@ -128,8 +153,9 @@ def _bindings(element: ET.Element, base: Path, where: str) -> dict[str, object]:
 # -- reading ---------------------------------------------------------------------------
 
 
-def read_ssd(path: Path, base: Path | None = None) -> System:
-    """Read ``path``; component sources resolve against ``base`` (default: its directory)."""
+def read_ssd(path: Path, base: Path | None = None, confine: Path | None = None) -> System:
+    """Read ``path``; component sources resolve against ``base`` (default: its directory) and,
+    with ``confine`` (a package's directory), must lie inside it."""
     path = Path(path)
     base = path.parent if base is None else base
     where = str(path)
@@ -163,22 +189,21 @@ def read_ssd(path: Path, base: Path | None = None) -> System:
                 type="Real" if typed is None else typed.tag.split("}")[-1],
                 unit="" if typed is None else typed.get("unit", ""),
             )
-        components[name] = Component(name, (base / source).resolve(), connectors,
-                                     _bindings(c, base, f"{where}: component {name!r}"))
+        components[name] = Component(name, _inside(base, source, confine, f"{where}: component {name!r}"),
+                                     connectors, _bindings(c, base, f"{where}: component {name!r}", confine))
     connections: list[Connection] = []
     holder = system_element.find("ssd:Connections", NS)
     for k in [] if holder is None else holder.findall("ssd:Connection", NS):
         linear = k.find("ssc:LinearTransformation", NS)
-        try:
-            factor = float(linear.get("factor", "1")) if linear is not None else 1.0
-            offset = float(linear.get("offset", "0")) if linear is not None else 0.0
-        except ValueError:
-            raise InputError(f"{where}: a LinearTransformation has a non-numeric factor or offset") from None
+        at = (f"{where}: connection {k.get('startElement')}.{k.get('startConnector')} -> "
+              f"{k.get('endElement')}.{k.get('endConnector')}: LinearTransformation")
+        factor = _float(linear.get("factor", "1"), f"{at} factor") if linear is not None else 1.0
+        offset = _float(linear.get("offset", "0"), f"{at} offset") if linear is not None else 0.0
         connections.append(Connection(
             _require(k, "startElement", where), _require(k, "startConnector", where),
             _require(k, "endElement", where), _require(k, "endConnector", where), factor, offset))
     # parameters bound at system level are named component.variable
-    for key, value in _bindings(system_element, base, f"{where}: system").items():
+    for key, value in _bindings(system_element, base, f"{where}: system", confine).items():
         head, _, rest = key.partition(".")
         if head not in components or not rest:
             raise InputError(f"{where}: system parameter {key!r} names no component.variable")
@@ -187,31 +212,82 @@ def read_ssd(path: Path, base: Path | None = None) -> System:
     units = {}
     for u in root.findall("ssd:Units/ssc:Unit", NS):
         b = u.find("ssc:BaseUnit", NS)
-        units[_require(u, "name", where)] = {k: float(v) for k, v in (b.attrib if b is not None else {}).items()}
+        unit = _require(u, "name", where)
+        units[unit] = {k: _float(v, f"{where}: unit {unit!r} BaseUnit {k}")
+                       for k, v in (b.attrib if b is not None else {}).items()}
+
+    def experiment_time(key: str) -> float | None:
+        if experiment is None or not experiment.get(key):
+            return None
+        return _float(experiment.get(key), f"{where}: DefaultExperiment {key}")
+
     return System(
         name=_require(root, "name", where),
         components=components,
         connections=connections,
         origin=path,
-        start_time=float(experiment.get("startTime")) if experiment is not None and experiment.get("startTime") else None,
-        stop_time=float(experiment.get("stopTime")) if experiment is not None and experiment.get("stopTime") else None,
+        start_time=experiment_time("startTime"),
+        stop_time=experiment_time("stopTime"),
         units=units,
     )
 
 
-def read_ssp(path: Path, extract_to: Path | None = None) -> System:
-    """Read an ``.ssp`` package: its ``SystemStructure.ssd``, FMUs under ``resources/``."""
-    path = Path(path)
-    target = Path(extract_to or tempfile.mkdtemp(prefix="pyharness-ssp-"))
+def _extract(path: Path, target: Path, limit: int) -> None:
+    """Every member of the package ``path`` into ``target``, counting the bytes written: more than
+    ``limit`` in all is refused (whatever the headers claim).  Names are sanitised as ``extractall``
+    does: no absolute paths, drives or ``..``."""
+    written = 0
     try:
         with zipfile.ZipFile(path) as archive:
             if "SystemStructure.ssd" not in archive.namelist():
                 raise InputError(f"{path}: the package has no SystemStructure.ssd")
-            archive.extractall(target)
-    except zipfile.BadZipFile:
-        raise InputError(f"{path}: not an SSP package (not a zip file)") from None
-    system = read_ssd(target / "SystemStructure.ssd")
+            if sum(i.file_size for i in archive.infolist()) > limit:
+                raise InputError(f"{path}: the package holds more than {limit / 2**20:.0f} MiB "
+                                 "uncompressed; refused")
+            for info in archive.infolist():
+                parts = [p for p in PurePosixPath(info.filename.replace("\\", "/")).parts
+                         if p not in ("/", ".", "..") and not p.endswith(":")]
+                if not parts:
+                    continue
+                out = target.joinpath(*parts)
+                if info.is_dir():
+                    out.mkdir(parents=True, exist_ok=True)
+                    continue
+                out.parent.mkdir(parents=True, exist_ok=True)
+                with archive.open(info) as source, open(out, "wb") as sink:
+                    while block := source.read(1 << 20):
+                        written += len(block)
+                        if written > limit:
+                            raise InputError(f"{path}: the package holds more than {limit / 2**20:.0f} MiB "
+                                             "uncompressed; refused")
+                        sink.write(block)
+    except zipfile.BadZipFile as error:
+        raise InputError(f"{path}: not an SSP package (not a zip file: {error})") from None
+    except OSError as error:
+        raise InputError(f"{path}: cannot extract the package: {error}") from None
+
+
+def read_ssp(path: Path, extract_to: Path | None = None, limit: int = MAX_PACKAGE_BYTES) -> System:
+    """Read an ``.ssp`` package: its ``SystemStructure.ssd``, FMUs under ``resources/``.
+
+    Without ``extract_to`` the package goes into a temporary directory that the
+    system owns (``system.directory``): :meth:`System.close` removes it, and so
+    does the system's garbage collection or the interpreter's exit.  Component
+    and parameter-set sources must lie inside the package."""
+    path = Path(path)
+    owned = extract_to is None
+    target = Path(tempfile.mkdtemp(prefix="pyharness-ssp-") if owned else extract_to)
+    try:
+        _extract(path, target, limit)
+        system = read_ssd(target / "SystemStructure.ssd", confine=target)
+    except BaseException:
+        if owned:
+            shutil.rmtree(target, ignore_errors=True)
+        raise
     system.origin = path
+    if owned:
+        system.directory = target
+        weakref.finalize(system, shutil.rmtree, str(target), True)
     return system
 
 

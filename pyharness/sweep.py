@@ -109,7 +109,11 @@ def run_task(scenario: Scenario, task: Task) -> dict:
         for name, e in result.metrics.get("errors", {}).items():
             row[f"rms_{name}"], row[f"max_abs_{name}"] = e["rms"], e["max_abs"]
         if scenario.sweep.metrics:
-            row.update(_metrics_function(scenario.sweep.metrics, str(scenario.path))(result, s))
+            try:
+                row.update(_metrics_function(scenario.sweep.metrics, str(scenario.path))(result, s))
+            except Exception:  # noqa: BLE001 - a failed run's few rows may hold no metrics: its error stays
+                if result.ok:
+                    raise
     except Exception as error:  # noqa: BLE001 - a sample that cannot run is a row, not the campaign's end
         row.update(status="error", error=f"{type(error).__name__}: {error}")
     row["ok"] = row.get("status") == "completed"
@@ -132,7 +136,13 @@ def _files(scenario: Scenario) -> list[Path]:
     from pyharness.ssp import read_system
 
     files = {Path(scenario.path), Path(scenario.system)}
-    files |= {Path(c.source) for c in read_system(scenario.system).components.values()}
+    system = read_system(scenario.system)
+    try:
+        # a package's FMUs are in the package, which is hashed itself
+        if system.directory is None:
+            files |= {Path(c.source) for c in system.components.values()}
+    finally:
+        system.close()
     files |= {Path(p) for p in scenario.controller.fmus.values()}
     return sorted(f for f in files if f.is_file())
 
@@ -203,27 +213,32 @@ def write_table(frame: pd.DataFrame, out: Path) -> None:
 
 
 def check_sweep(scenario: Scenario) -> None:
-    """Every drawn name is a parameter of its component, and the metrics function loads."""
+    """Before any sample runs: every run of a sample (the scenario, its variants) prepares as it
+    would run, every drawn name is a Real parameter of its component whose range holds the
+    distribution's bounds, and the metrics function loads."""
     from pyharness.runner import prepare
 
     if scenario.sweep is None:
         raise InputError(f"{scenario.path}: no [sweep] table: nothing to sample")
     if scenario.sweep.metrics:
         _metrics_function(scenario.sweep.metrics, str(scenario.path))
-    runs_of(scenario)
-    prepared = prepare(scenario)
-    try:
-        for group in scenario.sweep.groups:
-            for key in group.parameters:
-                instance, _, variable = key.partition(".")
-                where = f"{scenario.path}: [sweep].{group.name}.parameters.{key!r}"
-                if instance not in prepared.fmus:
-                    raise InputError(f"{where}: no component {instance!r}")
-                info = prepared.fmus[instance].variable(variable, where)
-                if info.causality != "parameter" or info.type != "Real":
-                    raise InputError(f"{where}: is a {info.type} {info.causality}, not a Real parameter")
-    finally:
-        prepared.close()
+    for _, variant in runs_of(scenario):
+        run = scenario if variant is None else scenario.variant(variant)
+        prepared = prepare(run)
+        try:
+            for group in scenario.sweep.groups:
+                for key, distribution in group.parameters.items():
+                    instance, _, variable = key.partition(".")
+                    where = f"{scenario.path}: [sweep].{group.name}.parameters.{key!r}"
+                    if instance not in prepared.fmus:
+                        raise InputError(f"{where}: no component {instance!r}")
+                    info = prepared.fmus[instance].variable(variable, where)
+                    if info.causality != "parameter" or info.type != "Real":
+                        raise InputError(f"{where}: is a {info.type} {info.causality}, not a Real parameter")
+                    for bound in (min(distribution.values), max(distribution.values)):
+                        prepared.fmus[instance].check_value(variable, bound, where)
+        finally:
+            prepared.close()
 
 
 def _client(scheduler: str | None, workers: int | None):
@@ -234,7 +249,11 @@ def _client(scheduler: str | None, workers: int | None):
                  "distributed.http.proxy", "distributed.worker"):
         logging.getLogger(name).setLevel(logging.ERROR)
     if scheduler:
-        return Client(scheduler, timeout="30s"), None
+        try:
+            return Client(scheduler, timeout="10s"), None
+        except (OSError, ValueError) as error:  # refused, unresolvable, timed out, a bad address
+            raise InputError(f"--scheduler {scheduler}: cannot reach a dask scheduler there: "
+                             f"{type(error).__name__}: {error}") from None
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=logging.ERROR)
     return Client(cluster), cluster

@@ -9,6 +9,7 @@ declares a linear conversion.
 
 from __future__ import annotations
 
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -64,6 +65,14 @@ class System:
     start_time: float | None = None
     stop_time: float | None = None
     units: dict[str, dict[str, float]] = field(default_factory=dict)
+    #: a temporary directory the system's files live in (an extracted .ssp): removed by close()
+    directory: Path | None = None
+
+    def close(self) -> None:
+        """Remove the temporary directory of an extracted package (its FMUs are loaded by then)."""
+        if self.directory is not None:
+            shutil.rmtree(self.directory, ignore_errors=True)
+            self.directory = None
 
     def component(self, name: str, where: str) -> Component:
         try:

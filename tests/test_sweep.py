@@ -173,18 +173,26 @@ def test_killed_campaign_resumes_to_the_same_table(cluster, tmp_path):
     pd.testing.assert_frame_equal(_without_timing(table), _without_timing(whole))
 
 
+def test_a_draw_outside_the_fmus_range_stops_the_sweep_before_any_sample(hexlow_systems, tmp_path):
+    # misRise = 0 is below the Disturbance block's min: an input error of the [sweep] table
+    path = _scenario_file(tmp_path, '[sweep.d.parameters]\n"dist.misRise" = { choice = [0.1, 0.0] }\n')
+    with pytest.raises(InputError, match=r"\[sweep\].d.parameters.'dist.misRise': dist.misRise = 0.0 is "
+                                         r"outside its range \[0.001, inf\]"):
+        sweep(load_scenario(path), 6, 5, tmp_path / "out", scheduler="tcp://127.0.0.1:9", progress=False)
+    assert not (tmp_path / "out").exists()
+
+
 def test_a_failing_sample_is_recorded_not_fatal(cluster, tmp_path):
-    # misRise = 0 is below the Disturbance block's min: the FMU rejects it when it is set
-    path = _scenario_file(tmp_path, '[sweep]\nmetrics = "reproduction.run_metrics:case2_landing"\n'
-                                    '[sweep.d.parameters]\n"dist.misRise" = { choice = [0.1, 0.0] }\n'
+    # the metrics function raises on the worker for misRise = 0.1: that task is a row with the error
+    path = _scenario_file(tmp_path, '[sweep]\nmetrics = "tests.sweep_metrics:refuses_fast_rise"\n'
+                                    '[sweep.d.parameters]\n"dist.misRise" = { choice = [0.1, 0.2] }\n'
                                     '"dist.A_phi1" = { uniform = [1.0, 2.0] }')
     table = sweep(load_scenario(path), 6, 5, tmp_path / "out", scheduler=cluster, progress=False)
     assert len(table) == 12
-    bad = table["dist.misRise"] == 0.0
+    bad = table["dist.misRise"] == 0.1
     assert 0 < bad.sum() < 12
     assert (table.loc[bad, "status"] == "error").all() and not table.loc[bad, "ok"].any()
-    assert table.loc[bad, "error"].str.contains("misRise = 0.0 was rejected by the FMU").all()
-    assert table.loc[bad, "rms_phi"].isna().all()
+    assert table.loc[bad, "error"].str.contains("misRise = 0.1: this test's metrics refuse it").all()
     good = table[~bad]
     assert good["ok"].all() and (good["error"] == "").all() and good["peak_attitude_error_deg"].notna().all()
 
