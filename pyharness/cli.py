@@ -75,7 +75,7 @@ def _run(args) -> int:
     scenario = scenario.with_overrides(overrides)
     progress = _Progress(args.quiet)
     try:
-        result = run_scenario(scenario, args.out, progress)
+        result = run_scenario(scenario, args.out, progress, hard_timeout=True)
     finally:
         progress.close()
     errors = result.metrics.get("errors", {})

@@ -221,7 +221,7 @@ class FMUInstance:
             self._fmu.instantiate(callbacks=self._callbacks, loggingOn=False)
         except Exception as error:  # noqa: BLE001 - fmpy raises a bare Exception here
             raise FMUCallError(self.instance, "fmi2Instantiate", 3, self._time,
-                               list(self.messages) + [str(error)]) from None
+                               [str(error), *self.messages]) from None
         self._component = self._fmu.component
         self.handle.value = self._component
         self._instantiated = True

@@ -129,6 +129,7 @@ class Master:
         # time inside each component's fmi2DoStep, by instance (in stepping order)
         self.fmu_seconds_by = {name: 0.0 for name in ordering.order}
         self._steps: list[tuple] | None = None  # the stepping plan, made after instantiation
+        self.stepper = None  # the compiled core's plan while it steps (its watchdog reads where it is)
 
     # -- data movement ---------------------------------------------------------------
 
@@ -299,7 +300,7 @@ class Master:
         n_steps = run.n_steps
         recorder.record(run.start_time, self.bus[self.recorded_slots])
         if not self.rollback and run.engine == "compiled":
-            stepper = self._stepper(recorder, every)
+            stepper = self.stepper = self._stepper(recorder, every)
             if stepper is not None:
                 self._simulate_compiled(stepper, n_steps, progress)
                 return

@@ -204,6 +204,7 @@ class RunWriter:
         self._last = 0.0
 
     def start(self, info: dict) -> None:
+        self.info = info
         _write_json(self.out / "run.json", {"status": "running", "error": None, **info})
         for name in RUN_FILES[:-1]:
             (self.out / name).unlink(missing_ok=True)
@@ -237,6 +238,15 @@ class RunWriter:
             self.close()
         _write_json(self.out / "metrics.json", result.metrics)
         _write_json(self.out / "run.json", _run_json(result))
+
+    def abandon(self, message: str, time: float, instance: str | None = None) -> None:
+        """The run cannot finish (its process ends now): ``run.json`` says ``failed`` with ``message``;
+        ``results.csv`` keeps the rows written so far, and there is no ``metrics.json``."""
+        self.close()
+        _write_json(self.out / "run.json", {
+            "status": "failed",
+            "error": {"message": message, "time": time, "instance": instance, "variable": None},
+            **getattr(self, "info", {})})
 
     def close(self) -> None:
         if self._file is not None:

@@ -26,7 +26,7 @@ import fmpy
 import numpy as np
 
 from pyharness import __version__
-from pyharness.errors import InputError, RunInterrupted, RunTimeout, SimulationError
+from pyharness.errors import EXIT_SIMULATION_FAILED, InputError, RunInterrupted, RunTimeout, SimulationError
 from pyharness.fmu import FMUInstance
 from pyharness.master import Master
 from pyharness.ordering import Ordering, order_components
@@ -226,6 +226,46 @@ class _Watch:
                              f"(run.timeout_s or --timeout); stopped at t = {t:.16g}", t)
 
 
+class _Watchdog:
+    """The hard end of a run past its timeout whose main thread is stuck in an FMU call (a hung FMU
+    never comes back to the soft check between chunks): after ``timeout_s`` plus a grace it writes
+    the rows recorded so far and ``run.json`` (failed, naming the instance and the time where the
+    compiled core knows them), and ends the process with exit 3.  Only for the CLI's run, whose
+    process is the run's own."""
+
+    def __init__(self, master: Master, recorder: Recorder, writer: RunWriter, timeout_s: float) -> None:
+        self.master, self.recorder, self.writer, self.timeout_s = master, recorder, writer, timeout_s
+        self.grace = max(2.0, 0.1 * timeout_s)
+        self.timer = threading.Timer(timeout_s + self.grace, self._expire)
+        self.timer.daemon = True
+
+    def _expire(self) -> None:
+        import sys
+
+        run = self.master.run
+        stepper = self.master.stepper
+        where = None if stepper is None else stepper.where()
+        instance = None
+        try:
+            if stepper is not None:
+                self.recorder.rows = max(self.recorder.rows, stepper.plan.recordRows)
+            if where is not None:
+                instance, step = where
+                t = run.start_time + step * run.step
+                message = (f"timeout: {instance} did not return from fmi2DoStep at t = {t:.16g}, "
+                           f"{self.grace:g} s past the run's limit of {self.timeout_s:g} s (it hangs?)")
+            else:
+                t = float(self.recorder.time[self.recorder.rows - 1]) if self.recorder.rows else run.start_time
+                message = (f"timeout: the run did not come back from the FMUs {self.grace:g} s past its "
+                           f"limit of {self.timeout_s:g} s (one hangs?), after t = {t:.16g}")
+            self.writer.rows(self.recorder, force=True)
+            self.writer.abandon(message, t, instance)
+            print(f"error: {message}\nresults up to the last written row in {self.writer.out}; the process "
+                  "is ended", file=sys.stderr, flush=True)
+        finally:
+            os._exit(EXIT_SIMULATION_FAILED)
+
+
 def _info(prepared: Prepared) -> dict:
     scenario, run = prepared.scenario, prepared.scenario.run
     return {
@@ -243,9 +283,11 @@ def _info(prepared: Prepared) -> dict:
     }
 
 
-def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None, stop=None) -> RunResult:
+def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None, stop=None,
+             hard_timeout: bool = False) -> RunResult:
     """Run ``prepared``; ``writer`` receives the rows as they are recorded, ``stop()`` returns a
-    signal number when the run should end (checked between chunks of steps)."""
+    signal number when the run should end (checked between chunks of steps).  ``hard_timeout``:
+    a run stuck in an FMU call past ``run.timeout_s`` ends the process (see :class:`_Watchdog`)."""
     scenario, run = prepared.scenario, prepared.scenario.run
     every, rows = recording_rows(scenario)
     recorder = Recorder(prepared.recorded, rows)
@@ -254,6 +296,10 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
     info = _info(prepared)
     if writer is not None:
         writer.start(info)
+    watchdog = None
+    if hard_timeout and writer is not None and run.timeout_s is not None:
+        watchdog = _Watchdog(master, recorder, writer, run.timeout_s)
+        watchdog.timer.start()
     began = wallclock.perf_counter()
     status, error = "completed", None
     try:
@@ -268,6 +314,8 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
     except RunInterrupted as interruption:
         status, error = "interrupted", interruption
     finally:
+        if watchdog is not None:
+            watchdog.timer.cancel()
         master.terminate()
     wall = wallclock.perf_counter() - began
     frame = recorder.frame()
@@ -306,16 +354,18 @@ def _stop_on_signals():
             signal.signal(s, h)
 
 
-def run_scenario(scenario: Scenario, out: Path | None = None, progress=None) -> RunResult:
+def run_scenario(scenario: Scenario, out: Path | None = None, progress=None,
+                 hard_timeout: bool = False) -> RunResult:
     """Prepare, simulate and (if ``out`` is given) write as the run goes; the FMUs are freed at the end.
 
     ``out`` is checked before the run; an earlier run's files in it are removed when the run
-    starts.  A run ended by SIGINT or SIGTERM returns with status ``interrupted`` (``result.signal``)."""
+    starts.  A run ended by SIGINT or SIGTERM returns with status ``interrupted`` (``result.signal``);
+    with ``hard_timeout`` (the CLI) a run stuck in an FMU past its timeout ends the process."""
     prepared = prepare(scenario)
     try:
         writer = None if out is None else RunWriter(Path(out), prepared.recorded)
         with _stop_on_signals() as stop:
-            result = simulate(prepared, progress, writer, stop)
+            result = simulate(prepared, progress, writer, stop, hard_timeout)
     finally:
         prepared.close()
     return result

@@ -78,6 +78,8 @@ class _Plan(ctypes.Structure):
         ("failedCall", ctypes.c_int),
         ("failedSlot", ctypes.c_long),
         ("fmuSeconds", ctypes.c_double),
+        ("currentStep", ctypes.c_long),
+        ("currentComponent", ctypes.c_long),
     ]
 
 
@@ -223,6 +225,7 @@ class Stepper:
         plan.recordSlots = _pointer(self._record_slots)
         plan.recordTime = _pointer(recorder.time)
         plan.recordValues = _pointer(recorder.values)
+        plan.currentComponent = -1
         self.plan = plan
         self.recorder = recorder
         self.order = order
@@ -239,6 +242,11 @@ class Stepper:
     def seconds(self) -> dict[str, float]:
         """Time inside each component's ``fmi2DoStep`` so far, by instance name."""
         return {name: self._components[k].seconds for k, name in enumerate(self.order)}
+
+    def where(self) -> tuple[str, int] | None:
+        """``(instance, step)`` being stepped now (or last), read while ``run`` is under way."""
+        component = self.plan.currentComponent
+        return None if component < 0 else (self.order[component], self.plan.currentStep)
 
     def run(self, first: int, last: int) -> int:
         """Steps ``first`` .. ``last - 1``; 0 on success (see stepper.c for the codes)."""

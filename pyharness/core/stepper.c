@@ -67,6 +67,9 @@ typedef struct {
     int failedCall;                  /* 0 fmi2Set*, 1 fmi2DoStep, 2 fmi2Get* */
     long failedSlot;
     double fmuSeconds;
+    /* out, live: the step and the component being stepped (read by the watchdog of a hung run) */
+    volatile long currentStep;
+    volatile long currentComponent;
 } Plan;
 
 static double now(void) {
@@ -110,6 +113,8 @@ int hexlow_run(Plan *p) {
                 }
             }
             call = 1;
+            p->currentStep = n;
+            p->currentComponent = c;
             began = now();
             status = m->doStep(m->instance, time, p->step, 1);
             elapsed = now() - began;

@@ -3,6 +3,7 @@
 #
 #   tests/framework_fixture/build.sh OUTDIR
 #
+# FIXTURE_CFLAGS adds compiler flags (the harness's fault tests inject faults with it).
 # produces OUTDIR/VanDerPolFixture/ (the unpacked FMU: modelDescription.xml,
 # sources/, binaries/linux64/VanDerPolFixture.so) and OUTDIR/VanDerPolFixture.fmu.
 # The FMI headers come from fmpy (FMPY_CCODE overrides the location); they are
@@ -27,7 +28,7 @@ cp "$framework/model.h" "$framework/cosimulation.h" "$framework/cosimulation.c" 
 # Compile from sources/ exactly as shipped (model.h and config.h found there).
 (cd "$fmu/sources" &&
  gcc -std=c99 -O2 -fPIC -shared -Wall -Wextra -Wpedantic -Werror -fvisibility=hidden \
-     -I"$ccode" -I. fmi2Functions.c cosimulation.c model.c -lm \
+     ${FIXTURE_CFLAGS:-} -I"$ccode" -I. fmi2Functions.c cosimulation.c model.c -lm \
      -o "../binaries/linux64/$id.so")
 
 # Zip with paths relative to the FMU root (no directory prefix).

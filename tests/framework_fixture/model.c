@@ -15,6 +15,15 @@
 
 #include "model.h"
 
+/* Fault injection for the harness's tests (tests/test_harness_faults.py), off by default:
+ * build with -DFIXTURE_FAULT_AT=0.5 -DFIXTURE_FAULT=<statement> for an FMU that misbehaves
+ * (hangs, crashes, exits) once its time reaches FIXTURE_FAULT_AT. */
+#ifdef FIXTURE_FAULT_AT
+#include <signal.h>
+#include <stdlib.h>
+#include <unistd.h>
+#endif
+
 /* Real value references */
 enum { VR_x0, VR_der_x0, VR_x1, VR_der_x1, VR_mu, VR_mu2, VR_u, VR_step };
 /* Integer and Boolean value references */
@@ -59,6 +68,9 @@ void modelCalculateParameters(ModelData *d) {
 
 void modelEvaluate(ModelData *d) {
     const double x0 = d->r[VR_x0], x1 = d->r[VR_x1], mu = d->r[VR_mu];
+#ifdef FIXTURE_FAULT_AT
+    if (d->time >= FIXTURE_FAULT_AT) { FIXTURE_FAULT; }
+#endif
     d->r[VR_der_x0] = x1;
     d->r[VR_der_x1] = mu * (1.0 - x0 * x0) * x1 - x0 + (d->b[VR_flag] ? d->r[VR_u] : 0.0);
     d->b[VR_big] = x0 > 1.0;
