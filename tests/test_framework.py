@@ -562,6 +562,29 @@ def test_instantiate_refusals(fmu, md):
     dll.fmi2FreeInstance(c)
 
 
+def test_free_instance_twice_and_with_live_states(fmu, md):
+    """The instance owns its FMU states: freeing it frees those left; a second fmi2FreeInstance
+    (or one of a pointer the library never made) is a no-op, not a double free."""
+    code = textwrap.dedent(f"""\
+        import ctypes, sys
+        from fmpy.fmi2 import FMU2Slave
+        from fmpy import extract
+        fmu = FMU2Slave(guid={md.guid!r}, unzipDirectory={fmu[1]!r}, modelIdentifier="{ID}", instanceName="x")
+        fmu.instantiate()
+        c = fmu.component
+        states = [fmu.getFMUstate() for _ in range(3)]
+        free = fmu.dll.fmi2FreeInstance
+        free.argtypes, free.restype = [ctypes.c_void_p], None
+        free(c)
+        free(c)
+        stranger = ctypes.create_string_buffer(4096)
+        free(ctypes.addressof(stranger))
+        print("freed twice")
+        """)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0 and "freed twice" in p.stdout, p.stderr[-2000:]
+
+
 def test_debug_logging(fmu, md):
     inst = make(fmu, md)
     log = inst.log
@@ -663,6 +686,10 @@ def test_fmu_state_serialize_bitwise_in_another_instance(fmu, md):
     bad = bytearray(blob)
     bad[0] = ord("X")
     expect_error(b.deSerializeFMUstate, bytes(bad), log=b.log, match="bad magic")
+
+    bad = bytearray(blob)
+    bad[-1] ^= 0x01                            # inside the payload: the checksum catches it
+    expect_error(b.deSerializeFMUstate, bytes(bad), log=b.log, match="checksum does not match")
 
     me = make(fmu, md, "me", name="me")         # a CS state does not fit an ME instance
     expect_error(me.deSerializeFMUstate, blob, log=me.log, match="CoSimulation instance")

@@ -287,15 +287,17 @@ static uint64_t tokenHash(void) {
 
 #define FMUSTATE_MAGIC     0x484C4F5753544154ULL  /* "HLOWSTAT" */
 #define SERIALIZED_MAGIC   "HEXLOWS\0"
-#define SERIALIZED_VERSION 1u
+#define SERIALIZED_VERSION 2u   /* 2: a checksum of the payload in the header */
 
 /* In-memory FMU state: a tag (so that a foreign or freed pointer is caught
  * with a message rather than silently copied), the interface type (an ME
  * state makes no sense in a CS instance) and the data. */
-typedef struct {
+typedef struct FMUStateBlob {
     uint64_t magic;
     uint64_t token;
     int32_t type;
+    ModelInstance *owner;       /* the instance that made it: it frees what is left in fmi2FreeInstance */
+    struct FMUStateBlob *next;  /* the owner's list of its states */
     InstanceData s;
 } FMUStateBlob;
 
@@ -309,7 +311,18 @@ typedef struct {
     uint64_t payloadSize;
     int32_t type;
     uint32_t reserved;
+    uint64_t checksum;      /* FNV-1a of the payload: a corrupted state is refused */
 } SerializedHeader;
+
+static uint64_t payloadChecksum(const fmi2Byte *p, size_t n) {
+    uint64_t h = 0xcbf29ce484222325ULL;
+    size_t k;
+    for (k = 0; k < n; k++) {
+        h ^= (unsigned char)p[k];
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
 
 static bool knownState(ModelState s) {
     switch (s) {
@@ -350,7 +363,25 @@ static FMUStateBlob *allocBlob(ModelInstance *inst, const char *caller) {
     blob->magic = FMUSTATE_MAGIC;
     blob->token = tokenHash();
     blob->type = (int32_t)inst->type;
+    blob->owner = inst;
+    blob->next = (FMUStateBlob *)inst->fmuStates;
+    inst->fmuStates = blob;
     return blob;
+}
+
+/* Unlink blob from its owner's list and free it (the magic is cleared first, so that a dangling
+ * use is recognised). */
+static void releaseBlob(FMUStateBlob *blob) {
+    FMUStateBlob **link = (FMUStateBlob **)&blob->owner->fmuStates;
+    fmi2CallbackFreeMemory freeMemory = blob->owner->cb.freeMemory;
+    while (*link && *link != blob) link = &(*link)->next;
+    if (*link) *link = blob->next;
+    blob->magic = 0;
+    freeMemory(blob);
+}
+
+void hexlowFreeAllFMUstates(ModelInstance *inst) {
+    while (inst->fmuStates) releaseBlob((FMUStateBlob *)inst->fmuStates);
 }
 
 fmi2Status hexlowGetFMUstate(ModelInstance *inst, fmi2FMUstate *FMUstate) {
@@ -379,8 +410,7 @@ fmi2Status hexlowFreeFMUstate(ModelInstance *inst, fmi2FMUstate *FMUstate) {
     if (!*FMUstate) return fmi2OK;   /* freeing nothing is fine */
     blob = checkedBlob(inst, *FMUstate, "fmi2FreeFMUstate");
     if (!blob) return fmi2Error;
-    blob->magic = 0;                 /* so that a dangling use is recognised */
-    inst->cb.freeMemory(blob);
+    releaseBlob(blob);
     *FMUstate = NULL;
     return fmi2OK;
 }
@@ -406,8 +436,9 @@ fmi2Status hexlowSerializeFMUstate(ModelInstance *inst, fmi2FMUstate FMUstate,
     h.token = tokenHash();
     h.payloadSize = sizeof(InstanceData);
     h.type = (int32_t)inst->type;
-    memcpy(serializedState, &h, sizeof h);
     memcpy(serializedState + sizeof h, &blob->s, sizeof blob->s);
+    h.checksum = payloadChecksum(serializedState + sizeof h, sizeof blob->s);
+    memcpy(serializedState, &h, sizeof h);
     return fmi2OK;
 }
 
@@ -445,6 +476,10 @@ fmi2Status hexlowDeSerializeFMUstate(ModelInstance *inst, const fmi2Byte seriali
         logError(inst, "%s: FMU state was serialized by a %s instance, this is a %s instance",
                  caller, h.type == fmi2ModelExchange ? "ModelExchange" : "CoSimulation",
                  inst->type == fmi2ModelExchange ? "ModelExchange" : "CoSimulation");
+        return fmi2Error;
+    }
+    if (h.checksum != payloadChecksum(serializedState + sizeof h, sizeof s)) {
+        logError(inst, "%s: corrupt FMU state (the payload's checksum does not match)", caller);
         return fmi2Error;
     }
     memcpy(&s, serializedState + sizeof h, sizeof s);

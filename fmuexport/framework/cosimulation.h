@@ -67,6 +67,8 @@ typedef struct {
     fmi2Type type;
     char *instanceName;
     fmi2CallbackFunctions cb;  /* a copy: the environment's struct may be temporary */
+    void *fmuStates;           /* the FMU states this instance made, freed with it */
+    void *nextLive;            /* the library's list of live instances (fmi2FreeInstance) */
     bool logOn[N_LOG_CATEGORIES];
     /* CS solver workspace (not part of the FMU state) */
     double rkXStart[HEXLOW_DIM(N_STATES)];  /* states at the communication point */
@@ -125,6 +127,8 @@ fmi2Status hexlowSerializeFMUstate(ModelInstance *inst, fmi2FMUstate FMUstate,
                                    fmi2Byte serializedState[], size_t size);
 fmi2Status hexlowDeSerializeFMUstate(ModelInstance *inst, const fmi2Byte serializedState[],
                                      size_t size, fmi2FMUstate *FMUstate);
+/* Every FMU state the instance still owns, freed (fmi2FreeInstance). */
+void hexlowFreeAllFMUstates(ModelInstance *inst);
 
 /* Co-Simulation: one communication step with fixed-step classical RK4. */
 fmi2Status hexlowDoStep(ModelInstance *inst, double currentCommunicationPoint,

@@ -143,18 +143,52 @@ const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
+/* The live instances of this library (linked through nextLive), so that fmi2FreeInstance frees
+ * only what fmi2Instantiate made and did not free yet.  A spin lock guards the list against
+ * instances made and freed on several threads at once. */
+static ModelInstance *liveInstances = NULL;
+#if defined(__GNUC__)
+static volatile int liveLock = 0;
+static void lockLive(void) { while (__sync_lock_test_and_set(&liveLock, 1)) {} }
+static void unlockLive(void) { __sync_lock_release(&liveLock); }
+#else
+static void lockLive(void) {}
+static void unlockLive(void) {}
+#endif
+
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation,
                               const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn) {
+    ModelInstance *inst;
     (void)fmuResourceLocation;   /* HexLow FMUs have no resources */
     (void)visible;
-    return hexlowCreateInstance(instanceName, fmuType, fmuGUID, functions, loggingOn);
+    inst = hexlowCreateInstance(instanceName, fmuType, fmuGUID, functions, loggingOn);
+    if (inst) {
+        lockLive();
+        inst->nextLive = liveInstances;
+        liveInstances = inst;
+        unlockLive();
+    }
+    return inst;
 }
 
 void fmi2FreeInstance(fmi2Component c) {
-    /* Allowed in every state: refusing would only leak the instance. */
-    if (c) hexlowFreeInstance((ModelInstance *)c);
+    /* Allowed in every state: refusing would only leak the instance.  Only a live instance of
+     * this library is freed: a second fmi2FreeInstance of the same one, or a pointer it never
+     * made, is a no-op instead of a double free.  The FMU states it still owns go with it. */
+    ModelInstance *inst = (ModelInstance *)c, *p, *previous = NULL;
+    if (!inst) return;
+    lockLive();
+    for (p = liveInstances; p && p != inst; p = (ModelInstance *)p->nextLive) previous = p;
+    if (p) {
+        if (previous) previous->nextLive = p->nextLive;
+        else liveInstances = (ModelInstance *)p->nextLive;
+    }
+    unlockLive();
+    if (!p) return;
+    hexlowFreeAllFMUstates(inst);
+    hexlowFreeInstance(inst);
 }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,

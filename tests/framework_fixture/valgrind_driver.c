@@ -91,8 +91,14 @@ int main(int argc, char **argv) {
     EXPECT(cs2 != NULL);
     EXPECT(F(fmi2DoStep)(cs2, 0, 0.1, 1) == fmi2Error);
     EXPECT(F(fmi2SetFMUstate)(cs2, blob) == fmi2Error);   /* not an in-memory state */
+    blob[size - 1] ^= 1;                                   /* a corrupted payload is refused */
+    EXPECT(F(fmi2DeSerializeFMUstate)(cs, blob, size, &st2) == fmi2Error);
+    EXPECT(F(fmi2GetFMUstate)(cs2, &st) == fmi2OK);       /* left to the instance to free */
     F(fmi2FreeInstance)(cs2);
     F(fmi2FreeInstance)(cs);
+    F(fmi2FreeInstance)(cs);                               /* a second free is a no-op */
+    F(fmi2FreeInstance)(cs2);
+    st = st2 = NULL;                                       /* freed with their instances */
     free(blob);
 
     /* Model Exchange: a hand-rolled explicit Euler loop */
