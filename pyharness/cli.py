@@ -1,7 +1,7 @@
 """Command line of the harness.
 
     python -m pyharness run SCENARIO --out DIR [--controller smc|pid|flc] [--variant NAME]
-                            [--set key=value ...] [--timeout S] [--quiet]
+                            [--set key=value ...] [--timeout S] [--isolate] [--quiet]
     python -m pyharness list [--scenarios DIR] [--fmus DIR]
     python -m pyharness validate SCENARIO
     python -m pyharness plot DIR
@@ -73,9 +73,13 @@ def _run(args) -> int:
     if args.timeout is not None:
         overrides.append(f"run.timeout_s={args.timeout!r}")
     scenario = scenario.with_overrides(overrides)
+    if args.isolate and not args.isolated_child:
+        from pyharness.isolate import run_isolated
+
+        return run_isolated([a for a in args.argv if a != "--isolate"], scenario, args.out)
     progress = _Progress(args.quiet)
     try:
-        result = run_scenario(scenario, args.out, progress, hard_timeout=True)
+        result = run_scenario(scenario, args.out, progress, hard_timeout=True, shared=args.isolated_child)
     finally:
         progress.close()
     errors = result.metrics.get("errors", {})
@@ -203,6 +207,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="override run.*, controller.choice, or a parameter component.variable")
     r.add_argument("--timeout", type=float, metavar="S",
                    help="end the run as failed (exit 3) after S seconds of wall time (run.timeout_s)")
+    r.add_argument("--isolate", action="store_true",
+                   help="run in a child process: an FMU that crashes, aborts or exits is a failed run "
+                        "(exit 3) naming it and the time, with the rows before it")
+    r.add_argument("--isolated-child", type=Path, help=argparse.SUPPRESS)
     r.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     v = sub.add_parser("validate", help="check a scenario's wiring, units and names without running")
     v.add_argument("scenario", type=Path)
@@ -226,7 +234,9 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--timeout", type=float, metavar="S",
                    help="each run ends as a failed row after S seconds of wall time (run.timeout_s)")
     w.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(argv)
+    args.argv = argv
     logging.basicConfig(format="%(name)s: %(message)s",
                         level=logging.ERROR if getattr(args, "quiet", False) else logging.WARNING)
     handler = {"run": _run, "validate": _validate, "list": _list, "plot": _plot,

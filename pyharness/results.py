@@ -40,10 +40,19 @@ RUN_FILES = ("results.csv", "metrics.json", "run.json")
 class Recorder:
     """Rows of ``columns`` at ``capacity`` times at most."""
 
-    def __init__(self, columns: list[str], capacity: int) -> None:
+    def __init__(self, columns: list[str], capacity: int, buffer: np.ndarray | None = None,
+                 live: np.ndarray | None = None) -> None:
+        """``buffer`` (``capacity * (len(columns) + 1)`` doubles) and ``live`` (3 int64: step,
+        component, rows, which the compiled core keeps up to date) may be shared memory, which
+        another process reads after this one died (:mod:`pyharness.isolate`)."""
         self.columns = list(columns)
-        self.time = np.empty(capacity)
-        self.values = np.empty((capacity, len(columns)))
+        if buffer is None:
+            self.time = np.empty(capacity)
+            self.values = np.empty((capacity, len(columns)))
+        else:
+            self.time = buffer[:capacity]
+            self.values = buffer[capacity:capacity * (len(columns) + 1)].reshape(capacity, len(columns))
+        self.live = live
         self.rows = 0
 
     def record(self, time: float, row: np.ndarray) -> None:

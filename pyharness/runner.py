@@ -284,13 +284,19 @@ def _info(prepared: Prepared) -> dict:
 
 
 def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None, stop=None,
-             hard_timeout: bool = False) -> RunResult:
+             hard_timeout: bool = False, shared: Path | None = None) -> RunResult:
     """Run ``prepared``; ``writer`` receives the rows as they are recorded, ``stop()`` returns a
     signal number when the run should end (checked between chunks of steps).  ``hard_timeout``:
-    a run stuck in an FMU call past ``run.timeout_s`` ends the process (see :class:`_Watchdog`)."""
+    a run stuck in an FMU call past ``run.timeout_s`` ends the process (see :class:`_Watchdog`).
+    ``shared``: record into that file, for the parent process of an isolated run (:mod:`pyharness.isolate`)."""
     scenario, run = prepared.scenario, prepared.scenario.run
     every, rows = recording_rows(scenario)
-    recorder = Recorder(prepared.recorded, rows)
+    if shared is None:
+        recorder = Recorder(prepared.recorded, rows)
+    else:
+        from pyharness.isolate import SharedRecording
+
+        recorder = SharedRecording(shared, rows, len(prepared.recorded)).recorder(prepared.recorded)
     master = Master(prepared.system, prepared.fmus, prepared.ordering, run, prepared.recorded)
     watch = _Watch(progress, recorder, writer, run.timeout_s, stop, run)
     info = _info(prepared)
@@ -355,7 +361,7 @@ def _stop_on_signals():
 
 
 def run_scenario(scenario: Scenario, out: Path | None = None, progress=None,
-                 hard_timeout: bool = False) -> RunResult:
+                 hard_timeout: bool = False, shared: Path | None = None) -> RunResult:
     """Prepare, simulate and (if ``out`` is given) write as the run goes; the FMUs are freed at the end.
 
     ``out`` is checked before the run; an earlier run's files in it are removed when the run
@@ -365,7 +371,7 @@ def run_scenario(scenario: Scenario, out: Path | None = None, progress=None,
     try:
         writer = None if out is None else RunWriter(Path(out), prepared.recorded)
         with _stop_on_signals() as stop:
-            result = simulate(prepared, progress, writer, stop, hard_timeout)
+            result = simulate(prepared, progress, writer, stop, hard_timeout, shared)
     finally:
         prepared.close()
     return result

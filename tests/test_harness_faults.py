@@ -1,5 +1,6 @@
 """FMUs that misbehave at t = 0.5 s (the framework fixture built with a fault): a hang is ended by
-the run's timeout with the rows before it and the instance and time named."""
+the run's timeout, and with ``--isolate`` a crash, an abort or an ``exit()`` is a failed run (exit
+3); each keeps the rows before the fault and names the instance and the time."""
 
 from __future__ import annotations
 
@@ -8,7 +9,6 @@ import os
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -18,7 +18,8 @@ from pyharness.system import Component, System
 from tests.conftest import ROOT
 
 BUILD = ROOT / "tests" / "framework_fixture" / "build.sh"
-FAULTS = {"hang": "for(;;)pause()"}
+FAULTS = {"hang": "for(;;)pause()", "segv": "raise(SIGSEGV)", "abort": "abort()", "exit": "exit(7)",
+          "none": "(void)0"}
 
 
 @pytest.fixture(scope="session")
@@ -27,8 +28,9 @@ def faulty(tmp_path_factory):
     scenarios = {}
     for kind, statement in FAULTS.items():
         out = tmp_path_factory.mktemp(f"fault-{kind}")
+        at = 1e9 if kind == "none" else 0.5
         env = dict(os.environ, PYTHON=sys.executable,
-                   FIXTURE_CFLAGS=f"-DFIXTURE_FAULT_AT=0.5 -DFIXTURE_FAULT={statement}")
+                   FIXTURE_CFLAGS=f"-DFIXTURE_FAULT_AT={at} -DFIXTURE_FAULT={statement}")
         subprocess.run(["sh", str(BUILD), str(out)], check=True, capture_output=True, env=env)
         fmu = out / "VanDerPolFixture.fmu"
         write_ssd(System("F", {"vdp": Component("vdp", fmu, {}, {})}, []), out / "fault.ssd")
@@ -38,9 +40,9 @@ def faulty(tmp_path_factory):
     return scenarios
 
 
-def _cli(*args, timeout=60):
+def _cli(*args, timeout=60, env=None):
     return subprocess.run([sys.executable, "-m", "pyharness", *map(str, args)], capture_output=True,
-                          text=True, cwd=ROOT, timeout=timeout)
+                          text=True, cwd=ROOT, timeout=timeout, env=env)
 
 
 def test_a_hanging_fmu_is_ended_by_the_timeout(faulty, tmp_path):
@@ -56,3 +58,38 @@ def test_a_hanging_fmu_is_ended_by_the_timeout(faulty, tmp_path):
     assert info["error"]["time"] == pytest.approx(0.49)
     frame = pd.read_csv(out / "results.csv")
     assert frame["time"].iloc[-1] == pytest.approx(0.49) and len(frame) == 50
+
+
+@pytest.mark.parametrize("kind, death", [("segv", "died of SIGSEGV"), ("abort", "died of SIGABRT"),
+                                         ("exit", "exited with status 7")])
+def test_an_fmu_that_crashes_in_an_isolated_run_is_a_failed_run(faulty, tmp_path, kind, death):
+    out = tmp_path / "out"
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    run = _cli("run", faulty[kind], "--out", out, "--isolate", env=dict(os.environ, TMPDIR=str(scratch)))
+    assert run.returncode == 3, run.stderr
+    assert f"vdp: the run's process {death} in vdp's step from t = 0.49" in run.stderr
+    assert "results up to t = 0.49 written to" in run.stderr
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"] == "failed" and info["error"]["instance"] == "vdp"
+    assert info["error"]["time"] == pytest.approx(0.49) and info["fmus"]["vdp"]["path"]
+    frame = pd.read_csv(out / "results.csv")
+    assert len(frame) == 50 and frame["time"].iloc[-1] == pytest.approx(0.49)
+    assert list(scratch.iterdir()) == []  # neither the shared recording nor the FMUs' directories
+
+
+def test_the_same_crash_without_isolation_kills_the_process_and_never_says_completed(faulty, tmp_path):
+    out = tmp_path / "out"
+    run = _cli("run", faulty["segv"], "--out", out)
+    assert run.returncode == -11
+    assert json.loads((out / "run.json").read_text())["status"] == "running"
+    assert list(pd.read_csv(out / "results.csv").columns)[0] == "time"
+
+
+def test_an_isolated_run_gives_the_same_files_as_a_run_in_process(faulty, tmp_path):
+    here, isolated = tmp_path / "here", tmp_path / "isolated"
+    assert _cli("run", faulty["none"], "--out", here, "--quiet").returncode == 0
+    run = _cli("run", faulty["none"], "--out", isolated, "--quiet", "--isolate")
+    assert run.returncode == 0, run.stderr
+    assert (here / "results.csv").read_bytes() == (isolated / "results.csv").read_bytes()
+    assert json.loads((isolated / "run.json").read_text())["status"] == "completed"

@@ -292,10 +292,13 @@ def test_a_run_killed_with_sigkill_leaves_its_rows_and_no_completed_run(hexlow_b
     assert json.loads((out / "run.json").read_text())["status"] == "running"
 
 
-@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
-def test_sigterm_and_sigint_end_the_run_cleanly_with_what_was_computed(hexlow_build, tmp_path, signum, code):
+@pytest.mark.parametrize("signum, code, isolate", [(signal.SIGTERM, 143, False), (signal.SIGINT, 130, False),
+                                                   (signal.SIGTERM, 143, True)])
+def test_sigterm_and_sigint_end_the_run_cleanly_with_what_was_computed(hexlow_build, tmp_path, signum, code,
+                                                                       isolate):
     out = tmp_path / "out"
-    process = _start("run", _long_case2(tmp_path), "--out", out, "--quiet", tmp_path=tmp_path)
+    process = _start("run", _long_case2(tmp_path), "--out", out, "--quiet", *(["--isolate"] if isolate else []),
+                     tmp_path=tmp_path)
     _rows_when_streaming(out, process)
     process.send_signal(signum)
     stdout, stderr = process.communicate(timeout=60)

@@ -78,8 +78,7 @@ class _Plan(ctypes.Structure):
         ("failedCall", ctypes.c_int),
         ("failedSlot", ctypes.c_long),
         ("fmuSeconds", ctypes.c_double),
-        ("currentStep", ctypes.c_long),
-        ("currentComponent", ctypes.c_long),
+        ("where", ctypes.c_void_p),
     ]
 
 
@@ -225,7 +224,10 @@ class Stepper:
         plan.recordSlots = _pointer(self._record_slots)
         plan.recordTime = _pointer(recorder.time)
         plan.recordValues = _pointer(recorder.values)
-        plan.currentComponent = -1
+        # {step, component, rows}: in the recorder's shared memory when it has some (isolate.py)
+        self.live = recorder.live if getattr(recorder, "live", None) is not None else np.zeros(3, np.int64)
+        self.live[:] = (-1, -1, recorder.rows)
+        plan.where = _pointer(self.live)
         self.plan = plan
         self.recorder = recorder
         self.order = order
@@ -245,13 +247,14 @@ class Stepper:
 
     def where(self) -> tuple[str, int] | None:
         """``(instance, step)`` being stepped now (or last), read while ``run`` is under way."""
-        component = self.plan.currentComponent
-        return None if component < 0 else (self.order[component], self.plan.currentStep)
+        step, component, _ = (int(v) for v in self.live)
+        return None if component < 0 else (self.order[component], step)
 
     def run(self, first: int, last: int) -> int:
         """Steps ``first`` .. ``last - 1``; 0 on success (see stepper.c for the codes)."""
         self.plan.firstStep, self.plan.lastStep = first, last
         self.plan.recordRows = self.recorder.rows
         status = self.core.hexlow_run(ctypes.byref(self.plan))
+        self.live[1] = -1  # between calls, no component is being stepped
         self.recorder.rows = self.plan.recordRows
         return status

@@ -67,9 +67,9 @@ typedef struct {
     int failedCall;                  /* 0 fmi2Set*, 1 fmi2DoStep, 2 fmi2Get* */
     long failedSlot;
     double fmuSeconds;
-    /* out, live: the step and the component being stepped (read by the watchdog of a hung run) */
-    volatile long currentStep;
-    volatile long currentComponent;
+    /* out, live: {the step, the component being stepped, the rows recorded}, read while the
+     * core runs (the watchdog of a hung run) or after its process died (an isolated run) */
+    volatile long *where;
 } Plan;
 
 static double now(void) {
@@ -113,8 +113,8 @@ int hexlow_run(Plan *p) {
                 }
             }
             call = 1;
-            p->currentStep = n;
-            p->currentComponent = c;
+            p->where[0] = n;
+            p->where[1] = c;
             began = now();
             status = m->doStep(m->instance, time, p->step, 1);
             elapsed = now() - began;
@@ -156,6 +156,7 @@ int hexlow_run(Plan *p) {
             p->recordTime[p->recordRows] = p->startTime + (double)(n + 1) * p->step;
             for (k = 0; k < p->nRecord; k++) row[k] = p->bus[p->recordSlots[k]];
             p->recordRows++;
+            p->where[2] = p->recordRows;
         }
     }
     return 0;
