@@ -54,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
                                     systems_only=args.systems_only)
             return 1 if any(r.action == "failed" for r in results) else 0
         if args.command == "check":
-            from fmuexport.check import check_fmu
+            from fmuexport.check import check_fmu_isolated
 
             import zipfile
 
@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"error: {path}: not an FMU (not a zip file)", file=sys.stderr)
                     unreadable += 1
                     continue
-                result = check_fmu(path)
+                result = check_fmu_isolated(path)
                 print(f"{'ok' if result.ok else 'FAILED':>6}  {path}")
                 for problem in result.problems:
                     print(f"        {problem}")

@@ -3,11 +3,18 @@
 ``python -m fmuexport check fmus/*.fmu`` is the main job's last step.  For each
 FMU: fmpy's validation must report no problem, and a run of its default
 experiment in Model Exchange (CVode) and in Co-Simulation (the FMU's own RK4)
-must end at the stop time with finite outputs.
+must end at the stop time with finite outputs.  Each FMU is checked in its own
+process (:func:`check_fmu_isolated`): one that crashes, aborts or hangs is a
+failed check, and the others are still checked.
 """
 
 from __future__ import annotations
 
+import json
+import signal
+import subprocess
+import sys
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,7 +22,10 @@ import numpy as np
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-__all__ = ["CheckResult", "check_fmu"]
+__all__ = ["CHECK_TIMEOUT_S", "CheckResult", "check_fmu", "check_fmu_isolated"]
+
+#: how long the check of one FMU may take before it counts as hung
+CHECK_TIMEOUT_S = 600.0
 
 
 @dataclass
@@ -50,4 +60,39 @@ def check_fmu(path: Path) -> CheckResult:
             values = np.asarray(out[name], dtype=float)
             if not np.all(np.isfinite(values)):
                 result.problems.append(f"{kind}: {name} is not finite")
+    return result
+
+
+_CHILD = """
+import json, sys
+from fmuexport.check import check_fmu
+result = check_fmu(sys.argv[1])
+with open(sys.argv[2], "w") as f:
+    json.dump(result.problems, f)
+"""
+
+
+def check_fmu_isolated(path: Path, timeout_s: float = CHECK_TIMEOUT_S) -> CheckResult:
+    """:func:`check_fmu` in a child process: a crash, abort, ``exit()`` or hang of the FMU is a
+    problem of this FMU's check, not the end of the checker."""
+    result = CheckResult(Path(path))
+    with tempfile.TemporaryDirectory(prefix="fmuexport-check-") as work:
+        report = Path(work) / "problems.json"
+        try:
+            child = subprocess.run([sys.executable, "-c", _CHILD, str(path), str(report)],
+                                   timeout=timeout_s, stdout=subprocess.DEVNULL)
+        except subprocess.TimeoutExpired:
+            result.problems.append(f"the check did not finish within {timeout_s:g} s (the FMU hangs?)")
+            return result
+        if child.returncode < 0:
+            try:
+                name = signal.Signals(-child.returncode).name
+            except ValueError:
+                name = f"signal {-child.returncode}"
+            result.problems.append(f"the check's process died of {name} (the FMU crashed)")
+        elif not report.exists():
+            result.problems.append(f"the check's process exited with status {child.returncode} "
+                                   "before reporting (the FMU called exit()?)")
+        else:
+            result.problems += json.loads(report.read_text())
     return result

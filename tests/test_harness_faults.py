@@ -93,3 +93,13 @@ def test_an_isolated_run_gives_the_same_files_as_a_run_in_process(faulty, tmp_pa
     assert run.returncode == 0, run.stderr
     assert (here / "results.csv").read_bytes() == (isolated / "results.csv").read_bytes()
     assert json.loads((isolated / "run.json").read_text())["status"] == "completed"
+
+
+def test_fmuexport_check_goes_on_past_a_crashing_fmu(faulty):
+    crashing = faulty["segv"].parent / "VanDerPolFixture.fmu"
+    good = faulty["none"].parent / "VanDerPolFixture.fmu"
+    run = subprocess.run([sys.executable, "-m", "fmuexport", "check", str(crashing), str(good)],
+                         capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert run.returncode == 1, run.stderr
+    assert f"FAILED  {crashing}\n        the check's process died of SIGSEGV (the FMU crashed)" in run.stdout
+    assert f"    ok  {good}" in run.stdout
