@@ -353,6 +353,34 @@ def test_fmu_messages_reach_their_own_instance(test_fmus):
         second.free()
 
 
+def test_fmu_messages_reach_their_own_instance_without_the_compiled_core(test_fmus, monkeypatch):
+    import pyharness.core
+
+    def unavailable(receive):
+        raise pyharness.core.CoreUnavailable("no compiler in this test")
+
+    monkeypatch.setattr(pyharness.core, "log_target", unavailable)
+    test_fmu_messages_reach_their_own_instance(test_fmus)
+
+
+def test_a_wrong_guid_fails_the_run_with_the_fmus_reason(test_fmus, tmp_path):
+    bad = tmp_path / "WrongGuid.fmu"
+    with zipfile.ZipFile(test_fmus["Gain"]) as source, zipfile.ZipFile(bad, "w") as target:
+        for item in source.infolist():
+            data = source.read(item)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                start = text.index('guid="') + 6
+                data = (text[:start] + "{00000000-0000-0000-0000-000000000000}"
+                        + text[text.index('"', start):]).encode()
+            target.writestr(item, data)
+    write_ssd(System("One", {"g": Component("g", bad, {}, {})}, []), tmp_path / "one.ssd")
+    run = _cli("run", write_scenario(tmp_path / "g.toml", str(tmp_path / "one.ssd")), "--out", tmp_path / "out")
+    assert run.returncode == 3, run.stderr
+    assert "g: fmi2Instantiate returned fmi2Error at t = 0: fmi2Instantiate: wrong GUID" in run.stderr
+    assert "failed during initialisation" in run.stderr
+
+
 # -- .ssp packages ---------------------------------------------------------------------------
 
 
