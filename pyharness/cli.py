@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import signal
 import sys
 import time
 from pathlib import Path
@@ -79,7 +80,8 @@ def _run(args) -> int:
         return run_isolated([a for a in args.argv if a != "--isolate"], scenario, args.out)
     progress = _Progress(args.quiet)
     try:
-        result = run_scenario(scenario, args.out, progress, hard_timeout=True, shared=args.isolated_child)
+        result = run_scenario(scenario, args.out, progress, hard_timeout=True, shared=args.isolated_child,
+                              handle_signals=True)
     finally:
         progress.close()
     errors = result.metrics.get("errors", {})
@@ -249,6 +251,9 @@ def main(argv: list[str] | None = None) -> int:
     except RunInterrupted as interruption:
         print(f"stopped: {interruption}", file=sys.stderr)
         return exit_code_of_signal(interruption.signum)
+    except KeyboardInterrupt:  # a second SIGINT, or one outside a run: what was computed is written
+        print("stopped: interrupted by SIGINT", file=sys.stderr)
+        return exit_code_of_signal(signal.SIGINT)
     except HarnessError as error:  # a run that started and failed outside a run's own result
         print(f"error: {error}", file=sys.stderr)
         return EXIT_SIMULATION_FAILED

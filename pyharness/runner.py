@@ -307,13 +307,14 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
         watchdog = _Watchdog(master, recorder, writer, run.timeout_s)
         watchdog.timer.start()
     began = wallclock.perf_counter()
-    status, error = "completed", None
+    status, error, keyboard = "completed", None, False
     try:
         try:
             master.initialize(prepared.parameters, str(scenario.path))
             watch.check()
             master.simulate(recorder, every, watch)
-        except KeyboardInterrupt:  # no handler installed (not the main thread): the same, at once
+        except KeyboardInterrupt:  # no handler of ours (or a second signal): written, then raised again
+            keyboard = True
             raise RunInterrupted(signal.SIGINT, watch.now()) from None
     except SimulationError as failure:
         status, error = "failed", failure
@@ -335,6 +336,8 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
     result.metrics = _metrics(scenario, frame, wall, master)
     if writer is not None:
         writer.finish(result, recorder)
+    if keyboard:
+        raise KeyboardInterrupt
     return result
 
 
@@ -361,16 +364,19 @@ def _stop_on_signals():
 
 
 def run_scenario(scenario: Scenario, out: Path | None = None, progress=None,
-                 hard_timeout: bool = False, shared: Path | None = None) -> RunResult:
+                 hard_timeout: bool = False, shared: Path | None = None,
+                 handle_signals: bool = False) -> RunResult:
     """Prepare, simulate and (if ``out`` is given) write as the run goes; the FMUs are freed at the end.
 
     ``out`` is checked before the run; an earlier run's files in it are removed when the run
-    starts.  A run ended by SIGINT or SIGTERM returns with status ``interrupted`` (``result.signal``);
-    with ``hard_timeout`` (the CLI) a run stuck in an FMU past its timeout ends the process."""
+    starts.  A KeyboardInterrupt writes what was computed (status ``interrupted``) and is raised
+    again.  The CLI's options: ``handle_signals``, SIGINT and SIGTERM end the run cleanly and it
+    returns with status ``interrupted`` (``result.signal``); ``hard_timeout``, a run stuck in an FMU
+    past its timeout ends the process."""
     prepared = prepare(scenario)
     try:
         writer = None if out is None else RunWriter(Path(out), prepared.recorded)
-        with _stop_on_signals() as stop:
+        with (_stop_on_signals() if handle_signals else contextlib.nullcontext()) as stop:
             result = simulate(prepared, progress, writer, stop, hard_timeout, shared)
     finally:
         prepared.close()

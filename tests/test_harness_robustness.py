@@ -313,6 +313,25 @@ def test_sigterm_and_sigint_end_the_run_cleanly_with_what_was_computed(hexlow_bu
     assert not list(tmp_path.glob("pyharness-*"))  # the FMUs' directories are removed
 
 
+def test_a_keyboard_interrupt_in_a_library_call_writes_the_run_and_is_raised_again(tmp_path, osc):
+    out = tmp_path / "out"
+    scenario = load_scenario(write_scenario(tmp_path / "k.toml", str(osc), stop_time=200.0, step=1e-3,
+                                            extra="engine = \"python\"\n"))
+    calls = []
+
+    def progress(done, total):
+        calls.append(done)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_scenario(scenario, out, progress)
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"] == "interrupted" and "interrupted by SIGINT" in info["error"]["message"]
+    frame = pd.read_csv(out / "results.csv")
+    assert frame["time"].iloc[-1] == pytest.approx(info["error"]["time"]) and len(frame) == calls[-1] + 2
+
+
 def test_a_timeout_fails_the_run_and_keeps_its_rows(hexlow_build, tmp_path):
     out = tmp_path / "out"
     run = _cli("run", _long_case2(tmp_path), "--out", out, "--timeout", "1.5", "--quiet")
