@@ -150,7 +150,11 @@ def _list(args) -> int:
             print(f"  {path.stem:<28} (invalid: {error})")
     print("FMUs:")
     for path in sorted(Path(args.fmus).glob("*.fmu")):
-        md = read_model_description(str(path))
+        try:
+            md = read_model_description(str(path))
+        except Exception as error:  # noqa: BLE001 - an unreadable FMU is listed as such
+            print(f"  {path.name:<28} (unreadable: {error})")
+            continue
         print(f"  {path.name:<28} {md.modelName} ({md.description})")
     return EXIT_OK
 
@@ -256,4 +260,7 @@ def main(argv: list[str] | None = None) -> int:
         return exit_code_of_signal(signal.SIGINT)
     except HarnessError as error:  # a run that started and failed outside a run's own result
         print(f"error: {error}", file=sys.stderr)
+        return EXIT_SIMULATION_FAILED
+    except OSError as error:  # the results could not be written (a full disk): run.json says running
+        print(f"error: cannot write the results: {error}", file=sys.stderr)
         return EXIT_SIMULATION_FAILED

@@ -307,7 +307,7 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
         watchdog = _Watchdog(master, recorder, writer, run.timeout_s)
         watchdog.timer.start()
     began = wallclock.perf_counter()
-    status, error, keyboard = "completed", None, False
+    status, error, keyboard, rejected = "completed", None, False, None
     try:
         try:
             master.initialize(prepared.parameters, str(scenario.path))
@@ -316,6 +316,9 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
         except KeyboardInterrupt:  # no handler of ours (or a second signal): written, then raised again
             keyboard = True
             raise RunInterrupted(signal.SIGINT, watch.now()) from None
+        except InputError as bad:  # a value the FMU refused when it was set: written, then raised again
+            rejected = bad
+            raise SimulationError(str(bad), run.start_time) from None
     except SimulationError as failure:
         status, error = "failed", failure
     except RunInterrupted as interruption:
@@ -338,6 +341,8 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
         writer.finish(result, recorder)
     if keyboard:
         raise KeyboardInterrupt
+    if rejected is not None:
+        raise rejected
     return result
 
 

@@ -313,6 +313,16 @@ def test_sigterm_and_sigint_end_the_run_cleanly_with_what_was_computed(hexlow_bu
     assert not list(tmp_path.glob("pyharness-*"))  # the FMUs' directories are removed
 
 
+def test_a_value_the_fmu_refuses_when_set_is_bad_input_and_the_run_says_failed(tmp_path, osc, monkeypatch):
+    monkeypatch.setattr(FMUInstance, "check_value", lambda self, name, value, where: value)  # let it through
+    out = tmp_path / "out"
+    scenario = load_scenario(write_scenario(tmp_path / "r.toml", str(osc), extra='[parameters]\n"a.y0" = nan\n'))
+    with pytest.raises(InputError, match=r"a.y0 = nan was rejected by the FMU: .*not finite"):
+        run_scenario(scenario, out)
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"] == "failed" and "rejected by the FMU" in info["error"]["message"]
+
+
 def test_a_keyboard_interrupt_in_a_library_call_writes_the_run_and_is_raised_again(tmp_path, osc):
     out = tmp_path / "out"
     scenario = load_scenario(write_scenario(tmp_path / "k.toml", str(osc), stop_time=200.0, step=1e-3,
