@@ -339,10 +339,19 @@ class Master:
             return None
 
     def _simulate_compiled(self, stepper, n_steps: int, progress) -> None:
-        chunk = 4096
-        for first in range(0, n_steps, chunk):
+        # chunks of about a quarter second at most (4096 steps when the FMUs are fast): between
+        # chunks the runner streams rows and looks at its timeout and at signals
+        chunk, first = 16, 0
+        while first < n_steps:
             last = min(first + chunk, n_steps)
+            began = wallclock.perf_counter()
             status = stepper.run(first, last)
+            elapsed = wallclock.perf_counter() - began
+            if elapsed > 0.5:
+                chunk = max(16, int(chunk * 0.25 / elapsed))
+            elif elapsed < 0.05 and chunk < 4096:
+                chunk = min(4096, 2 * chunk)
+            first = last
             self.fmu_seconds = stepper.plan.fmuSeconds
             self.fmu_seconds_by = stepper.seconds()
             if status:

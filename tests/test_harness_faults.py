@@ -19,7 +19,7 @@ from tests.conftest import ROOT
 
 BUILD = ROOT / "tests" / "framework_fixture" / "build.sh"
 FAULTS = {"hang": "for(;;)pause()", "segv": "raise(SIGSEGV)", "abort": "abort()", "exit": "exit(7)",
-          "none": "(void)0"}
+          "none": "(void)0", "slow": "fixtureSpin()"}
 
 
 @pytest.fixture(scope="session")
@@ -28,7 +28,7 @@ def faulty(tmp_path_factory):
     scenarios = {}
     for kind, statement in FAULTS.items():
         out = tmp_path_factory.mktemp(f"fault-{kind}")
-        at = 1e9 if kind == "none" else 0.5
+        at = {"none": 1e9, "slow": 0.0}.get(kind, 0.5)
         env = dict(os.environ, PYTHON=sys.executable,
                    FIXTURE_CFLAGS=f"-DFIXTURE_FAULT_AT={at} -DFIXTURE_FAULT={statement}")
         subprocess.run(["sh", str(BUILD), str(out)], check=True, capture_output=True, env=env)
@@ -103,3 +103,17 @@ def test_fmuexport_check_goes_on_past_a_crashing_fmu(faulty):
     assert run.returncode == 1, run.stderr
     assert f"FAILED  {crashing}\n        the check's process died of SIGSEGV (the FMU crashed)" in run.stdout
     assert f"    ok  {good}" in run.stdout
+
+
+def test_a_slow_fmu_still_meets_the_timeout_between_steps(faulty, tmp_path):
+    """The compiled core steps in chunks of about a quarter second, so a slow FMU (tens of ms a
+    step) is stopped by the soft timeout, streamed, without the watchdog."""
+    out = tmp_path / "out"
+    began = time.monotonic()
+    run = _cli("run", faulty["slow"], "--out", out, "--timeout", "1.5")
+    assert run.returncode == 3, run.stderr
+    assert time.monotonic() - began < 15
+    assert "timeout: the run took longer than 1.5 s of wall time" in run.stderr  # not the watchdog's
+    info = json.loads((out / "run.json").read_text())
+    frame = pd.read_csv(out / "results.csv")
+    assert 0 < info["error"]["time"] < 2.0 and frame["time"].iloc[-1] == pytest.approx(info["error"]["time"])

@@ -22,6 +22,11 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <unistd.h>
+void fixtureSpin(void);
+void fixtureSpin(void) {   /* -DFIXTURE_FAULT=fixtureSpin(): a slow FMU, not a hung one */
+    volatile long i;
+    for (i = 0; i < 1000000; i++) {}
+}
 #endif
 
 /* Real value references */
