@@ -10,7 +10,8 @@ One module per concern:
 * :mod:`pyharness.ordering`  -- the Gauss-Seidel order and the direct-feedthrough loop check;
 * :mod:`pyharness.master`    -- the fixed-step masters (Gauss-Seidel, Jacobi), with rollback;
 * :mod:`pyharness.results`   -- recording, the DataFrame, and ``results.csv``/``metrics.json``/``run.json``;
-* :mod:`pyharness.runner`    -- a scenario in, a written run out;
+* :mod:`pyharness.runner`    -- a scenario in (every input checked), a streamed, written run out;
+* :mod:`pyharness.isolate`   -- ``run --isolate``: the run in a child process, its death reported;
 * :mod:`pyharness.sampling`  -- a scenario's ``[sweep]`` table, and the seeded sample table;
 * :mod:`pyharness.sweep`     -- robustness campaigns on dask.distributed, resumable, Parquet and CSV;
 * :mod:`pyharness.cli`       -- ``python -m pyharness run|list|validate|plot|package|sweep``.
