@@ -211,6 +211,20 @@ def test_an_fmu_without_a_binary_for_this_platform(test_fmus, tmp_path):
         FMUInstance(broken, "g")
 
 
+def test_an_fmu_whose_binary_lacks_an_fmi_function(test_fmus, tmp_path):
+    source = tmp_path / "nothing.c"
+    source.write_text("int hexlow_nothing(void) { return 0; }\n")
+    library = tmp_path / "nothing.so"
+    subprocess.run(["cc", "-shared", "-fPIC", str(source), "-o", str(library)], check=True)
+    broken = tmp_path / "NoSymbols.fmu"
+    with zipfile.ZipFile(test_fmus["Gain"]) as original, zipfile.ZipFile(broken, "w") as target:
+        for item in original.infolist():
+            target.writestr(item, library.read_bytes() if item.filename.endswith(".so") else original.read(item))
+    with pytest.raises(InputError, match=r"NoSymbols.fmu: cannot load the FMU's binary \(component 'g'\): "
+                                         r".*undefined symbol: fmi2"):
+        FMUInstance(broken, "g")
+
+
 # -- --out -----------------------------------------------------------------------------------
 
 
