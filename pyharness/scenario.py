@@ -193,6 +193,8 @@ class Scenario:
                 data = {f.name: getattr(scenario.run, f.name) for f in fields(Run)}
                 data[rest] = value
                 scenario = replace(scenario, run=_run(data, "--set run"))
+            elif head == "run":
+                raise InputError(f"--set {key}: set one key of [run], e.g. run.stop_time=5")
             elif head == "controller" and rest == "choice":
                 scenario = replace(scenario, controller=replace(scenario.controller, choice=str(value)))
             elif head in ("record", "metrics", "controller", "system", "name", "sweep"):
