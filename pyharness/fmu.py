@@ -274,7 +274,7 @@ class FMUInstance:
                 f"{type(value).__name__} {value!r}"
             raise InputError(f"{at} is a{'n' if v.type == 'Integer' else ''} {v.type}, got {shown}")
         if v.type == "Integer":
-            if int(value) != value:
+            if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
                 raise InputError(f"{at} is an Integer, got {value!r}")
             value = int(value)
         else:

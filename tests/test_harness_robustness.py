@@ -172,6 +172,23 @@ def test_parameter_values_are_checked_against_min_and_max(hexlow_build, tmp_path
     assert not (tmp_path / "out").exists()  # refused before anything was written
 
 
+@pytest.mark.parametrize("name, value, message", [
+    ("n", 3.0, None), ("n", 2.5, "c.n is an Integer, got 2.5"), ("n", math.nan, "c.n is an Integer, got nan"),
+    ("n", 11, r"c.n = 11 is outside its range \[0, 10\]"), ("n", True, "c.n is an Integer, got the Boolean true"),
+    ("useSqrt", False, None), ("useSqrt", 1, "c.useSqrt is a Boolean, got 1"),
+])
+def test_integer_and_boolean_values(test_fmus, name, value, message):
+    fmu = FMUInstance(test_fmus["Coverage"], "c")
+    try:
+        if message is None:
+            assert fmu.check_value(name, value, "w") == value and type(fmu.check_value(name, value, "w")) in (int, bool)
+        else:
+            with pytest.raises(InputError, match="w: " + message):
+                fmu.check_value(name, value, "w")
+    finally:
+        fmu.free()
+
+
 def test_ssd_parameter_bindings_are_checked(tmp_path, osc):
     text = osc.read_text().replace('<ssv:Real value="1.0" />', '<ssv:Boolean value="true" />')
     assert text != osc.read_text()
