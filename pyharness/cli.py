@@ -187,7 +187,7 @@ def _sweep(args) -> int:
     try:
         frame = sweep(scenario, args.samples, args.seed, args.out, scheduler=args.scheduler,
                       workers=args.workers, overrides=overrides, progress=not args.quiet,
-                      log=(lambda _: None) if args.quiet else print)
+                      log=(lambda _: None) if args.quiet else print, isolate=args.isolate)
     except KeyboardInterrupt:
         print(f"interrupted: finished runs are kept in {args.out}/rows; the same command resumes",
               file=sys.stderr)
@@ -239,6 +239,8 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--set", action="append", metavar="KEY=VALUE", help="override run.* or a parameter")
     w.add_argument("--timeout", type=float, metavar="S",
                    help="each run ends as a failed row after S seconds of wall time (run.timeout_s)")
+    w.add_argument("--isolate", action="store_true",
+                   help="each run in its own process: a crashing or hung FMU is a failed row")
     w.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(argv)

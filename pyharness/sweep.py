@@ -38,7 +38,8 @@ from pyharness.results import write_atomic
 from pyharness.sampling import draw_samples
 from pyharness.scenario import Scenario
 
-__all__ = ["RESULT_COLUMNS", "TIMING_COLUMNS", "Task", "merge_table", "plan", "run_task", "sweep"]
+__all__ = ["RESULT_COLUMNS", "TIMING_COLUMNS", "Task", "merge_table", "plan", "run_task", "run_task_isolated",
+           "sweep"]
 
 ROWS = "rows"
 MANIFEST = "campaign.json"
@@ -119,6 +120,54 @@ def run_task(scenario: Scenario, task: Task) -> dict:
     row["ok"] = row.get("status") == "completed"
     row["wall_time_s"] = time.perf_counter() - began
     return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in row.items()}
+
+
+_CHILD = """
+import pickle, sys
+from pyharness.sweep import run_task
+scenario, task = pickle.load(sys.stdin.buffer)
+row = run_task(scenario, task)
+with open(sys.argv[1], "wb") as f:
+    pickle.dump(row, f)
+"""
+
+
+def run_task_isolated(scenario: Scenario, task: Task, grace_s: float = 30.0) -> dict:
+    """:func:`run_task` in a child process (``sweep --isolate``): a task whose FMU crashes, aborts
+    or exits, or hangs past ``run.timeout_s`` plus ``grace_s``, is a failed row and the worker goes on."""
+    import pickle
+    import subprocess
+    import tempfile
+
+    began = time.perf_counter()
+    timeout = None if scenario.run.timeout_s is None else scenario.run.timeout_s + grace_s
+    row: dict = {"sample": task.sample, "run": task.run}
+    with tempfile.TemporaryDirectory(prefix="pyharness-task-") as work:
+        report = Path(work) / "row.pickle"
+        try:
+            child = subprocess.run([sys.executable, "-c", _CHILD, str(report)],
+                                   input=pickle.dumps((scenario, task)), timeout=timeout,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                   env={**os.environ, "TMPDIR": work, "PYTHONPATH": os.pathsep.join(
+                                       [str(Path(__file__).resolve().parents[1]), *sys.path])})
+        except subprocess.TimeoutExpired:
+            row.update(status="failed", error=f"timeout: the run did not end within {timeout:g} s "
+                                              "(run.timeout_s and a grace; an FMU hangs?)")
+        else:
+            if report.exists():
+                row = pickle.loads(report.read_bytes())
+            else:
+                import signal
+
+                code = child.returncode
+                death = (f"died of {signal.Signals(-code).name}" if code < 0 else f"exited with status {code}")
+                row.update(status="failed", error=f"the run's process {death} (sweep --isolate)")
+    if "controller" not in row:
+        variant = scenario if task.variant is None else scenario.variant(task.variant)
+        row["controller"] = variant.controller.choice
+    row["ok"] = row.get("status") == "completed"
+    row["wall_time_s"] = time.perf_counter() - began
+    return row
 
 
 # -- the campaign directory -------------------------------------------------------------
@@ -261,8 +310,9 @@ def _client(scheduler: str | None, workers: int | None):
 
 def sweep(scenario: Scenario, samples: int, seed: int, out: Path, scheduler: str | None = None,
           workers: int | None = None, overrides: list[str] | None = None, progress: bool = True,
-          log=print) -> pd.DataFrame:
-    """Run (or finish) the campaign in ``out`` and return its table (also written there)."""
+          log=print, isolate: bool = False) -> pd.DataFrame:
+    """Run (or finish) the campaign in ``out`` and return its table (also written there).
+    ``isolate``: each task in its own process (:func:`run_task_isolated`)."""
     from dask.distributed import as_completed
 
     out = Path(out)
@@ -277,7 +327,8 @@ def sweep(scenario: Scenario, samples: int, seed: int, out: Path, scheduler: str
         log(f"{scenario.name}: {len(tasks)} of {total} runs to do ({total - len(tasks)} already in {out / ROWS})")
         client, cluster = _client(scheduler, workers)
         try:
-            _run(client, scenario, tasks, out, total, progress, as_completed)
+            _run(client, scenario, tasks, out, total, progress, as_completed,
+                 run_task_isolated if isolate else run_task)
         finally:
             client.close()
             if cluster is not None:
@@ -288,14 +339,14 @@ def sweep(scenario: Scenario, samples: int, seed: int, out: Path, scheduler: str
 
 
 def _run(client, scenario: Scenario, tasks: list[Task], out: Path, total: int, progress: bool,
-         as_completed) -> None:
+         as_completed, function=run_task) -> None:
     from tqdm import tqdm
 
     token = uuid.uuid4().hex[:8]  # keys unique to this client: a shared scheduler may hold others
     by_key = {}
     futures = []
     for task in tasks:
-        future = client.submit(run_task, scenario, task, key=f"hexlow-sweep-{token}-{task.name}", pure=False)
+        future = client.submit(function, scenario, task, key=f"hexlow-sweep-{token}-{task.name}", pure=False)
         by_key[future.key] = task
         futures.append(future)
     # into a log (not a terminal) a line every 30 s, not one per run
