@@ -1,7 +1,8 @@
 """Command line of the harness.
 
     python -m pyharness run SCENARIO --out DIR [--controller smc|pid|flc] [--variant NAME]
-                            [--set key=value ...] [--quiet] [--compare REFERENCE_DIR] [--junit FILE]
+                            [--set key=value ...] [--timeout S] [--isolate] [--quiet]
+                            [--compare REFERENCE_DIR] [--junit FILE]
     python -m pyharness compare RESULTS.csv REFERENCE.csv [--signals S ...] [--out DIR]
                                 [--rtol R] [--atol A] [--time-tol T]
     python -m pyharness check SCENARIO... --out DIR [--compare REFERENCE_DIR] [--junit FILE]
@@ -14,20 +15,31 @@
     python -m pyharness sweep SCENARIO --samples N --seed S --out DIR [--scheduler ADDRESS]
                               [--workers K] [--set key=value ...] [--quiet]
 
-Exit codes: 0 success, 2 bad input (file, key, FMU, variable, connection),
-3 the simulation started and failed (results up to the last good step are written),
-4 the run completed and a declared check or the comparison with a reference failed.
+Exit codes: 0 success, 2 bad input (file, key, FMU, variable, connection, value, --out),
+3 the simulation started and failed or timed out (results up to the last good step are written),
+4 the run completed and a declared check or the comparison with a reference failed,
+130 / 143 the run was ended by SIGINT / SIGTERM (what it computed is written).
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+import signal
 import sys
 import time
 from pathlib import Path
 
-from pyharness.errors import EXIT_BAD_INPUT, EXIT_CHECKS_FAILED, EXIT_OK, EXIT_SIMULATION_FAILED, InputError
+from pyharness.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_CHECKS_FAILED,
+    EXIT_OK,
+    EXIT_SIMULATION_FAILED,
+    HarnessError,
+    InputError,
+    RunInterrupted,
+    exit_code_of_signal,
+)
 
 __all__ = ["main"]
 
@@ -72,14 +84,21 @@ def _run(args) -> int:
     overrides = list(args.set or [])
     if args.controller:
         overrides.append(f'controller.choice="{args.controller}"')
+    if args.timeout is not None:
+        overrides.append(f"run.timeout_s={args.timeout!r}")
     scenario = scenario.with_overrides(overrides)
+    if args.isolate and not args.isolated_child:
+        from pyharness.isolate import run_isolated
+
+        return run_isolated([a for a in args.argv if a != "--isolate"], scenario, args.out)
     if args.compare:
         from pyharness.verdict import reference_for
 
         reference_for(args.compare, scenario)  # a wrong directory is bad input, before the run
     progress = _Progress(args.quiet)
     try:
-        result = run_scenario(scenario, args.out, progress)
+        result = run_scenario(scenario, args.out, progress, hard_timeout=True, shared=args.isolated_child,
+                              handle_signals=True)
     finally:
         progress.close()
     errors = result.metrics.get("errors", {})
@@ -87,8 +106,10 @@ def _run(args) -> int:
         print(f"{scenario.name}: {result.status} ({len(result.frame)} rows, "
               f"{result.metrics['wall_time_s']:.2f} s wall) -> {args.out}")
         for name, e in errors.items():
-            print(f"  {name}: " + (f"no samples from t = {e['start']:g} s" if e["rms"] is None
-                                   else f"rms {e['rms']:.4g}, max |e| {e['max_abs']:.4g}"))
+            if e["rms"] is None:
+                print(f"  {name}: not measured (no recorded time at or after t = {e['start']:g})")
+            else:
+                print(f"  {name}: rms {e['rms']:.4g}, max |e| {e['max_abs']:.4g}")
         for w in result.info.get("warnings", []):
             print(f"  warning: {w}")
     from pyharness.verdict import judge_run
@@ -98,9 +119,15 @@ def _run(args) -> int:
     if verdict == EXIT_CHECKS_FAILED:
         print(f"error: {scenario.name}: checks failed (see above and {args.out}/checks.json)", file=sys.stderr)
     if not result.ok:
-        print(f"error: {result.error}", file=sys.stderr)
-        print(f"results up to t = {result.frame['time'].iloc[-1]:.16g} written to {args.out}",
-              file=sys.stderr)
+        print(f"{'error' if result.signal is None else 'stopped'}: {result.error}", file=sys.stderr)
+        if len(result.frame) > 0:
+            print(f"results up to t = {result.frame['time'].iloc[-1]:.16g} written to {args.out}",
+                  file=sys.stderr)
+        else:
+            print(f"the run failed during initialisation, before its first row; run.json in {args.out} "
+                  "says why", file=sys.stderr)
+        if result.signal is not None:
+            return exit_code_of_signal(result.signal)
         return EXIT_SIMULATION_FAILED
     return verdict
 
@@ -137,10 +164,14 @@ def _validate(args) -> int:
     from pyharness.runner import prepare
     from pyharness.scenario import load_scenario
 
-    prepared = prepare(load_scenario(args.scenario))
+    scenario = load_scenario(args.scenario)
+    prepared = prepare(scenario)
     try:
+        for name in scenario.variants:  # each variant as it would run: its controller, its values
+            prepare(scenario.variant(name)).close()
         print(f"{args.scenario}: ok: {len(prepared.fmus)} components, "
-              f"{len(prepared.system.connections)} connections, order {' -> '.join(prepared.ordering.order)}")
+              f"{len(prepared.system.connections)} connections, order {' -> '.join(prepared.ordering.order)}"
+              + (f"; variants {', '.join(scenario.variants)} ok" if scenario.variants else ""))
         for w in prepared.warnings:
             print(f"  warning: {w}")
     finally:
@@ -170,7 +201,11 @@ def _list(args) -> int:
             print(f"  {path.stem:<28} (invalid: {error})")
     print("FMUs:")
     for path in sorted(Path(args.fmus).glob("*.fmu")):
-        md = read_model_description(str(path))
+        try:
+            md = read_model_description(str(path))
+        except Exception as error:  # noqa: BLE001 - an unreadable FMU is listed as such
+            print(f"  {path.name:<28} (unreadable: {error})")
+            continue
         print(f"  {path.name:<28} {md.modelName} ({md.description})")
     return EXIT_OK
 
@@ -197,11 +232,13 @@ def _sweep(args) -> int:
     from pyharness.sweep import sweep
 
     overrides = list(args.set or [])
+    if args.timeout is not None:
+        overrides.append(f"run.timeout_s={args.timeout!r}")
     scenario = load_scenario(args.scenario).with_overrides(overrides)
     try:
         frame = sweep(scenario, args.samples, args.seed, args.out, scheduler=args.scheduler,
                       workers=args.workers, overrides=overrides, progress=not args.quiet and _on_terminal(),
-                      log=(lambda _: None) if args.quiet else print)
+                      log=(lambda _: None) if args.quiet else print, isolate=args.isolate)
     except KeyboardInterrupt:
         print(f"interrupted: finished runs are kept in {args.out}/rows; the same command resumes",
               file=sys.stderr)
@@ -225,6 +262,12 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--variant", help="a variant declared in the scenario's [variants]")
     r.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override run.*, controller.choice, or a parameter component.variable")
+    r.add_argument("--timeout", type=float, metavar="S",
+                   help="end the run as failed (exit 3) after S seconds of wall time (run.timeout_s)")
+    r.add_argument("--isolate", action="store_true",
+                   help="run in a child process: an FMU that crashes, aborts or exits is a failed run "
+                        "(exit 3) naming it and the time, with the rows before it")
+    r.add_argument("--isolated-child", type=Path, help=argparse.SUPPRESS)
     r.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     r.add_argument("--compare", type=Path, metavar="REFERENCE_DIR",
                    help="compare results.csv with REFERENCE_DIR/<run>.csv.gz (make references)")
@@ -269,8 +312,14 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--scheduler", help="address of a running dask scheduler (default: a local cluster)")
     w.add_argument("--workers", type=int, help="local cluster workers (default: one per core)")
     w.add_argument("--set", action="append", metavar="KEY=VALUE", help="override run.* or a parameter")
+    w.add_argument("--timeout", type=float, metavar="S",
+                   help="each run ends as a failed row after S seconds of wall time (run.timeout_s)")
+    w.add_argument("--isolate", action="store_true",
+                   help="each run in its own process: a crashing or hung FMU is a failed row")
     w.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(argv)
+    args.argv = argv
     logging.basicConfig(format="%(name)s: %(message)s",
                         level=logging.ERROR if getattr(args, "quiet", False) else logging.WARNING)
     handler = {"run": _run, "validate": _validate, "list": _list, "plot": _plot,
@@ -281,3 +330,15 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except RunInterrupted as interruption:
+        print(f"stopped: {interruption}", file=sys.stderr)
+        return exit_code_of_signal(interruption.signum)
+    except KeyboardInterrupt:  # a second SIGINT, or one outside a run: what was computed is written
+        print("stopped: interrupted by SIGINT", file=sys.stderr)
+        return exit_code_of_signal(signal.SIGINT)
+    except HarnessError as error:  # a run that started and failed outside a run's own result
+        print(f"error: {error}", file=sys.stderr)
+        return EXIT_SIMULATION_FAILED
+    except OSError as error:  # the results could not be written (a full disk): run.json says running
+        print(f"error: cannot write the results: {error}", file=sys.stderr)
+        return EXIT_SIMULATION_FAILED

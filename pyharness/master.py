@@ -129,6 +129,7 @@ class Master:
         # time inside each component's fmi2DoStep, by instance (in stepping order)
         self.fmu_seconds_by = {name: 0.0 for name in ordering.order}
         self._steps: list[tuple] | None = None  # the stepping plan, made after instantiation
+        self.stepper = None  # the compiled core's plan while it steps (its watchdog reads where it is)
 
     # -- data movement ---------------------------------------------------------------
 
@@ -299,7 +300,7 @@ class Master:
         n_steps = run.n_steps
         recorder.record(run.start_time, self.bus[self.recorded_slots])
         if not self.rollback and run.engine == "compiled":
-            stepper = self._stepper(recorder, every)
+            stepper = self.stepper = self._stepper(recorder, every)
             if stepper is not None:
                 self._simulate_compiled(stepper, n_steps, progress)
                 return
@@ -338,10 +339,19 @@ class Master:
             return None
 
     def _simulate_compiled(self, stepper, n_steps: int, progress) -> None:
-        chunk = 4096
-        for first in range(0, n_steps, chunk):
+        # chunks of about a quarter second at most (4096 steps when the FMUs are fast): between
+        # chunks the runner streams rows and looks at its timeout and at signals
+        chunk, first = 16, 0
+        while first < n_steps:
             last = min(first + chunk, n_steps)
+            began = wallclock.perf_counter()
             status = stepper.run(first, last)
+            elapsed = wallclock.perf_counter() - began
+            if elapsed > 0.5:
+                chunk = max(16, int(chunk * 0.25 / elapsed))
+            elif elapsed < 0.05 and chunk < 4096:
+                chunk = min(4096, 2 * chunk)
+            first = last
             self.fmu_seconds = stepper.plan.fmuSeconds
             self.fmu_seconds_by = stepper.seconds()
             if status:

@@ -38,7 +38,8 @@ from pyharness.results import write_atomic
 from pyharness.sampling import draw_samples
 from pyharness.scenario import Scenario
 
-__all__ = ["RESULT_COLUMNS", "TIMING_COLUMNS", "Task", "merge_table", "plan", "run_task", "sweep"]
+__all__ = ["RESULT_COLUMNS", "TIMING_COLUMNS", "Task", "merge_table", "plan", "run_task", "run_task_isolated",
+           "sweep"]
 
 ROWS = "rows"
 MANIFEST = "campaign.json"
@@ -109,12 +110,64 @@ def run_task(scenario: Scenario, task: Task) -> dict:
         for name, e in result.metrics.get("errors", {}).items():
             row[f"rms_{name}"], row[f"max_abs_{name}"] = e["rms"], e["max_abs"]
         if scenario.sweep.metrics:
-            row.update(_metrics_function(scenario.sweep.metrics, str(scenario.path))(result, s))
+            try:
+                row.update(_metrics_function(scenario.sweep.metrics, str(scenario.path))(result, s))
+            except Exception:  # noqa: BLE001 - a failed run's few rows may hold no metrics: its error stays
+                if result.ok:
+                    raise
     except Exception as error:  # noqa: BLE001 - a sample that cannot run is a row, not the campaign's end
         row.update(status="error", error=f"{type(error).__name__}: {error}")
     row["ok"] = row.get("status") == "completed"
     row["wall_time_s"] = time.perf_counter() - began
     return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in row.items()}
+
+
+_CHILD = """
+import pickle, sys
+from pyharness.sweep import run_task
+scenario, task = pickle.load(sys.stdin.buffer)
+row = run_task(scenario, task)
+with open(sys.argv[1], "wb") as f:
+    pickle.dump(row, f)
+"""
+
+
+def run_task_isolated(scenario: Scenario, task: Task, grace_s: float = 30.0) -> dict:
+    """:func:`run_task` in a child process (``sweep --isolate``): a task whose FMU crashes, aborts
+    or exits, or hangs past ``run.timeout_s`` plus ``grace_s``, is a failed row and the worker goes on."""
+    import pickle
+    import subprocess
+    import tempfile
+
+    began = time.perf_counter()
+    timeout = None if scenario.run.timeout_s is None else scenario.run.timeout_s + grace_s
+    row: dict = {"sample": task.sample, "run": task.run}
+    with tempfile.TemporaryDirectory(prefix="pyharness-task-") as work:
+        report = Path(work) / "row.pickle"
+        try:
+            child = subprocess.run([sys.executable, "-c", _CHILD, str(report)],
+                                   input=pickle.dumps((scenario, task)), timeout=timeout,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                   env={**os.environ, "TMPDIR": work, "PYTHONPATH": os.pathsep.join(
+                                       [str(Path(__file__).resolve().parents[1]), *sys.path])})
+        except subprocess.TimeoutExpired:
+            row.update(status="failed", error=f"timeout: the run did not end within {timeout:g} s "
+                                              "(run.timeout_s and a grace; an FMU hangs?)")
+        else:
+            if report.exists():
+                row = pickle.loads(report.read_bytes())
+            else:
+                import signal
+
+                code = child.returncode
+                death = (f"died of {signal.Signals(-code).name}" if code < 0 else f"exited with status {code}")
+                row.update(status="failed", error=f"the run's process {death} (sweep --isolate)")
+    if "controller" not in row:
+        variant = scenario if task.variant is None else scenario.variant(task.variant)
+        row["controller"] = variant.controller.choice
+    row["ok"] = row.get("status") == "completed"
+    row["wall_time_s"] = time.perf_counter() - began
+    return row
 
 
 # -- the campaign directory -------------------------------------------------------------
@@ -132,7 +185,13 @@ def _files(scenario: Scenario) -> list[Path]:
     from pyharness.ssp import read_system
 
     files = {Path(scenario.path), Path(scenario.system)}
-    files |= {Path(c.source) for c in read_system(scenario.system).components.values()}
+    system = read_system(scenario.system)
+    try:
+        # a package's FMUs are in the package, which is hashed itself
+        if system.directory is None:
+            files |= {Path(c.source) for c in system.components.values()}
+    finally:
+        system.close()
     files |= {Path(p) for p in scenario.controller.fmus.values()}
     return sorted(f for f in files if f.is_file())
 
@@ -203,27 +262,32 @@ def write_table(frame: pd.DataFrame, out: Path) -> None:
 
 
 def check_sweep(scenario: Scenario) -> None:
-    """Every drawn name is a parameter of its component, and the metrics function loads."""
+    """Before any sample runs: every run of a sample (the scenario, its variants) prepares as it
+    would run, every drawn name is a Real parameter of its component whose range holds the
+    distribution's bounds, and the metrics function loads."""
     from pyharness.runner import prepare
 
     if scenario.sweep is None:
         raise InputError(f"{scenario.path}: no [sweep] table: nothing to sample")
     if scenario.sweep.metrics:
         _metrics_function(scenario.sweep.metrics, str(scenario.path))
-    runs_of(scenario)
-    prepared = prepare(scenario)
-    try:
-        for group in scenario.sweep.groups:
-            for key in group.parameters:
-                instance, _, variable = key.partition(".")
-                where = f"{scenario.path}: [sweep].{group.name}.parameters.{key!r}"
-                if instance not in prepared.fmus:
-                    raise InputError(f"{where}: no component {instance!r}")
-                info = prepared.fmus[instance].variable(variable, where)
-                if info.causality != "parameter" or info.type != "Real":
-                    raise InputError(f"{where}: is a {info.type} {info.causality}, not a Real parameter")
-    finally:
-        prepared.close()
+    for _, variant in runs_of(scenario):
+        run = scenario if variant is None else scenario.variant(variant)
+        prepared = prepare(run)
+        try:
+            for group in scenario.sweep.groups:
+                for key, distribution in group.parameters.items():
+                    instance, _, variable = key.partition(".")
+                    where = f"{scenario.path}: [sweep].{group.name}.parameters.{key!r}"
+                    if instance not in prepared.fmus:
+                        raise InputError(f"{where}: no component {instance!r}")
+                    info = prepared.fmus[instance].variable(variable, where)
+                    if info.causality != "parameter" or info.type != "Real":
+                        raise InputError(f"{where}: is a {info.type} {info.causality}, not a Real parameter")
+                    for bound in (min(distribution.values), max(distribution.values)):
+                        prepared.fmus[instance].check_value(variable, bound, where)
+        finally:
+            prepared.close()
 
 
 def _client(scheduler: str | None, workers: int | None):
@@ -234,7 +298,11 @@ def _client(scheduler: str | None, workers: int | None):
                  "distributed.http.proxy", "distributed.worker"):
         logging.getLogger(name).setLevel(logging.ERROR)
     if scheduler:
-        return Client(scheduler, timeout="30s"), None
+        try:
+            return Client(scheduler, timeout="10s"), None
+        except (OSError, ValueError) as error:  # refused, unresolvable, timed out, a bad address
+            raise InputError(f"--scheduler {scheduler}: cannot reach a dask scheduler there: "
+                             f"{type(error).__name__}: {error}") from None
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=logging.ERROR)
     return Client(cluster), cluster
@@ -242,8 +310,9 @@ def _client(scheduler: str | None, workers: int | None):
 
 def sweep(scenario: Scenario, samples: int, seed: int, out: Path, scheduler: str | None = None,
           workers: int | None = None, overrides: list[str] | None = None, progress: bool = True,
-          log=print) -> pd.DataFrame:
-    """Run (or finish) the campaign in ``out`` and return its table (also written there)."""
+          log=print, isolate: bool = False) -> pd.DataFrame:
+    """Run (or finish) the campaign in ``out`` and return its table (also written there).
+    ``isolate``: each task in its own process (:func:`run_task_isolated`)."""
     from dask.distributed import as_completed
 
     out = Path(out)
@@ -258,7 +327,8 @@ def sweep(scenario: Scenario, samples: int, seed: int, out: Path, scheduler: str
         log(f"{scenario.name}: {len(tasks)} of {total} runs to do ({total - len(tasks)} already in {out / ROWS})")
         client, cluster = _client(scheduler, workers)
         try:
-            _run(client, scenario, tasks, out, total, progress, as_completed)
+            _run(client, scenario, tasks, out, total, progress, as_completed,
+                 run_task_isolated if isolate else run_task)
         finally:
             client.close()
             if cluster is not None:
@@ -269,14 +339,14 @@ def sweep(scenario: Scenario, samples: int, seed: int, out: Path, scheduler: str
 
 
 def _run(client, scenario: Scenario, tasks: list[Task], out: Path, total: int, progress: bool,
-         as_completed) -> None:
+         as_completed, function=run_task) -> None:
     from tqdm import tqdm
 
     token = uuid.uuid4().hex[:8]  # keys unique to this client: a shared scheduler may hold others
     by_key = {}
     futures = []
     for task in tasks:
-        future = client.submit(run_task, scenario, task, key=f"hexlow-sweep-{token}-{task.name}", pure=False)
+        future = client.submit(function, scenario, task, key=f"hexlow-sweep-{token}-{task.name}", pure=False)
         by_key[future.key] = task
         futures.append(future)
     # into a log (not a terminal) a line every 30 s, not one per run

@@ -78,6 +78,8 @@ typedef struct {
     fmi2Type type;
     char *instanceName;
     fmi2CallbackFunctions cb;  /* a copy: the environment's struct may be temporary */
+    void *fmuStates;           /* the FMU states this instance made, freed with it */
+    void *nextLive;            /* the library's list of live instances (fmi2FreeInstance) */
     bool logOn[N_LOG_CATEGORIES];
     bool statesChangedInEvent;  /* ME: a reinit() in the current event */
     /* CS solver workspace (not part of the FMU state) */
@@ -149,6 +151,8 @@ fmi2Status hexlowSerializeFMUstate(ModelInstance *inst, fmi2FMUstate FMUstate,
                                    fmi2Byte serializedState[], size_t size);
 fmi2Status hexlowDeSerializeFMUstate(ModelInstance *inst, const fmi2Byte serializedState[],
                                      size_t size, fmi2FMUstate *FMUstate);
+/* Every FMU state the instance still owns, freed (fmi2FreeInstance). */
+void hexlowFreeAllFMUstates(ModelInstance *inst);
 
 /* Events.  hexlowBeginEvent marks the samples due at the current time;
  * hexlowEventPass runs one event-iteration pass (pre := current, equations,

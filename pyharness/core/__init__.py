@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["CoreUnavailable", "Stepper", "csv_rows", "load_core"]
+__all__ = ["CoreUnavailable", "Stepper", "csv_rows", "load_core", "log_target"]
 
-_SOURCES = tuple(Path(__file__).with_name(n) for n in ("stepper.c", "csvrows.c"))
+_SOURCES = tuple(Path(__file__).with_name(n) for n in ("stepper.c", "csvrows.c", "logproxy.c"))
 _FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-D_POSIX_C_SOURCE=199309L",
           "-Wall", "-Wextra", "-Werror")
 _TYPES = ("Real", "Integer", "Boolean")
@@ -78,6 +78,7 @@ class _Plan(ctypes.Structure):
         ("failedCall", ctypes.c_int),
         ("failedSlot", ctypes.c_long),
         ("fmuSeconds", ctypes.c_double),
+        ("where", ctypes.c_void_p),
     ]
 
 
@@ -121,6 +122,29 @@ def load_core() -> ctypes.CDLL:
                                         ctypes.c_char_p]
     _loaded.hexlow_csv_rows.restype = ctypes.c_long
     return _loaded
+
+
+_LogSink = ctypes.CFUNCTYPE(None, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
+
+
+class _LogTarget(ctypes.Structure):
+    _fields_ = [("sink", _LogSink)]
+
+
+def log_target(receive) -> tuple[int, ctypes.Structure]:
+    """The address of the core's FMI logger (logproxy.c), and the ``componentEnvironment`` that
+    makes it call ``receive(status, category, text)``: keep the structure alive while the FMU lives."""
+    core = load_core()
+
+    def sink(instance, status, category, message):
+        try:
+            receive(status, (category or b"").decode("utf-8", "replace"),
+                    (message or b"").decode("utf-8", "replace"))
+        except Exception:  # noqa: BLE001 - never raise through the FMU's C stack
+            pass
+
+    target = _LogTarget(_LogSink(sink))
+    return ctypes.cast(core.hexlow_log_proxy, ctypes.c_void_p).value, target
 
 
 def csv_rows(block: np.ndarray, eol: str) -> bytes:
@@ -200,6 +224,10 @@ class Stepper:
         plan.recordSlots = _pointer(self._record_slots)
         plan.recordTime = _pointer(recorder.time)
         plan.recordValues = _pointer(recorder.values)
+        # {step, component, rows}: in the recorder's shared memory when it has some (isolate.py)
+        self.live = recorder.live if getattr(recorder, "live", None) is not None else np.zeros(3, np.int64)
+        self.live[:] = (-1, -1, recorder.rows)
+        plan.where = _pointer(self.live)
         self.plan = plan
         self.recorder = recorder
         self.order = order
@@ -217,10 +245,16 @@ class Stepper:
         """Time inside each component's ``fmi2DoStep`` so far, by instance name."""
         return {name: self._components[k].seconds for k, name in enumerate(self.order)}
 
+    def where(self) -> tuple[str, int] | None:
+        """``(instance, step)`` being stepped now (or last), read while ``run`` is under way."""
+        step, component, _ = (int(v) for v in self.live)
+        return None if component < 0 else (self.order[component], step)
+
     def run(self, first: int, last: int) -> int:
         """Steps ``first`` .. ``last - 1``; 0 on success (see stepper.c for the codes)."""
         self.plan.firstStep, self.plan.lastStep = first, last
         self.plan.recordRows = self.recorder.rows
         status = self.core.hexlow_run(ctypes.byref(self.plan))
+        self.live[1] = -1  # between calls, no component is being stepped
         self.recorder.rows = self.plan.recordRows
         return status
