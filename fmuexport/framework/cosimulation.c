@@ -154,6 +154,7 @@ void hexlowResetInstance(ModelInstance *inst) {
     s->lastSuccessfulTime = 0.0;
     s->hNext = 0.0;
     s->inputsChanged = false;
+    s->discreteInputsChanged = false;
     s->terminateRequested = false;
     s->nEvents = 0;
     s->nIntegratorSteps = 0;
@@ -285,18 +286,46 @@ fmi2Status hexlowEvaluate(ModelInstance *inst, const char *caller) {
     return fmi2OK;
 }
 
+#if MODEL_HAS_EVENTS && (N_RELATIONS > 0 || N_WHEN_CONDITIONS > 0)
+#if N_EVENT_INDICATORS > 0
+static bool anyCrossed(const ModelData *d, const double z[]);
+#endif
+
+/* CS: inputs that changed at a communication point.  Where they switch a
+ * relation (or a discrete input changed, which a when clause may read) that is
+ * an event there, so that outputs read before the next step already see it;
+ * otherwise the plain evaluation.  *moved: a reinit() changed the states. */
+static fmi2Status inputsChangedEvent(ModelInstance *inst, const char *caller, bool *moved) {
+    bool event = inst->s.discreteInputsChanged;
+    *moved = false;
+    if (hexlowEvaluate(inst, caller) != fmi2OK) return fmi2Error;
+#if N_EVENT_INDICATORS > 0
+    if (!event) {
+        modelEventIndicators(&inst->s.d, inst->zNew);
+        event = anyCrossed(&inst->s.d, inst->zNew);
+    }
+#endif
+    if (event) {
+        hexlowBeginEvent(inst);
+        if (hexlowEventIteration(inst, caller, moved) != fmi2OK) return fmi2Error;
+        hexlowEndEvent(inst);
+    }
+    inst->s.inputsChanged = false;
+    inst->s.discreteInputsChanged = false;
+    return fmi2OK;
+}
+#endif
+
 fmi2Status hexlowEnsureEvaluated(ModelInstance *inst, const char *caller) {
     if (!inst->s.isDirtyValues || inst->s.state == Error) return fmi2OK;
 #if MODEL_HAS_EVENTS && (N_RELATIONS > 0 || N_WHEN_CONDITIONS > 0)
-    /* CS: new inputs at a communication point are an event there, so that
-     * outputs read before the next step already see the relations they switch. */
     if (inst->type == fmi2CoSimulation && inst->s.state == StepComplete && inst->s.inputsChanged) {
         bool moved;
-        hexlowBeginEvent(inst);
-        if (hexlowEventIteration(inst, caller, &moved) != fmi2OK) return fmi2Error;
-        hexlowEndEvent(inst);
-        inst->s.inputsChanged = false;
-        if (moved) inst->s.hNext = 0.0;
+        if (inputsChangedEvent(inst, caller, &moved) != fmi2OK) return fmi2Error;
+        if (moved) {
+            inst->s.hNext = 0.0;
+            inst->s.jacValid = false;
+        }
         return fmi2OK;
     }
 #endif
@@ -1220,9 +1249,17 @@ fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
     /* Inputs that changed at this communication point may switch relations:
      * an event there (a model without relations or when clauses needs none). */
 #if MODEL_HAS_EVENTS && (N_RELATIONS > 0 || N_WHEN_CONDITIONS > 0)
-    if (inst->s.inputsChanged && handleEvent(inst, false) != fmi2OK) goto failed;
+    if (inst->s.inputsChanged) {
+        bool moved;
+        if (inputsChangedEvent(inst, "fmi2DoStep", &moved) != fmi2OK) goto failed;
+        if (moved) {
+            inst->s.hNext = 0.0;
+            inst->s.jacValid = false;
+        }
+    }
 #endif
     inst->s.inputsChanged = false;
+    inst->s.discreteInputsChanged = false;
     d->time = tc;
 
     while (d->time < tEnd) {

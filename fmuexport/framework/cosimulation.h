@@ -62,6 +62,7 @@ typedef struct {
     double lastSuccessfulTime; /* CS: end of the last successful communication step */
     double hNext;              /* CS adaptive integrator: the step it would take next (0: none yet) */
     bool inputsChanged;        /* an input got a new value since the last event or step */
+    bool discreteInputsChanged; /* an Integer or Boolean one */
     bool terminateRequested;   /* a terminate() or failed event iteration asked to stop */
     uint64_t nEvents;          /* events handled (state, time and step events) */
     uint64_t nIntegratorSteps; /* CS: accepted steps of the integrator */

@@ -391,7 +391,7 @@ static bool notAState(fmi2ValueReference vr) {
 /* fmi2SetReal, fmi2SetInteger, fmi2SetBoolean validate the whole call before
  * storing anything, so a refused call leaves every value as it was.  Only
  * Reals can be states; any non-zero Boolean is stored as fmi2True. */
-#define DEFINE_SETTER(T, N, array, info, isState, convert)                               \
+#define DEFINE_SETTER(T, N, array, info, isState, convert, discrete)                     \
     fmi2Status fmi2Set##T(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,    \
                           const fmi2##T value[]) {                                       \
         size_t k;                                                                        \
@@ -404,17 +404,19 @@ static bool notAState(fmi2ValueReference vr) {
                 return fmi2Error;                                                        \
         for (k = 0; k < nvr; k++) {                                                      \
             if (info[vr[k]].causality == CausalityInput                                  \
-                && inst->s.d.array[vr[k]] != convert(value[k]))                          \
+                && inst->s.d.array[vr[k]] != convert(value[k])) {                        \
                 inst->s.inputsChanged = true;                                            \
+                if (discrete) inst->s.discreteInputsChanged = true;                      \
+            }                                                                            \
             inst->s.d.array[vr[k]] = convert(value[k]);                                  \
         }                                                                                \
         if (nvr > 0) inst->s.isDirtyValues = true;                                       \
         return fmi2OK;                                                                   \
     }
 
-DEFINE_SETTER(Real, N_REAL_VARIABLES, r, modelRealInfo, isStateVR, AS_IS)
-DEFINE_SETTER(Integer, N_INTEGER_VARIABLES, i, modelIntegerInfo, notAState, AS_IS)
-DEFINE_SETTER(Boolean, N_BOOLEAN_VARIABLES, b, modelBooleanInfo, notAState, AS_BOOLEAN)
+DEFINE_SETTER(Real, N_REAL_VARIABLES, r, modelRealInfo, isStateVR, AS_IS, false)
+DEFINE_SETTER(Integer, N_INTEGER_VARIABLES, i, modelIntegerInfo, notAState, AS_IS, true)
+DEFINE_SETTER(Boolean, N_BOOLEAN_VARIABLES, b, modelBooleanInfo, notAState, AS_BOOLEAN, true)
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          const fmi2String value[]) {
