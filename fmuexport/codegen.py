@@ -763,6 +763,8 @@ def generate_model(model: Model) -> str:
     out += evaluate_body or ["    (void)d;"]
     out += ["}", "", "void modelWhen(ModelData *d) {"]
     out += g.when or ["    (void)d;"]
+    out += ["}", "", "void modelWhenConditions(ModelData *d) {"]
+    out += [line for line in g.when if line.startswith("    W(")] or ["    (void)d;"]
     out += ["}", "", "void modelEventIndicators(ModelData *d, double z[]) {"]
     out += [f"    z[{i}] = {r['indicator']};  /* {r['text']} */" for i, r in enumerate(indicators)] \
         or ["    (void)d;", "    (void)z;"]

@@ -707,6 +707,12 @@ void hexlowEndEvent(ModelInstance *inst) {
     }
 #endif
     d->eventMode = 0;
+#if MODEL_HAS_EVENTS && N_WHEN_CONDITIONS > 0
+    /* the conditions as continuous time sees them (a sample() is false again), so that the
+     * next event finds the rising edge */
+    modelWhenConditions(d);
+    memcpy(d->pre_wc, d->wc, sizeof d->wc);
+#endif
     inst->s.nEvents++;
     logEvent(inst, "event at t = %.16g handled", d->time);
 }

@@ -205,6 +205,8 @@ static inline fmi2Boolean hx_crossing(ModelData *d, int k, double z, int strict)
  *   time (time >= T and the like), INFINITY if none.  Samples are the
  *   framework's, from sampleStart/sampleInterval. */
 void modelWhen(ModelData *d);
+/* modelWhenConditions: only the conditions into wc[] (as modelWhen computes them). */
+void modelWhenConditions(ModelData *d);
 void modelEventIndicators(ModelData *d, double z[]);
 double modelNextTimeEvent(const ModelData *d);
 extern const int modelIndicatorRelation[MODEL_DIM(N_EVENT_INDICATORS)];
