@@ -68,9 +68,16 @@ def all_classes() -> list[tuple[str, str]]:
     return out
 
 
+def _causalize(flat):
+    """Causalize as the exporter does: what when clauses assign is discrete (known)."""
+    from fmuexport.frontend import _discrete_when_targets  # noqa: PLC0415
+
+    return causalize(_discrete_when_targets(flat, flat.name))
+
+
 def system_of(name: str):
     """Flatten and causalize one class of the library."""
-    return causalize(flatten(library(), name))
+    return _causalize(flatten(library(), name))
 
 
 def implicit_blocks(system) -> list:
@@ -98,7 +105,7 @@ def wrap(block: str, inputs: dict[str, str] | None = None, modifiers: str = "",
     program = library()
     extra_classes = parse(source, f"<{name}>").classes
     merged = ir.Program(tuple(program.classes) + tuple(extra_classes))
-    return causalize(flatten(merged, name))
+    return _causalize(flatten(merged, name))
 
 
 @functools.lru_cache(maxsize=None)

@@ -97,7 +97,7 @@ def _recorded_inputs(name: str, fmu: Path) -> np.ndarray:
     patterns = tuple(f"{component}.{n}".replace("[", "[[]") for n in inputs)
     scenario = replace(scenario, run=replace(scenario.run, start_time=START, stop_time=STOP),
                        controller=replace(scenario.controller, choice=choice),
-                       record=Record(patterns, INPUT_INTERVAL), errors={})
+                       record=Record(patterns, INPUT_INTERVAL), errors={}, checks={})
     result = run_scenario(scenario)
     if not result.ok:
         raise SystemExit(f"{scenario_name} ({choice}) failed: {result.error}")

@@ -218,8 +218,8 @@ def probe_fmu(fmu: str, index: int, fmi_type: str) -> dict:
     t0 = time.perf_counter()
     kwargs = dict(fmi_type=fmi_type, stop_time=case.stop, output_interval=0.01,
                   start_values=dict(case.start_values), output=list(case.expected))
-    if fmi_type == "ModelExchange":
-        kwargs["relative_tolerance"] = 1e-8
+    # ME: CVode's tolerance; CS: the tolerance fmi2SetupExperiment hands the FMU's integrator
+    kwargs["relative_tolerance"] = 1e-8
     try:
         result = simulate_fmu(fmu, **kwargs)
     except Exception as error:  # noqa: BLE001

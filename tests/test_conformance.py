@@ -281,7 +281,8 @@ def test_model_exchange_call_sequences(subject):
         _error(fmu, fmu.getDerivatives, buffer, nx + 1)       # wrong nx
         _error(fmu, fmu.getContinuousStates, buffer, nx + 1)
         _error(fmu, fmu.setContinuousStates, buffer, nx + 1)
-        _error(fmu, fmu.getEventIndicators, buffer, 1)        # there are none
+        nz = subject.md.numberOfEventIndicators
+        _error(fmu, fmu.getEventIndicators, (ctypes.c_double * (nz + 1))(), nz + 1)   # wrong nz
         before = len(fmu.messages)
         status = _raw(fmu, "fmi2DoStep", [ctypes.c_double, ctypes.c_double, ctypes.c_int], 0.0, H, 1)
         assert status == ERROR and len(fmu.messages) > before   # a Co-Simulation function

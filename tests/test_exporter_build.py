@@ -106,8 +106,8 @@ def test_syntax_error_names_file_and_line(library):
 
 def test_unsupported_construct_names_file_and_construct(library):
     _edit(library / "FirstOrder.mo", "  y = x;\n",
-          "  y = x;\n  when x > 1 then\n    reinit(x, 0);\n  end when;\n")
-    with pytest.raises(ExportError, match=r"FirstOrder.mo.*'when' clauses"):
+          "  y = x;\n  when x > 1 then\n    terminate(\"done\");\n  end when;\n")
+    with pytest.raises(ExportError, match=r"FirstOrder.mo.*'CallStatement' in a when clause"):
         read_model([library], "ExporterTests.FirstOrder")
 
 

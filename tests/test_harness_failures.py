@@ -108,7 +108,8 @@ def test_nan_mid_run_keeps_results_and_names_the_failure(test_fmus, tmp_path):
     out = tmp_path / "out"
     run = _cli("run", scenario, "--out", out, "--quiet")
     assert run.returncode == 3
-    assert re.search(r"nan: fmi2DoStep returned fmi2Error at t = 0.99\d*: .*y = -?nan is not finite",
+    # the step that leaves x = 1 (the adaptive integrator lands on t = 1 exactly, where y = 0)
+    assert re.search(r"nan: fmi2DoStep returned fmi2Error at t = (0.99\d*|1): .*y = -?nan is not finite",
                      run.stderr), run.stderr
     assert "illegal call sequence" not in run.stderr
     frame = pd.read_csv(out / "results.csv")

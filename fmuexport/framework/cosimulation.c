@@ -707,6 +707,7 @@ void hexlowEndEvent(ModelInstance *inst) {
     }
 #endif
     d->eventMode = 0;
+    d->startEvent = 0;
 #if MODEL_HAS_EVENTS && N_WHEN_CONDITIONS > 0
     /* the conditions as continuous time sees them (a sample() is false again), so that the
      * next event finds the rising edge */
@@ -749,6 +750,7 @@ fmi2Status hexlowInitialize(ModelInstance *inst, const char *caller) {
     d->isInitial = 1;
     if (hexlowEventIteration(inst, caller, &moved) != fmi2OK) return fmi2Error;
     d->isInitial = 0;
+    d->startEvent = 1;   /* until hexlowEndEvent */
 #if N_SAMPLES > 0
     for (j = 0; j < N_SAMPLES; j++) {
         double k;

@@ -137,6 +137,7 @@ typedef struct {
     fmi2Boolean sampleActive[MODEL_DIM(N_SAMPLES)];
     int eventMode;   /* 1: relations are evaluated (initialization, event mode); 0: frozen */
     int isInitial;   /* initial() */
+    int startEvent;  /* the event at the start time, right after initialization */
     int reinitDone;  /* a reinit() in the last modelWhen call */
 } ModelData;
 
@@ -183,8 +184,10 @@ const char *modelCheck(const ModelData *d);
 #define HX_ZERO_CROSSING 1e-9
 #endif
 static inline fmi2Boolean hx_crossing(ModelData *d, int k, double z, int strict) {
-    /* the side is the one before the event, the same in every pass of it */
-    const double eps = d->isInitial ? 0.0 : (d->relLeft[k] ? -HX_ZERO_CROSSING : HX_ZERO_CROSSING);
+    /* the side is the one before the event, the same in every pass of it; an indicator at
+     * exactly zero (a variable at rest on its threshold) and the start are taken as they are */
+    const double eps = (d->isInitial || d->startEvent || z == 0.0) ? 0.0
+                       : (d->relLeft[k] ? -HX_ZERO_CROSSING : HX_ZERO_CROSSING);
     const double zz = z + eps;
     d->relSeen[k] = fmi2True;
     d->rel[k] = (strict ? zz > 0.0 : zz >= 0.0) ? fmi2True : fmi2False;
