@@ -79,7 +79,7 @@ def test_monolithic_example_reproduces_the_cosimulation(scenario_name, variant, 
     if variant:
         scenario = scenario.variant(variant)
     scenario = replace(scenario, run=replace(scenario.run, start_time=0.0, stop_time=STOP, step=STEP),
-                       record=Record(SIGNALS, INTERVAL), errors={})
+                       record=Record(SIGNALS, INTERVAL), errors={}, checks={})
     result = run_scenario(scenario)
     assert result.ok, result.error
     monolithic = simulate_fmu(str(hexlow_fmus[example]), validate=False, fmi_type="CoSimulation",

@@ -96,7 +96,7 @@ def harness(scenario_path: Path, ssp: Path, step: float, stop: float, signals: l
     scenario = replace(scenario, system=ssp,
                        controller=replace(scenario.controller, choice=None),   # the package's controller
                        run=replace(scenario.run, start_time=0.0, stop_time=stop, step=step, algorithm="jacobi"),
-                       record=Record(tuple(s.replace("[", "[[]") for s in signals), None), errors={})
+                       record=Record(tuple(s.replace("[", "[[]") for s in signals), None), errors={}, checks={})
     result = run_scenario(scenario)
     assert result.ok, result.error
     return result.frame
