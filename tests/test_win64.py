@@ -43,6 +43,9 @@ ROOT = Path(__file__).resolve().parents[1]
 IMPORTER = ROOT / "tests" / "win_importer" / "importer.c"
 REFERENCES = ROOT / "tests" / "references"
 RTOL = 1e-9
+#: A floor for signals that are zero but for rounding (e.g. a yaw lag of 1e-25 rad in Case 2:
+#: the adaptive integrator's Newton iterations round differently on each libm)
+ATOL = 1e-15
 IMPORTER_FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror")
 
 #: blocks: the cross-check span and communication step; Euler at 1e-5 s (the SMC's boundary
@@ -273,7 +276,7 @@ def compare(reference: Path, other: Path, kinds: dict[str, str]) -> dict[str, fl
         relative = difference / scale if scale > 0 else difference
         if relative > worst:
             worst, worst_signal = relative, name
-        assert difference <= RTOL * scale, f"{name}: max |difference| {difference:.3g}, max |y| {scale:.3g}"
+        assert difference <= RTOL * scale + ATOL, f"{name}: max |difference| {difference:.3g}, max |y| {scale:.3g}"
     return {"relative": worst, "signal": worst_signal, "differing": differing, "values": a[:, 1:].size}
 
 
