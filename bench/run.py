@@ -1,7 +1,7 @@
 """``python -m bench``: measure, write ``bench/results.json``, print the table and the targets.
 
     python -m bench [--quick] [--span S] [--repeats N] [--scenarios NAME ...]
-                    [--skip trivial,closed-loop,build,clean,make-fmus,memory,sweep] [--monolithic N] [--out FILE]
+                    [--skip trivial,default-experiment,closed-loop,build,clean,make-fmus,memory,sweep] [--monolithic N] [--out FILE]
 
 ``--quick`` is a smoke run (short spans, one repetition, no clean clone, no
 monolithic build, a 60 000-step memory run): the numbers are not the
@@ -23,7 +23,7 @@ from bench.targets import judge, table
 
 __all__ = ["main"]
 
-SECTIONS = ("trivial", "closed-loop", "build", "clean", "make-fmus", "memory", "sweep")
+SECTIONS = ("trivial", "default-experiment", "closed-loop", "build", "clean", "make-fmus", "memory", "sweep")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -64,6 +64,12 @@ def main(argv: list[str] | None = None) -> int:
 
             log("trivial system")
             results["trivial"] = _guard(failures, "trivial", lambda: measure_trivial(work, repeats, log=log))
+        if "default-experiment" not in skip:
+            from bench.default_experiment import measure_default_experiments
+
+            log("closed-loop FMUs in CS at their DefaultExperiment (issue 13)")
+            results["default_experiment"] = _guard(failures, "default experiment", lambda: measure_default_experiments(
+                ROOT / "fmus", 2.0 if quick else None, log=log))
         if "closed-loop" not in skip:
             from bench.closed_loop import measure_scenario
 

@@ -79,6 +79,16 @@ def table(results: dict) -> str:
     s = results["settings"]
     out.append(f"HexLow benchmark  {m['date']}  {m['cpus']} CPUs ({m['processor']})  "
                f"load average at start {m['load_average'][0]:.2f}")
+    default = results.get("default_experiment") or {}
+    if default:
+        out.append("")
+        out.append("Closed-loop FMUs in Co-Simulation as another tool opens them: CPU s per simulated s")
+        out.append(f"{'FMU':<28} {'TR-BDF2 at 1e-4 s (default)':>28} {'TR-BDF2 at 10 ms':>17} "
+                   f"{'RK4 1 ms at 10 ms (before, unstable)':>37}")
+        for name, row in default.items():
+            out.append(f"{name:<28} {row['adaptive_default']['cpu_per_simulated_s']:>28.4f} "
+                       f"{row['adaptive_10ms']['cpu_per_simulated_s']:>17.4f} "
+                       f"{row['rk4_before']['cpu_per_simulated_s']:>37.4f}")
     scenarios = results.get("scenarios", {})
     if scenarios:
         out.append("")
