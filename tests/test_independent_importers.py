@@ -89,8 +89,10 @@ def test_closed_loop_in_an_independent_importer(tmp_path, name, tool, interface)
     got = _run(tool, interface, name, tmp_path / "out.csv")
     ref = _reference(name)
     t = got["time"].to_numpy()
-    # the run reached the experiment's stop time (fmusim's last row may be one step short of it)
-    assert t[-1] >= ref["time"].iloc[-1] - 2.5e-4, f"the run ended at t = {t[-1]}"
+    # the run reached the experiment's stop time (fmusim's last rows may fall a few steps short:
+    # it counts time by accumulation)
+    stop = ref["time"].iloc[-1]
+    assert t[-1] >= stop - max(1e-3, 2e-5 * stop), f"the run ended at t = {t[-1]}"
     keep = np.ones_like(t, dtype=bool)
     if name in UNTIL_OVERTURN:
         over = ref["time"][ref["overturned"] > 0.5]

@@ -45,7 +45,7 @@ def user_fmus(tmp_path_factory):
 #: entry out), and is an expected failure, with the reason, while it is wrong.
 KNOWN_WRONG = {
     "RedeclareClass": "the front end drops the modifier of a redeclared class (z = 4, expected 20)",
-    "IntegerParameter": "an Integer parameter used as a subscript is settable but resolved at "
+    "IntegerParameter[k=3]": "an Integer parameter used as a subscript is settable but resolved at "
                         "flattening (setting k changes nothing)",
 }
 
@@ -65,7 +65,7 @@ def test_user_model(user_fmus, index, fmi_type):
     run = probe_fmu(result["fmu"], index, fmi_type)
     assert "error" not in run, f"{case.model} exported but does not run in {fmi_type}: {run['error']}"
     problems = check(case, lambda n, t: (run["values"].get(n) or {}).get(repr(float(t))))
-    if case.model in KNOWN_WRONG:
+    if case.id in KNOWN_WRONG:
         assert problems, f"{case.id} is right now: take it out of KNOWN_WRONG"
-        pytest.xfail(f"known wrong answer (issue 14, docs/exporter.md): {KNOWN_WRONG[case.model]}")
+        pytest.xfail(f"known wrong answer (issue 14, docs/exporter.md): {KNOWN_WRONG[case.id]}")
     assert not problems, f"{case.id} ({case.feature}) exports with a WRONG answer in {fmi_type}: " + "; ".join(problems)

@@ -184,9 +184,9 @@ const char *modelCheck(const ModelData *d);
 #define HX_ZERO_CROSSING 1e-9
 #endif
 static inline fmi2Boolean hx_crossing(ModelData *d, int k, double z, int strict) {
-    /* the side is the one before the event, the same in every pass of it; an indicator at
-     * exactly zero (a variable at rest on its threshold) and the start are taken as they are */
-    const double eps = (d->isInitial || d->startEvent || z == 0.0) ? 0.0
+    /* the side is the one before the event, the same in every pass of it (an indicator at
+     * exactly zero counts as crossed too: a root located exactly); at the start, as it is */
+    const double eps = (d->isInitial || d->startEvent) ? 0.0
                        : (d->relLeft[k] ? -HX_ZERO_CROSSING : HX_ZERO_CROSSING);
     const double zz = z + eps;
     d->relSeen[k] = fmi2True;
