@@ -228,33 +228,39 @@ class _Events:
         return [renumber(t) for t in texts], relations
 
 
+def _nodes(node: ir.Expr):
+    """``node`` and every expression below it (subscripts included)."""
+    yield node
+    match node:
+        case ir.Subscript(indices=indices):
+            children = indices
+        case ir.Unary(operand=o):
+            children = (o,)
+        case ir.Binary(lhs=lhs, rhs=rhs):
+            children = (lhs, rhs)
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            children = (c, t, o)
+        case ir.Call(args=args):
+            children = args
+        case ir.Array(elements=elements):
+            children = elements
+        case _:
+            children = ()
+    for child in children:
+        yield from _nodes(child)
+
+
 def _variables_in(node: ir.Expr):
     """Every variable ``node`` reads, subscripted elements by their scalar name, and time."""
-    match node:
-        case ir.Ref(name=name):
-            yield name
-        case ir.Subscript(base=base, indices=indices):
-            if all(isinstance(i, ir.IntLiteral) for i in indices):
-                yield f"{base.name}[{', '.join(str(i.value) for i in indices)}]"
-            else:
-                yield base.name  # unknown element: never in an allowed set
-            for i in indices:
-                yield from _variables_in(i)
-        case ir.Unary(operand=o):
-            yield from _variables_in(o)
-        case ir.Binary(lhs=lhs, rhs=rhs):
-            yield from _variables_in(lhs)
-            yield from _variables_in(rhs)
-        case ir.IfExpr(condition=c, then=t, otherwise=o):
-            yield from _variables_in(c)
-            yield from _variables_in(t)
-            yield from _variables_in(o)
-        case ir.Call(args=args):
-            for a in args:
-                yield from _variables_in(a)
-        case ir.Array(elements=elements):
-            for e in elements:
-                yield from _variables_in(e)
+    for n in _nodes(node):
+        match n:
+            case ir.Ref(name=name):
+                yield name
+            case ir.Subscript(base=base, indices=indices):
+                if all(isinstance(i, ir.IntLiteral) for i in indices):
+                    yield f"{base.name}[{', '.join(str(i.value) for i in indices)}]"
+                else:
+                    yield base.name  # unknown element: never in an allowed set
 
 
 def _at(node: object) -> str:
@@ -624,22 +630,7 @@ def _when_code(model: Model, w: "_Writer") -> tuple[list[str], int]:
 
 
 def _calls_in(node: ir.Expr):
-    match node:
-        case ir.Call(args=args):
-            yield node
-            for a in args:
-                yield from _calls_in(a)
-        case ir.Unary(operand=o):
-            yield from _calls_in(o)
-        case ir.Binary(lhs=lhs, rhs=rhs):
-            yield from _calls_in(lhs)
-            yield from _calls_in(rhs)
-        case ir.Array(elements=elements):
-            for e in elements:
-                yield from _calls_in(e)
-        case ir.IfExpr(condition=c, then=t, otherwise=o):
-            for e in (c, t, o):
-                yield from _calls_in(e)
+    return (n for n in _nodes(node) if isinstance(n, ir.Call))
 
 
 def _generated(model: Model) -> _Generated:
