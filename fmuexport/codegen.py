@@ -180,15 +180,12 @@ class _Events:
         else:
             kind, threshold, cond = "state", None, f"({a} {op} {b})"
         key = f"{kind}:{cond}"
+        # the indicator: the relation holds exactly when z > 0 (z >= 0 where it is not strict)
         z = f"({b}) - ({a})" if op in ("<", "<=") else f"({a}) - ({b})"
         k = self.keys.get(key)
         if k is None:
             k = self.keys[key] = len(self.relations)
-            if op in ("<", "<="):  # true exactly when b - a > 0 (>= 0)
-                indicator = f"({b}) - ({a})"
-            else:
-                indicator = f"({a}) - ({b})"
-            self.relations.append(dict(kind=kind, threshold=threshold, indicator=indicator,
+            self.relations.append(dict(kind=kind, threshold=threshold, indicator=z,
                                        strict=op in ("<", ">"), text=f"{a} {op} {b}"))
         if kind == "state":  # through its indicator, so that event mode and detection agree
             return f"HX_ZREL({k}, {z}, {1 if op in ('<', '>') else 0})"

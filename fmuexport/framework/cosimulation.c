@@ -894,7 +894,7 @@ static void luSolve(const double a[], const int piv[], size_t n, double b[]) {
  * Leaves d at (t, x) unevaluated. */
 static void jacobian(ModelInstance *inst, double t, const double x[], const double f0[]) {
     ModelData *d = &inst->s.d;
-    double *J = inst->s.jac, *col = inst->rosF1, *xp = inst->rosXNew;
+    double *J = inst->s.jac, *col = inst->wsF1, *xp = inst->wsX;
     const double sqrtEps = 1.4901161193847656e-08;
     size_t i, j;
     memcpy(xp, x, sizeof(double) * N_STATES);
@@ -1020,22 +1020,22 @@ static fmi2Status integrateFixed(ModelInstance *inst, double t1, double span, bo
         size_t i;
         getStates(d, x0);
         rhs(d, ta, x0, k[0]);
-        for (i = 0; i < N_STATES; i++) inst->rosXNew[i] = x0[i] + 0.5 * dt * k[0][i];
-        rhs(d, tm, inst->rosXNew, k[1]);
-        for (i = 0; i < N_STATES; i++) inst->rosXNew[i] = x0[i] + 0.5 * dt * k[1][i];
-        rhs(d, tm, inst->rosXNew, k[2]);
-        for (i = 0; i < N_STATES; i++) inst->rosXNew[i] = x0[i] + dt * k[2][i];
-        rhs(d, tb, inst->rosXNew, k[3]);
+        for (i = 0; i < N_STATES; i++) inst->wsX[i] = x0[i] + 0.5 * dt * k[0][i];
+        rhs(d, tm, inst->wsX, k[1]);
+        for (i = 0; i < N_STATES; i++) inst->wsX[i] = x0[i] + 0.5 * dt * k[1][i];
+        rhs(d, tm, inst->wsX, k[2]);
+        for (i = 0; i < N_STATES; i++) inst->wsX[i] = x0[i] + dt * k[2][i];
+        rhs(d, tb, inst->wsX, k[3]);
         for (i = 0; i < N_STATES; i++)
-            inst->rosXNew[i] = x0[i] + dt / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
-        if (!allFinite(inst->rosXNew, N_STATES)) {
-            for (i = 0; i < N_STATES && isfinite(inst->rosXNew[i]); i++) {}
+            inst->wsX[i] = x0[i] + dt / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+        if (!allFinite(inst->wsX, N_STATES)) {
+            for (i = 0; i < N_STATES && isfinite(inst->wsX[i]); i++) {}
             logError(inst, "fmi2DoStep: %s = %.16g is not finite at t = %.16g (fixed-step RK4, "
                      "substep of %.16g s)", modelRealInfo[modelStateVR[i]].name,
-                     inst->rosXNew[i], tb, dt);
+                     inst->wsX[i], tb, dt);
             return fmi2Error;
         }
-        putStates(d, inst->rosXNew);
+        putStates(d, inst->wsX);
 #else
         (void)ta;
 #endif
@@ -1071,7 +1071,7 @@ static double scaledNorm(const double v[], const double x[], const double y[], d
 static bool newton(ModelInstance *inst, double tz, double hd, const double c[], double z[],
                    const double x[], double rtol, double atol, double *rate) {
     ModelData *d = &inst->s.d;
-    double *F = inst->rosF2, *dz = inst->rosErr;
+    double *F = inst->wsF2, *dz = inst->wsDx;
     double previous = 0.0;
     size_t i;
     int it;
@@ -1080,7 +1080,7 @@ static bool newton(ModelInstance *inst, double tz, double hd, const double c[], 
         double norm;
         rhs(d, tz, z, F);
         for (i = 0; i < N_STATES; i++) dz[i] = -(z[i] - c[i] - hd * F[i]);
-        luSolve(inst->rosW, inst->rosPivot, N_STATES, dz);
+        luSolve(inst->wsW, inst->wsPivot, N_STATES, dz);
         for (i = 0; i < N_STATES; i++) z[i] += dz[i];
         norm = scaledNorm(dz, x, z, rtol, atol);
         if (!isfinite(norm)) return false;
@@ -1107,9 +1107,9 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
     /* the BDF2 stage: z2 - hd*f(z2) = a*z1 + b*x */
     const double a = 1.0 / (TRBDF_GAMMA * (2.0 - TRBDF_GAMMA));
     const double b = -(1.0 - TRBDF_GAMMA) * (1.0 - TRBDF_GAMMA) / (TRBDF_GAMMA * (2.0 - TRBDF_GAMMA));
-    double *x = inst->rkX0, *f0 = inst->rosF0, *z1 = inst->rkK[0], *f1 = inst->rkK[1];
-    double *z2 = inst->rosXNew, *f2 = inst->rkK[2], *c = inst->rkK[3], *est = inst->rosT;
-    double *W = inst->rosW;
+    double *x = inst->rkX0, *f0 = inst->wsF0, *z1 = inst->rkK[0], *f1 = inst->rkK[1];
+    double *z2 = inst->wsX, *f2 = inst->rkK[2], *c = inst->rkK[3], *est = inst->wsEst;
+    double *W = inst->wsW;
     double t = d->time, h = inst->s.hNext, wHd = -1.0;
     bool fresh, rejectedLast = false;
     size_t i, j;
@@ -1152,7 +1152,7 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
                 for (j = 0; j < n; j++)
                     for (i = 0; i < n; i++)
                         W[i + j * n] = (i == j ? 1.0 : 0.0) - hd * inst->s.jac[i + j * n];
-                wHd = luFactor(W, inst->rosPivot, n) ? hd : -2.0;
+                wHd = luFactor(W, inst->wsPivot, n) ? hd : -2.0;
             }
             ok = wHd == hd;
             if (ok) {   /* trapezoidal stage to t + g*h */
@@ -1189,7 +1189,7 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
                                               - f1[i] / (TRBDF_GAMMA * (1.0 - TRBDF_GAMMA))
                                               + f2[i] / (1.0 - TRBDF_GAMMA));
             }
-            luSolve(W, inst->rosPivot, n, est);   /* filtered, for the stiff components */
+            luSolve(W, inst->wsPivot, n, est);   /* filtered, for the stiff components */
             err = scaledNorm(est, x, z2, rtol, atol);
             if (err <= 1.0) break;
             inst->s.nRejectedSteps++;
@@ -1205,7 +1205,7 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
             if (anyCrossed(d, inst->zNew)) {
                 Segment g;
                 g.inst = inst; g.t0 = t; g.t1 = tNew;
-                g.x = x; g.f0 = f0; g.x1 = z2; g.f1 = f2; g.h = tNew - t; g.buf = inst->rosF1;
+                g.x = x; g.f0 = f0; g.x1 = z2; g.f1 = f2; g.h = tNew - t; g.buf = inst->wsF1;
                 (void)locate(&g);
                 logDebug(inst, "fmi2DoStep: state event located at t = %.16g", d->time);
                 *stateEvent = true;

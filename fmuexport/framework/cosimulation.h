@@ -82,21 +82,20 @@ typedef struct {
     void *fmuStates;           /* the FMU states this instance made, freed with it */
     void *nextLive;            /* the library's list of live instances (fmi2FreeInstance) */
     bool logOn[N_LOG_CATEGORIES];
-    bool statesChangedInEvent;  /* ME: a reinit() in the current event */
+    bool statesChangedInEvent;  /* ME: a reinit() or a discrete change in the current event */
     /* CS solver workspace (not part of the FMU state) */
     double rkXStart[HEXLOW_DIM(N_STATES)];  /* states at the communication point */
-    double rkX0[HEXLOW_DIM(N_STATES)];      /* states at the start of a substep */
-    double rkK[4][HEXLOW_DIM(N_STATES)];
-    double rosF0[HEXLOW_DIM(N_STATES)];     /* adaptive integrator: f at the step start */
-    double rosF1[HEXLOW_DIM(N_STATES)];
-    double rosF2[HEXLOW_DIM(N_STATES)];
-    double rosT[HEXLOW_DIM(N_STATES)];      /* h*d*df/dt */
-    double rosXNew[HEXLOW_DIM(N_STATES)];
-    double rosErr[HEXLOW_DIM(N_STATES)];
-    double rosW[HEXLOW_DIM(N_STATES) * HEXLOW_DIM(N_STATES)];  /* LU of I - h*d*J */
-    int rosPivot[HEXLOW_DIM(N_STATES)];
-    double zOld[HEXLOW_DIM(N_EVENT_INDICATORS)];
-    double zNew[HEXLOW_DIM(N_EVENT_INDICATORS)];
+    double rkX0[HEXLOW_DIM(N_STATES)];      /* states at the start of a (sub)step */
+    double rkK[4][HEXLOW_DIM(N_STATES)];    /* RK4 stages; TR-BDF2 stage values and slopes */
+    double wsF0[HEXLOW_DIM(N_STATES)];      /* TR-BDF2: f at the step start */
+    double wsF1[HEXLOW_DIM(N_STATES)];      /* scratch: Jacobian columns, interpolated states */
+    double wsF2[HEXLOW_DIM(N_STATES)];      /* f in Newton's iterations */
+    double wsEst[HEXLOW_DIM(N_STATES)];     /* the local error estimate */
+    double wsX[HEXLOW_DIM(N_STATES)];       /* the step's new states; perturbed states */
+    double wsDx[HEXLOW_DIM(N_STATES)];      /* Newton's corrections */
+    double wsW[HEXLOW_DIM(N_STATES) * HEXLOW_DIM(N_STATES)];  /* LU of I - h*d*J */
+    int wsPivot[HEXLOW_DIM(N_STATES)];
+    double zNew[HEXLOW_DIM(N_EVENT_INDICATORS)];  /* event indicators at a trial point */
 } ModelInstance;
 
 /* Names of states and base-type attributes, for messages. */
