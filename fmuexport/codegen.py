@@ -15,7 +15,8 @@ from modelica import ir
 from modelica.ir.rewrite import names
 
 from fmuexport.cexpr import _FUNCTIONS, _TRANSPARENT, CExpressionError, to_c
-from fmuexport.frontend import FIXED_STEP, INTERNAL_STEP, ExportError, Model, Variable
+from fmuexport.frontend import (FIXED_STEP, INTERNAL_STEP, ExportError, Model, Variable,
+                                expression_nodes, variables_in)
 
 __all__ = ["c_identifier_map", "event_counts", "generate_config", "generate_model",
            "hoisted_expressions"]
@@ -162,7 +163,7 @@ class _Events:
         self.samples: dict[tuple[str, str], int] = {}
 
     def _only(self, node: ir.Expr, allowed: set[str]) -> bool:
-        return all(n in allowed for n in _variables_in(node))
+        return all(n in allowed for n in variables_in(node))
 
     def is_discrete(self, node: ir.Expr) -> bool:
         return self._only(node, self.discrete)
@@ -223,41 +224,6 @@ class _Events:
                 r["threshold"] = renumber(r["threshold"])
             relations[new] = r
         return [renumber(t) for t in texts], relations
-
-
-def _nodes(node: ir.Expr):
-    """``node`` and every expression below it (subscripts included)."""
-    yield node
-    match node:
-        case ir.Subscript(indices=indices):
-            children = indices
-        case ir.Unary(operand=o):
-            children = (o,)
-        case ir.Binary(lhs=lhs, rhs=rhs):
-            children = (lhs, rhs)
-        case ir.IfExpr(condition=c, then=t, otherwise=o):
-            children = (c, t, o)
-        case ir.Call(args=args):
-            children = args
-        case ir.Array(elements=elements):
-            children = elements
-        case _:
-            children = ()
-    for child in children:
-        yield from _nodes(child)
-
-
-def _variables_in(node: ir.Expr):
-    """Every variable ``node`` reads, subscripted elements by their scalar name, and time."""
-    for n in _nodes(node):
-        match n:
-            case ir.Ref(name=name):
-                yield name
-            case ir.Subscript(base=base, indices=indices):
-                if all(isinstance(i, ir.IntLiteral) for i in indices):
-                    yield f"{base.name}[{', '.join(str(i.value) for i in indices)}]"
-                else:
-                    yield base.name  # unknown element: never in an allowed set
 
 
 def _at(node: object) -> str:
@@ -627,7 +593,7 @@ def _when_code(model: Model, w: "_Writer") -> tuple[list[str], int]:
 
 
 def _calls_in(node: ir.Expr):
-    return (n for n in _nodes(node) if isinstance(n, ir.Call))
+    return (n for n in expression_nodes(node) if isinstance(n, ir.Call))
 
 
 def _generated(model: Model) -> _Generated:

@@ -29,7 +29,7 @@ from modelica.ir.rewrite import names
 from fmuexport.library import LibraryError, SourceFile, load_files
 
 __all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Model", "Variable", "WhenClause",
-           "parameter_values", "read_model"]
+           "expression_nodes", "parameter_values", "read_model", "variables_in"]
 
 #: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
 INTERNAL_STEP = "internalStepSize"
@@ -42,21 +42,52 @@ _RESERVED = SOLVER_PARAMETERS
 _RELATIONS = {"<", "<=", ">", ">="}
 
 
+def expression_nodes(node: ir.Expr):
+    """``node`` and every expression below it (subscripts included)."""
+    yield node
+    match node:
+        case ir.Subscript(indices=indices):
+            children = indices
+        case ir.Unary(operand=o):
+            children = (o,)
+        case ir.Binary(lhs=lhs, rhs=rhs):
+            children = (lhs, rhs)
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            children = (c, t, o)
+        case ir.Call(args=args):
+            children = args
+        case ir.Array(elements=elements):
+            children = elements
+        case _:
+            children = ()
+    for child in children:
+        yield from expression_nodes(child)
+
+
+def variables_in(node: ir.Expr):
+    """Every variable ``node`` reads, subscripted elements by their scalar name, and time."""
+    for n in expression_nodes(node):
+        match n:
+            case ir.Ref(name=name):
+                yield name
+            case ir.Subscript(base=base, indices=indices):
+                if all(isinstance(i, ir.IntLiteral) for i in indices):
+                    yield f"{base.name}[{', '.join(str(i.value) for i in indices)}]"
+                else:
+                    yield base.name  # unknown element: never in an allowed set
+
+
+_PIECEWISE_CALLS = {"sign", "floor", "ceil", "integer", "div", "mod", "rem", "pre", "edge", "change",
+                    "sample", "initial"}
+
+
 def _piecewise(node: ir.Expr) -> bool:
     """Whether ``node`` holds a relation, an if-expression or another function that is
     constant piecewise: symbolically its derivative is 0, though its value moves."""
-    match node:
-        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
-            return op in _RELATIONS or op in ("==", "<>") or _piecewise(lhs) or _piecewise(rhs)
-        case ir.Unary(operand=o):
-            return _piecewise(o)
-        case ir.IfExpr():
-            return True
-        case ir.Call(name=name, args=args):
-            return (name in ("sign", "floor", "ceil", "integer", "div", "mod", "rem", "pre",
-                             "edge", "change", "sample", "initial")
-                    or any(_piecewise(a) for a in args))
-    return False
+    return any(isinstance(n, ir.IfExpr)
+               or (isinstance(n, ir.Binary) and n.op in _RELATIONS | {"==", "<>"})
+               or (isinstance(n, ir.Call) and n.name in _PIECEWISE_CALLS)
+               for n in expression_nodes(node))
 
 
 _front_end_affine = _causalize_module._affine
@@ -538,30 +569,15 @@ def _target_name(target: ir.Expr, where: str) -> str:
     raise ExportError(f"{where}: unsupported assignment target {target!r} in a when clause")
 
 
-def _continuous_in_noevent(node: ir.Expr, discrete: set[str], inside: bool = False) -> str | None:
+def _continuous_in_noevent(node: ir.Expr, discrete: set[str]) -> str | None:
     """The first relation on a continuous-time variable inside noEvent/smooth, as text."""
-    match node:
-        case ir.Call(name="noEvent" | "smooth", args=args):
-            for a in args:
-                found = _continuous_in_noevent(a, discrete, True)
-                if found:
-                    return found
-            return None
-        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
-            if inside and op in _RELATIONS and any(
-                    n == "time" or n not in discrete for n in [*names(lhs), *names(rhs)]):
-                return f"a relation '{op}' on {sorted(n for n in [*names(lhs), *names(rhs)] if n == 'time' or n not in discrete)[0]}"
-            return _continuous_in_noevent(lhs, discrete, inside) or _continuous_in_noevent(rhs, discrete, inside)
-        case ir.Unary(operand=o):
-            return _continuous_in_noevent(o, discrete, inside)
-        case ir.IfExpr(condition=c, then=t, otherwise=o):
-            return (_continuous_in_noevent(c, discrete, inside) or _continuous_in_noevent(t, discrete, inside)
-                    or _continuous_in_noevent(o, discrete, inside))
-        case ir.Call(args=args):
-            for a in args:
-                found = _continuous_in_noevent(a, discrete, inside)
-                if found:
-                    return found
+    for n in expression_nodes(node):
+        if isinstance(n, ir.Call) and n.name in ("noEvent", "smooth"):
+            for m in expression_nodes(n):
+                if isinstance(m, ir.Binary) and m.op in _RELATIONS:
+                    continuous = sorted(v for v in variables_in(m) if v == "time" or v not in discrete)
+                    if continuous:
+                        return f"a relation '{m.op}' on {continuous[0]}"
     return None
 
 

@@ -294,7 +294,8 @@ static bool anyCrossed(const ModelData *d, const double z[]);
 /* CS: inputs that changed at a communication point.  Where they switch a
  * relation (or a discrete input changed, which a when clause may read) that is
  * an event there, so that outputs read before the next step already see it;
- * otherwise the plain evaluation.  *moved: a reinit() changed the states. */
+ * otherwise the plain evaluation.  *moved: a reinit() changed the states (the
+ * adaptive integrator then starts afresh). */
 static fmi2Status inputsChangedEvent(ModelInstance *inst, const char *caller, bool *moved) {
     bool event = inst->s.discreteInputsChanged;
     *moved = false;
@@ -309,6 +310,10 @@ static fmi2Status inputsChangedEvent(ModelInstance *inst, const char *caller, bo
         hexlowBeginEvent(inst);
         if (hexlowEventIteration(inst, caller, moved) != fmi2OK) return fmi2Error;
         hexlowEndEvent(inst);
+        if (*moved) {   /* a reinit(): the integrator starts afresh */
+            inst->s.hNext = 0.0;
+            inst->s.jacValid = false;
+        }
     }
     inst->s.inputsChanged = false;
     inst->s.discreteInputsChanged = false;
@@ -321,12 +326,7 @@ fmi2Status hexlowEnsureEvaluated(ModelInstance *inst, const char *caller) {
 #if MODEL_HAS_EVENTS && (N_RELATIONS > 0 || N_WHEN_CONDITIONS > 0)
     if (inst->type == fmi2CoSimulation && inst->s.state == StepComplete && inst->s.inputsChanged) {
         bool moved;
-        if (inputsChangedEvent(inst, caller, &moved) != fmi2OK) return fmi2Error;
-        if (moved) {
-            inst->s.hNext = 0.0;
-            inst->s.jacValid = false;
-        }
-        return fmi2OK;
+        return inputsChangedEvent(inst, caller, &moved);
     }
 #endif
     return hexlowEvaluate(inst, caller);
@@ -1118,10 +1118,7 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
     getStates(d, x);
     rhs(d, t, x, f0);
     fresh = !inst->s.jacValid;
-    if (fresh) {
-        jacobian(inst, t, x, f0);
-        rhs(d, t, x, f0);
-    }
+    if (fresh) jacobian(inst, t, x, f0);   /* d is left perturbed: every stage evaluates first */
     if (!(h > 0.0)) {   /* a first step from the size of x and f (Hairer, Norsett, Wanner) */
         double d0 = 0.0, d1 = 0.0;
         for (i = 0; i < n; i++) {
@@ -1173,7 +1170,6 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
             if (!ok) {
                 inst->s.nRejectedSteps++;
                 if (!fresh) {   /* first a Jacobian here, then smaller steps */
-                    rhs(d, t, x, f0);
                     jacobian(inst, t, x, f0);
                     fresh = true;
                     wHd = -1.0;
@@ -1222,7 +1218,6 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
             rejectedLast = false;
             if (rate > 0.3 && t < t1) {   /* Newton slowed down: the Jacobian is out of date */
                 jacobian(inst, t, x, f0);
-                rhs(d, t, x, f0);
                 fresh = true;
                 wHd = -1.0;
             }
@@ -1260,10 +1255,6 @@ fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
     if (inst->s.inputsChanged) {
         bool moved;
         if (inputsChangedEvent(inst, "fmi2DoStep", &moved) != fmi2OK) goto failed;
-        if (moved) {
-            inst->s.hNext = 0.0;
-            inst->s.jacValid = false;
-        }
     }
 #endif
     inst->s.inputsChanged = false;
