@@ -13,11 +13,14 @@ Layout of the FMI cross-check rules (github.com/modelica/fmi-cross-check):
   position and attitude and the controller's commands of a closed-loop example (those have no
   outputs).
 
-The inputs of a block are what it receives in a co-simulation of a scenario (INPUT_SOURCES:
-the take-off of case 1, where the plant leaves the ground and the planner passes the
-close-to-ground band), sampled every 10 ms over the first 2 s.  The references are fresh runs of
-the FMUs as built; regenerate them when the library changes on purpose
-(tests/test_references.py says when they no longer match).
+Each reference spans its whole experiment: a closed-loop example its DefaultExperiment
+(StartTime to StopTime), a block the scenario whose inputs drive it (INPUT_SOURCES: the take-off
+of case 1, 20 s, where the plant leaves the ground, the planner passes the close-to-ground band
+and the vehicle flies to its waypoints); the inputs are sampled every 10 ms.  They are written at
+RelTol 1e-8, two orders below the FMUs' default, so that they are a reference for a run at the
+default tolerance too (the Co-Simulation solver is error-controlled).  They are fresh runs of the
+FMUs as built; regenerate them when the library changes on purpose (tests/test_references.py
+says when they no longer match).
 """
 
 from __future__ import annotations
@@ -34,11 +37,13 @@ from fmpy.util import read_csv, write_csv
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCES = ROOT / "tests" / "references"
 
-__all__ = ["INPUT_SOURCES", "REFERENCES", "real_inputs", "reference_signals", "run_reference", "write_references"]
+__all__ = ["INPUT_SOURCES", "REFERENCES", "experiment", "real_inputs", "reference_signals", "run_reference", "write_references"]
 
-#: 2 s reported every 10 ms (the FMUs integrate with their internalStepSize, 1 ms, inside a step)
-START, STOP, STEP, REL_TOL = 0.0, 2.0, 1e-2, 1e-6
+#: reported every 10 ms; the FMUs' error-controlled solver at RelTol 1e-8 inside each step
+STEP, REL_TOL = 1e-2, 1e-8
 INPUT_INTERVAL = 0.01
+#: the scenario whose span a block's reference covers (its inputs' source, INPUT_SOURCES)
+BLOCK_SCENARIO = "case1_takeoff"
 #: FMU with inputs -> (scenario, controller choice, component) whose inputs drive it
 INPUT_SOURCES = {
     "Hexacopter": ("case1_takeoff", "smc", "plant"),
@@ -85,17 +90,34 @@ def run_reference(fmu: Path, options: dict[str, float], inputs: np.ndarray | Non
     return numeric
 
 
-def _recorded_inputs(name: str, fmu: Path) -> np.ndarray:
+def _scenario(name: str):
+    from pyharness.scenario import load_scenario
+
+    return load_scenario(ROOT / "scenarios" / f"{name}.toml")
+
+
+def experiment(name: str, fmu: Path) -> tuple[float, float]:
+    """(start, stop) of the reference: a closed-loop example's DefaultExperiment (the examples
+    carry an ``experiment`` annotation with an Interval; the blocks carry none, their
+    DefaultExperiment is the exporter's 0-1 s), else the span of the scenario that drives the block."""
+    default = read_model_description(str(fmu)).defaultExperiment
+    if default is not None and default.stepSize is not None:
+        return float(default.startTime or 0.0), float(default.stopTime)
+    run = _scenario(INPUT_SOURCES.get(name, (BLOCK_SCENARIO,))[0]).run
+    return run.start_time, run.stop_time
+
+
+def _recorded_inputs(name: str, fmu: Path, start: float, stop: float) -> np.ndarray:
     from pyharness.runner import run_scenario
-    from pyharness.scenario import Record, load_scenario
+    from pyharness.scenario import Record
 
     if name not in INPUT_SOURCES:
         raise SystemExit(f"{name} has inputs but no entry in INPUT_SOURCES ({__file__})")
     scenario_name, choice, component = INPUT_SOURCES[name]
-    scenario = load_scenario(ROOT / "scenarios" / f"{scenario_name}.toml")
+    scenario = _scenario(scenario_name)
     inputs = real_inputs(fmu)
     patterns = tuple(f"{component}.{n}".replace("[", "[[]") for n in inputs)
-    scenario = replace(scenario, run=replace(scenario.run, start_time=START, stop_time=STOP),
+    scenario = replace(scenario, run=replace(scenario.run, start_time=start, stop_time=stop),
                        controller=replace(scenario.controller, choice=choice),
                        record=Record(patterns, INPUT_INTERVAL), errors={}, checks={})
     result = run_scenario(scenario)
@@ -111,13 +133,14 @@ def _recorded_inputs(name: str, fmu: Path) -> np.ndarray:
 
 def write_references(name: str, fmu: Path, out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
-    options = {"StartTime": START, "StopTime": STOP, "StepSize": STEP, "RelTol": REL_TOL}
+    start, stop = experiment(name, fmu)
+    options = {"StartTime": start, "StopTime": stop, "StepSize": STEP, "RelTol": REL_TOL}
     written = [out / f"{name}_ref.opt", out / f"{name}_ref.csv"]
     write_options(written[0], options)
     inputs = None
     if real_inputs(fmu):
         written.append(out / f"{name}_in.csv")
-        write_csv(written[-1], _recorded_inputs(name, fmu))
+        write_csv(written[-1], _recorded_inputs(name, fmu, start, stop))
         inputs = read_csv(written[-1])   # run from the file as written, as a fresh run will
     else:
         (out / f"{name}_in.csv").unlink(missing_ok=True)

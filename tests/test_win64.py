@@ -7,7 +7,7 @@ cross-compiled for Windows and run under wine64; the same source compiled native
 ``binaries/linux64/<id>.so``, so both platforms run the identical algorithm on identical inputs:
 Co-Simulation with a fixed communication step, and Model Exchange with forward Euler at a fixed
 step.  Every block FMU is driven by its cross-check inputs (``tests/references/<Name>_in.csv``)
-over the references' 2 s; two closed-loop monolithic FMUs fly 1 s of case 2.  Recorded: every
+over their first 2 s; two closed-loop monolithic FMUs fly 1 s of case 2.  Recorded: every
 output of a block, every variable of a closed loop.
 
 Tolerance: Integers and Booleans equal; Reals within ``RTOL * max|y|`` of the linux64 run, per
