@@ -1,7 +1,7 @@
 """``python -m bench``: measure, write ``bench/results.json``, print the table and the targets.
 
     python -m bench [--quick] [--span S] [--repeats N] [--scenarios NAME ...]
-                    [--skip trivial,default-experiment,closed-loop,build,clean,make-fmus,memory,sweep] [--monolithic N] [--out FILE]
+                    [--skip trivial,default-experiment,closed-loop,isolation,build,clean,make-fmus,memory,sweep] [--monolithic N] [--out FILE]
 
 ``--quick`` is a smoke run (short spans, one repetition, no clean clone, no
 monolithic build, a 60 000-step memory run): the numbers are not the
@@ -23,7 +23,8 @@ from bench.targets import judge, table
 
 __all__ = ["main"]
 
-SECTIONS = ("trivial", "default-experiment", "closed-loop", "build", "clean", "make-fmus", "memory", "sweep")
+SECTIONS = ("trivial", "default-experiment", "closed-loop", "isolation", "build", "clean", "make-fmus", "memory",
+            "sweep")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -79,6 +80,12 @@ def main(argv: list[str] | None = None) -> int:
                 r = _guard(failures, paper.name, lambda p=paper: measure_scenario(p, span, repeats, work, log=log))
                 if r is not None:
                     results["scenarios"][paper.name] = r
+        if "isolation" not in skip:
+            from bench.isolation import measure_isolation
+
+            log("a run in its own process (--isolate) against one in process")
+            results["isolation"] = _guard(failures, "isolation", lambda: measure_isolation(
+                work, min(repeats, 3), spans=(2.0,) if quick else (None, 2.0), log=log))
         if "build" not in skip:
             from bench.build import measure_per_fmu
 

@@ -35,6 +35,12 @@ def judge(results: dict) -> list[dict]:
                         "value": worst[2], "limit": 3.0, "met": worst[2] <= 3.0,
                         "detail": f"worst: {worst[0]}, {LABEL[worst[1]]}"
                                   + (f"; the Python engine (fallback): {max(python):.1f} us" if python else "")})
+    isolation = results.get("isolation")
+    if isolation:
+        worst = max(isolation.items(), key=lambda x: x[1]["ratio_median"])
+        targets.append({"target": "a run in its own process (--isolate) costs < 2x one in process",
+                        "value": worst[1]["ratio_median"], "limit": 2.0, "met": worst[1]["ratio_median"] < 2.0,
+                        "detail": "case2_landing, whole command; worst span: " + worst[0]})
     clean = results.get("clean_clone")
     if clean and "minimal_total_s" in clean:
         build, report = clean["minimal_build"], clean["report"]
@@ -119,6 +125,13 @@ def table(results: dict) -> str:
             if by:
                 out.append(f"{'':<22} doStep us/step by FMU: "
                            + ", ".join(f"{k} {v:.2f}" for k, v in by.items()))
+    isolation = results.get("isolation")
+    if isolation:
+        out.append("")
+        out.append("case2_landing, the whole command: in process vs in its own process (--isolate), wall s")
+        for label, r in isolation.items():
+            out.append(f"  {label:<6} {_f(r['in_process_s'], 2):>7} {_f(r['isolated_s'], 2):>7}   "
+                       f"{_f(r['ratio_median'], 2)}x")
     trivial = results.get("trivial")
     if trivial:
         out.append("")
@@ -139,6 +152,12 @@ def table(results: dict) -> str:
                        f"+ {b['compile_zip_s']:5.1f}   ({b['kind']}, model.c {b['model_c_bytes'] // 1024} KiB)")
         if build.get("monolithic_not_measured"):
             out.append(f"  not measured: {', '.join(build['monolithic_not_measured'])}")
+    isolation = results.get("isolation")
+    if isolation:
+        worst = max(isolation.items(), key=lambda x: x[1]["ratio_median"])
+        targets.append({"target": "a run in its own process (--isolate) costs < 2x one in process",
+                        "value": worst[1]["ratio_median"], "limit": 2.0, "met": worst[1]["ratio_median"] < 2.0,
+                        "detail": "case2_landing, whole command; worst span: " + worst[0]})
     clean = results.get("clean_clone")
     if clean:
         out.append("")

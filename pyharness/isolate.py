@@ -29,14 +29,15 @@ from pathlib import Path
 
 import numpy as np
 
-from pyharness.errors import EXIT_BAD_INPUT, EXIT_OK, EXIT_SIMULATION_FAILED
+from pyharness.errors import EXIT_BAD_INPUT, EXIT_CHECKS_FAILED, EXIT_OK, EXIT_SIMULATION_FAILED
 from pyharness.results import Recorder, check_out, write_atomic, write_csv
 from pyharness.scenario import Scenario
 
 __all__ = ["SharedRecording", "run_isolated"]
 
 #: exit codes with which a child run ended by itself, having written its files
-_OWN_CODES = {EXIT_OK, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, 128 + signal.SIGINT, 128 + signal.SIGTERM}
+_OWN_CODES = {EXIT_OK, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_CHECKS_FAILED,
+              128 + signal.SIGINT, 128 + signal.SIGTERM}
 
 
 class SharedRecording:

@@ -95,6 +95,20 @@ def test_an_isolated_run_gives_the_same_files_as_a_run_in_process(faulty, tmp_pa
     assert json.loads((isolated / "run.json").read_text())["status"] == "completed"
 
 
+def test_an_isolated_run_whose_checks_fail_exits_4_like_one_in_process(faulty, tmp_path):
+    """The child's own exit code 4 (its [checks] failed, the run completed) is the run's, not a crash."""
+    scenario = tmp_path / "checked.toml"
+    scenario.write_text(faulty["none"].read_text().replace('system = "fault.ssd"',
+                                                           f'system = "{faulty["none"].parent / "fault.ssd"}"')
+                        + '[checks.impossible]\nsignal = "vdp.x0"\nat = "end"\nmin = 1e9\n')
+    for flags in ((), ("--isolate",)):
+        out = tmp_path / f"out{len(flags)}"
+        run = _cli("run", scenario, "--out", out, "--quiet", *flags)
+        assert run.returncode == 4, run.stderr
+        assert "exited with status 4" not in run.stderr
+        assert json.loads((out / "run.json").read_text())["status"] == "completed"
+
+
 def test_fmuexport_check_goes_on_past_a_crashing_fmu(faulty):
     crashing = faulty["segv"].parent / "VanDerPolFixture.fmu"
     good = faulty["none"].parent / "VanDerPolFixture.fmu"
