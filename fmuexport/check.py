@@ -2,7 +2,9 @@
 
 ``python -m fmuexport check fmus/*.fmu`` is the main job's last step.  For each
 FMU: fmpy's validation must report no problem, and a run of its default
-experiment in Model Exchange (CVode) and in Co-Simulation (the FMU's own RK4)
+experiment in Model Exchange (fmpy's CVode, reporting 500 points: a variable-step
+solver's output interval is only where it reports) and in Co-Simulation (the FMU's
+own solver, communicating at the experiment's stepSize as an importer's default)
 must end at the stop time with finite outputs.  Each FMU is checked in its own
 process (:func:`check_fmu_isolated`): one that crashes, aborts or hangs is a
 failed check, and the others are still checked.
@@ -46,9 +48,11 @@ def check_fmu(path: Path) -> CheckResult:
     md = read_model_description(str(path))
     experiment = md.defaultExperiment
     stop = float(experiment.stopTime) if experiment and experiment.stopTime else 1.0
-    # the output interval an importer takes: the experiment's stepSize, else 500 intervals
-    interval = float(experiment.stepSize) if experiment and experiment.stepSize else stop / 500
-    for kind in ("ModelExchange", "CoSimulation"):
+    # CS: the communication step an importer takes, the experiment's stepSize, else 500 intervals;
+    # ME: CVode chooses its own steps, the interval is only where it reports (1e-4 s would make
+    # fmpy's Python loop, not the FMU, the cost of the check)
+    step = float(experiment.stepSize) if experiment and experiment.stepSize else stop / 500
+    for kind, interval in (("ModelExchange", max(step, stop / 500)), ("CoSimulation", step)):
         try:
             out = simulate_fmu(str(path), fmi_type=kind, stop_time=stop, output_interval=interval)
         except Exception as error:  # noqa: BLE001 - any failure of the run is the finding
