@@ -96,8 +96,9 @@ test-slow: fmus ssp
 
 # every scenario and variant, fresh, then the claims and figures: report/index.html;
 # with a robustness campaign of Case 2 on dask (SWEEP_SAMPLES samples x 3 controllers, full runs:
-# about 12 min for the default 200 on 2 cores; SWEEP_SAMPLES=20 for a quick report, 0 for none)
-SWEEP_SAMPLES ?= 200
+# about 30 s for the default 20 on 2 cores; SWEEP_SAMPLES=200 for the full campaign, about 5 min
+# on 2 cores, or more on a dask cluster; 0 for none)
+SWEEP_SAMPLES ?= 20
 report: blocks
 	$(PY) -m reproduction --scenarios scenarios --results results --out report --sweep-samples $(SWEEP_SAMPLES)
 

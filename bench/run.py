@@ -1,7 +1,7 @@
 """``python -m bench``: measure, write ``bench/results.json``, print the table and the targets.
 
     python -m bench [--quick] [--span S] [--repeats N] [--scenarios NAME ...]
-                    [--skip trivial,default-experiment,closed-loop,isolation,build,clean,make-fmus,memory,sweep] [--monolithic N] [--out FILE]
+                    [--skip trivial,default-experiment,closed-loop,isolation,build,clean,make-fmus,main-job,memory,sweep] [--monolithic N] [--out FILE]
 
 ``--quick`` is a smoke run (short spans, one repetition, no clean clone, no
 monolithic build, a 60 000-step memory run): the numbers are not the
@@ -23,8 +23,8 @@ from bench.targets import judge, table
 
 __all__ = ["main"]
 
-SECTIONS = ("trivial", "default-experiment", "closed-loop", "isolation", "build", "clean", "make-fmus", "memory",
-            "sweep")
+SECTIONS = ("trivial", "default-experiment", "closed-loop", "isolation", "build", "clean", "make-fmus", "main-job",
+            "memory", "sweep")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -48,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
     monolithic = args.monolithic if args.monolithic is not None else (0 if quick else 1)
     memory_steps = args.memory_steps or (60_000 if quick else 600_000)
     if quick:
-        skip.add("clean")
+        skip.update({"clean", "main-job"})
 
     def log(text: str) -> None:
         print(text, file=sys.stderr, flush=True)
@@ -97,6 +97,11 @@ def main(argv: list[str] | None = None) -> int:
             log("clean clone: make report (build, run every scenario, report), then make fmus apart")
             results["clean_clone"] = _guard(failures, "clean clone", lambda: measure_clean_clone(
                 work, full="make-fmus" not in skip, log=log))
+        if "main-job" not in skip:
+            from bench.main_job import measure_main_job
+
+            log("the main job from a fresh clone: make all")
+            results["main_job"] = _guard(failures, "main job", lambda: measure_main_job(work, log=log))
         if "memory" not in skip:
             from bench.memory import measure_memory
 

@@ -52,6 +52,13 @@ def judge(results: dict) -> list[dict]:
                         "detail": f"build {build['wall_s']:.1f} s + python -m reproduction {report['wall_s']:.1f} s "
                                   f"({report['jobs']} at a time); CPU {build['cpu_s']:.1f} + {report['cpu_s']:.1f} s"
                                   + ("" if ok else " (something FAILED, see results.json)")})
+    main_job = results.get("main_job")
+    if main_job:
+        steps = ", ".join(f"{k} {v['wall_s']:.0f} s" for k, v in main_job["steps"].items())
+        targets.append({"target": "main job (make all) from a fresh clone: < 5 min on 2 cores",
+                        "value": main_job["wall_s"] / 60, "limit": 5.0,
+                        "met": main_job["ok"] and main_job["wall_s"] < 300,
+                        "detail": f"minutes; {steps}" + ("" if main_job["ok"] else " (a step FAILED)")})
     memory = results.get("memory")
     if memory and "peak_rss_bytes" in memory:
         targets.append({"target": f"memory: {memory['steps']} steps recording every signal <= 1 GiB",
@@ -171,6 +178,13 @@ def table(results: dict) -> str:
             fb = clean["full_build"]
             out.append(f"  not in the target: make fmus (every FMU, the monolithic examples too, --force) "
                        f"{fb['wall_s']:6.1f} s (CPU {fb['cpu_s']:.1f} s)")
+    main_job = results.get("main_job")
+    if main_job:
+        steps = ", ".join(f"{k} {v['wall_s']:.0f} s" for k, v in main_job["steps"].items())
+        targets.append({"target": "main job (make all) from a fresh clone: < 5 min on 2 cores",
+                        "value": main_job["wall_s"] / 60, "limit": 5.0,
+                        "met": main_job["ok"] and main_job["wall_s"] < 300,
+                        "detail": f"minutes; {steps}" + ("" if main_job["ok"] else " (a step FAILED)")})
     memory = results.get("memory")
     if memory and "peak_rss_bytes" in memory:
         out.append("")

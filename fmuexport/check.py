@@ -13,6 +13,7 @@ failed check, and the others are still checked.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -24,7 +25,7 @@ import numpy as np
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-__all__ = ["CHECK_TIMEOUT_S", "CheckResult", "check_fmu", "check_fmu_isolated"]
+__all__ = ["CHECK_TIMEOUT_S", "CheckResult", "check_fmu", "check_fmu_isolated", "check_fmus"]
 
 #: how long the check of one FMU may take before it counts as hung
 CHECK_TIMEOUT_S = 600.0
@@ -100,3 +101,14 @@ def check_fmu_isolated(path: Path, timeout_s: float = CHECK_TIMEOUT_S) -> CheckR
         else:
             result.problems += json.loads(report.read_text())
     return result
+
+
+def check_fmus(paths, jobs: int | None = None):
+    """:func:`check_fmu_isolated` of each of ``paths``, ``jobs`` at a time (default: one per core),
+    yielded in the order of ``paths`` as each becomes available."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    # each check is a child process: threads only wait for them
+    with ThreadPoolExecutor(max_workers=max(1, jobs or os.cpu_count() or 1)) as pool:
+        for future in [pool.submit(check_fmu_isolated, Path(p)) for p in paths]:
+            yield future.result()
