@@ -1,7 +1,7 @@
 """Command line of the harness.
 
     python -m pyharness run SCENARIO --out DIR [--controller smc|pid|flc] [--variant NAME]
-                            [--set key=value ...] [--timeout S] [--isolate] [--quiet]
+                            [--set key=value ...] [--timeout S] [--step-timeout S] [--isolate] [--quiet]
                             [--compare REFERENCE_DIR] [--junit FILE]
     python -m pyharness compare RESULTS.csv REFERENCE.csv [--signals S ...] [--out DIR]
                                 [--rtol R] [--atol A] [--time-tol T]
@@ -86,6 +86,8 @@ def _run(args) -> int:
         overrides.append(f'controller.choice="{args.controller}"')
     if args.timeout is not None:
         overrides.append(f"run.timeout_s={args.timeout!r}")
+    if getattr(args, "step_timeout", None) is not None:
+        overrides.append(f"run.step_timeout_s={args.step_timeout!r}")
     scenario = scenario.with_overrides(overrides)
     if args.isolate and not args.isolated_child:
         from pyharness.isolate import run_isolated
@@ -264,6 +266,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="override run.*, controller.choice, or a parameter component.variable")
     r.add_argument("--timeout", type=float, metavar="S",
                    help="end the run as failed (exit 3) after S seconds of wall time (run.timeout_s)")
+    r.add_argument("--step-timeout", type=float, metavar="S",
+                   help="end the run as failed (exit 3) when one FMU's step has not returned after S seconds "
+                        "(run.step_timeout_s)")
     r.add_argument("--isolate", action="store_true",
                    help="run in a child process: an FMU that crashes, aborts or exits is a failed run "
                         "(exit 3) naming it and the time, with the rows before it")

@@ -230,21 +230,54 @@ class _Watch:
 
 
 class _Watchdog:
-    """The hard end of a run past its timeout whose main thread is stuck in an FMU call (a hung FMU
-    never comes back to the soft check between chunks): after ``timeout_s`` plus a grace it writes
-    the rows recorded so far and ``run.json`` (failed, naming the instance and the time where the
-    compiled core knows them), and ends the process with exit 3.  Only for the CLI's run, whose
-    process is the run's own."""
+    """The hard end of a run whose main thread is stuck in an FMU call (a hung FMU never comes back
+    to the soft check between chunks): past the run's ``timeout_s`` plus a grace, or when one
+    FMU's ``fmi2DoStep`` has not returned for ``step_timeout_s``, it writes the rows recorded so far
+    and ``run.json`` (failed, naming the instance and the time where the compiled core knows
+    them), and ends the process with exit 3.  Only for the CLI's run, whose process is the run's
+    own.  The step limit follows the compiled core's live position (instance, step); with the
+    Python engine, and in initialization, it counts from the last recorded row."""
 
-    def __init__(self, master: Master, recorder: Recorder, writer: RunWriter, timeout_s: float) -> None:
-        self.master, self.recorder, self.writer, self.timeout_s = master, recorder, writer, timeout_s
-        self.grace = max(2.0, 0.1 * timeout_s)
-        self.timer = threading.Timer(timeout_s + self.grace, self._expire)
-        self.timer.daemon = True
+    POLL_S = 0.05
 
-    def _expire(self) -> None:
+    def __init__(self, master: Master, recorder: Recorder, writer: RunWriter, timeout_s: float | None,
+                 step_timeout_s: float | None = None) -> None:
+        self.master, self.recorder, self.writer = master, recorder, writer
+        self.timeout_s, self.step_timeout_s = timeout_s, step_timeout_s
+        self.grace = None if timeout_s is None else max(2.0, 0.1 * timeout_s)
+        self.deadline = None if timeout_s is None else wallclock.monotonic() + timeout_s + self.grace
+        self.done = threading.Event()
+        self.thread = threading.Thread(target=self._watch, name="pyharness-watchdog", daemon=True)
+
+    def start(self) -> None:
+        self.thread.start()
+
+    def cancel(self) -> None:
+        self.done.set()
+
+    def _position(self):
+        stepper = self.master.stepper
+        where = None if stepper is None else stepper.where()
+        return where if where is not None else ("rows", self.recorder.rows)
+
+    def _watch(self) -> None:
+        position, since = self._position(), wallclock.monotonic()
+        while not self.done.wait(self.POLL_S):
+            now = wallclock.monotonic()
+            if self.deadline is not None and now > self.deadline:
+                return self._expire(None)
+            if self.step_timeout_s is not None:
+                current = self._position()
+                if current != position:
+                    position, since = current, now
+                elif now - since > self.step_timeout_s:
+                    return self._expire(self.step_timeout_s)
+
+    def _expire(self, step_limit: float | None) -> None:
         import sys
 
+        if self.done.is_set():
+            return
         run = self.master.run
         stepper = self.master.stepper
         where = None if stepper is None else stepper.where()
@@ -252,15 +285,15 @@ class _Watchdog:
         try:
             if stepper is not None:
                 self.recorder.rows = max(self.recorder.rows, stepper.plan.recordRows)
+            limit = (f"its limit of {step_limit:g} s for one step (run.step_timeout_s)" if step_limit is not None
+                     else f"{self.grace:g} s past the run's limit of {self.timeout_s:g} s")
             if where is not None:
                 instance, step = where
                 t = run.start_time + step * run.step
-                message = (f"timeout: {instance} did not return from fmi2DoStep at t = {t:.16g}, "
-                           f"{self.grace:g} s past the run's limit of {self.timeout_s:g} s (it hangs?)")
+                message = f"timeout: {instance} did not return from fmi2DoStep at t = {t:.16g}, {limit} (it hangs?)"
             else:
                 t = float(self.recorder.time[self.recorder.rows - 1]) if self.recorder.rows else run.start_time
-                message = (f"timeout: the run did not come back from the FMUs {self.grace:g} s past its "
-                           f"limit of {self.timeout_s:g} s (one hangs?), after t = {t:.16g}")
+                message = f"timeout: the run did not come back from the FMUs, {limit} (one hangs?), after t = {t:.16g}"
             self.writer.rows(self.recorder, force=True)
             self.writer.abandon(message, t, instance)
             print(f"error: {message}\nresults up to the last written row in {self.writer.out}; the process "
@@ -306,9 +339,9 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
     if writer is not None:
         writer.start(info)
     watchdog = None
-    if hard_timeout and writer is not None and run.timeout_s is not None:
-        watchdog = _Watchdog(master, recorder, writer, run.timeout_s)
-        watchdog.timer.start()
+    if hard_timeout and writer is not None and (run.timeout_s is not None or run.step_timeout_s is not None):
+        watchdog = _Watchdog(master, recorder, writer, run.timeout_s, run.step_timeout_s)
+        watchdog.start()
     began = wallclock.perf_counter()
     status, error, keyboard, rejected = "completed", None, False, None
     try:
@@ -328,7 +361,7 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
         status, error = "interrupted", interruption
     finally:
         if watchdog is not None:
-            watchdog.timer.cancel()
+            watchdog.cancel()
         master.terminate()
     wall = wallclock.perf_counter() - began
     frame = recorder.frame()

@@ -17,6 +17,7 @@ controller slot, the signals to record and the errors to measure::
     max_retries = 4                         # each retry halves the step
     engine = "compiled"                     # the C stepping core, or "python" (same results)
     timeout_s = 600.0                       # optional: wall-clock limit of the run (exit 3 past it)
+    step_timeout_s = 10.0                   # optional: wall-clock limit of one FMU's step (a hang)
 
     [controller]
     component = "controller"                # the slot in the system
@@ -122,6 +123,7 @@ class Run:
     max_retries: int = 4
     engine: str = "compiled"
     timeout_s: float | None = None  # wall-clock limit of the run; None: none
+    step_timeout_s: float | None = None  # wall-clock limit of one FMU's fmi2DoStep; None: none
 
     @property
     def n_steps(self) -> int:
@@ -232,6 +234,8 @@ def _run(data: dict, where: str) -> Run:
         engine=data.get("engine", "compiled"),
         timeout_s=None if data.get("timeout_s") is None
         else _number(data["timeout_s"], f"{where}.timeout_s", positive=True),
+        step_timeout_s=None if data.get("step_timeout_s") is None
+        else _number(data["step_timeout_s"], f"{where}.step_timeout_s", positive=True),
     )
     if not isinstance(run.engine, str) or run.engine not in ENGINES:
         raise InputError(f"{where}.engine: {run.engine!r} is not one of {', '.join(ENGINES)}")

@@ -60,6 +60,31 @@ def test_a_hanging_fmu_is_ended_by_the_timeout(faulty, tmp_path):
     assert frame["time"].iloc[-1] == pytest.approx(0.49) and len(frame) == 50
 
 
+@pytest.mark.parametrize("isolate", [(), ("--isolate",)])
+def test_a_hanging_step_is_ended_by_the_step_timeout(faulty, tmp_path, isolate):
+    """No limit on the run, 1 s on one step: the hang at t = 0.5 s ends within seconds, naming vdp."""
+    out = tmp_path / "out"
+    began = time.monotonic()
+    run = _cli("run", faulty["hang"], "--out", out, "--step-timeout", "1", *isolate)
+    assert run.returncode == 3, run.stderr
+    assert time.monotonic() - began < 30
+    assert "Traceback" not in run.stderr
+    assert "timeout: vdp did not return from fmi2DoStep at t = 0.49" in run.stderr
+    assert "run.step_timeout_s" in run.stderr
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"] == "failed" and info["error"]["instance"] == "vdp"
+    assert len(pd.read_csv(out / "results.csv")) == 50
+
+
+def test_a_slow_run_whose_steps_return_is_not_ended_by_the_step_timeout(faulty, tmp_path):
+    """The slow fixture takes longer than 1.5 s in all (see the run timeout's test below), each step
+    a few ms: a 0.5 s step limit lets it finish."""
+    began = time.monotonic()
+    run = _cli("run", faulty["slow"], "--out", tmp_path / "out", "--step-timeout", "0.5", "--quiet")
+    assert run.returncode == 0, run.stderr
+    assert time.monotonic() - began > 0.5
+
+
 @pytest.mark.parametrize("kind, death", [("segv", "died of SIGSEGV"), ("abort", "died of SIGABRT"),
                                          ("exit", "exited with status 7")])
 def test_an_fmu_that_crashes_in_an_isolated_run_is_a_failed_run(faulty, tmp_path, kind, death):
