@@ -93,7 +93,7 @@ def run_isolated(argv: list[str], scenario: Scenario, out: Path) -> int:
     try:
         shared = SharedRecording(path, rows, len(recorded), create=True)
         child = subprocess.Popen([sys.executable, "-m", "pyharness", *argv, "--isolated-child", str(path)],
-                                 env={**os.environ, "TMPDIR": str(scratch)})
+                                 env={**os.environ, "TMPDIR": str(scratch)}, preexec_fn=_end_with_parent)
 
         def forward(signum, frame):
             child.send_signal(signum)
@@ -109,6 +109,16 @@ def run_isolated(argv: list[str], scenario: Scenario, out: Path) -> int:
         return _report(scenario, out, shared, order, recorded, code)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _end_with_parent() -> None:
+    """In the child, before it starts: on Linux, a SIGTERM when the parent dies (even of SIGKILL),
+    so that the child ends its run as interrupted instead of running on, unwatched."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
 
 
 def _report(scenario: Scenario, out: Path, shared: SharedRecording, order: list[str],

@@ -323,6 +323,31 @@ def test_a_run_killed_with_sigkill_leaves_its_rows_and_no_completed_run(hexlow_b
     assert json.loads((out / "run.json").read_text())["status"] == "running"
 
 
+def test_an_isolated_run_whose_parent_is_killed_ends_its_child(hexlow_build, tmp_path):
+    """SIGKILL of the harness (the parent): its child gets SIGTERM (PR_SET_PDEATHSIG) and ends the run
+    as interrupted with its rows, instead of running on unwatched to 'completed'."""
+    if not sys.platform.startswith("linux"):
+        pytest.skip("PR_SET_PDEATHSIG is Linux's")
+    out = tmp_path / "out"
+    process = _start("run", _long_case2(tmp_path), "--out", out, "--quiet", "--isolate", tmp_path=tmp_path)
+    try:
+        _rows_when_streaming(out, process)
+        process.kill()
+        process.wait()
+    finally:
+        if process.poll() is None:
+            process.kill()
+    deadline = time.monotonic() + 30
+    status = None
+    while time.monotonic() < deadline:
+        status = json.loads((out / "run.json").read_text())["status"]
+        if status != "running":
+            break
+        time.sleep(0.1)
+    assert status == "interrupted"
+    assert len(pd.read_csv(out / "results.csv")) > 0
+
+
 @pytest.mark.parametrize("signum, code, isolate", [(signal.SIGTERM, 143, False), (signal.SIGINT, 130, False),
                                                    (signal.SIGTERM, 143, True)])
 def test_sigterm_and_sigint_end_the_run_cleanly_with_what_was_computed(hexlow_build, tmp_path, signum, code,
