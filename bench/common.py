@@ -19,7 +19,7 @@ from fmuexport.build import read_exports_all
 from pyharness.scenario import Scenario, load_scenario
 
 __all__ = ["ROOT", "PaperScenario", "Timer", "machine", "median", "paper_scenarios", "ratio",
-           "retargeted", "shortened", "spread"]
+           "shortened", "spread"]
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -59,13 +59,6 @@ def shortened(scenario: Scenario, span: float, **run) -> Scenario:
     """``scenario`` from its start over ``span`` seconds, at its own step unless ``run`` says
     otherwise (``algorithm="jacobi"``, ``engine="python"``, ...)."""
     return replace(scenario, run=replace(scenario.run, stop_time=scenario.run.start_time + span, **run))
-
-
-def retargeted(scenario: Scenario, fmu_dir: Path) -> Scenario:
-    """The same scenario with its system and controller FMUs taken from ``fmu_dir``."""
-    controller = replace(scenario.controller,
-                         fmus={k: fmu_dir / Path(v).name for k, v in scenario.controller.fmus.items()})
-    return replace(scenario, system=fmu_dir / Path(scenario.system).name, controller=controller)
 
 
 def median(values) -> float | None:

@@ -352,14 +352,6 @@ class FMUInstance:
             if status > _WARNING:
                 self._check(name, status)
 
-    def do_step(self, time: float, step: float) -> int:
-        """``fmi2DoStep``; returns the status (fmi2Discard is the caller's to handle)."""
-        self._time = time
-        status = self._raw["fmi2DoStep"](self._component, time, step, 1)
-        if status > _DISCARD:
-            self._check("fmi2DoStep", status)
-        return status
-
     # -- FMU state, for rollback: one state object, reused every macro step ------------
 
     def save_state(self) -> None:
@@ -370,6 +362,9 @@ class FMUInstance:
     def restore_state(self) -> None:
         status = self._raw["fmi2SetFMUstate"](self._component, self._saved)
         self._check("fmi2SetFMUstate", status)
+        # FMI 2.0 (2.1.3): after fmi2Error the FMU goes on only from a state set with
+        # fmi2SetFMUstate, so a restored FMU is usable again (and terminated at the end)
+        self.failed = False
 
     def free_saved_state(self) -> None:
         if self._saved:

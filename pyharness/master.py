@@ -378,7 +378,3 @@ class Master:
                 fmu.terminate()
             except FMUCallError:
                 pass  # an FMU in the error state cannot terminate; it is freed all the same
-
-    def free(self) -> None:
-        for fmu in self.fmus.values():
-            fmu.free()

@@ -35,7 +35,6 @@ for _prefix, _uri in NS.items():
 _TYPES = ("Real", "Integer", "Boolean")
 #: the most an .ssp package may hold, uncompressed (a zip bomb is refused, not extracted)
 MAX_PACKAGE_BYTES = 1 << 30
-_BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
 
 def _q(prefix: str, tag: str) -> str:
@@ -209,12 +208,6 @@ def read_ssd(path: Path, base: Path | None = None, confine: Path | None = None) 
             raise InputError(f"{where}: system parameter {key!r} names no component.variable")
         components[head].parameters[rest] = value
     experiment = root.find("ssd:DefaultExperiment", NS)
-    units = {}
-    for u in root.findall("ssd:Units/ssc:Unit", NS):
-        b = u.find("ssc:BaseUnit", NS)
-        unit = _require(u, "name", where)
-        units[unit] = {k: _float(v, f"{where}: unit {unit!r} BaseUnit {k}")
-                       for k, v in (b.attrib if b is not None else {}).items()}
 
     def experiment_time(key: str) -> float | None:
         if experiment is None or not experiment.get(key):
@@ -228,7 +221,6 @@ def read_ssd(path: Path, base: Path | None = None, confine: Path | None = None) 
         origin=path,
         start_time=experiment_time("startTime"),
         stop_time=experiment_time("stopTime"),
-        units=units,
     )
 
 

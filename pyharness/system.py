@@ -64,7 +64,6 @@ class System:
     origin: Path | None = None  # the .ssd or .ssp it was read from
     start_time: float | None = None
     stop_time: float | None = None
-    units: dict[str, dict[str, float]] = field(default_factory=dict)
     #: a temporary directory the system's files live in (an extracted .ssp): removed by close()
     directory: Path | None = None
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import fmpy
 import numpy as np
@@ -50,9 +50,6 @@ class Claim:
         # a mixed rule that fails says which of its parts did
         if not self.passed and not self.note and self.ordering is not None:
             self.note = _order_note(self.ordering)
-
-    def as_dict(self) -> dict:
-        return asdict(self)
 
 
 def _angle_error(run: Run, axis: str) -> np.ndarray:

@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 from reproduction.runs import MACRO_STEPS, STEP_STUDY, Run  # noqa: E402
 from reproduction.signals import between, rms, series  # noqa: E402
 
-__all__ = ["FIGURES", "Drawing", "case1_figures", "draw_all"]
+__all__ = ["FIGURES", "Drawing", "case1_figures"]
 
 DEG = 180 / math.pi
 CONTROLLERS = (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))
@@ -188,12 +188,6 @@ class Drawing:
             if k not in self.paths:
                 self.paths[k] = figure.draw(self.runs, self.out)
         return [self.paths[k] for k in range(len(FIGURES))]
-
-
-def draw_all(runs: dict[str, Run], out: Path) -> list[Path]:
-    drawing = Drawing(out)
-    drawing.runs.update(runs)
-    return drawing.finish()
 
 
 def case1_figures(run: Run, out: Path) -> list[Path]:

@@ -11,7 +11,8 @@ from fmuexport.export import export_fmu
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST_MODELS = ROOT / "tests" / "models" / "ExporterTests"
-FMU_DIR = ROOT / "fmus"
+#: what make fmus built: read (to seed the session's build), never written by the tests
+REPO_FMUS = ROOT / "fmus"
 
 
 @pytest.fixture(scope="session")
@@ -27,14 +28,49 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
 @pytest.fixture(scope="session")
-def hexlow_build():
-    """The FMUs and systems of exports.toml, built into fmus/ (incremental: make fmus did it)."""
+def hexlow_tree(tmp_path_factory) -> Path:
+    """The repository's layout in a temporary directory: ``fmus/`` (the FMUs and systems of
+    exports.toml, and the cross-check references, as make fmus puts them) and ``scenarios/`` (a copy,
+    so that their ``../fmus/`` paths lead to these FMUs), before the build (:func:`hexlow_build`).
+    The repository's ``fmus/`` is only read: when make fmus left its FMUs and build records there,
+    they seed the build here, which then rebuilds only what changed since."""
+    import shutil
+
+    tree = tmp_path_factory.mktemp("hexlow")
+    out = tree / "fmus"
+    out.mkdir()
+    if (REPO_FMUS / ".build").is_dir():
+        shutil.copytree(REPO_FMUS / ".build", out / ".build")
+        for fmu in REPO_FMUS.glob("*.fmu"):
+            shutil.copy2(fmu, out / fmu.name)
+    for pattern in ("*_ref.csv", "*_ref.opt", "*_in.csv"):
+        for reference in (ROOT / "tests" / "references").glob(pattern):
+            shutil.copy2(reference, out / reference.name)
+    shutil.copytree(ROOT / "scenarios", tree / "scenarios")
+    return tree
+
+
+@pytest.fixture(scope="session")
+def hexlow_build(hexlow_tree):
+    """The FMUs and systems of exports.toml, built into ``hexlow_tree/fmus`` (incremental)."""
     from fmuexport.build import build_all
 
-    results = build_all(ROOT / "exports.toml", FMU_DIR, log=lambda _: None)
+    results = build_all(ROOT / "exports.toml", hexlow_tree / "fmus", log=lambda _: None)
     failed = [r for r in results if r.action == "failed"]
     assert not failed, "\n".join(f"{r.name}: {r.message}" for r in failed)
     return results
+
+
+@pytest.fixture(scope="session")
+def hexlow_dir(hexlow_tree, hexlow_build) -> Path:
+    """The directory of the session's FMUs and systems (``hexlow_tree/fmus``)."""
+    return hexlow_tree / "fmus"
+
+
+@pytest.fixture(scope="session")
+def hexlow_scenarios(hexlow_tree, hexlow_build) -> Path:
+    """The scenarios, copied next to the session's FMUs (``hexlow_tree/scenarios``)."""
+    return hexlow_tree / "scenarios"
 
 
 @pytest.fixture(scope="session")
@@ -48,19 +84,14 @@ def hexlow_systems(hexlow_build) -> dict[str, Path]:
 
 
 @pytest.fixture(scope="session")
-def hexlow_ssps(hexlow_build) -> dict[str, Path]:
-    """One SSP package per scenarios/*.toml, fmus/<scenario>.ssp (make ssp wrote them; rewritten here
-    when missing or older than the scenario, its system or an FMU)."""
+def hexlow_ssps(hexlow_tree, hexlow_build) -> dict[str, Path]:
+    """One SSP package per scenario, ``hexlow_tree/fmus/<scenario>.ssp``."""
     from pyharness.package import package_scenario
     from pyharness.scenario import load_scenario
 
     packages = {}
-    fmus = list(FMU_DIR.glob("*.fmu"))
-    for toml in sorted((ROOT / "scenarios").glob("*.toml")):
-        scenario = load_scenario(toml)
-        path = FMU_DIR / f"{toml.stem}.ssp"
-        inputs = [toml, scenario.system, *fmus]
-        if not path.exists() or path.stat().st_mtime < max(p.stat().st_mtime for p in inputs if p.exists()):
-            package_scenario(scenario, path)
+    for toml in sorted((hexlow_tree / "scenarios").glob("*.toml")):
+        path = hexlow_tree / "fmus" / f"{toml.stem}.ssp"
+        package_scenario(load_scenario(toml), path)
         packages[toml.stem] = path
     return packages

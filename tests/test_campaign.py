@@ -98,11 +98,11 @@ def test_wilson_interval():
 
 
 @pytest.mark.slow
-def test_case2_campaign_of_200_samples(hexlow_systems, tmp_path):
+def test_case2_campaign_of_200_samples(hexlow_scenarios, tmp_path):
     """The issue's campaign: 200 samples of Case 2, SMC, PID and FLC, full runs, on a local cluster."""
     from reproduction.campaign import run_campaign
 
-    section, figures = run_campaign(ROOT / "scenarios", tmp_path / "results", tmp_path / "report", 200, seed=0)
+    section, figures = run_campaign(hexlow_scenarios, tmp_path / "results", tmp_path / "report", 200, seed=0)
     table = pd.read_parquet(tmp_path / "results" / "campaign_case2_landing" / "results.parquet")
     assert len(table) == 600 and table["sample"].nunique() == 200
     assert set(table["run"]) == {"smc", "pid", "flc"}

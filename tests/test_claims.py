@@ -13,7 +13,9 @@ import pytest
 
 from reproduction.claims import CLAIM_IDS, judge_all
 from reproduction.runs import run_all
-from tests.conftest import ROOT
+
+# every scenario and variant in full (what make report runs): minutes, so in the slow tier
+pytestmark = pytest.mark.slow
 
 #: The M claims that fail, each explained under "Claims that fail" in docs/paper-notes.md.
 CANNOT_MEET = {
@@ -28,8 +30,8 @@ CANNOT_MEET = {
 
 
 @pytest.fixture(scope="module")
-def claims(hexlow_systems, tmp_path_factory):
-    runs = run_all(ROOT / "scenarios", tmp_path_factory.mktemp("results"), log=lambda _: None)
+def claims(hexlow_scenarios, tmp_path_factory):
+    runs = run_all(hexlow_scenarios, tmp_path_factory.mktemp("results"), log=lambda _: None)
     failed = {key: run.error for key, run in runs.items() if not run.ok}
     assert not failed, failed
     return {c.id: c for c in judge_all(runs)}

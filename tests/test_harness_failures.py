@@ -135,3 +135,30 @@ def test_rollback_retries_with_smaller_steps(test_fmus, tmp_path):
     assert result.metrics["retries"] >= 10  # every macro step needed halving
     t = result.frame["time"].to_numpy()
     assert np.max(np.abs(result.frame["m.y"] - np.exp(-15 * t))) < 0.05
+
+
+def test_a_rolled_back_fmu_is_terminated(test_fmus, tmp_path, monkeypatch):
+    # the failed steps set FMUInstance.failed; the restored state clears it, so the run ends
+    # with fmi2Terminate before fmi2FreeInstance, as for an FMU that never failed
+    from pyharness.fmu import FMUInstance
+
+    terminated, failed_seen = [], []
+    terminate, restore = FMUInstance.terminate, FMUInstance.restore_state
+
+    def recording_terminate(self):
+        terminated.append(self.instance)
+        return terminate(self)
+
+    def recording_restore(self):
+        failed_seen.append(self.failed)
+        return restore(self)
+
+    monkeypatch.setattr(FMUInstance, "terminate", recording_terminate)
+    monkeypatch.setattr(FMUInstance, "restore_state", recording_restore)
+    ssd = _single(test_fmus, tmp_path, "StiffDecay", {"internalStepSize": 1.0, "fixedStepSolver": True})
+    scenario = write_scenario(tmp_path / "r.toml", str(ssd), stop_time=1.0, step=0.1,
+                              extra="rollback = true\n")
+    result = run_scenario(load_scenario(scenario))
+    assert result.ok and result.metrics["retries"] >= 10, result.error
+    assert any(failed_seen), "no failed step was rolled back"
+    assert terminated == ["m"]

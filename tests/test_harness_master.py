@@ -98,7 +98,7 @@ def test_files_written(tmp_path, osc):
                               extra='[metrics.errors]\nab = { desired = "a.y", actual = "b.y", start = 0.5 }\n')
     result = run_scenario(load_scenario(scenario), out)
     frame = np.genfromtxt(out / "results.csv", delimiter=",", names=True)
-    assert frame.dtype.names == ("time", "ay", "by", "gy") or "time" in frame.dtype.names
+    assert frame.dtype.names[0] == "time" and len(frame) == 101
     header = (out / "results.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "time" and {"a.y", "b.y", "g.y"} <= set(header)
     run = json.loads((out / "run.json").read_text())

@@ -28,8 +28,18 @@ from pyharness.system import Component, System
 from tests.conftest import ROOT
 from tests.harness_systems import oscillator, write_scenario
 
-CASE1 = ROOT / "scenarios" / "case1_takeoff.toml"
-CASE2 = ROOT / "scenarios" / "case2_landing.toml"
+
+
+@pytest.fixture
+def case1(hexlow_scenarios) -> Path:
+    """Case 1, next to the session's FMUs."""
+    return hexlow_scenarios / "case1_takeoff.toml"
+
+
+@pytest.fixture
+def case2(hexlow_scenarios) -> Path:
+    """Case 2, next to the session's FMUs."""
+    return hexlow_scenarios / "case2_landing.toml"
 
 
 def _cli(*args, env=None, module="pyharness"):
@@ -57,9 +67,9 @@ def test_a_metrics_window_without_samples_is_a_warning_not_a_crash(tmp_path, osc
     assert json.loads((tmp_path / "out" / "run.json").read_text())["status"] == "completed"
 
 
-def test_a_run_that_fails_at_initialisation_says_so(hexlow_build, tmp_path):
+def test_a_run_that_fails_at_initialisation_says_so(case1, tmp_path):
     out = tmp_path / "out"
-    run = _cli("run", CASE1, "--out", out, "--set", "run.stop_time=0.01", "--set", "plant.par.m=0")
+    run = _cli("run", case1, "--out", out, "--set", "run.stop_time=0.01", "--set", "plant.par.m=0")
     assert run.returncode == 3, run.stderr
     assert "plant: fmi2GetReal returned fmi2Error at t = 0" in run.stderr and "is not finite" in run.stderr
     assert "failed during initialisation" in run.stderr
@@ -163,11 +173,11 @@ def test_parameter_values_are_checked_against_their_type(tmp_path, osc, value, m
     assert run.returncode == 2 and "a.y0" in run.stderr
 
 
-def test_parameter_values_are_checked_against_min_and_max(hexlow_build, tmp_path):
+def test_parameter_values_are_checked_against_min_and_max(case1, tmp_path):
     with pytest.raises(InputError, match=r"parameter 'plant.par.m': plant.par.m = -2.0 is outside its "
                                          r"range \[0, inf\] \(FMU Hexacopter.fmu\)"):
-        prepare(load_scenario(CASE1).with_overrides(["plant.par.m=-2"]))
-    run = _cli("run", CASE1, "--out", tmp_path / "out", "--set", "plant.par.m=true")
+        prepare(load_scenario(case1).with_overrides(["plant.par.m=-2"]))
+    run = _cli("run", case1, "--out", tmp_path / "out", "--set", "plant.par.m=true")
     assert run.returncode == 2 and "plant.par.m is a Real, got the Boolean true" in run.stderr
     assert not (tmp_path / "out").exists()  # refused before anything was written
 
@@ -295,18 +305,18 @@ def _rows_when_streaming(out: Path, process, at_least: int = 100, limit: float =
     raise AssertionError("no rows streamed")
 
 
-def _long_case2(tmp_path):
+def _long_case2(case2, tmp_path):
     """Case 2 recorded every step, long enough that a signal reaches it mid-run."""
     scenario = tmp_path / "long.toml"
-    scenario.write_text(CASE2.read_text().replace('system = "../fmus/', f'system = "{ROOT}/fmus/')
-                        .replace('"../fmus/', f'"{ROOT}/fmus/').replace("stop_time = 32.0", "stop_time = 3000.0")
+    fmus = case2.parent.parent / "fmus"
+    scenario.write_text(case2.read_text().replace('"../fmus/', f'"{fmus}/').replace("stop_time = 32.0", "stop_time = 3000.0")
                         .replace("interval = 1e-3", "interval = 1e-2"))
     return scenario
 
 
-def test_a_run_killed_with_sigkill_leaves_its_rows_and_no_completed_run(hexlow_build, tmp_path):
+def test_a_run_killed_with_sigkill_leaves_its_rows_and_no_completed_run(case2, tmp_path):
     out = tmp_path / "out"
-    process = _start("run", _long_case2(tmp_path), "--out", out, "--quiet", tmp_path=tmp_path)
+    process = _start("run", _long_case2(case2, tmp_path), "--out", out, "--quiet", tmp_path=tmp_path)
     try:
         seen = _rows_when_streaming(out, process)
         info = json.loads((out / "run.json").read_text())
@@ -325,10 +335,10 @@ def test_a_run_killed_with_sigkill_leaves_its_rows_and_no_completed_run(hexlow_b
 
 @pytest.mark.parametrize("signum, code, isolate", [(signal.SIGTERM, 143, False), (signal.SIGINT, 130, False),
                                                    (signal.SIGTERM, 143, True)])
-def test_sigterm_and_sigint_end_the_run_cleanly_with_what_was_computed(hexlow_build, tmp_path, signum, code,
+def test_sigterm_and_sigint_end_the_run_cleanly_with_what_was_computed(case2, tmp_path, signum, code,
                                                                        isolate):
     out = tmp_path / "out"
-    process = _start("run", _long_case2(tmp_path), "--out", out, "--quiet", *(["--isolate"] if isolate else []),
+    process = _start("run", _long_case2(case2, tmp_path), "--out", out, "--quiet", *(["--isolate"] if isolate else []),
                      tmp_path=tmp_path)
     _rows_when_streaming(out, process)
     process.send_signal(signum)
@@ -373,9 +383,9 @@ def test_a_keyboard_interrupt_in_a_library_call_writes_the_run_and_is_raised_aga
     assert frame["time"].iloc[-1] == pytest.approx(info["error"]["time"]) and len(frame) == calls[-1] + 2
 
 
-def test_a_timeout_fails_the_run_and_keeps_its_rows(hexlow_build, tmp_path):
+def test_a_timeout_fails_the_run_and_keeps_its_rows(case2, tmp_path):
     out = tmp_path / "out"
-    run = _cli("run", _long_case2(tmp_path), "--out", out, "--timeout", "1.5", "--quiet")
+    run = _cli("run", _long_case2(case2, tmp_path), "--out", out, "--timeout", "1.5", "--quiet")
     assert run.returncode == 3, run.stderr
     assert "timeout: the run took longer than 1.5 s of wall time" in run.stderr
     info = json.loads((out / "run.json").read_text())
@@ -525,10 +535,10 @@ def test_non_numeric_ssd_attributes_are_bad_input(tmp_path, osc, old, new, messa
 # -- sweeps ----------------------------------------------------------------------------------
 
 
-def test_a_sweep_with_an_input_error_stops_before_any_sample(hexlow_build, tmp_path):
+def test_a_sweep_with_an_input_error_stops_before_any_sample(case2, tmp_path):
     from pyharness.sweep import sweep
 
-    scenario = load_scenario(CASE2).with_overrides(["run.stop_time=0.01"])
+    scenario = load_scenario(case2).with_overrides(["run.stop_time=0.01"])
     broken = replace(scenario, variants={**scenario.variants,
                                          "flc": replace(scenario.variants["flc"], parameters={"ctrl.k": True})})
     with pytest.raises(InputError, match=r"parameter 'ctrl.k'"):
@@ -536,18 +546,18 @@ def test_a_sweep_with_an_input_error_stops_before_any_sample(hexlow_build, tmp_p
     assert not (tmp_path / "campaign").exists()
 
 
-def test_a_sweep_task_past_its_timeout_is_a_failed_row(hexlow_build):
+def test_a_sweep_task_past_its_timeout_is_a_failed_row(case2):
     from pyharness.sampling import draw_samples
     from pyharness.sweep import plan, run_task
 
-    scenario = load_scenario(CASE2).with_overrides(["run.timeout_s=1e-6"])
+    scenario = load_scenario(case2).with_overrides(["run.timeout_s=1e-6"])
     task = plan(scenario, draw_samples(scenario.sweep, 0, 1))[0]
     row = run_task(scenario, task)
     assert row["status"] == "failed" and not row["ok"] and row["error"].startswith("timeout")
 
 
-def test_an_unreachable_scheduler_is_bad_input(hexlow_build, tmp_path):
-    run = _cli("sweep", CASE2, "--samples", "1", "--seed", "0", "--out", tmp_path / "c", "--quiet",
+def test_an_unreachable_scheduler_is_bad_input(case2, tmp_path):
+    run = _cli("sweep", case2, "--samples", "1", "--seed", "0", "--out", tmp_path / "c", "--quiet",
                "--scheduler", "tcp://127.0.0.1:9", "--set", "run.stop_time=0.01")
     assert run.returncode == 2 and "--scheduler tcp://127.0.0.1:9: cannot reach a dask scheduler" in run.stderr
 

@@ -24,7 +24,7 @@ from reproduction.figures import case1_figures
 from reproduction.gains import small_signal_gains
 from reproduction.report import write_report
 from reproduction.runs import Run
-from tests.conftest import FMU_DIR, ROOT
+from tests.conftest import ROOT
 
 CHROMIUM = Path("/usr/bin/chromium")
 # no network, no background services: the page must render from the file alone
@@ -33,14 +33,14 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
 
 
 @pytest.fixture(scope="module")
-def small_report(hexlow_systems, tmp_path_factory) -> Path:
+def small_report(hexlow_scenarios, hexlow_fmus, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("report")
-    scenario = load_scenario(ROOT / "scenarios" / "case1_takeoff.toml").with_overrides(["run.stop_time=3.0"])
+    scenario = load_scenario(hexlow_scenarios / "case1_takeoff.toml").with_overrides(["run.stop_time=3.0"])
     result = run_scenario(scenario)
     assert result.ok, result.error
     runs = {"case1_takeoff": Run("case1_takeoff", scenario, result.frame, result.metrics, True, None)}
     claims = judge_all(runs)
-    gains = small_signal_gains({n: FMU_DIR / f"{n}.fmu" for n in ("SMC", "PID", "FLC")})
+    gains = small_signal_gains({n: hexlow_fmus[n] for n in ("SMC", "PID", "FLC")})
     summary = {"case1_takeoff": {"status": "completed", "wall": result.metrics["wall_time_s"]}}
     return write_report(out, claims, case1_figures(runs["case1_takeoff"], out), gains, summary)
 

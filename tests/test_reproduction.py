@@ -14,20 +14,19 @@ from pyharness.runner import run_scenario
 from pyharness.scenario import load_scenario
 from reproduction.claims import c1, c2
 from reproduction.runs import Run
-from tests.conftest import ROOT
 
 
-def _case1(tmp_path, overrides):
-    scenario = load_scenario(ROOT / "scenarios" / "case1_takeoff.toml").with_overrides(
+def _case1(scenarios, overrides):
+    scenario = load_scenario(scenarios / "case1_takeoff.toml").with_overrides(
         ["run.stop_time=3.0", *overrides])
     result = run_scenario(scenario)
     assert result.ok, result.error
     return {"case1_takeoff": Run("case1_takeoff", scenario, result.frame, result.metrics, True, None)}
 
 
-def test_claims_follow_a_changed_scenario(hexlow_systems, tmp_path):
-    base = _case1(tmp_path, [])
-    slower = _case1(tmp_path, ["ref.z2=3.0"])  # climbing to 3 m, 2 m is two thirds of the way
+def test_claims_follow_a_changed_scenario(hexlow_scenarios):
+    base = _case1(hexlow_scenarios, [])
+    slower = _case1(hexlow_scenarios, ["ref.z2=3.0"])  # climbing to 3 m, 2 m is two thirds of the way
     assert c1(base).passed and c1(slower).passed
     t_base, t_slow = c2(base).value, c2(slower).value
     assert t_base == pytest.approx(1.5, abs=0.3)

@@ -6,22 +6,22 @@ from __future__ import annotations
 import numpy as np
 
 from reproduction.runs import MACRO_STEPS, plan_runs, run_all
-from tests.conftest import FMU_DIR, ROOT
+from tests.conftest import ROOT
 
 
-def _short_scenarios(tmp_path):
+def _short_scenarios(tmp_path, fmus):
     """hover_disturbed (two variants' worth of runs and the macro-step study), 0.2 s long, with
-    the paths to fmus/ made absolute so that it runs from tmp_path."""
+    the paths to the session's FMUs made absolute so that it runs from tmp_path."""
     text = (ROOT / "scenarios" / "hover_disturbed.toml").read_text()
-    text = text.replace('"../fmus/', f'"{FMU_DIR.as_posix()}/').replace("stop_time = 12.0", "stop_time = 0.2")
+    text = text.replace('"../fmus/', f'"{fmus.as_posix()}/').replace("stop_time = 12.0", "stop_time = 0.2")
     directory = tmp_path / "scenarios"
     directory.mkdir()
     (directory / "hover_disturbed.toml").write_text(text)
     return directory
 
 
-def test_parallel_runs_are_the_sequential_runs(hexlow_systems, tmp_path):
-    scenarios = _short_scenarios(tmp_path)
+def test_parallel_runs_are_the_sequential_runs(hexlow_dir, tmp_path):
+    scenarios = _short_scenarios(tmp_path, hexlow_dir)
     keys = [key for key, _ in plan_runs(scenarios)]
     assert len(keys) == 2 + len(MACRO_STEPS)
     ended = []

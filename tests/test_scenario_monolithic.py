@@ -74,8 +74,9 @@ def _cases():
 
 
 @pytest.mark.parametrize("scenario_name, variant, example, parameters", _cases())
-def test_monolithic_example_reproduces_the_cosimulation(scenario_name, variant, example, parameters, hexlow_fmus):
-    scenario = load_scenario(ROOT / "scenarios" / f"{scenario_name}.toml")
+def test_monolithic_example_reproduces_the_cosimulation(scenario_name, variant, example, parameters, hexlow_fmus,
+                                                        hexlow_scenarios):
+    scenario = load_scenario(hexlow_scenarios / f"{scenario_name}.toml")
     if variant:
         scenario = scenario.variant(variant)
     scenario = replace(scenario, run=replace(scenario.run, start_time=0.0, stop_time=STOP, step=STEP),

@@ -115,16 +115,16 @@ def _signals(system) -> list[str]:
 
 def test_every_scenario_has_a_package(hexlow_ssps):
     assert sorted(hexlow_ssps) == SCENARIOS
-    assert all(p.exists() and p.parent == ROOT / "fmus" for p in hexlow_ssps.values())
+    assert all(p.exists() and p.parent.name == "fmus" and p.parent != ROOT / "fmus" for p in hexlow_ssps.values())
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
-def test_bit_for_bit_at_a_binary_step(name, packages):
+def test_bit_for_bit_at_a_binary_step(name, packages, hexlow_scenarios):
     paths, systems = packages
     signals = _signals(systems[name])
     parameters = {c.name: c.parameters for c in systems[name].components.values() if c.parameters}
     theirs, held = libcosim(paths[name], BINARY_STEP, STOP, signals, parameters)
-    ours = harness(ROOT / "scenarios" / f"{name}.toml", paths[name], BINARY_STEP, STOP, signals)
+    ours = harness(hexlow_scenarios / f"{name}.toml", paths[name], BINARY_STEP, STOP, signals)
     rows = theirs["rows"]
     assert rows[0] == 0 and rows[-1] >= round(STOP / BINARY_STEP) - 1
     for signal in signals:
@@ -135,10 +135,10 @@ def test_bit_for_bit_at_a_binary_step(name, packages):
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
-def test_agreement_to_rounding_where_jacobi_does_not_chatter(name, packages):
+def test_agreement_to_rounding_where_jacobi_does_not_chatter(name, packages, hexlow_scenarios):
     paths, _ = packages
     theirs, _ = libcosim(paths[name], SMOOTH_STEP, STOP, list(PLANT), {})
-    ours = harness(ROOT / "scenarios" / f"{name}.toml", paths[name], SMOOTH_STEP, STOP, list(PLANT))
+    ours = harness(hexlow_scenarios / f"{name}.toml", paths[name], SMOOTH_STEP, STOP, list(PLANT))
     rows = theirs["rows"]
     assert rows[0] == 0 and rows[-1] >= round(STOP / SMOOTH_STEP) - 1
     worst = {s: float(np.max(np.abs(theirs[s] - ours[s].to_numpy()[rows]))) for s in PLANT}
@@ -146,11 +146,11 @@ def test_agreement_to_rounding_where_jacobi_does_not_chatter(name, packages):
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
-def test_agreement_at_the_scenario_step(name, packages):
+def test_agreement_at_the_scenario_step(name, packages, hexlow_scenarios):
     paths, systems = packages
-    step = load_scenario(ROOT / "scenarios" / f"{name}.toml").run.step
+    step = load_scenario(hexlow_scenarios / f"{name}.toml").run.step
     theirs, _ = libcosim(paths[name], step, STOP, list(PLANT), {})
-    ours = harness(ROOT / "scenarios" / f"{name}.toml", paths[name], step, STOP, list(PLANT))
+    ours = harness(hexlow_scenarios / f"{name}.toml", paths[name], step, STOP, list(PLANT))
     rows = theirs["rows"]
     assert rows[0] == 0 and rows[-1] >= round(STOP / step) - 1
     deviation = {s: np.abs(theirs[s] - ours[s].to_numpy()[rows]) for s in PLANT}

@@ -23,14 +23,21 @@ from pyharness.errors import InputError
 from pyharness.sampling import draw_samples
 from pyharness.scenario import load_scenario
 from pyharness.sweep import TIMING_COLUMNS, sweep
-from tests.conftest import FMU_DIR, ROOT
+from tests.conftest import ROOT
 
+#: the paper's campaign, as declared (its sample table is read, nothing run)
 CASE2 = ROOT / "scenarios" / "case2_landing.toml"
 
 
-def _case2(stop_time: float):
+@pytest.fixture(scope="module")
+def case2(hexlow_scenarios) -> Path:
+    """Case 2, next to the session's FMUs."""
+    return hexlow_scenarios / "case2_landing.toml"
+
+
+def _case2(case2: Path, stop_time: float):
     overrides = [f"run.stop_time={stop_time!r}"]
-    return load_scenario(CASE2).with_overrides(overrides), overrides
+    return load_scenario(case2).with_overrides(overrides), overrides
 
 
 def _without_timing(frame: pd.DataFrame) -> pd.DataFrame:
@@ -38,7 +45,7 @@ def _without_timing(frame: pd.DataFrame) -> pd.DataFrame:
 
 
 @pytest.fixture(scope="module")
-def cluster(hexlow_systems):
+def cluster(hexlow_build):
     """Two local dask workers, shared by the tests of this module (a cluster takes seconds to start)."""
     from dask.distributed import LocalCluster
 
@@ -65,18 +72,20 @@ def test_sample_table_is_a_function_of_seed_and_index():
     assert a.loc[a["wind"], "dist.windSpeed"].between(1.6, 3.3).all()
 
 
-def _scenario_file(tmp_path: Path, sweep_table: str) -> Path:
+def _scenario_file(tmp_path: Path, sweep_table: str, fmus: Path | None = None) -> Path:
+    """A small campaign of Case 2's system, the FMUs in ``fmus`` (not read when only loaded)."""
+    fmus = tmp_path / "fmus" if fmus is None else fmus
     path = tmp_path / "case2_sweep.toml"
     path.write_text(f"""
 name = "case2_sweep"
-system = "{FMU_DIR / 'case2_landing.ssd'}"
+system = "{fmus / 'case2_landing.ssd'}"
 [run]
 stop_time = 1.5
 step = 1e-4
 [controller]
 component = "ctrl"
 choice = "smc"
-fmus = {{ smc = "{FMU_DIR / 'SMC.fmu'}", pid = "{FMU_DIR / 'PID.fmu'}" }}
+fmus = {{ smc = "{fmus / 'SMC.fmu'}", pid = "{fmus / 'PID.fmu'}" }}
 [record]
 interval = 1e-3
 [metrics.errors]
@@ -101,10 +110,10 @@ def test_bad_sweep_tables_name_the_file_and_field(tmp_path, table, message):
     assert message in str(error.value)
 
 
-def test_a_name_the_fmu_lacks_is_refused_before_running(hexlow_systems, tmp_path, capsys):
+def test_a_name_the_fmu_lacks_is_refused_before_running(hexlow_dir, tmp_path, capsys):
     from pyharness.cli import main
 
-    path = _scenario_file(tmp_path, '[sweep.d.parameters]\n"dist.A_zz" = { uniform = [1, 2] }')
+    path = _scenario_file(tmp_path, '[sweep.d.parameters]\n"dist.A_zz" = { uniform = [1, 2] }', hexlow_dir)
     with pytest.raises(InputError, match=r"\[sweep\].d.parameters.'dist.A_zz'.*no variable 'A_zz'"):
         sweep(load_scenario(path), 1, 0, tmp_path / "out", scheduler="tcp://127.0.0.1:9")
     assert main(["sweep", str(path), "--samples", "1", "--seed", "0", "--out", str(tmp_path / "o")]) == 2
@@ -115,8 +124,8 @@ def test_a_name_the_fmu_lacks_is_refused_before_running(hexlow_systems, tmp_path
 # -- campaigns ----------------------------------------------------------------------------
 
 
-def test_same_seed_same_table(cluster, tmp_path):
-    scenario, overrides = _case2(0.5)
+def test_same_seed_same_table(cluster, case2, tmp_path):
+    scenario, overrides = _case2(case2, 0.5)
     a = sweep(scenario, 3, 11, tmp_path / "a", scheduler=cluster, overrides=overrides, progress=False)
     b = sweep(scenario, 3, 11, tmp_path / "b", scheduler=cluster, overrides=overrides, progress=False)
     assert len(a) == 9 and list(a["run"][:3]) == ["smc", "pid", "flc"]
@@ -131,8 +140,8 @@ def test_same_seed_same_table(cluster, tmp_path):
     assert csv["rms_phi"].tolist() == a["rms_phi"].tolist()
 
 
-def test_a_directory_of_another_campaign_is_refused(cluster, tmp_path):
-    scenario, overrides = _case2(0.2)
+def test_a_directory_of_another_campaign_is_refused(cluster, case2, tmp_path):
+    scenario, overrides = _case2(case2, 0.2)
     sweep(scenario, 1, 1, tmp_path / "a", scheduler=cluster, overrides=overrides, progress=False)
     with pytest.raises(InputError, match="another seed"):
         sweep(scenario, 1, 2, tmp_path / "a", scheduler=cluster, overrides=overrides, progress=False)
@@ -144,9 +153,9 @@ def _cli(*args: str, **kwargs) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kwargs)
 
 
-def test_killed_campaign_resumes_to_the_same_table(cluster, tmp_path):
-    scenario, overrides = _case2(3.0)
-    args = [str(CASE2), "--samples", "5", "--seed", "3", "--out", str(tmp_path / "killed"), "--workers", "2",
+def test_killed_campaign_resumes_to_the_same_table(cluster, case2, tmp_path):
+    scenario, overrides = _case2(case2, 3.0)
+    args = [str(case2), "--samples", "5", "--seed", "3", "--out", str(tmp_path / "killed"), "--workers", "2",
             "--set", overrides[0], "--quiet"]
     rows = tmp_path / "killed" / "rows"
     process = _cli(*args, start_new_session=True)  # its own group: the kill takes its workers too
@@ -173,20 +182,20 @@ def test_killed_campaign_resumes_to_the_same_table(cluster, tmp_path):
     pd.testing.assert_frame_equal(_without_timing(table), _without_timing(whole))
 
 
-def test_a_draw_outside_the_fmus_range_stops_the_sweep_before_any_sample(hexlow_systems, tmp_path):
+def test_a_draw_outside_the_fmus_range_stops_the_sweep_before_any_sample(hexlow_dir, tmp_path):
     # misRise = 0 is below the Disturbance block's min: an input error of the [sweep] table
-    path = _scenario_file(tmp_path, '[sweep.d.parameters]\n"dist.misRise" = { choice = [0.1, 0.0] }\n')
+    path = _scenario_file(tmp_path, '[sweep.d.parameters]\n"dist.misRise" = { choice = [0.1, 0.0] }\n', hexlow_dir)
     with pytest.raises(InputError, match=r"\[sweep\].d.parameters.'dist.misRise': dist.misRise = 0.0 is "
                                          r"outside its range \[0.001, inf\]"):
         sweep(load_scenario(path), 6, 5, tmp_path / "out", scheduler="tcp://127.0.0.1:9", progress=False)
     assert not (tmp_path / "out").exists()
 
 
-def test_a_failing_sample_is_recorded_not_fatal(cluster, tmp_path):
+def test_a_failing_sample_is_recorded_not_fatal(cluster, hexlow_dir, tmp_path):
     # the metrics function raises on the worker for misRise = 0.1: that task is a row with the error
     path = _scenario_file(tmp_path, '[sweep]\nmetrics = "tests.sweep_metrics:refuses_fast_rise"\n'
                                     '[sweep.d.parameters]\n"dist.misRise" = { choice = [0.1, 0.2] }\n'
-                                    '"dist.A_phi1" = { uniform = [1.0, 2.0] }')
+                                    '"dist.A_phi1" = { uniform = [1.0, 2.0] }', hexlow_dir)
     table = sweep(load_scenario(path), 6, 5, tmp_path / "out", scheduler=cluster, progress=False)
     assert len(table) == 12
     bad = table["dist.misRise"] == 0.1
@@ -203,7 +212,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_sweep_on_a_separately_started_scheduler_and_worker(cluster, tmp_path):
+def test_sweep_on_a_separately_started_scheduler_and_worker(cluster, case2, tmp_path):
     """`dask scheduler` and `dask worker` as their own processes on loopback, the sweep a third."""
     dask = Path(sys.executable).with_name("dask")
     port = _free_port()
@@ -221,8 +230,8 @@ def test_sweep_on_a_separately_started_scheduler_and_worker(cluster, tmp_path):
         with Client(address, timeout="60s") as client:
             client.wait_for_workers(1, timeout=60)
             workers = list(client.scheduler_info()["workers"])
-        scenario, overrides = _case2(0.5)
-        run = _cli(str(CASE2), "--samples", "2", "--seed", "4", "--out", str(tmp_path / "remote"),
+        scenario, overrides = _case2(case2, 0.5)
+        run = _cli(str(case2), "--samples", "2", "--seed", "4", "--out", str(tmp_path / "remote"),
                    "--scheduler", address, "--set", overrides[0])
         output, _ = run.communicate(timeout=300)
         assert run.returncode == 0, output
