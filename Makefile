@@ -1,6 +1,8 @@
 # HexLow: Modelica blocks -> FMI 2.0 FMUs -> co-simulation harness -> paper checks.
 #   make all     set up, build and check every FMU, package the scenarios, run them all, write report/ (the main job)
-#   make test    set up, build, package, run the test suite (what CI runs)
+#   make test    set up, build, package, run the default test tier (what CI runs; installs nothing
+#                of the system's: .ci/run calls make cross-tools browser first)
+#   make lint    ruff, with the rules of pyproject.toml (CI runs it)
 #   make ssp     one SSP 1.0 package per scenario: fmus/<scenario>.ssp
 #   make report  build the block FMUs and the systems, run every scenario, write report/ (no monolithic FMUs)
 #   make scenario-checks  every scenario and variant: its [checks] and its reference (the CI recipe, JUnit XML)
@@ -14,7 +16,8 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup browser cross-tools fmus blocks ssp references check test test-slow report bench clean scenario-checks
+.PHONY: all setup browser cross-tools fmus blocks ssp references check lint test test-slow report bench clean \
+    scenario-checks
 
 all: check ssp report
 
@@ -67,7 +70,7 @@ check: fmus
 	$(PY) -m fmuexport check fmus/*.fmu
 
 # Debian's chromium, in which tests/test_report_render.py renders the report: installed when
-# missing and we are root (a fresh CI machine); otherwise that test skips and says why
+# missing and we are root (a fresh CI machine: .ci/run calls this); otherwise that test skips and says why
 browser:
 	@command -v chromium >/dev/null || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null \
 	    && apt-get update -qq && apt-get install -y -qq chromium; } \
@@ -77,6 +80,7 @@ browser:
 # them under wine64) and binaries/aarch64-linux/ (an extension; run under qemu-aarch64): installed
 # when one is missing and we are root (a fresh CI machine), in one apt-get; with them all present
 # this is four `command -v`.  Otherwise make fmus builds what it can and says what it left out.
+# Only on request (.ci/run calls it): make test installs nothing.
 CROSS_TOOLS = x86_64-w64-mingw32-gcc:gcc-mingw-w64-x86-64 /usr/lib/wine/wine64:wine64 \
     aarch64-linux-gnu-gcc:gcc-aarch64-linux-gnu qemu-aarch64:qemu-user
 cross-tools:
@@ -88,8 +92,11 @@ cross-tools:
 	    else echo "note: not installed: $$missing (make cross-tools as root): FMUs without those binaries, \
 	tests/test_win64.py skips them"; fi; fi
 
-test: cross-tools fmus ssp browser
+test: fmus ssp
 	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS)
+
+lint: setup
+	$(PY) -m ruff check .
 
 test-slow: fmus ssp
 	$(PY) -m pytest -m slow $(PYTEST_ARGS)
@@ -108,4 +115,5 @@ bench: fmus
 	$(PY) -m bench $(BENCH_ARGS)
 
 clean:
-	rm -rf fmus/*.fmu fmus/*.ssp fmus/*_ref.csv fmus/*_ref.opt fmus/*_in.csv fmus/.build
+	rm -rf fmus/*.fmu fmus/*.ssd fmus/*.ssp fmus/*_ref.csv fmus/*_ref.opt fmus/*_in.csv fmus/.build \
+	    results report build *.egg-info

@@ -81,7 +81,7 @@ def ratio(a: float | None, b: float | None) -> float | None:
 class Timer:
     """``with Timer() as t: ...``; ``t.seconds`` afterwards (wall clock)."""
 
-    def __enter__(self) -> "Timer":
+    def __enter__(self) -> Timer:
         self.began = time.perf_counter()
         return self
 

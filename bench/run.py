@@ -1,7 +1,8 @@
 """``python -m bench``: measure, write ``bench/results.json``, print the table and the targets.
 
     python -m bench [--quick] [--span S] [--repeats N] [--scenarios NAME ...]
-                    [--skip trivial,default-experiment,closed-loop,build,clean,make-fmus,memory,sweep] [--monolithic N] [--out FILE]
+                    [--skip trivial,default-experiment,closed-loop,build,clean,make-fmus,memory,sweep]
+                    [--monolithic N] [--out FILE]
 
 ``--quick`` is a smoke run (short spans, one repetition, no clean clone, no
 monolithic build, a 60 000-step memory run): the numbers are not the

@@ -146,7 +146,8 @@ def table(results: dict) -> str:
         mb, rep = clean["minimal_build"], clean["report"]
         out.append(f"  make blocks {mb['wall_s']:6.1f} s (CPU {mb['cpu_s']:.1f} s)   python -m reproduction "
                    f"{rep['wall_s']:6.1f} s (CPU {rep['cpu_s']:.1f} s; {len(rep['runs'])} runs, {rep['jobs']} at a "
-                   f"time, {rep['runs_simulating_s']:.1f} s simulating in all)   total {clean['minimal_total_s']:6.1f} s")
+                   f"time, {rep['runs_simulating_s']:.1f} s simulating in all)   "
+                    f"total {clean['minimal_total_s']:6.1f} s")
         out.append("    " + ", ".join(f"{k} {v:.1f}" for k, v in rep["runs"].items() if v is not None))
         if "full_build" in clean:
             fb = clean["full_build"]

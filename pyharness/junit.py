@@ -57,7 +57,7 @@ class Suite:
     name: str
     cases: list[Case] = field(default_factory=list)
     properties: dict[str, str] = field(default_factory=dict)
-    timestamp: datetime.datetime = field(default_factory=lambda: datetime.datetime.now(datetime.timezone.utc))
+    timestamp: datetime.datetime = field(default_factory=lambda: datetime.datetime.now(datetime.UTC))
     hostname: str = field(default_factory=socket.gethostname)
 
     def counts(self) -> dict[str, int]:

@@ -6,9 +6,10 @@ without the attribute depends on every input, as FMI 2.0 says).
 
 *Order.*  Component B must step after A when A feeds an input of B on which one
 of B's connected outputs depends: then B's outputs at the end of the step use
-A's fresh values.  Outputs that feed nothing (recorded only) set no order.  A connection into an input no output depends on (the plant's forces,
-say) sets no order: the receiver integrates over the step with the value
-available, as every fixed-step master does.  The strongly connected components
+A's fresh values.  Outputs that feed nothing (recorded only) set no order.  A
+connection into an input no output depends on (the plant's forces, say) sets no
+order: the receiver integrates over the step with the value available, as every
+fixed-step master does.  The strongly connected components
 of this graph are put in topological order.
 
 *Loops.*  Components that feed each other through feedthrough connections form

@@ -14,7 +14,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from reproduction.runs import MACRO_STEPS, STEP_STUDY, Run  # noqa: E402
 from reproduction.signals import between, rms, series  # noqa: E402

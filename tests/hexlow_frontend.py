@@ -108,7 +108,7 @@ def wrap(block: str, inputs: dict[str, str] | None = None, modifiers: str = "",
     return _causalize(flatten(merged, name))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def inputs_of(block: str) -> tuple[str, ...]:
     """Names of the top-level inputs of ``block``."""
     flat = flatten(library(), block)

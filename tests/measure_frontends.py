@@ -238,7 +238,8 @@ RUMOCA_PROBE = r'''
 import json, sys, time
 import numpy as np
 import rumoca as rm
-package, model, stop, requests, start_values = sys.argv[1], sys.argv[2], float(sys.argv[3]), json.loads(sys.argv[4]), json.loads(sys.argv[5])
+package, model, stop = sys.argv[1], sys.argv[2], float(sys.argv[3])
+requests, start_values = json.loads(sys.argv[4]), json.loads(sys.argv[5])
 out = {"version": rm.version()}
 t0 = time.perf_counter()
 try:
@@ -285,8 +286,10 @@ try:
         # the parameters report kind "tunable", but simulate(params=...) may not apply a
         # structural one; with_params(recompile=True) rebuilds the model with the value
         r = m.with_params(recompile=True, **start_values).simulate(t=(0.0, stop), dt=0.01)
-        out["recompiled_values"] = {name: {repr(float(t)): float(np.interp(t, np.asarray(r.time), np.asarray(r[name], dtype=float)))
-                                           for t in ts} for name, ts in requests.items() if name in r.names}
+        out["recompiled_values"] = {
+            name: {repr(float(t)): float(np.interp(t, np.asarray(r.time), np.asarray(r[name], dtype=float)))
+                   for t in ts}
+            for name, ts in requests.items() if name in r.names}
         out["kinds"] = {name: m.parameters[name].kind for name in start_values if name in m.parameters}
 except Exception as error:
     out["stage"] = "sim-error"

@@ -418,8 +418,9 @@ def test_values_outside_min_max_are_rejected(subject):
                 continue
             # the refused values were not stored
             assert _getter(fmu, v)([v.valueReference])[0] == _start(v), v.name
-            if math.isfinite(high):
-                _error(fmu, _setter(fmu, v), _outside(v, high, 1.0))   # in initialisation mode too
+            for bound, direction in ((low, -1.0), (high, 1.0)):  # in initialisation mode too
+                if math.isfinite(bound):
+                    _error(fmu, _setter(fmu, v), _outside(v, bound, direction))
         fmu.exitInitializationMode()
         for v, low, high in bounded:
             if v.causality == "input":

@@ -24,8 +24,8 @@ from tests.fmu_calls import cs_instance
 
 def rk4_matrix(A: np.ndarray, h: float) -> np.ndarray:
     hA = A * h
-    I = np.eye(len(A))
-    return I + hA + hA @ hA / 2 + hA @ hA @ hA / 6 + hA @ hA @ hA @ hA / 24
+    identity = np.eye(len(A))
+    return identity + hA + hA @ hA / 2 + hA @ hA @ hA / 6 + hA @ hA @ hA @ hA / 24
 
 
 @pytest.mark.parametrize(

@@ -15,7 +15,6 @@ import sys
 import numpy as np
 import pytest
 
-from pyharness.ordering import order_components
 from pyharness.runner import prepare, run_scenario
 from pyharness.scenario import load_scenario
 from pyharness.ssp import read_ssd, write_ssd

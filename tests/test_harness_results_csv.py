@@ -60,4 +60,5 @@ def test_compiled_formatter_is_pythons_17g_value_for_value():
     assert len(written) == len(expected)
     wrong = [(e, w) for e, w in zip(expected, written) if e != w]
     assert not wrong, wrong[:10]
-    assert core.csv_rows(np.array([[1.5, -2.0], [0.25, 1e300]]), "\r\n") == b"1.5,-2\r\n0.25,1.0000000000000001e+300\r\n"
+    assert (core.csv_rows(np.array([[1.5, -2.0], [0.25, 1e300]]), "\r\n")
+            == b"1.5,-2\r\n0.25,1.0000000000000001e+300\r\n")

@@ -309,7 +309,8 @@ def _long_case2(case2, tmp_path):
     """Case 2 recorded every step, long enough that a signal reaches it mid-run."""
     scenario = tmp_path / "long.toml"
     fmus = case2.parent.parent / "fmus"
-    scenario.write_text(case2.read_text().replace('"../fmus/', f'"{fmus}/').replace("stop_time = 32.0", "stop_time = 3000.0")
+    scenario.write_text(case2.read_text().replace('"../fmus/', f'"{fmus}/')
+                        .replace("stop_time = 32.0", "stop_time = 3000.0")
                         .replace("interval = 1e-3", "interval = 1e-2"))
     return scenario
 

@@ -76,7 +76,8 @@ def _run(tool: str, interface: str, name: str, out: Path) -> pd.DataFrame:
             command += ["-h", str(float(read_model_description(str(fmu)).defaultExperiment.stepSize))]
         command.append(str(fmu))
     done = subprocess.run(command, capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0, f"{' '.join(command)} exited {done.returncode}:\n{done.stdout[-2000:]}{done.stderr[-2000:]}"
+    assert done.returncode == 0, \
+        f"{' '.join(command)} exited {done.returncode}:\n{done.stdout[-2000:]}{done.stderr[-2000:]}"
     frame = pd.read_csv(out)
     frame.columns = [c.strip().strip('"') for c in frame.columns]
     return frame

@@ -17,7 +17,6 @@ from pathlib import Path
 from hexlow_frontend import (
     all_classes,
     evaluate,
-    events,
     expressions,
     implicit_blocks,
     rk4,
@@ -152,7 +151,8 @@ def test_allocation_hover_and_rotor_limits():
 
 # ----------------------------------------------------------------------------- plant
 def test_plant_at_rest_on_the_ground_stays_at_rest():
-    t, d = rk4(wrap("HexLow.Plant.Hexacopter"), 2.0, 1e-3, ["b.z", "b.vz", "b.x", "b.phi", "b.tipHeight", "b.overturned"])
+    t, d = rk4(wrap("HexLow.Plant.Hexacopter"), 2.0, 1e-3,
+               ["b.z", "b.vz", "b.x", "b.phi", "b.tipHeight", "b.overturned"])
     assert np.abs(d["b.z"]).max() < 1e-12 and np.abs(d["b.vz"]).max() < 1e-12
     assert np.abs(d["b.x"]).max() < 1e-12 and np.abs(d["b.phi"]).max() < 1e-12
     assert d["b.tipHeight"][-1] == pytest.approx(0.45) and not d["b.overturned"].any()
@@ -183,8 +183,10 @@ def test_pure_roll_torque_gives_phi_ddot_U2_over_Ix():
 def test_thrust_tilt_and_disturbance_force():
     v = evaluate(wrap("HexLow.Plant.Hexacopter", {"U1": "60", "d_z": "2"}, "z0=5, phi0=0.2, theta0=0.1, psi0=0.3"))
     phi, th, psi, T = 0.2, 0.1, 0.3, 62.0
-    assert v["der_b.vx"] == pytest.approx(T / M * (math.sin(phi) * math.sin(psi) + math.cos(phi) * math.sin(th) * math.cos(psi)), rel=1e-9)
-    assert v["der_b.vy"] == pytest.approx(T / M * (-math.sin(phi) * math.cos(psi) + math.cos(phi) * math.sin(th) * math.sin(psi)), rel=1e-9)
+    assert v["der_b.vx"] == pytest.approx(
+        T / M * (math.sin(phi) * math.sin(psi) + math.cos(phi) * math.sin(th) * math.cos(psi)), rel=1e-9)
+    assert v["der_b.vy"] == pytest.approx(
+        T / M * (-math.sin(phi) * math.cos(psi) + math.cos(phi) * math.sin(th) * math.sin(psi)), rel=1e-9)
     assert v["der_b.vz"] == pytest.approx(T / M * math.cos(phi) * math.cos(th) - G, rel=1e-9)
 
 
@@ -336,7 +338,8 @@ def test_pid_gains_and_output_limits():
 
 
 def test_pid_integrator_clamps():
-    t, d = rk4(wrap("HexLow.Controllers.PID", {"z_d": "5", "z": "5", "phi_d": "0.5"}), 1.0, 1e-3, ["b.xiPhi", "b.xiPhiMax"])
+    t, d = rk4(wrap("HexLow.Controllers.PID", {"z_d": "5", "z": "5", "phi_d": "0.5"}), 1.0, 1e-3,
+               ["b.xiPhi", "b.xiPhiMax"])
     assert d["b.xiPhi"][-1] == pytest.approx(d["b.xiPhiMax"][-1], rel=1e-2)
     assert d["b.xiPhi"].max() <= d["b.xiPhiMax"][-1] * 1.01
 

@@ -24,7 +24,6 @@ from reproduction.figures import case1_figures
 from reproduction.gains import small_signal_gains
 from reproduction.report import write_report
 from reproduction.runs import Run
-from tests.conftest import ROOT
 
 CHROMIUM = Path("/usr/bin/chromium")
 # no network, no background services: the page must render from the file alone

@@ -85,7 +85,8 @@ def test_monolithic_example_reproduces_the_cosimulation(scenario_name, variant, 
     assert result.ok, result.error
     monolithic = simulate_fmu(str(hexlow_fmus[example]), validate=False, fmi_type="CoSimulation",
                               stop_time=STOP, output_interval=INTERVAL,
-                              start_values={"internalStepSize": STEP, "fixedStepSolver": True, **parameters}, output=list(SIGNALS))
+                              start_values={"internalStepSize": STEP, "fixedStepSolver": True, **parameters},
+                              output=list(SIGNALS))
     frame = result.frame
     assert np.allclose(frame["time"], monolithic["time"])
     tilt = np.arccos(np.cos(frame["plant.phi"].to_numpy()) * np.cos(frame["plant.theta"].to_numpy()))

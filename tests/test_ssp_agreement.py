@@ -87,7 +87,8 @@ def libcosim(ssp: Path, step: float, stop: float, signals: list[str], parameters
             read = {CosimVariableType.REAL.value: last.last_real_values,
                     CosimVariableType.INTEGER.value: last.last_integer_values,
                     CosimVariableType.BOOLEAN.value: last.last_boolean_values}[v.type]
-            held[f"{instance}.{name}"] = (read(slave_index=slaves[instance], variable_references=[v.reference])[0], value)
+            held[f"{instance}.{name}"] = (read(slave_index=slaves[instance], variable_references=[v.reference])[0],
+                                          value)
     return out, held
 
 
