@@ -1,8 +1,11 @@
 """``python -m bench``: measure, write ``bench/results.json``, print the table and the targets.
 
-    python -m bench [--quick] [--span S] [--repeats N] [--scenarios NAME ...]
-                    [--skip trivial,default-experiment,closed-loop,build,clean,make-fmus,memory,sweep]
+    python -m bench [--quick] [--span S] [--repeats N] [--only SCENARIO ...]
+                    [--skip trivial default-experiment closed-loop build clean make-fmus memory sweep]
                     [--monolithic N] [--out FILE]
+
+(``--scenarios NAME ...`` and ``--skip a,b`` are the old spellings of ``--only`` and ``--skip a b``:
+accepted with a note until the next release; ``--scenarios`` is a directory in the other CLIs.)
 
 ``--quick`` is a smoke run (short spans, one repetition, no clean clone, no
 monolithic build, a 60 000-step memory run): the numbers are not the
@@ -21,6 +24,7 @@ from pathlib import Path
 
 from bench.common import ROOT, machine, paper_scenarios
 from bench.targets import judge, table
+from pyharness.cli import DeprecatedAlias
 
 __all__ = ["main"]
 
@@ -32,13 +36,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="a smoke run, not the benchmark")
     parser.add_argument("--span", type=float, help="seconds of each scenario (default 2)")
     parser.add_argument("--repeats", type=int, help="repetitions (default 5)")
-    parser.add_argument("--scenarios", nargs="*", help="only these scenario names")
-    parser.add_argument("--skip", default="", help=f"comma-separated sections: {', '.join(SECTIONS)}")
+    parser.add_argument("--only", nargs="+", metavar="SCENARIO", help="only these scenarios (names)")
+    parser.add_argument("--scenarios", dest="only", nargs="+", action=DeprecatedAlias, instead="--only")
+    parser.add_argument("--skip", nargs="+", default=[], metavar="SECTION",
+                        help=f"sections to leave out: {', '.join(SECTIONS)}")
     parser.add_argument("--monolithic", type=int, help="monolithic examples whose build is timed (default 1)")
     parser.add_argument("--memory-steps", type=int, help="steps of the memory run (default 600000)")
     parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results.json")
     args = parser.parse_args(argv)
-    skip = {s.strip() for s in args.skip.split(",") if s.strip()}
+    if any("," in s for s in args.skip):
+        print("note: --skip a,b is deprecated, write --skip a b (the old spelling goes in the next release)",
+              file=sys.stderr)
+    skip = {s.strip() for item in args.skip for s in item.split(",") if s.strip()}
     unknown = skip - set(SECTIONS)
     if unknown:
         parser.error(f"--skip: unknown section {sorted(unknown)[0]!r} (sections: {', '.join(SECTIONS)})")
@@ -75,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
             from bench.closed_loop import measure_scenario
 
             results["scenarios"] = {}
-            for paper in paper_scenarios(args.scenarios):
+            for paper in paper_scenarios(args.only):
                 log(f"scenario {paper.name}")
                 r = _guard(failures, paper.name, lambda p=paper: measure_scenario(p, span, repeats, work, log=log))
                 if r is not None:

@@ -6,7 +6,12 @@
     python -m fmuexport export PATH... --class CLASS [--out DIR] [--name ID] [--platforms ...]
     python -m fmuexport check FMU...
 
-Exit codes: 0 success, 1 an FMU failed to build, 2 bad input (files, keys, classes).
+Exit codes: 0 success, 1 an FMU of ``build`` failed (each failure is reported, the others are
+built), 2 the command could not do its work: bad input (files, keys, classes, platforms), a model
+the exporter cannot translate, the C compiler failing in ``export``, no ``omc``.  Every error
+of the exporter (:class:`~fmuexport.errors.ExportError` and its subclasses) ends in a message
+naming what is at fault, never a traceback.  Options as in ``python -m pyharness``: ``--jobs N``,
+lists space-separated.
 """
 
 from __future__ import annotations
@@ -15,9 +20,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from fmuexport.build import ExportsError, build_all
-from fmuexport.compiler import CompileError
-from fmuexport.frontend import ExportError
+from fmuexport.build import build_all
+from fmuexport.errors import ExportError
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -48,13 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "build":
             if args.exporter == "omc":
-                from fmuexport.omc import OmcNotFound, build_all_omc
+                from fmuexport.omc import build_all_omc
 
-                try:
-                    results = build_all_omc(args.exports, args.out)
-                except OmcNotFound as error:
-                    print(f"error: {error}", file=sys.stderr)
-                    return 2
+                results = build_all_omc(args.exports, args.out)
             else:
                 results = build_all(args.exports, args.out, args.only, args.force, jobs=args.jobs,
                                     systems_only=args.systems_only, platforms=args.platforms)
@@ -85,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         path = export_fmu(args.paths, args.class_name, args.out, args.name, resolve_platforms(args.platforms))
         print(path)
         return 0
-    except (ExportsError, ExportError, CompileError) as error:
+    except ExportError as error:  # CompileError too: in export, or a build's missing cross-compiler
         print(f"error: {error}", file=sys.stderr)
         return 2
 

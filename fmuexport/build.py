@@ -36,7 +36,8 @@ from pathlib import Path
 
 from fmuexport.compiler import WIN64, Platform, resolve_platforms
 from fmuexport.export import Generated, generate, write_fmu
-from fmuexport.frontend import ExportError, read_model
+from fmuexport.errors import ExportError
+from fmuexport.frontend import read_model
 
 __all__ = ["BuildResult", "Declaration", "ExportsError", "SystemDeclaration", "build_all", "build_system",
            "read_exports", "read_exports_all", "system_blocks"]
@@ -44,7 +45,7 @@ __all__ = ["BuildResult", "Declaration", "ExportsError", "SystemDeclaration", "b
 _EXPORTER_DIR = Path(__file__).parent
 
 
-class ExportsError(Exception):
+class ExportsError(ExportError):
     """A bad ``exports.toml``; the message names the file and the key."""
 
 

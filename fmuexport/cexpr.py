@@ -13,6 +13,8 @@ from collections.abc import Callable
 
 from modelica import ir
 
+from fmuexport.errors import ExportError
+
 __all__ = ["CExpressionError", "to_c"]
 
 #: Modelica built-in -> C function of the same arity.
@@ -37,7 +39,7 @@ _BINARY = {
 }
 
 
-class CExpressionError(Exception):
+class CExpressionError(ExportError):
     """An expression with no C translation; the message names it and where."""
 
 

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import fmpy
 
+from fmuexport.errors import ExportError
+
 __all__ = ["AARCH64_LINUX", "CFLAGS", "LINUX64", "PLATFORMS", "WIN64", "CompileError", "Platform",
            "available_platforms", "compile_binary", "fmi_headers", "resolve_platforms"]
 
@@ -72,7 +74,7 @@ AARCH64_LINUX = Platform("aarch64-linux", "aarch64-linux-gnu-gcc", "AARCH64_CC",
 PLATFORMS = (LINUX64, WIN64, AARCH64_LINUX)
 
 
-class CompileError(Exception):
+class CompileError(ExportError):
     """The C compiler failed or is missing; the message holds its output."""
 
 

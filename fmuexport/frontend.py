@@ -26,6 +26,7 @@ from modelica.ir.flatten import FlattenError, flatten
 from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
+from fmuexport.errors import ExportError
 from fmuexport.library import LibraryError, SourceFile, load_files
 
 __all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Model", "Variable", "WhenClause",
@@ -112,10 +113,6 @@ def _affine_guarded(work, equation):
 
 
 _causalize_module._affine = _affine_guarded
-
-
-class ExportError(Exception):
-    """A model the exporter cannot turn into an FMU; the message says where and why."""
 
 
 @dataclass

@@ -16,10 +16,12 @@ from pathlib import Path
 from modelica import ir
 from modelica.lang import ModelicaSyntaxError, parse, tokenize
 
+from fmuexport.errors import ExportError
+
 __all__ = ["LibraryError", "SourceFile", "load_files", "load_library"]
 
 
-class LibraryError(Exception):
+class LibraryError(ExportError):
     """A library file that cannot be placed: the message names the file and line."""
 
 

@@ -13,11 +13,12 @@ import tempfile
 from pathlib import Path
 
 from fmuexport.build import BuildResult, read_exports
+from fmuexport.errors import ExportError
 
 __all__ = ["OmcNotFound", "build_all_omc", "omc_path"]
 
 
-class OmcNotFound(Exception):
+class OmcNotFound(ExportError):
     """``omc`` is not on PATH."""
 
 

@@ -6,14 +6,20 @@
     python -m pyharness compare RESULTS.csv REFERENCE.csv [--signals S ...] [--out DIR]
                                 [--rtol R] [--atol A] [--time-tol T]
     python -m pyharness check SCENARIO... --out DIR [--compare REFERENCE_DIR] [--junit FILE]
-                              [--set key=value ...] [--workers K]
-    python -m pyharness reference SCENARIO... --out DIR [--signals S ...] [--exclude RUN ...]
+                              [--set key=value ...] [--jobs N]
+    python -m pyharness reference SCENARIO... --out DIR [--signals S ...] [--exclude RUN ...] [--jobs N]
     python -m pyharness list [--scenarios DIR] [--fmus DIR]
     python -m pyharness validate SCENARIO
     python -m pyharness plot DIR
     python -m pyharness package SCENARIO --out FILE.ssp
     python -m pyharness sweep SCENARIO --samples N --seed S --out DIR [--scheduler ADDRESS]
-                              [--workers K] [--set key=value ...] [--quiet]
+                              [--jobs N] [--set key=value ...] [--quiet]
+
+Conventions shared with ``python -m fmuexport``, ``python -m reproduction`` and ``python -m
+bench``: ``--jobs N`` is how many processes work at once (runs, or a local cluster's workers);
+a list option takes its items space-separated (``--signals a b``); ``--scenarios`` is a
+directory of scenario TOML files.  Old spellings (``--workers``) are accepted, with a note on
+stderr, until the next release (:class:`DeprecatedAlias`).
 
 Exit codes: 0 success, 2 bad input (file, key, FMU, variable, connection, value, --out),
 3 the simulation started and failed or timed out (results up to the last good step are written),
@@ -41,7 +47,23 @@ from pyharness.errors import (
     exit_code_of_signal,
 )
 
-__all__ = ["main"]
+__all__ = ["DeprecatedAlias", "main"]
+
+
+class DeprecatedAlias(argparse.Action):
+    """An option's old spelling: stores into the new option's ``dest`` and says, on stderr, what
+    to write instead.  ``add_argument("--workers", dest="jobs", type=int, action=DeprecatedAlias,
+    instead="--jobs")``; accepted for one release, hidden from ``--help``."""
+
+    def __init__(self, option_strings, dest, instead: str, **kwargs) -> None:
+        self.instead = instead
+        kwargs["help"] = argparse.SUPPRESS
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        print(f"note: {option_string} is deprecated, write {self.instead} (the old spelling goes in the next "
+              "release)", file=sys.stderr)
+        setattr(namespace, self.dest, values)
 
 
 def _on_terminal() -> bool:
@@ -150,13 +172,13 @@ def _check(args) -> int:
     from pyharness.verdict import check_scenarios
 
     return check_scenarios(args.scenarios, args.out, args.compare, args.junit, list(args.set or []),
-                           workers=args.workers)
+                           workers=args.jobs)
 
 
 def _reference(args) -> int:
     from pyharness.references import write_references
 
-    write_references(args.scenarios, args.out, args.signals, args.exclude or [], args.workers)
+    write_references(args.scenarios, args.out, args.signals, args.exclude or [], args.jobs)
     return EXIT_OK
 
 
@@ -237,7 +259,7 @@ def _sweep(args) -> int:
     scenario = load_scenario(args.scenario).with_overrides(overrides)
     try:
         frame = sweep(scenario, args.samples, args.seed, args.out, scheduler=args.scheduler,
-                      workers=args.workers, overrides=overrides, progress=not args.quiet and _on_terminal(),
+                      workers=args.jobs, overrides=overrides, progress=not args.quiet and _on_terminal(),
                       log=(lambda _: None) if args.quiet else print, isolate=args.isolate)
     except KeyboardInterrupt:
         print(f"interrupted: finished runs are kept in {args.out}/rows; the same command resumes",
@@ -286,13 +308,15 @@ def main(argv: list[str] | None = None) -> int:
     h.add_argument("--compare", type=Path, metavar="REFERENCE_DIR", help="compare each run with its reference")
     h.add_argument("--junit", type=Path, metavar="FILE", help="one JUnit XML file, a test suite per run")
     h.add_argument("--set", action="append", metavar="KEY=VALUE", help="override, in every run")
-    h.add_argument("--workers", type=int, help="runs at a time (default: one per core)")
+    h.add_argument("--jobs", type=int, help="runs at a time (default: one per core)")
+    h.add_argument("--workers", dest="jobs", type=int, action=DeprecatedAlias, instead="--jobs")
     f = sub.add_parser("reference", help="write reference results of scenarios and their variants")
     f.add_argument("scenarios", type=Path, nargs="+")
     f.add_argument("--out", type=Path, required=True)
     f.add_argument("--signals", nargs="+", metavar="S", help="default: those [metrics.errors] and [checks] read")
     f.add_argument("--exclude", nargs="+", metavar="RUN", help="run names (glob patterns) to leave out")
-    f.add_argument("--workers", type=int, help="runs at a time (default: one per core)")
+    f.add_argument("--jobs", type=int, help="runs at a time (default: one per core)")
+    f.add_argument("--workers", dest="jobs", type=int, action=DeprecatedAlias, instead="--jobs")
     v = sub.add_parser("validate", help="check a scenario's wiring, units and names without running")
     v.add_argument("scenario", type=Path)
     ls = sub.add_parser("list", help="list scenarios and FMUs")
@@ -310,7 +334,8 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--seed", type=int, required=True, help="the sample table is a function of seed and index")
     w.add_argument("--out", type=Path, required=True, help="campaign directory (resumed if it holds one)")
     w.add_argument("--scheduler", help="address of a running dask scheduler (default: a local cluster)")
-    w.add_argument("--workers", type=int, help="local cluster workers (default: one per core)")
+    w.add_argument("--jobs", type=int, help="workers of the local cluster (default: one per core)")
+    w.add_argument("--workers", dest="jobs", type=int, action=DeprecatedAlias, instead="--jobs")
     w.add_argument("--set", action="append", metavar="KEY=VALUE", help="override run.* or a parameter")
     w.add_argument("--timeout", type=float, metavar="S",
                    help="each run ends as a failed row after S seconds of wall time (run.timeout_s)")

@@ -1,7 +1,7 @@
 """``python -m reproduction``: run every scenario, judge the claims, write the report.
 
     python -m reproduction [--scenarios scenarios] [--results results] [--out report] [--fmus fmus]
-                           [--jobs N] [--sweep-samples N] [--sweep-seed S] [--sweep-workers K]
+                           [--jobs N] [--sweep-samples N] [--sweep-seed S] [--sweep-jobs N]
 
 ``--sweep-samples N`` (make report: SWEEP_SAMPLES, default 200) adds the robustness
 campaign of Case 2 (reproduction.campaign); 0, the default here, leaves it out.
@@ -16,6 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from pyharness.cli import DeprecatedAlias
 from pyharness.errors import InputError
 from reproduction.claims import judge_all
 from reproduction.figures import Drawing
@@ -33,7 +34,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, help="runs at once (default: one per core)")
     parser.add_argument("--sweep-samples", type=int, default=0, help="Case 2 campaign samples (0: none)")
     parser.add_argument("--sweep-seed", type=int, default=0)
-    parser.add_argument("--sweep-workers", type=int, help="local dask workers (default: one per core)")
+    parser.add_argument("--sweep-jobs", type=int, help="workers of the campaign's local dask cluster "
+                        "(default: one per core)")
+    parser.add_argument("--sweep-workers", dest="sweep_jobs", type=int, action=DeprecatedAlias,
+                        instead="--sweep-jobs")
     args = parser.parse_args(argv)
     try:
         drawing = Drawing(args.out)
@@ -52,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
 
         try:
             section, more = run_campaign(args.scenarios, args.results, args.out, args.sweep_samples,
-                                         args.sweep_seed, args.sweep_workers)
+                                         args.sweep_seed, args.sweep_jobs)
         except InputError as error:
             print(f"error: {error}", file=sys.stderr)
             return 2

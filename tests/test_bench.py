@@ -15,7 +15,7 @@ from tests.conftest import ROOT
 @pytest.mark.slow
 def test_bench_quick_smoke_run(tmp_path, hexlow_systems):
     out = tmp_path / "results.json"
-    run = subprocess.run([sys.executable, "-m", "bench", "--quick", "--span", "0.05", "--scenarios",
+    run = subprocess.run([sys.executable, "-m", "bench", "--quick", "--span", "0.05", "--only",
                           "case1_takeoff", "--skip", "build", "--memory-steps", "2000", "--out", str(out)],
                          capture_output=True, text=True, cwd=ROOT, timeout=900)
     assert run.returncode == 0, run.stderr[-3000:]

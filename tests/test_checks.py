@@ -256,7 +256,23 @@ def test_an_infinite_value_fails_and_is_written_as_null(tmp_path):
 def test_check_rejects_a_bad_signal_before_any_run(tmp_path, capsys):
     path = _scenario_with(tmp_path, '[checks.bad]\nsignal = "plant.altitude"\nmax = 1.0\n')
     out = tmp_path / "runs"
-    assert main(["check", str(SCENARIO), path, "--out", str(out), "--workers", "1",
+    assert main(["check", str(SCENARIO), path, "--out", str(out), "--jobs", "1",
                  "--set", "run.stop_time=0.5"]) == EXIT_BAD_INPUT
     assert "checks.bad: signal 'plant.altitude'" in capsys.readouterr().err
     assert not out.exists()  # not even the good scenario ran
+
+
+@pytest.mark.parametrize("flag", ["--jobs", "--workers"])
+def test_jobs_is_the_flag_and_workers_its_old_spelling(tmp_path, capsys, flag):
+    import argparse
+
+    from pyharness.cli import DeprecatedAlias
+
+    path = _scenario_with(tmp_path, '[checks.bad]\nsignal = "plant.altitude"\nmax = 1.0\n')
+    assert main(["check", path, "--out", str(tmp_path / "runs"), flag, "1"]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert ("note: --workers is deprecated, write --jobs" in err) == (flag == "--workers"), err
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--jobs", type=int)
+    parser.add_argument("--workers", dest="jobs", type=int, action=DeprecatedAlias, instead="--jobs")
+    assert parser.parse_args([flag, "3"]).jobs == 3 and "--workers" not in parser.format_help()

@@ -3,6 +3,7 @@ errors point at the .mo file and line, and the binaries need nothing but libc an
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -148,3 +149,36 @@ def test_omc_path_says_plainly_when_missing(tmp_path):
     run = subprocess.run([sys.executable, "-m", "fmuexport", "build", "--exporter", "omc",
                           "--out", str(tmp_path)], capture_output=True, text=True, cwd=ROOT)
     assert run.returncode == 2 and "omc is not installed" in run.stderr
+
+
+def test_every_exporter_error_is_an_export_error():
+    from fmuexport.cexpr import CExpressionError
+    from fmuexport.compiler import CompileError
+    from fmuexport.errors import ExportError as Base
+    from fmuexport.library import LibraryError
+    from fmuexport.omc import OmcNotFound
+
+    assert ExportError is Base  # the front end's name for it is the same class
+    for error in (ExportsError, CExpressionError, CompileError, LibraryError, OmcNotFound):
+        assert issubclass(error, Base), error
+
+
+@pytest.mark.parametrize("compiler, message", [("false", "FirstOrder"), ("/nowhere/cc", "not found")])
+def test_cli_reports_a_compiler_failure_without_a_traceback(tmp_path, compiler, message):
+    from fmuexport.compiler import LINUX64
+
+    env = {**os.environ, LINUX64.compiler_variable: compiler}
+    run = subprocess.run([sys.executable, "-m", "fmuexport", "export", str(TEST_MODELS),
+                          "--class", "ExporterTests.FirstOrder", "--out", str(tmp_path), "--platforms", "linux64"],
+                         capture_output=True, text=True, cwd=ROOT, env=env)
+    assert run.returncode == 2, run.stderr
+    assert run.stderr.startswith("error: ") and message in run.stderr and "Traceback" not in run.stderr
+
+
+def test_cli_reports_a_library_error_without_a_traceback(tmp_path):
+    (tmp_path / "Broken.mo").write_text("model Broken\n  Real x(\nend Broken;\n")
+    run = subprocess.run([sys.executable, "-m", "fmuexport", "export", str(tmp_path / "Broken.mo"),
+                          "--class", "Broken", "--out", str(tmp_path / "out")],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 2, run.stderr
+    assert "Broken.mo" in run.stderr and "Traceback" not in run.stderr

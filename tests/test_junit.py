@@ -41,7 +41,7 @@ def check_junit(tmp_path_factory):
     """``pyharness check`` of hover_disturbed (as declared and its variant), 2 s, roll lambda 2."""
     base = tmp_path_factory.mktemp("check")
     junit = base / "junit.xml"
-    code = main(["check", str(HOVER), "--out", str(base / "runs"), "--junit", str(junit), "--workers", "1",
+    code = main(["check", str(HOVER), "--out", str(base / "runs"), "--junit", str(junit), "--jobs", "1",
                  "--set", "run.stop_time=2", "--set", "ctrl.lambdaphi=2.0"])
     assert code == EXIT_CHECKS_FAILED
     return ET.parse(junit).getroot()

@@ -155,7 +155,7 @@ def _cli(*args: str, **kwargs) -> subprocess.Popen:
 
 def test_killed_campaign_resumes_to_the_same_table(cluster, case2, tmp_path):
     scenario, overrides = _case2(case2, 3.0)
-    args = [str(case2), "--samples", "5", "--seed", "3", "--out", str(tmp_path / "killed"), "--workers", "2",
+    args = [str(case2), "--samples", "5", "--seed", "3", "--out", str(tmp_path / "killed"), "--jobs", "2",
             "--set", overrides[0], "--quiet"]
     rows = tmp_path / "killed" / "rows"
     process = _cli(*args, start_new_session=True)  # its own group: the kill takes its workers too

@@ -18,6 +18,109 @@
 #include "fmi2Functions.h"
 #include "config.h"
 
+/* FMI2_FUNCTION_PREFIX (FMI 2.0, section 2.1.1): defined when the sources are compiled, e.g. as
+ * -DFMI2_FUNCTION_PREFIX=PID_, every external name gets it (PID_fmi2DoStep, ...), so that several
+ * source FMUs link into one binary.  The standard fmi2Functions.h does this for the fmi2 names;
+ * fmpy's copy, which the exporter compiles against, always leaves them bare, so it is done here
+ * the standard's way (after the header: its prototypes are declared again, prefixed, below), and
+ * for the framework's (hexlow*) and the generated model's (model*) external names alike.
+ * Without the macro nothing changes: the binaries export the standard names. */
+#ifdef FMI2_FUNCTION_PREFIX
+#undef fmi2FullName
+#define HEXLOW_PASTE(a, b) a##b
+#define HEXLOW_PASTE_EXPANDED(a, b) HEXLOW_PASTE(a, b)
+#define fmi2FullName(name) HEXLOW_PASTE_EXPANDED(FMI2_FUNCTION_PREFIX, name)
+#define hexlowBeginEvent                  fmi2FullName(hexlowBeginEvent)
+#define hexlowCausalityName               fmi2FullName(hexlowCausalityName)
+#define hexlowCheckFinite                 fmi2FullName(hexlowCheckFinite)
+#define hexlowCreateInstance              fmi2FullName(hexlowCreateInstance)
+#define hexlowDeSerializeFMUstate         fmi2FullName(hexlowDeSerializeFMUstate)
+#define hexlowDoStep                      fmi2FullName(hexlowDoStep)
+#define hexlowEndEvent                    fmi2FullName(hexlowEndEvent)
+#define hexlowEnsureEvaluated             fmi2FullName(hexlowEnsureEvaluated)
+#define hexlowEvaluate                    fmi2FullName(hexlowEvaluate)
+#define hexlowEventIndicators             fmi2FullName(hexlowEventIndicators)
+#define hexlowEventIteration              fmi2FullName(hexlowEventIteration)
+#define hexlowEventPass                   fmi2FullName(hexlowEventPass)
+#define hexlowFreeAllFMUstates            fmi2FullName(hexlowFreeAllFMUstates)
+#define hexlowFreeFMUstate                fmi2FullName(hexlowFreeFMUstate)
+#define hexlowFreeInstance                fmi2FullName(hexlowFreeInstance)
+#define hexlowGetFMUstate                 fmi2FullName(hexlowGetFMUstate)
+#define hexlowInitialize                  fmi2FullName(hexlowInitialize)
+#define hexlowLog                         fmi2FullName(hexlowLog)
+#define hexlowLogCategoryNames            fmi2FullName(hexlowLogCategoryNames)
+#define hexlowNextEventTime               fmi2FullName(hexlowNextEventTime)
+#define hexlowResetInstance               fmi2FullName(hexlowResetInstance)
+#define hexlowRunModelCheck               fmi2FullName(hexlowRunModelCheck)
+#define hexlowSerializeFMUstate           fmi2FullName(hexlowSerializeFMUstate)
+#define hexlowSerializedSize              fmi2FullName(hexlowSerializedSize)
+#define hexlowSetDebugLogging             fmi2FullName(hexlowSetDebugLogging)
+#define hexlowSetFMUstate                 fmi2FullName(hexlowSetFMUstate)
+#define hexlowStateName                   fmi2FullName(hexlowStateName)
+#define hexlowVariabilityName             fmi2FullName(hexlowVariabilityName)
+#define modelBooleanInfo                  fmi2FullName(modelBooleanInfo)
+#define modelCalculateParameters          fmi2FullName(modelCalculateParameters)
+#define modelCheck                        fmi2FullName(modelCheck)
+#define modelDerivativeVR                 fmi2FullName(modelDerivativeVR)
+#define modelDiscreteRealVR               fmi2FullName(modelDiscreteRealVR)
+#define modelEvaluate                     fmi2FullName(modelEvaluate)
+#define modelEventIndicators              fmi2FullName(modelEventIndicators)
+#define modelIndicatorRelation            fmi2FullName(modelIndicatorRelation)
+#define modelIndicatorStrict              fmi2FullName(modelIndicatorStrict)
+#define modelIntegerInfo                  fmi2FullName(modelIntegerInfo)
+#define modelNextTimeEvent                fmi2FullName(modelNextTimeEvent)
+#define modelRealInfo                     fmi2FullName(modelRealInfo)
+#define modelSetStartValues               fmi2FullName(modelSetStartValues)
+#define modelStateVR                      fmi2FullName(modelStateVR)
+#define modelWhen                         fmi2FullName(modelWhen)
+#define modelWhenConditions               fmi2FullName(modelWhenConditions)
+
+FMI2_Export fmi2GetTypesPlatformTYPE fmi2GetTypesPlatform;
+FMI2_Export fmi2GetVersionTYPE fmi2GetVersion;
+FMI2_Export fmi2SetDebugLoggingTYPE fmi2SetDebugLogging;
+FMI2_Export fmi2InstantiateTYPE fmi2Instantiate;
+FMI2_Export fmi2FreeInstanceTYPE fmi2FreeInstance;
+FMI2_Export fmi2SetupExperimentTYPE fmi2SetupExperiment;
+FMI2_Export fmi2EnterInitializationModeTYPE fmi2EnterInitializationMode;
+FMI2_Export fmi2ExitInitializationModeTYPE fmi2ExitInitializationMode;
+FMI2_Export fmi2TerminateTYPE fmi2Terminate;
+FMI2_Export fmi2ResetTYPE fmi2Reset;
+FMI2_Export fmi2GetRealTYPE fmi2GetReal;
+FMI2_Export fmi2GetIntegerTYPE fmi2GetInteger;
+FMI2_Export fmi2GetBooleanTYPE fmi2GetBoolean;
+FMI2_Export fmi2GetStringTYPE fmi2GetString;
+FMI2_Export fmi2SetRealTYPE fmi2SetReal;
+FMI2_Export fmi2SetIntegerTYPE fmi2SetInteger;
+FMI2_Export fmi2SetBooleanTYPE fmi2SetBoolean;
+FMI2_Export fmi2SetStringTYPE fmi2SetString;
+FMI2_Export fmi2GetFMUstateTYPE fmi2GetFMUstate;
+FMI2_Export fmi2SetFMUstateTYPE fmi2SetFMUstate;
+FMI2_Export fmi2FreeFMUstateTYPE fmi2FreeFMUstate;
+FMI2_Export fmi2SerializedFMUstateSizeTYPE fmi2SerializedFMUstateSize;
+FMI2_Export fmi2SerializeFMUstateTYPE fmi2SerializeFMUstate;
+FMI2_Export fmi2DeSerializeFMUstateTYPE fmi2DeSerializeFMUstate;
+FMI2_Export fmi2GetDirectionalDerivativeTYPE fmi2GetDirectionalDerivative;
+FMI2_Export fmi2EnterEventModeTYPE fmi2EnterEventMode;
+FMI2_Export fmi2NewDiscreteStatesTYPE fmi2NewDiscreteStates;
+FMI2_Export fmi2EnterContinuousTimeModeTYPE fmi2EnterContinuousTimeMode;
+FMI2_Export fmi2CompletedIntegratorStepTYPE fmi2CompletedIntegratorStep;
+FMI2_Export fmi2SetTimeTYPE fmi2SetTime;
+FMI2_Export fmi2SetContinuousStatesTYPE fmi2SetContinuousStates;
+FMI2_Export fmi2GetDerivativesTYPE fmi2GetDerivatives;
+FMI2_Export fmi2GetEventIndicatorsTYPE fmi2GetEventIndicators;
+FMI2_Export fmi2GetContinuousStatesTYPE fmi2GetContinuousStates;
+FMI2_Export fmi2GetNominalsOfContinuousStatesTYPE fmi2GetNominalsOfContinuousStates;
+FMI2_Export fmi2SetRealInputDerivativesTYPE fmi2SetRealInputDerivatives;
+FMI2_Export fmi2GetRealOutputDerivativesTYPE fmi2GetRealOutputDerivatives;
+FMI2_Export fmi2DoStepTYPE fmi2DoStep;
+FMI2_Export fmi2CancelStepTYPE fmi2CancelStep;
+FMI2_Export fmi2GetStatusTYPE fmi2GetStatus;
+FMI2_Export fmi2GetRealStatusTYPE fmi2GetRealStatus;
+FMI2_Export fmi2GetIntegerStatusTYPE fmi2GetIntegerStatus;
+FMI2_Export fmi2GetBooleanStatusTYPE fmi2GetBooleanStatus;
+FMI2_Export fmi2GetStringStatusTYPE fmi2GetStringStatus;
+#endif /* FMI2_FUNCTION_PREFIX */
+
 /* config.h defines:
  *   MODEL_IDENTIFIER      the FMU's modelIdentifier (a C identifier)
  *   INSTANTIATION_TOKEN   the GUID string of modelDescription.xml

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pyharness.errors import HarnessError
+
 __all__ = ["CoreUnavailable", "Stepper", "csv_rows", "load_core", "log_target"]
 
 _SOURCES = tuple(Path(__file__).with_name(n) for n in ("stepper.c", "csvrows.c", "logproxy.c"))
@@ -26,7 +28,7 @@ _FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-D_POSIX_
 _TYPES = ("Real", "Integer", "Boolean")
 
 
-class CoreUnavailable(Exception):
+class CoreUnavailable(HarnessError):
     """No C compiler, or the core failed to build; the Python path is used instead."""
 
 
