@@ -22,8 +22,8 @@ from fmpy.fmi2 import FMU2Slave
 
 from bench.harness import run_harness
 from pyharness.scenario import Record, Run, Scenario
-from pyharness.ssp import write_ssd
-from pyharness.system import Component, System
+from sspsystem.ssp import write_ssd
+from sspsystem.system import Component, System
 
 __all__ = ["floor_core", "floor_fmpy"]
 

@@ -26,8 +26,8 @@ from bench.harness import run_harness
 from bench.libcosim import available as libcosim_available
 from bench.libcosim import package, run_libcosim
 from pyharness.scenario import Run, Scenario
-from pyharness.ssp import write_ssd
-from pyharness.system import Component, Connection, Connector, System
+from sspsystem.ssp import write_ssd
+from sspsystem.system import Component, Connection, Connector, System
 
 __all__ = ["measure_trivial"]
 

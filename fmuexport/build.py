@@ -170,7 +170,7 @@ def build_one(library_paths: list[Path], declaration: Declaration, out: Path,
 def build_system(library_paths: list[Path], system: SystemDeclaration, fmus: dict[str, Path],
                  out: Path) -> BuildResult:
     """Write ``out/<name>.ssd`` for the example; rewritten only when its content changes."""
-    from pyharness.ssp import write_ssd
+    from sspsystem.ssp import write_ssd
 
     from fmuexport.systems import example_system
 

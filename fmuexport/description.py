@@ -14,7 +14,7 @@ from modelica.ir.rewrite import names
 
 from fmuexport.codegen import event_counts
 from fmuexport.frontend import Model, Variable
-from fmuexport.units import base_units
+from sspsystem.units import base_units
 
 __all__ = ["LOG_CATEGORIES", "SOURCE_FILES", "dependencies", "model_description", "ordered_variables"]
 

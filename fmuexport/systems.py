@@ -36,7 +36,7 @@ def _ref(node: ir.Expr) -> str | None:
 def example_system(paths: list[Path], example: str, fmus: dict[str, Path], name: str):
     """The :class:`pyharness.system.System` of ``example``, with FMUs taken from ``fmus``
     (FMU name -> path); raises :class:`ExportError` when a sub-component has no FMU."""
-    from pyharness.system import Component, Connection, Connector, System
+    from sspsystem.system import Component, Connection, Connector, System
 
     program, _ = load_files([Path(p) for p in paths])
     flat = flatten(program, example)

@@ -39,7 +39,7 @@ from pyharness.fmu import FMUInstance, IOBinding
 from pyharness.ordering import Ordering
 from pyharness.results import Recorder
 from pyharness.scenario import Run
-from pyharness.system import System
+from sspsystem.system import System
 
 __all__ = ["Master"]
 

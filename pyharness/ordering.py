@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pyharness.system import Connection, System
+from sspsystem.system import Connection, System
 
 __all__ = ["Ordering", "feedthrough", "order_components"]
 

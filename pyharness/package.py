@@ -14,14 +14,14 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from fmuexport.units import base_units
+from sspsystem.units import base_units
 from pyharness.errors import InputError
 from pyharness.fmu import FMUInstance
 from pyharness.results import write_atomic
 from pyharness.runner import prepare
 from pyharness.scenario import Scenario
-from pyharness.ssp import write_parameter_set, write_ssd
-from pyharness.system import Connector, System
+from sspsystem.ssp import write_parameter_set, write_ssd
+from sspsystem.system import Connector, System
 
 __all__ = ["package_scenario"]
 

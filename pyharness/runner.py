@@ -33,8 +33,8 @@ from pyharness.master import Master
 from pyharness.ordering import Ordering, order_components
 from pyharness.results import Recorder, RunResult, RunWriter
 from pyharness.scenario import Scenario
-from pyharness.ssp import read_system
-from pyharness.system import System, check_against_fmus
+from sspsystem.ssp import read_system
+from sspsystem.system import System, check_against_fmus
 
 __all__ = ["Prepared", "prepare", "recording_rows", "run_scenario", "simulate"]
 

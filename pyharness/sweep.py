@@ -182,7 +182,7 @@ def _sha256(path: Path) -> str:
 
 
 def _files(scenario: Scenario) -> list[Path]:
-    from pyharness.ssp import read_system
+    from sspsystem.ssp import read_system
 
     files = {Path(scenario.path), Path(scenario.system)}
     system = read_system(scenario.system)

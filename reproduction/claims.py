@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import fmpy
 import numpy as np
 
-from pyharness.ssp import read_system
+from sspsystem.ssp import read_system
 from reproduction.runs import Run
 from reproduction.signals import between, crossing, peak, rms, series, settling_time
 

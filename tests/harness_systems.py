@@ -6,8 +6,8 @@ import math
 import shutil
 from pathlib import Path
 
-from pyharness.ssp import write_ssd
-from pyharness.system import Component, Connection, Connector, System
+from sspsystem.ssp import write_ssd
+from sspsystem.system import Component, Connection, Connector, System
 
 __all__ = ["oscillator", "write_scenario"]
 

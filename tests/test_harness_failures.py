@@ -16,8 +16,8 @@ import pytest
 from pyharness.errors import InputError
 from pyharness.runner import prepare, run_scenario
 from pyharness.scenario import load_scenario
-from pyharness.ssp import read_ssd, write_ssd
-from pyharness.system import Component, Connection, System
+from sspsystem.ssp import read_ssd, write_ssd
+from sspsystem.system import Component, Connection, System
 from tests.conftest import ROOT
 from tests.harness_systems import oscillator, write_scenario
 

@@ -15,7 +15,7 @@ import pytest
 
 from pyharness.runner import prepare, run_scenario
 from pyharness.scenario import load_scenario
-from pyharness.ssp import read_ssd
+from sspsystem.ssp import read_ssd
 from tests.fmu_calls import cs_instance, remove
 from tests.harness_systems import oscillator, write_scenario
 

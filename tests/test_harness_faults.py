@@ -13,8 +13,8 @@ import time
 import pandas as pd
 import pytest
 
-from pyharness.ssp import write_ssd
-from pyharness.system import Component, System
+from sspsystem.ssp import write_ssd
+from sspsystem.system import Component, System
 from tests.conftest import ROOT
 
 BUILD = ROOT / "tests" / "framework_fixture" / "build.sh"

@@ -17,7 +17,7 @@ import pytest
 
 from pyharness.runner import prepare, run_scenario
 from pyharness.scenario import load_scenario
-from pyharness.ssp import read_ssd, write_ssd
+from sspsystem.ssp import read_ssd, write_ssd
 from tests.conftest import ROOT
 from tests.harness_systems import oscillator, write_scenario
 
@@ -73,7 +73,7 @@ def test_feedthrough_loop_is_detected_and_broken(test_fmus, tmp_path):
     ssd = oscillator(test_fmus, tmp_path / "loop")
     system = read_ssd(ssd)
     system.connections = [c for c in system.connections if c.end != "a.u"]
-    from pyharness.system import Component, Connection, Connector
+    from sspsystem.system import Component, Connection, Connector
 
     system.components["h"] = Component("h", system.components["g"].source,
                                        {"u": Connector("u", "input", "Real", "1"),

@@ -23,8 +23,8 @@ from pyharness.errors import InputError
 from pyharness.fmu import FMUInstance
 from pyharness.runner import prepare, run_scenario
 from pyharness.scenario import load_scenario
-from pyharness.ssp import read_ssp, write_ssd
-from pyharness.system import Component, System
+from sspsystem.ssp import read_ssp, write_ssd
+from sspsystem.system import Component, System
 from tests.conftest import ROOT
 from tests.harness_systems import oscillator, write_scenario
 
@@ -456,7 +456,7 @@ def test_a_wrong_guid_fails_the_run_with_the_fmus_reason(test_fmus, tmp_path):
 
 
 def _package(osc: Path, path: Path, source_of=None, extra: dict[str, bytes] | None = None) -> Path:
-    from pyharness.ssp import read_ssd
+    from sspsystem.ssp import read_ssd
 
     system = read_ssd(osc)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:

@@ -37,7 +37,7 @@ def installed(tmp_path_factory) -> tuple[Path, Path]:
     source.mkdir()
     for name in ("pyproject.toml", "README.md"):
         shutil.copy2(ROOT / name, source / name)
-    for package in ("fmuexport", "pyharness"):
+    for package in ("fmuexport", "pyharness", "sspsystem"):
         shutil.copytree(ROOT / package, source / package, ignore=shutil.ignore_patterns("__pycache__"))
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-build-isolation", "--no-deps",
                     "--wheel-dir", str(work / "dist"), str(source)], check=True)

@@ -40,7 +40,7 @@ from libcosimpy.CosimObserver import CosimObserver
 
 from pyharness.runner import run_scenario
 from pyharness.scenario import Record, load_scenario
-from pyharness.ssp import read_ssp
+from sspsystem.ssp import read_ssp
 from tests import libcosim_run  # noqa: F401  (sets libcosim's log level)
 
 ROOT = Path(__file__).resolve().parents[1]

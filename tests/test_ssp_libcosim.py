@@ -17,7 +17,7 @@ import pytest
 from pyharness.package import package_scenario
 from pyharness.runner import run_scenario
 from pyharness.scenario import load_scenario
-from pyharness.ssp import read_ssp
+from sspsystem.ssp import read_ssp
 from tests.harness_systems import oscillator, write_scenario
 from tests.libcosim_run import run_ssp_in_libcosim
 

@@ -19,7 +19,7 @@ import zipfile
 from pathlib import Path, PurePosixPath
 
 from pyharness.errors import InputError
-from pyharness.system import Component, Connection, Connector, System
+from sspsystem.system import Component, Connection, Connector, System
 
 __all__ = ["MAX_PACKAGE_BYTES", "NS", "read_parameter_set", "read_ssd", "read_ssp", "read_system",
            "write_parameter_set", "write_ssd"]

@@ -1,0 +1,1 @@
+"""sspsystem: the SSP system model that the exporter and the harness share."""
