@@ -15,10 +15,10 @@ from modelica import ir
 
 from fmuexport.errors import ExportError
 
-__all__ = ["CExpressionError", "to_c"]
+__all__ = ["C_FUNCTIONS", "TRANSPARENT_CALLS", "CExpressionError", "to_c"]
 
 #: Modelica built-in -> C function of the same arity.
-_FUNCTIONS: dict[str, tuple[str, int]] = {
+C_FUNCTIONS: dict[str, tuple[str, int]] = {
     "sin": ("sin", 1), "cos": ("cos", 1), "tan": ("tan", 1),
     "asin": ("asin", 1), "acos": ("acos", 1), "atan": ("atan", 1), "atan2": ("atan2", 2),
     "sinh": ("sinh", 1), "cosh": ("cosh", 1), "tanh": ("tanh", 1),
@@ -30,7 +30,7 @@ _FUNCTIONS: dict[str, tuple[str, int]] = {
 
 #: Calls that only carry information for event handling or initialisation: the
 #: value is their first (or, for smooth, second) argument.
-_TRANSPARENT = {"noEvent": 0, "smooth": 1, "homotopy": 0}
+TRANSPARENT_CALLS = {"noEvent": 0, "smooth": 1, "homotopy": 0}
 
 _BINARY = {
     "+": "+", "-": "-", "*": "*", "/": "/",
@@ -106,10 +106,10 @@ def to_c(node: ir.Expr, variable: Callable[[str, ir.Expr], str],
                 return f"({go(lhs, plain)} {_BINARY[op]} {go(rhs, plain)})"
             case ir.IfExpr(condition=c, then=t, otherwise=o):
                 return f"({go(c, plain)} ? {go(t, plain)} : {go(o, plain)})"
-            case ir.Call(name=name, args=args) if name in _TRANSPARENT:
-                return go(args[_TRANSPARENT[name]], plain or name != "homotopy")
-            case ir.Call(name=name, args=args) if name in _FUNCTIONS:
-                c_name, arity = _FUNCTIONS[name]
+            case ir.Call(name=name, args=args) if name in TRANSPARENT_CALLS:
+                return go(args[TRANSPARENT_CALLS[name]], plain or name != "homotopy")
+            case ir.Call(name=name, args=args) if name in C_FUNCTIONS:
+                c_name, arity = C_FUNCTIONS[name]
                 if len(args) != arity:
                     raise CExpressionError(
                         f"{name}() takes {arity} argument(s), got {len(args)}{_where(n)}"

@@ -14,7 +14,10 @@ from dataclasses import dataclass
 from modelica import ir
 from modelica.ir.rewrite import names
 
-from fmuexport.cexpr import _FUNCTIONS, _TRANSPARENT, CExpressionError, to_c
+# the public tables under this module's old private names: its walkers are being reworked elsewhere
+from fmuexport.cexpr import C_FUNCTIONS as _FUNCTIONS
+from fmuexport.cexpr import TRANSPARENT_CALLS as _TRANSPARENT
+from fmuexport.cexpr import CExpressionError, to_c
 from fmuexport.frontend import (FIXED_STEP, INTERNAL_STEP, ExportError, Model, Variable,
                                 expression_nodes, variables_in)
 

@@ -30,7 +30,7 @@ from fmuexport.errors import ExportError
 from fmuexport.library import LibraryError, SourceFile, load_files
 
 __all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Model", "Variable", "WhenClause",
-           "expression_nodes", "parameter_values", "read_model", "variables_in"]
+           "class_of", "experiment_of", "expression_nodes", "parameter_values", "read_model", "variables_in"]
 
 #: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
 INTERNAL_STEP = "internalStepSize"
@@ -232,7 +232,7 @@ def _number(value: object, what: str) -> float:
     raise ExportError(f"{what}: expected a number, got {value!r}")
 
 
-def _class_of(program: ir.Program, qualified: str) -> ir.Class:
+def class_of(program: ir.Program, qualified: str) -> ir.Class:
     classes = program.classes
     found: ir.Class | None = None
     for part in qualified.split("."):
@@ -254,7 +254,7 @@ def _file_of(files: list[SourceFile], qualified: str) -> str:
     return str(path) if best else "<library>"
 
 
-def _experiment(cls: ir.Class) -> Experiment:
+def experiment_of(cls: ir.Class) -> Experiment:
     entries = cls.annotation.entries
     values: dict[str, float] = {}
     exp = entries.get("experiment")
@@ -525,7 +525,7 @@ class _Reader:
         assertions = [
             Assertion(a.condition, _message(a, self.where)) for a in self.system.asserts
         ]
-        experiment = _experiment(self.cls)
+        experiment = experiment_of(self.cls)
         variables.append(
             Variable(name=INTERNAL_STEP, type="Real", causality="parameter", variability="fixed",
                      initial="exact", start=experiment.internal_step, unit="s",
@@ -656,7 +656,7 @@ def read_model(paths: list[Path], class_name: str) -> Model:
         program, files = load_files([Path(p) for p in paths])
     except LibraryError as error:
         raise ExportError(str(error)) from None
-    cls = _class_of(program, class_name)
+    cls = class_of(program, class_name)
     where = _file_of(files, class_name)
     if cls.partial:
         raise ExportError(f"{where}: {class_name} is partial and cannot be exported")

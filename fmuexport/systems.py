@@ -23,7 +23,8 @@ from fmpy import read_model_description
 from modelica import ir
 from modelica.ir.flatten import flatten
 
-from fmuexport.frontend import FIXED_STEP, SOLVER_PARAMETERS, ExportError, _class_of, _experiment, parameter_values
+from fmuexport.frontend import (FIXED_STEP, SOLVER_PARAMETERS, ExportError, class_of, experiment_of,
+                                parameter_values)
 from fmuexport.library import load_files
 
 __all__ = ["example_system"]
@@ -34,14 +35,14 @@ def _ref(node: ir.Expr) -> str | None:
 
 
 def example_system(paths: list[Path], example: str, fmus: dict[str, Path], name: str):
-    """The :class:`pyharness.system.System` of ``example``, with FMUs taken from ``fmus``
+    """The :class:`sspsystem.system.System` of ``example``, with FMUs taken from ``fmus``
     (FMU name -> path); raises :class:`ExportError` when a sub-component has no FMU."""
     from sspsystem.system import Component, Connection, Connector, System
 
     program, _ = load_files([Path(p) for p in paths])
     flat = flatten(program, example)
     values = parameter_values(flat, example)
-    experiment = _experiment(_class_of(program, example))
+    experiment = experiment_of(class_of(program, example))
     prefixes: dict[str, set[str]] = {}
     for v in flat.variables:
         head, dot, rest = v.name.partition(".")

@@ -1,11 +1,10 @@
 """pyharness: a co-simulation master for FMI 2.0 FMUs, built on fmpy.
 
-One module per concern:
+One module per concern (the system model it runs, and the ``.ssd``/``.ssp`` files, are
+:mod:`sspsystem`'s, which the exporter shares; the harness does not import :mod:`fmuexport`):
 
 * :mod:`pyharness.errors`    -- the exceptions, and the CLI's exit codes;
 * :mod:`pyharness.scenario`  -- ``scenarios/*.toml`` as a typed object that rejects unknown keys;
-* :mod:`pyharness.ssp`       -- SSP 1.0 System Structure Descriptions (``.ssd``), read and written;
-* :mod:`pyharness.system`    -- the system (components, connectors, connections) and its checks;
 * :mod:`pyharness.fmu`       -- one FMU instance with preallocated value-reference arrays;
 * :mod:`pyharness.ordering`  -- the Gauss-Seidel order and the direct-feedthrough loop check;
 * :mod:`pyharness.master`    -- the fixed-step masters (Gauss-Seidel, Jacobi), with rollback;

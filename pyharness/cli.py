@@ -37,12 +37,12 @@ import time
 from pathlib import Path
 
 from pyharness.errors import (
+    BAD_INPUT,
     EXIT_BAD_INPUT,
     EXIT_CHECKS_FAILED,
     EXIT_OK,
     EXIT_SIMULATION_FAILED,
     HarnessError,
-    InputError,
     RunInterrupted,
     exit_code_of_signal,
 )
@@ -219,7 +219,7 @@ def _list(args) -> int:
         try:
             s = load_scenario(path)
             print(f"  {path.stem:<28} {s.description}")
-        except InputError as error:
+        except BAD_INPUT as error:
             print(f"  {path.stem:<28} (invalid: {error})")
     print("FMUs:")
     for path in sorted(Path(args.fmus).glob("*.fmu")):
@@ -352,7 +352,7 @@ def main(argv: list[str] | None = None) -> int:
                "compare": _compare, "check": _check, "reference": _reference}[args.command]
     try:
         return handler(args)
-    except InputError as error:
+    except BAD_INPUT as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except RunInterrupted as interruption:

@@ -45,7 +45,7 @@ import numpy as np
 import pandas as pd
 
 from pyharness.errors import InputError
-from pyharness.results import write_atomic
+from sspsystem.files import write_atomic
 
 __all__ = ["SignalVerdict", "Tolerance", "Verdict", "compare_files", "compare_frames", "decimate",
            "read_table", "tube", "tube_height"]

@@ -6,7 +6,10 @@ from a simulation that started and failed: CI pipelines act differently on them.
 
 from __future__ import annotations
 
+from sspsystem.errors import SSPError
+
 __all__ = [
+    "BAD_INPUT",
     "EXIT_BAD_INPUT",
     "EXIT_CHECKS_FAILED",
     "EXIT_OK",
@@ -38,6 +41,11 @@ class HarnessError(Exception):
 
 class InputError(HarnessError):
     """A scenario, system description, FMU or connection that is wrong; names the file and key."""
+
+
+#: bad input, what exits 2: the harness's own and the system model's (a wrong .ssd, .ssp, unit
+#: or connection, :class:`sspsystem.errors.SSPError`)
+BAD_INPUT = (InputError, SSPError)
 
 
 class SimulationError(HarnessError):

@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from pyharness.errors import EXIT_BAD_INPUT, EXIT_OK, EXIT_SIMULATION_FAILED
-from pyharness.results import Recorder, check_out, write_atomic, write_csv
+from pyharness.results import Recorder, check_out, write_csv
+from sspsystem.files import write_atomic
 from pyharness.scenario import Scenario
 
 __all__ = ["SharedRecording", "run_isolated"]

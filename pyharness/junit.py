@@ -27,7 +27,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pyharness.results import write_atomic
+from sspsystem.files import write_atomic
 
 __all__ = ["Case", "Suite", "junit_tree", "write_junit"]
 

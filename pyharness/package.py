@@ -17,7 +17,7 @@ from pathlib import Path
 from sspsystem.units import base_units
 from pyharness.errors import InputError
 from pyharness.fmu import FMUInstance
-from pyharness.results import write_atomic
+from sspsystem.files import write_atomic
 from pyharness.runner import prepare
 from pyharness.scenario import Scenario
 from sspsystem.ssp import write_parameter_set, write_ssd

@@ -29,8 +29,9 @@ import pandas as pd
 
 from pyharness.core import CoreUnavailable, csv_rows
 from pyharness.errors import InputError
+from sspsystem.files import write_atomic
 
-__all__ = ["RUN_FILES", "Recorder", "RunResult", "RunWriter", "check_out", "write_atomic", "write_csv",
+__all__ = ["RUN_FILES", "Recorder", "RunResult", "RunWriter", "check_out", "write_csv",
            "write_run"]
 
 #: the files of a run directory (and ``plots/``, made from them)
@@ -83,27 +84,6 @@ class RunResult:
     @property
     def ok(self) -> bool:
         return self.status == "completed"
-
-
-def _file_mode() -> int:
-    """The mode ``open()`` would give a new file: mkstemp's 0600 would hide results from others."""
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
-
-
-def write_atomic(path: Path, write) -> None:
-    """``write(temporary_path)``, then rename onto ``path`` with the mode of a plainly written file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    os.close(fd)
-    try:
-        write(Path(temporary))
-        os.chmod(temporary, _file_mode())
-        os.replace(temporary, path)
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
 
 
 def _json_safe(value):

@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 
 from pyharness.errors import InputError
-from pyharness.results import write_atomic
+from sspsystem.files import write_atomic
 from pyharness.sampling import draw_samples
 from pyharness.scenario import Scenario
 

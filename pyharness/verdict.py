@@ -26,9 +26,11 @@ from pathlib import Path
 
 from pyharness.checks import CheckResult, evaluate_checks, format_results
 from pyharness.compare import Tolerance, Verdict, compare_files
-from pyharness.errors import EXIT_BAD_INPUT, EXIT_CHECKS_FAILED, EXIT_OK, EXIT_SIMULATION_FAILED, InputError
+from pyharness.errors import (BAD_INPUT, EXIT_BAD_INPUT, EXIT_CHECKS_FAILED, EXIT_OK, EXIT_SIMULATION_FAILED,
+                              InputError)
 from pyharness.junit import Case, Suite, write_junit
-from pyharness.results import RunResult, write_atomic
+from pyharness.results import RunResult
+from sspsystem.files import write_atomic
 from pyharness.scenario import Scenario, load_scenario
 
 __all__ = ["REFERENCE_SUFFIXES", "check_scenarios", "judge_run", "reference_for", "write_checks"]
@@ -140,7 +142,7 @@ def _check_one(job: tuple) -> _RunOutcome:
         scenario = scenario.with_overrides(overrides)
         name = scenario.name
         result = run_scenario(scenario, Path(out) / scenario.name)
-    except InputError as error:
+    except BAD_INPUT as error:
         return _RunOutcome(name, EXIT_BAD_INPUT, [f"{name}: error: {error}"],
                         Suite(name, [Case(name, "simulation", "error", 0.0, str(error))]))
     lines.append(f"{scenario.name}: {result.status} ({len(result.frame)} rows, "

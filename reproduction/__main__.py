@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from pyharness.cli import DeprecatedAlias
-from pyharness.errors import InputError
+from pyharness.errors import BAD_INPUT
 from reproduction.claims import judge_all
 from reproduction.figures import Drawing
 from reproduction.gains import small_signal_gains
@@ -42,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         drawing = Drawing(args.out)
         runs = run_all(args.scenarios, args.results, jobs=args.jobs, on_run=drawing.add)
-    except InputError as error:
+    except BAD_INPUT as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     claims = judge_all(runs)
@@ -57,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             section, more = run_campaign(args.scenarios, args.results, args.out, args.sweep_samples,
                                          args.sweep_seed, args.sweep_jobs)
-        except InputError as error:
+        except BAD_INPUT as error:
             print(f"error: {error}", file=sys.stderr)
             return 2
         sections.append(section)

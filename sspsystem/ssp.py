@@ -18,7 +18,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path, PurePosixPath
 
-from pyharness.errors import InputError
+from sspsystem.errors import SSPError
 from sspsystem.system import Component, Connection, Connector, System
 
 __all__ = ["MAX_PACKAGE_BYTES", "NS", "read_parameter_set", "read_ssd", "read_ssp", "read_system",
@@ -44,7 +44,7 @@ def _q(prefix: str, tag: str) -> str:
 def _require(element: ET.Element, attribute: str, where: str) -> str:
     value = element.get(attribute)
     if value is None:
-        raise InputError(f"{where}: <{element.tag.split('}')[-1]}> has no {attribute!r} attribute")
+        raise SSPError(f"{where}: <{element.tag.split('}')[-1]}> has no {attribute!r} attribute")
     return value
 
 
@@ -58,7 +58,7 @@ def _parameter_values(parameter_set: ET.Element, where: str) -> dict[str, object
         name = _require(p, "name", where)
         typed = next((c for c in p if c.tag.split("}")[-1] in _TYPES), None)
         if typed is None:
-            raise InputError(f"{where}: parameter {name!r} has no Real, Integer or Boolean value")
+            raise SSPError(f"{where}: parameter {name!r} has no Real, Integer or Boolean value")
         kind, text = typed.tag.split("}")[-1], _require(typed, "value", f"{where}: parameter {name!r}")
         try:
             if kind == "Real":
@@ -70,18 +70,18 @@ def _parameter_values(parameter_set: ET.Element, where: str) -> dict[str, object
                     raise ValueError(text)
                 values[name] = text in ("true", "1")
         except ValueError:
-            raise InputError(f"{where}: parameter {name!r}: {text!r} is not a {kind}") from None
+            raise SSPError(f"{where}: parameter {name!r}: {text!r} is not a {kind}") from None
     return values
 
 
 def _float(text: str | None, where: str) -> float:
-    """``text`` as a finite number; raises :class:`InputError` naming ``where``."""
+    """``text`` as a finite number; raises :class:`SSPError` naming ``where``."""
     try:
         value = float(text)
     except (TypeError, ValueError):
-        raise InputError(f"{where}: {text!r} is not a number") from None
+        raise SSPError(f"{where}: {text!r} is not a number") from None
     if not math.isfinite(value):
-        raise InputError(f"{where}: {text!r} is not a finite number")
+        raise SSPError(f"{where}: {text!r} is not a finite number")
     return value
 
 
@@ -89,7 +89,7 @@ def _inside(base: Path, source: str, confine: Path | None, where: str) -> Path:
     """``source`` resolved against ``base``; inside ``confine`` (a package's directory) when given."""
     path = (base / source).resolve()
     if confine is not None and not path.is_relative_to(confine.resolve()):
-        raise InputError(f"{where}: source {source!r} points outside the package; a package's "
+        raise SSPError(f"{where}: source {source!r} points outside the package; a package's "
                          "components and parameter sets must be inside it")
     return path
 
@@ -99,9 +99,9 @@ def _root(path: Path, namespace: str, tag: str, what: str) -> ET.Element:
     try:
         root = ET.parse(path).getroot()
     except (OSError, ET.ParseError) as error:
-        raise InputError(f"{path}: {error}") from None
+        raise SSPError(f"{path}: {error}") from None
     if root.tag != _q(namespace, tag):
-        raise InputError(f"{path}: not an SSP {what} (root is {root.tag})")
+        raise SSPError(f"{path}: not an SSP {what} (root is {root.tag})")
     return root
 
 
@@ -141,7 +141,7 @@ def _bindings(element: ET.Element, base: Path, where: str, confine: Path | None 
         elif inline is not None:
             found = _parameter_values(inline, where)
         else:
-            raise InputError(f"{where}: a ParameterBinding needs a source or inline ParameterValues")
+            raise SSPError(f"{where}: a ParameterBinding needs a source or inline ParameterValues")
         for name, value in found.items():
             if prefix and not name.startswith(prefix):
                 continue
@@ -161,21 +161,21 @@ def read_ssd(path: Path, base: Path | None = None, confine: Path | None = None) 
     root = _root(path, "ssd", "SystemStructureDescription", "system structure description")
     system_element = root.find("ssd:System", NS)
     if system_element is None:
-        raise InputError(f"{path}: no <ssd:System>")
+        raise SSPError(f"{path}: no <ssd:System>")
     components: dict[str, Component] = {}
     elements = system_element.find("ssd:Elements", NS)
     for c in [] if elements is None else elements:
         tag = c.tag.split("}")[-1]
         if tag == "System":
-            raise InputError(f"{where}: nested systems are not supported (system {c.get('name')!r})")
+            raise SSPError(f"{where}: nested systems are not supported (system {c.get('name')!r})")
         if tag != "Component":
             continue
         name = _require(c, "name", where)
         kind = c.get("type", "application/x-fmu-sharedlibrary")
         if kind != "application/x-fmu-sharedlibrary":
-            raise InputError(f"{where}: component {name!r} has type {kind!r}; only FMUs are supported")
+            raise SSPError(f"{where}: component {name!r} has type {kind!r}; only FMUs are supported")
         if name in components:
-            raise InputError(f"{where}: two components are named {name!r}")
+            raise SSPError(f"{where}: two components are named {name!r}")
         source = _require(c, "source", f"{where}: component {name!r}")
         connectors: dict[str, Connector] = {}
         holder = c.find("ssd:Connectors", NS)
@@ -205,9 +205,15 @@ def read_ssd(path: Path, base: Path | None = None, confine: Path | None = None) 
     for key, value in _bindings(system_element, base, f"{where}: system", confine).items():
         head, _, rest = key.partition(".")
         if head not in components or not rest:
-            raise InputError(f"{where}: system parameter {key!r} names no component.variable")
+            raise SSPError(f"{where}: system parameter {key!r} names no component.variable")
         components[head].parameters[rest] = value
     experiment = root.find("ssd:DefaultExperiment", NS)
+    # ssd:Units are not kept (the connectors' units are what is checked), only refused when malformed
+    for u in root.findall("ssd:Units/ssc:Unit", NS):
+        b = u.find("ssc:BaseUnit", NS)
+        unit = _require(u, "name", where)
+        for k, v in (b.attrib if b is not None else {}).items():
+            _float(v, f"{where}: unit {unit!r} BaseUnit {k}")
 
     def experiment_time(key: str) -> float | None:
         if experiment is None or not experiment.get(key):
@@ -232,9 +238,9 @@ def _extract(path: Path, target: Path, limit: int) -> None:
     try:
         with zipfile.ZipFile(path) as archive:
             if "SystemStructure.ssd" not in archive.namelist():
-                raise InputError(f"{path}: the package has no SystemStructure.ssd")
+                raise SSPError(f"{path}: the package has no SystemStructure.ssd")
             if sum(i.file_size for i in archive.infolist()) > limit:
-                raise InputError(f"{path}: the package holds more than {limit / 2**20:.0f} MiB "
+                raise SSPError(f"{path}: the package holds more than {limit / 2**20:.0f} MiB "
                                  "uncompressed; refused")
             for info in archive.infolist():
                 parts = [p for p in PurePosixPath(info.filename.replace("\\", "/")).parts
@@ -250,13 +256,13 @@ def _extract(path: Path, target: Path, limit: int) -> None:
                     while block := source.read(1 << 20):
                         written += len(block)
                         if written > limit:
-                            raise InputError(f"{path}: the package holds more than {limit / 2**20:.0f} MiB "
+                            raise SSPError(f"{path}: the package holds more than {limit / 2**20:.0f} MiB "
                                              "uncompressed; refused")
                         sink.write(block)
     except zipfile.BadZipFile as error:
-        raise InputError(f"{path}: not an SSP package (not a zip file: {error})") from None
+        raise SSPError(f"{path}: not an SSP package (not a zip file: {error})") from None
     except OSError as error:
-        raise InputError(f"{path}: cannot extract the package: {error}") from None
+        raise SSPError(f"{path}: cannot extract the package: {error}") from None
 
 
 def read_ssp(path: Path, extract_to: Path | None = None, limit: int = MAX_PACKAGE_BYTES) -> System:
@@ -268,7 +274,7 @@ def read_ssp(path: Path, extract_to: Path | None = None, limit: int = MAX_PACKAG
     and parameter-set sources must lie inside the package."""
     path = Path(path)
     owned = extract_to is None
-    target = Path(tempfile.mkdtemp(prefix="pyharness-ssp-") if owned else extract_to)
+    target = Path(tempfile.mkdtemp(prefix="sspsystem-") if owned else extract_to)
     try:
         _extract(path, target, limit)
         system = read_ssd(target / "SystemStructure.ssd", confine=target)
@@ -286,7 +292,7 @@ def read_ssp(path: Path, extract_to: Path | None = None, limit: int = MAX_PACKAG
 def read_system(path: Path) -> System:
     path = Path(path)
     if not path.exists():
-        raise InputError(f"{path}: no such system description")
+        raise SSPError(f"{path}: no such system description")
     return read_ssp(path) if path.suffix == ".ssp" else read_ssd(path)
 
 

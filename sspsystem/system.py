@@ -1,6 +1,6 @@
 """The co-simulation system: components (FMUs), their connectors, connections, parameters.
 
-This is the in-memory form of an SSP System Structure Description; :mod:`pyharness.ssp`
+This is the in-memory form of an SSP System Structure Description; :mod:`sspsystem.ssp`
 reads and writes it.  :func:`check_against_fmus` is the ``validate`` of the CLI:
 every connector exists in its FMU with the declared kind, type and unit, every
 input is fed at most once, and connected units agree unless the connection
@@ -13,7 +13,7 @@ import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pyharness.errors import InputError
+from sspsystem.errors import SSPError
 
 __all__ = ["Component", "Connection", "Connector", "System", "check_against_fmus"]
 
@@ -77,7 +77,7 @@ class System:
         try:
             return self.components[name]
         except KeyError:
-            raise InputError(f"{where}: no component {name!r} in system {self.name!r} "
+            raise SSPError(f"{where}: no component {name!r} in system {self.name!r} "
                              f"(components: {', '.join(self.components)})") from None
 
 
@@ -95,13 +95,13 @@ def check_against_fmus(system: System, fmus: dict[str, object]) -> list[str]:
             expected = {"input": {"input"}, "output": {"output"},
                         "parameter": {"parameter"}, "calculatedParameter": {"calculatedParameter"}}
             if v.causality not in expected.get(connector.kind, {connector.kind}):
-                raise InputError(f"{where}: connector {component.name}.{connector.name} is declared "
+                raise SSPError(f"{where}: connector {component.name}.{connector.name} is declared "
                                  f"{connector.kind!r} but the FMU's variable is {v.causality!r}")
             if v.type != connector.type:
-                raise InputError(f"{where}: connector {component.name}.{connector.name} is declared "
+                raise SSPError(f"{where}: connector {component.name}.{connector.name} is declared "
                                  f"{connector.type} but the FMU's variable is {v.type}")
             if connector.unit and v.unit and connector.unit != v.unit:
-                raise InputError(f"{where}: connector {component.name}.{connector.name} has unit "
+                raise SSPError(f"{where}: connector {component.name}.{connector.name} has unit "
                                  f"{connector.unit!r} but the FMU's variable has {v.unit!r}")
     fed: dict[str, str] = {}
     for c in system.connections:
@@ -110,27 +110,27 @@ def check_against_fmus(system: System, fmus: dict[str, object]) -> list[str]:
         a = fmus[start.name].variable(c.start_connector, f"{where}: connection {c.start} -> {c.end}")
         b = fmus[end.name].variable(c.end_connector, f"{where}: connection {c.start} -> {c.end}")
         if a.causality not in ("output", "calculatedParameter", "parameter"):
-            raise InputError(f"{where}: connection {c.start} -> {c.end} starts at a {a.causality}, "
+            raise SSPError(f"{where}: connection {c.start} -> {c.end} starts at a {a.causality}, "
                              "not an output")
         if b.causality != "input":
-            raise InputError(f"{where}: connection {c.start} -> {c.end} ends at a {b.causality}, "
+            raise SSPError(f"{where}: connection {c.start} -> {c.end} ends at a {b.causality}, "
                              "not an input")
         if a.type != b.type:
-            raise InputError(f"{where}: connection {c.start} -> {c.end} joins {a.type} to {b.type}")
+            raise SSPError(f"{where}: connection {c.start} -> {c.end} joins {a.type} to {b.type}")
         if a.unit != b.unit and not c.converts:
-            raise InputError(f"{where}: connection {c.start} -> {c.end} joins unit {a.unit!r} to "
+            raise SSPError(f"{where}: connection {c.start} -> {c.end} joins unit {a.unit!r} to "
                              f"{b.unit!r}; declare a LinearTransformation to convert")
         if c.converts and a.type != "Real":
-            raise InputError(f"{where}: connection {c.start} -> {c.end}: only Real signals convert")
+            raise SSPError(f"{where}: connection {c.start} -> {c.end}: only Real signals convert")
         if c.end in fed:
-            raise InputError(f"{where}: input {c.end} is fed twice ({fed[c.end]} and {c.start})")
+            raise SSPError(f"{where}: input {c.end} is fed twice ({fed[c.end]} and {c.start})")
         fed[c.end] = c.start
     for component in system.components.values():
         fmu = fmus[component.name]
         for name in component.parameters:
             v = fmu.variable(name, f"{where}: parameter binding of {component.name!r}")
             if v.causality not in ("parameter", "input") and v.variability != "tunable":
-                raise InputError(f"{where}: {component.name}.{name} is a {v.causality}, "
+                raise SSPError(f"{where}: {component.name}.{name} is a {v.causality}, "
                                  "not a parameter; it cannot be set")
         unfed = [n for n, v in fmu.variables.items()
                  if v.causality == "input" and f"{component.name}.{n}" not in fed]

@@ -16,6 +16,7 @@ import pytest
 from pyharness.errors import InputError
 from pyharness.runner import prepare, run_scenario
 from pyharness.scenario import load_scenario
+from sspsystem.errors import SSPError
 from sspsystem.ssp import read_ssd, write_ssd
 from sspsystem.system import Component, Connection, System
 from tests.conftest import ROOT
@@ -83,7 +84,7 @@ def test_unit_mismatch_needs_a_declared_conversion(test_fmus, tmp_path):
     system = read_ssd(ssd)
     system.components["b"].connectors["u"].unit = "m"
     write_ssd(system, ssd)
-    with pytest.raises(InputError, match=r"connector b.u has unit 'm'"):
+    with pytest.raises(SSPError, match=r"connector b.u has unit 'm'"):
         prepare(load_scenario(write_scenario(tmp_path / "m.toml", str(ssd))))
     ssd.write_text(text)
 

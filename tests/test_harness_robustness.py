@@ -23,6 +23,7 @@ from pyharness.errors import InputError
 from pyharness.fmu import FMUInstance
 from pyharness.runner import prepare, run_scenario
 from pyharness.scenario import load_scenario
+from sspsystem.errors import SSPError
 from sspsystem.ssp import read_ssp, write_ssd
 from sspsystem.system import Component, System
 from tests.conftest import ROOT
@@ -493,7 +494,7 @@ def test_ssp_runs_leave_nothing_in_tmpdir(tmp_path, osc, monkeypatch):
 def test_an_ssp_larger_than_the_limit_is_refused(tmp_path, osc):
     package = _package(osc, tmp_path / "bomb.ssp", extra={"resources/zeros.bin": bytes(4 << 20)})
     assert package.stat().st_size < 1 << 20  # compressed
-    with pytest.raises(InputError, match=r"bomb.ssp: the package holds more than 2 MiB uncompressed"):
+    with pytest.raises(SSPError, match=r"bomb.ssp: the package holds more than 2 MiB uncompressed"):
         read_ssp(package, limit=2 << 20)
     read_ssp(package, limit=8 << 20).close()
 
@@ -503,11 +504,11 @@ def test_ssp_sources_must_lie_inside_the_package(tmp_path, osc):
     shutil.copy(osc.parent / "Gain.fmu", outside)
     package = _package(osc, tmp_path / "escape.ssp",
                        source_of=lambda c: str(outside) if c.name == "g" else f"resources/{c.source.name}")
-    with pytest.raises(InputError, match=r"component 'g': source '.*outside.fmu' points outside the package"):
+    with pytest.raises(SSPError, match=r"component 'g': source '.*outside.fmu' points outside the package"):
         read_ssp(package)
     package = _package(osc, tmp_path / "dots.ssp",
                        source_of=lambda c: "../outside.fmu" if c.name == "g" else f"resources/{c.source.name}")
-    with pytest.raises(InputError, match=r"source '../outside.fmu' points outside the package"):
+    with pytest.raises(SSPError, match=r"source '../outside.fmu' points outside the package"):
         read_ssp(package)
 
 
