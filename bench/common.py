@@ -19,7 +19,7 @@ from fmuexport.build import read_exports_all
 from pyharness.scenario import Scenario, load_scenario
 
 __all__ = ["ROOT", "PaperScenario", "Timer", "machine", "median", "paper_scenarios", "ratio",
-           "retargeted", "shortened", "spread"]
+           "shortened", "spread"]
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -61,13 +61,6 @@ def shortened(scenario: Scenario, span: float, **run) -> Scenario:
     return replace(scenario, run=replace(scenario.run, stop_time=scenario.run.start_time + span, **run))
 
 
-def retargeted(scenario: Scenario, fmu_dir: Path) -> Scenario:
-    """The same scenario with its system and controller FMUs taken from ``fmu_dir``."""
-    controller = replace(scenario.controller,
-                         fmus={k: fmu_dir / Path(v).name for k, v in scenario.controller.fmus.items()})
-    return replace(scenario, system=fmu_dir / Path(scenario.system).name, controller=controller)
-
-
 def median(values) -> float | None:
     values = [v for v in values if v is not None]
     return statistics.median(values) if values else None
@@ -88,7 +81,7 @@ def ratio(a: float | None, b: float | None) -> float | None:
 class Timer:
     """``with Timer() as t: ...``; ``t.seconds`` afterwards (wall clock)."""
 
-    def __enter__(self) -> "Timer":
+    def __enter__(self) -> Timer:
         self.began = time.perf_counter()
         return self
 

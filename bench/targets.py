@@ -159,12 +159,6 @@ def table(results: dict) -> str:
                        f"+ {b['compile_zip_s']:5.1f}   ({b['kind']}, model.c {b['model_c_bytes'] // 1024} KiB)")
         if build.get("monolithic_not_measured"):
             out.append(f"  not measured: {', '.join(build['monolithic_not_measured'])}")
-    isolation = results.get("isolation")
-    if isolation:
-        worst = max(isolation.items(), key=lambda x: x[1]["ratio_median"])
-        targets.append({"target": "a run in its own process (--isolate) costs < 2x one in process",
-                        "value": worst[1]["ratio_median"], "limit": 2.0, "met": worst[1]["ratio_median"] < 2.0,
-                        "detail": "case2_landing, whole command; worst span: " + worst[0]})
     clean = results.get("clean_clone")
     if clean:
         out.append("")
@@ -172,7 +166,8 @@ def table(results: dict) -> str:
         mb, rep = clean["minimal_build"], clean["report"]
         out.append(f"  make blocks {mb['wall_s']:6.1f} s (CPU {mb['cpu_s']:.1f} s)   python -m reproduction "
                    f"{rep['wall_s']:6.1f} s (CPU {rep['cpu_s']:.1f} s; {len(rep['runs'])} runs, {rep['jobs']} at a "
-                   f"time, {rep['runs_simulating_s']:.1f} s simulating in all)   total {clean['minimal_total_s']:6.1f} s")
+                   f"time, {rep['runs_simulating_s']:.1f} s simulating in all)   "
+                    f"total {clean['minimal_total_s']:6.1f} s")
         out.append("    " + ", ".join(f"{k} {v:.1f}" for k, v in rep["runs"].items() if v is not None))
         if "full_build" in clean:
             fb = clean["full_build"]
@@ -180,11 +175,9 @@ def table(results: dict) -> str:
                        f"{fb['wall_s']:6.1f} s (CPU {fb['cpu_s']:.1f} s)")
     main_job = results.get("main_job")
     if main_job:
-        steps = ", ".join(f"{k} {v['wall_s']:.0f} s" for k, v in main_job["steps"].items())
-        targets.append({"target": "main job (make all) from a fresh clone: < 5 min on 2 cores",
-                        "value": main_job["wall_s"] / 60, "limit": 5.0,
-                        "met": main_job["ok"] and main_job["wall_s"] < 300,
-                        "detail": f"minutes; {steps}" + ("" if main_job["ok"] else " (a step FAILED)")})
+        out.append("")
+        out.append(f"Main job from a fresh clone (make all, {main_job['cpus']} CPUs): {main_job['wall_s']:.0f} s")
+        out.append("  " + ", ".join(f"make {k} {v['wall_s']:.1f} s" for k, v in main_job["steps"].items()))
     memory = results.get("memory")
     if memory and "peak_rss_bytes" in memory:
         out.append("")

@@ -4,9 +4,14 @@
                               [--only NAME ... | --systems-only] [--force] [--jobs N]
                               [--platforms linux64 win64 aarch64-linux]
     python -m fmuexport export PATH... --class CLASS [--out DIR] [--name ID] [--platforms ...]
-    python -m fmuexport check FMU...
+    python -m fmuexport check FMU... [--jobs N]
 
-Exit codes: 0 success, 1 an FMU failed to build, 2 bad input (files, keys, classes).
+Exit codes: 0 success, 1 an FMU of ``build`` failed (each failure is reported, the others are
+built), 2 the command could not do its work: bad input (files, keys, classes, platforms), a model
+the exporter cannot translate, the C compiler failing in ``export``, no ``omc``.  Every error
+of the exporter (:class:`~fmuexport.errors.ExportError` and its subclasses) ends in a message
+naming what is at fault, never a traceback.  Options as in ``python -m pyharness``: ``--jobs N``,
+lists space-separated.
 """
 
 from __future__ import annotations
@@ -15,9 +20,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from fmuexport.build import ExportsError, build_all
-from fmuexport.compiler import CompileError
-from fmuexport.frontend import ExportError
+from fmuexport.build import build_all
+from fmuexport.errors import ExportError
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -43,49 +47,48 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--platforms", nargs="+", help=platforms_help)
     c = sub.add_parser("check", help="validate FMUs and run them in ME and CS")
     c.add_argument("fmus", nargs="+", type=Path)
+    c.add_argument("--jobs", type=int, help="FMUs checked at once, each in its own process (default: one per core)")
     args = parser.parse_args(argv)
 
     try:
         if args.command == "build":
             if args.exporter == "omc":
-                from fmuexport.omc import OmcNotFound, build_all_omc
+                from fmuexport.omc import build_all_omc
 
-                try:
-                    results = build_all_omc(args.exports, args.out)
-                except OmcNotFound as error:
-                    print(f"error: {error}", file=sys.stderr)
-                    return 2
+                results = build_all_omc(args.exports, args.out)
             else:
                 results = build_all(args.exports, args.out, args.only, args.force, jobs=args.jobs,
                                     systems_only=args.systems_only, platforms=args.platforms)
             return 1 if any(r.action == "failed" for r in results) else 0
         if args.command == "check":
-            from fmuexport.check import check_fmu_isolated
+            from fmuexport.check import check_fmus
 
             import zipfile
 
-            failed = unreadable = 0
+            missing = [p for p in args.fmus if not p.exists()]
+            if missing:
+                print(f"error: {missing[0]}: no such FMU (run make fmus)", file=sys.stderr)
+                return 2
+            readable = []
             for path in args.fmus:
-                if not path.exists():
-                    print(f"error: {path}: no such FMU (run make fmus)", file=sys.stderr)
-                    return 2
-                if not zipfile.is_zipfile(path):  # bad input, not a failed check: the others go on
+                if zipfile.is_zipfile(path):
+                    readable.append(path)
+                else:  # bad input, not a failed check: the others go on
                     print(f"error: {path}: not an FMU (not a zip file)", file=sys.stderr)
-                    unreadable += 1
-                    continue
-                result = check_fmu_isolated(path)
-                print(f"{'ok' if result.ok else 'FAILED':>6}  {path}")
+            failed = 0
+            for result in check_fmus(readable, args.jobs):
+                print(f"{'ok' if result.ok else 'FAILED':>6}  {result.path}", flush=True)
                 for problem in result.problems:
                     print(f"        {problem}")
                 failed += not result.ok
-            return 2 if unreadable else 1 if failed else 0
+            return 2 if len(readable) < len(args.fmus) else 1 if failed else 0
         from fmuexport.compiler import resolve_platforms
         from fmuexport.export import export_fmu
 
         path = export_fmu(args.paths, args.class_name, args.out, args.name, resolve_platforms(args.platforms))
         print(path)
         return 0
-    except (ExportsError, ExportError, CompileError) as error:
+    except ExportError as error:  # CompileError too: in export, or a build's missing cross-compiler
         print(f"error: {error}", file=sys.stderr)
         return 2
 

@@ -36,7 +36,8 @@ from pathlib import Path
 
 from fmuexport.compiler import WIN64, Platform, resolve_platforms
 from fmuexport.export import Generated, generate, write_fmu
-from fmuexport.frontend import ExportError, read_model
+from fmuexport.errors import ExportError
+from fmuexport.frontend import read_model
 
 __all__ = ["BuildResult", "Declaration", "ExportsError", "SystemDeclaration", "build_all", "build_system",
            "read_exports", "read_exports_all", "system_blocks"]
@@ -44,7 +45,7 @@ __all__ = ["BuildResult", "Declaration", "ExportsError", "SystemDeclaration", "b
 _EXPORTER_DIR = Path(__file__).parent
 
 
-class ExportsError(Exception):
+class ExportsError(ExportError):
     """A bad ``exports.toml``; the message names the file and the key."""
 
 
@@ -169,7 +170,7 @@ def build_one(library_paths: list[Path], declaration: Declaration, out: Path,
 def build_system(library_paths: list[Path], system: SystemDeclaration, fmus: dict[str, Path],
                  out: Path) -> BuildResult:
     """Write ``out/<name>.ssd`` for the example; rewritten only when its content changes."""
-    from pyharness.ssp import write_ssd
+    from sspsystem.ssp import write_ssd
 
     from fmuexport.systems import example_system
 

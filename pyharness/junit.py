@@ -27,7 +27,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pyharness.results import write_atomic
+from sspsystem.files import write_atomic
 
 __all__ = ["Case", "Suite", "junit_tree", "write_junit"]
 
@@ -57,7 +57,7 @@ class Suite:
     name: str
     cases: list[Case] = field(default_factory=list)
     properties: dict[str, str] = field(default_factory=dict)
-    timestamp: datetime.datetime = field(default_factory=lambda: datetime.datetime.now(datetime.timezone.utc))
+    timestamp: datetime.datetime = field(default_factory=lambda: datetime.datetime.now(datetime.UTC))
     hostname: str = field(default_factory=socket.gethostname)
 
     def counts(self) -> dict[str, int]:

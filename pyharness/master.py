@@ -39,7 +39,7 @@ from pyharness.fmu import FMUInstance, IOBinding
 from pyharness.ordering import Ordering
 from pyharness.results import Recorder
 from pyharness.scenario import Run
-from pyharness.system import System
+from sspsystem.system import System
 
 __all__ = ["Master"]
 
@@ -378,7 +378,3 @@ class Master:
                 fmu.terminate()
             except FMUCallError:
                 pass  # an FMU in the error state cannot terminate; it is freed all the same
-
-    def free(self) -> None:
-        for fmu in self.fmus.values():
-            fmu.free()

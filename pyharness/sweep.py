@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 
 from pyharness.errors import InputError
-from pyharness.results import write_atomic
+from sspsystem.files import write_atomic
 from pyharness.sampling import draw_samples
 from pyharness.scenario import Scenario
 
@@ -182,7 +182,7 @@ def _sha256(path: Path) -> str:
 
 
 def _files(scenario: Scenario) -> list[Path]:
-    from pyharness.ssp import read_system
+    from sspsystem.ssp import read_system
 
     files = {Path(scenario.path), Path(scenario.system)}
     system = read_system(scenario.system)

@@ -37,7 +37,8 @@ from fmpy.util import read_csv, write_csv
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCES = ROOT / "tests" / "references"
 
-__all__ = ["INPUT_SOURCES", "REFERENCES", "experiment", "real_inputs", "reference_signals", "run_reference", "write_references"]
+__all__ = ["INPUT_SOURCES", "REFERENCES", "experiment", "real_inputs", "reference_signals", "run_reference",
+           "write_references"]
 
 #: reported every 10 ms; the FMUs' error-controlled solver at RelTol 1e-8 inside each step
 STEP, REL_TOL = 1e-2, 1e-8

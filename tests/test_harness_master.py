@@ -15,10 +15,9 @@ import sys
 import numpy as np
 import pytest
 
-from pyharness.ordering import order_components
 from pyharness.runner import prepare, run_scenario
 from pyharness.scenario import load_scenario
-from pyharness.ssp import read_ssd, write_ssd
+from sspsystem.ssp import read_ssd, write_ssd
 from tests.conftest import ROOT
 from tests.harness_systems import oscillator, write_scenario
 
@@ -74,7 +73,7 @@ def test_feedthrough_loop_is_detected_and_broken(test_fmus, tmp_path):
     ssd = oscillator(test_fmus, tmp_path / "loop")
     system = read_ssd(ssd)
     system.connections = [c for c in system.connections if c.end != "a.u"]
-    from pyharness.system import Component, Connection, Connector
+    from sspsystem.system import Component, Connection, Connector
 
     system.components["h"] = Component("h", system.components["g"].source,
                                        {"u": Connector("u", "input", "Real", "1"),
@@ -98,7 +97,7 @@ def test_files_written(tmp_path, osc):
                               extra='[metrics.errors]\nab = { desired = "a.y", actual = "b.y", start = 0.5 }\n')
     result = run_scenario(load_scenario(scenario), out)
     frame = np.genfromtxt(out / "results.csv", delimiter=",", names=True)
-    assert frame.dtype.names == ("time", "ay", "by", "gy") or "time" in frame.dtype.names
+    assert frame.dtype.names[0] == "time" and len(frame) == 101
     header = (out / "results.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "time" and {"a.y", "b.y", "g.y"} <= set(header)
     run = json.loads((out / "run.json").read_text())
