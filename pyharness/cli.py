@@ -103,7 +103,9 @@ def _run(args) -> int:
         progress.close()
     errors = result.metrics.get("errors", {})
     if not args.quiet:
-        print(f"{scenario.name}: {result.status} ({len(result.frame)} rows, "
+        terminated = result.info.get("terminated")
+        status = result.status + (f" ({terminated['message']})" if terminated else "")
+        print(f"{scenario.name}: {status} ({len(result.frame)} rows, "
               f"{result.metrics['wall_time_s']:.2f} s wall) -> {args.out}")
         for name, e in errors.items():
             if e["rms"] is None:

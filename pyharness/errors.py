@@ -15,6 +15,7 @@ __all__ = [
     "HarnessError",
     "InputError",
     "RunInterrupted",
+    "RunTerminated",
     "RunTimeout",
     "SimulationError",
     "exit_code_of_signal",
@@ -59,6 +60,18 @@ class RunTimeout(SimulationError):
     """A run that went on longer than its ``run.timeout_s`` (or ``--timeout``) of wall time."""
 
 
+class RunTerminated(HarnessError):
+    """An FMU asked to end the run (``fmi2Discard`` with ``fmi2Terminated``): the run is complete.
+
+    ``time`` is the time of the last row recorded, the end of the last macro step every
+    component completed."""
+
+    def __init__(self, instance: str, time: float) -> None:
+        super().__init__(f"terminated by {instance} at t = {time:.16g}")
+        self.instance = instance
+        self.time = time
+
+
 class RunInterrupted(HarnessError):
     """A run ended by SIGINT or SIGTERM (``signum``) at simulated time ``time``; what it computed is kept."""
 
@@ -82,5 +95,7 @@ class FMUCallError(SimulationError):
         self.log = log or []
         name = self.STATUS[status] if 0 <= status < len(self.STATUS) else f"status {status}"
         detail = f": {self.log[-1]}" if self.log else ""
+        if status == 5:  # fmi2Pending: an asynchronous fmi2DoStep, which FMI 2.0 lets an FMU choose
+            detail += " (an asynchronous step; the harness steps FMUs synchronously and does not wait)"
         super().__init__(f"{instance}: {function} returned {name} at t = {time:.16g}{detail}",
                          time, instance)

@@ -56,7 +56,9 @@ def _dispatch(env, instance, status, category, message):
     else:
         log.warning("%s: %s", (instance or b"?").decode("utf-8", "replace"), text)
 
-_OK, _WARNING, _DISCARD = 0, 1, 2
+_OK, _WARNING, _DISCARD, _PENDING = 0, 1, 2, 5
+#: fmi2StatusKind values (fmi2FunctionTypes.h)
+_LAST_SUCCESSFUL_TIME, _TERMINATED = 2, 3
 _TYPES = ("Real", "Integer", "Boolean")
 
 
@@ -127,7 +129,13 @@ class FMUInstance:
                                  v.start, _bound(v, "min"), _bound(v, "max"))
             for v in md.modelVariables
         }
-        self.can_get_set_state = bool(md.coSimulation.canGetAndSetFMUstate)
+        cs = md.coSimulation
+        self.can_get_set_state = bool(cs.canGetAndSetFMUstate)
+        # the master steps at a fixed step; only rollback's half steps change it
+        self.can_vary_step = bool(cs.canHandleVariableCommunicationStepSize)
+        # inputs are held over the step (zero-order hold): no input derivatives are set, and
+        # outputs' derivatives are not read, whatever the FMU could give
+        self.max_output_derivative_order = int(cs.maxOutputDerivativeOrder or 0)
         self.messages: deque[str] = deque(maxlen=50)
         self._instantiated = False
         self._directory = tempfile.mkdtemp(prefix="pyharness-")
@@ -196,6 +204,8 @@ class FMUInstance:
             "fmi2GetInteger": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
             "fmi2SetBoolean": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
             "fmi2GetBoolean": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
+            "fmi2GetBooleanStatus": [ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p],
+            "fmi2GetRealStatus": [ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p],
             "fmi2GetFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
             "fmi2SetFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
             "fmi2FreeFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
@@ -351,6 +361,25 @@ class FMUInstance:
             status = function(handle, vr, count, buffer)
             if status > _WARNING:
                 self._check(name, status)
+
+    def terminate_requested(self) -> bool:
+        """After an ``fmi2Discard`` from ``fmi2DoStep``: whether the FMU asks to end the run
+        (``fmi2GetBooleanStatus(fmi2Terminated)``); an FMU that cannot say does not ask."""
+        value = ctypes.c_int(0)
+        try:
+            status = self._raw["fmi2GetBooleanStatus"](self._component, _TERMINATED, ctypes.byref(value))
+        except (KeyError, ctypes.ArgumentError):
+            return False
+        return status <= _WARNING and bool(value.value)
+
+    def last_successful_time(self, default: float) -> float:
+        """``fmi2GetRealStatus(fmi2LastSuccessfulTime)``, or ``default`` where the FMU cannot say."""
+        value = ctypes.c_double(default)
+        try:
+            status = self._raw["fmi2GetRealStatus"](self._component, _LAST_SUCCESSFUL_TIME, ctypes.byref(value))
+        except (KeyError, ctypes.ArgumentError):
+            return default
+        return value.value if status <= _WARNING and math.isfinite(value.value) else default
 
     def do_step(self, time: float, step: float) -> int:
         """``fmi2DoStep``; returns the status (fmi2Discard is the caller's to handle)."""

@@ -17,6 +17,11 @@ The compiled core (:mod:`pyharness.core`) steps the same plan in C.
 it produced at t_{n+1}, and the others' at t_n.  *Jacobi* reads every input
 from the bus as it was at t_n, so the order does not matter.
 
+*An FMU that asks to end the run* (``fmi2Discard`` from ``fmi2DoStep`` with
+``fmi2GetBooleanStatus(fmi2Terminated)`` true) ends it as completed, with every
+row so far (and the row of that step when the FMU completed it): see
+:meth:`Master._end_run`.  It is never retried.
+
 *Rollback* (``run.rollback``): before each macro step the master saves every
 FMU's state (one reused FMU state per instance); if a step fails (fmi2Discard or
 fmi2Error, or a non-finite output), all FMUs are restored and the macro step is
@@ -34,11 +39,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pyharness.errors import FMUCallError, InputError, SimulationError
+from pyharness.errors import FMUCallError, InputError, RunTerminated, SimulationError
 from pyharness.fmu import FMUInstance, IOBinding
 from pyharness.ordering import Ordering
 from pyharness.results import Recorder
-from pyharness.scenario import Run
+from pyharness.scenario import STEP_TOLERANCE, Run
 from pyharness.system import System
 
 __all__ = ["Master"]
@@ -62,6 +67,14 @@ def _finite(values: memoryview) -> bool:
 class _StepFailed(Exception):
     def __init__(self, error: SimulationError) -> None:
         self.error = error
+
+
+class _Terminate(Exception):
+    """Component ``index`` (``name``) of the order returned fmi2Discard from the step ``time`` ..
+    ``time + step`` and asks to end the run; it completed up to ``last`` (fmi2LastSuccessfulTime)."""
+
+    def __init__(self, name: str, index: int, time: float, step: float, last: float) -> None:
+        self.name, self.index, self.time, self.step, self.last = name, index, time, step, last
 
 
 @dataclass
@@ -123,7 +136,7 @@ class Master:
             slots = {t: np.array([slot[f"{name}.{n}"] for n in b.names], dtype=np.intp)
                      for t, b in outputs.items()}
             self.ports[name] = _Port(fmu, inputs, sources, factors, offsets, outputs, slots)
-        self.rollback = run.rollback and all(f.can_get_set_state for f in fmus.values())
+        self.rollback = run.rollback and all(f.can_get_set_state and f.can_vary_step for f in fmus.values())
         self.retries = 0
         self.fmu_seconds = 0.0
         # time inside each component's fmi2DoStep, by instance (in stepping order)
@@ -215,18 +228,20 @@ class Master:
         self._time_arg, self._step_arg, self._true_arg = ctypes.c_double(), ctypes.c_double(), ctypes.c_int(1)
         return steps
 
-    def _step(self, time: float, step: float) -> None:
-        """One pass over all components from ``time`` to ``time + step``."""
+    def _step(self, time: float, step: float, first: int = 0) -> None:
+        """One pass over all components from ``time`` to ``time + step`` (from component ``first``
+        of the order on: the rest of a step begun elsewhere)."""
         if self._steps is None:
             self._steps = self._plan()
         bus, source, take = self.bus, self._source, self._take
-        if self.jacobi:
+        if self.jacobi and first == 0:
             np.copyto(source, bus)
         clock = wallclock.perf_counter
         seconds = self.fmu_seconds_by
         time_arg, step_arg, true_arg = self._time_arg, self._step_arg, self._true_arg
         time_arg.value, step_arg.value = time, step
-        for name, fmu, gather, others, sets, do_step, component, gets, check, scatter in self._steps:
+        for name, fmu, gather, others, sets, do_step, component, gets, check, scatter in (
+                self._steps if first == 0 else self._steps[first:]):
             if gather is not None:
                 indices, values, factor, offset = gather
                 take(indices, None, values, "clip")  # indices are valid: clip only skips buffering
@@ -247,6 +262,9 @@ class Master:
             seconds[name] += elapsed
             if status > _WARNING:
                 if status == _DISCARD:
+                    if fmu.terminate_requested():
+                        raise _Terminate(name, self.ordering.order.index(name), time, step,
+                                         fmu.last_successful_time(time))
                     raise _StepFailed(FMUCallError(name, "fmi2DoStep", status, time, list(fmu.messages)))
                 fmu._check("fmi2DoStep", status)
             for function, function_name, handle, vr, count, buffer in gets:
@@ -265,6 +283,46 @@ class Master:
                                               end, name, bad)
             for slots, values in scatter:
                 bus[slots] = values
+
+    def _read_outputs(self, index: int, end: float) -> None:
+        """Component ``index``'s outputs into the bus, as the end of its step does."""
+        name, fmu, _, _, _, _, _, gets, check, scatter = self._steps[index]
+        for function, function_name, handle, vr, count, buffer in gets:
+            status = function(handle, vr, count, buffer)
+            if status > _WARNING:
+                fmu._check(function_name, status)
+        if check is not None:
+            slots, values, _, names = check
+            self.bus[slots] = values
+            if not np.all(np.isfinite(values)):
+                bad = names[int(np.flatnonzero(~np.isfinite(values))[0])]
+                raise SimulationError(f"{name}.{bad} is not finite at t = {end:.16g}", end, name, bad)
+        for slots, values in scatter:
+            self.bus[slots] = values
+
+    def _end_run(self, request: _Terminate, recorder: Recorder) -> None:
+        """An FMU asked to end the run (fmi2Discard with fmi2Terminated): raises RunTerminated.
+
+        When it completed its step (its last successful time is the step's end, as the FMI
+        Reference FMUs' Stair does), the others complete theirs too and the step's row is
+        recorded; else the run ends with the rows of the steps before.  Never retried."""
+        if self._steps is None:
+            self._steps = self._plan()
+        end = request.time + request.step
+        while abs(request.last - end) <= STEP_TOLERANCE * max(1.0, abs(end)):
+            self._read_outputs(request.index, end)
+            try:
+                self._step(request.time, request.step, request.index + 1)
+            except _Terminate as another:  # a later component asks too, in the same step
+                request = another
+                continue
+            except _StepFailed as failure:
+                raise failure.error from None
+            if recorder.rows == 0 or recorder.time[recorder.rows - 1] < end:
+                recorder.record(end, self.bus[self.recorded_slots])
+            raise RunTerminated(request.name, end)
+        at = float(recorder.time[recorder.rows - 1]) if recorder.rows else self.run.start_time
+        raise RunTerminated(request.name, at)
 
     def _save(self) -> None:
         for fmu in self.fmus.values():
@@ -299,11 +357,20 @@ class Master:
         run = self.run
         n_steps = run.n_steps
         recorder.record(run.start_time, self.bus[self.recorded_slots])
-        if not self.rollback and run.engine == "compiled":
-            stepper = self.stepper = self._stepper(recorder, every)
-            if stepper is not None:
-                self._simulate_compiled(stepper, n_steps, progress)
-                return
+        try:
+            if not self.rollback and run.engine == "compiled":
+                stepper = self.stepper = self._stepper(recorder, every)
+                if stepper is not None:
+                    self._simulate_compiled(stepper, n_steps, progress)
+                    return
+            self._simulate_python(recorder, every, progress)
+        except _Terminate as request:
+            self._end_run(request, recorder)
+
+    def _simulate_python(self, recorder: Recorder, every: int,
+                         progress: Callable[[int, int], None] | None) -> None:
+        run = self.run
+        n_steps = run.n_steps
         saved_bus = np.empty_like(self.bus)
         start, step, rollback = run.start_time, run.step, self.rollback
         take, slots = self.bus.take, self.recorded_slots
@@ -363,6 +430,9 @@ class Master:
                     raise SimulationError(f"{signal} is not finite at t = {time + self.run.step:.16g}",
                                           time, name, signal.partition(".")[2])
                 fmu = self.ports[name].fmu
+                if plan.failedCall == 1 and plan.failedStatus == _DISCARD and fmu.terminate_requested():
+                    raise _Terminate(name, plan.failedComponent, time, self.run.step,
+                                     fmu.last_successful_time(time))
                 fmu.failed = plan.failedStatus > _DISCARD
                 function = ("fmi2Set", "fmi2DoStep", "fmi2Get")[plan.failedCall]
                 raise FMUCallError(name, function + ("" if plan.failedCall == 1 else "Real/Integer/Boolean"),

@@ -27,7 +27,14 @@ import numpy as np
 
 from pyharness import __version__
 from pyharness.checks import check_signals
-from pyharness.errors import EXIT_SIMULATION_FAILED, InputError, RunInterrupted, RunTimeout, SimulationError
+from pyharness.errors import (
+    EXIT_SIMULATION_FAILED,
+    InputError,
+    RunInterrupted,
+    RunTerminated,
+    RunTimeout,
+    SimulationError,
+)
 from pyharness.fmu import FMUInstance
 from pyharness.master import Master
 from pyharness.ordering import Ordering, order_components
@@ -106,6 +113,14 @@ def prepare(scenario: Scenario) -> Prepared:
                                  "not a parameter")
             parameters[instance][variable] = fmus[instance].check_value(
                 variable, value, f"{scenario.path}: parameter {key!r}")
+        if scenario.run.rollback:
+            for name, fmu in fmus.items():
+                if not fmu.can_get_set_state:
+                    warnings.append(f"run.rollback: {name} cannot get and set its state "
+                                    "(canGetAndSetFMUstate): the run goes without rollback")
+                elif not fmu.can_vary_step:
+                    warnings.append(f"run.rollback: {name} cannot change its communication step "
+                                    "(canHandleVariableCommunicationStepSize): the run goes without rollback")
         ordering = order_components(system, fmus)
         for c in ordering.delayed:
             warnings.append(f"feedthrough cycle: {c.start} -> {c.end} uses the previous macro step's value")
@@ -277,7 +292,12 @@ def _info(prepared: Prepared) -> dict:
                      "parameters": prepared.parameters},
         "fmus": {name: {"path": str(f.path), "guid": f.guid,
                         "generationTool": f.model_description.generationTool,
-                        "modelName": f.model_description.modelName}
+                        "modelName": f.model_description.modelName,
+                        "capabilities": {
+                            "canGetAndSetFMUstate": f.can_get_set_state,
+                            "canHandleVariableCommunicationStepSize": f.can_vary_step,
+                            # not used: inputs are held over the macro step (zero-order hold)
+                            "maxOutputDerivativeOrder": f.max_output_derivative_order}}
                  for name, f in prepared.fmus.items()},
         "order": prepared.ordering.order,
         "warnings": prepared.warnings,
@@ -315,7 +335,11 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
         try:
             master.initialize(prepared.parameters, str(scenario.path))
             watch.check()
-            master.simulate(recorder, every, watch)
+            try:
+                master.simulate(recorder, every, watch)
+            except RunTerminated as request:  # an FMU asked to end the run: it is complete
+                info["terminated"] = {"by": request.instance, "time": request.time,
+                                      "message": str(request)}
         except KeyboardInterrupt:  # no handler of ours (or a second signal): written, then raised again
             keyboard = True
             raise RunInterrupted(signal.SIGINT, watch.now()) from None

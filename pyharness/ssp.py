@@ -201,7 +201,8 @@ def read_ssd(path: Path, base: Path | None = None, confine: Path | None = None) 
         offset = _float(linear.get("offset", "0"), f"{at} offset") if linear is not None else 0.0
         connections.append(Connection(
             _require(k, "startElement", where), _require(k, "startConnector", where),
-            _require(k, "endElement", where), _require(k, "endConnector", where), factor, offset))
+            _require(k, "endElement", where), _require(k, "endConnector", where), factor, offset,
+            transformed=linear is not None))
     # parameters bound at system level are named component.variable
     for key, value in _bindings(system_element, base, f"{where}: system", confine).items():
         head, _, rest = key.partition(".")
@@ -337,7 +338,7 @@ def write_ssd(system: System, path: Path, source_of=None, parameter_sources: dic
             ke = ET.SubElement(holder, _q("ssd", "Connection"), startElement=k.start_element,
                                startConnector=k.start_connector, endElement=k.end_element,
                                endConnector=k.end_connector)
-            if k.converts:
+            if k.declares_transformation:
                 ET.SubElement(ke, _q("ssc", "LinearTransformation"), factor=repr(k.factor),
                               offset=repr(k.offset))
     if units:

@@ -3,8 +3,9 @@
 This is the in-memory form of an SSP System Structure Description; :mod:`pyharness.ssp`
 reads and writes it.  :func:`check_against_fmus` is the ``validate`` of the CLI:
 every connector exists in its FMU with the declared kind, type and unit, every
-input is fed at most once, and connected units agree unless the connection
-declares a linear conversion.
+input is fed at most once, and units follow SSP 1.0: a connection to or from a
+unitless connector joins anything (noted), two different declared units need a
+declared ``LinearTransformation`` (an identity one included).
 """
 
 from __future__ import annotations
@@ -42,6 +43,9 @@ class Connection:
     end_connector: str
     factor: float = 1.0  # a declared linear conversion: end = factor * start + offset
     offset: float = 0.0
+    #: the connection carries an ``ssc:LinearTransformation`` (an identity one included): the
+    #: description's word that its units are meant, whatever they are
+    transformed: bool = False
 
     @property
     def start(self) -> str:
@@ -54,6 +58,10 @@ class Connection:
     @property
     def converts(self) -> bool:
         return self.factor != 1.0 or self.offset != 0.0
+
+    @property
+    def declares_transformation(self) -> bool:
+        return self.transformed or self.converts
 
 
 @dataclass
@@ -118,9 +126,17 @@ def check_against_fmus(system: System, fmus: dict[str, object]) -> list[str]:
                              "not an input")
         if a.type != b.type:
             raise InputError(f"{where}: connection {c.start} -> {c.end} joins {a.type} to {b.type}")
-        if a.unit != b.unit and not c.converts:
-            raise InputError(f"{where}: connection {c.start} -> {c.end} joins unit {a.unit!r} to "
-                             f"{b.unit!r}; declare a LinearTransformation to convert")
+        # the unit of a connector: the FMU's, or the description's where the FMU declares none
+        unit_a = a.unit or getattr(start.connectors.get(c.start_connector), "unit", "")
+        unit_b = b.unit or getattr(end.connectors.get(c.end_connector), "unit", "")
+        if unit_a and unit_b and unit_a != unit_b and not c.declares_transformation:
+            raise InputError(f"{where}: connection {c.start} -> {c.end} joins unit {unit_a!r} to "
+                             f"{unit_b!r}; declare a LinearTransformation to convert (factor=\"1\" "
+                             "if the values are meant as they are)")
+        if a.type == "Real" and bool(unit_a) != bool(unit_b) and not c.declares_transformation:
+            # SSP 1.0: a connector without a unit takes whatever it is given
+            warnings.append(f"connection {c.start} -> {c.end} joins unit {unit_a or unit_b!r} to a "
+                            "connector without a unit: the values pass unconverted")
         if c.converts and a.type != "Real":
             raise InputError(f"{where}: connection {c.start} -> {c.end}: only Real signals convert")
         if c.end in fed:
