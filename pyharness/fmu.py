@@ -38,7 +38,7 @@ from fmpy.logging import addLoggerProxy
 
 from pyharness.errors import FMUCallError, InputError
 
-__all__ = ["FMUInstance", "IOBinding", "VariableInfo"]
+__all__ = ["CALL_TYPE", "FMUInstance", "IOBinding", "VariableInfo"]
 
 log = logging.getLogger(__name__)
 
@@ -60,6 +60,10 @@ _OK, _WARNING, _DISCARD, _PENDING = 0, 1, 2, 5
 #: fmi2StatusKind values (fmi2FunctionTypes.h)
 _LAST_SUCCESSFUL_TIME, _TERMINATED = 2, 3
 _TYPES = ("Real", "Integer", "Boolean")
+#: the FMI call (and bus) type of each FMI 2.0 variable type: an Enumeration is set and got as an
+#: Integer; a String has no place on the numeric bus (see :attr:`FMUInstance.strings`)
+CALL_TYPE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
+             "String": "String"}
 
 
 @dataclass(frozen=True)
@@ -73,6 +77,31 @@ class VariableInfo:
     start: str | None
     min: float | None = None
     max: float | None = None
+    initial: str | None = None
+    #: an Enumeration's items, value -> name (its declared type's)
+    items: dict[int, str] | None = None
+    declared_type: str | None = None
+
+    @property
+    def settable(self) -> bool:
+        """Whether FMI 2.0 lets the master set it before initialization (where the harness sets
+        every value): parameters and inputs, and any variable with ``initial`` exact or approx
+        (a state's start value, say), unless constant."""
+        if self.variability == "constant" or self.causality in ("independent", "calculatedParameter"):
+            return False
+        return self.causality in ("parameter", "input") or self.initial in ("exact", "approx")
+
+    def why_not_settable(self) -> str:
+        initial = f" with initial={self.initial!r}" if self.initial else ""
+        return (f"a{'n' if self.causality[0] in 'aeiou' else ''} {self.causality} {self.variability} "
+                f"variable{initial}: FMI 2.0 sets only parameters, inputs and variables with initial "
+                "\"exact\" or \"approx\" before initialization")
+
+
+def _items(variable) -> dict[int, str] | None:
+    if variable.type != "Enumeration" or variable.declaredType is None:
+        return None
+    return {int(i.value): i.name for i in variable.declaredType.items}
 
 
 def _bound(variable, name: str) -> float | None:
@@ -126,7 +155,8 @@ class FMUInstance:
         self.variables: dict[str, VariableInfo] = {
             v.name: VariableInfo(v.name, v.type, v.valueReference, v.causality, v.variability,
                                  v.unit or (v.declaredType.unit if v.declaredType else "") or "",
-                                 v.start, _bound(v, "min"), _bound(v, "max"))
+                                 v.start, _bound(v, "min"), _bound(v, "max"), v.initial, _items(v),
+                                 v.declaredType.name if v.declaredType is not None else None)
             for v in md.modelVariables
         }
         cs = md.coSimulation
@@ -277,6 +307,12 @@ class FMUInstance:
             if not isinstance(value, bool):
                 raise InputError(f"{at} is a Boolean, got {value!r}")
             return value
+        if v.type == "String":
+            if not isinstance(value, str):
+                raise InputError(f"{at} is a String, got {type(value).__name__} {value!r}")
+            return value
+        if v.type == "Enumeration":
+            return self._enumeration_value(v, value, at)
         if v.type not in ("Real", "Integer"):
             raise InputError(f"{at}: {v.type} variables are not supported")
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -298,16 +334,36 @@ class FMUInstance:
                              f"(FMU {self.path.name})")
         return value
 
+    def _enumeration_value(self, v: VariableInfo, value: object, at: str) -> int:
+        """An Enumeration's value given as its integer or as an item's name."""
+        items = v.items or {}
+        if isinstance(value, str):
+            by_name = {n: k for k, n in items.items()}
+            if value not in by_name:
+                raise InputError(f"{at} is an Enumeration {v.declared_type or ''}: {value!r} is none of "
+                                 f"its items ({', '.join(map(repr, items.values())) or 'none declared'})")
+            return by_name[value]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value:
+            raise InputError(f"{at} is an Enumeration, got {value!r} (an item's name or its integer)")
+        if items and int(value) not in items:
+            raise InputError(f"{at} = {value!r} is none of the values of {v.declared_type or 'its type'} "
+                             f"({', '.join(f'{k} {n!r}' for k, n in items.items())})")
+        return int(value)
+
     def set_value(self, name: str, value: object, where: str) -> None:
         """Set one variable by name, converting ``value`` to its type."""
         v = self.variable(name, where)
         try:
             if v.type == "Real":
                 self._call("setReal", [v.vr], [float(value)])
-            elif v.type == "Integer":
+            elif v.type in ("Integer", "Enumeration"):
                 if isinstance(value, bool) or int(value) != value:
-                    raise InputError(f"{where}: {self.instance}.{name} is an Integer, got {value!r}")
+                    raise InputError(f"{where}: {self.instance}.{name} is an {v.type}, got {value!r}")
                 self._call("setInteger", [v.vr], [int(value)])
+            elif v.type == "String":
+                if not isinstance(value, str):
+                    raise InputError(f"{where}: {self.instance}.{name} is a String, got {value!r}")
+                self._call("setString", [v.vr], [value])
             elif v.type == "Boolean":
                 if not isinstance(value, bool):
                     raise InputError(f"{where}: {self.instance}.{name} is a Boolean, got {value!r}")
@@ -324,14 +380,27 @@ class FMUInstance:
         out: dict[str, float] = {}
         for name in names:
             v = self.variables[name]
-            getter = {"Real": "getReal", "Integer": "getInteger", "Boolean": "getBoolean"}[v.type]
+            getter = {"Real": "getReal", "Integer": "getInteger", "Boolean": "getBoolean"}[CALL_TYPE[v.type]]
             out[name] = float(self._call(getter, [v.vr])[0])
         return out
 
     def binding(self, names: list[str]) -> dict[str, IOBinding]:
-        """Preallocated arrays for ``names``, one group per base type."""
-        groups = {t: [self.variables[n] for n in names if self.variables[n].type == t] for t in _TYPES}
+        """Preallocated arrays for ``names``, one group per FMI call type (an Enumeration goes with
+        the Integers); Strings are not bound here (:meth:`get_strings`, :meth:`set_strings`)."""
+        groups = {t: [self.variables[n] for n in names if CALL_TYPE[self.variables[n].type] == t]
+                  for t in _TYPES}
         return {t: IOBinding(t, vs) for t, vs in groups.items() if vs}
+
+    def get_strings(self, names: list[str]) -> list[str]:
+        """``fmi2GetString`` of ``names`` (String variables), decoded as UTF-8."""
+        if not names:
+            return []
+        values = self._call("getString", [self.variables[n].vr for n in names])
+        return [(b or b"").decode("utf-8", "replace") for b in values]
+
+    def set_strings(self, names: list[str], values: list[str]) -> None:
+        if names:
+            self._call("setString", [self.variables[n].vr for n in names], list(values))
 
     # -- the per-step calls (no allocation) ----------------------------------------
 

@@ -88,21 +88,38 @@ class _Port:
     input_offset: dict[str, np.ndarray | None]
     outputs: dict[str, IOBinding]
     output_slots: dict[str, np.ndarray]  # per type: bus indices
+    #: String inputs, the signals that feed them, String outputs read (connected or recorded)
+    strings: tuple[list[str], list[str], list[str]] = ([], [], [])
 
 
 class Master:
     """Runs ``system`` (loaded ``fmus``) over ``run`` in the order ``ordering``."""
 
     def __init__(self, system: System, fmus: dict[str, FMUInstance], ordering: Ordering, run: Run,
-                 recorded: list[str]) -> None:
+                 recorded: list[str], recorded_strings: list[str] | None = None) -> None:
         self.system = system
         self.fmus = fmus
         self.ordering = ordering
         self.run = run
         self.jacobi = run.algorithm == "jacobi"
+        # Strings travel beside the numeric bus, by name: connections and recording (Python engine)
+        string_connections = [c for c in system.connections
+                              if fmus[c.start_element].variables.get(c.start_connector) is not None
+                              and fmus[c.start_element].variables[c.start_connector].type == "String"]
+        self.recorded_strings = list(recorded_strings or [])
+        self.strings: dict[str, str] = {}
+        self.string_rows: list[tuple[float, list[str]]] = []
+        self.has_strings = bool(string_connections or self.recorded_strings)
+        string_out: dict[str, list[str]] = {name: [] for name in system.components}
+        for signal in [c.start for c in string_connections] + self.recorded_strings:
+            instance, _, variable = signal.partition(".")
+            if variable not in string_out[instance]:
+                string_out[instance].append(variable)
         # the bus: every connection's source, and every recorded variable
         needed: dict[str, list[str]] = {name: [] for name in system.components}
         for c in system.connections:
+            if c in string_connections:
+                continue
             if c.start_connector not in needed[c.start_element]:
                 needed[c.start_element].append(c.start_connector)
         for signal in recorded:
@@ -122,7 +139,7 @@ class Master:
         self.ports: dict[str, _Port] = {}
         for name in system.components:
             fmu = fmus[name]
-            incoming = [c for c in system.connections if c.end_element == name]
+            incoming = [c for c in system.connections if c.end_element == name and c not in string_connections]
             inputs = fmu.binding([c.end_connector for c in incoming])
             by_input = {c.end_connector: c for c in incoming}
             sources, factors, offsets = {}, {}, {}
@@ -135,13 +152,17 @@ class Master:
             outputs = fmu.binding(needed[name])
             slots = {t: np.array([slot[f"{name}.{n}"] for n in b.names], dtype=np.intp)
                      for t, b in outputs.items()}
-            self.ports[name] = _Port(fmu, inputs, sources, factors, offsets, outputs, slots)
+            strings_in = [c for c in string_connections if c.end_element == name]
+            self.ports[name] = _Port(fmu, inputs, sources, factors, offsets, outputs, slots,
+                                     ([c.end_connector for c in strings_in], [c.start for c in strings_in],
+                                      string_out[name]))
         self.rollback = run.rollback and all(f.can_get_set_state and f.can_vary_step for f in fmus.values())
         self.retries = 0
         self.fmu_seconds = 0.0
         # time inside each component's fmi2DoStep, by instance (in stepping order)
         self.fmu_seconds_by = {name: 0.0 for name in ordering.order}
         self._steps: list[tuple] | None = None  # the stepping plan, made after instantiation
+        self._string_source: dict[str, str] = {}  # Jacobi: the Strings at t_n
         self.stepper = None  # the compiled core's plan while it steps (its watchdog reads where it is)
 
     # -- data movement ---------------------------------------------------------------
@@ -169,8 +190,26 @@ class Master:
             port = self.ports[name]
             self._gather(port, source)
             port.fmu.set_inputs(port.inputs)
+            self._set_strings(port, self.strings)
             port.fmu.get_outputs(port.outputs)
+            self._get_strings(name, port)
             self._scatter(name, port, time)
+
+    def _set_strings(self, port: _Port, source: dict[str, str]) -> None:
+        names, signals, _ = port.strings
+        if names:
+            port.fmu.set_strings(names, [source.get(s, "") for s in signals])
+
+    def _get_strings(self, name: str, port: _Port) -> None:
+        outputs = port.strings[2]
+        if outputs:
+            for variable, value in zip(outputs, port.fmu.get_strings(outputs)):
+                self.strings[f"{name}.{variable}"] = value
+
+    def record_strings(self, time: float) -> None:
+        """A row of the recorded String signals (beside the recorder's numeric row)."""
+        if self.recorded_strings:
+            self.string_rows.append((time, [self.strings.get(s, "") for s in self.recorded_strings]))
 
     # -- initialisation --------------------------------------------------------------
 
@@ -184,6 +223,13 @@ class Master:
                 fmu.set_value(variable, value, where)
         for fmu in self.fmus.values():
             fmu.enter_initialization_mode()
+        # every output as the FMU starts it, so no input is first set from an empty bus (a 0 that
+        # is no value of an Enumeration, say)
+        for name in self.ordering.order:
+            port = self.ports[name]
+            port.fmu.get_outputs(port.outputs)
+            self._get_strings(name, port)
+            self._scatter(name, port, start)
         # propagate the initial outputs through the connections until they settle
         for _ in range(len(self.fmus) + 1):
             before = self.bus.copy()
@@ -219,9 +265,10 @@ class Master:
                 check = (port.output_slots["Real"], real.values,
                          memoryview(real.buffer).cast("B").cast("d")[: real.n], real.names)
             scatter = [(port.output_slots[t], b.values) for t, b in port.outputs.items() if t != "Real"]
+            strings = port if any(port.strings) else None
             steps.append((name, fmu, gather, others, fmu.calls(port.inputs, "Set"),
                           fmu._untyped["fmi2DoStep"], fmu.handle, fmu.calls(port.outputs, "Get"),
-                          check, scatter))
+                          check, scatter, strings))
         self._take = source.take
         self._source = source
         # the untyped fmi2DoStep's arguments: set once per call, passed as they are
@@ -236,12 +283,17 @@ class Master:
         bus, source, take = self.bus, self._source, self._take
         if self.jacobi and first == 0:
             np.copyto(source, bus)
+            if self.has_strings:
+                self._string_source = dict(self.strings)
+        string_source = self._string_source if self.jacobi else self.strings
         clock = wallclock.perf_counter
         seconds = self.fmu_seconds_by
         time_arg, step_arg, true_arg = self._time_arg, self._step_arg, self._true_arg
         time_arg.value, step_arg.value = time, step
-        for name, fmu, gather, others, sets, do_step, component, gets, check, scatter in (
+        for name, fmu, gather, others, sets, do_step, component, gets, check, scatter, strings in (
                 self._steps if first == 0 else self._steps[first:]):
+            if strings is not None:
+                self._set_strings(strings, string_source)
             if gather is not None:
                 indices, values, factor, offset = gather
                 take(indices, None, values, "clip")  # indices are valid: clip only skips buffering
@@ -283,10 +335,12 @@ class Master:
                                               end, name, bad)
             for slots, values in scatter:
                 bus[slots] = values
+            if strings is not None:
+                self._get_strings(name, strings)
 
     def _read_outputs(self, index: int, end: float) -> None:
         """Component ``index``'s outputs into the bus, as the end of its step does."""
-        name, fmu, _, _, _, _, _, gets, check, scatter = self._steps[index]
+        name, fmu, _, _, _, _, _, gets, check, scatter, strings = self._steps[index]
         for function, function_name, handle, vr, count, buffer in gets:
             status = function(handle, vr, count, buffer)
             if status > _WARNING:
@@ -299,6 +353,8 @@ class Master:
                 raise SimulationError(f"{name}.{bad} is not finite at t = {end:.16g}", end, name, bad)
         for slots, values in scatter:
             self.bus[slots] = values
+        if strings is not None:
+            self._get_strings(name, strings)
 
     def _end_run(self, request: _Terminate, recorder: Recorder) -> None:
         """An FMU asked to end the run (fmi2Discard with fmi2Terminated): raises RunTerminated.
@@ -320,6 +376,7 @@ class Master:
                 raise failure.error from None
             if recorder.rows == 0 or recorder.time[recorder.rows - 1] < end:
                 recorder.record(end, self.bus[self.recorded_slots])
+                self.record_strings(end)
             raise RunTerminated(request.name, end)
         at = float(recorder.time[recorder.rows - 1]) if recorder.rows else self.run.start_time
         raise RunTerminated(request.name, at)
@@ -357,8 +414,10 @@ class Master:
         run = self.run
         n_steps = run.n_steps
         recorder.record(run.start_time, self.bus[self.recorded_slots])
+        self.record_strings(run.start_time)
         try:
-            if not self.rollback and run.engine == "compiled":
+            # the compiled core carries numbers only: Strings are stepped in Python (same results)
+            if not self.rollback and run.engine == "compiled" and not self.has_strings:
                 stepper = self.stepper = self._stepper(recorder, every)
                 if stepper is not None:
                     self._simulate_compiled(stepper, n_steps, progress)
@@ -374,6 +433,7 @@ class Master:
         saved_bus = np.empty_like(self.bus)
         start, step, rollback = run.start_time, run.step, self.rollback
         take, slots = self.bus.take, self.recorded_slots
+        strings = bool(self.recorded_strings)
         for n in range(n_steps):
             time = start + n * step
             if rollback:
@@ -391,6 +451,8 @@ class Master:
                 recorder.time[row] = start + (n + 1) * step
                 take(slots, None, recorder.values[row], "clip")
                 recorder.rows = row + 1
+                if strings:
+                    self.record_strings(recorder.time[row])
             if progress is not None and (n & 1023) == 0:
                 progress(n, n_steps)
         if progress is not None:

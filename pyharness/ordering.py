@@ -6,7 +6,10 @@ without the attribute depends on every input, as FMI 2.0 says).
 
 *Order.*  Component B must step after A when A feeds an input of B on which one
 of B's connected outputs depends: then B's outputs at the end of the step use
-A's fresh values.  Outputs that feed nothing (recorded only) set no order.  A connection into an input no output depends on (the plant's forces,
+A's fresh values.  A *sink* (a component none of whose outputs feeds another)
+steps after every component that feeds it, so its recorded outputs see its
+sources' values of the same step (it has no edge out: this adds no cycle).
+Otherwise outputs that feed nothing (recorded only) set no order.  A connection into an input no output depends on (the plant's forces,
 say) sets no order: the receiver integrates over the step with the value
 available, as every fixed-step master does.  The strongly connected components
 of this graph are put in topological order.
@@ -97,6 +100,12 @@ def order_components(system: System, fmus: dict[str, object]) -> Ordering:
     edges: dict[str, set[str]] = {n: set() for n in names}
     for c in system.connections:
         if c.end_connector in depends_on_input[c.end_element] and c.start_element != c.end_element:
+            edges[c.start_element].add(c.end_element)
+    # a sink (no output of it feeds another component) steps after every component that feeds it,
+    # so what it records sees its sources' values of the same step; it has no edge out, so this
+    # adds no cycle
+    for c in system.connections:
+        if not connected[c.end_element] and c.start_element != c.end_element:
             edges[c.start_element].add(c.end_element)
 
     groups = list(reversed(_strongly_connected(names, edges)))

@@ -37,7 +37,7 @@ def package_scenario(scenario: Scenario, path: Path) -> Path:
             for instance, name in ((c.start_element, c.start_connector), (c.end_element, c.end_connector)):
                 v = fmus[instance].variables[name]
                 system.components[instance].connectors.setdefault(
-                    name, Connector(name, v.causality, v.type, v.unit))
+                    name, Connector(name, v.causality, v.type, v.unit, v.declared_type if v.type == "Enumeration" else None))
         units = {}
         for component in system.components.values():
             for k in component.connectors.values():

@@ -31,10 +31,10 @@ from pyharness.core import CoreUnavailable, csv_rows
 from pyharness.errors import InputError
 
 __all__ = ["RUN_FILES", "Recorder", "RunResult", "RunWriter", "check_out", "write_atomic", "write_csv",
-           "write_run"]
+           "write_run", "write_strings"]
 
 #: the files of a run directory (and ``plots/``, made from them)
-RUN_FILES = ("results.csv", "metrics.json", "run.json")
+RUN_FILES = ("results.csv", "strings.csv", "metrics.json", "run.json")
 
 
 class Recorder:
@@ -79,6 +79,8 @@ class RunResult:
     signal: int | None = None  # the signal that interrupted the run
     metrics: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
+    #: recorded String signals: (time, values) rows, as written to strings.csv
+    strings: list = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -153,6 +155,19 @@ def _header(columns: list[str]) -> bytes:
     header = io.StringIO()
     csv.writer(header, lineterminator=os.linesep).writerow(columns)  # pandas' header quoting
     return header.getvalue().encode("utf-8")
+
+
+def write_strings(path: Path, signals: list[str], rows: list[tuple[float, list[str]]]) -> None:
+    """The recorded String signals as CSV (``time`` as ``%.17g``, then one quoted text per signal),
+    at the times of ``results.csv``'s rows; written at once."""
+    def write(temporary: Path) -> None:
+        with open(temporary, "w", newline="", encoding="utf-8") as f:
+            out = csv.writer(f, lineterminator=os.linesep)
+            out.writerow(["time", *signals])
+            for time, values in rows:
+                out.writerow(["%.17g" % time, *values])
+
+    write_atomic(Path(path), write)
 
 
 def _run_json(result: RunResult) -> dict:

@@ -19,7 +19,7 @@ import platform
 import signal
 import threading
 import time as wallclock
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import fmpy
@@ -38,7 +38,7 @@ from pyharness.errors import (
 from pyharness.fmu import FMUInstance
 from pyharness.master import Master
 from pyharness.ordering import Ordering, order_components
-from pyharness.results import Recorder, RunResult, RunWriter
+from pyharness.results import Recorder, RunResult, RunWriter, write_strings
 from pyharness.scenario import Scenario
 from pyharness.ssp import read_system
 from pyharness.system import System, check_against_fmus
@@ -55,6 +55,8 @@ class Prepared:
     recorded: list[str]
     parameters: dict[str, dict[str, object]]
     warnings: list[str]
+    #: recorded String signals (strings.csv beside results.csv)
+    recorded_strings: list[str] = field(default_factory=list)
 
     def close(self) -> None:
         for fmu in self.fmus.values():
@@ -108,9 +110,9 @@ def prepare(scenario: Scenario) -> Prepared:
             if instance not in fmus:
                 raise InputError(f"{scenario.path}: parameter {key!r}: no component {instance!r}")
             info = fmus[instance].variable(variable, f"{scenario.path}: parameter {key!r}")
-            if info.causality not in ("parameter", "input"):
-                raise InputError(f"{scenario.path}: parameter {key!r} is a {info.causality}, "
-                                 "not a parameter")
+            if not info.settable:
+                raise InputError(f"{scenario.path}: parameter {key!r} is {info.why_not_settable()}; "
+                                 "it cannot be set")
             parameters[instance][variable] = fmus[instance].check_value(
                 variable, value, f"{scenario.path}: parameter {key!r}")
         if scenario.run.rollback:
@@ -127,6 +129,12 @@ def prepare(scenario: Scenario) -> Prepared:
         for loop in ordering.algebraic_loops:
             warnings.append("algebraic loop through " + " -> ".join(loop))
         recorded = _recorded(scenario, system, fmus)
+        recorded_strings = [r for r in recorded if _type_of(fmus, r) == "String"]
+        recorded = [r for r in recorded if r not in recorded_strings]
+        if scenario.run.engine == "compiled" and (recorded_strings or any(
+                _type_of(fmus, c.start) == "String" for c in system.connections)):
+            warnings.append("String signals: the compiled core carries numbers only, so this run "
+                            "steps in the Python engine (the same results)")
         warnings += _check_metrics(scenario, recorded)
         _check_memory(scenario, recorded)
         check_signals(scenario.checks, scenario.errors, recorded,  # [checks] names, before the run
@@ -136,7 +144,17 @@ def prepare(scenario: Scenario) -> Prepared:
             fmu.free()
         system.close()
         raise
-    return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings)
+    return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings, recorded_strings)
+
+
+def _variable(fmus: dict[str, FMUInstance], signal_: str):
+    instance, _, variable = signal_.partition(".")
+    return fmus[instance].variables[variable]
+
+
+def _type_of(fmus: dict[str, FMUInstance], signal_: str) -> str:
+    instance, _, variable = signal_.partition(".")
+    return fmus[instance].variables[variable].type
 
 
 def _check_metrics(scenario: Scenario, recorded: list[str]) -> list[str]:
@@ -301,6 +319,10 @@ def _info(prepared: Prepared) -> dict:
                  for name, f in prepared.fmus.items()},
         "order": prepared.ordering.order,
         "warnings": prepared.warnings,
+        # recorded Enumerations are written as their integers: here are their items' names
+        "enumerations": {r: {"type": info.declared_type, "items": {str(k): n for k, n in info.items.items()}}
+                         for r in prepared.recorded
+                         if (info := _variable(prepared.fmus, r)).type == "Enumeration" and info.items},
         "harness": {"pyharness": __version__, "fmpy": fmpy.__version__,
                     "python": platform.python_version()},
     }
@@ -320,9 +342,12 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
         from pyharness.isolate import SharedRecording
 
         recorder = SharedRecording(shared, rows, len(prepared.recorded)).recorder(prepared.recorded)
-    master = Master(prepared.system, prepared.fmus, prepared.ordering, run, prepared.recorded)
+    master = Master(prepared.system, prepared.fmus, prepared.ordering, run, prepared.recorded,
+                    prepared.recorded_strings)
     watch = _Watch(progress, recorder, writer, run.timeout_s, stop, run)
     info = _info(prepared)
+    if prepared.recorded_strings:
+        info["strings"] = {"file": "strings.csv", "signals": prepared.recorded_strings}
     if writer is not None:
         writer.start(info)
     watchdog = None
@@ -364,7 +389,10 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
         result.error, result.error_time = str(error), error.time
         result.error_instance, result.error_variable = error.instance, error.variable
     result.metrics = _metrics(scenario, frame, wall, master)
+    result.strings = master.string_rows
     if writer is not None:
+        if prepared.recorded_strings:
+            write_strings(writer.out / "strings.csv", prepared.recorded_strings, master.string_rows)
         writer.finish(result, recorder)
     if keyboard:
         raise KeyboardInterrupt

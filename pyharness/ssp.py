@@ -32,7 +32,7 @@ NS = {
 for _prefix, _uri in NS.items():
     ET.register_namespace(_prefix, _uri)
 
-_TYPES = ("Real", "Integer", "Boolean")
+_TYPES = ("Real", "Integer", "Boolean", "Enumeration", "String")
 #: the most an .ssp package may hold, uncompressed (a zip bomb is refused, not extracted)
 MAX_PACKAGE_BYTES = 1 << 30
 _BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
@@ -59,13 +59,16 @@ def _parameter_values(parameter_set: ET.Element, where: str) -> dict[str, object
         name = _require(p, "name", where)
         typed = next((c for c in p if c.tag.split("}")[-1] in _TYPES), None)
         if typed is None:
-            raise InputError(f"{where}: parameter {name!r} has no Real, Integer or Boolean value")
+            raise InputError(f"{where}: parameter {name!r} has no Real, Integer, Boolean, Enumeration "
+                             "or String value")
         kind, text = typed.tag.split("}")[-1], _require(typed, "value", f"{where}: parameter {name!r}")
         try:
             if kind == "Real":
                 values[name] = float(text)
             elif kind == "Integer":
                 values[name] = int(text)
+            elif kind in ("Enumeration", "String"):  # an Enumeration by its item's name
+                values[name] = text
             else:
                 if text not in ("true", "false", "1", "0"):
                     raise ValueError(text)
@@ -119,6 +122,8 @@ def _parameter_set_element(name: str, values: dict[str, object]) -> ET.Element:
             ET.SubElement(p, _q("ssv", "Boolean"), value="true" if value else "false")
         elif isinstance(value, int):
             ET.SubElement(p, _q("ssv", "Integer"), value=str(value))
+        elif isinstance(value, str):
+            ET.SubElement(p, _q("ssv", "String"), value=value)
         else:
             ET.SubElement(p, _q("ssv", "Real"), value=repr(float(value)))
     return root
@@ -188,6 +193,7 @@ def read_ssd(path: Path, base: Path | None = None, confine: Path | None = None) 
                 kind=_require(k, "kind", f"{where}: connector {name}.{cname}"),
                 type="Real" if typed is None else typed.tag.split("}")[-1],
                 unit="" if typed is None else typed.get("unit", ""),
+                declared_type=None if typed is None else typed.get("name"),
             )
         components[name] = Component(name, _inside(base, source, confine, f"{where}: component {name!r}"),
                                      connectors, _bindings(c, base, f"{where}: component {name!r}", confine))
@@ -323,7 +329,10 @@ def write_ssd(system: System, path: Path, source_of=None, parameter_sources: dic
             holder = ET.SubElement(e, _q("ssd", "Connectors"))
             for k in c.connectors.values():
                 ke = ET.SubElement(holder, _q("ssd", "Connector"), name=k.name, kind=k.kind)
-                ET.SubElement(ke, _q("ssc", k.type), **({"unit": k.unit} if k.unit and k.type == "Real" else {}))
+                attributes = {"unit": k.unit} if k.unit and k.type == "Real" else {}
+                if k.type == "Enumeration" and k.declared_type:
+                    attributes["name"] = k.declared_type
+                ET.SubElement(ke, _q("ssc", k.type), **attributes)
         if c.parameters or (parameter_sources and c.name in parameter_sources):
             bindings = ET.SubElement(e, _q("ssd", "ParameterBindings"))
             if parameter_sources and c.name in parameter_sources:

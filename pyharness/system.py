@@ -23,8 +23,9 @@ __all__ = ["Component", "Connection", "Connector", "System", "check_against_fmus
 class Connector:
     name: str
     kind: str  # input, output, parameter, calculatedParameter
-    type: str = "Real"
+    type: str = "Real"  # Real, Integer, Boolean, Enumeration or String (ssc:<type>)
     unit: str = ""
+    declared_type: str | None = None  # an Enumeration's type name (ssc:Enumeration name=)
 
 
 @dataclass
@@ -109,6 +110,11 @@ def check_against_fmus(system: System, fmus: dict[str, object]) -> list[str]:
             if v.type != connector.type:
                 raise InputError(f"{where}: connector {component.name}.{connector.name} is declared "
                                  f"{connector.type} but the FMU's variable is {v.type}")
+            if (connector.type == "Enumeration" and connector.declared_type and v.declared_type
+                    and connector.declared_type != v.declared_type):
+                raise InputError(f"{where}: connector {component.name}.{connector.name} is declared of "
+                                 f"enumeration {connector.declared_type!r} but the FMU's variable is of "
+                                 f"{v.declared_type!r}")
             if connector.unit and v.unit and connector.unit != v.unit:
                 raise InputError(f"{where}: connector {component.name}.{connector.name} has unit "
                                  f"{connector.unit!r} but the FMU's variable has {v.unit!r}")
@@ -126,6 +132,9 @@ def check_against_fmus(system: System, fmus: dict[str, object]) -> list[str]:
                              "not an input")
         if a.type != b.type:
             raise InputError(f"{where}: connection {c.start} -> {c.end} joins {a.type} to {b.type}")
+        if a.type == "Enumeration" and a.items and b.items and a.items != b.items:
+            warnings.append(f"connection {c.start} -> {c.end} joins enumeration {a.declared_type!r} to "
+                            f"{b.declared_type!r}, whose items differ: the integer passes as it is")
         # the unit of a connector: the FMU's, or the description's where the FMU declares none
         unit_a = a.unit or getattr(start.connectors.get(c.start_connector), "unit", "")
         unit_b = b.unit or getattr(end.connectors.get(c.end_connector), "unit", "")
@@ -146,9 +155,9 @@ def check_against_fmus(system: System, fmus: dict[str, object]) -> list[str]:
         fmu = fmus[component.name]
         for name in component.parameters:
             v = fmu.variable(name, f"{where}: parameter binding of {component.name!r}")
-            if v.causality not in ("parameter", "input") and v.variability != "tunable":
-                raise InputError(f"{where}: {component.name}.{name} is a {v.causality}, "
-                                 "not a parameter; it cannot be set")
+            if not v.settable:
+                raise InputError(f"{where}: parameter binding {component.name}.{name}: it is "
+                                 f"{v.why_not_settable()}; it cannot be set")
         unfed = [n for n, v in fmu.variables.items()
                  if v.causality == "input" and f"{component.name}.{n}" not in fed]
         if unfed:
