@@ -4,8 +4,9 @@ The package holds ``SystemStructure.ssd`` (components, connectors with units,
 connections, parameter bindings that reference ``.ssv`` files), one
 ``resources/<component>.ssv`` parameter set per component with everything the
 scenario sets, the FMUs under ``resources/``, ``ssd:Units`` with SI base units,
-and ``ssd:DefaultExperiment`` with the scenario's span.  Only the standard is
-used, no tool-specific annotations.
+and ``ssd:DefaultExperiment`` with the scenario's span, and in the harness's
+annotation (``org.hexlow.pyharness``) its step, algorithm and recording interval,
+which ``python -m pyharness run X.ssp`` reads back.
 """
 
 from __future__ import annotations
@@ -47,8 +48,10 @@ def package_scenario(scenario: Scenario, path: Path) -> Path:
         resources: dict[str, Path] = {}
         for component in system.components.values():
             resources.setdefault(component.source.name, component.source)
+        run = prepared.scenario.run  # the resolved experiment
         packaged = System(system.name, dict(system.components), system.connections,
-                          start_time=scenario.run.start_time, stop_time=scenario.run.stop_time)
+                          start_time=run.start_time, stop_time=run.stop_time, step=run.step,
+                          algorithm=run.algorithm, record_interval=prepared.scenario.record.interval)
         with tempfile.TemporaryDirectory(prefix="pyharness-ssp-") as work:
             root = Path(work)
             (root / "resources").mkdir()

@@ -35,6 +35,7 @@ from pyharness.errors import (
     RunTimeout,
     SimulationError,
 )
+from pyharness.experiment import resolve_experiment
 from pyharness.fmu import FMUInstance
 from pyharness.master import Master
 from pyharness.ordering import Ordering, order_components
@@ -57,6 +58,8 @@ class Prepared:
     warnings: list[str]
     #: recorded String signals (strings.csv beside results.csv)
     recorded_strings: list[str] = field(default_factory=list)
+    #: every key of the experiment and where it came from (pyharness.experiment)
+    experiment: dict = field(default_factory=dict)
 
     def close(self) -> None:
         for fmu in self.fmus.values():
@@ -94,6 +97,8 @@ def prepare(scenario: Scenario) -> Prepared:
         for name, component in system.components.items():
             fmus[name] = FMUInstance(component.source, name)
         warnings = check_against_fmus(system, fmus)
+        scenario, experiment, more = resolve_experiment(scenario, system, fmus)
+        warnings += more
         parameters: dict[str, dict[str, object]] = {n: dict(c.parameters)
                                                     for n, c in system.components.items()}
         where = str(system.origin or scenario.system)
@@ -144,7 +149,8 @@ def prepare(scenario: Scenario) -> Prepared:
             fmu.free()
         system.close()
         raise
-    return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings, recorded_strings)
+    return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings, recorded_strings,
+                    experiment)
 
 
 def _variable(fmus: dict[str, FMUInstance], signal_: str):
@@ -317,6 +323,7 @@ def _info(prepared: Prepared) -> dict:
                             # not used: inputs are held over the macro step (zero-order hold)
                             "maxOutputDerivativeOrder": f.max_output_derivative_order}}
                  for name, f in prepared.fmus.items()},
+        "experiment": prepared.experiment,
         "order": prepared.ordering.order,
         "warnings": prepared.warnings,
         # recorded Enumerations are written as their integers: here are their items' names

@@ -58,7 +58,8 @@ from pyharness.checks import Check, parse_checks
 from pyharness.errors import InputError
 from pyharness.sampling import SweepSpec, parse_sweep
 
-__all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "Variant", "load_scenario"]
+__all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "Variant", "check_span_of", "check_validity",
+           "load_scenario"]
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 ENGINES = ("compiled", "python")
@@ -170,6 +171,9 @@ class Scenario:
     variants: dict[str, Variant] = field(default_factory=dict)
     sweep: SweepSpec | None = None
     checks: dict[str, Check] = field(default_factory=dict)  # [checks]: pyharness.checks
+    #: the [run] keys the scenario (or --set) gives; the others come from the system's or the FMUs'
+    #: DefaultExperiment (pyharness.experiment).  None: every key is given
+    run_given: frozenset[str] | None = None
 
     def variant(self, name: str) -> Scenario:
         """This scenario with the variant ``name`` applied (its controller and parameters)."""
@@ -198,7 +202,9 @@ class Scenario:
                     raise InputError(f"--set {key}: unknown key {rest!r} in [run]")
                 data = {f.name: getattr(scenario.run, f.name) for f in fields(Run)}
                 data[rest] = value
-                scenario = replace(scenario, run=_run(data, "--set run"))
+                given = None if scenario.run_given is None else scenario.run_given | {rest}
+                scenario = replace(scenario, run=_run(data, "--set run", check_span=_spans(given)),
+                                   run_given=given)
             elif head == "run":
                 raise InputError(f"--set {key}: set one key of [run], e.g. run.stop_time=5")
             elif head == "controller" and rest == "choice":
@@ -220,7 +226,9 @@ def _literal(text: str) -> object:
         return text
 
 
-def _run(data: dict, where: str) -> Run:
+def _run(data: dict, where: str, check_span: bool = True) -> Run:
+    """``data`` as a :class:`Run`, checked; ``check_span=False`` leaves the span and step to be
+    checked once the experiment is resolved (a key the scenario does not give is not known yet)."""
     _check_keys(data, {f.name for f in fields(Run)}, where)
     run = Run(
         start_time=_number(data.get("start_time", 0.0), f"{where}.start_time"),
@@ -241,6 +249,13 @@ def _run(data: dict, where: str) -> Run:
         raise InputError(f"{where}.rollback: expected true or false")
     if isinstance(run.max_retries, bool) or not isinstance(run.max_retries, int) or run.max_retries < 0:
         raise InputError(f"{where}.max_retries: expected a non-negative integer")
+    if check_span:
+        check_span_of(run, where)
+    return run
+
+
+def check_span_of(run: Run, where: str) -> None:
+    """The span and step of ``run``: a whole number of steps, at most 2^53, above time's resolution."""
     if run.stop_time <= run.start_time:
         raise InputError(f"{where}.stop_time: must be after start_time")
     span = (run.stop_time - run.start_time) / run.step
@@ -257,7 +272,16 @@ def _run(data: dict, where: str) -> Run:
                          f"{run.start_time!r}..{run.stop_time!r} into whole steps: {run.n_steps} steps end "
                          f"at {end!r}, {end - run.stop_time:.3g} from stop_time (the FMUs allow "
                          f"{STEP_TOLERANCE:g} relative)")
-    return run
+
+
+def _spans(given: frozenset[str] | None) -> bool:
+    """Whether the scenario gives its span and step (else they are checked once resolved)."""
+    return given is None or {"stop_time", "step"} <= given
+
+
+def check_validity(scenario: Scenario, where: str) -> None:
+    """The scenario's checks that read its run (after its experiment is resolved)."""
+    _validate(scenario, where)
 
 
 def _validate(scenario: Scenario, where: str) -> None:
@@ -265,7 +289,7 @@ def _validate(scenario: Scenario, where: str) -> None:
     if slot.choice is not None and slot.fmus and slot.choice not in slot.fmus:
         raise InputError(f"{where}: controller.choice {slot.choice!r} is not one of "
                          f"{', '.join(slot.fmus)}")
-    if scenario.record.interval is not None:
+    if scenario.record.interval is not None and (scenario.run_given is None or "step" in scenario.run_given):
         ratio = scenario.record.interval / scenario.run.step
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
             raise InputError(f"{where}: record.interval must be a whole multiple of run.step")
@@ -279,9 +303,9 @@ def load_scenario(path: Path | str) -> Scenario:
     except OSError as error:
         raise InputError(f"{path}: {error.strerror}") from None
     if raw.startswith(b"PK\x03\x04") or path.suffix in (".ssp", ".ssd"):
-        raise InputError(f"{path}: is a {'system description' if path.suffix == '.ssd' else 'package'}, "
-                         "not a scenario: run it from a scenario (.toml) whose system = "
-                         f'"{path.name}" (with its [run] span and step)')
+        # a system description or an SSP package runs as it comes: its DefaultExperiment (and the
+        # FMUs') gives the span and step, every connection and output is recorded
+        return Scenario(name=path.stem, path=path, system=path.resolve(), run_given=frozenset())
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except UnicodeDecodeError as error:
@@ -345,12 +369,14 @@ def load_scenario(path: Path | str) -> Scenario:
     for key in [*parameters, *(k for v in variants.values() for k in v.parameters)]:
         if "." not in key:
             raise InputError(f"{where}: parameter {key!r} must be written component.variable")
+    run_table = _table(data, "run", where)
     scenario = Scenario(
+        run_given=frozenset(run_table),
         name=data.get("name", path.stem),
         path=path,
         system=(base / data["system"]).resolve(),
         description=data.get("description", ""),
-        run=_run(_table(data, "run", where), f"{where}: [run]"),
+        run=_run(run_table, f"{where}: [run]", check_span=_spans(frozenset(run_table))),
         controller=ControllerSlot(controller.get("component", "controller"), controller.get("choice"),
                                   fmus, per_choice),
         parameters=parameters,

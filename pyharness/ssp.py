@@ -1,7 +1,8 @@
 """SSP 1.0 System Structure Descriptions: read ``.ssd`` files and ``.ssp`` packages, write ``.ssd``.
 
-Only the standard is used, no tool-specific annotations, so a description opens
-in other SSP tools: ``ssd:Component`` elements with ``ssd:Connectors`` (kind,
+Only the standard is used, so a description opens in other SSP tools, and one
+annotation of the harness's own (``org.hexlow.pyharness`` on ``ssd:DefaultExperiment``:
+the step, algorithm and recording interval, which SSP 1.0 has no place for): ``ssd:Component`` elements with ``ssd:Connectors`` (kind,
 type and unit), ``ssd:Connections`` with an optional ``ssc:LinearTransformation``
 (a declared unit conversion), ``ssd:ParameterBindings`` with inline
 ``ssv:ParameterSet`` values or a ``source`` ``.ssv`` file, ``ssd:Units`` and
@@ -21,13 +22,14 @@ from pathlib import Path, PurePosixPath
 from pyharness.errors import InputError
 from pyharness.system import Component, Connection, Connector, System
 
-__all__ = ["MAX_PACKAGE_BYTES", "NS", "read_parameter_set", "read_ssd", "read_ssp", "read_system", "write_parameter_set",
+__all__ = ["ANNOTATION", "MAX_PACKAGE_BYTES", "NS", "read_parameter_set", "read_ssd", "read_ssp", "read_system", "write_parameter_set",
            "write_ssd"]
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    "ssm": "http://ssp-standard.org/SSP1/SystemStructureParameterMapping",
 }
 for _prefix, _uri in NS.items():
     ET.register_namespace(_prefix, _uri)
@@ -135,12 +137,45 @@ def write_parameter_set(path: Path, name: str, values: dict[str, object]) -> Non
     ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
 
 
+def _mapping(binding: ET.Element, base: Path, where: str, confine: Path | None) -> dict[str, tuple]:
+    """A ParameterBinding's ``ssd:ParameterMapping`` (inline or a ``.ssm`` source): parameter set
+    name -> (component variable name, factor, offset)."""
+    mapping = binding.find("ssd:ParameterMapping", NS)
+    if mapping is None:
+        return {}
+    source = mapping.get("source")
+    if source is not None:
+        element = _root(_inside(base, source, confine, f"{where}: ParameterMapping"), "ssm",
+                        "ParameterMapping", "parameter mapping")
+    else:
+        element = mapping.find("ssm:ParameterMapping", NS)
+        if element is None:
+            raise InputError(f"{where}: a ParameterMapping needs a source or an inline ssm:ParameterMapping")
+    entries = {}
+    for entry in element.findall("ssm:MappingEntry", NS):
+        at = f"{where}: MappingEntry {entry.get('source')!r} -> {entry.get('target')!r}"
+        factor, offset = 1.0, 0.0
+        for transformation in entry:
+            kind = transformation.tag.split("}")[-1]
+            if kind == "LinearTransformation":
+                factor = _float(transformation.get("factor", "1"), f"{at}: LinearTransformation factor")
+                offset = _float(transformation.get("offset", "0"), f"{at}: LinearTransformation offset")
+            elif kind != "Annotations":
+                raise InputError(f"{at}: a {kind} is not supported (only LinearTransformation)")
+        entries[_require(entry, "source", at)] = (_require(entry, "target", at), factor, offset)
+    return entries
+
+
 def _bindings(element: ET.Element, base: Path, where: str, confine: Path | None = None) -> dict[str, object]:
     values: dict[str, object] = {}
     bindings = element.find("ssd:ParameterBindings", NS)
     for binding in [] if bindings is None else bindings.findall("ssd:ParameterBinding", NS):
         prefix = binding.get("prefix", "")
         source = binding.get("source")
+        kind = binding.get("type", "application/x-ssp-parameter-set")
+        if kind != "application/x-ssp-parameter-set":
+            raise InputError(f"{where}: a ParameterBinding of type {kind!r} is not supported "
+                             "(only application/x-ssp-parameter-set)")
         inline = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
         if source is not None:
             found = read_parameter_set(_inside(base, source, confine, f"{where}: ParameterBinding"))
@@ -148,7 +183,16 @@ def _bindings(element: ET.Element, base: Path, where: str, confine: Path | None 
             found = _parameter_values(inline, where)
         else:
             raise InputError(f"{where}: a ParameterBinding needs a source or inline ParameterValues")
+        mapped = _mapping(binding, base, where, confine)
         for name, value in found.items():
+            if name in mapped:  # the mapping renames (and may scale) a value of the set
+                target, factor, offset = mapped[name]
+                if factor != 1.0 or offset != 0.0:
+                    if isinstance(value, bool) or not isinstance(value, (int, float)):
+                        raise InputError(f"{where}: MappingEntry {name!r} -> {target!r}: a LinearTransformation "
+                                         f"of the non-numeric value {value!r}")
+                    value = factor * value + offset
+                name = target
             if prefix and not name.startswith(prefix):
                 continue
             values[name[len(prefix):]] = value
@@ -157,10 +201,160 @@ def _bindings(element: ET.Element, base: Path, where: str, confine: Path | None 
 
 # -- reading ---------------------------------------------------------------------------
 
+#: the harness's annotation of ssd:DefaultExperiment: the step, algorithm and recording interval
+ANNOTATION = "org.hexlow.pyharness"
+_HARNESS = "https://hexlow.example.org/SSP/pyharness"
+ET.register_namespace("pyharness", _HARNESS)
+#: what is refused with a message rather than run wrongly
+_UNSUPPORTED_ELEMENTS = {"SignalDictionary": "signal dictionaries", "SignalDictionaries": "signal dictionaries"}
+_CONNECTION_TRANSFORMATIONS = ("BooleanMappingTransformation", "IntegerMappingTransformation",
+                               "EnumerationMappingTransformation")
+
+
+def _connectors(element: ET.Element, where: str) -> dict[str, Connector]:
+    connectors: dict[str, Connector] = {}
+    holder = element.find("ssd:Connectors", NS)
+    for k in [] if holder is None else holder.findall("ssd:Connector", NS):
+        cname = _require(k, "name", where)
+        typed = next((t for t in k if t.tag.split("}")[-1] in _TYPES), None)
+        connectors[cname] = Connector(
+            name=cname,
+            kind=_require(k, "kind", f"{where}: connector {cname}"),
+            type="Real" if typed is None else typed.tag.split("}")[-1],
+            unit="" if typed is None else typed.get("unit", ""),
+            declared_type=None if typed is None else typed.get("name"),
+        )
+    return connectors
+
+
+def _read_system(element: ET.Element, prefix: str, base: Path, confine: Path | None, where: str,
+                 components: dict[str, Component], edges: list, system_connectors: set) -> None:
+    """Components of ``element`` (and of the systems nested in it, named ``system/component``),
+    into ``components``; its connections as edges between (element, connector) nodes, a
+    system's own connectors being nodes of that system's path."""
+    name_of = f"system {prefix or element.get('name')!r}"
+    for tag, what in _UNSUPPORTED_ELEMENTS.items():
+        if element.find(f"ssd:{tag}", NS) is not None:
+            raise InputError(f"{where}: {name_of}: {what} are not supported")
+    for k in _connectors(element, f"{where}: {name_of}"):
+        system_connectors.add((prefix, k))
+    elements = element.find("ssd:Elements", NS)
+    for c in [] if elements is None else elements:
+        tag = c.tag.split("}")[-1]
+        if tag not in ("Component", "System"):
+            if tag in ("SignalDictionaryReference",):
+                raise InputError(f"{where}: {name_of}: signal dictionary references are not supported")
+            continue
+        name = _require(c, "name", where)
+        if "/" in name or "." in name:
+            raise InputError(f"{where}: element name {name!r}: a name with '/' or '.' is not supported "
+                             "(signals are named element.variable)")
+        path = f"{prefix}/{name}" if prefix else name
+        if path in components or any(p == path for p, _ in system_connectors):
+            raise InputError(f"{where}: two elements are named {path!r}")
+        if tag == "System":
+            _read_system(c, path, base, confine, where, components, edges, system_connectors)
+            for key, value in _bindings(c, base, f"{where}: system {path!r}", confine).items():
+                _bind(components, path, key, value, f"{where}: system {path!r}")
+            continue
+        kind = c.get("type", "application/x-fmu-sharedlibrary")
+        if kind != "application/x-fmu-sharedlibrary":
+            raise InputError(f"{where}: component {path!r} has type {kind!r}; only FMUs are supported")
+        implementation = c.get("implementation", "any")
+        if implementation not in ("any", "CoSimulation", "ModelExchange"):
+            raise InputError(f"{where}: component {path!r}: implementation {implementation!r} is not "
+                             "any, CoSimulation or ModelExchange")
+        source = _require(c, "source", f"{where}: component {path!r}")
+        components[path] = Component(path, _inside(base, source, confine, f"{where}: component {path!r}"),
+                                     _connectors(c, f"{where}: component {path!r}"),
+                                     _bindings(c, base, f"{where}: component {path!r}", confine),
+                                     implementation)
+    holder = element.find("ssd:Connections", NS)
+    for k in [] if holder is None else holder.findall("ssd:Connection", NS):
+        at = (f"{where}: connection {k.get('startElement') or '(system)'}.{k.get('startConnector')} -> "
+              f"{k.get('endElement') or '(system)'}.{k.get('endConnector')}")
+        factor, offset, transformed = 1.0, 0.0, False
+        for transformation in k:
+            kind = transformation.tag.split("}")[-1]
+            if kind == "LinearTransformation":
+                factor = _float(transformation.get("factor", "1"), f"{at}: LinearTransformation factor")
+                offset = _float(transformation.get("offset", "0"), f"{at}: LinearTransformation offset")
+                transformed = True
+            elif kind in _CONNECTION_TRANSFORMATIONS:
+                raise InputError(f"{at}: a {kind} is not supported (only LinearTransformation)")
+
+        def node(element_name: str | None) -> str:
+            if not element_name:  # the system's own connector
+                return prefix
+            return f"{prefix}/{element_name}" if prefix else element_name
+
+        edges.append(((node(k.get("startElement")), _require(k, "startConnector", at)),
+                      (node(k.get("endElement")), _require(k, "endConnector", at)),
+                      factor, offset, transformed, at))
+
+
+def _bind(components: dict[str, Component], prefix: str, key: str, value: object, where: str) -> None:
+    """A value bound at a system (``prefix``): ``component.variable``, relative to that system."""
+    head, _, rest = key.partition(".")
+    path = f"{prefix}/{head}" if prefix else head
+    if path not in components or not rest:
+        raise InputError(f"{where}: system parameter {key!r} names no component.variable")
+    components[path].parameters[rest] = value
+
+
+def _flatten(components: dict[str, Component], edges: list, system_connectors: set) -> list[Connection]:
+    """Connections from component to component, through the connectors of (nested) systems, with
+    their linear transformations composed (end = factor * start + offset, applied in turn)."""
+    out: dict[tuple, list] = {}
+    for start, end, factor, offset, transformed, at in edges:
+        for node in (start, end):
+            if node[0] not in components and node not in system_connectors:
+                raise InputError(f"{at}: no element or system connector {node[0] or '(system)'}.{node[1]}")
+        out.setdefault(start, []).append((end, factor, offset, transformed, at))
+    connections = []
+    for start in [n for n in out if n[0] in components]:
+        stack = [(end, f, o, t, [start]) for end, f, o, t, _ in out[start]]
+        while stack:
+            node, factor, offset, transformed, seen = stack.pop()
+            if node[0] in components:
+                connections.append(Connection(start[0], start[1], node[0], node[1], factor, offset, transformed))
+                continue
+            if node in seen:
+                continue
+            for end, f, o, t, _ in out.get(node, []):
+                stack.append((end, factor * f, offset * f + o, transformed or t, [*seen, node]))
+    return connections
+
+
+def _experiment(root: ET.Element, where: str) -> dict[str, object]:
+    experiment = root.find("ssd:DefaultExperiment", NS)
+    values: dict[str, object] = {}
+    if experiment is None:
+        return values
+    for key, attribute in (("start_time", "startTime"), ("stop_time", "stopTime")):
+        if experiment.get(attribute):
+            values[key] = _float(experiment.get(attribute), f"{where}: DefaultExperiment {attribute}")
+    for annotation in experiment.findall("ssc:Annotations/ssc:Annotation", NS):
+        if annotation.get("type") != ANNOTATION:
+            continue
+        harness = annotation.find(f"{{{_HARNESS}}}Experiment")
+        if harness is None:
+            continue
+        at = f"{where}: DefaultExperiment annotation {ANNOTATION}"
+        if harness.get("stepSize"):
+            values["step"] = _float(harness.get("stepSize"), f"{at} stepSize")
+        if harness.get("recordInterval"):
+            values["record_interval"] = _float(harness.get("recordInterval"), f"{at} recordInterval")
+        if harness.get("algorithm"):
+            values["algorithm"] = harness.get("algorithm")
+    return values
+
 
 def read_ssd(path: Path, base: Path | None = None, confine: Path | None = None) -> System:
     """Read ``path``; component sources resolve against ``base`` (default: its directory) and,
-    with ``confine`` (a package's directory), must lie inside it."""
+    with ``confine`` (a package's directory), must lie inside it.  Nested systems are flattened:
+    their components are named ``system/component``, connections through the systems' connectors
+    join the components at their ends."""
     path = Path(path)
     base = path.parent if base is None else base
     where = str(path)
@@ -169,73 +363,26 @@ def read_ssd(path: Path, base: Path | None = None, confine: Path | None = None) 
     if system_element is None:
         raise InputError(f"{path}: no <ssd:System>")
     components: dict[str, Component] = {}
-    elements = system_element.find("ssd:Elements", NS)
-    for c in [] if elements is None else elements:
-        tag = c.tag.split("}")[-1]
-        if tag == "System":
-            raise InputError(f"{where}: nested systems are not supported (system {c.get('name')!r})")
-        if tag != "Component":
-            continue
-        name = _require(c, "name", where)
-        kind = c.get("type", "application/x-fmu-sharedlibrary")
-        if kind != "application/x-fmu-sharedlibrary":
-            raise InputError(f"{where}: component {name!r} has type {kind!r}; only FMUs are supported")
-        if name in components:
-            raise InputError(f"{where}: two components are named {name!r}")
-        source = _require(c, "source", f"{where}: component {name!r}")
-        connectors: dict[str, Connector] = {}
-        holder = c.find("ssd:Connectors", NS)
-        for k in [] if holder is None else holder.findall("ssd:Connector", NS):
-            cname = _require(k, "name", f"{where}: component {name!r}")
-            typed = next((t for t in k if t.tag.split("}")[-1] in _TYPES), None)
-            connectors[cname] = Connector(
-                name=cname,
-                kind=_require(k, "kind", f"{where}: connector {name}.{cname}"),
-                type="Real" if typed is None else typed.tag.split("}")[-1],
-                unit="" if typed is None else typed.get("unit", ""),
-                declared_type=None if typed is None else typed.get("name"),
-            )
-        components[name] = Component(name, _inside(base, source, confine, f"{where}: component {name!r}"),
-                                     connectors, _bindings(c, base, f"{where}: component {name!r}", confine))
-    connections: list[Connection] = []
-    holder = system_element.find("ssd:Connections", NS)
-    for k in [] if holder is None else holder.findall("ssd:Connection", NS):
-        linear = k.find("ssc:LinearTransformation", NS)
-        at = (f"{where}: connection {k.get('startElement')}.{k.get('startConnector')} -> "
-              f"{k.get('endElement')}.{k.get('endConnector')}: LinearTransformation")
-        factor = _float(linear.get("factor", "1"), f"{at} factor") if linear is not None else 1.0
-        offset = _float(linear.get("offset", "0"), f"{at} offset") if linear is not None else 0.0
-        connections.append(Connection(
-            _require(k, "startElement", where), _require(k, "startConnector", where),
-            _require(k, "endElement", where), _require(k, "endConnector", where), factor, offset,
-            transformed=linear is not None))
+    edges: list = []
+    system_connectors: set = set()
+    _read_system(system_element, "", base, confine, where, components, edges, system_connectors)
+    connections = _flatten(components, edges, system_connectors)
     # parameters bound at system level are named component.variable
     for key, value in _bindings(system_element, base, f"{where}: system", confine).items():
-        head, _, rest = key.partition(".")
-        if head not in components or not rest:
-            raise InputError(f"{where}: system parameter {key!r} names no component.variable")
-        components[head].parameters[rest] = value
-    experiment = root.find("ssd:DefaultExperiment", NS)
+        _bind(components, "", key, value, f"{where}: system")
     units = {}
     for u in root.findall("ssd:Units/ssc:Unit", NS):
         b = u.find("ssc:BaseUnit", NS)
         unit = _require(u, "name", where)
         units[unit] = {k: _float(v, f"{where}: unit {unit!r} BaseUnit {k}")
                        for k, v in (b.attrib if b is not None else {}).items()}
-
-    def experiment_time(key: str) -> float | None:
-        if experiment is None or not experiment.get(key):
-            return None
-        return _float(experiment.get(key), f"{where}: DefaultExperiment {key}")
-
     return System(
         name=_require(root, "name", where),
         components=components,
         connections=connections,
         origin=path,
-        start_time=experiment_time("startTime"),
-        stop_time=experiment_time("stopTime"),
         units=units,
+        **_experiment(root, where),
     )
 
 
@@ -358,13 +505,21 @@ def write_ssd(system: System, path: Path, source_of=None, parameter_sources: dic
             if factor != 1.0:
                 attributes["factor"] = repr(factor)
             ET.SubElement(u, _q("ssc", "BaseUnit"), **attributes)
-    if system.start_time is not None or system.stop_time is not None:
+    harness = {key: value for key, value in (("stepSize", system.step), ("algorithm", system.algorithm),
+                                             ("recordInterval", system.record_interval)) if value is not None}
+    if system.start_time is not None or system.stop_time is not None or harness:
         attributes = {}
         if system.start_time is not None:
             attributes["startTime"] = repr(system.start_time)
         if system.stop_time is not None:
             attributes["stopTime"] = repr(system.stop_time)
-        ET.SubElement(root, _q("ssd", "DefaultExperiment"), **attributes)
+        experiment = ET.SubElement(root, _q("ssd", "DefaultExperiment"), **attributes)
+        if harness:
+            # SSP 1.0 has no step or algorithm: the harness's own annotation, which other tools skip
+            annotations = ET.SubElement(experiment, _q("ssc", "Annotations"))
+            annotation = ET.SubElement(annotations, _q("ssc", "Annotation"), type=ANNOTATION)
+            ET.SubElement(annotation, f"{{{_HARNESS}}}Experiment",
+                          **{k: v if isinstance(v, str) else repr(float(v)) for k, v in harness.items()})
     ET.indent(root, space="  ")
     ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
 

@@ -34,6 +34,8 @@ class Component:
     source: Path  # the FMU, resolved against the description's directory
     connectors: dict[str, Connector] = field(default_factory=dict)
     parameters: dict[str, object] = field(default_factory=dict)
+    #: SSP's ``implementation``: any, CoSimulation or ModelExchange (the interface to use)
+    implementation: str = "any"
 
 
 @dataclass(frozen=True)
@@ -73,6 +75,11 @@ class System:
     origin: Path | None = None  # the .ssd or .ssp it was read from
     start_time: float | None = None
     stop_time: float | None = None
+    #: the harness's DefaultExperiment annotation (what ``package`` writes): step, algorithm and
+    #: the recording interval of the run the package was made from
+    step: float | None = None
+    algorithm: str | None = None
+    record_interval: float | None = None
     units: dict[str, dict[str, float]] = field(default_factory=dict)
     #: a temporary directory the system's files live in (an extracted .ssp): removed by close()
     directory: Path | None = None
