@@ -28,6 +28,7 @@ import logging
 import signal
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from pyharness.errors import (
@@ -86,7 +87,7 @@ def _run(args) -> int:
         overrides.append(f'controller.choice="{args.controller}"')
     if args.timeout is not None:
         overrides.append(f"run.timeout_s={args.timeout!r}")
-    scenario = scenario.with_overrides(overrides)
+    scenario = replace(scenario.with_overrides(overrides), strict=args.strict)
     if args.isolate and not args.isolated_child:
         from pyharness.isolate import run_isolated
 
@@ -166,7 +167,7 @@ def _validate(args) -> int:
     from pyharness.runner import prepare
     from pyharness.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = replace(load_scenario(args.scenario), strict=args.strict)
     prepared = prepare(scenario)
     try:
         for name in scenario.variants:  # each variant as it would run: its controller, its values
@@ -224,7 +225,7 @@ def _package(args) -> int:
     from pyharness.package import package_scenario
     from pyharness.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario).with_overrides(list(args.set or []))
+    scenario = replace(load_scenario(args.scenario).with_overrides(list(args.set or [])), strict=args.strict)
     print(package_scenario(scenario, args.out))
     return EXIT_OK
 
@@ -236,7 +237,7 @@ def _sweep(args) -> int:
     overrides = list(args.set or [])
     if args.timeout is not None:
         overrides.append(f"run.timeout_s={args.timeout!r}")
-    scenario = load_scenario(args.scenario).with_overrides(overrides)
+    scenario = replace(load_scenario(args.scenario).with_overrides(overrides), strict=args.strict)
     try:
         frame = sweep(scenario, args.samples, args.seed, args.out, scheduler=args.scheduler,
                       workers=args.workers, overrides=overrides, progress=not args.quiet and _on_terminal(),
@@ -269,6 +270,8 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--isolate", action="store_true",
                    help="run in a child process: an FMU that crashes, aborts or exits is a failed run "
                         "(exit 3) naming it and the time, with the rows before it")
+    r.add_argument("--strict", action="store_true",
+                   help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
     r.add_argument("--isolated-child", type=Path, help=argparse.SUPPRESS)
     r.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     r.add_argument("--compare", type=Path, metavar="REFERENCE_DIR",
@@ -297,6 +300,8 @@ def main(argv: list[str] | None = None) -> int:
     f.add_argument("--workers", type=int, help="runs at a time (default: one per core)")
     v = sub.add_parser("validate", help="check a scenario's wiring, units and names without running")
     v.add_argument("scenario", type=Path)
+    v.add_argument("--strict", action="store_true",
+                   help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
     ls = sub.add_parser("list", help="list scenarios and FMUs")
     ls.add_argument("--scenarios", default="scenarios")
     ls.add_argument("--fmus", default="fmus")
@@ -306,6 +311,8 @@ def main(argv: list[str] | None = None) -> int:
     k.add_argument("scenario", type=Path)
     k.add_argument("--out", type=Path, required=True)
     k.add_argument("--set", action="append", metavar="KEY=VALUE")
+    k.add_argument("--strict", action="store_true",
+                   help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
     w = sub.add_parser("sweep", help="a robustness campaign: the scenario's [sweep] samples, every controller")
     w.add_argument("scenario", type=Path)
     w.add_argument("--samples", type=int, required=True, help="number of samples (each run with every controller)")
@@ -319,6 +326,8 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--isolate", action="store_true",
                    help="each run in its own process: a crashing or hung FMU is a failed row")
     w.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    w.add_argument("--strict", action="store_true",
+                   help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(argv)
     args.argv = argv

@@ -35,6 +35,7 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 from fmpy.logging import addLoggerProxy
+from fmpy.validation import validate_model_description
 
 from pyharness.errors import FMUCallError, InputError
 
@@ -64,6 +65,19 @@ _TYPES = ("Real", "Integer", "Boolean")
 #: Integer; a String has no place on the numeric bus (see :attr:`FMUInstance.strings`)
 CALL_TYPE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
              "String": "String"}
+
+
+def _is_ours(path: Path) -> bool:
+    """Whether ``path`` is one of the FMUs ``make fmus`` builds (an FMU of exports.toml in fmus/)."""
+    exports = Path(__file__).resolve().parents[1] / "exports.toml"
+    try:
+        import tomllib
+
+        names = {entry.get("name") or str(entry.get("class", "")).rpartition(".")[2]
+                 for entry in tomllib.loads(exports.read_text()).get("fmu", []) if isinstance(entry, dict)}
+    except (OSError, ValueError):
+        return False
+    return path.parent.name == "fmus" and path.stem in names
 
 
 @dataclass(frozen=True)
@@ -141,12 +155,21 @@ class FMUInstance:
         self.path = Path(path)
         self.instance = instance
         if not self.path.exists():
-            raise InputError(f"{self.path}: no such FMU (for component {instance!r}; run make fmus)")
+            raise InputError(f"{self.path}: no such FMU (for component {instance!r}"
+                             + ("; run make fmus)" if _is_ours(self.path) else ")"))
+        #: what fmpy's validator finds wrong in the modelDescription (pyharness.runner warns, or
+        #: refuses with --strict)
+        self.problems: list[str] = []
         try:
             self.model_description = read_model_description(str(self.path))
-        except Exception as error:  # noqa: BLE001 - any unreadable FMU is bad input
-            raise InputError(f"{self.path}: not a readable FMU: {error}") from None
+        except Exception as error:  # noqa: BLE001 - the schema or the reader's checks: read it anyway
+            try:
+                self.model_description = read_model_description(str(self.path), validate=False)
+            except Exception:  # noqa: BLE001 - any unreadable FMU is bad input
+                raise InputError(f"{self.path}: not a readable FMU: {error}") from None
+            self.problems.append(str(error))
         md = self.model_description
+        self.problems += validate_model_description(md, validate_model_structure=True)
         if md.coSimulation is None:
             raise InputError(f"{self.path}: the FMU has no CoSimulation interface")
         if md.fmiVersion != "2.0":

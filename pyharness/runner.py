@@ -96,7 +96,8 @@ def prepare(scenario: Scenario) -> Prepared:
                 system.components[component.name] = replace(component, source=slot.fmus[slot.choice])
         for name, component in system.components.items():
             fmus[name] = FMUInstance(component.source, name)
-        warnings = check_against_fmus(system, fmus)
+        warnings = _validation(scenario, fmus)
+        warnings += check_against_fmus(system, fmus)
         scenario, experiment, more = resolve_experiment(scenario, system, fmus)
         warnings += more
         parameters: dict[str, dict[str, object]] = {n: dict(c.parameters)
@@ -151,6 +152,24 @@ def prepare(scenario: Scenario) -> Prepared:
         raise
     return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings, recorded_strings,
                     experiment)
+
+
+def _validation(scenario: Scenario, fmus: dict[str, FMUInstance]) -> list[str]:
+    """fmpy's validator on each FMU, and no two different FMUs with one GUID (an importer that
+    keys FMUs by GUID mixes them up): warnings, or with ``--strict`` bad input."""
+    problems = [f"FMU {fmu.path} (component {name!r}) fails validation: {problem}"
+                for name, fmu in fmus.items() for problem in fmu.problems]
+    seen: dict[str, tuple[str, tuple]] = {}
+    for name, fmu in fmus.items():
+        md = fmu.model_description
+        identity = (md.modelName, len(md.modelVariables), md.coSimulation.modelIdentifier)
+        if fmu.guid in seen and seen[fmu.guid][1] != identity:
+            problems.append(f"components {seen[fmu.guid][0]!r} and {name!r} are different FMUs "
+                            f"({identity[0]} and {seen[fmu.guid][1][0]}) with the same GUID {fmu.guid}")
+        seen.setdefault(fmu.guid, (name, identity))
+    if problems and scenario.strict:
+        raise InputError(f"{scenario.path}: --strict: " + "; ".join(problems))
+    return problems
 
 
 def _variable(fmus: dict[str, FMUInstance], signal_: str):

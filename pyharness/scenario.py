@@ -174,6 +174,8 @@ class Scenario:
     #: the [run] keys the scenario (or --set) gives; the others come from the system's or the FMUs'
     #: DefaultExperiment (pyharness.experiment).  None: every key is given
     run_given: frozenset[str] | None = None
+    #: --strict: an FMU that fmpy's validator faults, or two FMUs with one GUID, are errors
+    strict: bool = False
 
     def variant(self, name: str) -> Scenario:
         """This scenario with the variant ``name`` applied (its controller and parameters)."""
