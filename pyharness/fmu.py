@@ -28,6 +28,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
 from fmpy.fmi2 import (
+    FMU2Model,
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
@@ -151,7 +152,11 @@ class IOBinding:
 class FMUInstance:
     """An FMU loaded and instantiated for Co-Simulation under the name ``instance``."""
 
-    def __init__(self, path: Path | str, instance: str) -> None:
+    def __init__(self, path: Path | str, instance: str, implementation: str = "any",
+                 tolerance: float | None = None) -> None:
+        """``implementation`` (SSP's): ``any`` uses Co-Simulation where the FMU has it, else Model
+        Exchange (integrated by the master: :mod:`pyharness.modelexchange`); ``tolerance`` is the
+        relative tolerance of that integration (None: the FMU's, else 1e-6)."""
         self.path = Path(path)
         self.instance = instance
         if not self.path.exists():
@@ -169,11 +174,20 @@ class FMUInstance:
                 raise InputError(f"{self.path}: not a readable FMU: {error}") from None
             self.problems.append(str(error))
         md = self.model_description
-        self.problems += validate_model_description(md, validate_model_structure=True)
-        if md.coSimulation is None:
-            raise InputError(f"{self.path}: the FMU has no CoSimulation interface")
         if md.fmiVersion != "2.0":
             raise InputError(f"{self.path}: FMI {md.fmiVersion}; the harness runs FMI 2.0")
+        self.problems += validate_model_description(md, validate_model_structure=True)
+        if md.coSimulation is None and md.modelExchange is None:
+            raise InputError(f"{self.path}: the FMU has neither a CoSimulation nor a ModelExchange interface")
+        wanted = {"CoSimulation": md.coSimulation, "ModelExchange": md.modelExchange}.get(implementation, True)
+        if wanted is None:
+            raise InputError(f"{self.path}: component {instance!r} asks for implementation "
+                             f"{implementation!r}, which the FMU does not have")
+        me = implementation == "ModelExchange" or md.coSimulation is None
+        #: the interface driven: CoSimulation, or ModelExchange integrated by the master
+        self.interface = "ModelExchange" if me else "CoSimulation"
+        #: the compiled core steps Co-Simulation FMUs only (a Model Exchange one is stepped in Python)
+        self.compiled_ok = not me
         self.guid = md.guid
         self.variables: dict[str, VariableInfo] = {
             v.name: VariableInfo(v.name, v.type, v.valueReference, v.causality, v.variability,
@@ -183,20 +197,36 @@ class FMUInstance:
             for v in md.modelVariables
         }
         cs = md.coSimulation
-        self.can_get_set_state = bool(cs.canGetAndSetFMUstate)
+        # rollback of a Model Exchange FMU would need the integrator's state too: not offered
+        self.can_get_set_state = False if me else bool(cs.canGetAndSetFMUstate)
         # the master steps at a fixed step; only rollback's half steps change it
-        self.can_vary_step = bool(cs.canHandleVariableCommunicationStepSize)
+        self.can_vary_step = True if me else bool(cs.canHandleVariableCommunicationStepSize)
         # inputs are held over the step (zero-order hold): no input derivatives are set, and
         # outputs' derivatives are not read, whatever the FMU could give
-        self.max_output_derivative_order = int(cs.maxOutputDerivativeOrder or 0)
+        self.max_output_derivative_order = 0 if me else int(cs.maxOutputDerivativeOrder or 0)
+        self._me = None
         self.messages: deque[str] = deque(maxlen=50)
         self._instantiated = False
         self._directory = tempfile.mkdtemp(prefix="pyharness-")
         try:
             extract(str(self.path), unzipdir=self._directory)
-            self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._directory,
-                                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance)
+            if me:
+                self._fmu = FMU2Model(guid=md.guid, unzipDirectory=self._directory,
+                                      modelIdentifier=md.modelExchange.modelIdentifier, instanceName=instance)
+            else:
+                self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._directory,
+                                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance)
             self._raw, self._untyped = self._raw_functions()
+            if me:
+                from pyharness.modelexchange import ModelExchangeStepper
+
+                discrete = any(v.causality == "input" and v.variability != "continuous"
+                               for v in md.modelVariables)
+                self._me = ModelExchangeStepper(self._fmu, md, tolerance, discrete)
+                # the master calls fmi2DoStep through these: the integration over the macro step
+                self._raw["fmi2DoStep"] = lambda _c, time, step, _flag: self._me_step(time, step)
+                self._untyped["fmi2DoStep"] = \
+                    lambda _c, time, step, _flag: self._me_step(time.value, step.value)
         except Exception as error:  # noqa: BLE001 - no binary for this platform, a missing symbol
             shutil.rmtree(self._directory, ignore_errors=True)
             raise InputError(f"{self.path}: cannot load the FMU's binary (component {instance!r}): "
@@ -264,7 +294,13 @@ class FMUInstance:
             "fmi2FreeFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
         }
         raw, untyped = {}, {}
+        cosimulation_only = ("fmi2DoStep", "fmi2GetBooleanStatus", "fmi2GetRealStatus")
         for name, argtypes in signatures.items():
+            if not hasattr(dll, name):
+                if name in cosimulation_only and self.interface == "ModelExchange":
+                    continue
+                if name.endswith("FMUstate") and not self.can_get_set_state:
+                    continue
             address = ctypes.cast(getattr(dll, name), ctypes.c_void_p).value
             raw[name] = ctypes.CFUNCTYPE(ctypes.c_int, *argtypes)(address)
             if (name[4:7] in ("Set", "Get") and name[7:] in _TYPES) or name == "fmi2DoStep":
@@ -298,6 +334,13 @@ class FMUInstance:
 
     def exit_initialization_mode(self) -> None:
         self._call("exitInitializationMode")
+        if self._me is not None:
+            try:
+                self._me.initialized(self._time)
+            except FMICallException as error:
+                self.failed = error.status > _DISCARD
+                raise FMUCallError(self.instance, error.function, error.status, self._time,
+                                   list(self.messages)) from None
 
     def terminate(self) -> None:
         self._call("terminate")
@@ -439,8 +482,31 @@ class FMUInstance:
         result = []
         for type_, b in bindings.items():
             name = f"fmi2{direction}{type_}"
-            result.append((self._untyped[name], name, self.handle, b.vr, b.count, b.buffer))
+            function = self._untyped[name]
+            if self._me is not None and direction == "Set":
+                function = self._me_setter(function)
+            result.append((function, name, self.handle, b.vr, b.count, b.buffer))
         return result
+
+    def _me_step(self, time: float, step: float) -> int:
+        """A Model Exchange FMU's macro step; a failed FMI call or integration is its status."""
+        try:
+            return self._me.do_step(time, step)
+        except FMICallException as error:
+            self.messages.append(f"{error.function} returned status {error.status} during the "
+                                 "integration of the macro step")
+            return error.status
+        except RuntimeError as error:  # CVODE's failure (fmpy.sundials raises RuntimeError)
+            self.messages.append(f"the integration failed at t = {self._me.time:.16g}: {error}")
+            return 3
+
+    def _me_setter(self, function):
+        """A Model Exchange FMU's discrete inputs are set in Event Mode (entered for them)."""
+        def set_inputs(handle, vr, count, buffer):
+            self._me.before_inputs()
+            return function(handle, vr, count, buffer)
+
+        return set_inputs
 
     def set_inputs(self, bindings: dict[str, IOBinding]) -> None:
         for function, name, handle, vr, count, buffer in self.calls(bindings, "Set"):
@@ -457,6 +523,8 @@ class FMUInstance:
     def terminate_requested(self) -> bool:
         """After an ``fmi2Discard`` from ``fmi2DoStep``: whether the FMU asks to end the run
         (``fmi2GetBooleanStatus(fmi2Terminated)``); an FMU that cannot say does not ask."""
+        if self._me is not None:
+            return self._me.terminated
         value = ctypes.c_int(0)
         try:
             status = self._raw["fmi2GetBooleanStatus"](self._component, _TERMINATED, ctypes.byref(value))
@@ -466,6 +534,8 @@ class FMUInstance:
 
     def last_successful_time(self, default: float) -> float:
         """``fmi2GetRealStatus(fmi2LastSuccessfulTime)``, or ``default`` where the FMU cannot say."""
+        if self._me is not None:
+            return self._me.time
         value = ctypes.c_double(default)
         try:
             status = self._raw["fmi2GetRealStatus"](self._component, _LAST_SUCCESSFUL_TIME, ctypes.byref(value))

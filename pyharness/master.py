@@ -417,7 +417,8 @@ class Master:
         self.record_strings(run.start_time)
         try:
             # the compiled core carries numbers only: Strings are stepped in Python (same results)
-            if not self.rollback and run.engine == "compiled" and not self.has_strings:
+            if (not self.rollback and run.engine == "compiled" and not self.has_strings
+                    and all(f.compiled_ok for f in self.fmus.values())):
                 stepper = self.stepper = self._stepper(recorder, every)
                 if stepper is not None:
                     self._simulate_compiled(stepper, n_steps, progress)

@@ -95,7 +95,7 @@ def prepare(scenario: Scenario) -> Prepared:
             if slot.fmus:
                 system.components[component.name] = replace(component, source=slot.fmus[slot.choice])
         for name, component in system.components.items():
-            fmus[name] = FMUInstance(component.source, name)
+            fmus[name] = FMUInstance(component.source, name, component.implementation, scenario.run.tolerance)
         warnings = _validation(scenario, fmus)
         warnings += check_against_fmus(system, fmus)
         scenario, experiment, more = resolve_experiment(scenario, system, fmus)
@@ -137,6 +137,12 @@ def prepare(scenario: Scenario) -> Prepared:
         recorded = _recorded(scenario, system, fmus)
         recorded_strings = [r for r in recorded if _type_of(fmus, r) == "String"]
         recorded = [r for r in recorded if r not in recorded_strings]
+        integrated = [name for name, fmu in fmus.items() if fmu.interface == "ModelExchange"]
+        if integrated:
+            warnings.append(f"Model Exchange: {', '.join(integrated)} integrated by the master (CVODE, "
+                            "rtol " + ", ".join(f"{fmus[n]._me.tolerance:g}" for n in integrated) + ")"
+                            + ("; the compiled core steps Co-Simulation FMUs only, so this run steps in "
+                               "the Python engine" if scenario.run.engine == "compiled" else ""))
         if scenario.run.engine == "compiled" and (recorded_strings or any(
                 _type_of(fmus, c.start) == "String" for c in system.connections)):
             warnings.append("String signals: the compiled core carries numbers only, so this run "
@@ -336,6 +342,7 @@ def _info(prepared: Prepared) -> dict:
         "fmus": {name: {"path": str(f.path), "guid": f.guid,
                         "generationTool": f.model_description.generationTool,
                         "modelName": f.model_description.modelName,
+                        "interface": f.interface,
                         "capabilities": {
                             "canGetAndSetFMUstate": f.can_get_set_state,
                             "canHandleVariableCommunicationStepSize": f.can_vary_step,
@@ -414,6 +421,10 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
     elif error is not None:
         result.error, result.error_time = str(error), error.time
         result.error_instance, result.error_variable = error.instance, error.variable
+    integrated = {name: {"rtol": fmu._me.tolerance, "event_times": fmu._me.event_times}
+                  for name, fmu in prepared.fmus.items() if fmu._me is not None}
+    if integrated:
+        info["model_exchange"] = integrated
     result.metrics = _metrics(scenario, frame, wall, master)
     result.strings = master.string_rows
     if writer is not None:

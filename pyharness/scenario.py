@@ -17,6 +17,7 @@ controller slot, the signals to record and the errors to measure::
     max_retries = 4                         # each retry halves the step
     engine = "compiled"                     # the C stepping core, or "python" (same results)
     timeout_s = 600.0                       # optional: wall-clock limit of the run (exit 3 past it)
+    tolerance = 1e-8                        # optional: rtol of the master's integration of ME FMUs
 
     [controller]
     component = "controller"                # the slot in the system
@@ -123,6 +124,8 @@ class Run:
     max_retries: int = 4
     engine: str = "compiled"
     timeout_s: float | None = None  # wall-clock limit of the run; None: none
+    #: relative tolerance of the master's integration of Model Exchange FMUs (None: the FMU's, or 1e-6)
+    tolerance: float | None = None
 
     @property
     def n_steps(self) -> int:
@@ -242,6 +245,8 @@ def _run(data: dict, where: str, check_span: bool = True) -> Run:
         engine=data.get("engine", "compiled"),
         timeout_s=None if data.get("timeout_s") is None
         else _number(data["timeout_s"], f"{where}.timeout_s", positive=True),
+        tolerance=None if data.get("tolerance") is None
+        else _number(data["tolerance"], f"{where}.tolerance", positive=True),
     )
     if not isinstance(run.engine, str) or run.engine not in ENGINES:
         raise InputError(f"{where}.engine: {run.engine!r} is not one of {', '.join(ENGINES)}")
