@@ -2,9 +2,11 @@
 
 Precedence, key by key (docs/harness.md, "The experiment"):
 
-1. the scenario's ``[run]`` (and ``--set run.*``), ``[record] interval``;
+1. the scenario's ``[run]`` (and ``--set run.*``), ``[record] interval`` (and, for a scenario
+   changed in code, any key off its default);
 2. the system description's ``ssd:DefaultExperiment`` (``startTime``, ``stopTime``, and the step,
-   algorithm and recording interval of the harness's own annotation, which ``package`` writes);
+   algorithm and recording interval of the harness's own annotation, which ``package`` writes;
+   the recording interval only together with that step);
 3. the FMUs' ``DefaultExperiment`` (``startTime``, ``stopTime``, ``stepSize``): the first
    component in the description's order that declares the key; another that declares a
    different value is a warning;
@@ -62,10 +64,13 @@ def resolve_experiment(scenario: Scenario, system: System, fmus: dict) -> tuple[
         record["record_interval"] = {"value": scenario.record.interval, "from": "scenario"}
         return scenario, record, warnings
     where = str(scenario.path)
+    defaults = Run()
+    # a key set in code (dataclasses.replace) off its default counts as given too
+    given = given | {k for k in ("start_time", "stop_time", "step", "algorithm")
+                     if getattr(run, k) != getattr(defaults, k)}
     values, record = {}, {}
     from_system = {"start_time": system.start_time, "stop_time": system.stop_time, "step": system.step,
                    "algorithm": system.algorithm}
-    defaults = Run()
     for key in ("start_time", "stop_time", "step", "algorithm"):
         if key in given:
             value, source = getattr(run, key), "scenario"
@@ -78,7 +83,9 @@ def resolve_experiment(scenario: Scenario, system: System, fmus: dict) -> tuple[
         values[key] = value
         record[key] = {"value": value, "from": source}
     interval, source = scenario.record.interval, "scenario"
-    if interval is None and system.record_interval is not None:
+    # the system's recording interval belongs to its step: used only with it
+    if interval is None and system.record_interval is not None and record["step"]["from"] != "scenario" \
+            and system.step is not None and record["step"]["value"] == system.step:
         interval, source = system.record_interval, f"{origin} DefaultExperiment"
     record["record_interval"] = {"value": interval, "from": source if interval is not None else "default"}
     resolved = replace(run, **values)

@@ -113,9 +113,10 @@ def test_a_package_given_as_a_scenario(tmp_path):
     package = tmp_path / "p.ssp"
     with zipfile.ZipFile(package, "w") as z:
         z.writestr("SystemStructure.ssd", "<x/>")
+    # a package runs as it comes (tests/test_harness_foreign.py); a broken one is bad input, named
     run = _cli("run", package, "--out", tmp_path / "out")
-    assert run.returncode == 2 and "is a package, not a scenario" in run.stderr
-    assert 'whose system = "p.ssp"' in run.stderr
+    assert run.returncode == 2 and "SystemStructure.ssd: not an SSP system structure description" in run.stderr
+    assert "Traceback" not in run.stderr
     assert not (tmp_path / "out").exists()
 
 
