@@ -205,11 +205,21 @@ def _list(args) -> int:
     print("FMUs:")
     for path in sorted(Path(args.fmus).glob("*.fmu")):
         try:
-            md = read_model_description(str(path))
+            md = read_model_description(str(path), validate=False)
         except Exception as error:  # noqa: BLE001 - an unreadable FMU is listed as such
             print(f"  {path.name:<28} (unreadable: {error})")
             continue
-        print(f"  {path.name:<28} {md.modelName} ({md.description})")
+        interfaces = "/".join(n for n, i in (("CS", md.coSimulation), ("ME", md.modelExchange)) if i)
+        print(f"  {path.name:<28} {md.modelName} ({md.description}) [{interfaces}]")
+        # Enumerations are recorded as their integers: their items, so a column can be read
+        enumerations: dict[str, list[str]] = {}
+        for v in md.modelVariables:
+            if v.type == "Enumeration" and v.declaredType is not None:
+                enumerations.setdefault(v.declaredType.name, []).append(v.name)
+        for t in md.typeDefinitions:
+            if t.name in enumerations:
+                items = ", ".join(f"{i.value} = {i.name!r}" for i in t.items)
+                print(f"    enumeration {t.name}: {items} ({', '.join(enumerations[t.name])})")
     return EXIT_OK
 
 

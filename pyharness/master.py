@@ -163,6 +163,7 @@ class Master:
         self.fmu_seconds_by = {name: 0.0 for name in ordering.order}
         self._steps: list[tuple] | None = None  # the stepping plan, made after instantiation
         self._string_source: dict[str, str] = {}  # Jacobi: the Strings at t_n
+        self._saved_strings: dict[str, str] = {}  # rollback: the Strings at t_n
         self.stepper = None  # the compiled core's plan while it steps (its watchdog reads where it is)
 
     # -- data movement ---------------------------------------------------------------
@@ -384,11 +385,13 @@ class Master:
     def _save(self) -> None:
         for fmu in self.fmus.values():
             fmu.save_state()
+        self._saved_strings = dict(self.strings)
 
     def _restore(self, bus: np.ndarray) -> None:
         for fmu in self.fmus.values():
             fmu.restore_state()
         np.copyto(self.bus, bus)
+        self.strings = dict(self._saved_strings)
 
     def _step_with_retry(self, time: float, step: float, depth: int, saved_bus: np.ndarray) -> None:
         try:

@@ -339,6 +339,13 @@ def test_feedthrough_enumerations_and_strings_are_recorded_and_carried(reference
 
 
 @needs_reference
+def test_list_names_the_items_of_enumerations(reference, capsys):
+    assert main(["list", "--fmus", str(reference), "--scenarios", str(reference)]) == 0
+    out = capsys.readouterr().out
+    assert "enumeration Option: 1 = 'Option 1', 2 = 'Option 2' (Enumeration_input, Enumeration_output)" in out
+
+
+@needs_reference
 def test_bouncing_ball_initial_height_by_set_equals_fmpy(reference):
     from fmpy import simulate_fmu
 
