@@ -226,11 +226,13 @@ class Master:
             fmu.enter_initialization_mode()
         # every output as the FMU starts it, so no input is first set from an empty bus (a 0 that
         # is no value of an Enumeration, say)
+        # (a value that is not finite before the inputs are set is left to the exchange below)
         for name in self.ordering.order:
             port = self.ports[name]
             port.fmu.get_outputs(port.outputs)
             self._get_strings(name, port)
-            self._scatter(name, port, start)
+            for t, b in port.outputs.items():
+                self.bus[port.output_slots[t]] = np.where(np.isfinite(b.values), b.values, 0.0)
         # propagate the initial outputs through the connections until they settle
         for _ in range(len(self.fmus) + 1):
             before = self.bus.copy()
