@@ -373,3 +373,24 @@ def test_case2_package_flies_case2_as_the_scenario_does(hexlow_ssps, tmp_path):
     experiment = run_json(tmp_path / "ssp")["experiment"]
     assert {k: experiment[k]["value"] for k in ("step", "algorithm", "record_interval")} == \
         {"step": 1e-4, "algorithm": "gauss-seidel", "record_interval": 1e-3}
+
+
+def test_our_package_of_a_unitless_chain_runs_in_libcosim_alike(own, tmp_path):
+    """The .ssp of ball -> p1 (unitless) -> p2 (identity transformation) runs in OSP libcosim, a
+    Jacobi master, as in ours under Jacobi (to rounding: libcosim counts time in nanoseconds)."""
+    pytest.importorskip("libcosimpy", reason="OSP libcosim (libcosimpy) is not installed")
+    from libcosim_run import run_ssp_in_libcosim
+
+    shutil.copytree(own, tmp_path, dirs_exist_ok=True)
+    write_ssd(tmp_path / "c.ssd", [component("ball", "Ball.fmu"), component("p1", "Pass.fmu"),
+                                   component("p2", "Pass.fmu")],
+              [connection("ball.h", "p1.u"),
+               connection("p1.y", "p2.u", '<ssc:LinearTransformation factor="1" offset="0"/>')])
+    toml = scenario_file(tmp_path / "c.toml", "c.ssd", '[run]\nstop_time = 2.0\nstep = 0.01\nalgorithm = "jacobi"\n')
+    assert main(["package", str(toml), "--out", str(tmp_path / "c.ssp")]) == 0
+    assert main(["run", str(tmp_path / "c.ssp"), "--out", str(tmp_path / "o"), "--quiet"]) == 0
+    ours = frame(tmp_path / "o")
+    theirs = run_ssp_in_libcosim(tmp_path / "c.ssp", 0.01, 2.0, ["ball.h", "p1.y", "p2.y"])
+    for signal in ("ball.h", "p1.y", "p2.y"):
+        a = np.array(theirs[signal])
+        assert np.allclose(a, ours[signal].to_numpy()[: len(a)], rtol=0, atol=1e-13), signal
