@@ -175,6 +175,11 @@ def _validate(args) -> int:
         print(f"{args.scenario}: ok: {len(prepared.fmus)} components, "
               f"{len(prepared.system.connections)} connections, order {' -> '.join(prepared.ordering.order)}"
               + (f"; variants {', '.join(scenario.variants)} ok" if scenario.variants else ""))
+        run = prepared.scenario.run
+        sources = ", ".join(f"{key} from {value['from']}" for key, value in prepared.experiment.items()
+                            if value["from"] not in ("scenario", "default"))
+        print(f"  experiment: {run.start_time:g} to {run.stop_time:g} s at {run.step:g} s, {run.algorithm}"
+              + (f" ({sources})" if sources else ""))
         for w in prepared.warnings:
             print(f"  warning: {w}")
     finally:
