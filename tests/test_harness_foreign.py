@@ -394,3 +394,23 @@ def test_our_package_of_a_unitless_chain_runs_in_libcosim_alike(own, tmp_path):
     for signal in ("ball.h", "p1.y", "p2.y"):
         a = np.array(theirs[signal])
         assert np.allclose(a, ours[signal].to_numpy()[: len(a)], rtol=0, atol=1e-13), signal
+
+
+@needs_reference
+@pytest.mark.parametrize("interface", ["CoSimulation", "ModelExchange"])
+def test_van_der_pol_as_fmpy_runs_it(reference, interface):
+    """Its DefaultExperiment (0-20 s at 1e-2) alone; Co-Simulation bit for bit as fmpy, Model Exchange
+    as fmpy's CVode at the same tolerance (to 1e-9)."""
+    from fmpy import simulate_fmu
+
+    write_ssd(reference / "v.ssd", [component("v", "VanDerPol.fmu", implementation=interface)])
+    assert main(["run", str(reference / "v.ssd"), "--out", str(reference / "o"), "--quiet",
+                 "--set", "run.tolerance=1e-10"]) == 0
+    ours = frame(reference / "o")
+    theirs = simulate_fmu(str(reference / "VanDerPol.fmu"), fmi_type=interface, relative_tolerance=1e-10,
+                          output_interval=0.01)
+    assert len(ours) == len(theirs) == 2001
+    if interface == "CoSimulation":
+        assert np.array_equal(ours["v.x0"].to_numpy(), theirs["x0"])
+    else:
+        assert np.max(np.abs(ours["v.x0"].to_numpy() - theirs["x0"])) < 1e-9
