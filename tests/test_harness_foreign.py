@@ -242,12 +242,7 @@ def test_a_hand_written_package_with_a_nested_system_a_transformation_and_a_para
 def test_two_fmus_with_one_guid_warn_and_fail_with_strict(own, tmp_path, capsys):
     shutil.copytree(own, tmp_path, dirs_exist_ok=True)
     # a different FMU with the Ball's GUID: its modelDescription renamed
-    with zipfile.ZipFile(own / "Ball.fmu") as source, zipfile.ZipFile(tmp_path / "Twin.fmu", "w") as twin:
-        for info in source.infolist():
-            data = source.read(info)
-            if info.filename == "modelDescription.xml":
-                data = data.replace(b'modelName="HarnessTests.Ball"', b'modelName="HarnessTests.Twin"')
-            twin.writestr(info, data)
+    _edited(own / "Ball.fmu", tmp_path / "Twin.fmu", b'modelName="HarnessTests.Ball"', b'modelName="HarnessTests.Twin"')
     write_ssd(tmp_path / "twins.ssd", [component("a", "Ball.fmu"), component("b", "Twin.fmu")])
     assert main(["validate", str(tmp_path / "twins.ssd")]) == 0
     assert "are different FMUs (HarnessTests.Twin and HarnessTests.Ball) with the same GUID" in capsys.readouterr().out
@@ -258,6 +253,36 @@ def test_two_fmus_with_one_guid_warn_and_fail_with_strict(own, tmp_path, capsys)
     with pytest.raises(InputError) as error:
         prepare(load_scenario(tmp_path / "gone.ssd"))
     assert "no such FMU" in str(error.value) and "make fmus" not in str(error.value)
+
+
+def _edited(source: Path, target: Path, old: bytes, new: bytes) -> Path:
+    """A copy of the FMU ``source`` whose modelDescription has ``old`` replaced by ``new``."""
+    with zipfile.ZipFile(source) as original, zipfile.ZipFile(target, "w") as copy:
+        for info in original.infolist():
+            data = original.read(info)
+            if info.filename == "modelDescription.xml":
+                assert old in data
+                data = data.replace(old, new)
+            copy.writestr(info, data)
+    return target
+
+
+def test_rollback_needs_a_variable_step_and_says_so(own, tmp_path):
+    _edited(own / "Ball.fmu", tmp_path / "Fixed.fmu", b'canHandleVariableCommunicationStepSize="true"',
+            b'canHandleVariableCommunicationStepSize="false"')
+    write_ssd(tmp_path / "f.ssd", [component("ball", "Fixed.fmu")])
+    toml = scenario_file(tmp_path / "f.toml", "f.ssd", "[run]\nstop_time = 0.1\nstep = 0.01\nrollback = true\n")
+    assert main(["run", str(toml), "--out", str(tmp_path / "o"), "--quiet"]) == 0
+    info = run_json(tmp_path / "o")
+    assert any("cannot change its communication step" in w and "without rollback" in w for w in info["warnings"])
+    assert info["fmus"]["ball"]["capabilities"]["canHandleVariableCommunicationStepSize"] is False
+
+
+def test_an_asynchronous_step_is_refused_plainly():
+    from pyharness.errors import FMUCallError
+
+    message = str(FMUCallError("ft", "fmi2DoStep", 5, 1.5))
+    assert "fmi2Pending" in message and "does not wait" in message
 
 
 def test_a_model_exchange_fmu_is_integrated_with_its_bounces_where_they_belong(own, tmp_path):
@@ -317,14 +342,15 @@ def test_feedthrough_enumerations_and_strings_are_recorded_and_carried(reference
                   '<ssc:Enumeration name="Option"/></ssd:Connector><ssd:Connector name="String_output" '
                   'kind="output"><ssc:String/></ssd:Connector></ssd:Connectors>')
     write_ssd(reference / "ft.ssd",
-              [component("vdp", "VanDerPol.fmu"), component("ft", "Feedthrough.fmu", connectors),
-               component("ft2", "Feedthrough.fmu")],
-              [connection("vdp.x0", "ft.Float64_continuous_input"),
+              [component("vdp", "VanDerPol.fmu"), component("stair", "Stair.fmu"),
+               component("ft", "Feedthrough.fmu", connectors), component("ft2", "Feedthrough.fmu")],
+              [connection("vdp.x0", "ft.Float64_continuous_input"), connection("stair.counter", "ft.Int32_input"),
+               connection("ft.Int32_output", "ft2.Int32_input"),
                connection("ft.Float64_continuous_output", "ft2.Float64_continuous_input"),
                connection("ft.Enumeration_output", "ft2.Enumeration_input"),
                connection("ft.String_output", "ft2.String_input")])
     toml = scenario_file(reference / "ft.toml", "ft.ssd",
-                         '[run]\nstop_time = 1.0\nstep = 0.01\n[parameters]\n"ft.Enumeration_input" = "Option 2"\n'
+                         '[run]\nstop_time = 10.0\nstep = 0.2\n[parameters]\n"ft.Enumeration_input" = "Option 2"\n'
                          '"ft.String_input" = "hello"\n')
     assert main(["run", str(toml), "--out", str(reference / "o"), "--quiet"]) == 0
     f, info = frame(reference / "o"), run_json(reference / "o")
@@ -333,6 +359,9 @@ def test_feedthrough_enumerations_and_strings_are_recorded_and_carried(reference
     strings = pd.read_csv(reference / "o" / "strings.csv")
     assert set(strings["ft.String_output"]) == {"hello"} and set(strings["ft2.String_output"]) == {"hello"}
     assert np.array_equal(f["ft2.Float64_continuous_output"], f["vdp.x0"])  # sinks see the same step
+    assert np.array_equal(f["ft2.Int32_output"], f["stair.counter"])
+    assert info["terminated"]["by"] == "stair" and f["time"].iloc[-1] == 9.0 and f["ft2.Int32_output"].iloc[-1] == 10
+    assert len(strings) == len(f)
     assert any("fails validation" in w for w in info["warnings"])
     alone = simulate_fmu(str(reference / "Feedthrough.fmu"), stop_time=1.0, output_interval=0.01)
     assert set(alone["Enumeration_output"]) == {1}
