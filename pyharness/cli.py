@@ -34,6 +34,7 @@ import logging
 import signal
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from pyharness.errors import (
@@ -110,7 +111,7 @@ def _run(args) -> int:
         overrides.append(f"run.timeout_s={args.timeout!r}")
     if getattr(args, "step_timeout", None) is not None:
         overrides.append(f"run.step_timeout_s={args.step_timeout!r}")
-    scenario = scenario.with_overrides(overrides)
+    scenario = replace(scenario.with_overrides(overrides), strict=args.strict)
     if args.isolate and not args.isolated_child:
         from pyharness.isolate import run_isolated
 
@@ -127,7 +128,9 @@ def _run(args) -> int:
         progress.close()
     errors = result.metrics.get("errors", {})
     if not args.quiet:
-        print(f"{scenario.name}: {result.status} ({len(result.frame)} rows, "
+        terminated = result.info.get("terminated")
+        status = result.status + (f" ({terminated['message']})" if terminated else "")
+        print(f"{scenario.name}: {status} ({len(result.frame)} rows, "
               f"{result.metrics['wall_time_s']:.2f} s wall) -> {args.out}")
         for name, e in errors.items():
             if e["rms"] is None:
@@ -188,7 +191,7 @@ def _validate(args) -> int:
     from pyharness.runner import prepare
     from pyharness.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = replace(load_scenario(args.scenario), strict=args.strict)
     prepared = prepare(scenario)
     try:
         for name in scenario.variants:  # each variant as it would run: its controller, its values
@@ -196,6 +199,11 @@ def _validate(args) -> int:
         print(f"{args.scenario}: ok: {len(prepared.fmus)} components, "
               f"{len(prepared.system.connections)} connections, order {' -> '.join(prepared.ordering.order)}"
               + (f"; variants {', '.join(scenario.variants)} ok" if scenario.variants else ""))
+        run = prepared.scenario.run
+        sources = ", ".join(f"{key} from {value['from']}" for key, value in prepared.experiment.items()
+                            if value["from"] not in ("scenario", "default"))
+        print(f"  experiment: {run.start_time:g} to {run.stop_time:g} s at {run.step:g} s, {run.algorithm}"
+              + (f" ({sources})" if sources else ""))
         for w in prepared.warnings:
             print(f"  warning: {w}")
     finally:
@@ -226,11 +234,21 @@ def _list(args) -> int:
     print("FMUs:")
     for path in sorted(Path(args.fmus).glob("*.fmu")):
         try:
-            md = read_model_description(str(path))
+            md = read_model_description(str(path), validate=False)
         except Exception as error:  # noqa: BLE001 - an unreadable FMU is listed as such
             print(f"  {path.name:<28} (unreadable: {error})")
             continue
-        print(f"  {path.name:<28} {md.modelName} ({md.description})")
+        interfaces = "/".join(n for n, i in (("CS", md.coSimulation), ("ME", md.modelExchange)) if i)
+        print(f"  {path.name:<28} {md.modelName} ({md.description}) [{interfaces}]")
+        # Enumerations are recorded as their integers: their items, so a column can be read
+        enumerations: dict[str, list[str]] = {}
+        for v in md.modelVariables:
+            if v.type == "Enumeration" and v.declaredType is not None:
+                enumerations.setdefault(v.declaredType.name, []).append(v.name)
+        for t in md.typeDefinitions:
+            if t.name in enumerations:
+                items = ", ".join(f"{i.value} = {i.name!r}" for i in t.items)
+                print(f"    enumeration {t.name}: {items} ({', '.join(enumerations[t.name])})")
     return EXIT_OK
 
 
@@ -246,7 +264,7 @@ def _package(args) -> int:
     from pyharness.package import package_scenario
     from pyharness.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario).with_overrides(list(args.set or []))
+    scenario = replace(load_scenario(args.scenario).with_overrides(list(args.set or [])), strict=args.strict)
     print(package_scenario(scenario, args.out))
     return EXIT_OK
 
@@ -258,7 +276,7 @@ def _sweep(args) -> int:
     overrides = list(args.set or [])
     if args.timeout is not None:
         overrides.append(f"run.timeout_s={args.timeout!r}")
-    scenario = load_scenario(args.scenario).with_overrides(overrides)
+    scenario = replace(load_scenario(args.scenario).with_overrides(overrides), strict=args.strict)
     try:
         frame = sweep(scenario, args.samples, args.seed, args.out, scheduler=args.scheduler,
                       workers=args.jobs, overrides=overrides, progress=not args.quiet and _on_terminal(),
@@ -294,6 +312,8 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--isolate", action="store_true",
                    help="run in a child process: an FMU that crashes, aborts or exits is a failed run "
                         "(exit 3) naming it and the time, with the rows before it")
+    r.add_argument("--strict", action="store_true",
+                   help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
     r.add_argument("--isolated-child", type=Path, help=argparse.SUPPRESS)
     r.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     r.add_argument("--compare", type=Path, metavar="REFERENCE_DIR",
@@ -324,6 +344,8 @@ def main(argv: list[str] | None = None) -> int:
     f.add_argument("--workers", dest="jobs", type=int, action=DeprecatedAlias, instead="--jobs")
     v = sub.add_parser("validate", help="check a scenario's wiring, units and names without running")
     v.add_argument("scenario", type=Path)
+    v.add_argument("--strict", action="store_true",
+                   help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
     ls = sub.add_parser("list", help="list scenarios and FMUs")
     ls.add_argument("--scenarios", default="scenarios")
     ls.add_argument("--fmus", default="fmus")
@@ -333,6 +355,8 @@ def main(argv: list[str] | None = None) -> int:
     k.add_argument("scenario", type=Path)
     k.add_argument("--out", type=Path, required=True)
     k.add_argument("--set", action="append", metavar="KEY=VALUE")
+    k.add_argument("--strict", action="store_true",
+                   help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
     w = sub.add_parser("sweep", help="a robustness campaign: the scenario's [sweep] samples, every controller")
     w.add_argument("scenario", type=Path)
     w.add_argument("--samples", type=int, required=True, help="number of samples (each run with every controller)")
@@ -347,6 +371,8 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--isolate", action="store_true",
                    help="each run in its own process: a crashing or hung FMU is a failed row")
     w.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    w.add_argument("--strict", action="store_true",
+                   help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(argv)
     args.argv = argv

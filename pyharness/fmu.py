@@ -28,6 +28,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
 from fmpy.fmi2 import (
+    FMU2Model,
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
@@ -35,10 +36,11 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 from fmpy.logging import addLoggerProxy
+from fmpy.validation import validate_model_description
 
 from pyharness.errors import FMUCallError, InputError
 
-__all__ = ["FMUInstance", "IOBinding", "VariableInfo"]
+__all__ = ["CALL_TYPE", "FMUInstance", "IOBinding", "VariableInfo"]
 
 log = logging.getLogger(__name__)
 
@@ -56,8 +58,27 @@ def _dispatch(env, instance, status, category, message):
     else:
         log.warning("%s: %s", (instance or b"?").decode("utf-8", "replace"), text)
 
-_OK, _WARNING, _DISCARD = 0, 1, 2
+_OK, _WARNING, _DISCARD, _PENDING = 0, 1, 2, 5
+#: fmi2StatusKind values (fmi2FunctionTypes.h)
+_LAST_SUCCESSFUL_TIME, _TERMINATED = 2, 3
 _TYPES = ("Real", "Integer", "Boolean")
+#: the FMI call (and bus) type of each FMI 2.0 variable type: an Enumeration is set and got as an
+#: Integer; a String has no place on the numeric bus (see :attr:`FMUInstance.strings`)
+CALL_TYPE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
+             "String": "String"}
+
+
+def _is_ours(path: Path) -> bool:
+    """Whether ``path`` is one of the FMUs ``make fmus`` builds (an FMU of exports.toml in fmus/)."""
+    exports = Path(__file__).resolve().parents[1] / "exports.toml"
+    try:
+        import tomllib
+
+        names = {entry.get("name") or str(entry.get("class", "")).rpartition(".")[2]
+                 for entry in tomllib.loads(exports.read_text()).get("fmu", []) if isinstance(entry, dict)}
+    except (OSError, ValueError):
+        return False
+    return path.parent.name == "fmus" and path.stem in names
 
 
 @dataclass(frozen=True)
@@ -71,6 +92,31 @@ class VariableInfo:
     start: str | None
     min: float | None = None
     max: float | None = None
+    initial: str | None = None
+    #: an Enumeration's items, value -> name (its declared type's)
+    items: dict[int, str] | None = None
+    declared_type: str | None = None
+
+    @property
+    def settable(self) -> bool:
+        """Whether FMI 2.0 lets the master set it before initialization (where the harness sets
+        every value): parameters and inputs, and any variable with ``initial`` exact or approx
+        (a state's start value, say), unless constant."""
+        if self.variability == "constant" or self.causality in ("independent", "calculatedParameter"):
+            return False
+        return self.causality in ("parameter", "input") or self.initial in ("exact", "approx")
+
+    def why_not_settable(self) -> str:
+        initial = f" with initial={self.initial!r}" if self.initial else ""
+        return (f"a{'n' if self.causality[0] in 'aeiou' else ''} {self.causality} {self.variability} "
+                f"variable{initial}: FMI 2.0 sets only parameters, inputs and variables with initial "
+                "\"exact\" or \"approx\" before initialization")
+
+
+def _items(variable) -> dict[int, str] | None:
+    if variable.type != "Enumeration" or variable.declaredType is None:
+        return None
+    return {int(i.value): i.name for i in variable.declaredType.items}
 
 
 def _bound(variable, name: str) -> float | None:
@@ -106,36 +152,81 @@ class IOBinding:
 class FMUInstance:
     """An FMU loaded and instantiated for Co-Simulation under the name ``instance``."""
 
-    def __init__(self, path: Path | str, instance: str) -> None:
+    def __init__(self, path: Path | str, instance: str, implementation: str = "any",
+                 tolerance: float | None = None) -> None:
+        """``implementation`` (SSP's): ``any`` uses Co-Simulation where the FMU has it, else Model
+        Exchange (integrated by the master: :mod:`pyharness.modelexchange`); ``tolerance`` is the
+        relative tolerance of that integration (None: the FMU's, else 1e-6)."""
         self.path = Path(path)
         self.instance = instance
         if not self.path.exists():
-            raise InputError(f"{self.path}: no such FMU (for component {instance!r}; run make fmus)")
+            raise InputError(f"{self.path}: no such FMU (for component {instance!r}"
+                             + ("; run make fmus)" if _is_ours(self.path) else ")"))
+        #: what fmpy's validator finds wrong in the modelDescription (pyharness.runner warns, or
+        #: refuses with --strict)
+        self.problems: list[str] = []
         try:
             self.model_description = read_model_description(str(self.path))
-        except Exception as error:  # noqa: BLE001 - any unreadable FMU is bad input
-            raise InputError(f"{self.path}: not a readable FMU: {error}") from None
+        except Exception as error:  # noqa: BLE001 - the schema or the reader's checks: read it anyway
+            try:
+                self.model_description = read_model_description(str(self.path), validate=False)
+            except Exception:  # noqa: BLE001 - any unreadable FMU is bad input
+                raise InputError(f"{self.path}: not a readable FMU: {error}") from None
+            self.problems.append(str(error))
         md = self.model_description
-        if md.coSimulation is None:
-            raise InputError(f"{self.path}: the FMU has no CoSimulation interface")
         if md.fmiVersion != "2.0":
             raise InputError(f"{self.path}: FMI {md.fmiVersion}; the harness runs FMI 2.0")
+        self.problems += validate_model_description(md, validate_model_structure=True)
+        if md.coSimulation is None and md.modelExchange is None:
+            raise InputError(f"{self.path}: the FMU has neither a CoSimulation nor a ModelExchange interface")
+        wanted = {"CoSimulation": md.coSimulation, "ModelExchange": md.modelExchange}.get(implementation, True)
+        if wanted is None:
+            raise InputError(f"{self.path}: component {instance!r} asks for implementation "
+                             f"{implementation!r}, which the FMU does not have")
+        me = implementation == "ModelExchange" or md.coSimulation is None
+        #: the interface driven: CoSimulation, or ModelExchange integrated by the master
+        self.interface = "ModelExchange" if me else "CoSimulation"
+        #: the compiled core steps Co-Simulation FMUs only (a Model Exchange one is stepped in Python)
+        self.compiled_ok = not me
         self.guid = md.guid
         self.variables: dict[str, VariableInfo] = {
             v.name: VariableInfo(v.name, v.type, v.valueReference, v.causality, v.variability,
                                  v.unit or (v.declaredType.unit if v.declaredType else "") or "",
-                                 v.start, _bound(v, "min"), _bound(v, "max"))
+                                 v.start, _bound(v, "min"), _bound(v, "max"), v.initial, _items(v),
+                                 v.declaredType.name if v.declaredType is not None else None)
             for v in md.modelVariables
         }
-        self.can_get_set_state = bool(md.coSimulation.canGetAndSetFMUstate)
+        cs = md.coSimulation
+        # rollback of a Model Exchange FMU would need the integrator's state too: not offered
+        self.can_get_set_state = False if me else bool(cs.canGetAndSetFMUstate)
+        # the master steps at a fixed step; only rollback's half steps change it
+        self.can_vary_step = True if me else bool(cs.canHandleVariableCommunicationStepSize)
+        # inputs are held over the step (zero-order hold): no input derivatives are set, and
+        # outputs' derivatives are not read, whatever the FMU could give
+        self.max_output_derivative_order = 0 if me else int(cs.maxOutputDerivativeOrder or 0)
+        self._me = None
         self.messages: deque[str] = deque(maxlen=50)
         self._instantiated = False
         self._directory = tempfile.mkdtemp(prefix="pyharness-")
         try:
             extract(str(self.path), unzipdir=self._directory)
-            self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._directory,
-                                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance)
+            if me:
+                self._fmu = FMU2Model(guid=md.guid, unzipDirectory=self._directory,
+                                      modelIdentifier=md.modelExchange.modelIdentifier, instanceName=instance)
+            else:
+                self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._directory,
+                                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance)
             self._raw, self._untyped = self._raw_functions()
+            if me:
+                from pyharness.modelexchange import ModelExchangeStepper
+
+                discrete = any(v.causality == "input" and v.variability != "continuous"
+                               for v in md.modelVariables)
+                self._me = ModelExchangeStepper(self._fmu, md, tolerance, discrete)
+                # the master calls fmi2DoStep through these: the integration over the macro step
+                self._raw["fmi2DoStep"] = lambda _c, time, step, _flag: self._me_step(time, step)
+                self._untyped["fmi2DoStep"] = \
+                    lambda _c, time, step, _flag: self._me_step(time.value, step.value)
         except Exception as error:  # noqa: BLE001 - no binary for this platform, a missing symbol
             shutil.rmtree(self._directory, ignore_errors=True)
             raise InputError(f"{self.path}: cannot load the FMU's binary (component {instance!r}): "
@@ -196,12 +287,20 @@ class FMUInstance:
             "fmi2GetInteger": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
             "fmi2SetBoolean": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
             "fmi2GetBoolean": [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p],
+            "fmi2GetBooleanStatus": [ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p],
+            "fmi2GetRealStatus": [ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p],
             "fmi2GetFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
             "fmi2SetFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
             "fmi2FreeFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
         }
         raw, untyped = {}, {}
+        cosimulation_only = ("fmi2DoStep", "fmi2GetBooleanStatus", "fmi2GetRealStatus")
         for name, argtypes in signatures.items():
+            if not hasattr(dll, name):
+                if name in cosimulation_only and self.interface == "ModelExchange":
+                    continue
+                if name.endswith("FMUstate") and not self.can_get_set_state:
+                    continue
             address = ctypes.cast(getattr(dll, name), ctypes.c_void_p).value
             raw[name] = ctypes.CFUNCTYPE(ctypes.c_int, *argtypes)(address)
             if (name[4:7] in ("Set", "Get") and name[7:] in _TYPES) or name == "fmi2DoStep":
@@ -235,6 +334,13 @@ class FMUInstance:
 
     def exit_initialization_mode(self) -> None:
         self._call("exitInitializationMode")
+        if self._me is not None:
+            try:
+                self._me.initialized(self._time)
+            except FMICallException as error:
+                self.failed = error.status > _DISCARD
+                raise FMUCallError(self.instance, error.function, error.status, self._time,
+                                   list(self.messages)) from None
 
     def terminate(self) -> None:
         self._call("terminate")
@@ -267,6 +373,12 @@ class FMUInstance:
             if not isinstance(value, bool):
                 raise InputError(f"{at} is a Boolean, got {value!r}")
             return value
+        if v.type == "String":
+            if not isinstance(value, str):
+                raise InputError(f"{at} is a String, got {type(value).__name__} {value!r}")
+            return value
+        if v.type == "Enumeration":
+            return self._enumeration_value(v, value, at)
         if v.type not in ("Real", "Integer"):
             raise InputError(f"{at}: {v.type} variables are not supported")
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -288,16 +400,36 @@ class FMUInstance:
                              f"(FMU {self.path.name})")
         return value
 
+    def _enumeration_value(self, v: VariableInfo, value: object, at: str) -> int:
+        """An Enumeration's value given as its integer or as an item's name."""
+        items = v.items or {}
+        if isinstance(value, str):
+            by_name = {n: k for k, n in items.items()}
+            if value not in by_name:
+                raise InputError(f"{at} is an Enumeration {v.declared_type or ''}: {value!r} is none of "
+                                 f"its items ({', '.join(map(repr, items.values())) or 'none declared'})")
+            return by_name[value]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value:
+            raise InputError(f"{at} is an Enumeration, got {value!r} (an item's name or its integer)")
+        if items and int(value) not in items:
+            raise InputError(f"{at} = {value!r} is none of the values of {v.declared_type or 'its type'} "
+                             f"({', '.join(f'{k} {n!r}' for k, n in items.items())})")
+        return int(value)
+
     def set_value(self, name: str, value: object, where: str) -> None:
         """Set one variable by name, converting ``value`` to its type."""
         v = self.variable(name, where)
         try:
             if v.type == "Real":
                 self._call("setReal", [v.vr], [float(value)])
-            elif v.type == "Integer":
+            elif v.type in ("Integer", "Enumeration"):
                 if isinstance(value, bool) or int(value) != value:
-                    raise InputError(f"{where}: {self.instance}.{name} is an Integer, got {value!r}")
+                    raise InputError(f"{where}: {self.instance}.{name} is an {v.type}, got {value!r}")
                 self._call("setInteger", [v.vr], [int(value)])
+            elif v.type == "String":
+                if not isinstance(value, str):
+                    raise InputError(f"{where}: {self.instance}.{name} is a String, got {value!r}")
+                self._call("setString", [v.vr], [value])
             elif v.type == "Boolean":
                 if not isinstance(value, bool):
                     raise InputError(f"{where}: {self.instance}.{name} is a Boolean, got {value!r}")
@@ -314,14 +446,27 @@ class FMUInstance:
         out: dict[str, float] = {}
         for name in names:
             v = self.variables[name]
-            getter = {"Real": "getReal", "Integer": "getInteger", "Boolean": "getBoolean"}[v.type]
+            getter = {"Real": "getReal", "Integer": "getInteger", "Boolean": "getBoolean"}[CALL_TYPE[v.type]]
             out[name] = float(self._call(getter, [v.vr])[0])
         return out
 
     def binding(self, names: list[str]) -> dict[str, IOBinding]:
-        """Preallocated arrays for ``names``, one group per base type."""
-        groups = {t: [self.variables[n] for n in names if self.variables[n].type == t] for t in _TYPES}
+        """Preallocated arrays for ``names``, one group per FMI call type (an Enumeration goes with
+        the Integers); Strings are not bound here (:meth:`get_strings`, :meth:`set_strings`)."""
+        groups = {t: [self.variables[n] for n in names if CALL_TYPE[self.variables[n].type] == t]
+                  for t in _TYPES}
         return {t: IOBinding(t, vs) for t, vs in groups.items() if vs}
+
+    def get_strings(self, names: list[str]) -> list[str]:
+        """``fmi2GetString`` of ``names`` (String variables), decoded as UTF-8."""
+        if not names:
+            return []
+        values = self._call("getString", [self.variables[n].vr for n in names])
+        return [(b or b"").decode("utf-8", "replace") for b in values]
+
+    def set_strings(self, names: list[str], values: list[str]) -> None:
+        if names:
+            self._call("setString", [self.variables[n].vr for n in names], list(values))
 
     # -- the per-step calls (no allocation) ----------------------------------------
 
@@ -337,8 +482,31 @@ class FMUInstance:
         result = []
         for type_, b in bindings.items():
             name = f"fmi2{direction}{type_}"
-            result.append((self._untyped[name], name, self.handle, b.vr, b.count, b.buffer))
+            function = self._untyped[name]
+            if self._me is not None and direction == "Set":
+                function = self._me_setter(function)
+            result.append((function, name, self.handle, b.vr, b.count, b.buffer))
         return result
+
+    def _me_step(self, time: float, step: float) -> int:
+        """A Model Exchange FMU's macro step; a failed FMI call or integration is its status."""
+        try:
+            return self._me.do_step(time, step)
+        except FMICallException as error:
+            self.messages.append(f"{error.function} returned status {error.status} during the "
+                                 "integration of the macro step")
+            return error.status
+        except RuntimeError as error:  # CVODE's failure (fmpy.sundials raises RuntimeError)
+            self.messages.append(f"the integration failed at t = {self._me.time:.16g}: {error}")
+            return 3
+
+    def _me_setter(self, function):
+        """A Model Exchange FMU's discrete inputs are set in Event Mode (entered for them)."""
+        def set_inputs(handle, vr, count, buffer):
+            self._me.before_inputs()
+            return function(handle, vr, count, buffer)
+
+        return set_inputs
 
     def set_inputs(self, bindings: dict[str, IOBinding]) -> None:
         for function, name, handle, vr, count, buffer in self.calls(bindings, "Set"):
@@ -351,6 +519,37 @@ class FMUInstance:
             status = function(handle, vr, count, buffer)
             if status > _WARNING:
                 self._check(name, status)
+
+    def terminate_requested(self) -> bool:
+        """After an ``fmi2Discard`` from ``fmi2DoStep``: whether the FMU asks to end the run
+        (``fmi2GetBooleanStatus(fmi2Terminated)``); an FMU that cannot say does not ask."""
+        if self._me is not None:
+            return self._me.terminated
+        value = ctypes.c_int(0)
+        try:
+            status = self._raw["fmi2GetBooleanStatus"](self._component, _TERMINATED, ctypes.byref(value))
+        except (KeyError, ctypes.ArgumentError):
+            return False
+        return status <= _WARNING and bool(value.value)
+
+    def last_successful_time(self, default: float) -> float:
+        """``fmi2GetRealStatus(fmi2LastSuccessfulTime)``, or ``default`` where the FMU cannot say."""
+        if self._me is not None:
+            return self._me.time
+        value = ctypes.c_double(default)
+        try:
+            status = self._raw["fmi2GetRealStatus"](self._component, _LAST_SUCCESSFUL_TIME, ctypes.byref(value))
+        except (KeyError, ctypes.ArgumentError):
+            return default
+        return value.value if status <= _WARNING and math.isfinite(value.value) else default
+
+    def do_step(self, time: float, step: float) -> int:
+        """``fmi2DoStep``; returns the status (fmi2Discard is the caller's to handle)."""
+        self._time = time
+        status = self._raw["fmi2DoStep"](self._component, time, step, 1)
+        if status > _DISCARD:
+            self._check("fmi2DoStep", status)
+        return status
 
     # -- FMU state, for rollback: one state object, reused every macro step ------------
 

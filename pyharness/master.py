@@ -17,6 +17,11 @@ The compiled core (:mod:`pyharness.core`) steps the same plan in C.
 it produced at t_{n+1}, and the others' at t_n.  *Jacobi* reads every input
 from the bus as it was at t_n, so the order does not matter.
 
+*An FMU that asks to end the run* (``fmi2Discard`` from ``fmi2DoStep`` with
+``fmi2GetBooleanStatus(fmi2Terminated)`` true) ends it as completed, with every
+row so far (and the row of that step when the FMU completed it): see
+:meth:`Master._end_run`.  It is never retried.
+
 *Rollback* (``run.rollback``): before each macro step the master saves every
 FMU's state (one reused FMU state per instance); if a step fails (fmi2Discard or
 fmi2Error, or a non-finite output), all FMUs are restored and the macro step is
@@ -34,11 +39,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pyharness.errors import FMUCallError, InputError, SimulationError
+from pyharness.errors import FMUCallError, InputError, RunTerminated, SimulationError
 from pyharness.fmu import FMUInstance, IOBinding
 from pyharness.ordering import Ordering
 from pyharness.results import Recorder
-from pyharness.scenario import Run
+from pyharness.scenario import STEP_TOLERANCE, Run
 from sspsystem.system import System
 
 __all__ = ["Master"]
@@ -64,6 +69,14 @@ class _StepFailed(Exception):
         self.error = error
 
 
+class _Terminate(Exception):
+    """Component ``index`` (``name``) of the order returned fmi2Discard from the step ``time`` ..
+    ``time + step`` and asks to end the run; it completed up to ``last`` (fmi2LastSuccessfulTime)."""
+
+    def __init__(self, name: str, index: int, time: float, step: float, last: float) -> None:
+        self.name, self.index, self.time, self.step, self.last = name, index, time, step, last
+
+
 @dataclass
 class _Port:
     """A component's wiring: where its inputs come from, where its outputs go."""
@@ -75,21 +88,38 @@ class _Port:
     input_offset: dict[str, np.ndarray | None]
     outputs: dict[str, IOBinding]
     output_slots: dict[str, np.ndarray]  # per type: bus indices
+    #: String inputs, the signals that feed them, String outputs read (connected or recorded)
+    strings: tuple[list[str], list[str], list[str]] = ([], [], [])
 
 
 class Master:
     """Runs ``system`` (loaded ``fmus``) over ``run`` in the order ``ordering``."""
 
     def __init__(self, system: System, fmus: dict[str, FMUInstance], ordering: Ordering, run: Run,
-                 recorded: list[str]) -> None:
+                 recorded: list[str], recorded_strings: list[str] | None = None) -> None:
         self.system = system
         self.fmus = fmus
         self.ordering = ordering
         self.run = run
         self.jacobi = run.algorithm == "jacobi"
+        # Strings travel beside the numeric bus, by name: connections and recording (Python engine)
+        string_connections = [c for c in system.connections
+                              if fmus[c.start_element].variables.get(c.start_connector) is not None
+                              and fmus[c.start_element].variables[c.start_connector].type == "String"]
+        self.recorded_strings = list(recorded_strings or [])
+        self.strings: dict[str, str] = {}
+        self.string_rows: list[tuple[float, list[str]]] = []
+        self.has_strings = bool(string_connections or self.recorded_strings)
+        string_out: dict[str, list[str]] = {name: [] for name in system.components}
+        for signal in [c.start for c in string_connections] + self.recorded_strings:
+            instance, _, variable = signal.partition(".")
+            if variable not in string_out[instance]:
+                string_out[instance].append(variable)
         # the bus: every connection's source, and every recorded variable
         needed: dict[str, list[str]] = {name: [] for name in system.components}
         for c in system.connections:
+            if c in string_connections:
+                continue
             if c.start_connector not in needed[c.start_element]:
                 needed[c.start_element].append(c.start_connector)
         for signal in recorded:
@@ -109,7 +139,7 @@ class Master:
         self.ports: dict[str, _Port] = {}
         for name in system.components:
             fmu = fmus[name]
-            incoming = [c for c in system.connections if c.end_element == name]
+            incoming = [c for c in system.connections if c.end_element == name and c not in string_connections]
             inputs = fmu.binding([c.end_connector for c in incoming])
             by_input = {c.end_connector: c for c in incoming}
             sources, factors, offsets = {}, {}, {}
@@ -122,13 +152,18 @@ class Master:
             outputs = fmu.binding(needed[name])
             slots = {t: np.array([slot[f"{name}.{n}"] for n in b.names], dtype=np.intp)
                      for t, b in outputs.items()}
-            self.ports[name] = _Port(fmu, inputs, sources, factors, offsets, outputs, slots)
-        self.rollback = run.rollback and all(f.can_get_set_state for f in fmus.values())
+            strings_in = [c for c in string_connections if c.end_element == name]
+            self.ports[name] = _Port(fmu, inputs, sources, factors, offsets, outputs, slots,
+                                     ([c.end_connector for c in strings_in], [c.start for c in strings_in],
+                                      string_out[name]))
+        self.rollback = run.rollback and all(f.can_get_set_state and f.can_vary_step for f in fmus.values())
         self.retries = 0
         self.fmu_seconds = 0.0
         # time inside each component's fmi2DoStep, by instance (in stepping order)
         self.fmu_seconds_by = {name: 0.0 for name in ordering.order}
         self._steps: list[tuple] | None = None  # the stepping plan, made after instantiation
+        self._string_source: dict[str, str] = {}  # Jacobi: the Strings at t_n
+        self._saved_strings: dict[str, str] = {}  # rollback: the Strings at t_n
         self.stepper = None  # the compiled core's plan while it steps (its watchdog reads where it is)
 
     # -- data movement ---------------------------------------------------------------
@@ -156,8 +191,26 @@ class Master:
             port = self.ports[name]
             self._gather(port, source)
             port.fmu.set_inputs(port.inputs)
+            self._set_strings(port, self.strings)
             port.fmu.get_outputs(port.outputs)
+            self._get_strings(name, port)
             self._scatter(name, port, time)
+
+    def _set_strings(self, port: _Port, source: dict[str, str]) -> None:
+        names, signals, _ = port.strings
+        if names:
+            port.fmu.set_strings(names, [source.get(s, "") for s in signals])
+
+    def _get_strings(self, name: str, port: _Port) -> None:
+        outputs = port.strings[2]
+        if outputs:
+            for variable, value in zip(outputs, port.fmu.get_strings(outputs)):
+                self.strings[f"{name}.{variable}"] = value
+
+    def record_strings(self, time: float) -> None:
+        """A row of the recorded String signals (beside the recorder's numeric row)."""
+        if self.recorded_strings:
+            self.string_rows.append((time, [self.strings.get(s, "") for s in self.recorded_strings]))
 
     # -- initialisation --------------------------------------------------------------
 
@@ -171,6 +224,15 @@ class Master:
                 fmu.set_value(variable, value, where)
         for fmu in self.fmus.values():
             fmu.enter_initialization_mode()
+        # every output as the FMU starts it, so no input is first set from an empty bus (a 0 that
+        # is no value of an Enumeration, say)
+        # (a value that is not finite before the inputs are set is left to the exchange below)
+        for name in self.ordering.order:
+            port = self.ports[name]
+            port.fmu.get_outputs(port.outputs)
+            self._get_strings(name, port)
+            for t, b in port.outputs.items():
+                self.bus[port.output_slots[t]] = np.where(np.isfinite(b.values), b.values, 0.0)
         # propagate the initial outputs through the connections until they settle
         for _ in range(len(self.fmus) + 1):
             before = self.bus.copy()
@@ -206,27 +268,35 @@ class Master:
                 check = (port.output_slots["Real"], real.values,
                          memoryview(real.buffer).cast("B").cast("d")[: real.n], real.names)
             scatter = [(port.output_slots[t], b.values) for t, b in port.outputs.items() if t != "Real"]
+            strings = port if any(port.strings) else None
             steps.append((name, fmu, gather, others, fmu.calls(port.inputs, "Set"),
                           fmu._untyped["fmi2DoStep"], fmu.handle, fmu.calls(port.outputs, "Get"),
-                          check, scatter))
+                          check, scatter, strings))
         self._take = source.take
         self._source = source
         # the untyped fmi2DoStep's arguments: set once per call, passed as they are
         self._time_arg, self._step_arg, self._true_arg = ctypes.c_double(), ctypes.c_double(), ctypes.c_int(1)
         return steps
 
-    def _step(self, time: float, step: float) -> None:
-        """One pass over all components from ``time`` to ``time + step``."""
+    def _step(self, time: float, step: float, first: int = 0) -> None:
+        """One pass over all components from ``time`` to ``time + step`` (from component ``first``
+        of the order on: the rest of a step begun elsewhere)."""
         if self._steps is None:
             self._steps = self._plan()
         bus, source, take = self.bus, self._source, self._take
-        if self.jacobi:
+        if self.jacobi and first == 0:
             np.copyto(source, bus)
+            if self.has_strings:
+                self._string_source = dict(self.strings)
+        string_source = self._string_source if self.jacobi else self.strings
         clock = wallclock.perf_counter
         seconds = self.fmu_seconds_by
         time_arg, step_arg, true_arg = self._time_arg, self._step_arg, self._true_arg
         time_arg.value, step_arg.value = time, step
-        for name, fmu, gather, others, sets, do_step, component, gets, check, scatter in self._steps:
+        for name, fmu, gather, others, sets, do_step, component, gets, check, scatter, strings in (
+                self._steps if first == 0 else self._steps[first:]):
+            if strings is not None:
+                self._set_strings(strings, string_source)
             if gather is not None:
                 indices, values, factor, offset = gather
                 take(indices, None, values, "clip")  # indices are valid: clip only skips buffering
@@ -247,6 +317,9 @@ class Master:
             seconds[name] += elapsed
             if status > _WARNING:
                 if status == _DISCARD:
+                    if fmu.terminate_requested():
+                        raise _Terminate(name, self.ordering.order.index(name), time, step,
+                                         fmu.last_successful_time(time))
                     raise _StepFailed(FMUCallError(name, "fmi2DoStep", status, time, list(fmu.messages)))
                 fmu._check("fmi2DoStep", status)
             for function, function_name, handle, vr, count, buffer in gets:
@@ -265,15 +338,62 @@ class Master:
                                               end, name, bad)
             for slots, values in scatter:
                 bus[slots] = values
+            if strings is not None:
+                self._get_strings(name, strings)
+
+    def _read_outputs(self, index: int, end: float) -> None:
+        """Component ``index``'s outputs into the bus, as the end of its step does."""
+        name, fmu, _, _, _, _, _, gets, check, scatter, strings = self._steps[index]
+        for function, function_name, handle, vr, count, buffer in gets:
+            status = function(handle, vr, count, buffer)
+            if status > _WARNING:
+                fmu._check(function_name, status)
+        if check is not None:
+            slots, values, _, names = check
+            self.bus[slots] = values
+            if not np.all(np.isfinite(values)):
+                bad = names[int(np.flatnonzero(~np.isfinite(values))[0])]
+                raise SimulationError(f"{name}.{bad} is not finite at t = {end:.16g}", end, name, bad)
+        for slots, values in scatter:
+            self.bus[slots] = values
+        if strings is not None:
+            self._get_strings(name, strings)
+
+    def _end_run(self, request: _Terminate, recorder: Recorder) -> None:
+        """An FMU asked to end the run (fmi2Discard with fmi2Terminated): raises RunTerminated.
+
+        When it completed its step (its last successful time is the step's end, as the FMI
+        Reference FMUs' Stair does), the others complete theirs too and the step's row is
+        recorded; else the run ends with the rows of the steps before.  Never retried."""
+        if self._steps is None:
+            self._steps = self._plan()
+        end = request.time + request.step
+        while abs(request.last - end) <= STEP_TOLERANCE * max(1.0, abs(end)):
+            self._read_outputs(request.index, end)
+            try:
+                self._step(request.time, request.step, request.index + 1)
+            except _Terminate as another:  # a later component asks too, in the same step
+                request = another
+                continue
+            except _StepFailed as failure:
+                raise failure.error from None
+            if recorder.rows == 0 or recorder.time[recorder.rows - 1] < end:
+                recorder.record(end, self.bus[self.recorded_slots])
+                self.record_strings(end)
+            raise RunTerminated(request.name, end)
+        at = float(recorder.time[recorder.rows - 1]) if recorder.rows else self.run.start_time
+        raise RunTerminated(request.name, at)
 
     def _save(self) -> None:
         for fmu in self.fmus.values():
             fmu.save_state()
+        self._saved_strings = dict(self.strings)
 
     def _restore(self, bus: np.ndarray) -> None:
         for fmu in self.fmus.values():
             fmu.restore_state()
         np.copyto(self.bus, bus)
+        self.strings = dict(self._saved_strings)
 
     def _step_with_retry(self, time: float, step: float, depth: int, saved_bus: np.ndarray) -> None:
         try:
@@ -299,14 +419,27 @@ class Master:
         run = self.run
         n_steps = run.n_steps
         recorder.record(run.start_time, self.bus[self.recorded_slots])
-        if not self.rollback and run.engine == "compiled":
-            stepper = self.stepper = self._stepper(recorder, every)
-            if stepper is not None:
-                self._simulate_compiled(stepper, n_steps, progress)
-                return
+        self.record_strings(run.start_time)
+        try:
+            # the compiled core carries numbers only: Strings are stepped in Python (same results)
+            if (not self.rollback and run.engine == "compiled" and not self.has_strings
+                    and all(f.compiled_ok for f in self.fmus.values())):
+                stepper = self.stepper = self._stepper(recorder, every)
+                if stepper is not None:
+                    self._simulate_compiled(stepper, n_steps, progress)
+                    return
+            self._simulate_python(recorder, every, progress)
+        except _Terminate as request:
+            self._end_run(request, recorder)
+
+    def _simulate_python(self, recorder: Recorder, every: int,
+                         progress: Callable[[int, int], None] | None) -> None:
+        run = self.run
+        n_steps = run.n_steps
         saved_bus = np.empty_like(self.bus)
         start, step, rollback = run.start_time, run.step, self.rollback
         take, slots = self.bus.take, self.recorded_slots
+        strings = bool(self.recorded_strings)
         for n in range(n_steps):
             time = start + n * step
             if rollback:
@@ -324,6 +457,8 @@ class Master:
                 recorder.time[row] = start + (n + 1) * step
                 take(slots, None, recorder.values[row], "clip")
                 recorder.rows = row + 1
+                if strings:
+                    self.record_strings(recorder.time[row])
             if progress is not None and (n & 1023) == 0:
                 progress(n, n_steps)
         if progress is not None:
@@ -363,6 +498,9 @@ class Master:
                     raise SimulationError(f"{signal} is not finite at t = {time + self.run.step:.16g}",
                                           time, name, signal.partition(".")[2])
                 fmu = self.ports[name].fmu
+                if plan.failedCall == 1 and plan.failedStatus == _DISCARD and fmu.terminate_requested():
+                    raise _Terminate(name, plan.failedComponent, time, self.run.step,
+                                     fmu.last_successful_time(time))
                 fmu.failed = plan.failedStatus > _DISCARD
                 function = ("fmi2Set", "fmi2DoStep", "fmi2Get")[plan.failedCall]
                 raise FMUCallError(name, function + ("" if plan.failedCall == 1 else "Real/Integer/Boolean"),

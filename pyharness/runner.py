@@ -19,7 +19,7 @@ import platform
 import signal
 import threading
 import time as wallclock
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import fmpy
@@ -27,11 +27,19 @@ import numpy as np
 
 from pyharness import __version__
 from pyharness.checks import check_signals
-from pyharness.errors import EXIT_SIMULATION_FAILED, InputError, RunInterrupted, RunTimeout, SimulationError
+from pyharness.errors import (
+    EXIT_SIMULATION_FAILED,
+    InputError,
+    RunInterrupted,
+    RunTerminated,
+    RunTimeout,
+    SimulationError,
+)
+from pyharness.experiment import resolve_experiment
 from pyharness.fmu import FMUInstance
 from pyharness.master import Master
 from pyharness.ordering import Ordering, order_components
-from pyharness.results import Recorder, RunResult, RunWriter
+from pyharness.results import Recorder, RunResult, RunWriter, write_strings
 from pyharness.scenario import Scenario
 from sspsystem.ssp import read_system
 from sspsystem.system import System, check_against_fmus
@@ -48,6 +56,10 @@ class Prepared:
     recorded: list[str]
     parameters: dict[str, dict[str, object]]
     warnings: list[str]
+    #: recorded String signals (strings.csv beside results.csv)
+    recorded_strings: list[str] = field(default_factory=list)
+    #: every key of the experiment and where it came from (pyharness.experiment)
+    experiment: dict = field(default_factory=dict)
 
     def close(self) -> None:
         for fmu in self.fmus.values():
@@ -83,8 +95,11 @@ def prepare(scenario: Scenario) -> Prepared:
             if slot.fmus:
                 system.components[component.name] = replace(component, source=slot.fmus[slot.choice])
         for name, component in system.components.items():
-            fmus[name] = FMUInstance(component.source, name)
-        warnings = check_against_fmus(system, fmus)
+            fmus[name] = FMUInstance(component.source, name, component.implementation, scenario.run.tolerance)
+        warnings = _validation(scenario, fmus)
+        warnings += check_against_fmus(system, fmus)
+        scenario, experiment, more = resolve_experiment(scenario, system, fmus)
+        warnings += more
         parameters: dict[str, dict[str, object]] = {n: dict(c.parameters)
                                                     for n, c in system.components.items()}
         where = str(system.origin or scenario.system)
@@ -101,17 +116,37 @@ def prepare(scenario: Scenario) -> Prepared:
             if instance not in fmus:
                 raise InputError(f"{scenario.path}: parameter {key!r}: no component {instance!r}")
             info = fmus[instance].variable(variable, f"{scenario.path}: parameter {key!r}")
-            if info.causality not in ("parameter", "input"):
-                raise InputError(f"{scenario.path}: parameter {key!r} is a {info.causality}, "
-                                 "not a parameter")
+            if not info.settable:
+                raise InputError(f"{scenario.path}: parameter {key!r} is {info.why_not_settable()}; "
+                                 "it cannot be set")
             parameters[instance][variable] = fmus[instance].check_value(
                 variable, value, f"{scenario.path}: parameter {key!r}")
+        if scenario.run.rollback:
+            for name, fmu in fmus.items():
+                if not fmu.can_get_set_state:
+                    warnings.append(f"run.rollback: {name} cannot get and set its state "
+                                    "(canGetAndSetFMUstate): the run goes without rollback")
+                elif not fmu.can_vary_step:
+                    warnings.append(f"run.rollback: {name} cannot change its communication step "
+                                    "(canHandleVariableCommunicationStepSize): the run goes without rollback")
         ordering = order_components(system, fmus)
         for c in ordering.delayed:
             warnings.append(f"feedthrough cycle: {c.start} -> {c.end} uses the previous macro step's value")
         for loop in ordering.algebraic_loops:
             warnings.append("algebraic loop through " + " -> ".join(loop))
         recorded = _recorded(scenario, system, fmus)
+        recorded_strings = [r for r in recorded if _type_of(fmus, r) == "String"]
+        recorded = [r for r in recorded if r not in recorded_strings]
+        integrated = [name for name, fmu in fmus.items() if fmu.interface == "ModelExchange"]
+        if integrated:
+            warnings.append(f"Model Exchange: {', '.join(integrated)} integrated by the master (CVODE, "
+                            "rtol " + ", ".join(f"{fmus[n]._me.tolerance:g}" for n in integrated) + ")"
+                            + ("; the compiled core steps Co-Simulation FMUs only, so this run steps in "
+                               "the Python engine" if scenario.run.engine == "compiled" else ""))
+        if scenario.run.engine == "compiled" and (recorded_strings or any(
+                _type_of(fmus, c.start) == "String" for c in system.connections)):
+            warnings.append("String signals: the compiled core carries numbers only, so this run "
+                            "steps in the Python engine (the same results)")
         warnings += _check_metrics(scenario, recorded)
         _check_memory(scenario, recorded)
         check_signals(scenario.checks, scenario.errors, recorded,  # [checks] names, before the run
@@ -121,7 +156,36 @@ def prepare(scenario: Scenario) -> Prepared:
             fmu.free()
         system.close()
         raise
-    return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings)
+    return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings, recorded_strings,
+                    experiment)
+
+
+def _validation(scenario: Scenario, fmus: dict[str, FMUInstance]) -> list[str]:
+    """fmpy's validator on each FMU, and no two different FMUs with one GUID (an importer that
+    keys FMUs by GUID mixes them up): warnings, or with ``--strict`` bad input."""
+    problems = [f"FMU {fmu.path} (component {name!r}) fails validation: {problem}"
+                for name, fmu in fmus.items() for problem in fmu.problems]
+    seen: dict[str, tuple[str, tuple]] = {}
+    for name, fmu in fmus.items():
+        md = fmu.model_description
+        identity = (md.modelName, len(md.modelVariables), md.coSimulation.modelIdentifier)
+        if fmu.guid in seen and seen[fmu.guid][1] != identity:
+            problems.append(f"components {seen[fmu.guid][0]!r} and {name!r} are different FMUs "
+                            f"({identity[0]} and {seen[fmu.guid][1][0]}) with the same GUID {fmu.guid}")
+        seen.setdefault(fmu.guid, (name, identity))
+    if problems and scenario.strict:
+        raise InputError(f"{scenario.path}: --strict: " + "; ".join(problems))
+    return problems
+
+
+def _variable(fmus: dict[str, FMUInstance], signal_: str):
+    instance, _, variable = signal_.partition(".")
+    return fmus[instance].variables[variable]
+
+
+def _type_of(fmus: dict[str, FMUInstance], signal_: str) -> str:
+    instance, _, variable = signal_.partition(".")
+    return fmus[instance].variables[variable].type
 
 
 def _check_metrics(scenario: Scenario, recorded: list[str]) -> list[str]:
@@ -310,10 +374,21 @@ def _info(prepared: Prepared) -> dict:
                      "parameters": prepared.parameters},
         "fmus": {name: {"path": str(f.path), "guid": f.guid,
                         "generationTool": f.model_description.generationTool,
-                        "modelName": f.model_description.modelName}
+                        "modelName": f.model_description.modelName,
+                        "interface": f.interface,
+                        "capabilities": {
+                            "canGetAndSetFMUstate": f.can_get_set_state,
+                            "canHandleVariableCommunicationStepSize": f.can_vary_step,
+                            # not used: inputs are held over the macro step (zero-order hold)
+                            "maxOutputDerivativeOrder": f.max_output_derivative_order}}
                  for name, f in prepared.fmus.items()},
+        "experiment": prepared.experiment,
         "order": prepared.ordering.order,
         "warnings": prepared.warnings,
+        # recorded Enumerations are written as their integers: here are their items' names
+        "enumerations": {r: {"type": info.declared_type, "items": {str(k): n for k, n in info.items.items()}}
+                         for r in prepared.recorded
+                         if (info := _variable(prepared.fmus, r)).type == "Enumeration" and info.items},
         "harness": {"pyharness": __version__, "fmpy": fmpy.__version__,
                     "python": platform.python_version()},
     }
@@ -333,9 +408,12 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
         from pyharness.isolate import SharedRecording
 
         recorder = SharedRecording(shared, rows, len(prepared.recorded)).recorder(prepared.recorded)
-    master = Master(prepared.system, prepared.fmus, prepared.ordering, run, prepared.recorded)
+    master = Master(prepared.system, prepared.fmus, prepared.ordering, run, prepared.recorded,
+                    prepared.recorded_strings)
     watch = _Watch(progress, recorder, writer, run.timeout_s, stop, run)
     info = _info(prepared)
+    if prepared.recorded_strings:
+        info["strings"] = {"file": "strings.csv", "signals": prepared.recorded_strings}
     if writer is not None:
         writer.start(info)
     watchdog = None
@@ -348,7 +426,11 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
         try:
             master.initialize(prepared.parameters, str(scenario.path))
             watch.check()
-            master.simulate(recorder, every, watch)
+            try:
+                master.simulate(recorder, every, watch)
+            except RunTerminated as request:  # an FMU asked to end the run: it is complete
+                info["terminated"] = {"by": request.instance, "time": request.time,
+                                      "message": str(request)}
         except KeyboardInterrupt:  # no handler of ours (or a second signal): written, then raised again
             keyboard = True
             raise RunInterrupted(signal.SIGINT, watch.now()) from None
@@ -372,8 +454,15 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
     elif error is not None:
         result.error, result.error_time = str(error), error.time
         result.error_instance, result.error_variable = error.instance, error.variable
+    integrated = {name: {"rtol": fmu._me.tolerance, "event_times": fmu._me.event_times}
+                  for name, fmu in prepared.fmus.items() if fmu._me is not None}
+    if integrated:
+        info["model_exchange"] = integrated
     result.metrics = _metrics(scenario, frame, wall, master)
+    result.strings = master.string_rows
     if writer is not None:
+        if prepared.recorded_strings:
+            write_strings(writer.out / "strings.csv", prepared.recorded_strings, master.string_rows)
         writer.finish(result, recorder)
     if keyboard:
         raise KeyboardInterrupt

@@ -3,8 +3,9 @@
 This is the in-memory form of an SSP System Structure Description; :mod:`sspsystem.ssp`
 reads and writes it.  :func:`check_against_fmus` is the ``validate`` of the CLI:
 every connector exists in its FMU with the declared kind, type and unit, every
-input is fed at most once, and connected units agree unless the connection
-declares a linear conversion.
+input is fed at most once, and units follow SSP 1.0: a connection to or from a
+unitless connector joins anything (noted), two different declared units need a
+declared ``LinearTransformation`` (an identity one included).
 """
 
 from __future__ import annotations
@@ -22,8 +23,9 @@ __all__ = ["Component", "Connection", "Connector", "System", "check_against_fmus
 class Connector:
     name: str
     kind: str  # input, output, parameter, calculatedParameter
-    type: str = "Real"
+    type: str = "Real"  # Real, Integer, Boolean, Enumeration or String (ssc:<type>)
     unit: str = ""
+    declared_type: str | None = None  # an Enumeration's type name (ssc:Enumeration name=)
 
 
 @dataclass
@@ -32,6 +34,8 @@ class Component:
     source: Path  # the FMU, resolved against the description's directory
     connectors: dict[str, Connector] = field(default_factory=dict)
     parameters: dict[str, object] = field(default_factory=dict)
+    #: SSP's ``implementation``: any, CoSimulation or ModelExchange (the interface to use)
+    implementation: str = "any"
 
 
 @dataclass(frozen=True)
@@ -42,6 +46,9 @@ class Connection:
     end_connector: str
     factor: float = 1.0  # a declared linear conversion: end = factor * start + offset
     offset: float = 0.0
+    #: the connection carries an ``ssc:LinearTransformation`` (an identity one included): the
+    #: description's word that its units are meant, whatever they are
+    transformed: bool = False
 
     @property
     def start(self) -> str:
@@ -55,6 +62,10 @@ class Connection:
     def converts(self) -> bool:
         return self.factor != 1.0 or self.offset != 0.0
 
+    @property
+    def declares_transformation(self) -> bool:
+        return self.transformed or self.converts
+
 
 @dataclass
 class System:
@@ -64,6 +75,12 @@ class System:
     origin: Path | None = None  # the .ssd or .ssp it was read from
     start_time: float | None = None
     stop_time: float | None = None
+    #: the harness's DefaultExperiment annotation (what ``package`` writes): step, algorithm and
+    #: the recording interval of the run the package was made from
+    step: float | None = None
+    algorithm: str | None = None
+    record_interval: float | None = None
+    units: dict[str, dict[str, float]] = field(default_factory=dict)
     #: a temporary directory the system's files live in (an extracted .ssp): removed by close()
     directory: Path | None = None
 
@@ -100,6 +117,11 @@ def check_against_fmus(system: System, fmus: dict[str, object]) -> list[str]:
             if v.type != connector.type:
                 raise SSPError(f"{where}: connector {component.name}.{connector.name} is declared "
                                  f"{connector.type} but the FMU's variable is {v.type}")
+            if (connector.type == "Enumeration" and connector.declared_type and v.declared_type
+                    and connector.declared_type != v.declared_type):
+                raise SSPError(f"{where}: connector {component.name}.{connector.name} is declared of "
+                                 f"enumeration {connector.declared_type!r} but the FMU's variable is of "
+                                 f"{v.declared_type!r}")
             if connector.unit and v.unit and connector.unit != v.unit:
                 raise SSPError(f"{where}: connector {component.name}.{connector.name} has unit "
                                  f"{connector.unit!r} but the FMU's variable has {v.unit!r}")
@@ -117,9 +139,20 @@ def check_against_fmus(system: System, fmus: dict[str, object]) -> list[str]:
                              "not an input")
         if a.type != b.type:
             raise SSPError(f"{where}: connection {c.start} -> {c.end} joins {a.type} to {b.type}")
-        if a.unit != b.unit and not c.converts:
-            raise SSPError(f"{where}: connection {c.start} -> {c.end} joins unit {a.unit!r} to "
-                             f"{b.unit!r}; declare a LinearTransformation to convert")
+        if a.type == "Enumeration" and a.items and b.items and a.items != b.items:
+            warnings.append(f"connection {c.start} -> {c.end} joins enumeration {a.declared_type!r} to "
+                            f"{b.declared_type!r}, whose items differ: the integer passes as it is")
+        # the unit of a connector: the FMU's, or the description's where the FMU declares none
+        unit_a = a.unit or getattr(start.connectors.get(c.start_connector), "unit", "")
+        unit_b = b.unit or getattr(end.connectors.get(c.end_connector), "unit", "")
+        if unit_a and unit_b and unit_a != unit_b and not c.declares_transformation:
+            raise SSPError(f"{where}: connection {c.start} -> {c.end} joins unit {unit_a!r} to "
+                             f"{unit_b!r}; declare a LinearTransformation to convert (factor=\"1\" "
+                             "if the values are meant as they are)")
+        if a.type == "Real" and bool(unit_a) != bool(unit_b) and not c.declares_transformation:
+            # SSP 1.0: a connector without a unit takes whatever it is given
+            warnings.append(f"connection {c.start} -> {c.end} joins unit {unit_a or unit_b!r} to a "
+                            "connector without a unit: the values pass unconverted")
         if c.converts and a.type != "Real":
             raise SSPError(f"{where}: connection {c.start} -> {c.end}: only Real signals convert")
         if c.end in fed:
@@ -129,9 +162,9 @@ def check_against_fmus(system: System, fmus: dict[str, object]) -> list[str]:
         fmu = fmus[component.name]
         for name in component.parameters:
             v = fmu.variable(name, f"{where}: parameter binding of {component.name!r}")
-            if v.causality not in ("parameter", "input") and v.variability != "tunable":
-                raise SSPError(f"{where}: {component.name}.{name} is a {v.causality}, "
-                                 "not a parameter; it cannot be set")
+            if not v.settable:
+                raise SSPError(f"{where}: parameter binding {component.name}.{name}: it is "
+                                 f"{v.why_not_settable()}; it cannot be set")
         unfed = [n for n, v in fmu.variables.items()
                  if v.causality == "input" and f"{component.name}.{n}" not in fed]
         if unfed:
