@@ -21,7 +21,7 @@ import pytest
 
 from fmuexport.export import export_fmu
 from pyharness.cli import main
-from pyharness.errors import InputError
+from pyharness.errors import BAD_INPUT
 from pyharness.runner import prepare, run_scenario
 from pyharness.scenario import load_scenario
 
@@ -97,7 +97,7 @@ def test_two_declared_units_need_a_transformation_an_identity_one_will_do(own, t
             '</ssd:Connectors>')
     write_ssd(tmp_path / "bad.ssd", [component("ball", "Ball.fmu"), component("p", "Pass.fmu", unit)],
               [connection("ball.h", "p.u")])
-    with pytest.raises(InputError, match="joins unit 'm' to 'km'; declare a LinearTransformation"):
+    with pytest.raises(BAD_INPUT, match="joins unit 'm' to 'km'; declare a LinearTransformation"):
         prepare(load_scenario(tmp_path / "bad.ssd"))
     identity = '<ssc:LinearTransformation factor="1" offset="0"/>'
     write_ssd(tmp_path / "ok.ssd", [component("ball", "Ball.fmu"), component("p", "Pass.fmu", unit)],
@@ -129,7 +129,7 @@ def test_a_state_start_value_is_set_by_set_and_by_a_binding(own, tmp_path):
     write_ssd(tmp_path / "c.ssd", [component("ball", "Ball.fmu", binding)])
     assert run_scenario(load_scenario(tmp_path / "c.ssd")).frame["ball.h"].iloc[0] == 3.0
     # a calculated variable is not settable, and the message says why
-    with pytest.raises(InputError, match="ball.rising.* initial=.calculated.*FMI 2.0 sets only"):
+    with pytest.raises(BAD_INPUT, match="ball.rising.* initial=.calculated.*FMI 2.0 sets only"):
         prepare(load_scenario(tmp_path / "b.ssd").with_overrides(["ball.rising=true"]))
 
 
@@ -232,7 +232,7 @@ def test_a_hand_written_package_with_a_nested_system_a_transformation_and_a_para
     bad = _package(tmp_path / "bad.ssp", boolean, {"resources/Ball.fmu": own / "Ball.fmu",
                                                    "resources/Pass.fmu": own / "Pass.fmu"})
     assert main(["validate", str(bad)]) == 2
-    with pytest.raises(InputError, match="BooleanMappingTransformation is not supported"):
+    with pytest.raises(BAD_INPUT, match="BooleanMappingTransformation is not supported"):
         prepare(load_scenario(bad))
 
 
@@ -250,7 +250,7 @@ def test_two_fmus_with_one_guid_warn_and_fail_with_strict(own, tmp_path, capsys)
     assert "--strict" in capsys.readouterr().err
     # a missing FMU that is not HexLow's is not told to run make fmus
     write_ssd(tmp_path / "gone.ssd", [component("a", "Gone.fmu")])
-    with pytest.raises(InputError) as error:
+    with pytest.raises(BAD_INPUT) as error:
         prepare(load_scenario(tmp_path / "gone.ssd"))
     assert "no such FMU" in str(error.value) and "make fmus" not in str(error.value)
 
