@@ -335,13 +335,13 @@ def test_a_run_killed_with_sigkill_leaves_its_rows_and_no_completed_run(case2, t
     assert json.loads((out / "run.json").read_text())["status"] == "running"
 
 
-def test_an_isolated_run_whose_parent_is_killed_ends_its_child(hexlow_build, tmp_path):
+def test_an_isolated_run_whose_parent_is_killed_ends_its_child(case2, tmp_path):
     """SIGKILL of the harness (the parent): its child gets SIGTERM (PR_SET_PDEATHSIG) and ends the run
     as interrupted with its rows, instead of running on unwatched to 'completed'."""
     if not sys.platform.startswith("linux"):
         pytest.skip("PR_SET_PDEATHSIG is Linux's")
     out = tmp_path / "out"
-    process = _start("run", _long_case2(tmp_path), "--out", out, "--quiet", "--isolate", tmp_path=tmp_path)
+    process = _start("run", _long_case2(case2, tmp_path), "--out", out, "--quiet", "--isolate", tmp_path=tmp_path)
     try:
         _rows_when_streaming(out, process)
         process.kill()
