@@ -26,7 +26,10 @@ from modelica.ir.flatten import FlattenError, flatten
 from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
+from fmuexport import frontend_fixes
 from fmuexport.library import LibraryError, SourceFile, load_files
+
+frontend_fixes.install()
 
 __all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Model", "Variable", "WhenClause",
            "expression_nodes", "parameter_values", "read_model", "variables_in"]
@@ -339,8 +342,10 @@ def parameter_values(flat: FlatModel, where: str = "<model>") -> dict[str, float
 
 
 class _Reader:
-    def __init__(self, flat: FlatModel, system: System, cls: ir.Class, where: str) -> None:
+    def __init__(self, flat: FlatModel, system: System, cls: ir.Class, where: str,
+                 structural: set[str] = frozenset()) -> None:
         self.system = system
+        self.structural = structural
         # causalization drops eliminated aliases from its variables; they stay FMU variables
         kept = {v.name for v in system.variables}
         self.all_variables = list(system.variables) + [
@@ -434,6 +439,14 @@ class _Reader:
             )
             discrete = v.base_type != "Real"
             if v.variability == "constant":
+                variables.append(
+                    Variable(causality="local", variability="constant", initial="exact",
+                             start=env[v.name], **common)
+                )
+            elif v.is_constant and v.name in self.structural:
+                # evaluated at flattening (a subscript, a dimension, an if-equation's condition):
+                # a settable parameter would be ignored, silently; so it is a constant
+                common["description"] = ("structural: fixed at export. " + v.comment).strip()
                 variables.append(
                     Variable(causality="local", variability="constant", initial="exact",
                              start=env[v.name], **common)
@@ -664,13 +677,15 @@ def read_model(paths: list[Path], class_name: str) -> Model:
     if cls.partial:
         raise ExportError(f"{where}: {class_name} is partial and cannot be exported")
     try:
-        flat = _discrete_when_targets(flatten(program, class_name), where)
+        with frontend_fixes.structural_names() as structural:
+            flat = _discrete_when_targets(flatten(program, class_name), where)
         system = causalize(flat)
     except (FlattenError, CausalizationError, EvaluationError) as error:
         raise ExportError(f"{where}: {class_name}: {error}") from None
     except SyntaxError as error:  # the parser's errors carry file and line already
         raise ExportError(str(error)) from None
-    model = _Reader(flat, system, cls, where).read(class_name)
+    parameters = {v.name for v in flat.variables if v.is_constant and v.variability != "constant"}
+    model = _Reader(flat, system, cls, where, structural & parameters).read(class_name)
     model.source_files = sorted({f.path for f in files})
     for v in model.variables:
         if v.start is not None and not math.isfinite(v.start):

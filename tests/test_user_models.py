@@ -43,11 +43,15 @@ def user_fmus(tmp_path_factory):
 #: Exported with a wrong answer, listed in docs/exporter.md ("Not refused, and wrong") and open in
 #: issue 14.  Each still runs: the test fails as soon as the answer becomes right (then take the
 #: entry out), and is an expected failure, with the reason, while it is wrong.
-KNOWN_WRONG = {
-    "RedeclareClass": "the front end drops the modifier of a redeclared class (z = 4, expected 20)",
-    "IntegerParameter[k=3]": "an Integer parameter used as a subscript is settable but resolved at "
-                        "flattening (setting k changes nothing)",
-}
+KNOWN_WRONG: dict[str, str] = {}
+
+
+def _not_settable(fmu: str, names) -> list[str]:
+    """The variables among ``names`` the FMU declares constant (structural parameters)."""
+    from fmpy import read_model_description
+
+    by_name = {v.name: v for v in read_model_description(fmu).modelVariables}
+    return [n for n in names if n in by_name and by_name[n].variability == "constant"]
 
 
 @pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
@@ -62,6 +66,11 @@ def test_user_model(user_fmus, index, fmi_type):
         pytest.xfail(f"refused: {result['message']}")
     if status != "exported":
         pytest.xfail(f"{status} after {result['seconds']} s: {result.get('message', '')}")
+    structural = _not_settable(result["fmu"], case.start_values)
+    if structural:
+        # the exporter declares a parameter the flattener consumed (a subscript, a dimension)
+        # a constant: setting it is refused by the FMU instead of being silently ignored
+        pytest.xfail(f"refused: {', '.join(structural)} is structural (fixed at export, constant)")
     run = probe_fmu(result["fmu"], index, fmi_type)
     assert "error" not in run, f"{case.model} exported but does not run in {fmi_type}: {run['error']}"
     problems = check(case, lambda n, t: (run["values"].get(n) or {}).get(repr(float(t))))

@@ -1,0 +1,73 @@
+"""Corrections to the pinned front end (``modelica`` 0.0.205) where it gives a wrong answer.
+
+Each one wraps a function of the front end and changes only the case it gets wrong; the
+rest of its behaviour is left as it is.  Imported for its effect by :mod:`fmuexport.frontend`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+
+from modelica import ir
+from modelica.ir import flatten as _flatten
+from modelica.ir.rewrite import names
+
+__all__ = ["install", "structural_names"]
+
+_front_end_rebind = _flatten._rebind
+
+
+def _rebind_keeping_modifiers(found, scope, outer, prefix):
+    """``redeclare model G = Square(c = 5)``: the front end binds ``G`` to ``Square`` itself
+    and drops ``(c = 5)`` (a silent wrong answer: z = 4, expected 20).  The front end still
+    checks the redeclaration (replaceable, constraint); then ``G`` is bound to the short class
+    written in the redeclaration, which extends ``Square`` with its modifier, resolved where it
+    was written."""
+    rebound = _front_end_rebind(found, scope, outer, prefix)
+    fixed = {}
+    for name, entry in outer.entries.items():
+        replacement = entry.redeclare
+        if isinstance(replacement, ir.Class) and replacement.extends and (
+                replacement.extends[0].modification.entries
+                or replacement.extends[0].modification.value is not None):
+            fixed[name] = _flatten.Found(replacement, (replacement, *scope.chain))
+    return rebound.bound(fixed)
+
+
+_front_end_integer = _flatten._integer
+_front_end_boolean = _flatten._boolean
+#: While :func:`structural_names` is active: the names the flattener evaluated structurally.
+_recording: list[set[str]] = []
+
+
+def _integer_recorded(node, values, what):
+    if _recording:
+        _recording[-1].update(names(node))
+    return _front_end_integer(node, values, what)
+
+
+def _boolean_recorded(node, values, what):
+    if _recording:
+        _recording[-1].update(names(node))
+    return _front_end_boolean(node, values, what)
+
+
+@contextlib.contextmanager
+def structural_names():
+    """The names the flattener reads as structural (a subscript ``rates[k]``, a dimension, a
+    range, the condition of an if-equation or of a conditional component) while the block
+    runs: their values are consumed at flattening, so setting them later would change
+    nothing."""
+    found: set[str] = set()
+    _recording.append(found)
+    try:
+        yield found
+    finally:
+        _recording.pop()
+
+
+def install() -> None:
+    """Put the corrections in place (idempotent)."""
+    _flatten._rebind = _rebind_keeping_modifiers
+    _flatten._integer = _integer_recorded
+    _flatten._boolean = _boolean_recorded
