@@ -12,7 +12,7 @@ import xml.etree.ElementTree as ET
 
 from modelica.ir.rewrite import names
 
-from fmuexport.codegen import event_counts
+from fmuexport.codegen import DEFAULT_OPTIONS, CodegenOptions, event_counts
 from fmuexport.frontend import Model, Variable
 from fmuexport.units import base_units
 
@@ -73,7 +73,8 @@ def _unknown(parent: ET.Element, index: dict[str, int], name: str, deps: set[str
     element.set("dependencies", " ".join(str(i) for i in sorted(index[d] for d in deps)))
 
 
-def model_description(model: Model, identifier: str, guid: str, generation_tool: str) -> bytes:
+def model_description(model: Model, identifier: str, guid: str, generation_tool: str,
+                      options: CodegenOptions = DEFAULT_OPTIONS) -> bytes:
     root = ET.Element(
         "fmiModelDescription",
         fmiVersion="2.0",
@@ -82,7 +83,7 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
         description=model.description,
         generationTool=generation_tool,
         variableNamingConvention="structured",
-        numberOfEventIndicators=str(event_counts(model)["indicators"]),
+        numberOfEventIndicators=str(event_counts(model, options)["indicators"]),
     )
     for kind, extra in (
         ("ModelExchange", {"completedIntegratorStepNotNeeded": "true"}),

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fmuexport import __version__
-from fmuexport.codegen import generate_config, generate_model
+from fmuexport.codegen import DEFAULT_OPTIONS, CodegenOptions, generate_config, generate_model
 from fmuexport.compiler import CFLAGS, LINUX64, Platform, compile_binary, resolve_platforms
 from fmuexport.description import SOURCE_FILES, model_description
 from fmuexport.frontend import Model, read_model
@@ -108,19 +108,20 @@ install(TARGETS {identifier} LIBRARY DESTINATION "${{CMAKE_CURRENT_SOURCE_DIR}}/
 """.encode()
 
 
-def generate(model: Model, identifier: str) -> Generated:
+def generate(model: Model, identifier: str, options: CodegenOptions = DEFAULT_OPTIONS) -> Generated:
+    """Every file of the FMU but its binaries; the code is generated once (see codegen._generated)."""
     framework = {f"sources/{name}": (FRAMEWORK / name).read_bytes() for name in _FRAMEWORK_FILES}
-    model_c = generate_model(model).encode()
+    model_c = generate_model(model, options).encode()
     # the GUID hashes everything generated, written with a placeholder GUID
-    draft = model_description(model, identifier, "", GENERATION_TOOL)
-    digest = hashlib.sha256(draft + model_c + generate_config(model, identifier, "").encode())
+    draft = model_description(model, identifier, "", GENERATION_TOOL, options)
+    digest = hashlib.sha256(draft + model_c + generate_config(model, identifier, "", options).encode())
     for name in sorted(framework):
         digest.update(framework[name])
     guid = "{" + str(uuid.UUID(bytes=digest.digest()[:16], version=4)) + "}"
     files = dict(framework)
     files["sources/model.c"] = model_c
-    files["sources/config.h"] = generate_config(model, identifier, guid).encode()
-    files["modelDescription.xml"] = model_description(model, identifier, guid, GENERATION_TOOL)
+    files["sources/config.h"] = generate_config(model, identifier, guid, options).encode()
+    files["modelDescription.xml"] = model_description(model, identifier, guid, GENERATION_TOOL, options)
     files["documentation/index.html"] = _documentation(model, identifier)
     files["sources/CMakeLists.txt"] = _cmakelists(identifier)
     return Generated(identifier, guid, files)
@@ -156,9 +157,10 @@ def write_fmu(generated: Generated, path: Path, platforms: tuple[Platform, ...] 
 
 
 def export_fmu(paths: list[Path | str], class_name: str, output_dir: Path | str,
-               identifier: str | None = None, platforms: tuple[Platform, ...] | None = None) -> Path:
+               identifier: str | None = None, platforms: tuple[Platform, ...] | None = None,
+               options: CodegenOptions = DEFAULT_OPTIONS) -> Path:
     """Export ``class_name`` found in ``paths`` to ``output_dir/<identifier>.fmu``."""
     model = read_model([Path(p) for p in paths], class_name)
     identifier = identifier or class_name.rsplit(".", 1)[-1]
-    generated = generate(model, identifier)
+    generated = generate(model, identifier, options)
     return write_fmu(generated, Path(output_dir) / f"{identifier}.fmu", platforms)

@@ -199,9 +199,15 @@ class Model:
     whens: list[WhenClause] = field(default_factory=list)
     source_files: list[Path] = field(default_factory=list)
     parameter_values: dict[str, float] = field(default_factory=dict)  # defaults, calculated ones too
+    where: str = ""  # the file that defines the class, for messages
 
     def __post_init__(self) -> None:
         self.by_name = {v.name: v for v in self.variables}
+
+    @property
+    def origin(self) -> str:
+        """``file: Class``, the prefix of a refusal that the front end gave no line for."""
+        return f"{self.where}: {self.class_name}" if self.where else self.class_name
 
     def of_type(self, type_: str) -> list[Variable]:
         return [v for v in self.variables if v.type == type_]
@@ -687,6 +693,7 @@ def read_model(paths: list[Path], class_name: str) -> Model:
     parameters = {v.name for v in flat.variables if v.is_constant and v.variability != "constant"}
     model = _Reader(flat, system, cls, where, structural & parameters).read(class_name)
     model.source_files = sorted({f.path for f in files})
+    model.where = where
     for v in model.variables:
         if v.start is not None and not math.isfinite(v.start):
             raise ExportError(f"{where}: start value of {v.name!r} is not finite")

@@ -2,8 +2,8 @@
 
 Two rewrites of the generated equations (``fmuexport/codegen.py``): an equation
 reads back a variable computed before it wherever that variable's expression
-occurs in it (``REUSE_COMPUTED_VARIABLES``), and parameter-only subexpressions
-are computed once in ``modelCalculateParameters`` (``HOIST_PARAMETER_EXPRESSIONS``).
+occurs in it (``CodegenOptions.reuse_computed_variables``), and parameter-only subexpressions
+are computed once in ``modelCalculateParameters`` (``hoist_parameter_expressions``).
 Each FMU built with them must give exactly the numbers of the one built without.
 """
 
@@ -13,8 +13,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-import fmuexport.codegen as codegen
-from fmuexport.codegen import generate_model, hoisted_expressions
+from fmuexport.codegen import CodegenOptions, generate_model, hoisted_expressions
 from fmuexport.export import export_fmu
 from fmuexport.frontend import read_model
 from tests.conftest import ROOT, TEST_MODELS
@@ -28,9 +27,8 @@ def _evaluate(code: str) -> str:
     return code[code.index("void modelEvaluate"):code.index("const char *modelCheck")]
 
 
-def _plain(monkeypatch) -> None:
-    monkeypatch.setattr(codegen, "HOIST_PARAMETER_EXPRESSIONS", False)
-    monkeypatch.setattr(codegen, "REUSE_COMPUTED_VARIABLES", False)
+#: the equations exactly as the front end wrote them
+PLAIN = CodegenOptions(reuse_computed_variables=False, hoist_parameter_expressions=False)
 
 
 def test_parameter_expression_moves_to_calculate_parameters():
@@ -49,21 +47,20 @@ def test_nothing_that_varies_is_hoisted():
             assert "time" not in text and "R(vr_x)" not in text and "R(vr_u)" not in text
 
 
-def test_an_equation_reads_the_variable_instead_of_its_inlined_expression(monkeypatch):
+def test_an_equation_reads_the_variable_instead_of_its_inlined_expression():
     model = _model("FirstOrder")  # e = -x + k u; der(x) = e / T, inlined by the front end
     evaluate = _evaluate(generate_model(model))
     assert "R(vr_der_x) = (R(vr_e) / R(vr_T));" in evaluate
     assert evaluate.index("R(vr_e) =") < evaluate.index("R(vr_der_x) =")  # moved before its reader
-    _plain(monkeypatch)
-    assert "R(vr_der_x) = (((-R(vr_x)) + (R(vr_k) * R(vr_u))) / R(vr_T));" in _evaluate(generate_model(model))
+    assert "R(vr_der_x) = (((-R(vr_x)) + (R(vr_k) * R(vr_u))) / R(vr_T));" in _evaluate(
+        generate_model(model, PLAIN))
 
 
 @pytest.mark.parametrize("name", ["HarmonicOscillator", "Coverage", "ArrayModel", "FirstOrder", "Saturation"])
-def test_rewrites_change_no_bit(tmp_path, monkeypatch, name):
+def test_rewrites_change_no_bit(tmp_path, name):
     rewritten = export_fmu([TEST_MODELS], f"ExporterTests.{name}", tmp_path / "rewritten")
-    _plain(monkeypatch)
-    plain = export_fmu([TEST_MODELS], f"ExporterTests.{name}", tmp_path / "plain")
-    evaluate = _evaluate(generate_model(_model(name)))
+    plain = export_fmu([TEST_MODELS], f"ExporterTests.{name}", tmp_path / "plain", options=PLAIN)
+    evaluate = _evaluate(generate_model(_model(name), PLAIN))
     assert "H(" not in evaluate
     for fmi_type in ("CoSimulation", "ModelExchange"):
         runs = [simulate_fmu(str(p), fmi_type=fmi_type, stop_time=1.0, output_interval=0.01,
@@ -74,7 +71,7 @@ def test_rewrites_change_no_bit(tmp_path, monkeypatch, name):
 
 
 @pytest.mark.slow
-def test_closed_loops_are_bit_for_bit_with_and_without_the_rewrites(tmp_path, monkeypatch):
+def test_closed_loops_are_bit_for_bit_with_and_without_the_rewrites(tmp_path):
     """Every block FMU built both ways; case 1 (SMC) and case 2 with the FLC, 1 s each."""
     from dataclasses import replace
 
@@ -85,11 +82,9 @@ def test_closed_loops_are_bit_for_bit_with_and_without_the_rewrites(tmp_path, mo
     paths, declarations, systems = read_exports_all(ROOT / "exports.toml")
     blocks = [d for d in declarations if ".Examples." not in d.class_name]
     directories = {}
-    for label in ("rewritten", "plain"):
-        if label == "plain":
-            _plain(monkeypatch)
+    for label, options in (("rewritten", CodegenOptions()), ("plain", PLAIN)):
         out = tmp_path / label
-        fmus = {d.name: export_fmu(paths, d.class_name, out, d.name) for d in blocks}
+        fmus = {d.name: export_fmu(paths, d.class_name, out, d.name, options=options) for d in blocks}
         for s in systems:
             if s.name in ("case1_takeoff", "case2_landing"):
                 build_system(paths, s, fmus, out)
