@@ -285,6 +285,16 @@ class _Writer:
                 return f"({now} != {pre})"
             case ir.Call(name="initial", args=()):
                 return "d->isInitial"
+            case ir.Call(name=name, args=args) if name in self.model.functions:
+                function = self.model.functions[name]
+                texts = []
+                for arg, array in zip(args, function.arrays):
+                    if array:  # the front end's reader made it a literal vector of elements
+                        texts.append(f"(const double[]){{{', '.join(go(e) for e in arg.elements)}}}, "
+                                     f"{len(arg.elements)}")
+                    else:
+                        texts.append(go(arg))
+                return f"{function.c_name}({', '.join(texts)})"
             case ir.Call(name="terminal", args=()):
                 return "0"
             case ir.Call(name="sample"):
@@ -461,7 +471,8 @@ class _Reuser:
         found = self._text.get(key)
         if found is None:
             for child in _children(n):
-                self.text(child)
+                if not isinstance(child, ir.Array):  # a vector argument of a user function
+                    self.text(child)
             found = self.writer.expr(n, lambda m: None if m is n else self._text.get(id(m)))
             self._text[key] = found
         return found
@@ -641,6 +652,24 @@ def event_counts(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> dic
     }
 
 
+def _function_code(model: Model) -> list[str]:
+    """The user functions the model calls, as C functions (see fmuexport.functions), callees
+    first; the Include code of external "C" functions before them."""
+    if not model.function_table:
+        return []
+    out = ["/* user functions (fmuexport.functions), callees first */"]
+    out += list(dict.fromkeys(f.include for f in model.function_table if f.include))
+    out += ["static inline double hx_dot(const double *a, const double *b, int n) {",
+            "    double s = 0.0;",
+            "    for (int k = 0; k < n; k++) s += a[k] * b[k];",
+            "    return s;",
+            "}",
+            ""]
+    for f in model.function_table:
+        out += f.text
+    return out
+
+
 def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> str:
     w = _Writer(model)
     g = _generated(model, options)
@@ -681,6 +710,7 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
         "static inline double hx_mod(double a, double b) { return a - floor(a / b) * b; }",
         "",
     ]
+    out += _function_code(model)
     for type_ in _ARRAY:
         variables = model.of_type(type_)
         out.append(f"const VariableInfo model{type_}Info[N_{type_.upper()}S] = {{")

@@ -20,6 +20,7 @@ from pathlib import Path
 from modelica import ir
 from modelica.ir import causalize as _causalize_module
 from modelica.ir.causalize import CausalizationError, causalize
+from modelica.ir.derive import DerivativeError
 from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatModel
 from modelica.ir.flatten import FlattenError, flatten
@@ -27,6 +28,7 @@ from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
 from fmuexport import frontend_fixes
+from fmuexport.functions import CFunction, FunctionError, Functions
 from fmuexport.library import LibraryError, SourceFile, load_files
 
 frontend_fixes.install()
@@ -200,6 +202,8 @@ class Model:
     source_files: list[Path] = field(default_factory=list)
     parameter_values: dict[str, float] = field(default_factory=dict)  # defaults, calculated ones too
     where: str = ""  # the file that defines the class, for messages
+    functions: dict[str, CFunction] = field(default_factory=dict)  # call name -> C function
+    function_table: list[CFunction] = field(default_factory=list)  # every one, callees first
 
     def __post_init__(self) -> None:
         self.by_name = {v.name: v for v in self.variables}
@@ -244,16 +248,21 @@ def _number(value: object, what: str) -> float:
     raise ExportError(f"{what}: expected a number, got {value!r}")
 
 
-def _class_of(program: ir.Program, qualified: str) -> ir.Class:
+def _class_chain(program: ir.Program, qualified: str) -> tuple[ir.Class, ...]:
+    """The class and its enclosing classes outward (how the front end resolves names)."""
     classes = program.classes
-    found: ir.Class | None = None
+    chain: list[ir.Class] = []
     for part in qualified.split("."):
         found = next((c for c in classes if c.name == part), None)
         if found is None:
             raise ExportError(f"class {qualified!r} not found in the library (no {part!r})")
+        chain.insert(0, found)
         classes = found.classes
-    assert found is not None
-    return found
+    return tuple(chain)
+
+
+def _class_of(program: ir.Program, qualified: str) -> ir.Class:
+    return _class_chain(program, qualified)[0]
 
 
 def _file_of(files: list[SourceFile], qualified: str) -> str:
@@ -672,21 +681,93 @@ def _discrete_when_targets(flat: FlatModel, where: str) -> FlatModel:
         else v for v in flat.variables))
 
 
+#: Calls the code generator translates itself (operators and built-ins), never user functions.
+_OPERATORS = {"der", "pre", "edge", "change", "initial", "terminal", "sample", "noEvent", "smooth",
+              "homotopy", "size"}
+
+
+def _map_calls(node: ir.Expr, fn) -> ir.Expr:
+    """``node`` with every call (innermost first) replaced by ``fn(call)``."""
+    match node:
+        case ir.Call(name=name, args=args, named=named):
+            return fn(ir.Call(name, tuple(_map_calls(a, fn) for a in args),
+                              tuple((k, _map_calls(v, fn)) for k, v in named)))
+        case ir.Unary(op=op, operand=o):
+            return ir.Unary(op, _map_calls(o, fn))
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
+            return ir.Binary(op, _map_calls(lhs, fn), _map_calls(rhs, fn))
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            return ir.IfExpr(_map_calls(c, fn), _map_calls(t, fn), _map_calls(o, fn))
+        case ir.Array(elements=elements):
+            return ir.Array(tuple(_map_calls(e, fn) for e in elements))
+    return node
+
+
+def _compile_functions(model: Model, functions: Functions) -> None:
+    """Compile every user function the model calls to C, and pass vector arguments element
+    by element (the front end hands ``poly(a, time)`` a reference to the array ``a``, of
+    which only the elements ``a[1]``... are variables)."""
+    from fmuexport.cexpr import _FUNCTIONS
+
+    def call(node: ir.Call) -> ir.Call:
+        if node.name in _FUNCTIONS or node.name in _OPERATORS:
+            return node
+        try:
+            function = functions.function(node.name)
+        except FunctionError as error:
+            raise ExportError(str(error)) from None
+        if function is None:
+            return node  # refused by the code generator, with the name
+        if node.named or len(node.args) != len(function.arrays):
+            raise ExportError(f"{model.origin}: {node.name}() is called with named or missing "
+                              "arguments, which the exporter does not support")
+        model.functions[node.name] = function
+        args = []
+        for arg, array in zip(node.args, function.arrays):
+            if array and isinstance(arg, ir.Ref) and arg.name not in model.by_name:
+                elements = []
+                while f"{arg.name}[{len(elements) + 1}]" in model.by_name:
+                    elements.append(ir.Ref((f"{arg.name}[{len(elements) + 1}]",)))
+                if not elements:
+                    raise ExportError(f"{model.origin}: the argument {arg.name!r} of {node.name}() "
+                                      "is not a vector of variables")
+                arg = ir.Array(tuple(elements))
+            elif array and not isinstance(arg, ir.Array):
+                raise ExportError(f"{model.origin}: the vector argument of {node.name}() must be "
+                                  "a vector variable or a literal {...}")
+            args.append(arg)
+        return ir.Call(node.name, tuple(args), ())
+
+    def rewrite(expression: ir.Expr) -> ir.Expr:
+        return _map_calls(expression, call)
+
+    model.equations = [dataclasses.replace(a, expression=rewrite(a.expression)) for a in model.equations]
+    model.parameter_code = [dataclasses.replace(a, expression=rewrite(a.expression))
+                            for a in model.parameter_code]
+    model.assertions = [dataclasses.replace(a, condition=rewrite(a.condition)) for a in model.assertions]
+    model.whens = [dataclasses.replace(w, branches=tuple(
+        dataclasses.replace(b, condition=rewrite(b.condition),
+                            statements=tuple((k, t, rewrite(v)) for k, t, v in b.statements))
+        for b in w.branches)) for w in model.whens]
+
+
 def read_model(paths: list[Path], class_name: str) -> Model:
     """Flatten and causalize ``class_name`` from the library files or directories ``paths``."""
     try:
         program, files = load_files([Path(p) for p in paths])
     except LibraryError as error:
         raise ExportError(str(error)) from None
-    cls = _class_of(program, class_name)
+    chain = _class_chain(program, class_name)
+    cls = chain[0]
     where = _file_of(files, class_name)
     if cls.partial:
         raise ExportError(f"{where}: {class_name} is partial and cannot be exported")
     try:
+        frontend_fixes.KEPT_FUNCTIONS.clear()  # they belong to this program only
         with frontend_fixes.structural_names() as structural:
             flat = _discrete_when_targets(flatten(program, class_name), where)
         system = causalize(flat)
-    except (FlattenError, CausalizationError, EvaluationError) as error:
+    except (FlattenError, CausalizationError, EvaluationError, DerivativeError) as error:
         raise ExportError(f"{where}: {class_name}: {error}") from None
     except SyntaxError as error:  # the parser's errors carry file and line already
         raise ExportError(str(error)) from None
@@ -694,6 +775,9 @@ def read_model(paths: list[Path], class_name: str) -> Model:
     model = _Reader(flat, system, cls, where, structural & parameters).read(class_name)
     model.source_files = sorted({f.path for f in files})
     model.where = where
+    functions = Functions(program, chain, frontend_fixes.KEPT_FUNCTIONS, [Path(f.path) for f in files])
+    _compile_functions(model, functions)
+    model.function_table = list(functions.compiled.values())
     for v in model.variables:
         if v.start is not None and not math.isfinite(v.start):
             raise ExportError(f"{where}: start value of {v.name!r} is not finite")

@@ -12,7 +12,7 @@ from modelica import ir
 from modelica.ir import flatten as _flatten
 from modelica.ir.rewrite import names
 
-__all__ = ["install", "structural_names"]
+__all__ = ["KEPT_FUNCTIONS", "install", "qualified_name", "structural_names"]
 
 _front_end_rebind = _flatten._rebind
 
@@ -66,8 +66,36 @@ def structural_names():
         _recording.pop()
 
 
+_front_end_inline = _flatten._inline
+#: The front end's refusals to inline a function that the exporter compiles to C instead.
+_NOT_INLINABLE = ("cannot be turned into an expression", "needs exactly one algorithm section")
+#: qualified name -> the function class (a ``Found``) of each call kept as a call.
+KEPT_FUNCTIONS: dict[str, object] = {}
+
+
+def qualified_name(found) -> str:
+    """``UserModels.Math.sin``: the function's name from the top of the program."""
+    return ".".join(c.name for c in reversed(found.chain))
+
+
+def _inline_or_keep(found, scope, call, depth):
+    """The front end inlines a function into the expression it computes and refuses what it
+    cannot inline (loops, ``return``, ``break``, external functions).  Such a call is kept as
+    a call, under the function's qualified name, for the exporter to compile the function
+    to C (:mod:`fmuexport.functions`), which refuses in turn what it cannot compile."""
+    try:
+        return _front_end_inline(found, scope, call, depth)
+    except _flatten.FlattenError as error:
+        if not any(reason in str(error) for reason in _NOT_INLINABLE):
+            raise
+    name = qualified_name(found)
+    KEPT_FUNCTIONS[name] = found
+    return ir.Call(name, call.args, call.named)
+
+
 def install() -> None:
     """Put the corrections in place (idempotent)."""
     _flatten._rebind = _rebind_keeping_modifiers
     _flatten._integer = _integer_recorded
     _flatten._boolean = _boolean_recorded
+    _flatten._inline = _inline_or_keep
