@@ -709,7 +709,7 @@ def _compile_functions(model: Model, functions: Functions) -> None:
     which only the elements ``a[1]``... are variables)."""
     from fmuexport.cexpr import _FUNCTIONS
 
-    def call(node: ir.Call) -> ir.Call:
+    def call(node: ir.Call, element: int | None = None) -> ir.Call:
         if node.name in _FUNCTIONS or node.name in _OPERATORS:
             return node
         try:
@@ -718,7 +718,11 @@ def _compile_functions(model: Model, functions: Functions) -> None:
             raise ExportError(str(error)) from None
         if function is None:
             return node  # refused by the code generator, with the name
-        if node.named or len(node.args) != len(function.arrays):
+        if function.element and element is None:
+            raise ExportError(f"{model.origin}: {node.name}() returns a vector; the exporter "
+                              "supports it only as the whole binding or right-hand side of a "
+                              "vector, v = f(...)")
+        if node.named or len(node.args) != len(function.arrays) - function.element:
             raise ExportError(f"{model.origin}: {node.name}() is called with named or missing "
                               "arguments, which the exporter does not support")
         model.functions[node.name] = function
@@ -736,12 +740,28 @@ def _compile_functions(model: Model, functions: Functions) -> None:
                 raise ExportError(f"{model.origin}: the vector argument of {node.name}() must be "
                                   "a vector variable or a literal {...}")
             args.append(arg)
+        if function.element:
+            args.append(ir.IntLiteral(element))
         return ir.Call(node.name, tuple(args), ())
 
     def rewrite(expression: ir.Expr) -> ir.Expr:
         return _map_calls(expression, call)
 
-    model.equations = [dataclasses.replace(a, expression=rewrite(a.expression)) for a in model.equations]
+    def equation(a: Assignment) -> Assignment:
+        # v[k] = f(...) with f returning a vector: the front end gave element k the whole call
+        e = a.expression
+        match = re.fullmatch(r".*\[(\d+)\]", a.target)
+        if isinstance(e, ir.Call) and match and e.name not in _FUNCTIONS and e.name not in _OPERATORS:
+            try:
+                function = functions.function(e.name)
+            except FunctionError as error:
+                raise ExportError(str(error)) from None
+            if function is not None and function.element:
+                inner = ir.Call(e.name, tuple(rewrite(x) for x in e.args), e.named)
+                return dataclasses.replace(a, expression=call(inner, int(match.group(1))))
+        return dataclasses.replace(a, expression=rewrite(a.expression))
+
+    model.equations = [equation(a) for a in model.equations]
     model.parameter_code = [dataclasses.replace(a, expression=rewrite(a.expression))
                             for a in model.parameter_code]
     model.assertions = [dataclasses.replace(a, condition=rewrite(a.condition)) for a in model.assertions]

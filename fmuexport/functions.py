@@ -50,6 +50,7 @@ class CFunction:
     arrays: tuple[bool, ...]  # per input: passed as (pointer, length)
     text: list[str] = field(default_factory=list)
     include: str = ""  # an external "C" function's Include annotation, emitted once at file scope
+    element: bool = False  # a vector output: the call passes the element wanted, last
 
 
 def _c_name(qualified: str) -> str:
@@ -152,8 +153,8 @@ class _Compiler:
         if len(outputs) != 1:
             raise self.refuse(f"{len(outputs)} outputs (a function kept as a call must have one)")
         output = outputs[0]
-        if output.dimensions:
-            raise self.refuse(f"the array output {output.name!r}")
+        if len(output.dimensions) > 1:
+            raise self.refuse(f"the {len(output.dimensions)}-dimensional output {output.name!r}")
         for c in components:
             if c.type_name not in _SCALAR_TYPES:
                 raise self.refuse(f"the {c.type_name} component {c.name!r}")
@@ -173,7 +174,19 @@ class _Compiler:
             else:
                 parameters.append(f"double m_{c.name}")
                 arrays.append(False)
+        element = bool(output.dimensions)
+        if element:
+            # the front end gives each element u[k] of the result the whole call: the C
+            # function runs the body and returns element k (passed last)
+            parameters.append("int hx_k")
+            arrays.append(False)
+            self.result = (f"((hx_k >= 1 && hx_k <= n_{output.name}) ? m_{output.name}[hx_k - 1] "
+                           f": NAN)")
+        else:
+            self.result = f"m_{output.name}"
         external = self._external()
+        if external is not None and element:
+            raise self.refuse("an external function with a vector output")
         signature = (f"static double {self.c_name}({', '.join(parameters) or 'void'})")
         lines = [f"/* {self.qualified} */", signature + " {"]
         lines += [f"    (void)n_{c.name};" for c in inputs if c.dimensions]
@@ -198,8 +211,8 @@ class _Compiler:
             lines.append(f"    (void)m_{c.name};")
         body = self.statements(self.found.cls.algorithms[0], 1, output.name)
         lines += body
-        lines += [f"    return m_{output.name};", "}", ""]
-        return CFunction(self.qualified, self.c_name, tuple(arrays), lines)
+        lines += [f"    return {self.result};", "}", ""]
+        return CFunction(self.qualified, self.c_name, tuple(arrays), lines, element=element)
 
     # -- external functions: the parser drops their clause, so it is read from the source --
 
@@ -292,7 +305,7 @@ class _Compiler:
                 case ir.Break():
                     lines.append(f"{pad}break;")
                 case ir.Return():
-                    lines.append(f"{pad}return m_{output};")
+                    lines.append(f"{pad}return {self.result};")
                 case _:
                     raise self.refuse(f"the statement {type(s).__name__}")
         return lines
@@ -346,12 +359,16 @@ class _Compiler:
                 callee = self.functions.function(name, self.inner)
                 if callee is None:
                     raise self.refuse(f"the call of {name}()")
+                if callee.element:
+                    raise self.refuse(f"the call of {name}(), which returns a vector, in a function")
                 return f"{callee.c_name}({', '.join(self.argument(a, array) for a, array in zip(args, callee.arrays))})"
         raise self.refuse(f"the expression {type(n).__name__}")
 
     def _dot(self, a: str, b: str) -> str:
         """``v * v`` of two vectors: their scalar product (sizes must agree, else NaN)."""
-        return (f"({self.sizes[a]} == {self.sizes[b]} ? hx_dot(m_{a}, m_{b}, {self.sizes[a]}) : NAN)")
+        if self.sizes[a] == self.sizes[b]:
+            return f"hx_dot(m_{a}, m_{b}, {self.sizes[a]})"
+        return f"({self.sizes[a]} == {self.sizes[b]} ? hx_dot(m_{a}, m_{b}, {self.sizes[a]}) : NAN)"
 
     def argument(self, node: ir.Expr, array: bool) -> str:
         if not array:
