@@ -7,6 +7,8 @@ rest of its behaviour is left as it is.  Imported for its effect by :mod:`fmuexp
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import re
 
 from modelica import ir
 from modelica.ir import flatten as _flatten
@@ -93,9 +95,72 @@ def _inline_or_keep(found, scope, call, depth):
     return ir.Call(name, call.args, call.named)
 
 
+_front_end_index_value = _flatten._index_value
+
+
+def _index_value_of_matrix(value, indices, path):
+    """``A[2, 2] = [0, w; -w, 0]``: the front end indexes ``{...}`` literals element by element
+    but gives every element the whole ``[...; ...]`` literal (``A[1, 1]`` bound to the matrix,
+    then refused as a matrix expression).  A matrix literal is read as the nested vector
+    literal it stands for, row by row, where it is indexed by two subscripts within its rows
+    and columns; otherwise it is left to the front end."""
+    if (isinstance(value, ir.Matrix) and len(indices) >= 2 and value.rows
+            and 1 <= indices[0] <= len(value.rows) and all(len(r) == len(value.rows[0]) for r in value.rows)
+            and 1 <= indices[1] <= len(value.rows[0])
+            and not any(isinstance(e, (ir.Array, ir.Matrix)) for r in value.rows for e in r)):
+        value = ir.Array(tuple(ir.Array(tuple(row)) for row in value.rows))
+    return _front_end_index_value(value, indices, path)
+
+
+_front_end_component = _flatten._Flattener._component
+_ELEMENT = re.compile(r"\[(\d+(?:, \d+)*)\]$")
+
+
+def _has_array(modification) -> bool:
+    return isinstance(modification.value, (ir.Array, ir.Matrix)) or any(
+        _has_array(entry) for entry in modification.entries.values())
+
+
+def _index_array_refs(modification, indices, here, shapes):
+    """``Real x[n](start = x0)`` with ``x0`` an array of the same shape declared beside it:
+    element ``x[k]`` starts at ``x0[k]`` (the front end gave every element the whole ``x0``)."""
+    def indexed(value):
+        if (isinstance(value, ir.Ref) and shapes.get((*here, *value.parts)) is not None
+                and len(shapes[(*here, *value.parts)]) == len(indices)):
+            # written already prefixed (the front end prefixes only the names of locals)
+            return ir.Ref((*here, *value.parts[:-1], _flatten.element(value.parts[-1], indices)))
+        return value
+
+    value = indexed(modification.value)
+    entries = {k: _index_array_refs(e, indices, here, shapes) for k, e in modification.entries.items()}
+    if value is modification.value and all(entries[k] is e for k, e in modification.entries.items()):
+        return modification
+    return dataclasses.replace(modification, value=value, entries=entries)
+
+
+def _component_indexing_outer(self, member, path, outer, floor, local, *, writer, inners=None):
+    """``sys(A = [-1, 0; 0, -2], x0 = {1, 3})`` on ``parameter Real A[n, n]``: the front end
+    indexes the declaration's own binding per element but hands every element the whole
+    modifier from outside (``sys.x0[1]`` bound to ``{1, 3}``, refused later).  An element
+    of an array gets its own entry of an array-valued modifier, as of its own binding; so do
+    the elements of a component array, ``lag[3](T = {1, 2, 4})``."""
+    match = _ELEMENT.search(path[-1]) if path else None
+    if match and not member.component.dimensions:
+        indices = tuple(int(i) for i in match.group(1).split(", "))
+        if _has_array(outer):
+            outer = _flatten._index_modification(outer, indices, path)
+        own = _index_array_refs(member.component.modification, indices, path[:-1], self.shapes)
+        if own is not member.component.modification:
+            member = dataclasses.replace(member, component=dataclasses.replace(
+                member.component, modification=own))
+    return _front_end_component(self, member, path, outer, floor, local, writer=writer, inners=inners)
+
+
 def install() -> None:
     """Put the corrections in place (idempotent)."""
     _flatten._rebind = _rebind_keeping_modifiers
     _flatten._integer = _integer_recorded
     _flatten._boolean = _boolean_recorded
     _flatten._inline = _inline_or_keep
+    _flatten._index_value = _index_value_of_matrix
+    _flatten._Flattener._component = _component_indexing_outer
