@@ -28,6 +28,7 @@ from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
 from fmuexport import frontend_fixes
+from fmuexport.arrays import ArrayError, scalarize
 from fmuexport.functions import CFunction, FunctionError, Functions
 from fmuexport.library import LibraryError, SourceFile, load_files
 
@@ -786,6 +787,14 @@ def read_model(paths: list[Path], class_name: str) -> Model:
         frontend_fixes.KEPT_FUNCTIONS.clear()  # they belong to this program only
         with frontend_fixes.structural_names() as structural:
             flat = _discrete_when_targets(flatten(program, class_name), where)
+        try:
+            values = parameter_values(flat, where)
+        except ExportError:
+            values = {}  # sizes then have to be literals
+        try:
+            flat = scalarize(flat, values)
+        except ArrayError as error:
+            raise ExportError(f"{where}: {class_name}: {error} is not supported by the exporter") from None
         system = causalize(flat)
     except (FlattenError, CausalizationError, EvaluationError, DerivativeError) as error:
         raise ExportError(f"{where}: {class_name}: {error}") from None
