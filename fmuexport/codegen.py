@@ -15,8 +15,8 @@ from modelica import ir
 from modelica.ir.rewrite import names
 
 from fmuexport.cexpr import _FUNCTIONS, _TRANSPARENT, CExpressionError, to_c
-from fmuexport.frontend import (FIXED_STEP, INTERNAL_STEP, ExportError, Model, Variable,
-                                expression_nodes, variables_in)
+from fmuexport.frontend import (FIXED_STEP, INTERNAL_STEP, ExportError, Loop, Model, Variable,
+                                expression_nodes, solved_by, variables_in)
 
 __all__ = ["DEFAULT_OPTIONS", "CodegenOptions", "c_identifier_map", "event_counts", "generate_config",
            "generate_model", "hoisted_expressions"]
@@ -461,6 +461,8 @@ class _Reuser:
         if not enabled:
             return
         for a in model.equations:
+            if isinstance(a, Loop):
+                continue
             if (model.by_name[a.target].type == "Real" and self.is_double(a.expression)
                     and _children(a.expression)):
                 self.holder.setdefault(self.text(a.expression), a.target)
@@ -526,10 +528,14 @@ def _evaluate_code(model: Model, writer: "_Writer",
 
     hoister = _Hoister(model, writer, options.hoist_parameter_expressions)
     reuser = _Reuser(model, writer, options.reuse_computed_variables)
-    targets = {a.target for a in model.equations}
+    targets = {n for a in model.equations for n in solved_by(a)}
     lines: list[str] = []
     reads: list[set[str]] = []
     for a in model.equations:
+        if isinstance(a, Loop):  # solved in its own function (see _loop_code)
+            lines.append(f"    hx_loop_{a.index}(d);  /* {', '.join(a.solved)} */")
+            reads.append({n for n in names(a.expression) if n in targets and n not in a.solved})
+            continue
         used = {name for name in names(a.expression) if name in targets and name != a.target}
         holder = reuser.holding(a.expression, a.target)
 
@@ -548,7 +554,7 @@ def _evaluate_code(model: Model, writer: "_Writer",
             lines.append(writer.assign(a.target, a.expression, substitute))
         reads.append(used)
     # a stable topological order: the front end's, except where a read moved a variable earlier
-    position = {a.target: k for k, a in enumerate(model.equations)}
+    position = {n: k for k, a in enumerate(model.equations) for n in solved_by(a)}
     waiting = [len({position[n] for n in r}) for r in reads]
     readers: dict[int, list[int]] = {}
     for k, r in enumerate(reads):
@@ -579,6 +585,84 @@ class _Generated:
     relations: list[dict]
     samples: list[tuple[str, str]]
     when_conditions: int
+    loops: list[str]
+
+
+def _loop_code(model: Model, w: "_Writer") -> list[str]:
+    """One C function per algebraic loop: Newton's method with a finite-difference Jacobian
+    on its residuals, from the unknowns' current values (the last solution, or the starts).
+    Converged when the Newton step is below 1e-12 relative (or a residual is exactly zero);
+    otherwise, after 100 iterations or at a singular Jacobian, the unknowns become NaN and
+    ``d->loopFailed`` names the loop, which ``modelCheck`` reports."""
+    lines: list[str] = []
+    for loop in (a for a in model.equations if isinstance(a, Loop)):
+        n = len(loop.unknowns)
+        k = loop.index
+        refs = [w.ref(u, None) for u in loop.unknowns]
+        lines += [f"/* the loop for {', '.join(loop.solved)} */",
+                  f"static void hx_loop_{k}_residuals(ModelData *d, const double *x, double *f) {{"]
+        lines += [f"    {r} = x[{i}];" for i, r in enumerate(refs)]
+        lines += [w.assign(name, value) for name, value in loop.torn]
+        lines += [f"    f[{i}] = {w.expr(r)};" for i, r in enumerate(loop.residuals)]
+        lines += ["}", "",
+                  f"static void hx_loop_{k}(ModelData *d) {{",
+                  f"    double x[{n}], f[{n}], g[{n}], J[{n * n}], dx[{n}];",
+                  "    int i, j, r, it, ok = 0;"]
+        # from the start values during initialization (Modelica's iteration start), else
+        # from the last solution
+        lines += [f"    x[{i}] = (d->isInitial || !isfinite({r})) ? {_double(g)} : {r};"
+                  for i, (r, g) in enumerate(zip(refs, loop.guesses))]
+        lines += [
+            "    for (it = 0; it < 100 && !ok; it++) {",
+            f"        hx_loop_{k}_residuals(d, x, f);",
+            f"        for (i = 0, r = 1; i < {n}; i++) if (f[i] != 0.0) r = 0;",
+            "        if (r) { ok = 1; break; }",
+            f"        for (j = 0; j < {n}; j++) {{  /* the Jacobian, by forward differences */",
+            "            const double xj = x[j], h = 1.4901161193847656e-08 * (fabs(xj) > 1.0 ? fabs(xj) : 1.0);",
+            "            x[j] = xj + h;",
+            f"            hx_loop_{k}_residuals(d, x, g);",
+            f"            for (i = 0; i < {n}; i++) J[i * {n} + j] = (g[i] - f[i]) / h;",
+            "            x[j] = xj;",
+            "        }",
+            f"        for (i = 0; i < {n}; i++) dx[i] = -f[i];",
+            f"        if (!hx_solve_linear({n}, J, dx)) break;",
+            "        for (i = 0, r = 1; i < " + str(n) + "; i++) {",
+            "            x[i] += dx[i];",
+            "            if (!(fabs(dx[i]) <= 1e-12 * (1.0 + fabs(x[i])))) r = 0;",
+            "        }",
+            "        if (r) ok = 1;",
+            "    }",
+            f"    if (!ok) {{ d->loopFailed = {k + 1}; for (i = 0; i < {n}; i++) x[i] = NAN; }}",
+            f"    hx_loop_{k}_residuals(d, x, f);  /* the unknowns and the torn variables, at the solution */",
+            "}", ""]
+    if lines:
+        lines = [
+            "/* J x = b by Gaussian elimination with partial pivoting (J is n x n, row-major,",
+            " * overwritten; b becomes x); 0 if J is singular */",
+            "static int hx_solve_linear(int n, double *J, double *b) {",
+            "    int i, j, k, p;",
+            "    for (k = 0; k < n; k++) {",
+            "        for (p = k, i = k + 1; i < n; i++) if (fabs(J[i * n + k]) > fabs(J[p * n + k])) p = i;",
+            "        if (!(fabs(J[p * n + k]) > 0.0)) return 0;",
+            "        if (p != k) {",
+            "            for (j = 0; j < n; j++) { const double t = J[k * n + j]; J[k * n + j] = J[p * n + j]; J[p * n + j] = t; }",
+            "            { const double t = b[k]; b[k] = b[p]; b[p] = t; }",
+            "        }",
+            "        for (i = k + 1; i < n; i++) {",
+            "            const double m = J[i * n + k] / J[k * n + k];",
+            "            for (j = k; j < n; j++) J[i * n + j] -= m * J[k * n + j];",
+            "            b[i] -= m * b[k];",
+            "        }",
+            "    }",
+            "    for (k = n - 1; k >= 0; k--) {",
+            "        for (j = k + 1; j < n; j++) b[k] -= J[k * n + j] * b[j];",
+            "        b[k] /= J[k * n + k];",
+            "    }",
+            "    return 1;",
+            "}",
+            "",
+        ] + lines
+    return lines
 
 
 def _when_code(model: Model, w: "_Writer") -> tuple[list[str], int]:
@@ -626,10 +710,11 @@ def _generated(model: Model, options: CodegenOptions) -> _Generated:
     w = _Writer(model, events)
     hoister, evaluate_body = _evaluate_code(model, w, options)
     when_body, n_conditions = _when_code(model, w)
-    n_eval = len(evaluate_body)
-    texts, relations = events.finish(evaluate_body + when_body)
-    generated = _Generated(list(hoister.slots), texts[:n_eval], texts[n_eval:], relations,
-                           list(events.samples), n_conditions)
+    loop_body = _loop_code(model, w)
+    n_eval, n_when = len(evaluate_body), len(when_body)
+    texts, relations = events.finish(evaluate_body + when_body + loop_body)
+    generated = _Generated(list(hoister.slots), texts[:n_eval], texts[n_eval:n_eval + n_when],
+                           relations, list(events.samples), n_conditions, texts[n_eval + n_when:])
     cache[options] = generated
     return generated
 
@@ -753,7 +838,11 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
         calculate.append(f"    d->sampleStart[{j}] = {start};")
         calculate.append(f"    d->sampleInterval[{j}] = {interval};")
     out += calculate or ["    (void)d;"]
-    out += ["}", "", "void modelEvaluate(ModelData *d) {"]
+    out += ["}", ""]
+    out += g.loops
+    out += ["void modelEvaluate(ModelData *d) {"]
+    if g.loops:
+        out.append("    d->loopFailed = 0;")
     out += evaluate_body or ["    (void)d;"]
     out += ["}", "", "void modelWhen(ModelData *d) {"]
     out += g.when or ["    (void)d;"]
@@ -771,6 +860,10 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
     out += ["    return next;", "}", "", "const char *modelCheck(const ModelData *d) {"]
     plain = _Writer(model)
     plain.plain = True
+    for loop in (a for a in model.equations if isinstance(a, Loop)):
+        where = f" ({loop.span.file}:{loop.span.line})" if loop.span else ""
+        out.append(f"    if (d->loopFailed == {loop.index + 1}) return "
+                   f"{_c_string(f'the algebraic loop for {', '.join(loop.solved)}{where} has no solution: Newton did not converge from the last values')};")
     for a in model.assertions:
         out.append(f"    if (!({plain.expr(a.condition)})) return {_c_string(a.message)};")
     if not model.assertions:

@@ -13,7 +13,7 @@ import xml.etree.ElementTree as ET
 from modelica.ir.rewrite import names
 
 from fmuexport.codegen import DEFAULT_OPTIONS, CodegenOptions, event_counts
-from fmuexport.frontend import Model, Variable
+from fmuexport.frontend import Model, Variable, solved_by
 from fmuexport.units import base_units
 
 __all__ = ["LOG_CATEGORIES", "SOURCE_FILES", "dependencies", "model_description", "ordered_variables"]
@@ -64,7 +64,8 @@ def dependencies(model: Model, at_initialization: bool) -> dict[str, set[str]]:
                 found.add(n)
             elif n in deps:
                 found |= deps[n]
-        deps[a.target] = found
+        for target in solved_by(a):
+            deps[target] = found
     return deps
 
 

@@ -34,8 +34,8 @@ from fmuexport.library import LibraryError, SourceFile, load_files
 
 frontend_fixes.install()
 
-__all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Model", "Variable", "WhenClause",
-           "expression_nodes", "parameter_values", "read_model", "variables_in"]
+__all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Loop", "Model", "Variable",
+           "WhenClause", "expression_nodes", "parameter_values", "read_model", "solved_by", "variables_in"]
 
 #: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
 INTERNAL_STEP = "internalStepSize"
@@ -154,6 +154,29 @@ class Assignment:
     target: str
     expression: ir.Expr
     span: ir.Span | None = None
+
+
+@dataclass(frozen=True)
+class Loop(Assignment):
+    """An algebraic loop (or an implicit equation): ``unknowns`` solved by Newton's method on
+    ``residuals`` (each ``lhs - rhs``), the ``torn`` variables computed from them in order.
+    ``target`` is the first unknown; ``expression`` a call over everything the loop reads,
+    so that sorting sees its inputs."""
+
+    unknowns: tuple[str, ...] = ()
+    residuals: tuple[ir.Expr, ...] = ()
+    torn: tuple[tuple[str, ir.Expr], ...] = ()
+    index: int = 0
+    guesses: tuple[float, ...] = ()  # the unknowns' start values: Newton's start at initialization
+
+    @property
+    def solved(self) -> tuple[str, ...]:
+        return (*self.unknowns, *(name for name, _ in self.torn))
+
+
+def solved_by(a: Assignment) -> tuple[str, ...]:
+    """The variables one entry of :attr:`Model.equations` computes."""
+    return a.solved if isinstance(a, Loop) else (a.target,)
 
 
 @dataclass(frozen=True)
@@ -386,11 +409,11 @@ class _Reader:
             eq = self.system.initial_equations[0]
             raise self.refuse("initial equations are not supported; use start values", eq.span)
         for block in self.mode.blocks:
-            if block.assignment is None or block.torn or len(block.unknowns) != 1:
+            if block.assignment is not None and (block.torn or len(block.unknowns) != 1):
                 span = block.equations[0].span if block.equations else None
                 unknowns = ", ".join(block.solved)
                 raise self.refuse(
-                    f"algebraic loop or implicit equation for {unknowns} is not supported", span
+                    f"a torn block with an assignment for {unknowns} is not supported", span
                 )
         for v in self.system.variables:
             if v.base_type == "String":
@@ -434,7 +457,7 @@ class _Reader:
         independent, calculated = _parameter_order(self.all_variables, self.where)
         env = _default_values(self.flat, independent, calculated, self.where)
         calculated_set = set(calculated)
-        computed = {b.unknowns[0] for b in self.mode.blocks} | set(self.system.aliases)
+        computed = {n for b in self.mode.blocks for n in b.solved} | set(self.system.aliases)
         when_assigned = {name for clause in self.system.whens for branch in clause.branches
                          for st in branch.body if isinstance(st, ir.Assign)
                          for name in [_target_name(st.target, self.where)]}
@@ -528,10 +551,20 @@ class _Reader:
             if der not in self.flat:
                 raise self.refuse(f"no derivative variable for state {state!r}")
 
-        equations = [
-            Assignment(b.unknowns[0], b.assignment, b.equations[0].span if b.equations else None)
-            for b in self.mode.blocks
-        ]
+        equations = []
+        for b in self.mode.blocks:
+            span = b.equations[0].span if b.equations else None
+            if b.assignment is not None:
+                equations.append(Assignment(b.unknowns[0], b.assignment, span))
+                continue
+            residuals = tuple(ir.Binary("-", e.lhs, e.rhs) for e in b.equations)
+            reads = sorted({n for r in (*residuals, *(x for _, x in b.torn)) for n in names(r)}
+                           - set(b.solved) - {"time"})
+            equations.append(Loop(b.unknowns[0], ir.Call("hx_loop", tuple(ir.Ref((n,)) for n in reads)),
+                                  span, tuple(b.unknowns), residuals, tuple(b.torn),
+                                  sum(isinstance(a, Loop) for a in equations),
+                                  tuple(self.bound(self.flat[u].start, env, f"start of {u}") or 0.0
+                                        for u in b.unknowns)))
         # eliminated aliases are computed from what the blocks computed; an alias
         # der_x = v only says that v is the derivative of x, and is no variable
         present = {v.name for v in variables}
@@ -545,7 +578,7 @@ class _Reader:
                     or v.causality in ("parameter", "calculatedParameter")
                     or v.variability == "constant"}
         for a in equations:
-            if self.flat[a.target].base_type != "Real":
+            if not isinstance(a, Loop) and self.flat[a.target].base_type != "Real":
                 culprit = _continuous_in_noevent(a.expression, discrete)
                 if culprit is not None:
                     raise self.refuse(
@@ -643,7 +676,7 @@ def _sorted(assignments: list[Assignment], known: set[str]) -> list[Assignment]:
     may be read by nothing but other aliases, so a stable topological pass suffices.
     """
     pending = list(assignments)
-    targets = {a.target for a in assignments}
+    targets = {n for a in assignments for n in solved_by(a)}
     done = set(known) | {"time"}
     ordered: list[Assignment] = []
     while pending:
@@ -653,7 +686,7 @@ def _sorted(assignments: list[Assignment], known: set[str]) -> list[Assignment]:
             needs = {n for n in names(a.expression) if n in targets}
             if needs <= done:
                 ordered.append(a)
-                done.add(a.target)
+                done.update(solved_by(a))
                 progressed = True
             else:
                 rest.append(a)
@@ -751,6 +784,10 @@ def _compile_functions(model: Model, functions: Functions) -> None:
     def equation(a: Assignment) -> Assignment:
         # v[k] = f(...) with f returning a vector: the front end gave element k the whole call
         e = a.expression
+        if isinstance(a, Loop):
+            return dataclasses.replace(
+                a, residuals=tuple(rewrite(r) for r in a.residuals),
+                torn=tuple((n, rewrite(x)) for n, x in a.torn))
         match = re.fullmatch(r".*\[(\d+)\]", a.target)
         if isinstance(e, ir.Call) and match and e.name not in _FUNCTIONS and e.name not in _OPERATORS:
             try:

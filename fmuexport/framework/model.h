@@ -139,6 +139,7 @@ typedef struct {
     int isInitial;   /* initial() */
     int startEvent;  /* the event at the start time, right after initialization */
     int reinitDone;  /* a reinit() in the last modelWhen call */
+    int loopFailed;  /* 1 + the algebraic loop whose Newton iteration failed in modelEvaluate */
 } ModelData;
 
 /* Tables, generated in model.c. */
