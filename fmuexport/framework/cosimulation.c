@@ -279,7 +279,9 @@ fmi2Status hexlowEvaluate(ModelInstance *inst, const char *caller) {
     if (inst->s.state == InitializationMode) modelCalculateParameters(&inst->s.d);
     modelEvaluate(&inst->s.d);
     inst->s.isDirtyValues = false;
-    if (hexlowCheckFinite(inst, caller) != fmi2OK || hexlowRunModelCheck(inst, caller) != fmi2OK) {
+    /* a failed algebraic loop leaves NaN behind: say which loop before which variable */
+    if ((inst->s.d.loopFailed && hexlowRunModelCheck(inst, caller) != fmi2OK)
+        || hexlowCheckFinite(inst, caller) != fmi2OK || hexlowRunModelCheck(inst, caller) != fmi2OK) {
         inst->s.state = Error;
         return fmi2Error;
     }
@@ -630,7 +632,9 @@ static void syncRelations(ModelInstance *inst) {
 #endif
 
 static fmi2Status checkResults(ModelInstance *inst, const char *caller) {
-    if (hexlowCheckFinite(inst, caller) != fmi2OK || hexlowRunModelCheck(inst, caller) != fmi2OK) {
+    /* a failed algebraic loop leaves NaN behind: say which loop before which variable */
+    if ((inst->s.d.loopFailed && hexlowRunModelCheck(inst, caller) != fmi2OK)
+        || hexlowCheckFinite(inst, caller) != fmi2OK || hexlowRunModelCheck(inst, caller) != fmi2OK) {
         inst->s.state = Error;
         return fmi2Error;
     }
