@@ -635,7 +635,7 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             f"    if (!ok) {{ d->loopFailed = {k + 1}; for (i = 0; i < {n}; i++) x[i] = NAN; }}",
             f"    hx_loop_{k}_residuals(d, x, f);  /* the unknowns and the torn variables, at the solution */",
             "}", ""]
-    if lines:
+    if lines or model.initial.unknowns:
         lines = [
             "/* J x = b by Gaussian elimination with partial pivoting (J is n x n, row-major,",
             " * overwritten; b becomes x); 0 if J is singular */",
@@ -755,6 +755,62 @@ def _function_code(model: Model) -> list[str]:
     return out
 
 
+def _initial_code(model: Model, w: "_Writer", out: list[str]) -> list[str]:
+    """The initialization system (frontend.Initialization), solved at the end of
+    ``modelCalculateParameters`` while initializing: the body written so far as
+    ``hx_calculate``, then Newton's method (finite-difference Jacobian) on the initial
+    equations' residuals, each evaluated after ``hx_calculate`` and ``modelEvaluate``."""
+    init = model.initial
+    if not init.unknowns:
+        return []
+    start = out.index("void modelCalculateParameters(ModelData *d) {")
+    out[start] = "static void hx_calculate(ModelData *d) {"
+    n = len(init.unknowns)
+    refs = [w.ref(u, None) for u in init.unknowns]
+    return [
+        "void modelEvaluate(ModelData *d);",
+        f"/* the initialization system: {', '.join(init.unknowns)} from the initial equations */",
+        "static void hx_initial_residuals(ModelData *d, const double *x, double *f) {",
+        *[f"    {r} = x[{i}];" for i, r in enumerate(refs)],
+        "    hx_calculate(d);",
+        "    modelEvaluate(d);",
+        *[f"    f[{i}] = {w.expr(r)};" for i, r in enumerate(init.residuals)],
+        "}",
+        "",
+        "void modelCalculateParameters(ModelData *d) {",
+        f"    double x[{n}] = {{{', '.join(_double(g) for g in init.guesses)}}};",
+        f"    double f[{n}], g[{n}], J[{n * n}], dx[{n}];",
+        "    int i, j, r, it, ok = 0;",
+        "    hx_calculate(d);",
+        "    if (!d->isInitial) return;  /* solved while initializing only */",
+        "    d->loopFailed = 0;",
+        "    for (it = 0; it < 100 && !ok; it++) {",
+        "        hx_initial_residuals(d, x, f);",
+        f"        for (i = 0, r = 1; i < {n}; i++) if (f[i] != 0.0) r = 0;",
+        "        if (r) { ok = 1; break; }",
+        f"        for (j = 0; j < {n}; j++) {{",
+        "            const double xj = x[j], h = 1.4901161193847656e-08 * (fabs(xj) > 1.0 ? fabs(xj) : 1.0);",
+        "            x[j] = xj + h;",
+        "            hx_initial_residuals(d, x, g);",
+        f"            for (i = 0; i < {n}; i++) J[i * {n} + j] = (g[i] - f[i]) / h;",
+        "            x[j] = xj;",
+        "        }",
+        f"        for (i = 0; i < {n}; i++) dx[i] = -f[i];",
+        f"        if (!hx_solve_linear({n}, J, dx)) break;",
+        f"        for (i = 0, r = 1; i < {n}; i++) {{",
+        "            x[i] += dx[i];",
+        "            if (!(fabs(dx[i]) <= 1e-12 * (1.0 + fabs(x[i])))) r = 0;",
+        "        }",
+        "        if (r) ok = 1;",
+        "    }",
+        f"    if (!ok) for (i = 0; i < {n}; i++) x[i] = NAN;",
+        "    hx_initial_residuals(d, x, f);",
+        "    if (!ok) d->loopFailed = -1;",
+        "}",
+        "",
+    ]
+
+
 def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> str:
     w = _Writer(model)
     g = _generated(model, options)
@@ -840,9 +896,10 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
     out += calculate or ["    (void)d;"]
     out += ["}", ""]
     out += g.loops
+    out += _initial_code(model, w, out)
     out += ["void modelEvaluate(ModelData *d) {"]
-    if g.loops:
-        out.append("    d->loopFailed = 0;")
+    if any(isinstance(a, Loop) for a in model.equations):
+        out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
     out += evaluate_body or ["    (void)d;"]
     out += ["}", "", "void modelWhen(ModelData *d) {"]
     out += g.when or ["    (void)d;"]
@@ -860,6 +917,11 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
     out += ["    return next;", "}", "", "const char *modelCheck(const ModelData *d) {"]
     plain = _Writer(model)
     plain.plain = True
+    if model.initial.unknowns:
+        span = model.initial.span
+        where = f" ({span.file}:{span.line})" if span else ""
+        out.append(f"    if (d->loopFailed == -1) return "
+                   f"{_c_string(f'the initialization system for {', '.join(model.initial.unknowns)}{where} has no solution: Newton did not converge from the start values')};")
     for loop in (a for a in model.equations if isinstance(a, Loop)):
         where = f" ({loop.span.file}:{loop.span.line})" if loop.span else ""
         out.append(f"    if (d->loopFailed == {loop.index + 1}) return "

@@ -180,6 +180,19 @@ def solved_by(a: Assignment) -> tuple[str, ...]:
 
 
 @dataclass(frozen=True)
+class Initialization:
+    """The initialization system: ``unknowns`` (free states, ``fixed = false`` parameters) such
+    that every residual of the initial equations is zero; solved by Newton's method from
+    ``guesses`` whenever the calculated parameters are (at entering and leaving
+    initialization), after them and the equations."""
+
+    unknowns: tuple[str, ...] = ()
+    residuals: tuple[ir.Expr, ...] = ()
+    guesses: tuple[float, ...] = ()
+    span: ir.Span | None = None
+
+
+@dataclass(frozen=True)
 class Experiment:
     start_time: float = 0.0
     stop_time: float = 1.0
@@ -228,6 +241,7 @@ class Model:
     where: str = ""  # the file that defines the class, for messages
     functions: dict[str, CFunction] = field(default_factory=dict)  # call name -> C function
     function_table: list[CFunction] = field(default_factory=list)  # every one, callees first
+    initial: Initialization = field(default_factory=Initialization)
 
     def __post_init__(self) -> None:
         self.by_name = {v.name: v for v in self.variables}
@@ -405,9 +419,6 @@ class _Reader:
     def check_supported(self) -> None:
         if len(self.system.modes) > 1:
             raise self.refuse("dynamic state selection (several state sets) is not supported")
-        if self.system.initial_equations:
-            eq = self.system.initial_equations[0]
-            raise self.refuse("initial equations are not supported; use start values", eq.span)
         for block in self.mode.blocks:
             if block.assignment is not None and (block.torn or len(block.unknowns) != 1):
                 span = block.equations[0].span if block.equations else None
@@ -421,6 +432,27 @@ class _Reader:
         for s in self.states:
             if s in self.system.aliases:
                 raise self.refuse(f"state {s!r} was eliminated as an alias; not supported")
+
+    def initial_unknowns(self) -> list[str]:
+        """What the initial equations determine: the ``fixed = false`` parameters, the states
+        declared ``fixed = false``, and as many states without ``fixed`` as it takes (those
+        without a start value first; the others keep their start, as tools do)."""
+        equations = self.system.initial_equations
+        free = [v.name for v in self.all_variables if v.is_constant and v.variability != "constant"
+                and v.fixed is False]
+        if not equations and not free:
+            return []
+        free += [s for s in self.states if self.flat[s].fixed is False]
+        maybe = sorted((s for s in self.states if self.flat[s].fixed is None),
+                       key=lambda s: self.flat[s].start is not None)
+        need = len(equations) - len(free)
+        if need < 0 or need > len(maybe):
+            span = equations[0].span if equations else None
+            raise self.refuse(
+                f"the initialization system has {len(equations)} initial equation(s) for "
+                f"{len(free)} unknown(s) ({', '.join(free) or 'none'}) and {len(maybe)} state(s) "
+                "without fixed = true: it is not square", span)
+        return free + maybe[:need]
 
     def when_clauses(self, when_assigned: set[str]) -> list[WhenClause]:
         clauses = []
@@ -464,6 +496,7 @@ class _Reader:
         variables: list[Variable] = []
         parameter_code: list[Assignment] = []
         declared_state_starts: list[Assignment] = []
+        free = self.initial_unknowns()
 
         for v in self.all_variables:
             if v.name in _RESERVED:
@@ -481,6 +514,14 @@ class _Reader:
                 variables.append(
                     Variable(causality="local", variability="constant", initial="exact",
                              start=env[v.name], **common)
+                )
+            elif v.name in free:
+                # found by the initialization system (see initial_unknowns)
+                causality = "calculatedParameter" if v.is_constant else (
+                    "output" if v.causality == "output" else "local")
+                variables.append(
+                    Variable(causality=causality, variability="fixed" if v.is_constant else "continuous",
+                             initial="calculated", start=None, **common)
                 )
             elif v.is_constant and v.name in self.structural:
                 # evaluated at flattening (a subscript, a dimension, an if-equation's condition):
@@ -616,6 +657,11 @@ class _Reader:
             assertions=assertions,
             experiment=experiment,
             whens=self.when_clauses(when_assigned),
+            initial=Initialization(
+                tuple(free), tuple(ir.Binary("-", e.lhs, e.rhs) for e in self.system.initial_equations),
+                tuple(self.bound(self.flat[n].start, env, f"start of {n}") or env.get(n, 0.0)
+                      if self.flat[n].start is not None else env.get(n, 0.0) for n in free),
+                self.system.initial_equations[0].span if self.system.initial_equations else None),
             parameter_values=env,
         )
 
