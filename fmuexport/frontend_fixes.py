@@ -7,12 +7,16 @@ rest of its behaviour is left as it is.  Imported for its effect by :mod:`fmuexp
 from __future__ import annotations
 
 import contextlib
+import importlib
 import dataclasses
 import re
 
 from modelica import ir
 from modelica.ir import flatten as _flatten
 from modelica.ir.rewrite import names
+from modelica.lang.lexer import Kind
+
+_parse = importlib.import_module("modelica.lang.parse")  # the package exports a function `parse`
 
 __all__ = ["KEPT_FUNCTIONS", "install", "qualified_name", "structural_names"]
 
@@ -42,10 +46,30 @@ _front_end_boolean = _flatten._boolean
 _recording: list[set[str]] = []
 
 
+#: the flattener at work (set by _component_indexing_outer): its array shapes give ``end``
+_current: list[object] = [None]
+
+
+def _sizes_known(node):
+    """``size(xs, 1)`` (what ``end`` is read as) replaced by the size of a declared array."""
+    shapes = getattr(_current[0], "shapes", None)
+    if not shapes:
+        return node
+    match node:
+        case ir.Call(name="size", args=(ir.Ref(parts=parts), ir.IntLiteral(value=k))) if (
+                tuple(parts) in shapes and 1 <= k <= len(shapes[tuple(parts)])):
+            return ir.IntLiteral(shapes[tuple(parts)][k - 1])
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
+            return ir.Binary(op, _sizes_known(lhs), _sizes_known(rhs))
+        case ir.Unary(op=op, operand=o):
+            return ir.Unary(op, _sizes_known(o))
+    return node
+
+
 def _integer_recorded(node, values, what):
     if _recording:
         _recording[-1].update(names(node))
-    return _front_end_integer(node, values, what)
+    return _front_end_integer(_sizes_known(node), values, what)
 
 
 def _boolean_recorded(node, values, what):
@@ -144,6 +168,7 @@ def _component_indexing_outer(self, member, path, outer, floor, local, *, writer
     modifier from outside (``sys.x0[1]`` bound to ``{1, 3}``, refused later).  An element
     of an array gets its own entry of an array-valued modifier, as of its own binding; so do
     the elements of a component array, ``lag[3](T = {1, 2, 4})``."""
+    _current[0] = self
     match = _ELEMENT.search(path[-1]) if path else None
     if match and not member.component.dimensions:
         indices = tuple(int(i) for i in match.group(1).split(", "))
@@ -156,6 +181,47 @@ def _component_indexing_outer(self, member, path, outer, floor, local, *, writer
     return _front_end_component(self, member, path, outer, floor, local, writer=writer, inners=inners)
 
 
+_front_end_dotted = _parse._Parser._dotted
+_front_end_bracketed = _parse._Parser._bracketed
+_front_end_subscript = _parse._Parser._subscript
+_front_end_primary = _parse._Parser._primary
+
+
+def _dotted_remembered(self):
+    parts = _front_end_dotted(self)
+    self._hx_last_dotted = parts
+    return parts
+
+
+def _bracketed_with_end(self):
+    """``xs[end]``, ``M[end, end - 1]``: the parser refuses ``end`` in a subscript; it is
+    read as ``size(xs, k)`` of the name the brackets follow, which the flattener evaluates."""
+    stack = self.__dict__.setdefault("_hx_brackets", [])
+    stack.append([getattr(self, "_hx_last_dotted", None), 1])
+    try:
+        return _front_end_bracketed(self)
+    finally:
+        stack.pop()
+
+
+def _subscript_counted(self):
+    stack = self.__dict__.get("_hx_brackets")
+    found = _front_end_subscript(self)
+    if stack:
+        stack[-1][1] += 1  # the next subscript of the same brackets is the next dimension
+    return found
+
+
+def _primary_with_end(self):
+    token = self.token
+    stack = self.__dict__.get("_hx_brackets")
+    if token.kind is Kind.KEYWORD and token.text == "end" and stack and stack[-1][0]:
+        self.at += 1
+        base, dimension = stack[-1]
+        return ir.Call("size", (ir.Ref(base), ir.IntLiteral(dimension)), ())
+    return _front_end_primary(self)
+
+
 def install() -> None:
     """Put the corrections in place (idempotent)."""
     _flatten._rebind = _rebind_keeping_modifiers
@@ -164,3 +230,7 @@ def install() -> None:
     _flatten._inline = _inline_or_keep
     _flatten._index_value = _index_value_of_matrix
     _flatten._Flattener._component = _component_indexing_outer
+    _parse._Parser._dotted = _dotted_remembered
+    _parse._Parser._bracketed = _bracketed_with_end
+    _parse._Parser._subscript = _subscript_counted
+    _parse._Parser._primary = _primary_with_end
