@@ -261,7 +261,11 @@ class _Writer:
                     isinstance(i, ir.IntLiteral) for i in indices):
                 v = self.model.by_name.get(f"{base.name}[{', '.join(str(i.value) for i in indices)}]")
             case _:
-                v = None
+                # the front end substitutes an alias b = (time > 0.5) into edge(b): read the
+                # variable that holds the same expression (its pre value is the one wanted)
+                v = next((self.model.by_name[a.target] for a in self.model.equations
+                          if not isinstance(a, Loop) and a.expression == node
+                          and self.model.by_name[a.target].type != "Real"), None)
         if v is None:
             raise ExportError(f"{self.model.origin}: {what}() needs a variable as its "
                               f"argument{_at(node)}")
