@@ -222,6 +222,50 @@ def _primary_with_end(self):
     return _front_end_primary(self)
 
 
+_front_end_if_equation = _flatten._Flattener._if_equation
+
+
+def _if_expressions(node):
+    """The equations of an if-equation with a run-time condition as if-expressions, or None.
+
+    Each branch (``else`` included) must hold the same number of plain equations; the k-th
+    equations of the branches become one: ``lhs = if c1 then rhs1 elseif ... else rhsN`` where
+    their left-hand sides agree, else the residual form ``0 = if c1 then lhs1 - rhs1 ...``."""
+    bodies = [b.body for b in node.branches] + [node.otherwise]
+    if not node.otherwise or any(len(b) != len(bodies[0]) for b in bodies) or not all(
+            isinstance(e, ir.Equal) for b in bodies for e in b):
+        return None
+    equations = []
+    for k in range(len(bodies[0])):
+        same_lhs = all(b[k].lhs == bodies[0][k].lhs for b in bodies)
+        value = (bodies[-1][k].rhs if same_lhs
+                 else ir.Binary("-", bodies[-1][k].lhs, bodies[-1][k].rhs))
+        for branch, body in zip(reversed(node.branches), reversed(bodies[:-1])):
+            this = body[k].rhs if same_lhs else ir.Binary("-", body[k].lhs, body[k].rhs)
+            value = ir.IfExpr(branch.condition, this, value)
+        lhs = bodies[0][k].lhs if same_lhs else ir.IntLiteral(0)
+        equations.append(ir.Equal(lhs, value, bodies[0][k].span))
+    return equations
+
+
+def _if_equation_at_run_time(self, node, prefix, local, *, scope, outer=None, initial=False,
+                             defer=True):
+    """``if time < tSwitch then der(x) = 1; else der(x) = -2; end if;``: the front end takes
+    only if-equations whose condition is a parameter (choosing equations at flattening) and
+    refuses the others.  Those are if-expressions, switching at events like any relation."""
+    try:
+        return _front_end_if_equation(self, node, prefix, local, scope=scope, outer=outer,
+                                      initial=initial, defer=defer)
+    except _flatten.FlattenError as error:
+        if defer or "must be known when the model is flattened" not in str(error):
+            raise
+        equations = _if_expressions(node)
+        if equations is None:
+            raise
+    for equation in equations:
+        self._equation(equation, prefix, local, scope=scope, outer=outer, initial=initial)
+
+
 def install() -> None:
     """Put the corrections in place (idempotent)."""
     _flatten._rebind = _rebind_keeping_modifiers
@@ -230,6 +274,7 @@ def install() -> None:
     _flatten._inline = _inline_or_keep
     _flatten._index_value = _index_value_of_matrix
     _flatten._Flattener._component = _component_indexing_outer
+    _flatten._Flattener._if_equation = _if_equation_at_run_time
     _parse._Parser._dotted = _dotted_remembered
     _parse._Parser._bracketed = _bracketed_with_end
     _parse._Parser._subscript = _subscript_counted
