@@ -266,6 +266,87 @@ def _if_equation_at_run_time(self, node, prefix, local, *, scope, outer=None, in
         self._equation(equation, prefix, local, scope=scope, outer=outer, initial=initial)
 
 
+_front_end_instantiate = _flatten._Flattener.instantiate
+_front_end_section_equations = _flatten._section_equations
+#: (flattener, prefix) of the instances being instantiated, innermost last
+_instances: list[tuple[object, tuple[str, ...]]] = []
+
+
+def _instantiate_tracked(self, found, scope, prefix, outer, floor, inners=None):
+    _instances.append((self, tuple(prefix)))
+    try:
+        return _front_end_instantiate(self, found, scope, prefix, outer, floor, inners)
+    finally:
+        _instances.pop()
+
+
+def _bound(node, flattener, prefix):
+    """An integer range bound of a for loop in an instance's algorithm, or None: literals and
+    this instance's own parameters only (their values are then structural)."""
+    env = {}
+    for name in set(names(node)):
+        full = ".".join((*prefix, name))
+        if full not in flattener.values:
+            return None
+        env[name] = flattener.values[full]
+        if _recording:
+            _recording[-1].add(full)
+    try:
+        value = _flatten.evaluate(node, env)
+    except Exception:  # noqa: BLE001 - not evaluable here: left to the front end's refusal
+        return None
+    return int(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
+        and value == int(value) else None
+
+
+def _substitute_statement(statement, mapping):
+    from modelica.ir.rewrite import substitute as sub
+
+    match statement:
+        case ir.Assign(target=target, value=value):
+            target = sub(target, mapping) if isinstance(target, ir.Subscript) else target
+            return ir.Assign(target, sub(value, mapping))
+        case ir.IfStatement(branches=branches, otherwise=otherwise):
+            return ir.IfStatement(
+                tuple(ir.StatementBranch(sub(b.condition, mapping),
+                                         tuple(_substitute_statement(x, mapping) for x in b.body))
+                      for b in branches),
+                tuple(_substitute_statement(x, mapping) for x in otherwise))
+        case ir.ForStatement(index=index, over=over, body=body):
+            inner = {k: v for k, v in mapping.items() if k != index}
+            return ir.ForStatement(index, sub(over, mapping),
+                                   tuple(_substitute_statement(x, inner) for x in body))
+    return statement
+
+
+def _unrolled(section, flattener, prefix):
+    """``for k in 1:n loop ... end for`` with bounds known at flattening, written out."""
+    out = []
+    for statement in section:
+        if isinstance(statement, ir.ForStatement) and isinstance(statement.over, ir.Range):
+            over = statement.over
+            lo, hi = _bound(over.start, flattener, prefix), _bound(over.stop, flattener, prefix)
+            step = 1 if over.step is None else _bound(over.step, flattener, prefix)
+            if lo is not None and hi is not None and step:
+                for k in range(lo, hi + (1 if step > 0 else -1), step):
+                    body = [_substitute_statement(x, {statement.index: ir.IntLiteral(k)})
+                            for x in statement.body]
+                    out += _unrolled(body, flattener, prefix)
+                continue
+        out.append(statement)
+    return out
+
+
+def _section_equations_unrolled(section, owner):
+    """An algorithm section of a model with ``for`` loops: the front end refuses loops in its
+    symbolic execution; a loop whose range is known at flattening (literals, the instance's
+    parameters, which become structural) is unrolled first."""
+    if _instances and any(isinstance(x, ir.ForStatement) for x in section):
+        flattener, prefix = _instances[-1]
+        section = _unrolled(section, flattener, prefix)
+    return _front_end_section_equations(section, owner)
+
+
 def install() -> None:
     """Put the corrections in place (idempotent)."""
     _flatten._rebind = _rebind_keeping_modifiers
@@ -275,6 +356,8 @@ def install() -> None:
     _flatten._index_value = _index_value_of_matrix
     _flatten._Flattener._component = _component_indexing_outer
     _flatten._Flattener._if_equation = _if_equation_at_run_time
+    _flatten._Flattener.instantiate = _instantiate_tracked
+    _flatten._section_equations = _section_equations_unrolled
     _parse._Parser._dotted = _dotted_remembered
     _parse._Parser._bracketed = _bracketed_with_end
     _parse._Parser._subscript = _subscript_counted
