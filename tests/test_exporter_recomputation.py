@@ -101,3 +101,17 @@ def test_closed_loops_are_bit_for_bit_with_and_without_the_rewrites(tmp_path):
             assert result.ok, result.error
             frames.append(result.frame.to_numpy())
         assert np.array_equal(frames[0], frames[1]), path
+
+
+def test_the_code_is_generated_once_per_export(monkeypatch):
+    """config.h, model.c and modelDescription.xml share one generation (issue 17)."""
+    import fmuexport.codegen as codegen
+    from fmuexport.export import generate
+
+    calls = []
+    original = codegen._evaluate_code
+    monkeypatch.setattr(codegen, "_evaluate_code", lambda *a, **k: calls.append(1) or original(*a, **k))
+    generate(_model("Coverage"), "Coverage")
+    assert len(calls) == 1
+    generate(_model("Coverage"), "Coverage", PLAIN)  # other options, another model: once more
+    assert len(calls) == 2
