@@ -290,11 +290,13 @@ class _Compiler:
                         raise self.refuse(f"a for index {index!r} that shadows a component")
                     self.kinds[index] = "Integer"
                     st = self.expr(step) if step is not None else "1.0"
+                    # the elements of a:s:b are a + k s for k = 0 ... floor((b - a) / s) (MLS 10.4.2.1)
                     lines.append(f"{pad}{{ const double lo_{index} = {self.expr(start)}, "
                                  f"hi_{index} = {self.expr(stop)}, st_{index} = {st};")
-                    lines.append(f"{pad}  for (double m_{index} = lo_{index}; st_{index} > 0 ? "
-                                 f"m_{index} <= hi_{index} : m_{index} >= hi_{index}; "
-                                 f"m_{index} += st_{index}) {{")
+                    lines.append(f"{pad}  const double n_{index} = st_{index} != 0.0 ? "
+                                 f"floor((hi_{index} - lo_{index}) / st_{index}) : -1.0;")
+                    lines.append(f"{pad}  for (double k_{index} = 0.0; k_{index} <= n_{index}; k_{index} += 1.0) {{")
+                    lines.append(f"{pad}    const double m_{index} = lo_{index} + k_{index} * st_{index};")
                     lines += self.statements(inner, depth + 1, output)
                     lines.append(f"{pad}}} }}")
                     del self.kinds[index]
