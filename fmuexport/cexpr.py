@@ -15,7 +15,7 @@ from modelica import ir
 
 from fmuexport.errors import ExportError
 
-__all__ = ["C_FUNCTIONS", "TRANSPARENT_CALLS", "CExpressionError", "to_c"]
+__all__ = ["BINARY_OPERATORS", "C_FUNCTIONS", "TRANSPARENT_CALLS", "CExpressionError", "c_double", "to_c"]
 
 #: Modelica built-in -> C function of the same arity.
 C_FUNCTIONS: dict[str, tuple[str, int]] = {
@@ -32,7 +32,7 @@ C_FUNCTIONS: dict[str, tuple[str, int]] = {
 #: value is their first (or, for smooth, second) argument.
 TRANSPARENT_CALLS = {"noEvent": 0, "smooth": 1, "homotopy": 0}
 
-_BINARY = {
+BINARY_OPERATORS = {
     "+": "+", "-": "-", "*": "*", "/": "/",
     "==": "==", "<>": "!=", "<": "<", "<=": "<=", ">": ">", ">=": ">=",
     "and": "&&", "or": "||",
@@ -43,7 +43,7 @@ class CExpressionError(ExportError):
     """An expression with no C translation; the message names it and where."""
 
 
-def _double(value: float) -> str:
+def c_double(value: float) -> str:
     text = repr(float(value))
     if text in ("inf", "-inf", "nan"):
         return {"inf": "INFINITY", "-inf": "(-INFINITY)", "nan": "NAN"}[text]
@@ -82,7 +82,7 @@ def to_c(node: ir.Expr, variable: Callable[[str, ir.Expr], str],
                 return replaced
         match n:
             case ir.RealLiteral(value=v) | ir.IntLiteral(value=v):
-                return _double(v) if v >= 0 else f"({_double(v)})"
+                return c_double(v) if v >= 0 else f"({c_double(v)})"
             case ir.BoolLiteral(value=v):
                 return "1" if v else "0"
             case ir.Ref():
@@ -102,8 +102,8 @@ def to_c(node: ir.Expr, variable: Callable[[str, ir.Expr], str],
                 return f"(!{go(o, plain)})"
             case ir.Binary(op="^", lhs=lhs, rhs=rhs):
                 return _power(go(lhs, plain), rhs, lambda m: go(m, plain))
-            case ir.Binary(op=op, lhs=lhs, rhs=rhs) if op in _BINARY:
-                return f"({go(lhs, plain)} {_BINARY[op]} {go(rhs, plain)})"
+            case ir.Binary(op=op, lhs=lhs, rhs=rhs) if op in BINARY_OPERATORS:
+                return f"({go(lhs, plain)} {BINARY_OPERATORS[op]} {go(rhs, plain)})"
             case ir.IfExpr(condition=c, then=t, otherwise=o):
                 return f"({go(c, plain)} ? {go(t, plain)} : {go(o, plain)})"
             case ir.Call(name=name, args=args) if name in TRANSPARENT_CALLS:

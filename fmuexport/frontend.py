@@ -20,17 +20,24 @@ from pathlib import Path
 from modelica import ir
 from modelica.ir import causalize as _causalize_module
 from modelica.ir.causalize import CausalizationError, causalize
+from modelica.ir.derive import DerivativeError
 from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatModel
 from modelica.ir.flatten import FlattenError, flatten
 from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
+from fmuexport import frontend_fixes
+from fmuexport.arrays import ArrayError, scalarize
 from fmuexport.errors import ExportError
+from fmuexport.functions import CFunction, FunctionError, Functions
 from fmuexport.library import LibraryError, SourceFile, load_files
 
-__all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Model", "Variable", "WhenClause",
-           "class_of", "experiment_of", "expression_nodes", "parameter_values", "read_model", "variables_in"]
+frontend_fixes.install()
+
+__all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Loop", "Model", "Variable",
+           "WhenClause", "class_of", "experiment_of", "expression_nodes", "parameter_values", "read_model",
+           "solved_by", "variables_in"]
 
 #: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
 INTERNAL_STEP = "internalStepSize"
@@ -148,6 +155,42 @@ class Assignment:
 
 
 @dataclass(frozen=True)
+class Loop(Assignment):
+    """An algebraic loop (or an implicit equation): ``unknowns`` solved by Newton's method on
+    ``residuals`` (each ``lhs - rhs``), the ``torn`` variables computed from them in order.
+    ``target`` is the first unknown; ``expression`` a call over everything the loop reads,
+    so that sorting sees its inputs."""
+
+    unknowns: tuple[str, ...] = ()
+    residuals: tuple[ir.Expr, ...] = ()
+    torn: tuple[tuple[str, ir.Expr], ...] = ()
+    index: int = 0
+    guesses: tuple[float, ...] = ()  # the unknowns' start values: Newton's start at initialization
+
+    @property
+    def solved(self) -> tuple[str, ...]:
+        return (*self.unknowns, *(name for name, _ in self.torn))
+
+
+def solved_by(a: Assignment) -> tuple[str, ...]:
+    """The variables one entry of :attr:`Model.equations` computes."""
+    return a.solved if isinstance(a, Loop) else (a.target,)
+
+
+@dataclass(frozen=True)
+class Initialization:
+    """The initialization system: ``unknowns`` (free states, ``fixed = false`` parameters) such
+    that every residual of the initial equations is zero; solved by Newton's method from
+    ``guesses`` whenever the calculated parameters are (at entering and leaving
+    initialization), after them and the equations."""
+
+    unknowns: tuple[str, ...] = ()
+    residuals: tuple[ir.Expr, ...] = ()
+    guesses: tuple[float, ...] = ()
+    span: ir.Span | None = None
+
+
+@dataclass(frozen=True)
 class Experiment:
     start_time: float = 0.0
     stop_time: float = 1.0
@@ -193,9 +236,18 @@ class Model:
     whens: list[WhenClause] = field(default_factory=list)
     source_files: list[Path] = field(default_factory=list)
     parameter_values: dict[str, float] = field(default_factory=dict)  # defaults, calculated ones too
+    where: str = ""  # the file that defines the class, for messages
+    functions: dict[str, CFunction] = field(default_factory=dict)  # call name -> C function
+    function_table: list[CFunction] = field(default_factory=list)  # every one, callees first
+    initial: Initialization = field(default_factory=Initialization)
 
     def __post_init__(self) -> None:
         self.by_name = {v.name: v for v in self.variables}
+
+    @property
+    def origin(self) -> str:
+        """``file: Class``, the prefix of a refusal that the front end gave no line for."""
+        return f"{self.where}: {self.class_name}" if self.where else self.class_name
 
     def of_type(self, type_: str) -> list[Variable]:
         return [v for v in self.variables if v.type == type_]
@@ -232,16 +284,22 @@ def _number(value: object, what: str) -> float:
     raise ExportError(f"{what}: expected a number, got {value!r}")
 
 
-def class_of(program: ir.Program, qualified: str) -> ir.Class:
+def _class_chain(program: ir.Program, qualified: str) -> tuple[ir.Class, ...]:
+    """The class and its enclosing classes outward (how the front end resolves names)."""
     classes = program.classes
-    found: ir.Class | None = None
+    chain: list[ir.Class] = []
     for part in qualified.split("."):
         found = next((c for c in classes if c.name == part), None)
         if found is None:
             raise ExportError(f"class {qualified!r} not found in the library (no {part!r})")
+        chain.insert(0, found)
         classes = found.classes
-    assert found is not None
-    return found
+    return tuple(chain)
+
+
+def class_of(program: ir.Program, qualified: str) -> ir.Class:
+    """The class named ``qualified`` (dotted) in ``program``."""
+    return _class_chain(program, qualified)[0]
 
 
 def _file_of(files: list[SourceFile], qualified: str) -> str:
@@ -336,8 +394,10 @@ def parameter_values(flat: FlatModel, where: str = "<model>") -> dict[str, float
 
 
 class _Reader:
-    def __init__(self, flat: FlatModel, system: System, cls: ir.Class, where: str) -> None:
+    def __init__(self, flat: FlatModel, system: System, cls: ir.Class, where: str,
+                 structural: set[str] = frozenset()) -> None:
         self.system = system
+        self.structural = structural
         # causalization drops eliminated aliases from its variables; they stay FMU variables
         kept = {v.name for v in system.variables}
         self.all_variables = list(system.variables) + [
@@ -358,15 +418,12 @@ class _Reader:
     def check_supported(self) -> None:
         if len(self.system.modes) > 1:
             raise self.refuse("dynamic state selection (several state sets) is not supported")
-        if self.system.initial_equations:
-            eq = self.system.initial_equations[0]
-            raise self.refuse("initial equations are not supported; use start values", eq.span)
         for block in self.mode.blocks:
-            if block.assignment is None or block.torn or len(block.unknowns) != 1:
+            if block.assignment is not None and (block.torn or len(block.unknowns) != 1):
                 span = block.equations[0].span if block.equations else None
                 unknowns = ", ".join(block.solved)
                 raise self.refuse(
-                    f"algebraic loop or implicit equation for {unknowns} is not supported", span
+                    f"a torn block with an assignment for {unknowns} is not supported", span
                 )
         for v in self.system.variables:
             if v.base_type == "String":
@@ -374,6 +431,27 @@ class _Reader:
         for s in self.states:
             if s in self.system.aliases:
                 raise self.refuse(f"state {s!r} was eliminated as an alias; not supported")
+
+    def initial_unknowns(self) -> list[str]:
+        """What the initial equations determine: the ``fixed = false`` parameters, the states
+        declared ``fixed = false``, and as many states without ``fixed`` as it takes (those
+        without a start value first; the others keep their start, as tools do)."""
+        equations = self.system.initial_equations
+        free = [v.name for v in self.all_variables if v.is_constant and v.variability != "constant"
+                and v.fixed is False]
+        if not equations and not free:
+            return []
+        free += [s for s in self.states if self.flat[s].fixed is False]
+        maybe = sorted((s for s in self.states if self.flat[s].fixed is None),
+                       key=lambda s: self.flat[s].start is not None)
+        need = len(equations) - len(free)
+        if need < 0 or need > len(maybe):
+            span = equations[0].span if equations else None
+            raise self.refuse(
+                f"the initialization system has {len(equations)} initial equation(s) for "
+                f"{len(free)} unknown(s) ({', '.join(free) or 'none'}) and {len(maybe)} state(s) "
+                "without fixed = true: it is not square", span)
+        return free + maybe[:need]
 
     def when_clauses(self, when_assigned: set[str]) -> list[WhenClause]:
         clauses = []
@@ -410,13 +488,14 @@ class _Reader:
         independent, calculated = _parameter_order(self.all_variables, self.where)
         env = _default_values(self.flat, independent, calculated, self.where)
         calculated_set = set(calculated)
-        computed = {b.unknowns[0] for b in self.mode.blocks} | set(self.system.aliases)
+        computed = {n for b in self.mode.blocks for n in b.solved} | set(self.system.aliases)
         when_assigned = {name for clause in self.system.whens for branch in clause.branches
                          for st in branch.body if isinstance(st, ir.Assign)
                          for name in [_target_name(st.target, self.where)]}
         variables: list[Variable] = []
         parameter_code: list[Assignment] = []
         declared_state_starts: list[Assignment] = []
+        free = self.initial_unknowns()
 
         for v in self.all_variables:
             if v.name in _RESERVED:
@@ -431,6 +510,22 @@ class _Reader:
             )
             discrete = v.base_type != "Real"
             if v.variability == "constant":
+                variables.append(
+                    Variable(causality="local", variability="constant", initial="exact",
+                             start=env[v.name], **common)
+                )
+            elif v.name in free:
+                # found by the initialization system (see initial_unknowns)
+                causality = "calculatedParameter" if v.is_constant else (
+                    "output" if v.causality == "output" else "local")
+                variables.append(
+                    Variable(causality=causality, variability="fixed" if v.is_constant else "continuous",
+                             initial="calculated", start=None, **common)
+                )
+            elif v.is_constant and v.name in self.structural:
+                # evaluated at flattening (a subscript, a dimension, an if-equation's condition):
+                # a settable parameter would be ignored, silently; so it is a constant
+                common["description"] = ("structural: fixed at export. " + v.comment).strip()
                 variables.append(
                     Variable(causality="local", variability="constant", initial="exact",
                              start=env[v.name], **common)
@@ -496,10 +591,20 @@ class _Reader:
             if der not in self.flat:
                 raise self.refuse(f"no derivative variable for state {state!r}")
 
-        equations = [
-            Assignment(b.unknowns[0], b.assignment, b.equations[0].span if b.equations else None)
-            for b in self.mode.blocks
-        ]
+        equations = []
+        for b in self.mode.blocks:
+            span = b.equations[0].span if b.equations else None
+            if b.assignment is not None:
+                equations.append(Assignment(b.unknowns[0], b.assignment, span))
+                continue
+            residuals = tuple(ir.Binary("-", e.lhs, e.rhs) for e in b.equations)
+            reads = sorted({n for r in (*residuals, *(x for _, x in b.torn)) for n in names(r)}
+                           - set(b.solved) - {"time"})
+            equations.append(Loop(b.unknowns[0], ir.Call("hx_loop", tuple(ir.Ref((n,)) for n in reads)),
+                                  span, tuple(b.unknowns), residuals, tuple(b.torn),
+                                  sum(isinstance(a, Loop) for a in equations),
+                                  tuple(self.bound(self.flat[u].start, env, f"start of {u}") or 0.0
+                                        for u in b.unknowns)))
         # eliminated aliases are computed from what the blocks computed; an alias
         # der_x = v only says that v is the derivative of x, and is no variable
         present = {v.name for v in variables}
@@ -513,7 +618,7 @@ class _Reader:
                     or v.causality in ("parameter", "calculatedParameter")
                     or v.variability == "constant"}
         for a in equations:
-            if self.flat[a.target].base_type != "Real":
+            if not isinstance(a, Loop) and self.flat[a.target].base_type != "Real":
                 culprit = _continuous_in_noevent(a.expression, discrete)
                 if culprit is not None:
                     raise self.refuse(
@@ -551,6 +656,11 @@ class _Reader:
             assertions=assertions,
             experiment=experiment,
             whens=self.when_clauses(when_assigned),
+            initial=Initialization(
+                tuple(free), tuple(ir.Binary("-", e.lhs, e.rhs) for e in self.system.initial_equations),
+                tuple(self.bound(self.flat[n].start, env, f"start of {n}") or env.get(n, 0.0)
+                      if self.flat[n].start is not None else env.get(n, 0.0) for n in free),
+                self.system.initial_equations[0].span if self.system.initial_equations else None),
             parameter_values=env,
         )
 
@@ -611,7 +721,7 @@ def _sorted(assignments: list[Assignment], known: set[str]) -> list[Assignment]:
     may be read by nothing but other aliases, so a stable topological pass suffices.
     """
     pending = list(assignments)
-    targets = {a.target for a in assignments}
+    targets = {n for a in assignments for n in solved_by(a)}
     done = set(known) | {"time"}
     ordered: list[Assignment] = []
     while pending:
@@ -621,7 +731,7 @@ def _sorted(assignments: list[Assignment], known: set[str]) -> list[Assignment]:
             needs = {n for n in names(a.expression) if n in targets}
             if needs <= done:
                 ordered.append(a)
-                done.add(a.target)
+                done.update(solved_by(a))
                 progressed = True
             else:
                 rest.append(a)
@@ -650,25 +760,135 @@ def _discrete_when_targets(flat: FlatModel, where: str) -> FlatModel:
         else v for v in flat.variables))
 
 
+#: Calls the code generator translates itself (operators and built-ins), never user functions.
+_OPERATORS = {"der", "pre", "edge", "change", "initial", "terminal", "sample", "noEvent", "smooth",
+              "homotopy", "size"}
+
+
+def _map_calls(node: ir.Expr, fn) -> ir.Expr:
+    """``node`` with every call (innermost first) replaced by ``fn(call)``."""
+    match node:
+        case ir.Call(name=name, args=args, named=named):
+            return fn(ir.Call(name, tuple(_map_calls(a, fn) for a in args),
+                              tuple((k, _map_calls(v, fn)) for k, v in named)))
+        case ir.Unary(op=op, operand=o):
+            return ir.Unary(op, _map_calls(o, fn))
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
+            return ir.Binary(op, _map_calls(lhs, fn), _map_calls(rhs, fn))
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            return ir.IfExpr(_map_calls(c, fn), _map_calls(t, fn), _map_calls(o, fn))
+        case ir.Array(elements=elements):
+            return ir.Array(tuple(_map_calls(e, fn) for e in elements))
+    return node
+
+
+def _compile_functions(model: Model, functions: Functions) -> None:
+    """Compile every user function the model calls to C, and pass vector arguments element
+    by element (the front end hands ``poly(a, time)`` a reference to the array ``a``, of
+    which only the elements ``a[1]``... are variables)."""
+    from fmuexport.cexpr import C_FUNCTIONS as _FUNCTIONS
+
+    def call(node: ir.Call, element: int | None = None) -> ir.Call:
+        if node.name in _FUNCTIONS or node.name in _OPERATORS:
+            return node
+        try:
+            function = functions.function(node.name)
+        except FunctionError as error:
+            raise ExportError(str(error)) from None
+        if function is None:
+            return node  # refused by the code generator, with the name
+        if function.element and element is None:
+            raise ExportError(f"{model.origin}: {node.name}() returns a vector; the exporter "
+                              "supports it only as the whole binding or right-hand side of a "
+                              "vector, v = f(...)")
+        if node.named or len(node.args) != len(function.arrays) - function.element:
+            raise ExportError(f"{model.origin}: {node.name}() is called with named or missing "
+                              "arguments, which the exporter does not support")
+        model.functions[node.name] = function
+        args = []
+        for arg, array in zip(node.args, function.arrays):
+            if array and isinstance(arg, ir.Ref) and arg.name not in model.by_name:
+                elements = []
+                while f"{arg.name}[{len(elements) + 1}]" in model.by_name:
+                    elements.append(ir.Ref((f"{arg.name}[{len(elements) + 1}]",)))
+                if not elements:
+                    raise ExportError(f"{model.origin}: the argument {arg.name!r} of {node.name}() "
+                                      "is not a vector of variables")
+                arg = ir.Array(tuple(elements))
+            elif array and not isinstance(arg, ir.Array):
+                raise ExportError(f"{model.origin}: the vector argument of {node.name}() must be "
+                                  "a vector variable or a literal {...}")
+            args.append(arg)
+        if function.element:
+            args.append(ir.IntLiteral(element))
+        return ir.Call(node.name, tuple(args), ())
+
+    def rewrite(expression: ir.Expr) -> ir.Expr:
+        return _map_calls(expression, call)
+
+    def equation(a: Assignment) -> Assignment:
+        # v[k] = f(...) with f returning a vector: the front end gave element k the whole call
+        e = a.expression
+        if isinstance(a, Loop):
+            return dataclasses.replace(
+                a, residuals=tuple(rewrite(r) for r in a.residuals),
+                torn=tuple((n, rewrite(x)) for n, x in a.torn))
+        match = re.fullmatch(r".*\[(\d+)\]", a.target)
+        if isinstance(e, ir.Call) and match and e.name not in _FUNCTIONS and e.name not in _OPERATORS:
+            try:
+                function = functions.function(e.name)
+            except FunctionError as error:
+                raise ExportError(str(error)) from None
+            if function is not None and function.element:
+                inner = ir.Call(e.name, tuple(rewrite(x) for x in e.args), e.named)
+                return dataclasses.replace(a, expression=call(inner, int(match.group(1))))
+        return dataclasses.replace(a, expression=rewrite(a.expression))
+
+    model.equations = [equation(a) for a in model.equations]
+    model.parameter_code = [dataclasses.replace(a, expression=rewrite(a.expression))
+                            for a in model.parameter_code]
+    model.assertions = [dataclasses.replace(a, condition=rewrite(a.condition)) for a in model.assertions]
+    model.whens = [dataclasses.replace(w, branches=tuple(
+        dataclasses.replace(b, condition=rewrite(b.condition),
+                            statements=tuple((k, t, rewrite(v)) for k, t, v in b.statements))
+        for b in w.branches)) for w in model.whens]
+
+
 def read_model(paths: list[Path], class_name: str) -> Model:
     """Flatten and causalize ``class_name`` from the library files or directories ``paths``."""
     try:
         program, files = load_files([Path(p) for p in paths])
     except LibraryError as error:
         raise ExportError(str(error)) from None
-    cls = class_of(program, class_name)
+    chain = _class_chain(program, class_name)
+    cls = chain[0]
     where = _file_of(files, class_name)
     if cls.partial:
         raise ExportError(f"{where}: {class_name} is partial and cannot be exported")
     try:
-        flat = _discrete_when_targets(flatten(program, class_name), where)
+        frontend_fixes.KEPT_FUNCTIONS.clear()  # they belong to this program only
+        with frontend_fixes.structural_names() as structural:
+            flat = _discrete_when_targets(flatten(program, class_name), where)
+        try:
+            values = parameter_values(flat, where)
+        except ExportError:
+            values = {}  # sizes then have to be literals
+        try:
+            flat = scalarize(flat, values)
+        except ArrayError as error:
+            raise ExportError(f"{where}: {class_name}: {error} is not supported by the exporter") from None
         system = causalize(flat)
-    except (FlattenError, CausalizationError, EvaluationError) as error:
+    except (FlattenError, CausalizationError, EvaluationError, DerivativeError) as error:
         raise ExportError(f"{where}: {class_name}: {error}") from None
     except SyntaxError as error:  # the parser's errors carry file and line already
         raise ExportError(str(error)) from None
-    model = _Reader(flat, system, cls, where).read(class_name)
+    parameters = {v.name for v in flat.variables if v.is_constant and v.variability != "constant"}
+    model = _Reader(flat, system, cls, where, structural & parameters).read(class_name)
     model.source_files = sorted({f.path for f in files})
+    model.where = where
+    functions = Functions(program, chain, frontend_fixes.KEPT_FUNCTIONS, [Path(f.path) for f in files])
+    _compile_functions(model, functions)
+    model.function_table = list(functions.compiled.values())
     for v in model.variables:
         if v.start is not None and not math.isfinite(v.start):
             raise ExportError(f"{where}: start value of {v.name!r} is not finite")

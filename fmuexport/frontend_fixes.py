@@ -1,0 +1,364 @@
+"""Corrections to the pinned front end (``modelica`` 0.0.205) where it gives a wrong answer.
+
+Each one wraps a function of the front end and changes only the case it gets wrong; the
+rest of its behaviour is left as it is.  Imported for its effect by :mod:`fmuexport.frontend`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import dataclasses
+import re
+
+from modelica import ir
+from modelica.ir import flatten as _flatten
+from modelica.ir.rewrite import names
+from modelica.lang.lexer import Kind
+
+_parse = importlib.import_module("modelica.lang.parse")  # the package exports a function `parse`
+
+__all__ = ["KEPT_FUNCTIONS", "install", "qualified_name", "structural_names"]
+
+_front_end_rebind = _flatten._rebind
+
+
+def _rebind_keeping_modifiers(found, scope, outer, prefix):
+    """``redeclare model G = Square(c = 5)``: the front end binds ``G`` to ``Square`` itself
+    and drops ``(c = 5)`` (a silent wrong answer: z = 4, expected 20).  The front end still
+    checks the redeclaration (replaceable, constraint); then ``G`` is bound to the short class
+    written in the redeclaration, which extends ``Square`` with its modifier, resolved where it
+    was written."""
+    rebound = _front_end_rebind(found, scope, outer, prefix)
+    fixed = {}
+    for name, entry in outer.entries.items():
+        replacement = entry.redeclare
+        if isinstance(replacement, ir.Class) and replacement.extends and (
+                replacement.extends[0].modification.entries
+                or replacement.extends[0].modification.value is not None):
+            fixed[name] = _flatten.Found(replacement, (replacement, *scope.chain))
+    return rebound.bound(fixed)
+
+
+_front_end_integer = _flatten._integer
+_front_end_boolean = _flatten._boolean
+#: While :func:`structural_names` is active: the names the flattener evaluated structurally.
+_recording: list[set[str]] = []
+
+
+#: the flattener at work (set by _component_indexing_outer): its array shapes give ``end``
+_current: list[object] = [None]
+
+
+def _sizes_known(node):
+    """``size(xs, 1)`` (what ``end`` is read as) replaced by the size of a declared array."""
+    shapes = getattr(_current[0], "shapes", None)
+    if not shapes:
+        return node
+    match node:
+        case ir.Call(name="size", args=(ir.Ref(parts=parts), ir.IntLiteral(value=k))) if (
+                tuple(parts) in shapes and 1 <= k <= len(shapes[tuple(parts)])):
+            return ir.IntLiteral(shapes[tuple(parts)][k - 1])
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
+            return ir.Binary(op, _sizes_known(lhs), _sizes_known(rhs))
+        case ir.Unary(op=op, operand=o):
+            return ir.Unary(op, _sizes_known(o))
+    return node
+
+
+def _integer_recorded(node, values, what):
+    if _recording:
+        _recording[-1].update(names(node))
+    return _front_end_integer(_sizes_known(node), values, what)
+
+
+def _boolean_recorded(node, values, what):
+    if _recording:
+        _recording[-1].update(names(node))
+    return _front_end_boolean(node, values, what)
+
+
+@contextlib.contextmanager
+def structural_names():
+    """The names the flattener reads as structural (a subscript ``rates[k]``, a dimension, a
+    range, the condition of an if-equation or of a conditional component) while the block
+    runs: their values are consumed at flattening, so setting them later would change
+    nothing."""
+    found: set[str] = set()
+    _recording.append(found)
+    try:
+        yield found
+    finally:
+        _recording.pop()
+
+
+_front_end_inline = _flatten._inline
+#: The front end's refusals to inline a function that the exporter compiles to C instead.
+_NOT_INLINABLE = ("cannot be turned into an expression", "needs exactly one algorithm section")
+#: qualified name -> the function class (a ``Found``) of each call kept as a call.
+KEPT_FUNCTIONS: dict[str, object] = {}
+
+
+def qualified_name(found) -> str:
+    """``UserModels.Math.sin``: the function's name from the top of the program."""
+    return ".".join(c.name for c in reversed(found.chain))
+
+
+def _inline_or_keep(found, scope, call, depth):
+    """The front end inlines a function into the expression it computes and refuses what it
+    cannot inline (loops, ``return``, ``break``, external functions).  Such a call is kept as
+    a call, under the function's qualified name, for the exporter to compile the function
+    to C (:mod:`fmuexport.functions`), which refuses in turn what it cannot compile."""
+    try:
+        return _front_end_inline(found, scope, call, depth)
+    except _flatten.FlattenError as error:
+        if not any(reason in str(error) for reason in _NOT_INLINABLE):
+            raise
+    name = qualified_name(found)
+    KEPT_FUNCTIONS[name] = found
+    return ir.Call(name, call.args, call.named)
+
+
+_front_end_index_value = _flatten._index_value
+
+
+def _index_value_of_matrix(value, indices, path):
+    """``A[2, 2] = [0, w; -w, 0]``: the front end indexes ``{...}`` literals element by element
+    but gives every element the whole ``[...; ...]`` literal (``A[1, 1]`` bound to the matrix,
+    then refused as a matrix expression).  A matrix literal is read as the nested vector
+    literal it stands for, row by row, where it is indexed by two subscripts within its rows
+    and columns; otherwise it is left to the front end."""
+    if (isinstance(value, ir.Matrix) and len(indices) >= 2 and value.rows
+            and 1 <= indices[0] <= len(value.rows) and all(len(r) == len(value.rows[0]) for r in value.rows)
+            and 1 <= indices[1] <= len(value.rows[0])
+            and not any(isinstance(e, (ir.Array, ir.Matrix)) for r in value.rows for e in r)):
+        value = ir.Array(tuple(ir.Array(tuple(row)) for row in value.rows))
+    return _front_end_index_value(value, indices, path)
+
+
+_front_end_component = _flatten._Flattener._component
+_ELEMENT = re.compile(r"\[(\d+(?:, \d+)*)\]$")
+
+
+def _has_array(modification) -> bool:
+    return isinstance(modification.value, (ir.Array, ir.Matrix)) or any(
+        _has_array(entry) for entry in modification.entries.values())
+
+
+def _index_array_refs(modification, indices, here, shapes):
+    """``Real x[n](start = x0)`` with ``x0`` an array of the same shape declared beside it:
+    element ``x[k]`` starts at ``x0[k]`` (the front end gave every element the whole ``x0``)."""
+    def indexed(value):
+        if (isinstance(value, ir.Ref) and shapes.get((*here, *value.parts)) is not None
+                and len(shapes[(*here, *value.parts)]) == len(indices)):
+            # written already prefixed (the front end prefixes only the names of locals)
+            return ir.Ref((*here, *value.parts[:-1], _flatten.element(value.parts[-1], indices)))
+        return value
+
+    value = indexed(modification.value)
+    entries = {k: _index_array_refs(e, indices, here, shapes) for k, e in modification.entries.items()}
+    if value is modification.value and all(entries[k] is e for k, e in modification.entries.items()):
+        return modification
+    return dataclasses.replace(modification, value=value, entries=entries)
+
+
+def _component_indexing_outer(self, member, path, outer, floor, local, *, writer, inners=None):
+    """``sys(A = [-1, 0; 0, -2], x0 = {1, 3})`` on ``parameter Real A[n, n]``: the front end
+    indexes the declaration's own binding per element but hands every element the whole
+    modifier from outside (``sys.x0[1]`` bound to ``{1, 3}``, refused later).  An element
+    of an array gets its own entry of an array-valued modifier, as of its own binding; so do
+    the elements of a component array, ``lag[3](T = {1, 2, 4})``."""
+    _current[0] = self
+    match = _ELEMENT.search(path[-1]) if path else None
+    if match and not member.component.dimensions:
+        indices = tuple(int(i) for i in match.group(1).split(", "))
+        if _has_array(outer):
+            outer = _flatten._index_modification(outer, indices, path)
+        own = _index_array_refs(member.component.modification, indices, path[:-1], self.shapes)
+        if own is not member.component.modification:
+            member = dataclasses.replace(member, component=dataclasses.replace(
+                member.component, modification=own))
+    return _front_end_component(self, member, path, outer, floor, local, writer=writer, inners=inners)
+
+
+_front_end_dotted = _parse._Parser._dotted
+_front_end_bracketed = _parse._Parser._bracketed
+_front_end_subscript = _parse._Parser._subscript
+_front_end_primary = _parse._Parser._primary
+
+
+def _dotted_remembered(self):
+    parts = _front_end_dotted(self)
+    self._hx_last_dotted = parts
+    return parts
+
+
+def _bracketed_with_end(self):
+    """``xs[end]``, ``M[end, end - 1]``: the parser refuses ``end`` in a subscript; it is
+    read as ``size(xs, k)`` of the name the brackets follow, which the flattener evaluates."""
+    stack = self.__dict__.setdefault("_hx_brackets", [])
+    stack.append([getattr(self, "_hx_last_dotted", None), 1])
+    try:
+        return _front_end_bracketed(self)
+    finally:
+        stack.pop()
+
+
+def _subscript_counted(self):
+    stack = self.__dict__.get("_hx_brackets")
+    found = _front_end_subscript(self)
+    if stack:
+        stack[-1][1] += 1  # the next subscript of the same brackets is the next dimension
+    return found
+
+
+def _primary_with_end(self):
+    token = self.token
+    stack = self.__dict__.get("_hx_brackets")
+    if token.kind is Kind.KEYWORD and token.text == "end" and stack and stack[-1][0]:
+        self.at += 1
+        base, dimension = stack[-1]
+        return ir.Call("size", (ir.Ref(base), ir.IntLiteral(dimension)), ())
+    return _front_end_primary(self)
+
+
+_front_end_if_equation = _flatten._Flattener._if_equation
+
+
+def _if_expressions(node):
+    """The equations of an if-equation with a run-time condition as if-expressions, or None.
+
+    Each branch (``else`` included) must hold the same number of plain equations; the k-th
+    equations of the branches become one: ``lhs = if c1 then rhs1 elseif ... else rhsN`` where
+    their left-hand sides agree, else the residual form ``0 = if c1 then lhs1 - rhs1 ...``."""
+    bodies = [b.body for b in node.branches] + [node.otherwise]
+    if not node.otherwise or any(len(b) != len(bodies[0]) for b in bodies) or not all(
+            isinstance(e, ir.Equal) for b in bodies for e in b):
+        return None
+    equations = []
+    for k in range(len(bodies[0])):
+        same_lhs = all(b[k].lhs == bodies[0][k].lhs for b in bodies)
+        value = (bodies[-1][k].rhs if same_lhs
+                 else ir.Binary("-", bodies[-1][k].lhs, bodies[-1][k].rhs))
+        for branch, body in zip(reversed(node.branches), reversed(bodies[:-1])):
+            this = body[k].rhs if same_lhs else ir.Binary("-", body[k].lhs, body[k].rhs)
+            value = ir.IfExpr(branch.condition, this, value)
+        lhs = bodies[0][k].lhs if same_lhs else ir.IntLiteral(0)
+        equations.append(ir.Equal(lhs, value, bodies[0][k].span))
+    return equations
+
+
+def _if_equation_at_run_time(self, node, prefix, local, *, scope, outer=None, initial=False,
+                             defer=True):
+    """``if time < tSwitch then der(x) = 1; else der(x) = -2; end if;``: the front end takes
+    only if-equations whose condition is a parameter (choosing equations at flattening) and
+    refuses the others.  Those are if-expressions, switching at events like any relation."""
+    try:
+        return _front_end_if_equation(self, node, prefix, local, scope=scope, outer=outer,
+                                      initial=initial, defer=defer)
+    except _flatten.FlattenError as error:
+        if defer or "must be known when the model is flattened" not in str(error):
+            raise
+        equations = _if_expressions(node)
+        if equations is None:
+            raise
+    for equation in equations:
+        self._equation(equation, prefix, local, scope=scope, outer=outer, initial=initial)
+
+
+_front_end_instantiate = _flatten._Flattener.instantiate
+_front_end_section_equations = _flatten._section_equations
+#: (flattener, prefix) of the instances being instantiated, innermost last
+_instances: list[tuple[object, tuple[str, ...]]] = []
+
+
+def _instantiate_tracked(self, found, scope, prefix, outer, floor, inners=None):
+    _instances.append((self, tuple(prefix)))
+    try:
+        return _front_end_instantiate(self, found, scope, prefix, outer, floor, inners)
+    finally:
+        _instances.pop()
+
+
+def _bound(node, flattener, prefix):
+    """An integer range bound of a for loop in an instance's algorithm, or None: literals and
+    this instance's own parameters only (their values are then structural)."""
+    env = {}
+    for name in set(names(node)):
+        full = ".".join((*prefix, name))
+        if full not in flattener.values:
+            return None
+        env[name] = flattener.values[full]
+        if _recording:
+            _recording[-1].add(full)
+    try:
+        value = _flatten.evaluate(node, env)
+    except Exception:  # noqa: BLE001 - not evaluable here: left to the front end's refusal
+        return None
+    return int(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
+        and value == int(value) else None
+
+
+def _substitute_statement(statement, mapping):
+    from modelica.ir.rewrite import substitute as sub
+
+    match statement:
+        case ir.Assign(target=target, value=value):
+            target = sub(target, mapping) if isinstance(target, ir.Subscript) else target
+            return ir.Assign(target, sub(value, mapping))
+        case ir.IfStatement(branches=branches, otherwise=otherwise):
+            return ir.IfStatement(
+                tuple(ir.StatementBranch(sub(b.condition, mapping),
+                                         tuple(_substitute_statement(x, mapping) for x in b.body))
+                      for b in branches),
+                tuple(_substitute_statement(x, mapping) for x in otherwise))
+        case ir.ForStatement(index=index, over=over, body=body):
+            inner = {k: v for k, v in mapping.items() if k != index}
+            return ir.ForStatement(index, sub(over, mapping),
+                                   tuple(_substitute_statement(x, inner) for x in body))
+    return statement
+
+
+def _unrolled(section, flattener, prefix):
+    """``for k in 1:n loop ... end for`` with bounds known at flattening, written out."""
+    out = []
+    for statement in section:
+        if isinstance(statement, ir.ForStatement) and isinstance(statement.over, ir.Range):
+            over = statement.over
+            lo, hi = _bound(over.start, flattener, prefix), _bound(over.stop, flattener, prefix)
+            step = 1 if over.step is None else _bound(over.step, flattener, prefix)
+            if lo is not None and hi is not None and step:
+                for k in range(lo, hi + (1 if step > 0 else -1), step):
+                    body = [_substitute_statement(x, {statement.index: ir.IntLiteral(k)})
+                            for x in statement.body]
+                    out += _unrolled(body, flattener, prefix)
+                continue
+        out.append(statement)
+    return out
+
+
+def _section_equations_unrolled(section, owner):
+    """An algorithm section of a model with ``for`` loops: the front end refuses loops in its
+    symbolic execution; a loop whose range is known at flattening (literals, the instance's
+    parameters, which become structural) is unrolled first."""
+    if _instances and any(isinstance(x, ir.ForStatement) for x in section):
+        flattener, prefix = _instances[-1]
+        section = _unrolled(section, flattener, prefix)
+    return _front_end_section_equations(section, owner)
+
+
+def install() -> None:
+    """Put the corrections in place (idempotent)."""
+    _flatten._rebind = _rebind_keeping_modifiers
+    _flatten._integer = _integer_recorded
+    _flatten._boolean = _boolean_recorded
+    _flatten._inline = _inline_or_keep
+    _flatten._index_value = _index_value_of_matrix
+    _flatten._Flattener._component = _component_indexing_outer
+    _flatten._Flattener._if_equation = _if_equation_at_run_time
+    _flatten._Flattener.instantiate = _instantiate_tracked
+    _flatten._section_equations = _section_equations_unrolled
+    _parse._Parser._dotted = _dotted_remembered
+    _parse._Parser._bracketed = _bracketed_with_end
+    _parse._Parser._subscript = _subscript_counted
+    _parse._Parser._primary = _primary_with_end
