@@ -3,10 +3,11 @@
 Kinds, as in the reading of the paper for reproduction: **O** claims are orderings or
 directions and must hold; **M** claims are magnitudes that must fall in a band (the
 authors' gains are unknown).  A claim the reproduction does not meet is reported as
-failing with its measured value; it is never loosened here.  Windows and event times
-come from the scenarios' references (scenarios/*.toml and the examples they are
-generated from); where this module chooses a definition the paper leaves open
-(a settling band, a steady window), the docstring of the claim says so.
+failing with its measured value; it is never loosened here.  Every window starts at an
+event of the run being judged (:mod:`reproduction.events`: the reference's starts and
+stops, ALCGP's firings, ATCGP's releases, the lift-off), never at a time constant of a
+particular run; where this module chooses a definition the paper leaves open (a settling
+band, a steady window), the docstring of the claim says so.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ import fmpy
 import numpy as np
 
 from pyharness.ssp import read_system
+from reproduction.events import (alcgp_firings, atcgp_releases, events, horizontal_events, liftoff,
+                                 reference_events, segment_starts, target)
 from reproduction.runs import Run
 from reproduction.signals import between, crossing, peak, rms, series, settling_time
 
@@ -27,8 +30,10 @@ __all__ = ["CLAIMS", "CLAIM_IDS", "Claim", "judge_all"]
 DEG = 180 / math.pi
 TABLE2 = {"FLC": {"x": 0.0619, "y": 0.0552, "z": 0.0436, "phi": 0.0017, "theta": 0.0042},
           "SMC": {"x": 0.0528, "y": 0.0483, "z": 0.0432, "phi": 0.0014, "theta": 0.0038}}
-CASE2_EVENTS = (5.0, 11.5, 14.0, 22.0, 27.0)  # reference changes of Case 2 (see Case2Landing)
 AXES = ("phi", "theta", "psi")
+#: the paper's window "11 < t < 13 s" about ALCGP's firing at 11.5 s, as offsets from the run's own firing
+ALCGP_WINDOW = (-0.5, 1.5)
+SETTLE = 2.0  # [s] after an event: the errors of a sudden change of the desired values (Err_SCD)
 
 
 @dataclass
@@ -109,30 +114,33 @@ def c2(runs):
 
 
 def c3(runs):
-    f = runs["case1_takeoff"].frame
-    w = between(f, 0.0, 1.5)
+    r = runs["case1_takeoff"]
+    f = r.frame
+    release = (atcgp_releases(r) or [math.inf])[0]
+    w = between(f, 0.0, release)
     value = max(peak(series(f, "plant.phi")[w]), peak(series(f, "plant.theta")[w])) * DEG
     return Claim("C3", "M", "Roll and pitch stay near zero during take-off (V.2)", "~0 deg",
-                 f"{value:.3f} deg", "max |phi|, |theta| < 2 deg for t < 1.5 s", value < 2.0, value)
+                 f"{value:.3f} deg up to ATCGP's release at {release:.2f} s",
+                 "max |phi|, |theta| < 2 deg until ATCGP releases the attitude", value < 2.0, value)
 
 
 def c4(runs):
-    """Settling of the roll and pitch tracking errors after each attitude transient (the 2 m
-    crossing, 5.2 s and 12.5 s).  The paper's sentence is about "the time convergence to the
+    """Settling of the roll and pitch tracking errors after each attitude transient (ATCGP's
+    release at the 2 m crossing, and each manoeuvre of the reference that starts after it).  The paper's sentence is about "the time convergence to the
     steady state of attitude feedback in these controllers", shown in the errors of Fig. 6, so
     the error is measured, not the attitude (whose final value the slow position loop sets).
     Band: 2 % of the error's peak after the event, but not narrower than the steady band, the
     peak error the same controller leaves under the same disturbances in steady hover
-    (hover_disturbed, t > 8 s), which a 2 % band of a small transient would lie inside of.
-    Transients whose peak error is below 1 deg are not counted."""
+    (hover_disturbed, :func:`_steady_hover`), which a 2 % band of a small transient would lie
+    inside of.  Transients whose peak error is below 1 deg are not counted."""
     r, hover = runs["case1_takeoff"], runs["hover_disturbed"]
     f = r.frame
-    t_cross = crossing(f, "plant.z", 2.0, rising=True) or 1.5
-    events = [t_cross, 5.2, 12.5, f["time"].iloc[-1]]
-    floor = {a: peak(_angle_error(hover, a)[between(hover.frame, 8.0, math.inf)]) for a in ("phi", "theta")}
+    t_cross = (atcgp_releases(r) or [math.inf])[0]
+    marks = [t_cross, *(t for t in segment_starts(r) if t > t_cross), float(f["time"].iloc[-1])]
+    floor = {a: peak(_angle_error(hover, a)[_steady_hover(hover)]) for a in ("phi", "theta")}
     times = []
-    for k in range(3):
-        t0, t1 = events[k], events[k + 1]
+    for k in range(len(marks) - 1):
+        t0, t1 = marks[k], marks[k + 1]
         window = between(f, t0, t1)
         for axis in ("phi", "theta"):
             e = _angle_error(r, axis)
@@ -147,11 +155,13 @@ def c4(runs):
 
 
 def c5(runs):
-    f = runs["case1_takeoff"].frame
-    w = between(f, 2.0, math.inf)
+    r = runs["case1_takeoff"]
+    f = r.frame
+    w = between(f, (atcgp_releases(r) or [math.inf])[0], math.inf)
     e = (series(f, "planner.z_d") - series(f, "plant.z"))[w]
     return Claim("C5", "M", "Altitude error 'nearly negligible' (V.2)", "negligible",
-                 f"RMS {rms(e):.4f} m, max {peak(e):.4f} m", "RMS < 0.05 m and max < 0.2 m for t > 2 s",
+                 f"RMS {rms(e):.4f} m, max {peak(e):.4f} m",
+                 "RMS < 0.05 m and max < 0.2 m from ATCGP's release on",
                  rms(e) < 0.05 and peak(e) < 0.2, rms(e))
 
 
@@ -159,8 +169,9 @@ def c5(runs):
 
 
 def c6(runs):
-    f = runs["case2_landing"].frame
-    t = crossing(f, "plant.z", 2.0, rising=False, after=5.0)
+    r = runs["case2_landing"]
+    f = r.frame
+    t = crossing(f, "plant.z", 2.0, rising=False, after=(segment_starts(r) or [0.0])[0])
     if t is None:
         return Claim("C6", "M", "z = 2 m at t = 11.5 s with non-zero ACM demand (V.3)", "11.5 s",
                      "z never reaches 2 m", "11.5 +/- 0.2 s; demand > 0", False, ordering=False)
@@ -186,7 +197,8 @@ def c8(runs):
         f = runs[key].frame
         x, y, z = (series(f, f"plant.{a}")[-1] for a in "xyz")
         over = float(np.max(series(f, "plant.overturned")))
-        miss = math.hypot(x - 6.0, y - 5.0)
+        tx, ty = target(runs[key])
+        miss = math.hypot(x - tx, y - ty)
         good = runs[key].ok and miss < 0.3 and z < 0.05 and over == 0
         ok &= good if key == "case2_landing" else True
         rows.append(f"{key.split('.')[-1] if '.' in key else 'smc'}: miss {miss:.2f} m, z {z:.3f} m, "
@@ -200,18 +212,29 @@ def _attitude_rms(run: Run, mask: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum(e * e, axis=1)))) if e.size else float("nan")
 
 
+def alcgp_window(run: Run) -> np.ndarray:
+    """The paper's "11 < t < 13 s" about ALCGP's firing at 11.5 s, about the run's own first firing
+    (empty if ALCGP never fired)."""
+    fired = alcgp_firings(run)
+    if not fired:
+        return np.zeros(len(run.frame), dtype=bool)
+    return between(run.frame, fired[0] + ALCGP_WINDOW[0], fired[0] + ALCGP_WINDOW[1])
+
+
 def c9(runs):
     r = runs["case2_landing.pid"]
-    inside = between(r.frame, 11.0, 13.0)
+    inside = alcgp_window(r)
     outside = ~inside & _airborne(r)
     a, b = _attitude_rms(r, inside), _attitude_rms(r, outside)
     return Claim("C9", "O", "PID fluctuates, worst in 11 < t < 13 s (V.3)", "worst in 11-13 s",
                  f"RMS |e_eta| {a * DEG:.2f} deg inside, {b * DEG:.2f} deg outside",
-                 "PID error RMS larger inside the window than outside it (airborne)", a > b, a / b if b else None)
+                 "PID error RMS larger about its ALCGP firing (-0.5 to +1.5 s) than outside it (airborne)",
+                 bool(a > b), a / b if b else None)
 
 
-def _peaks(run: Run, t0=11.0, t1=13.0, error=False) -> dict[str, float]:
-    w = between(run.frame, t0, t1)
+def _peaks(run: Run, t0=None, t1=None, error=False) -> dict[str, float]:
+    """Peaks of the attitude (or its error) in [t0, t1), by default in :func:`alcgp_window`."""
+    w = alcgp_window(run) if t0 is None else between(run.frame, t0, t1)
     return {a: peak((_angle_error(run, a) if error else series(run.frame, f"plant.{a}"))[w]) * DEG
             for a in AXES}
 
@@ -267,17 +290,25 @@ def _hf_fraction(run: Run, mask: np.ndarray, above: float = 20.0) -> float:
     return share if share >= CHATTER_FLOOR else 0.0
 
 
+def hover_before_landing(run: Run) -> np.ndarray:
+    """The steady hover before the landing: the 3 s before the reference's last manoeuvre begins."""
+    starts = segment_starts(run)
+    t = starts[-1] if starts else math.inf
+    return between(run.frame, t - 3.0, t)
+
+
 def c13(runs):
-    """Overshoot: peak attitude error in the 2 s after each reference change; residual: RMS
-    attitude error in the hover before the landing (19-22 s); chattering: share of the
-    torque commands' energy above 20 Hz in that hover.  Chattering is a steady-state
+    """Overshoot: peak attitude error in the 2 s after each change of the desired values (the
+    run's own: :func:`reproduction.events.events`); residual: RMS attitude error in the hover
+    before the landing (:func:`hover_before_landing`); chattering: share of the torque commands'
+    energy above 20 Hz in that hover.  Chattering is a steady-state
     phenomenon: over the whole run the spectrum would be dominated by the torque steps that
     answer the jumps of the desired attitude at z_cg (broadband, and not chattering)."""
     table = {}
     for c, k in (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing")):
         r = runs[k]
-        over = max(max(_peaks(r, t, t + 2.0, error=True).values()) for t in CASE2_EVENTS)
-        hover = between(r.frame, 19.0, 22.0)
+        over = max(max(_peaks(r, t, t + SETTLE, error=True).values()) for t in events(r))
+        hover = hover_before_landing(r)
         table[c] = (over, _attitude_rms(r, hover) * DEG, _hf_fraction(r, hover))
     ok = all(table["SMC"][i] <= min(table["PID"][i], table["FLC"][i]) for i in range(3))
     text = "; ".join(f"{c}: overshoot {v[0]:.2f} deg, residual {v[1]:.3f} deg, >20 Hz {v[2]:.2g}"
@@ -287,20 +318,25 @@ def c13(runs):
 
 
 def _airborne(run: Run) -> np.ndarray:
-    """From 1 s to the touchdown of Case 2's landing (after it the thrust is cut and the landing
-    gear holds the vehicle: the errors there are not the controller's)."""
+    """From the lift-off to the touchdown of the landing, the first time on the ground after the
+    reference's last manoeuvre began (after it the thrust is cut and the landing gear holds the
+    vehicle: the errors there are not the controller's)."""
     t, z = run.frame["time"].to_numpy(), series(run.frame, "plant.z")
-    landed = np.flatnonzero((t > CASE2_EVENTS[-2]) & (z <= 0.02))
-    return between(run.frame, 1.0, t[landed[0]] if landed.size else math.inf)
+    starts = segment_starts(run)
+    landed = np.flatnonzero((t > (starts[-1] if starts else math.inf)) & (z <= 0.02))
+    return between(run.frame, liftoff(run), t[landed[0]] if landed.size else math.inf)
 
 
 def _outside_events(run: Run) -> np.ndarray:
-    """Airborne and not in the 2 s after a reference change: the errors the disturbances cause
-    (the paper's Err_ED, V.3), not those of sudden changes of the desired values (Err_SCD)."""
+    """Airborne, not in the 2 s after a change of the desired values (the run's own events:
+    the reference's starts and stops, ALCGP's firings, ATCGP's releases) and not while ALCGP's
+    Delta_h moves: the errors the disturbances cause (the paper's Err_ED, V.3), not those of
+    sudden changes of the desired values (Err_SCD)."""
     mask = _airborne(run)
-    for t in CASE2_EVENTS:
-        mask &= ~between(run.frame, t, t + 2.0)
-    return mask
+    for t in events(run):
+        mask &= ~between(run.frame, t, t + SETTLE)
+    t = run.frame["time"].to_numpy()
+    return mask & ~(np.abs(np.gradient(series(run.frame, "planner.dh"), t)) > 1e-3)
 
 
 def c14(runs):
@@ -313,32 +349,38 @@ def c14(runs):
 
 
 def c15(runs):
-    """5 % settling of the pitch error after the ALCGP event: band 5 % of its peak in the window,
-    but not narrower than the steady band (the peak pitch error of the disturbed hover, t > 8 s),
-    as in C4."""
+    """5 % settling of the pitch error after the ALCGP event: band 5 % of its peak between the
+    run's ALCGP firing and the reference's next stop, but not narrower than the steady band (the
+    peak pitch error of the disturbed hover), as in C4."""
     r, hover = runs["case2_landing"], runs["hover_disturbed"]
     e = _angle_error(r, "theta")
-    w = between(r.frame, 11.0, 14.0)
-    floor = peak(_angle_error(hover, "theta")[between(hover.frame, 8.0, math.inf)])
+    fired = (alcgp_firings(r) or [math.inf])[0]
+    end = min([t for t in reference_events(r) if t > fired] or [math.inf])
+    w = between(r.frame, fired, end)
+    if not w.any():
+        return Claim("C15", "M", "SMC pitch settles in < 0.5 s (V.3)", "< 0.5 s", "ALCGP never fired",
+                     "5 % settling < 1 s (strict < 0.5 s)", False)
+    floor = peak(_angle_error(hover, "theta")[_steady_hover(hover)])
     band = max(0.05 * peak(e[w]), floor)
     start = float(r.frame["time"].to_numpy()[w][np.argmax(np.abs(e[w]))])
-    value = settling_time(r.frame, e, start, 14.0, band)
+    value = settling_time(r.frame, e, start, end, band)
     return Claim("C15", "M", "SMC pitch settles in < 0.5 s (V.3)", "< 0.5 s", f"{value:.3f} s from the peak",
                  "5 % settling < 1 s (strict < 0.5 s)", value < 1.0, value,
                  note="" if value < 0.5 else "meets the 1 s band, not the strict 0.5 s")
 
 
 def c16(runs):
-    """Steady roll error (t > 8 s) of the disturbed hover against the boundary-layer bound
-    delta d_max / (lambda k1), with lambda above and below d_max.  delta, lambda and k1 are the
-    controller's parameters in the run, d_max the peak of the recorded roll disturbance."""
+    """Steady roll error (:func:`_steady_hover`) of the disturbed hover against the boundary-layer
+    bound delta d_max / (lambda k1), with lambda above and below d_max.  delta, lambda and k1 are
+    the controller's parameters in the run, d_max the peak of the recorded roll disturbance."""
     base, low = runs["hover_disturbed"], runs["hover_disturbed.lambda_below_dmax"]
-    steady = between(base.frame, 8.0, math.inf)
+    steady = _steady_hover(base)
     delta, lam, k1 = (_parameter(base, f"ctrl.{p}") for p in ("deltaphi", "lambdaphi", "k1phi"))
     d_max = peak(series(base.frame, "dist.d_phi")[steady])
     bound = delta * d_max / (lam * k1)
-    e = {k: peak(_angle_error(r, "phi")[between(r.frame, 8.0, math.inf)]) for k, r in
-         (("base", base), ("low", low))}
+    # the variant's window is the base run's (the same reference): the variant overturns
+    t0 = float(base.frame["time"].to_numpy()[steady][0]) if steady.any() else math.inf
+    e = {k: peak(_angle_error(r, "phi")[between(r.frame, t0, math.inf)]) for k, r in (("base", base), ("low", low))}
     lam_low = _parameter(low, "ctrl.lambdaphi")
     ok = e["base"] <= bound and e["low"] > e["base"]
     return Claim("C16", "O", "Theorems 1-2: bounded error when d_max <= lambda",
@@ -349,15 +391,27 @@ def c16(runs):
 
 # -- Flight -----------------------------------------------------------------------------
 
-# the attitude adjustments of Flight60 (HexLow.Examples.Flight60): forward flight from 15 s,
-# descent from 25 s, ATCGP/ALCGP at 2 m near 28.5 s, arrival at 38 s
-FLIGHT_ADJUSTMENTS = ((13.0, 17.0), (23.0, 27.0), (27.0, 33.0), (36.0, 41.0))
+def flight_adjustments(run: Run) -> list[tuple[float, float]]:
+    """The attitude adjustments of a flight (Fig. 12: 15, 25, 30, 38 s in the paper), from the
+    run's own events: +/- 2 s about each start, change and stop of the horizontal reference, and
+    from 1.5 s before to 4.5 s after ALCGP's first firing (the descent through z_cg)."""
+    windows = [(t - 2.0, t + 2.0) for t in horizontal_events(run)]
+    fired = alcgp_firings(run)
+    if fired:
+        windows.append((fired[0] - 1.5, fired[0] + 4.5))
+    return sorted(windows)
+
+
+def _steady_hover(run: Run) -> np.ndarray:
+    """A disturbed hover's steady part: from 2 s after the reference's last stop."""
+    stops = reference_events(run)
+    return between(run.frame, (stops[-1] if stops else 0.0) + 2.0, math.inf)
 
 
 def _steady_flight(run: Run) -> np.ndarray:
     """Steady flight: airborne above z_cg (the position loop and the ACM active), the reference
     not accelerating (|a_ref| < 0.1 m/s^2), ALCGP's Delta_h not moving, after the take-off
-    (t > 9 s) and not within 2 s of ATCGP releasing the attitude."""
+    (2 s after the first stop of the reference) and not within 2 s of ATCGP releasing the attitude."""
     f = run.frame
     t = f["time"].to_numpy()
     a = np.sqrt(sum(series(f, f"ref.a{c}_ref") ** 2 for c in "xyz"))
@@ -366,7 +420,8 @@ def _steady_flight(run: Run) -> np.ndarray:
     for k in np.flatnonzero(low[:-1] & ~low[1:]):
         recent |= (t > t[k]) & (t < t[k] + 2.0)
     moving = np.abs(np.gradient(series(f, "planner.dh"), t)) > 1e-3
-    return (t > 9.0) & (a < 0.1) & ~low & ~recent & ~moving
+    first_stop = next((e for e in reference_events(run) if e > liftoff(run)), math.inf)
+    return (t > first_stop + 2.0) & (a < 0.1) & ~low & ~recent & ~moving
 
 
 def _flight_rms(run: Run, windows) -> dict[str, float]:
@@ -377,7 +432,8 @@ def _flight_rms(run: Run, windows) -> dict[str, float]:
 
 
 def c17(runs):
-    smc, flc = _flight_rms(runs["flight60"], FLIGHT_ADJUSTMENTS), _flight_rms(runs["flight60.flc"], FLIGHT_ADJUSTMENTS)
+    smc = _flight_rms(runs["flight60"], flight_adjustments(runs["flight60"]))
+    flc = _flight_rms(runs["flight60.flc"], flight_adjustments(runs["flight60.flc"]))
     cut = 1 - (smc["phi"] + smc["theta"]) / (flc["phi"] + flc["theta"])
     ok = cut > 0 and 0.2 <= cut <= 0.6
     return Claim("C17", "M", "Flight: angle fluctuation cut by about 40 % (V.4)", "~40 %",
@@ -396,26 +452,31 @@ def c18(runs):
 
 
 def c19(runs):
-    f = runs["flight60"].frame
+    """A rate peak at each of the run's own attitude adjustments: each start, change and stop of
+    the horizontal reference and ALCGP's first firing (the paper's 15, 25, 30, 38 s)."""
+    r = runs["flight60"]
+    f = r.frame
     t = f["time"].to_numpy()
+    targets = sorted({round(t, 2) for t in horizontal_events(r) + alcgp_firings(r)[:1]})
     rate = np.hypot(series(f, "plant.p"), series(f, "plant.q"))
     kernel = np.ones(101) / 101
     smooth = np.convolve(rate, kernel, mode="same")
     found = []
-    for target in (15.0, 25.0, 30.0, 38.0):
-        near = (t > target - 2) & (t < target + 2)
-        baseline = np.median(smooth[between(f, target - 6, target + 6)])
+    for event in targets:
+        near = (t > event - 2) & (t < event + 2)
+        baseline = np.median(smooth[between(f, event - 6, event + 6)])
         found.append(bool(near.any() and np.max(smooth[near]) > 1.5 * baseline))
     return Claim("C19", "O", "Rate peaks at t = 15, 25, 30, 38 s match the attitude adjustments (V.4)",
-                 "15, 25, 30, 38 s", ", ".join(f"{tt:g} s: {'peak' if ok else 'none'}"
-                                              for tt, ok in zip((15, 25, 30, 38), found)),
-                 "a rate peak (1.5 x the local median) within +/- 2 s of each", all(found))
+                 "15, 25, 30, 38 s", ", ".join(f"{tt:.1f} s: {'peak' if ok else 'none'}"
+                                              for tt, ok in zip(targets, found)),
+                 "a rate peak (1.5 x the local median) within +/- 2 s of each adjustment of the run "
+                 "(horizontal reference starts, changes, stops; ALCGP's firing)", bool(found) and all(found))
 
 
 def c20(runs):
     def top(key):
         f = runs[key].frame
-        w = between(f, 1.0, math.inf)
+        w = between(f, liftoff(runs[key]), math.inf)
         return max(peak(series(f, "plant.p")[w]), peak(series(f, "plant.q")[w]))
 
     smc, flc = top("flight60"), top("flight60.flc")
@@ -434,7 +495,7 @@ def _table2_row(run: Run) -> dict[str, float]:
     vehicle drifts with the wind (2.45 m/s) and x, y are not controlled there; over the whole
     run the landing drift (metres) would be all that x and y measure."""
     f = run.frame
-    w = between(f, 1.0, math.inf) & (series(f, "planner.c_z") < 0.5)
+    w = between(f, liftoff(run), math.inf) & (series(f, "planner.c_z") < 0.5)
     row = {a: rms((series(f, f"ref.{a}_ref") - series(f, f"plant.{a}"))[w]) for a in ("x", "y")}
     row["z"] = rms((series(f, "planner.z_d") - series(f, "plant.z"))[w])
     row.update({a: rms(_angle_error(run, a)[w]) for a in ("phi", "theta")})
@@ -486,23 +547,42 @@ def c23(runs):
                  "PID > SMC and FLC > SMC on each channel", ok)
 
 
+#: the ablation's conditions: (label, variant with the planners on, variant with them off)
+ABLATION = (("1.5 rad misoperation at 0.5 m", "", "planners_off"),
+            ("0.7 rad misoperation at 0.5 m", "moderate", "moderate_planners_off"),
+            ("1.5 rad misoperation at 3 m (above z_cg)", "above_zcg", "above_zcg_planners_off"),
+            ("gusts and top-of-range disturbances at 0.5 m", "gusts", "gusts_planners_off"))
+
+
+def _ablation_outcome(run: Run) -> dict:
+    f = run.frame
+    tip = float(np.min(series(f, "plant.tipHeight")))
+    drift = float(np.max(np.hypot(series(f, "plant.x") - series(f, "ref.x_ref"),
+                                  series(f, "plant.y") - series(f, "ref.y_ref"))))
+    return {"strike": tip <= 0.0, "tip": tip, "drift": drift}
+
+
 def ablation(runs):
-    """Not a claim of the paper but its point: the misoperation near the ground (1.5 rad of roll
-    at 0.5 m) strikes a rotor or overturns the vehicle with the CG planners off, and does
-    neither with them on."""
-    rows, result = [], {}
-    for label, key in (("on", "ablation_misoperation"), ("off", "ablation_misoperation.planners_off")):
-        f = runs[key].frame
-        over = bool(np.max(series(f, "plant.overturned")) > 0)
-        tip = float(np.min(series(f, "plant.tipHeight")))
-        tilt = peak(series(f, "plant.phi")) * DEG
-        result[label] = over or tip <= 0
-        rows.append(f"planners {label}: max |phi| {tilt:.1f} deg, lowest rotor tip {tip:.2f} m, "
-                    f"overturned {'yes' if over else 'no'}")
-    ok = result["off"] and not result["on"]
-    return Claim("A1", "O", "Ablation: a misoperation near the ground, CG planners on and off (not in the paper)",
-                 "off: strike or overturn; on: neither", "; ".join(rows),
-                 "strike or overturn with the planners off, none with them on", ok)
+    """Not a claim of the paper but its point: near the ground the CG planners should prevent a rotor
+    strike that happens without them.  The misoperation enters the desired attitude after the
+    planners, so ATCGP cannot simply multiply it by 0: four conditions (a large and a moderate
+    misoperation below z_cg, the large one above z_cg, gusts near the ground), each with the
+    planners on and off.  It holds if with the planners on no condition strikes a rotor (the
+    lowest rotor-disc point reaches the ground) that does not strike with them off, and at least
+    one that strikes with them off does not with them on."""
+    rows, prevented, caused = [], 0, 0
+    for label, on, off in ABLATION:
+        key_on = "ablation_misoperation" + (f".{on}" if on else "")
+        r_on, r_off = _ablation_outcome(runs[key_on]), _ablation_outcome(runs[f"ablation_misoperation.{off}"])
+        prevented += r_off["strike"] and not r_on["strike"]
+        caused += r_on["strike"] and not r_off["strike"]
+        rows.append(f"{label}: on {'strike' if r_on['strike'] else 'no strike'} (lowest tip {r_on['tip']:.2f} m, "
+                    f"drift {r_on['drift']:.1f} m), off {'strike' if r_off['strike'] else 'no strike'} "
+                    f"(lowest tip {r_off['tip']:.2f} m, drift {r_off['drift']:.1f} m)")
+    ok = prevented > 0 and caused == 0
+    return Claim("A1", "O", "Ablation: CG planners on and off near the ground (not in the paper)",
+                 "on: fewer rotor strikes", "; ".join(rows),
+                 "no strike with the planners on that is not one without them, and at least one prevented", ok)
 
 
 CLAIMS: tuple[Callable, ...] = (c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11, c12, c13, c14, c15, c16, c17,

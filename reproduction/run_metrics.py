@@ -2,7 +2,8 @@
 
 A campaign keeps one row per sample and controller, not the recorded signals, so
 everything a claim measures on one run is computed here, on the worker, with the
-definitions of :mod:`reproduction.claims` (its helpers, the same windows).  The
+definitions of :mod:`reproduction.claims` (its helpers, the same windows, each from the
+run's own events).  The
 orderings between controllers are judged afterwards from these rows
 (:mod:`reproduction.campaign`).  A window the run did not reach (a shortened or
 failed run) gives NaN, not an error.
@@ -16,20 +17,21 @@ import numpy as np
 
 from pyharness.results import RunResult
 from pyharness.scenario import Scenario
-from reproduction.claims import (AXES, CASE2_EVENTS, DEG, _airborne, _angle_error, _attitude_rms,
-                                 _hf_fraction, _outside_events, _peaks)
+from reproduction.claims import (AXES, DEG, SETTLE, _airborne, _angle_error, _attitude_rms, _hf_fraction,
+                                 _outside_events, _peaks, alcgp_window, hover_before_landing)
+from reproduction.events import events, liftoff, segment_starts, target
 from reproduction.runs import Run
 from reproduction.signals import between, crossing, peak, rms, series
 
 __all__ = ["case2_landing", "peak_attitude_error"]
 
 NAN = math.nan
-TARGET = (6.0, 5.0)  # Case 2's landing point (C8)
 
 
-def peak_attitude_error(run: Run, after: float = 1.0) -> float:
-    """Largest |desired - actual| of roll, pitch and yaw after ``after`` seconds [deg]."""
-    w = between(run.frame, after, math.inf)
+def peak_attitude_error(run: Run, after: float | None = None) -> float:
+    """Largest |desired - actual| of roll, pitch and yaw after ``after`` seconds (default: the
+    lift-off) [deg]."""
+    w = between(run.frame, liftoff(run) if after is None else after, math.inf)
     if not w.any():
         return NAN
     return max(peak(_angle_error(run, a)[w]) for a in AXES) * DEG
@@ -42,38 +44,39 @@ def _reached(run: Run, t: float) -> bool:
 def _landing(run: Run) -> dict:
     f = run.frame
     x, y, z = (float(series(f, f"plant.{a}")[-1]) for a in "xyz")
-    miss = math.hypot(x - TARGET[0], y - TARGET[1])
+    tx, ty = target(run)
+    miss = math.hypot(x - tx, y - ty)
     overturned = bool(np.max(series(f, "plant.overturned")) > 0)
     return {"c8_miss_m": miss, "c8_final_z_m": z, "c8_overturned": overturned,
             "c8_lands": bool(run.ok and miss < 0.3 and z < 0.05 and not overturned)}
 
 
-def _window_rms(run: Run, t0: float, t1: float) -> float:
-    mask = between(run.frame, t0, t1)
+def _mask_rms(run: Run, mask) -> float:
     return _attitude_rms(run, mask) * DEG if mask.any() else NAN
 
 
 def _c9(run: Run) -> dict:
-    inside = between(run.frame, 11.0, 13.0)
+    inside = alcgp_window(run)
     outside = ~inside & _airborne(run)
     return {"c9_rms_inside_deg": _attitude_rms(run, inside) * DEG if inside.any() else NAN,
             "c9_rms_outside_deg": _attitude_rms(run, outside) * DEG if outside.any() else NAN}
 
 
 def _c11_c12(run: Run) -> dict:
-    """The attitude's peaks in 11-13 s: C12's magnitudes, and C11's ordering between controllers."""
-    if not between(run.frame, 11.0, 13.0).any():
+    """The attitude's peaks about ALCGP's firing: C12's magnitudes, and C11's ordering between controllers."""
+    if not alcgp_window(run).any():
         return {f"c12_peak_{a}_deg": NAN for a in AXES}
     angles = _peaks(run)
     return {f"c12_peak_{a}_deg": angles[a] for a in AXES}
 
 
 def _c13(run: Run) -> dict:
-    windows = [t for t in CASE2_EVENTS if between(run.frame, t, t + 2.0).any()]
-    over = max(max(_peaks(run, t, t + 2.0, error=True).values()) for t in windows) if windows else NAN
-    hover = between(run.frame, 19.0, 22.0)
-    return {"c13_overshoot_deg": over if len(windows) == len(CASE2_EVENTS) else NAN,
-            "c13_residual_deg": _window_rms(run, 19.0, 22.0),
+    marks = events(run)
+    windows = [t for t in marks if between(run.frame, t, t + SETTLE).any()]
+    over = max(max(_peaks(run, t, t + SETTLE, error=True).values()) for t in windows) if windows else NAN
+    hover = hover_before_landing(run)
+    return {"c13_overshoot_deg": over if windows and len(windows) == len(marks) else NAN,
+            "c13_residual_deg": _mask_rms(run, hover),
             "c13_hf_fraction": _hf_fraction(run, hover) if hover.sum() > 2 else NAN}
 
 
@@ -92,7 +95,7 @@ def _c23(run: Run) -> dict:
 
 
 def _c6_c7(run: Run) -> dict:
-    t = crossing(run.frame, "plant.z", 2.0, rising=False, after=5.0)
+    t = crossing(run.frame, "plant.z", 2.0, rising=False, after=(segment_starts(run) or [0.0])[0])
     return {"c6_time_2m_s": NAN if t is None else t,
             "c7_dh_m": float(np.max(series(run.frame, "planner.dh")))}
 

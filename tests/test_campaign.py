@@ -22,7 +22,8 @@ KEYS = {"smc": "case2_landing", "pid": "case2_landing.pid", "flc": "case2_landin
 
 
 def _frame(rng: np.random.Generator, level: float, burst: float, landing: tuple[float, float]) -> pd.DataFrame:
-    """A Case 2 record: attitude errors of RMS ``level`` plus a burst in 11-13 s, an altitude
+    """A Case 2 record: attitude errors of RMS ``level`` plus a burst in 11-13 s (ALCGP fires at
+    11 s), the reference's manoeuvres, an altitude
     error, noisy torque commands, a landing at ``landing``."""
     t = np.arange(0.0, 32.0 + 1e-9, 0.01)
     frame = {"time": t}
@@ -37,7 +38,13 @@ def _frame(rng: np.random.Generator, level: float, burst: float, landing: tuple[
     frame["plant.z"][-1] = 0.0
     frame["plant.x"] = np.full(t.size, landing[0])
     frame["plant.y"] = np.full(t.size, landing[1])
-    frame["planner.dh"] = 3.0 * in_window
+    frame["planner.dh"] = 3.0 * in_window  # ALCGP fires at 11 s: its window is 10.5-12.5 s
+    frame["planner.c_z"] = np.zeros(t.size)
+    # the reference moves in 5-14 s and 22-27 s (the events the claims' windows start at)
+    moving = ((t > 5) & (t < 14)) | ((t > 22) & (t < 27))
+    for c in ("vx", "vy", "vz", "psi_dot"):
+        frame[f"ref.{c}_ref"] = 0.3 * moving
+    frame["ref.x_ref"], frame["ref.y_ref"] = np.full(t.size, 6.0), np.full(t.size, 5.0)
     frame["plant.overturned"] = np.zeros(t.size)
     for u in ("U2", "U3", "U4"):
         frame[f"ctrl.{u}"] = np.sin(2 * t) + level * rng.standard_normal(t.size)

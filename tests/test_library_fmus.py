@@ -45,9 +45,12 @@ def test_disturbed_hover_within_2_degrees(hexlow_fmus):
     assert not np.any(r["plant.overturned"])
 
 
-def test_misoperation_planners_decide_the_ablation(hexlow_fmus):
-    on = _run(hexlow_fmus["MisoperationWithPlanners"], 14.0, ["plant.phi", "plant.overturned", "plant.tipHeight"])
-    off = _run(hexlow_fmus["MisoperationWithoutPlanners"], 14.0, ["plant.phi", "plant.overturned", "plant.tipHeight"])
-    assert not np.any(on["plant.overturned"]) and np.min(on["plant.tipHeight"]) > 0
-    assert np.any(off["plant.overturned"]) or np.min(off["plant.tipHeight"]) <= 0
-    assert np.max(np.abs(off["plant.phi"])) > math.radians(30) > np.max(np.abs(on["plant.phi"]))
+def test_misoperation_enters_after_the_planners(hexlow_fmus):
+    # the misoperation is added after ATCGP: the planners cannot zero it (the ablation is not decided
+    # by construction); with them on ALCGP answers the attitude error by raising z_d
+    names = ["plant.phi", "planner.z_d", "plant.tipHeight"]
+    on = _run(hexlow_fmus["MisoperationWithPlanners"], 14.0, names)
+    off = _run(hexlow_fmus["MisoperationWithoutPlanners"], 14.0, names)
+    for r in (on, off):
+        assert np.max(np.abs(r["plant.phi"])) > math.radians(30)
+    assert np.max(on["planner.z_d"]) > 0.5 + 2.0 and np.max(off["planner.z_d"]) == pytest.approx(0.5)

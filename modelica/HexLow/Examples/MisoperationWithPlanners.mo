@@ -8,5 +8,7 @@ model MisoperationWithPlanners "Ablation: a large roll misoperation while hoveri
   annotation(experiment(StopTime=14, Interval=1e-4),
     Documentation(info="<html><p>Not in the paper; the point of the paper. The vehicle hovers at
 0.5 m under the default disturbances; at t = 8 s an operator's wrong input of 1.5 rad (86 degrees)
-of roll is added to the attitude command for 1.5 s. With ATCGP and ALCGP on, the command is blocked below z_cg and the vehicle stays level.</p></html>"));
+of roll is added to the desired attitude, after the CG planners, for 1.5 s. ATCGP cannot zero it;
+ALCGP answers the attitude error by raising z_d (by k_z*||e||, at most 3 m). Measured: the vehicle
+still overturns and a rotor disc strikes the ground, as without the planners (claim A1, docs/paper-notes.md).</p></html>"));
 end MisoperationWithPlanners;

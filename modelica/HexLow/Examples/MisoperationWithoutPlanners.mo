@@ -8,5 +8,5 @@ model MisoperationWithoutPlanners "Ablation: a large roll misoperation while hov
   annotation(experiment(StopTime=14, Interval=1e-4),
     Documentation(info="<html><p>Not in the paper; the point of the paper. The vehicle hovers at
 0.5 m under the default disturbances; at t = 8 s an operator's wrong input of 1.5 rad (86 degrees)
-of roll is added to the attitude command for 1.5 s. With ATCGP and ALCGP off, the vehicle follows it: it tilts past the overturn angle and a rotor disc strikes the ground (plant.overturned).</p></html>"));
+of roll is added to the desired attitude, after the CG planners, for 1.5 s. With ATCGP and ALCGP off, the vehicle follows it: it tilts past the overturn angle and a rotor disc strikes the ground (plant.overturned).</p></html>"));
 end MisoperationWithoutPlanners;

@@ -17,14 +17,15 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
     annotation(Dialog(group="Position loop"));
   parameter Real U1minFraction(unit="1", min=0.05, max=2) = 1
     "The ACM divides by max(U1, U1minFraction*m*g) (1: never by less than the hover thrust)" annotation(Dialog(group="ACM"));
-  parameter Real k_z(unit="m/rad", min=0) = 60
-    "Altitude compensation coefficient k_z of eq (12) (60 = dhMax/eLim: any deviation that fires gives dhMax)"
+  parameter Real k_z(unit="m/rad", min=0) = 50
+    "Altitude compensation coefficient k_z of eq (12): Delta_h = k_z*||e||, saturated at dhMax"
     annotation(Dialog(group="ALCGP"));
   parameter Real dhMax(unit="m", min=0) = 3 "Largest altitude compensation Delta_h" annotation(Dialog(group="ALCGP"));
   parameter Real eLim(unit="rad", min=0) = 0.05
     "ALCGP fires when ||(phi_acm - phi, theta_acm - theta)|| exceeds this limit" annotation(Dialog(group="ALCGP"));
-  parameter Real vDescend(unit="m/s", min=0) = 0.05
-    "ALCGP fires only while descending faster than this (never during climb-out)" annotation(Dialog(group="ALCGP"));
+  parameter Real vDescend(unit="m/s", min=0) = 0.2
+    "ALCGP fires only while sinking faster than this (never during climb-out, nor on a hover's oscillation)"
+    annotation(Dialog(group="ALCGP"));
   parameter Real rReach(unit="m", min=0) = 0.3
     "ALCGP releases Delta_h when the horizontal distance to the reference is below this" annotation(Dialog(group="ALCGP"));
   parameter Real dhLatch(unit="m", min=0) = 1e-3
@@ -62,18 +63,18 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
   input Real theta(unit="rad", start=0) "Measured pitch angle";
   input Real psi(unit="rad", start=0) "Measured yaw angle";
   input Real U1(unit="N", start=51.012) "Thrust from the controller (used by the ACM, eq 22)";
-  input Real phi_mis(unit="rad", start=0) "Misoperation added to the roll command before the CG planners";
-  input Real theta_mis(unit="rad", start=0) "Misoperation added to the pitch command before the CG planners";
+  input Real phi_mis(unit="rad", start=0) "Misoperation added to the roll command after the CG planners";
+  input Real theta_mis(unit="rad", start=0) "Misoperation added to the pitch command after the CG planners";
 
   output Real z_d(unit="m") "Desired altitude z_ref + Delta_h (eq 13)";
-  output Real phi_d(unit="rad") "Desired roll after ATCGP";
-  output Real theta_d(unit="rad") "Desired pitch after ATCGP";
+  output Real phi_d(unit="rad") "Desired roll after ATCGP, plus the misoperation";
+  output Real theta_d(unit="rad") "Desired pitch after ATCGP, plus the misoperation";
   output Real psi_d(unit="rad") "Desired yaw after ATCGP";
   output Real c_z(unit="1") "Near-ground indicator of eq (11): 1 if z <= z_cg, else 0";
   output Real vz_d(unit="m/s") "Desired vertical velocity (reference feed-forward)";
   output Real az_d(unit="m/s2") "Desired vertical acceleration (reference feed-forward)";
-  output Real phi_acm(unit="rad") "Roll demand of the ACM plus misoperation, before ATCGP";
-  output Real theta_acm(unit="rad") "Pitch demand of the ACM plus misoperation, before ATCGP";
+  output Real phi_acm(unit="rad") "Roll demand of the ACM, before ATCGP";
+  output Real theta_acm(unit="rad") "Pitch demand of the ACM, before ATCGP";
   output Real psi_acm(unit="rad") "Yaw demand before ATCGP (eq 23: the reference yaw)";
   output Real phi_d_dot(unit="rad/s") "Desired roll rate: filtered derivative of the ACM demand, zero while ATCGP holds";
   output Real theta_d_dot(unit="rad/s") "Desired pitch rate: filtered derivative of the ACM demand, zero while ATCGP holds";
@@ -97,10 +98,9 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
   Real ax(unit="m/s2") "Commanded acceleration along x";
   Real ay(unit="m/s2") "Commanded acceleration along y";
   Real U1a(unit="N") "Thrust used by the ACM, max(U1, U1minFraction*m*g)";
-  Real phiAcmRaw(unit="rad") "Roll from eq (22)";
-  Real thetaAcmRaw(unit="rad") "Pitch from eq (22)";
+
   Real eNorm(unit="rad") "||e_eta-phi-theta||: norm of the roll and pitch deviation from the ACM demand";
-  Real dhTarget(unit="m") "min(k_z*max(||e||, eLim), dhMax) of eq (12)";
+  Real dhTarget(unit="m") "min(k_z*||e||, dhMax): eq (12) saturated at dhMax";
   Boolean alcgpTrigger "= true, if the vehicle is below z_cg, descending, and the ACM demand is not met";
   Real rHor(unit="m") "Horizontal distance to the reference position";
   Real vRef(unit="m/s") "Horizontal speed of the reference";
@@ -115,16 +115,16 @@ equation
 
   // ACM (eq 22, 23), asin arguments clamped to [-1, 1]
   U1a = max(U1, U1minFraction*par.m*par.g);
-  phiAcmRaw = asin(HexLow.Functions.clamp(par.m*(ax*sin(psi) - ay*cos(psi))/U1a, -1, 1));
-  thetaAcmRaw = asin(HexLow.Functions.clamp(par.m*(ax*cos(psi) + ay*sin(psi))/(U1a*cos(phiAcmRaw)), -1, 1));
-  phi_acm = phiAcmRaw + phi_mis;
-  theta_acm = thetaAcmRaw + theta_mis;
+  phi_acm = asin(HexLow.Functions.clamp(par.m*(ax*sin(psi) - ay*cos(psi))/U1a, -1, 1));
+  theta_acm = asin(HexLow.Functions.clamp(par.m*(ax*cos(psi) + ay*sin(psi))/(U1a*cos(phi_acm)), -1, 1));
   psi_acm = psi_ref;
 
   // ATCGP (eq 11) with c_z = 1 iff z <= z_cg (sign(0) would give 1/2)
   c_z = if z <= par.z_cg then 1 else 0;
-  phi_d = if useATCGP then phi_acm*(1 - c_z) else phi_acm;
-  theta_d = if useATCGP then theta_acm*(1 - c_z) else theta_acm;
+  // the misoperation (an operator's stick input, or a fault of the command path) enters after the
+  // planners: ATCGP cannot zero it, only ALCGP can answer the attitude error it causes
+  phi_d = (if useATCGP then phi_acm*(1 - c_z) else phi_acm) + phi_mis;
+  theta_d = (if useATCGP then theta_acm*(1 - c_z) else theta_acm) + theta_mis;
   psi_d = if useATCGP and atcgpZeroesYaw then psi_acm*(1 - c_z) else psi_acm;
 
   // desired attitude rates for the control laws (eta_dot_d of eq 25-29): the derivative of the
@@ -137,14 +137,18 @@ equation
   theta_d_dot = (if useATCGP then 1 - c_z else 1)*(theta_acm - thetaAcmLag)/tauRate;
   psi_d_dot = (if useATCGP and atcgpZeroesYaw then 1 - c_z else 1)*(psi_acm - psiAcmLag)/tauRate;
 
-  // ALCGP (eq 12, 13): fire once on the way down, hold, release at the target
+  // ALCGP (eq 12, 13): fire on the way down, Delta_h the largest k_z*||e|| of the firing, hold,
+  // release at the target
   eNorm = sqrt((phi_acm - phi)^2 + (theta_acm - theta)^2);
-  dhTarget = min(k_z*max(eNorm, eLim), dhMax);
+  dhTarget = min(k_z*eNorm, dhMax);
   rHor = sqrt((x_ref - x)^2 + (y_ref - y)^2);
   vRef = sqrt(vx_ref^2 + vy_ref^2);
   vHor = sqrt(vx^2 + vy^2);
   alcgpTrigger = z <= par.z_cg and vz < -vDescend and eNorm > eLim;
-  // the release latch: set at the target, reset (re-armed) once Delta_h has decayed above z_cg
+  // the release latch: set at the target, reset (re-armed) once Delta_h has decayed above z_cg,
+  // one firing per approach to the ground: re-armed within it (on the decay of Delta_h alone),
+  // ALCGP fired again at the touchdown, where the resting vehicle cannot follow the ACM's demand,
+  // and took the PID back up to 3 m (docs/paper-notes.md)
   targetReached = rHor < rReach and vRef < vReach and vHor < vReach and dh > dhLatch;
   rearm = z > par.z_cg + zRearm and dh <= dhLatch;
   when targetReached then
@@ -177,8 +181,10 @@ with the measured yaw and the thrust U1 of the controller, bounded below by
 U1minFraction*m*g (default: the hover thrust) so that the resting vehicle, U1 = 0, does not ask
 for 90 degrees; both
 arguments are clamped to [-1, 1]. The yaw demand is the reference yaw (eq 23).
-The misoperation inputs <code>phi_mis</code>, <code>theta_mis</code> (an operator's stick input)
-are added here, before the CG planners, so that ATCGP can block them.</p>
+The misoperation inputs <code>phi_mis</code>, <code>theta_mis</code> (an operator's stick input,
+or a fault in the command path) are added to the desired attitude after ATCGP: the planners cannot
+zero them (added before ATCGP, the ablation only showed that a product with 0 is 0); they answer
+only the attitude error the misoperation causes, through ALCGP.</p>
 <h4>ATCGP (eq 11)</h4>
 <p>c_z = 1 if z &le; z_cg, else 0 (eq 11 would give 1/2 at z = z_cg); then eta_d' = eta_d*(1 - c_z).
 As in eq (11') and Case 1 (yaw 10 degrees reset to 0), all three angles are zeroed; set
@@ -191,17 +197,21 @@ that acts as a latch:</p>
 <ul>
 <li><b>fire</b> when the vehicle is below z_cg, descending (vz &lt; -vDescend, so never during
 climb-out) and the roll/pitch demand of the ACM is not met, ||e|| &gt; eLim (the trigger), and
-keep firing once Delta_h &gt; dhLatch (whatever z does meanwhile), until Delta_h reaches its target:
-d(Delta_h)/dt = (min(k_z*max(||e||, eLim), dhMax) - Delta_h)/tauRise. The default
-k_z = dhMax/eLim makes every firing give the full dhMax (+3 m, as in Case 2);</li>
+keep firing once Delta_h &gt; dhLatch (whatever z does meanwhile) while Delta_h is below its target
+k_z*||e|| of eq (12), saturated at dhMax:
+d(Delta_h)/dt = (min(k_z*||e||, dhMax) - Delta_h)/tauRise. Delta_h is thus the largest
+k_z*||e|| of the firing (proportional to the attitude error, as eq 12), and the parameters are
+the same in every scenario (k_z = 50 m/rad: from 2.5 m at the threshold eLim to dhMax = 3 m
+at 0.06 rad, the SMC's error in Case 2);
+vDescend = 0.2 m/s keeps the oscillation of a disturbed hover from firing it;</li>
 <li><b>hold</b> otherwise: d(Delta_h)/dt = 0, so Delta_h keeps its value after z has risen above z_cg;</li>
 <li><b>release</b> once the target is reached: the reference has arrived (horizontal speed
 below vReach), the vehicle is within rReach of it and has stopped (horizontal speed below
 vReach; below z_cg ATCGP would not let it brake). The discrete latch
 <code>alcgpReleased</code> (a when clause) remembers this (set when the target is reached
 while Delta_h &gt; dhLatch; reset only once Delta_h has decayed and the vehicle is above
-z_cg + zRearm), so that a horizontal drift during the vertical descent that follows cannot
-fire ALCGP again:
+z_cg + zRearm: one firing per approach to the ground; re-armed within it, ALCGP fired again at
+the touchdown, where the resting vehicle cannot follow the ACM's demand):
 d(Delta_h)/dt = -Delta_h/tauRelease.</li>
 </ul>
 <p>z_d = z_ref + Delta_h. The jump of Delta_h (the paper's (13) is a jump) is not fed forward
