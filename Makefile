@@ -14,7 +14,7 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup browser cross-tools fmus blocks ssp references check test test-slow report bench clean scenario-checks
+.PHONY: all setup browser cross-tools fmus blocks ssp references check test test-slow report bench clean scenario-checks tune
 
 all: check ssp report
 
@@ -100,6 +100,14 @@ test-slow: fmus ssp
 SWEEP_SAMPLES ?= 200
 report: blocks
 	$(PY) -m reproduction --scenarios scenarios --results results --out report --sweep-samples $(SWEEP_SAMPLES)
+
+# the one tuning procedure for every controller (pyharness tune, docs/campaigns.md): each
+# controller's [tune] table of Case 2 at its default budget and samples, seed 0, into results/tune/
+# (resumable: the same command goes on where it stopped); its output is not yet the shipped gains
+TUNE_CONTROLLERS ?= smc pid flc
+tune: blocks
+	@for c in $(TUNE_CONTROLLERS); do $(PY) -m pyharness tune scenarios/case2_landing.toml --controller $$c \
+	    --seed 0 --out results/tune/$$c || exit 1; done
 
 # timings against OSP libcosim and the monolithic FMUs, the issue's targets: bench/results.json
 # (about 10 minutes; BENCH_ARGS=--quick for a smoke run)

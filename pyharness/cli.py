@@ -252,6 +252,34 @@ def _sweep(args) -> int:
     return EXIT_OK
 
 
+def _tune(args) -> int:
+    import json
+
+    from pyharness.scenario import load_scenario
+    from pyharness.tune import evaluate, tune
+
+    scenario = load_scenario(args.scenario)
+    if args.evaluate:
+        if args.samples is None:
+            raise InputError("tune --evaluate: --samples is required")
+        out = evaluate(scenario, args.controller, args.samples, args.seed, args.set, args.scheduler, args.workers)
+        print(json.dumps(out))
+        return EXIT_OK
+    if args.set:
+        raise InputError("tune: --set goes with --evaluate (a search starts from the scenario's values)")
+    if args.out is None:
+        raise InputError("tune: --out DIR is required (it holds evaluations.jsonl and tuned.json)")
+    try:
+        result = tune(scenario, args.controller, args.samples, args.seed, args.budget, args.out,
+                      args.scheduler, args.workers, log=(lambda _: None) if args.quiet else print)
+    except KeyboardInterrupt:
+        print(f"interrupted: the evaluations are kept in {args.out}; the same command resumes", file=sys.stderr)
+        return 130
+    print(json.dumps({k: result[k] for k in ("controller", "cost", "start_cost", "parameters", "evaluations",
+                                             "wall_time_s")}))
+    return EXIT_OK
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m pyharness", description="HexLow co-simulation harness")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -317,13 +345,25 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--isolate", action="store_true",
                    help="each run in its own process: a crashing or hung FMU is a failed row")
     w.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    u = sub.add_parser("tune", help="tune a controller's [tune] parameters on sampled disturbances (or --evaluate)")
+    u.add_argument("scenario", type=Path)
+    u.add_argument("--controller", required=True, help="the controller choice to tune (smc, pid, flc)")
+    u.add_argument("--samples", type=int, help="disturbance samples per evaluation (default: [tune].samples)")
+    u.add_argument("--seed", type=int, default=0, help="seed of the samples (claims use another one)")
+    u.add_argument("--budget", type=int, help="evaluations of the cost (default: [tune].budget)")
+    u.add_argument("--out", type=Path, help="directory: evaluations.jsonl (resumed) and tuned.json")
+    u.add_argument("--evaluate", action="store_true", help="print the cost of the current values as JSON")
+    u.add_argument("--set", action="append", metavar="KEY=VALUE", help="with --evaluate: a parameter value")
+    u.add_argument("--scheduler", help="address of a running dask scheduler (default: a local cluster)")
+    u.add_argument("--workers", type=int, help="local cluster workers (default: one per core; 0: in this process)")
+    u.add_argument("--quiet", action="store_true", help="no line per evaluation")
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(argv)
     args.argv = argv
     logging.basicConfig(format="%(name)s: %(message)s",
                         level=logging.ERROR if getattr(args, "quiet", False) else logging.WARNING)
     handler = {"run": _run, "validate": _validate, "list": _list, "plot": _plot,
-               "package": _package, "sweep": _sweep,
+               "package": _package, "sweep": _sweep, "tune": _tune,
                "compare": _compare, "check": _check, "reference": _reference}[args.command]
     try:
         return handler(args)

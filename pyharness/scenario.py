@@ -170,6 +170,7 @@ class Scenario:
     variants: dict[str, Variant] = field(default_factory=dict)
     sweep: SweepSpec | None = None
     checks: dict[str, Check] = field(default_factory=dict)  # [checks]: pyharness.checks
+    tune: dict = field(default_factory=dict)  # [tune]: read and checked by pyharness.tune
 
     def variant(self, name: str) -> Scenario:
         """This scenario with the variant ``name`` applied (its controller and parameters)."""
@@ -291,7 +292,7 @@ def load_scenario(path: Path | str) -> Scenario:
     except tomllib.TOMLDecodeError as error:
         raise InputError(f"{path}: {error}") from None
     _check_keys(data, {"name", "description", "system", "run", "controller", "parameters",
-                       "record", "metrics", "variants", "sweep", "checks"}, where)
+                       "record", "metrics", "variants", "sweep", "checks", "tune"}, where)
     if "system" not in data:
         raise InputError(f"{where}: missing key 'system' (the .ssd or .ssp to run)")
     base = path.parent
@@ -361,6 +362,7 @@ def load_scenario(path: Path | str) -> Scenario:
         variants=variants,
         sweep=None if "sweep" not in data else parse_sweep(data["sweep"], where, list(variants)),
         checks=parse_checks(data.get("checks", {}), where, errors, list(variants)),
+        tune=_table(data, "tune", where),
     )
     _validate(scenario, where)
     return scenario
