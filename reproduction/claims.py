@@ -258,7 +258,8 @@ def c11(runs):
     ok = all(peaks["PID"][a] > peaks["FLC"][a] > peaks["SMC"][a] for a in AXES)
     text = "; ".join(f"{a}: " + " / ".join(f"{peaks[c][a]:.2f}" for c in peaks) for a in AXES)
     return Claim("C11", "O", "FLC removes the violent fluctuation, a small one remains (V.3)", "PID > FLC > SMC",
-                 f"peak |eta| in 11-13 s, PID / FLC / SMC [deg]: {text}", "peak PID > FLC > SMC on each axis", ok)
+                 f"peak |eta| about each run's ALCGP firing (-0.5 to +1.5 s), PID / FLC / SMC [deg]: {text}",
+                 "peak PID > FLC > SMC on each axis", ok)
 
 
 def c12(runs):

@@ -164,7 +164,9 @@ equation
   elsewhen dh > dhLatch or alcgpReleased then
     alcgpArmed = false;
   end when;
-  alcgpFiring = useALCGP and dh < dhTarget and not alcgpReleased
+  // dh < dhTarget - dhLatch, not dh < dhTarget: on the level ground both sides are 0 and the
+  // indicator k_z*||e|| - dh, a square root, would sit on zero (an event at every step at t = 0)
+  alcgpFiring = useALCGP and dh < dhTarget - dhLatch and not alcgpReleased
     and (alcgpTrigger or alcgpArmed or dh > dhLatch);
   der(dh) = if alcgpFiring then (dhTarget - dh)/tauRise elseif alcgpReleased then -dh/tauRelease else 0;
   z_d = z_ref + dh;
