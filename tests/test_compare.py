@@ -129,11 +129,12 @@ def test_compare_fails_a_2_percent_gain_change_with_a_plot(hover_runs, capsys):
 
 
 def test_compare_passes_a_run_whose_event_is_one_recording_step_late(tmp_path):
-    """The misoperation pulse at 8 s (a 1.5 rad roll command rising in 0.1 s) one recording step
-    (1 ms) later: every recorded signal, the pulse's own included, stays in its tube."""
+    """The misoperation pulse at 8 s (a 0.7 rad roll command rising in 0.1 s, the planners off: the
+    1.5 rad one overturns the vehicle, after which two runs part) one recording step (1 ms) later:
+    every recorded signal, the pulse's own included, stays in its tube."""
     for name, extra in (("reference", []), ("late", ["--set", "dist.misStart=8.001"])):
-        assert main(["run", str(ABLATION), "--out", str(tmp_path / name), "--quiet",
-                     "--set", "run.stop_time=9", *extra]) == EXIT_OK
+        assert main(["run", str(ABLATION), "--out", str(tmp_path / name), "--quiet", "--variant",
+                     "moderate_planners_off", "--set", "run.stop_time=9", *extra]) == EXIT_OK
     late, reference = (pd.read_csv(tmp_path / n / "results.csv") for n in ("late", "reference"))
     verdict, _ = compare_frames(late, reference)
     assert verdict.passed, [s.summary() for s in verdict.failed]
