@@ -84,18 +84,23 @@ def _run(tool: str, interface: str, name: str, out: Path) -> pd.DataFrame:
     return frame
 
 
-#: Known regression of issue 15 (to be fixed): ALCGP's relation dh < k_z ||e|| - dhLatch switches
-#: during the tumble after the overturn even with ALCGP off (before, its right side never fell
-#: below 2.5 m): fmusim's adaptive CS step falls to 1e-14 s at 9.24 s, and the ME runs part from
-#: the reference by 1.5 cm before the overturn. Strict: the entry must go when it is fixed.
-KNOWN_FAILING = {"MisoperationWithoutPlanners"}
+#: Known to miss the bound: since issue 15 the ablation's misoperation enters after the planners,
+#: an 86 degree step of the desired roll with no rate filter, and forward Euler at 1e-4 s (the
+#: Model Exchange runs of both importers) parts from the reference by 1.5 cm (bound 1 cm) in y
+#: before the overturn at 8.5 s; Co-Simulation stays within the bounds.  (The experiment ends at
+#: 9 s: at 9.24 s the tumble reaches a pitch of 90 degrees, where eq 4's Euler-angle kinematics
+#: are singular and no integrator goes on.)  Strict: an entry must go when it passes.
+KNOWN_FAILING = {("MisoperationWithoutPlanners", "me")}
+_IMPORTERS = [("fmusim", "cs"), ("fmusim", "me"), ("checker", "cs"), ("checker", "me")]
 
 
-@pytest.mark.parametrize("tool, interface", [("fmusim", "cs"), ("fmusim", "me"),
-                                             ("checker", "cs"), ("checker", "me")])
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="issue 15 regression:"
-                                                                           " see KNOWN_FAILING"))
-                                  if n in KNOWN_FAILING else n for n in CLOSED_LOOPS])
+def _case(name: str, tool: str, interface: str):
+    if (name, interface) in KNOWN_FAILING:
+        return pytest.param(name, tool, interface, marks=pytest.mark.xfail(strict=True, reason="see KNOWN_FAILING"))
+    return pytest.param(name, tool, interface)
+
+
+@pytest.mark.parametrize("name, tool, interface", [_case(n, t, i) for n in CLOSED_LOOPS for t, i in _IMPORTERS])
 def test_closed_loop_in_an_independent_importer(tmp_path, name, tool, interface):
     got = _run(tool, interface, name, tmp_path / "out.csv")
     ref = _reference(name)

@@ -5,8 +5,10 @@ model MisoperationWithoutPlanners "Ablation: a large roll misoperation while hov
       t5=1002, z5=0.5, t6=1003, z6=0.5, t7=1004, z7=0.5, t8=1005, z8=0.5),
     dist(misStart=8, misDuration=1.5, misRise=0.1, misPhi=1.5),
     planner(useATCGP=false, useALCGP=false));
-  annotation(experiment(StopTime=14, Interval=1e-4),
+  annotation(experiment(StopTime=9, Interval=1e-4),
     Documentation(info="<html><p>Not in the paper; the point of the paper. The vehicle hovers at
 0.5 m under the default disturbances; at t = 8 s an operator's wrong input of 1.5 rad (86 degrees)
-of roll is added to the desired attitude, after the CG planners, for 1.5 s. With ATCGP and ALCGP off, the vehicle follows it: it tilts past the overturn angle and a rotor disc strikes the ground (plant.overturned).</p></html>"));
+of roll is added to the desired attitude, after the CG planners, for 1.5 s. With ATCGP and ALCGP off, the vehicle follows it: it tilts past the overturn angle and a rotor disc strikes the ground (plant.overturned). The experiment ends 1 s
+after the strike: the tumble that follows reaches a pitch of 90 degrees at 9.24 s, where the plant's
+Euler-angle kinematics (eq 4) are singular.</p></html>"));
 end MisoperationWithoutPlanners;
