@@ -38,8 +38,8 @@ from sspsystem.files import write_atomic
 from pyharness.sampling import draw_samples
 from pyharness.scenario import Scenario
 
-__all__ = ["RESULT_COLUMNS", "TIMING_COLUMNS", "Task", "merge_table", "plan", "run_task", "run_task_isolated",
-           "sweep"]
+__all__ = ["RESULT_COLUMNS", "TIMING_COLUMNS", "Task", "dask_client", "merge_table", "plan", "run_task",
+           "run_task_isolated", "sweep"]
 
 ROWS = "rows"
 MANIFEST = "campaign.json"
@@ -290,7 +290,9 @@ def check_sweep(scenario: Scenario) -> None:
             prepared.close()
 
 
-def _client(scheduler: str | None, workers: int | None):
+def dask_client(scheduler: str | None, workers: int | None):
+    """A dask ``Client`` on ``scheduler``, or on a local cluster of ``workers`` (the sweep's and the
+    tuner's); returns ``(client, cluster)``, the cluster None for a scheduler given."""
     from dask.distributed import Client, LocalCluster
 
     # the scheduler of a local cluster runs in this process: its news is not the campaign's
@@ -325,7 +327,7 @@ def sweep(scenario: Scenario, samples: int, seed: int, out: Path, scheduler: str
     total = len(everything)
     if tasks:
         log(f"{scenario.name}: {len(tasks)} of {total} runs to do ({total - len(tasks)} already in {out / ROWS})")
-        client, cluster = _client(scheduler, workers)
+        client, cluster = dask_client(scheduler, workers)
         try:
             _run(client, scenario, tasks, out, total, progress, as_completed,
                  run_task_isolated if isolate else run_task)

@@ -229,9 +229,9 @@ def evaluate(scenario: Scenario, controller: str, samples: int, seed: int, sets:
 def _connect(scheduler, workers):
     if workers == 0:
         return None, None
-    from pyharness.sweep import _client
+    from pyharness.sweep import dask_client
 
-    return _client(scheduler, workers)
+    return dask_client(scheduler, workers)
 
 
 def _close(client, cluster):
