@@ -6,12 +6,15 @@ own ``.venv`` from ``requirements.txt`` (pip's download cache is the user's, as 
 that has installed a package before), builds every FMU, checks them, packages the scenarios and
 writes the report with the default campaign.  The target: under 5 minutes of wall time on 2 cores.
 The steps of ``make all`` (``all: check ssp report``, after ``setup`` and ``fmus``) are run one after
-the other in the clone, each timed; their sum is the main job's time.
+the other in the clone, each timed; their sum is the main job's time.  Each step's CPU time (user +
+system, of every process it started) is recorded too: on a loaded machine the wall time says little,
+and CPU time / 2 is what the step needs of 2 idle cores at best.
 """
 
 from __future__ import annotations
 
 import os
+import resource
 import shutil
 import subprocess
 from pathlib import Path
@@ -31,16 +34,26 @@ def measure_main_job(work: Path, log=print) -> dict:
     subprocess.run(["git", "clone", "--quiet", str(ROOT), str(clone)], check=True)
     env = {k: v for k, v in os.environ.items() if not k.startswith(("VIRTUAL_ENV", "PYTHONPATH"))}
     env["XDG_CACHE_HOME"] = str(clone / ".cache")
-    steps, total = {}, 0.0
+    steps, total, cpu = {}, 0.0, 0.0
     for step in STEPS:
+        before = _children_cpu_s()
         with Timer() as timer:
             done = subprocess.run(["make", step], cwd=clone, capture_output=True, text=True, env=env)
-        steps[step] = {"wall_s": timer.seconds, "returncode": done.returncode}
+        step_cpu = _children_cpu_s() - before
+        steps[step] = {"wall_s": timer.seconds, "cpu_s": step_cpu, "returncode": done.returncode}
         total += timer.seconds
-        log(f"  make {step}: {timer.seconds:.1f} s" + ("" if done.returncode == 0 else f" (FAILED {done.returncode})"))
+        cpu += step_cpu
+        log(f"  make {step}: {timer.seconds:.1f} s, CPU {step_cpu:.1f} s"
+            + ("" if done.returncode == 0 else f" (FAILED {done.returncode})"))
         if done.returncode != 0:
             steps[step]["stderr"] = done.stderr[-2000:]
             break
     ok = all(s["returncode"] == 0 for s in steps.values()) and len(steps) == len(STEPS)
-    return {"wall_s": total, "steps": steps, "ok": ok,
+    return {"wall_s": total, "cpu_s": cpu, "steps": steps, "ok": ok,
             "report_written": (clone / "report" / "index.html").exists(), "cpus": os.cpu_count()}
+
+
+def _children_cpu_s() -> float:
+    """User + system CPU seconds of every finished child process (make waits for its own)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime

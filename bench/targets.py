@@ -176,8 +176,11 @@ def table(results: dict) -> str:
     main_job = results.get("main_job")
     if main_job:
         out.append("")
-        out.append(f"Main job from a fresh clone (make all, {main_job['cpus']} CPUs): {main_job['wall_s']:.0f} s")
-        out.append("  " + ", ".join(f"make {k} {v['wall_s']:.1f} s" for k, v in main_job["steps"].items()))
+        cpu = f", CPU {main_job['cpu_s']:.0f} s" if "cpu_s" in main_job else ""
+        out.append(f"Main job from a fresh clone (make all, {main_job['cpus']} CPUs): {main_job['wall_s']:.0f} s{cpu}")
+        out.append("  " + ", ".join(f"make {k} {v['wall_s']:.1f} s"
+                                    + (f" (CPU {v['cpu_s']:.0f} s)" if "cpu_s" in v else "")
+                                    for k, v in main_job["steps"].items()))
     memory = results.get("memory")
     if memory and "peak_rss_bytes" in memory:
         out.append("")

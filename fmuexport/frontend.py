@@ -27,7 +27,7 @@ from modelica.ir.flatten import FlattenError, flatten
 from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
-from fmuexport import frontend_fixes
+from fmuexport import alias_elimination, frontend_fixes
 from fmuexport.arrays import ArrayError, scalarize
 from fmuexport.errors import ExportError
 from fmuexport.functions import CFunction, FunctionError, Functions
@@ -120,6 +120,7 @@ def _affine_guarded(work, equation):
 
 
 _causalize_module._affine = _affine_guarded
+alias_elimination.install()
 
 
 @dataclass
