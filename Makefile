@@ -93,7 +93,7 @@ cross-tools:
 	tests/test_win64.py skips them"; fi; fi
 
 test: fmus ssp
-	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS)
+	$(PY) -m pytest -m "not slow" --durations=25 $(PYTEST_ARGS)
 
 lint: setup
 	$(PY) -m ruff check .
