@@ -21,6 +21,7 @@ from dataclasses import fields, replace
 
 from pyharness.errors import InputError
 from pyharness.scenario import Record, Run, Scenario, check_span_of, check_validity
+from sspsystem.ssp import OSP_ANNOTATION
 from sspsystem.system import System
 
 __all__ = ["resolve_experiment"]
@@ -82,10 +83,15 @@ def resolve_experiment(scenario: Scenario, system: System, fmus: dict) -> tuple[
             value, source = getattr(defaults, key), "default"
         values[key] = value
         record[key] = {"value": value, "from": source}
+    # a Jacobi run of a system that says which step a Jacobi master needs (the OSP annotation
+    # `package` writes, run.jacobi_step) takes that step, unless the scenario gives one
+    if values["algorithm"] == "jacobi" and "step" not in given and system.jacobi_step is not None:
+        values["step"] = system.jacobi_step
+        record["step"] = {"value": system.jacobi_step, "from": f"{origin} DefaultExperiment ({OSP_ANNOTATION})"}
     interval, source = scenario.record.interval, "scenario"
-    # the system's recording interval belongs to its step: used only with it
+    # the system's recording interval belongs to its steps: used only with one of them
     if interval is None and system.record_interval is not None and record["step"]["from"] != "scenario" \
-            and system.step is not None and record["step"]["value"] == system.step:
+            and record["step"]["value"] in (system.step, system.jacobi_step):
         interval, source = system.record_interval, f"{origin} DefaultExperiment"
     record["record_interval"] = {"value": interval, "from": source if interval is not None else "default"}
     resolved = replace(run, **values)
@@ -94,6 +100,9 @@ def resolve_experiment(scenario: Scenario, system: System, fmus: dict) -> tuple[
     if resolved.algorithm not in ("gauss-seidel", "jacobi"):
         raise InputError(f"{where}: algorithm {resolved.algorithm!r} ({record['algorithm']['from']}) is not "
                          "gauss-seidel or jacobi")
+    if resolved.algorithm == "jacobi" and resolved.jacobi_step is not None and resolved.step > resolved.jacobi_step:
+        warnings.append(f"experiment: a Jacobi master at step {resolved.step:g} (from {record['step']['from']}); "
+                        f"run.jacobi_step says this system needs {resolved.jacobi_step:g} for the same flight")
     check_span_of(resolved, f"{where}: the experiment ({sources}): run")
     out = replace(scenario, run=resolved, record=Record(scenario.record.signals, interval), run_given=None)
     check_validity(out, f"{where}: the experiment ({sources}, record interval {interval!r})")

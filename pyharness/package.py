@@ -52,7 +52,8 @@ def package_scenario(scenario: Scenario, path: Path) -> Path:
         run = prepared.scenario.run  # the resolved experiment
         packaged = System(system.name, dict(system.components), system.connections,
                           start_time=run.start_time, stop_time=run.stop_time, step=run.step,
-                          algorithm=run.algorithm, record_interval=prepared.scenario.record.interval)
+                          algorithm=run.algorithm, record_interval=prepared.scenario.record.interval,
+                          jacobi_step=run.jacobi_step if run.jacobi_step is not None else run.step)
         with tempfile.TemporaryDirectory(prefix="pyharness-ssp-") as work:
             root = Path(work)
             (root / "resources").mkdir()

@@ -13,6 +13,8 @@ controller slot, the signals to record and the errors to measure::
     stop_time = 20.0
     step = 1e-4                             # macro step [s]
     algorithm = "gauss-seidel"              # or "jacobi"
+    jacobi_step = 5e-5                      # optional: the step a Jacobi master needs for the same
+                                            # flight (written into the .ssp for OSP libcosim)
     rollback = false                        # retry a failed macro step from saved FMU states
     max_retries = 4                         # each retry halves the step
     engine = "compiled"                     # the C stepping core, or "python" (same results)
@@ -128,6 +130,10 @@ class Run:
     step_timeout_s: float | None = None  # wall-clock limit of one FMU's fmi2DoStep; None: none
     #: relative tolerance of the master's integration of Model Exchange FMUs (None: the FMU's, or 1e-6)
     tolerance: float | None = None
+    #: the macro step at which a Jacobi master (every FMU from the previous step's values, OSP
+    #: libcosim's fixed-step algorithm) flies as the scenario's algorithm does at ``step``; written
+    #: into the .ssp as libcosim's default step (None: ``step``)
+    jacobi_step: float | None = None
 
     @property
     def n_steps(self) -> int:
@@ -252,6 +258,8 @@ def _run(data: dict, where: str, check_span: bool = True) -> Run:
         else _number(data["step_timeout_s"], f"{where}.step_timeout_s", positive=True),
         tolerance=None if data.get("tolerance") is None
         else _number(data["tolerance"], f"{where}.tolerance", positive=True),
+        jacobi_step=None if data.get("jacobi_step") is None
+        else _number(data["jacobi_step"], f"{where}.jacobi_step", positive=True),
     )
     if not isinstance(run.engine, str) or run.engine not in ENGINES:
         raise InputError(f"{where}.engine: {run.engine!r} is not one of {', '.join(ENGINES)}")

@@ -23,8 +23,8 @@ from pathlib import Path, PurePosixPath
 from sspsystem.errors import SSPError
 from sspsystem.system import Component, Connection, Connector, System
 
-__all__ = ["ANNOTATION", "MAX_PACKAGE_BYTES", "NS", "read_parameter_set", "read_ssd", "read_ssp", "read_system",
-           "write_parameter_set", "write_ssd"]
+__all__ = ["ANNOTATION", "MAX_PACKAGE_BYTES", "NS", "OSP_ANNOTATION", "read_parameter_set", "read_ssd", "read_ssp",
+           "read_system", "write_parameter_set", "write_ssd"]
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -205,6 +205,11 @@ def _bindings(element: ET.Element, base: Path, where: str, confine: Path | None 
 ANNOTATION = "org.hexlow.pyharness"
 _HARNESS = "https://hexlow.example.org/SSP/pyharness"
 ET.register_namespace("pyharness", _HARNESS)
+#: OSP libcosim's annotation of ssd:DefaultExperiment: its fixed-step (Jacobi) algorithm and step,
+#: which it reads from a package when it is given no step
+OSP_ANNOTATION = "com.opensimulationplatform"
+_OSP = "http://opensimulationplatform.com/SSP/OSPAnnotations"
+ET.register_namespace("osp", _OSP)
 #: what is refused with a message rather than run wrongly
 _UNSUPPORTED_ELEMENTS = {"SignalDictionary": "signal dictionaries", "SignalDictionaries": "signal dictionaries"}
 _CONNECTION_TRANSFORMATIONS = ("BooleanMappingTransformation", "IntegerMappingTransformation",
@@ -334,7 +339,17 @@ def _experiment(root: ET.Element, where: str) -> dict[str, object]:
     for key, attribute in (("start_time", "startTime"), ("stop_time", "stopTime")):
         if experiment.get(attribute):
             values[key] = _float(experiment.get(attribute), f"{where}: DefaultExperiment {attribute}")
-    for annotation in experiment.findall("ssc:Annotations/ssc:Annotation", NS):
+    # SSP 1.0 declares the element ssd:Annotations (what OMSimulator writes and libcosim reads);
+    # ssc:Annotations is what this writer wrote before 2026-12-19, still read
+    found = experiment.findall("ssd:Annotations/ssc:Annotation", NS) + experiment.findall(
+        "ssc:Annotations/ssc:Annotation", NS)
+    for annotation in found:
+        if annotation.get("type") == OSP_ANNOTATION:
+            fixed = annotation.find(f"{{{_OSP}}}Algorithm/{{{_OSP}}}FixedStepAlgorithm")
+            if fixed is not None and fixed.get("baseStepSize"):
+                values["jacobi_step"] = _float(fixed.get("baseStepSize"),
+                                               f"{where}: DefaultExperiment annotation {OSP_ANNOTATION} baseStepSize")
+            continue
         if annotation.get("type") != ANNOTATION:
             continue
         harness = annotation.find(f"{{{_HARNESS}}}Experiment")
@@ -507,19 +522,24 @@ def write_ssd(system: System, path: Path, source_of=None, parameter_sources: dic
             ET.SubElement(u, _q("ssc", "BaseUnit"), **attributes)
     harness = {key: value for key, value in (("stepSize", system.step), ("algorithm", system.algorithm),
                                              ("recordInterval", system.record_interval)) if value is not None}
-    if system.start_time is not None or system.stop_time is not None or harness:
+    if system.start_time is not None or system.stop_time is not None or harness or system.jacobi_step:
         attributes = {}
         if system.start_time is not None:
             attributes["startTime"] = repr(system.start_time)
         if system.stop_time is not None:
             attributes["stopTime"] = repr(system.stop_time)
         experiment = ET.SubElement(root, _q("ssd", "DefaultExperiment"), **attributes)
+        annotations = ET.SubElement(experiment, _q("ssd", "Annotations")) if harness or system.jacobi_step else None
         if harness:
             # SSP 1.0 has no step or algorithm: the harness's own annotation, which other tools skip
-            annotations = ET.SubElement(experiment, _q("ssc", "Annotations"))
             annotation = ET.SubElement(annotations, _q("ssc", "Annotation"), type=ANNOTATION)
             ET.SubElement(annotation, f"{{{_HARNESS}}}Experiment",
                           **{k: v if isinstance(v, str) else repr(float(v)) for k, v in harness.items()})
+        if system.jacobi_step:
+            # libcosim's fixed-step algorithm is a Jacobi master: the step at which it flies right
+            annotation = ET.SubElement(annotations, _q("ssc", "Annotation"), type=OSP_ANNOTATION)
+            algorithm = ET.SubElement(annotation, f"{{{_OSP}}}Algorithm")
+            ET.SubElement(algorithm, f"{{{_OSP}}}FixedStepAlgorithm", baseStepSize=repr(float(system.jacobi_step)))
     ET.indent(root, space="  ")
     ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
 

@@ -80,6 +80,8 @@ class System:
     step: float | None = None
     algorithm: str | None = None
     record_interval: float | None = None
+    #: the step for a fixed-step Jacobi tool (OSP libcosim's annotation of the DefaultExperiment)
+    jacobi_step: float | None = None
     units: dict[str, dict[str, float]] = field(default_factory=dict)
     #: a temporary directory the system's files live in (an extracted .ssp): removed by close()
     directory: Path | None = None

@@ -57,10 +57,14 @@ def _name(v) -> str:
     return v.name.decode() if isinstance(v.name, bytes) else v.name
 
 
-def libcosim(ssp: Path, step: float, stop: float, signals: list[str], parameters: dict[str, dict]):
-    """Trajectories of Real ``signals`` (rows at t = k * step) and the final parameter values."""
+def libcosim(ssp: Path, step: float, stop: float, signals: list[str], parameters: dict[str, dict],
+             package_default: bool = False):
+    """Trajectories of Real ``signals`` (rows at t = k * step) and the final parameter values;
+    ``package_default``: libcosim is given no step, and takes the package's (``step`` is then what
+    the package says, to read the rows)."""
     n = round(stop / step)
-    execution = CosimExecution.from_ssp_file(ssp_path=str(ssp), step_size=round(step * 1e9))
+    execution = CosimExecution.from_ssp_file(ssp_path=str(ssp),
+                                             step_size=None if package_default else round(step * 1e9))
     slaves = {_name(s): s.index for s in execution.slave_infos()}
     series = CosimObserver.create_time_series(buffer_size=n + 2)   # the default keeps 10000 samples
     last = CosimObserver.create_last_value()
@@ -92,11 +96,12 @@ def libcosim(ssp: Path, step: float, stop: float, signals: list[str], parameters
     return out, held
 
 
-def harness(scenario_path: Path, ssp: Path, step: float, stop: float, signals: list[str]):
+def harness(scenario_path: Path, ssp: Path, step: float, stop: float, signals: list[str],
+            algorithm: str = "jacobi"):
     scenario = load_scenario(scenario_path)
     scenario = replace(scenario, system=ssp,
                        controller=replace(scenario.controller, choice=None),   # the package's controller
-                       run=replace(scenario.run, start_time=0.0, stop_time=stop, step=step, algorithm="jacobi"),
+                       run=replace(scenario.run, start_time=0.0, stop_time=stop, step=step, algorithm=algorithm),
                        record=Record(tuple(s.replace("[", "[[]") for s in signals), None), errors={}, checks={})
     result = run_scenario(scenario)
     assert result.ok, result.error
@@ -159,3 +164,24 @@ def test_agreement_at_the_scenario_step(name, packages, hexlow_scenarios):
     assert max(early.values()) <= EARLY_TOLERANCE, early
     worst = {s: float(np.max(d)) for s, d in deviation.items()}
     assert all(worst[s] <= TOLERANCE[s] for s in PLANT), worst
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_libcosim_at_the_package_default_flies_the_scenario(name, packages, hexlow_scenarios):
+    """An integrator opens the package in libcosim and gives no step: libcosim takes the package's
+    OSP annotation (``run.jacobi_step``), and its Jacobi flight is the scenario's Gauss-Seidel one
+    at the scenario's step within issue 13's bounds (1 cm, 0.1 degree)."""
+    paths, systems = packages
+    scenario = load_scenario(hexlow_scenarios / f"{name}.toml")
+    assert systems[name].jacobi_step is None or systems[name].jacobi_step == scenario.run.jacobi_step
+    theirs, _ = libcosim(paths[name], scenario.run.jacobi_step, STOP, list(PLANT), {}, package_default=True)
+    ours = harness(hexlow_scenarios / f"{name}.toml", paths[name], scenario.run.step, STOP, list(PLANT),
+                   algorithm=scenario.run.algorithm)
+    times = theirs["rows"] * scenario.run.jacobi_step
+    assert times[-1] >= STOP - 2 * scenario.run.jacobi_step, "libcosim did not take the package's step"
+    rows = np.rint(times / scenario.run.step).astype(int)
+    on_grid = np.isclose(rows * scenario.run.step, times, rtol=0, atol=1e-12)
+    bound = {"plant.x": 0.01, "plant.y": 0.01, "plant.z": 0.01,
+             "plant.phi": np.radians(0.1), "plant.theta": np.radians(0.1), "plant.psi": np.radians(0.1)}
+    worst = {s: float(np.max(np.abs(theirs[s][on_grid] - ours[s].to_numpy()[rows[on_grid]]))) for s in PLANT}
+    assert all(worst[s] <= bound[s] for s in PLANT), worst

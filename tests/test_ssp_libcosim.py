@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from pyharness.package import package_scenario
-from pyharness.runner import run_scenario
+from pyharness.runner import prepare, run_scenario
 from pyharness.scenario import load_scenario
 from sspsystem.ssp import read_ssp
 from tests.harness_systems import oscillator, write_scenario
@@ -57,3 +57,35 @@ def test_libcosim_agrees_with_the_jacobi_master(packaged):
     assert len(rows) > 900 and rows[-1] >= 999
     for signal in ("a.y", "b.y", "g.y"):
         assert np.allclose(theirs[signal], ours[signal].to_numpy()[rows], rtol=0, atol=1e-12), signal
+
+
+def test_the_package_carries_the_jacobi_step(test_fmus, tmp_path):
+    """``run.jacobi_step`` goes into the package as OSP's fixed-step annotation; a Jacobi run of
+    the package takes it, and a Jacobi run at a larger step is warned about."""
+    ssd = oscillator(test_fmus, tmp_path / "sys")
+    scenario = load_scenario(write_scenario(tmp_path / "osc.toml", str(ssd), stop_time=6.25, step=0.00625,
+                                            extra="jacobi_step = 0.003125\n"))
+    path = package_scenario(scenario, tmp_path / "osc.ssp")
+    ssd_text = zipfile.ZipFile(path).read("SystemStructure.ssd").decode()
+    assert 'type="com.opensimulationplatform"' in ssd_text and 'baseStepSize="0.003125"' in ssd_text
+    system = read_ssp(path)
+    assert (system.step, system.algorithm, system.jacobi_step) == (0.00625, "gauss-seidel", 0.003125)
+
+    # the package's own experiment, but a Jacobi master
+    toml = tmp_path / "from_package.toml"
+    toml.write_text(f'name = "from_package"\nsystem = "{path}"\n[run]\nalgorithm = "jacobi"\n')
+    from_package = load_scenario(toml)
+    prepared = prepare(from_package)
+    try:
+        assert prepared.experiment["step"] == {
+            "value": 0.003125, "from": f"system {path} DefaultExperiment (com.opensimulationplatform)"}
+    finally:
+        prepared.close()
+    result = run_scenario(from_package)
+    assert result.ok, result.error
+    assert len(result.frame) == 2001
+
+    coarse = replace(scenario, run=replace(scenario.run, algorithm="jacobi"))
+    prepared = prepare(coarse)
+    prepared.close()
+    assert any("run.jacobi_step" in w for w in prepared.warnings), prepared.warnings
