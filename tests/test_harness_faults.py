@@ -158,19 +158,21 @@ def test_a_slow_fmu_still_meets_the_timeout_between_steps(faulty, tmp_path):
     assert 0 < info["error"]["time"] < 2.0 and frame["time"].iloc[-1] == pytest.approx(info["error"]["time"])
 
 
-@pytest.mark.parametrize("kind, error", [("segv", "the run's process died of SIGSEGV (sweep --isolate)"),
-                                         ("hang", "timeout: the run did not end within 3 s"),
-                                         ("none", "")])
-def test_a_sweep_task_in_its_own_process_survives_its_fmu(faulty, kind, error):
+# only the hanging FMU needs a short timeout: the others get one that a loaded machine's start of
+# the child process (Python, fmpy, the FMU) cannot reach, so what is tested is the fault, not the load
+@pytest.mark.parametrize("kind, error, timeout_s", [("segv", "the run's process died of SIGSEGV (sweep --isolate)", 60),
+                                                    ("hang", "timeout: the run did not end within 3 s", 1),
+                                                    ("none", "", 60)])
+def test_a_sweep_task_in_its_own_process_survives_its_fmu(faulty, kind, error, timeout_s):
     from pyharness.scenario import load_scenario
     from pyharness.sweep import Task, run_task_isolated
 
     path = faulty[kind]
-    path.with_name("sweep.toml").write_text(path.read_text() + "timeout_s = 1.0\n"
+    path.with_name("sweep.toml").write_text(path.read_text() + f"timeout_s = {timeout_s:.1f}\n"
                                              '[sweep.g.parameters]\n"vdp.mu" = { uniform = [1.0, 1.1] }\n')
     scenario = load_scenario(path.with_name("sweep.toml"))
     began = time.monotonic()
     row = run_task_isolated(scenario, Task(0, "base", None, {"vdp.mu": 1.05}), grace_s=2.0)
-    assert time.monotonic() - began < 30
+    assert time.monotonic() - began < 30 + (timeout_s if kind == "none" else 0)
     assert row["error"].startswith(error) and row["ok"] == (kind == "none"), row
     assert row["status"] == ("completed" if kind == "none" else "failed")
