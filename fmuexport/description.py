@@ -32,6 +32,23 @@ SOURCE_FILES = ("fmi2Functions.c", "cosimulation.c", "model.c")
 _TYPE_ORDER = {"Real": 0, "Integer": 1, "Boolean": 2}
 
 
+
+def _display_units(model) -> dict[str, dict[str, float]]:
+    """unit -> {display unit: factor} for the display units the model's variables ask for, where
+    the two convert by a factor alone (``deg`` for ``rad``: 180/pi): FMI 2.0's DisplayUnit is
+    ``factor*value + offset``, and a display unit it cannot be written for (one with an offset,
+    ``degC``, or one not understood) is left out, the variable then shown in its unit."""
+    out: dict[str, dict[str, float]] = {}
+    for v in model.variables:
+        if v.type != "Real" or not v.unit or not v.display_unit or v.display_unit == v.unit:
+            continue
+        unit, display = base_units(v.unit), base_units(v.display_unit)
+        if unit is None or display is None or unit[0] != display[0]:
+            continue
+        out.setdefault(v.unit, {})[v.display_unit] = unit[1] / display[1]
+    return out
+
+
 def ordered_variables(model: Model) -> list[Variable]:
     """ModelVariables order: Reals, then Integers, then Booleans, each by value reference."""
     return sorted(model.variables, key=lambda v: (_TYPE_ORDER[v.type], v.vr))
@@ -100,6 +117,7 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
             ET.SubElement(files, "File", name=name)
 
     units = sorted({v.unit for v in model.variables if v.unit})
+    displayed = _display_units(model)
     if units:
         definitions = ET.SubElement(root, "UnitDefinitions")
         for unit in units:
@@ -111,6 +129,8 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
                 if factor != 1.0:
                     attributes["factor"] = repr(factor)
                 ET.SubElement(element, "BaseUnit", **attributes)
+            for name, factor in sorted(displayed.get(unit, {}).items()):
+                ET.SubElement(element, "DisplayUnit", name=name, factor=repr(factor))
 
     categories = ET.SubElement(root, "LogCategories")
     for name, text in LOG_CATEGORIES:
@@ -139,6 +159,8 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
         typed: dict[str, str] = {}
         if v.type == "Real" and v.unit:
             typed["unit"] = v.unit
+            if v.display_unit in displayed.get(v.unit, {}):
+                typed["displayUnit"] = v.display_unit
         if v.type != "Boolean":
             if v.minimum is not None:
                 typed["min"] = _number(v.minimum)

@@ -133,6 +133,7 @@ class Variable:
     initial: str | None  # FMI: exact approx calculated, or None where it must be omitted
     start: float | None  # the value written as start=, or None when calculated
     unit: str = ""
+    display_unit: str = ""  # Modelica's displayUnit, written where the unit converts to it
     minimum: float | None = None
     maximum: float | None = None
     description: str = ""
@@ -504,6 +505,7 @@ class _Reader:
                 name=v.name,
                 type=v.base_type,
                 unit=v.unit,
+                display_unit=frontend_fixes.DISPLAY_UNITS.get(v.name, "") if v.unit else "",
                 minimum=self.bound(v.minimum, env, f"min of {v.name}"),
                 maximum=self.bound(v.maximum, env, f"max of {v.name}"),
                 description=v.comment,
@@ -867,6 +869,7 @@ def read_model(paths: list[Path], class_name: str) -> Model:
         raise ExportError(f"{where}: {class_name} is partial and cannot be exported")
     try:
         frontend_fixes.KEPT_FUNCTIONS.clear()  # they belong to this program only
+        frontend_fixes.forget_flattening()
         with frontend_fixes.structural_names() as structural:
             flat = _discrete_when_targets(flatten(program, class_name), where)
         try:

@@ -18,7 +18,8 @@ from modelica.lang.lexer import Kind
 
 _parse = importlib.import_module("modelica.lang.parse")  # the package exports a function `parse`
 
-__all__ = ["KEPT_FUNCTIONS", "install", "qualified_name", "structural_names"]
+__all__ = ["DISPLAY_UNITS", "KEPT_FUNCTIONS", "forget_flattening", "install", "is_final", "qualified_name",
+           "structural_names"]
 
 _front_end_rebind = _flatten._rebind
 
@@ -169,6 +170,7 @@ def _component_indexing_outer(self, member, path, outer, floor, local, *, writer
     of an array gets its own entry of an array-valued modifier, as of its own binding; so do
     the elements of a component array, ``lag[3](T = {1, 2, 4})``."""
     _current[0] = self
+    _refuse_modified_final(member.component, path, outer)
     match = _ELEMENT.search(path[-1]) if path else None
     if match and not member.component.dimensions:
         indices = tuple(int(i) for i in match.group(1).split(", "))
@@ -347,6 +349,90 @@ def _section_equations_unrolled(section, owner):
     return _front_end_section_equations(section, owner)
 
 
+# --------------------------------------------------------------------------------------
+# final elements and display units: the front end reads both and drops them
+
+#: where each component declared ``final`` was written: (file, line, column)
+_FINAL: set[tuple[str, int, int]] = set()
+#: flat variable name -> its ``displayUnit``, for the flattening under way (read by the reader)
+DISPLAY_UNITS: dict[str, str] = {}
+
+
+def forget_flattening() -> None:
+    """Before a flattening: what the last one recorded is not this one's."""
+    DISPLAY_UNITS.clear()
+    _FROM_RECORD.clear()
+
+_front_end_component_clause = _parse._Parser._component_clause
+_front_end_parser_init = _parse._Parser.__init__
+
+
+def _parser_init_forgetting(self, source, filename="<string>", *args, **kwargs):
+    """A file parsed anew: what an earlier parse of it declared final is forgotten."""
+    stale = {key for key in _FINAL if key[0] == str(filename)}
+    _FINAL.difference_update(stale)
+    _front_end_parser_init(self, source, filename, *args, **kwargs)
+
+
+
+def _span_key(span):
+    return (str(span.file), span.line, span.column) if span is not None else None
+
+
+def _component_clause_final(self, *, replaceable=False):
+    """``final parameter Real zTouch = ...``: the parser accepts ``final`` and drops it, so a
+    modifier could still override the element, silently.  The declarations are remembered."""
+    at, final = self.at, False
+    while (token := self.tokens[at]).kind is Kind.KEYWORD:
+        final = final or token.text == "final"
+        at += 1
+    declared = _front_end_component_clause(self, replaceable=replaceable)
+    if final:
+        _FINAL.update(_span_key(c.span) for c in declared if c.span is not None)
+    return declared
+
+
+#: the field modifiers that a record binding (``planner(par = par)``) was split into, held for
+#: the flattening under way: they bind a final field to the same field of another record
+_FROM_RECORD: dict[int, object] = {}  # id -> the modifier, kept alive
+_front_end_record_binding = _flatten._Flattener._record_binding
+
+
+def _record_binding_split(self, outer, merged, found, prefix):
+    split = _front_end_record_binding(self, outer, merged, found, prefix)
+    _FROM_RECORD.update((id(entry), entry) for name, entry in split.entries.items() if name not in outer.entries)
+    return split
+
+
+def is_final(component) -> bool:
+    """Whether the declaration of ``component`` (an ``ir.Component`` of a parsed file) says ``final``."""
+    return _span_key(component.span) in _FINAL
+
+
+def _refuse_modified_final(component, path, outer):
+    """A ``final`` element admits no modifier from outside (Modelica 3.6, 7.2.6); binding the
+    whole record that holds it (``par = par``) is no modifier of the element."""
+    if _FROM_RECORD.get(id(outer)) is outer:
+        return
+    if _span_key(component.span) in _FINAL and (outer.entries or outer.value is not None):
+        where = f"{component.span.file}:{component.span.line}: " if component.span is not None else ""
+        raise _flatten.FlattenError(
+            f"{where}{'.'.join(path)} is final and cannot be modified (a derived parameter: set what it "
+            "is derived from instead)")
+
+
+_front_end_leaf = _flatten._Flattener._leaf
+
+
+def _leaf_keeping_display_unit(self, component, path, total, base, variability):
+    """``Real phi(unit = "rad", displayUnit = "deg")``: the flat variable has no display unit;
+    it is kept aside for the modelDescription (FMI 2.0 ``displayUnit``)."""
+    _front_end_leaf(self, component, path, total, base, variability)
+    entry = total.entries.get("displayUnit")
+    if entry is not None and isinstance(entry.value, ir.StringLiteral) and entry.value.value:
+        DISPLAY_UNITS[".".join(path)] = entry.value.value
+
+
 def install() -> None:
     """Put the corrections in place (idempotent)."""
     _flatten._rebind = _rebind_keeping_modifiers
@@ -355,6 +441,10 @@ def install() -> None:
     _flatten._inline = _inline_or_keep
     _flatten._index_value = _index_value_of_matrix
     _flatten._Flattener._component = _component_indexing_outer
+    _flatten._Flattener._leaf = _leaf_keeping_display_unit
+    _parse._Parser._component_clause = _component_clause_final
+    _parse._Parser.__init__ = _parser_init_forgetting
+    _flatten._Flattener._record_binding = _record_binding_split
     _flatten._Flattener._if_equation = _if_equation_at_run_time
     _flatten._Flattener.instantiate = _instantiate_tracked
     _flatten._section_equations = _section_equations_unrolled

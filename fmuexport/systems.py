@@ -2,15 +2,15 @@
 
 A closed-loop example (``HexLow.Examples.*``) instantiates the blocks that are
 also exported one by one (reference, disturbance, planner, controller, plant)
-and wires them with equations ``a.u = b.y``.  This module turns such a model into
+and wires them with ``connect(b.y, a.u)`` (or equations ``a.u = b.y``).  This module turns such a model into
 the ``.ssd`` that wires the blocks' FMUs the same way and binds the parameter
 values the example gives them, so that the co-simulation and the monolithic FMU
 are the same case by construction:
 
 * each sub-component becomes a component whose FMU is the exported class with
   exactly its variables (so a redeclared controller maps to the right FMU);
-* each equation between an input of one sub-component and an output of another
-  becomes a connection;
+* each equation between an input of one sub-component and an output of another,
+  and each ``connect()`` of an output to inputs, becomes a connection;
 * each parameter whose value in the example differs from the FMU's default
   becomes a parameter binding.
 """
@@ -90,30 +90,65 @@ def example_system(paths: list[Path], example: str, fmus: dict[str, Path], name:
         components[instance] = Component(instance, Path(fmus[fmu]), {}, parameters)
 
     connections = []
-    for equation in flat.equations:
-        a, b = _ref(equation.lhs), _ref(equation.rhs)
-        if a is None or b is None:
-            continue
-        ia, _, va = a.partition(".")
-        ib, _, vb = b.partition(".")
-        if ia not in components or ib not in components or ia == ib:
-            continue
-        fa = variables_of[_fmu_name(components[ia], fmus)].get(va.replace(", ", ","))
-        fb = variables_of[_fmu_name(components[ib], fmus)].get(vb.replace(", ", ","))
-        if fa is None or fb is None:
-            continue
-        if fa.causality == "input" and fb.causality == "output":
-            start, end = (ib, fb), (ia, fa)
-        elif fa.causality == "output" and fb.causality == "input":
-            start, end = (ia, fa), (ib, fb)
-        else:
-            continue
-        connections.append(Connection(start[0], start[1].name, end[0], end[1].name))
-        for instance, var in (start, end):
+    for output, end in _signals(flat, components, variables_of, fmus, example):
+        connections.append(Connection(output[0], output[1].name, end[0], end[1].name))
+        for instance, var in (output, end):
             components[instance].connectors[var.name] = Connector(
                 var.name, var.causality, var.type, var.unit or "")
     return System(name, components, connections, start_time=experiment.start_time,
                   stop_time=experiment.stop_time)
+
+
+def _signals(flat, components, variables_of, fmus, example):
+    """Each connection of the example: (the output of a sub-component, an input it drives), in
+    the order in which the inputs are first named by the equations.
+
+    An equation ``a.u = b.y`` joins two variables; a ``connect()`` of one output to several
+    inputs is flattened into a chain of such equations (``plant.z = planner.z``,
+    ``planner.z = ctrl.z``: input to input), so the variables joined directly or through
+    others form one set, whose one output drives every input in it."""
+    parent: dict[tuple[str, str], tuple[str, str]] = {}
+    seen: dict[tuple[str, str], int] = {}  # member -> index of the first equation naming it
+    variables: dict[tuple[str, str], object] = {}
+
+    def root(key):
+        while parent[key] != key:
+            parent[key] = parent[parent[key]]
+            key = parent[key]
+        return key
+
+    for index, equation in enumerate(flat.equations):
+        ends = []
+        for node in (equation.lhs, equation.rhs):
+            name = _ref(node)
+            instance, _, rest = (name or "").partition(".")
+            if instance not in components:
+                break
+            var = variables_of[_fmu_name(components[instance], fmus)].get(rest.replace(", ", ","))
+            if var is None or var.causality not in ("input", "output"):
+                break
+            ends.append((instance, rest))
+            variables[(instance, rest)] = var
+        if len(ends) != 2 or ends[0][0] == ends[1][0]:
+            continue
+        for key in ends:
+            parent.setdefault(key, key)
+            seen.setdefault(key, index)
+        parent[root(ends[0])] = root(ends[1])
+
+    sets: dict[tuple[str, str], list[tuple[str, str]]] = {}
+    for key in sorted(parent, key=seen.__getitem__):
+        sets.setdefault(root(key), []).append(key)
+    found = []
+    for members in sets.values():
+        outputs = [k for k in members if variables[k].causality == "output"]
+        if len(outputs) > 1:
+            raise ExportError(f"{example}: the outputs {', '.join('.'.join(k) for k in outputs)} are joined "
+                              "(directly or through inputs): a signal has one output")
+        # a set of inputs alone is driven by the example itself, not by a block
+        found += [(seen[k], (outputs[0][0], variables[outputs[0]]), (k[0], variables[k]))
+                  for k in members if outputs and variables[k].causality == "input"]
+    return [(output, end) for _, output, end in sorted(found, key=lambda f: f[0])]
 
 
 def _own_names(variables: dict) -> set[str]:
