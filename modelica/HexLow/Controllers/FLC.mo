@@ -5,24 +5,28 @@ block FLC "Fuzzy logic controller: a Sugeno fuzzy PD per channel plus a clamped 
   parameter Real dezN(unit="m/s", min=1e-9) = 1.3 "Vertical speed error at the edge of the fuzzy universe" annotation(Dialog(group="Altitude"));
   parameter Real azN(unit="m/s2", min=0) = 6 "Vertical acceleration for the consequent 1" annotation(Dialog(group="Altitude"));
   parameter Real KIz(unit="1/s3", min=0) = 2 "Altitude integral gain (per unit mass)" annotation(Dialog(group="Altitude"));
-  parameter Real eAttN(unit="rad", min=1e-9) = 0.1 "Roll/pitch error at the edge of the fuzzy universe" annotation(Dialog(group="Roll and pitch"));
+  parameter Real eAttN(unit="rad", displayUnit="deg", min=1e-9) = 0.1 "Roll/pitch error at the edge of the fuzzy universe" annotation(Dialog(group="Roll and pitch"));
   parameter Real deAttN(unit="rad/s", min=1e-9) = 6.5 "Roll/pitch rate error at the edge of the fuzzy universe" annotation(Dialog(group="Roll and pitch"));
   parameter Real UattN(unit="N.m", min=0) = 8 "Roll/pitch torque for the consequent 1" annotation(Dialog(group="Roll and pitch"));
   parameter Real KIatt(unit="N.m/(rad.s)", min=0) = 600 "Roll/pitch integral gain" annotation(Dialog(group="Roll and pitch"));
-  parameter Real eYawN(unit="rad", min=1e-9) = 0.1 "Yaw error at the edge of the fuzzy universe" annotation(Dialog(group="Yaw"));
+  parameter Real eYawN(unit="rad", displayUnit="deg", min=1e-9) = 0.1 "Yaw error at the edge of the fuzzy universe" annotation(Dialog(group="Yaw"));
   parameter Real deYawN(unit="rad/s", min=1e-9) = 4 "Yaw rate error at the edge of the fuzzy universe" annotation(Dialog(group="Yaw"));
   parameter Real UyawN(unit="N.m", min=0) = 5 "Yaw torque for the consequent 1" annotation(Dialog(group="Yaw"));
   parameter Real KIyaw(unit="N.m/(rad.s)", min=0) = 300 "Yaw integral gain" annotation(Dialog(group="Yaw"));
   parameter Real aImax(unit="m/s2", min=0) = 3 "Largest vertical acceleration of the altitude integral" annotation(Dialog(group="Anti-windup"));
   parameter Real UImax(unit="N.m", min=0) = 8 "Largest torque of an attitude integral" annotation(Dialog(group="Anti-windup"));
-  parameter Real xiZmax(unit="m.s") = aImax/max(KIz, 1e-12) "Clamp of the altitude error integral (derived)";
-  parameter Real xiAttMax(unit="rad.s") = UImax/max(KIatt, 1e-12) "Clamp of the roll and pitch error integrals (derived)";
-  parameter Real xiYawMax(unit="rad.s") = UImax/max(KIyaw, 1e-12) "Clamp of the yaw error integral (derived)";
+  final parameter Real xiZmax(unit="m.s") = aImax/max(KIz, 1e-12) "Clamp of the altitude error integral (derived)";
+  final parameter Real xiAttMax(unit="rad.s") = UImax/max(KIatt, 1e-12) "Clamp of the roll and pitch error integrals (derived)";
+  final parameter Real xiYawMax(unit="rad.s") = UImax/max(KIyaw, 1e-12) "Clamp of the yaw error integral (derived)";
 
-  HexLow.Controllers.Internal.FuzzyPD fz(eN=ezN, deN=dezN, uN=azN) "Fuzzy PD of the altitude";
-  HexLow.Controllers.Internal.FuzzyPD fphi(eN=eAttN, deN=deAttN, uN=UattN) "Fuzzy PD of the roll";
-  HexLow.Controllers.Internal.FuzzyPD ftheta(eN=eAttN, deN=deAttN, uN=UattN) "Fuzzy PD of the pitch";
-  HexLow.Controllers.Internal.FuzzyPD fpsi(eN=eYawN, deN=deYawN, uN=UyawN) "Fuzzy PD of the yaw";
+  HexLow.Controllers.Internal.FuzzyPD fz(e(unit="m"), de(unit="m/s"), u(unit="m/s2"),
+    eN(unit="m")=ezN, deN(unit="m/s")=dezN, uN(unit="m/s2")=azN) "Fuzzy PD of the altitude";
+  HexLow.Controllers.Internal.FuzzyPD fphi(e(unit="rad", displayUnit="deg"), de(unit="rad/s"), u(unit="N.m"),
+    eN(unit="rad", displayUnit="deg")=eAttN, deN(unit="rad/s")=deAttN, uN(unit="N.m")=UattN) "Fuzzy PD of the roll";
+  HexLow.Controllers.Internal.FuzzyPD ftheta(e(unit="rad", displayUnit="deg"), de(unit="rad/s"), u(unit="N.m"),
+    eN(unit="rad", displayUnit="deg")=eAttN, deN(unit="rad/s")=deAttN, uN(unit="N.m")=UattN) "Fuzzy PD of the pitch";
+  HexLow.Controllers.Internal.FuzzyPD fpsi(e(unit="rad", displayUnit="deg"), de(unit="rad/s"), u(unit="N.m"),
+    eN(unit="rad", displayUnit="deg")=eYawN, deN(unit="rad/s")=deYawN, uN(unit="N.m")=UyawN) "Fuzzy PD of the yaw";
   Real xiZ(unit="m.s", start=0, fixed=true) "Integral of the altitude error (clamped)";
   Real xiPhi(unit="rad.s", start=0, fixed=true) "Integral of the roll error (clamped)";
   Real xiTheta(unit="rad.s", start=0, fixed=true) "Integral of the pitch error (clamped)";
@@ -50,7 +54,10 @@ equation
   U2 = fphi.u + KIatt*xiPhi;
   U3 = ftheta.u + KIatt*xiTheta;
   U4 = fpsi.u + KIyaw*xiPsi;
-  annotation(Documentation(info="<html>
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Text(extent={{-90,70},{90,20}}, textString="FLC", textColor={0,0,127}),
+      Line(points={{-80,-70},{-50,-20},{-20,-70},{10,-20},{40,-70},{70,-20}}, color={0,0,127})}),
+    Documentation(info="<html>
 <p>Each channel (altitude, roll, pitch, yaw) has a fuzzy PD,
 <code>Internal.FuzzyPD</code> (seven triangular membership functions on the normalised error and
 error rate, a 49-rule table, singleton consequents, weighted-average defuzzification; see its

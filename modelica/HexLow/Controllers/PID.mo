@@ -7,15 +7,15 @@ block PID "PID altitude and attitude controller with clamped integrators (anti-w
     annotation(Dialog(group="Gains"));
   parameter Real pYaw(unit="rad/s", min=0) = 20 "Triple closed-loop pole of the yaw loop"
     annotation(Dialog(group="Gains"));
-  parameter Real KPz(unit="1/s2") = 3*pz^2 "Altitude proportional gain (per unit mass)" annotation(Dialog(group="Gains"));
-  parameter Real KIz(unit="1/s3") = pz^3 "Altitude integral gain (per unit mass)" annotation(Dialog(group="Gains"));
-  parameter Real KDz(unit="1/s") = 3*pz "Altitude derivative gain (per unit mass)" annotation(Dialog(group="Gains"));
-  parameter Real KPatt(unit="1/s2") = 3*pAtt^2 "Roll/pitch proportional gain (per unit inertia)" annotation(Dialog(group="Gains"));
-  parameter Real KIatt(unit="1/s3") = pAtt^3 "Roll/pitch integral gain (per unit inertia)" annotation(Dialog(group="Gains"));
-  parameter Real KDatt(unit="1/s") = 3*pAtt "Roll/pitch derivative gain (per unit inertia)" annotation(Dialog(group="Gains"));
-  parameter Real KPyaw(unit="1/s2") = 3*pYaw^2 "Yaw proportional gain (per unit inertia)" annotation(Dialog(group="Gains"));
-  parameter Real KIyaw(unit="1/s3") = pYaw^3 "Yaw integral gain (per unit inertia)" annotation(Dialog(group="Gains"));
-  parameter Real KDyaw(unit="1/s") = 3*pYaw "Yaw derivative gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  final parameter Real KPz(unit="1/s2") = 3*pz^2 "Altitude proportional gain (per unit mass)" annotation(Dialog(group="Gains"));
+  final parameter Real KIz(unit="1/s3") = pz^3 "Altitude integral gain (per unit mass)" annotation(Dialog(group="Gains"));
+  final parameter Real KDz(unit="1/s") = 3*pz "Altitude derivative gain (per unit mass)" annotation(Dialog(group="Gains"));
+  final parameter Real KPatt(unit="1/s2") = 3*pAtt^2 "Roll/pitch proportional gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  final parameter Real KIatt(unit="1/s3") = pAtt^3 "Roll/pitch integral gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  final parameter Real KDatt(unit="1/s") = 3*pAtt "Roll/pitch derivative gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  final parameter Real KPyaw(unit="1/s2") = 3*pYaw^2 "Yaw proportional gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  final parameter Real KIyaw(unit="1/s3") = pYaw^3 "Yaw integral gain (per unit inertia)" annotation(Dialog(group="Gains"));
+  final parameter Real KDyaw(unit="1/s") = 3*pYaw "Yaw derivative gain (per unit inertia)" annotation(Dialog(group="Gains"));
   parameter Real aImax(unit="m/s2", min=0) = 3 "Largest vertical acceleration the altitude integrator may contribute"
     annotation(Dialog(group="Anti-windup"));
   parameter Real UImax(unit="N.m", min=0) = 8 "Largest torque an attitude integrator may contribute"
@@ -23,10 +23,10 @@ block PID "PID altitude and attitude controller with clamped integrators (anti-w
   parameter Real U1max(unit="N", min=0) = 120 "Largest thrust command" annotation(Dialog(group="Output limits"));
   parameter Real Umax(unit="N.m", min=0) = 15 "Largest roll and pitch torque command" annotation(Dialog(group="Output limits"));
   parameter Real U4max(unit="N.m", min=0) = 8 "Largest yaw torque command" annotation(Dialog(group="Output limits"));
-  parameter Real xiZmax(unit="m.s") = aImax/max(KIz, 1e-12) "Clamp of the altitude error integral (derived)";
-  parameter Real xiPhiMax(unit="rad.s") = UImax/max(par.Ix*KIatt, 1e-12) "Clamp of the roll error integral (derived)";
-  parameter Real xiThetaMax(unit="rad.s") = UImax/max(par.Iy*KIatt, 1e-12) "Clamp of the pitch error integral (derived)";
-  parameter Real xiPsiMax(unit="rad.s") = UImax/max(par.Iz*KIyaw, 1e-12) "Clamp of the yaw error integral (derived)";
+  final parameter Real xiZmax(unit="m.s") = aImax/max(KIz, 1e-12) "Clamp of the altitude error integral (derived)";
+  final parameter Real xiPhiMax(unit="rad.s") = UImax/max(par.Ix*KIatt, 1e-12) "Clamp of the roll error integral (derived)";
+  final parameter Real xiThetaMax(unit="rad.s") = UImax/max(par.Iy*KIatt, 1e-12) "Clamp of the pitch error integral (derived)";
+  final parameter Real xiPsiMax(unit="rad.s") = UImax/max(par.Iz*KIyaw, 1e-12) "Clamp of the yaw error integral (derived)";
 
   Real xiZ(unit="m.s", start=0, fixed=true) "Integral of the altitude error (clamped)";
   Real xiPhi(unit="rad.s", start=0, fixed=true) "Integral of the roll error (clamped)";
@@ -56,7 +56,9 @@ equation
   U2 = min(max(U2c, -Umax), Umax);
   U3 = min(max(U3c, -Umax), Umax);
   U4 = min(max(U4c, -U4max), U4max);
-  annotation(Documentation(info="<html>
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Text(extent={{-90,40},{90,-40}}, textString="PID", textColor={0,0,127})}),
+    Documentation(info="<html>
 <p>Per axis U = I*(K_P e + K_I &int;e + K_D de) (roll, pitch, yaw, with the inertia of the axis)
 and U1 = m*(g + az_d + K_P z_e + K_I &int;z_e + K_D dz_e)/(cos(phi) cos(theta)). The gains
 place a triple closed-loop pole at p: K_P = 3p^2, K_D = 3p, K_I = p^3 (altitude p = 4 rad/s,

@@ -65,7 +65,11 @@ equation
   U2 = Ueq[1] + lambdaphi*HexLow.Functions.sat(sigma_phi, deltaphi);
   U3 = Ueq[2] + lambdatheta*HexLow.Functions.sat(sigma_theta, deltatheta);
   U4 = Ueq[3] + lambdapsi*HexLow.Functions.sat(sigma_psi, deltapsi);
-  annotation(Documentation(info="<html>
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Text(extent={{-90,70},{90,30}}, textString="PL-SMC", textColor={0,0,127}),
+      Text(extent={{-90,20},{90,-20}}, textString="AL-SMC", textColor={0,0,127}),
+      Line(points={{-60,-70},{-20,-70},{20,-30},{60,-30}}, color={0,0,127})}),
+    Documentation(info="<html>
 <p>With errors e = desired - actual (eq 7) the printed laws (20) and (29) reduce thrust and torque
 when the vehicle lags its target, which is unstable; they equal the forms below when the errors
 are taken as actual - desired and the desired accelerations are zero. Implemented:</p>

@@ -9,37 +9,59 @@ partial block PartialController "Altitude and attitude tracking controller: (z_d
   parameter Real cosTiltMin(unit="1", min=0.1, max=1) = 0.5
     "Lower bound on cos(phi)*cos(theta) in the thrust tilt compensation" annotation(Dialog(group="Limits"));
 
-  input Real z_d(unit="m", start=0) "Desired altitude (positive up)";
-  input Real phi_d(unit="rad", start=0) "Desired roll angle";
-  input Real theta_d(unit="rad", start=0) "Desired pitch angle";
-  input Real psi_d(unit="rad", start=0) "Desired yaw angle";
-  input Real phi_d_dot(unit="rad/s", start=0) "Desired roll rate (feed-forward, 0 if unknown)";
-  input Real theta_d_dot(unit="rad/s", start=0) "Desired pitch rate (feed-forward, 0 if unknown)";
-  input Real psi_d_dot(unit="rad/s", start=0) "Desired yaw rate (feed-forward, 0 if unknown)";
-  input Real vz_d(unit="m/s", start=0) "Desired vertical velocity (feed-forward, 0 if unknown)";
-  input Real az_d(unit="m/s2", start=0) "Desired vertical acceleration (feed-forward, 0 if unknown)";
-  input Real z(unit="m", start=0) "Measured altitude";
-  input Real vz(unit="m/s", start=0) "Measured vertical velocity";
-  input Real phi(unit="rad", start=0) "Measured roll angle";
-  input Real theta(unit="rad", start=0) "Measured pitch angle";
-  input Real psi(unit="rad", start=0) "Measured yaw angle";
-  input Real phi_dot(unit="rad/s", start=0) "Measured roll rate (Euler-angle rate, AVC)";
-  input Real theta_dot(unit="rad/s", start=0) "Measured pitch rate (Euler-angle rate, AVC)";
-  input Real psi_dot(unit="rad/s", start=0) "Measured yaw rate (Euler-angle rate, AVC)";
+  HexLow.Interfaces.RealInput z_d(unit="m", start=0) "Desired altitude (positive up)"
+    annotation(Placement(transformation(origin={-108,80}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealInput phi_d(unit="rad", displayUnit="deg", start=0) "Desired roll angle"
+    annotation(Placement(transformation(origin={-108,60}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealInput theta_d(unit="rad", displayUnit="deg", start=0) "Desired pitch angle"
+    annotation(Placement(transformation(origin={-108,40}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealInput psi_d(unit="rad", displayUnit="deg", start=0) "Desired yaw angle"
+    annotation(Placement(transformation(origin={-108,20}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealInput phi_d_dot(unit="rad/s", start=0) "Desired roll rate (feed-forward, 0 if unknown)"
+    annotation(Placement(transformation(origin={-108,0}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealInput theta_d_dot(unit="rad/s", start=0) "Desired pitch rate (feed-forward, 0 if unknown)"
+    annotation(Placement(transformation(origin={-108,-20}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealInput psi_d_dot(unit="rad/s", start=0) "Desired yaw rate (feed-forward, 0 if unknown)"
+    annotation(Placement(transformation(origin={-108,-40}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealInput vz_d(unit="m/s", start=0) "Desired vertical velocity (feed-forward, 0 if unknown)"
+    annotation(Placement(transformation(origin={-108,-60}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealInput az_d(unit="m/s2", start=0) "Desired vertical acceleration (feed-forward, 0 if unknown)"
+    annotation(Placement(transformation(origin={-108,-80}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealInput z(unit="m", start=0) "Measured altitude"
+    annotation(Placement(transformation(origin={-78.8,-109}, extent={{-9,-9},{9,9}}, rotation=90)));
+  HexLow.Interfaces.RealInput vz(unit="m/s", start=0) "Measured vertical velocity"
+    annotation(Placement(transformation(origin={-56.2,-109}, extent={{-9,-9},{9,9}}, rotation=90)));
+  HexLow.Interfaces.RealInput phi(unit="rad", displayUnit="deg", start=0) "Measured roll angle"
+    annotation(Placement(transformation(origin={-33.8,-109}, extent={{-9,-9},{9,9}}, rotation=90)));
+  HexLow.Interfaces.RealInput theta(unit="rad", displayUnit="deg", start=0) "Measured pitch angle"
+    annotation(Placement(transformation(origin={-11.2,-109}, extent={{-9,-9},{9,9}}, rotation=90)));
+  HexLow.Interfaces.RealInput psi(unit="rad", displayUnit="deg", start=0) "Measured yaw angle"
+    annotation(Placement(transformation(origin={11.2,-109}, extent={{-9,-9},{9,9}}, rotation=90)));
+  HexLow.Interfaces.RealInput phi_dot(unit="rad/s", start=0) "Measured roll rate (Euler-angle rate, AVC)"
+    annotation(Placement(transformation(origin={33.8,-109}, extent={{-9,-9},{9,9}}, rotation=90)));
+  HexLow.Interfaces.RealInput theta_dot(unit="rad/s", start=0) "Measured pitch rate (Euler-angle rate, AVC)"
+    annotation(Placement(transformation(origin={56.2,-109}, extent={{-9,-9},{9,9}}, rotation=90)));
+  HexLow.Interfaces.RealInput psi_dot(unit="rad/s", start=0) "Measured yaw rate (Euler-angle rate, AVC)"
+    annotation(Placement(transformation(origin={78.8,-109}, extent={{-9,-9},{9,9}}, rotation=90)));
 
-  output Real U1(unit="N") "Total thrust command";
-  output Real U2(unit="N.m") "Roll torque command";
-  output Real U3(unit="N.m") "Pitch torque command";
-  output Real U4(unit="N.m") "Yaw torque command";
-  output Boolean landed "= true, if the vehicle is on the ground with a ground target, so that thrust is cut";
+  HexLow.Interfaces.RealOutput U1(unit="N") "Total thrust command"
+    annotation(Placement(transformation(origin={110,72}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealOutput U2(unit="N.m") "Roll torque command"
+    annotation(Placement(transformation(origin={110,36}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealOutput U3(unit="N.m") "Pitch torque command"
+    annotation(Placement(transformation(origin={110,0}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealOutput U4(unit="N.m") "Yaw torque command"
+    annotation(Placement(transformation(origin={110,-36}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.BooleanOutput landed "= true, if the vehicle is on the ground with a ground target, so that thrust is cut"
+    annotation(Placement(transformation(origin={110,-72}, extent={{-10,-10},{10,10}})));
   Real landCut(unit="1")
     "Share of the thrust the landing cut removes, in [0, 1]: 1 at z <= 0 with |vz| <= vLand and z_d <= zLand";
 
   Real U1c(unit="N") "Thrust demanded by the control law, before the landing cut";
   Real z_e(unit="m") "Altitude error z_d - z";
-  Real phi_e(unit="rad") "Roll error phi_d - phi";
-  Real theta_e(unit="rad") "Pitch error theta_d - theta";
-  Real psi_e(unit="rad") "Yaw error psi_d - psi, wrapped to (-pi, pi]";
+  Real phi_e(unit="rad", displayUnit="deg") "Roll error phi_d - phi";
+  Real theta_e(unit="rad", displayUnit="deg") "Pitch error theta_d - theta";
+  Real psi_e(unit="rad", displayUnit="deg") "Yaw error psi_d - psi, wrapped to (-pi, pi]";
   Real cosTilt(unit="1") "cos(phi)*cos(theta), bounded below by cosTiltMin";
 equation
   z_e = z_d - z;
@@ -54,7 +76,11 @@ equation
     *HexLow.Functions.clamp(2 - abs(vz)/max(vLand, 1e-6), 0, 1);
   landed = landCut > 0.5;
   U1 = (1 - landCut)*max(U1c, 0);
-  annotation(Documentation(info="<html>
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Rectangle(extent={{-100,100},{100,-100}}, lineColor={0,0,127}, fillColor={255,255,255},
+        fillPattern=FillPattern.Solid),
+      Text(extent={{-150,-122},{150,-150}}, textString="%name", textColor={0,0,255})}),
+    Documentation(info="<html>
 <p>The common interface of <code>SMC</code>, <code>PID</code> and <code>FLC</code>: any of them can
 sit in the controller slot of a closed loop or be exported as the controller FMU.</p>
 <p>A concrete controller computes <code>U1c</code>, <code>U2</code>, <code>U3</code>,

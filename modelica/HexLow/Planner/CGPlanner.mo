@@ -2,17 +2,17 @@ within HexLow.Planner;
 block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-13): reference and measurements -> z_d, eta_d"
   parameter HexLow.Parameters.Table1 par "Vehicle parameters (Table 1; uses m, g, z_cg)" annotation(Dialog(group="Vehicle"));
   parameter Boolean useATCGP = true "= true, if ATCGP zeroes the desired attitude while z <= z_cg"
-    annotation(Dialog(group="Planners"));
+    annotation(Evaluate=true, Dialog(group="Planners"));
   parameter Boolean useALCGP = true "= true, if ALCGP raises the desired altitude near the ground"
-    annotation(Dialog(group="Planners"));
+    annotation(Evaluate=true, Dialog(group="Planners"));
   parameter Boolean atcgpZeroesYaw = true
     "= true, if ATCGP also zeroes the desired yaw (eq 11'), = false to zero roll and pitch only"
-    annotation(Dialog(group="Planners"));
+    annotation(Evaluate=true, Dialog(group="Planners"));
   parameter Real Kp(unit="1/s2", min=0) = 1.0 "Proportional gain of the horizontal position loop"
     annotation(Dialog(group="Position loop"));
   parameter Real Kd(unit="1/s", min=0) = 1.8 "Derivative (velocity) gain of the horizontal position loop"
     annotation(Dialog(group="Position loop"));
-  parameter Real tiltMax(unit="rad", min=0, max=1.5) = 0.6
+  parameter Real tiltMax(unit="rad", displayUnit="deg", min=0, max=1.5) = 0.6
     "Largest tilt the position loop may ask for (horizontal acceleration <= g*tan(tiltMax))"
     annotation(Dialog(group="Position loop"));
   parameter Real U1minFraction(unit="1", min=0.05, max=2) = 1
@@ -21,7 +21,7 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
     "Altitude compensation coefficient k_z of eq (12): Delta_h = k_z*||e||, saturated at dhMax"
     annotation(Dialog(group="ALCGP"));
   parameter Real dhMax(unit="m", min=0) = 3 "Largest altitude compensation Delta_h" annotation(Dialog(group="ALCGP"));
-  parameter Real eLim(unit="rad", min=0) = 0.05
+  parameter Real eLim(unit="rad", displayUnit="deg", min=0) = 0.05
     "ALCGP fires when ||(phi_acm - phi, theta_acm - theta)|| exceeds this limit" annotation(Dialog(group="ALCGP"));
   parameter Real vDescend(unit="m/s", min=0) = 0.2
     "ALCGP fires only while sinking faster than this (never during climb-out, nor on a hover's oscillation)"
@@ -43,55 +43,93 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
     "Time constant of the filtered derivative that gives the desired attitude rates"
     annotation(Dialog(group="Attitude rates"));
 
-  input Real x_ref(unit="m", start=0) "Reference x position";
-  input Real y_ref(unit="m", start=0) "Reference y position";
-  input Real z_ref(unit="m", start=0) "Reference altitude";
-  input Real psi_ref(unit="rad", start=0) "Reference yaw";
-  input Real vx_ref(unit="m/s", start=0) "Reference velocity along x (0 if unknown)";
-  input Real vy_ref(unit="m/s", start=0) "Reference velocity along y (0 if unknown)";
-  input Real vz_ref(unit="m/s", start=0) "Reference vertical velocity (0 if unknown)";
-  input Real ax_ref(unit="m/s2", start=0) "Reference acceleration along x (0 if unknown)";
-  input Real ay_ref(unit="m/s2", start=0) "Reference acceleration along y (0 if unknown)";
-  input Real az_ref(unit="m/s2", start=0) "Reference vertical acceleration (0 if unknown)";
-  input Real x(unit="m", start=0) "Measured x position";
-  input Real y(unit="m", start=0) "Measured y position";
-  input Real z(unit="m", start=0) "Measured altitude";
-  input Real vx(unit="m/s", start=0) "Measured velocity along x";
-  input Real vy(unit="m/s", start=0) "Measured velocity along y";
-  input Real vz(unit="m/s", start=0) "Measured vertical velocity";
-  input Real phi(unit="rad", start=0) "Measured roll angle";
-  input Real theta(unit="rad", start=0) "Measured pitch angle";
-  input Real psi(unit="rad", start=0) "Measured yaw angle";
-  input Real U1(unit="N", start=51.012) "Thrust from the controller (used by the ACM, eq 22)";
-  input Real phi_mis(unit="rad", start=0) "Misoperation added to the roll command after the CG planners";
-  input Real theta_mis(unit="rad", start=0) "Misoperation added to the pitch command after the CG planners";
+  HexLow.Interfaces.RealInput x_ref(unit="m", start=0) "Reference x position"
+    annotation(Placement(transformation(origin={-107.2,81}, extent={{-7.2,-7.2},{7.2,7.2}})));
+  HexLow.Interfaces.RealInput y_ref(unit="m", start=0) "Reference y position"
+    annotation(Placement(transformation(origin={-107.2,63}, extent={{-7.2,-7.2},{7.2,7.2}})));
+  HexLow.Interfaces.RealInput z_ref(unit="m", start=0) "Reference altitude"
+    annotation(Placement(transformation(origin={-107.2,45}, extent={{-7.2,-7.2},{7.2,7.2}})));
+  HexLow.Interfaces.RealInput psi_ref(unit="rad", displayUnit="deg", start=0) "Reference yaw"
+    annotation(Placement(transformation(origin={-107.2,27}, extent={{-7.2,-7.2},{7.2,7.2}})));
+  HexLow.Interfaces.RealInput vx_ref(unit="m/s", start=0) "Reference velocity along x (0 if unknown)"
+    annotation(Placement(transformation(origin={-107.2,9}, extent={{-7.2,-7.2},{7.2,7.2}})));
+  HexLow.Interfaces.RealInput vy_ref(unit="m/s", start=0) "Reference velocity along y (0 if unknown)"
+    annotation(Placement(transformation(origin={-107.2,-9}, extent={{-7.2,-7.2},{7.2,7.2}})));
+  HexLow.Interfaces.RealInput vz_ref(unit="m/s", start=0) "Reference vertical velocity (0 if unknown)"
+    annotation(Placement(transformation(origin={-107.2,-27}, extent={{-7.2,-7.2},{7.2,7.2}})));
+  HexLow.Interfaces.RealInput ax_ref(unit="m/s2", start=0) "Reference acceleration along x (0 if unknown)"
+    annotation(Placement(transformation(origin={-107.2,-45}, extent={{-7.2,-7.2},{7.2,7.2}})));
+  HexLow.Interfaces.RealInput ay_ref(unit="m/s2", start=0) "Reference acceleration along y (0 if unknown)"
+    annotation(Placement(transformation(origin={-107.2,-63}, extent={{-7.2,-7.2},{7.2,7.2}})));
+  HexLow.Interfaces.RealInput az_ref(unit="m/s2", start=0) "Reference vertical acceleration (0 if unknown)"
+    annotation(Placement(transformation(origin={-107.2,-81}, extent={{-7.2,-7.2},{7.2,7.2}})));
+  HexLow.Interfaces.RealInput x(unit="m", start=0) "Measured x position"
+    annotation(Placement(transformation(origin={-81,-107.2}, extent={{-7.2,-7.2},{7.2,7.2}}, rotation=90)));
+  HexLow.Interfaces.RealInput y(unit="m", start=0) "Measured y position"
+    annotation(Placement(transformation(origin={-63,-107.2}, extent={{-7.2,-7.2},{7.2,7.2}}, rotation=90)));
+  HexLow.Interfaces.RealInput z(unit="m", start=0) "Measured altitude"
+    annotation(Placement(transformation(origin={-45,-107.2}, extent={{-7.2,-7.2},{7.2,7.2}}, rotation=90)));
+  HexLow.Interfaces.RealInput vx(unit="m/s", start=0) "Measured velocity along x"
+    annotation(Placement(transformation(origin={-27,-107.2}, extent={{-7.2,-7.2},{7.2,7.2}}, rotation=90)));
+  HexLow.Interfaces.RealInput vy(unit="m/s", start=0) "Measured velocity along y"
+    annotation(Placement(transformation(origin={-9,-107.2}, extent={{-7.2,-7.2},{7.2,7.2}}, rotation=90)));
+  HexLow.Interfaces.RealInput vz(unit="m/s", start=0) "Measured vertical velocity"
+    annotation(Placement(transformation(origin={9,-107.2}, extent={{-7.2,-7.2},{7.2,7.2}}, rotation=90)));
+  HexLow.Interfaces.RealInput phi(unit="rad", displayUnit="deg", start=0) "Measured roll angle"
+    annotation(Placement(transformation(origin={27,-107.2}, extent={{-7.2,-7.2},{7.2,7.2}}, rotation=90)));
+  HexLow.Interfaces.RealInput theta(unit="rad", displayUnit="deg", start=0) "Measured pitch angle"
+    annotation(Placement(transformation(origin={45,-107.2}, extent={{-7.2,-7.2},{7.2,7.2}}, rotation=90)));
+  HexLow.Interfaces.RealInput psi(unit="rad", displayUnit="deg", start=0) "Measured yaw angle"
+    annotation(Placement(transformation(origin={63,-107.2}, extent={{-7.2,-7.2},{7.2,7.2}}, rotation=90)));
+  HexLow.Interfaces.RealInput U1(unit="N", start=51.012) "Thrust from the controller (used by the ACM, eq 22)"
+    annotation(Placement(transformation(origin={81,-107.2}, extent={{-7.2,-7.2},{7.2,7.2}}, rotation=90)));
+  HexLow.Interfaces.RealInput phi_mis(unit="rad", displayUnit="deg", start=0) "Misoperation added to the roll command after the CG planners"
+    annotation(Placement(transformation(origin={-80,108}, extent={{-8,-8},{8,8}}, rotation=270)));
+  HexLow.Interfaces.RealInput theta_mis(unit="rad", displayUnit="deg", start=0) "Misoperation added to the pitch command after the CG planners"
+    annotation(Placement(transformation(origin={-60,108}, extent={{-8,-8},{8,8}}, rotation=270)));
 
-  output Real z_d(unit="m") "Desired altitude z_ref + Delta_h (eq 13)";
-  output Real phi_d(unit="rad") "Desired roll after ATCGP, plus the misoperation";
-  output Real theta_d(unit="rad") "Desired pitch after ATCGP, plus the misoperation";
-  output Real psi_d(unit="rad") "Desired yaw after ATCGP";
-  output Real c_z(unit="1") "Near-ground indicator of eq (11): 1 if z <= z_cg, else 0";
-  output Real vz_d(unit="m/s") "Desired vertical velocity (reference feed-forward)";
-  output Real az_d(unit="m/s2") "Desired vertical acceleration (reference feed-forward)";
-  output Real phi_acm(unit="rad") "Roll demand of the ACM, before ATCGP";
-  output Real theta_acm(unit="rad") "Pitch demand of the ACM, before ATCGP";
-  output Real psi_acm(unit="rad") "Yaw demand before ATCGP (eq 23: the reference yaw)";
-  output Real phi_d_dot(unit="rad/s") "Desired roll rate: filtered derivative of the ACM demand, zero while ATCGP holds";
-  output Real theta_d_dot(unit="rad/s") "Desired pitch rate: filtered derivative of the ACM demand, zero while ATCGP holds";
-  output Real psi_d_dot(unit="rad/s") "Desired yaw rate: filtered derivative of the yaw demand, zero while ATCGP holds";
-  output Real dh(unit="m", start=0, fixed=true) "Altitude compensation Delta_h of ALCGP (latched state)";
-  output Boolean alcgpFiring "= true, if ALCGP is setting Delta_h";
-  output Boolean alcgpReleased(start=false, fixed=true)
-    "= true, if the target has been reached, so that Delta_h decays and ALCGP cannot fire (latched)";
+  HexLow.Interfaces.RealOutput z_d(unit="m") "Desired altitude z_ref + Delta_h (eq 13)"
+    annotation(Placement(transformation(origin={108,80}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealOutput phi_d(unit="rad", displayUnit="deg") "Desired roll after ATCGP, plus the misoperation"
+    annotation(Placement(transformation(origin={108,60}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealOutput theta_d(unit="rad", displayUnit="deg") "Desired pitch after ATCGP, plus the misoperation"
+    annotation(Placement(transformation(origin={108,40}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealOutput psi_d(unit="rad", displayUnit="deg") "Desired yaw after ATCGP"
+    annotation(Placement(transformation(origin={108,20}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealOutput c_z(unit="1") "Near-ground indicator of eq (11): 1 if z <= z_cg, else 0"
+    annotation(Placement(transformation(origin={-40,108}, extent={{-8,-8},{8,8}}, rotation=90)));
+  HexLow.Interfaces.RealOutput vz_d(unit="m/s") "Desired vertical velocity (reference feed-forward)"
+    annotation(Placement(transformation(origin={108,-60}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealOutput az_d(unit="m/s2") "Desired vertical acceleration (reference feed-forward)"
+    annotation(Placement(transformation(origin={108,-80}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealOutput phi_acm(unit="rad", displayUnit="deg") "Roll demand of the ACM, before ATCGP"
+    annotation(Placement(transformation(origin={-20,108}, extent={{-8,-8},{8,8}}, rotation=90)));
+  HexLow.Interfaces.RealOutput theta_acm(unit="rad", displayUnit="deg") "Pitch demand of the ACM, before ATCGP"
+    annotation(Placement(transformation(origin={0,108}, extent={{-8,-8},{8,8}}, rotation=90)));
+  HexLow.Interfaces.RealOutput psi_acm(unit="rad", displayUnit="deg") "Yaw demand before ATCGP (eq 23: the reference yaw)"
+    annotation(Placement(transformation(origin={20,108}, extent={{-8,-8},{8,8}}, rotation=90)));
+  HexLow.Interfaces.RealOutput phi_d_dot(unit="rad/s") "Desired roll rate: filtered derivative of the ACM demand, zero while ATCGP holds"
+    annotation(Placement(transformation(origin={108,0}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealOutput theta_d_dot(unit="rad/s") "Desired pitch rate: filtered derivative of the ACM demand, zero while ATCGP holds"
+    annotation(Placement(transformation(origin={108,-20}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealOutput psi_d_dot(unit="rad/s") "Desired yaw rate: filtered derivative of the yaw demand, zero while ATCGP holds"
+    annotation(Placement(transformation(origin={108,-40}, extent={{-8,-8},{8,8}})));
+  HexLow.Interfaces.RealOutput dh(unit="m", start=0, fixed=true) "Altitude compensation Delta_h of ALCGP (latched state)"
+    annotation(Placement(transformation(origin={40,108}, extent={{-8,-8},{8,8}}, rotation=90)));
+  HexLow.Interfaces.BooleanOutput alcgpFiring "= true, if ALCGP is setting Delta_h"
+    annotation(Placement(transformation(origin={60,108}, extent={{-8,-8},{8,8}}, rotation=90)));
+  HexLow.Interfaces.BooleanOutput alcgpReleased(start=false, fixed=true)
+    "= true, if the target has been reached, so that Delta_h decays and ALCGP cannot fire (latched)"
+    annotation(Placement(transformation(origin={80,108}, extent={{-8,-8},{8,8}}, rotation=90)));
   Boolean targetReached
     "= true, if the vehicle is at the target (rHor < rReach, slow) while Delta_h is set: releases ALCGP";
   Boolean rearm "= true, if Delta_h has decayed and the vehicle is above z_cg + zRearm: re-arms ALCGP";
   Boolean alcgpArmed(start=false, fixed=true)
     "= true, from a trigger until Delta_h exceeds dhLatch: keeps ALCGP firing through its first instants";
 
-  Real phiAcmLag(unit="rad", start=0, fixed=true) "First-order lag of phi_acm (for its filtered derivative)";
-  Real thetaAcmLag(unit="rad", start=0, fixed=true) "First-order lag of theta_acm (for its filtered derivative)";
-  Real psiAcmLag(unit="rad", start=0, fixed=true) "First-order lag of psi_acm (for its filtered derivative)";
+  Real phiAcmLag(unit="rad", displayUnit="deg", start=0, fixed=true) "First-order lag of phi_acm (for its filtered derivative)";
+  Real thetaAcmLag(unit="rad", displayUnit="deg", start=0, fixed=true) "First-order lag of theta_acm (for its filtered derivative)";
+  Real psiAcmLag(unit="rad", displayUnit="deg", start=0, fixed=true) "First-order lag of psi_acm (for its filtered derivative)";
   Real ax_c(unit="m/s2") "Commanded acceleration along x before the tilt limit";
   Real ay_c(unit="m/s2") "Commanded acceleration along y before the tilt limit";
   Real aScale(unit="1") "Scale factor of the tilt limit, in (0, 1]";
@@ -99,7 +137,7 @@ block CGPlanner "Position loop + ACM (eq 22-23) + ATCGP (eq 11) + ALCGP (eq 12-1
   Real ay(unit="m/s2") "Commanded acceleration along y";
   Real U1a(unit="N") "Thrust used by the ACM, max(U1, U1minFraction*m*g)";
 
-  Real eNorm(unit="rad") "||e_eta-phi-theta||: norm of the roll and pitch deviation from the ACM demand";
+  Real eNorm(unit="rad", displayUnit="deg") "||e_eta-phi-theta||: norm of the roll and pitch deviation from the ACM demand";
   Real dhTarget(unit="m") "min(k_z*||e||, dhMax): eq (12) saturated at dhMax";
   Boolean alcgpTrigger "= true, if the vehicle is below z_cg, descending, and the ACM demand is not met";
   Real rHor(unit="m") "Horizontal distance to the reference position";
@@ -172,7 +210,15 @@ equation
   z_d = z_ref + dh;
   vz_d = vz_ref;
   az_d = az_ref;
-  annotation(Documentation(info="<html>
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Rectangle(extent={{-100,100},{100,-100}}, lineColor={0,0,127}, fillColor={255,255,255},
+        fillPattern=FillPattern.Solid),
+      Text(extent={{-150,-122},{150,-150}}, textString="%name", textColor={0,0,255}),
+      Text(extent={{-90,80},{90,40}}, textString="ACM", textColor={0,0,127}),
+      Text(extent={{-90,20},{90,-20}}, textString="ATCGP", textColor={0,0,127}),
+      Text(extent={{-90,-40},{90,-80}}, textString="ALCGP", textColor={0,0,127}),
+      Line(points={{-90,-92},{90,-92}}, color={135,135,135})}),
+    Documentation(info="<html>
 <h4>Position loop (not in the paper)</h4>
 <p>The ACM needs the accelerations the vehicle should have; they come from a PD loop on the
 horizontal position with the reference's feed-forward,

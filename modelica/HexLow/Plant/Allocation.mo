@@ -3,7 +3,7 @@ block Allocation "Control allocation U -> squared rotor speeds through the pseud
   parameter HexLow.Parameters.Table1 par "Vehicle parameters (Table 1)" annotation(Dialog(group="Vehicle"));
   parameter Boolean limitRotors = true
     "= true, if the squared rotor speeds are limited to [omegaMin^2, omegaMax^2] (no negative thrust)"
-    annotation(Dialog(group="Rotor limits"));
+    annotation(Evaluate=true, Dialog(group="Rotor limits"));
   parameter Real omegaMin(unit="rad/s", min=0) = 0 "Smallest rotor speed" annotation(Dialog(group="Rotor limits"));
   parameter Real omegaMax(unit="rad/s", min=0) = 450
     "Largest rotor speed (450 rad/s: 22.8 N per rotor, 2.7 times the hover thrust)"
@@ -13,12 +13,12 @@ block Allocation "Control allocation U -> squared rotor speeds through the pseud
       {0.866025403784439, 0, -0.866025403784439, -0.866025403784439, 0, 0.866025403784439},
       {-1, 1, -1, 1, -1, 1}}
     "Sign and lever pattern of K (eq 2, rows: lift, roll, pitch, yaw)";
-  parameter Real K[4,6] = {{1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT},
+  final parameter Real K[4,6] = {{1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT},
       {(-0.5)*par.kT*par.l, (-1)*par.kT*par.l, (-0.5)*par.kT*par.l, 0.5*par.kT*par.l, 1*par.kT*par.l, 0.5*par.kT*par.l},
       {0.866025403784439*par.kT*par.l, 0*par.kT*par.l, (-0.866025403784439)*par.kT*par.l, (-0.866025403784439)*par.kT*par.l, 0*par.kT*par.l, 0.866025403784439*par.kT*par.l},
       {(-1)*par.kQ, 1*par.kQ, (-1)*par.kQ, 1*par.kQ, (-1)*par.kQ, 1*par.kQ}}
     "Mixer K of eq (2): u = K*omega^2";
-  parameter Real Kinv[6,4] = {{1/(6*par.kT), (-0.5)/(3*par.kT*par.l), 0.866025403784439/(3*par.kT*par.l), (-1)/(6*par.kQ)},
+  final parameter Real Kinv[6,4] = {{1/(6*par.kT), (-0.5)/(3*par.kT*par.l), 0.866025403784439/(3*par.kT*par.l), (-1)/(6*par.kQ)},
       {1/(6*par.kT), (-1)/(3*par.kT*par.l), 0/(3*par.kT*par.l), 1/(6*par.kQ)},
       {1/(6*par.kT), (-0.5)/(3*par.kT*par.l), (-0.866025403784439)/(3*par.kT*par.l), (-1)/(6*par.kQ)},
       {1/(6*par.kT), 0.5/(3*par.kT*par.l), (-0.866025403784439)/(3*par.kT*par.l), 1/(6*par.kQ)},
@@ -26,16 +26,26 @@ block Allocation "Control allocation U -> squared rotor speeds through the pseud
       {1/(6*par.kT), 0.5/(3*par.kT*par.l), 0.866025403784439/(3*par.kT*par.l), 1/(6*par.kQ)}}
     "Pseudo-inverse K' (M*M' = diag(6, 3, 3, 6), so K+ = M'*diag(1/(6 kT), 1/(3 kT l), 1/(3 kT l), 1/(6 kQ)))";
 
-  input Real U1(unit="N") "Total thrust command";
-  input Real U2(unit="N.m") "Roll torque command";
-  input Real U3(unit="N.m") "Pitch torque command";
-  input Real U4(unit="N.m") "Yaw torque command";
-  output Real omegaSqCmd[6](each unit="rad2/s2") "Squared rotor speeds K+*u, before the limits";
-  output Real omegaSq[6](each unit="rad2/s2") "Squared rotor speeds after the limits";
-  output Real T(unit="N") "Total thrust produced, row 1 of K*omegaSq";
-  output Real tauRoll(unit="N.m") "Roll torque produced, row 2 of K*omegaSq";
-  output Real tauPitch(unit="N.m") "Pitch torque produced, row 3 of K*omegaSq";
-  output Real tauYaw(unit="N.m") "Yaw torque produced, row 4 of K*omegaSq";
+  HexLow.Interfaces.RealInput U1(unit="N") "Total thrust command"
+    annotation(Placement(transformation(origin={-110,67.5}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealInput U2(unit="N.m") "Roll torque command"
+    annotation(Placement(transformation(origin={-110,22.5}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealInput U3(unit="N.m") "Pitch torque command"
+    annotation(Placement(transformation(origin={-110,-22.5}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealInput U4(unit="N.m") "Yaw torque command"
+    annotation(Placement(transformation(origin={-110,-67.5}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealOutput omegaSqCmd[6](each unit="rad2/s2") "Squared rotor speeds K+*u, before the limits"
+    annotation(Placement(transformation(origin={110,75}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealOutput omegaSq[6](each unit="rad2/s2") "Squared rotor speeds after the limits"
+    annotation(Placement(transformation(origin={110,45}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealOutput T(unit="N") "Total thrust produced, row 1 of K*omegaSq"
+    annotation(Placement(transformation(origin={110,15}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealOutput tauRoll(unit="N.m") "Roll torque produced, row 2 of K*omegaSq"
+    annotation(Placement(transformation(origin={110,-15}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealOutput tauPitch(unit="N.m") "Pitch torque produced, row 3 of K*omegaSq"
+    annotation(Placement(transformation(origin={110,-45}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealOutput tauYaw(unit="N.m") "Yaw torque produced, row 4 of K*omegaSq"
+    annotation(Placement(transformation(origin={110,-75}, extent={{-10,-10},{10,10}})));
   Real u[4](each unit="1") "K*omegaSq in SI units of each row (N, N.m, N.m, N.m)";
 equation
   assert(omegaMax > omegaMin, "HexLow.Plant.Allocation: omegaMax must be larger than omegaMin");
@@ -51,7 +61,12 @@ equation
   tauRoll = u[2];
   tauPitch = u[3];
   tauYaw = u[4];
-  annotation(Documentation(info="<html>
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Rectangle(extent={{-100,100},{100,-100}}, lineColor={0,0,127}, fillColor={255,255,255},
+        fillPattern=FillPattern.Solid),
+      Text(extent={{-150,150},{150,122}}, textString="%name", textColor={0,0,255}),
+      Text(extent={{-90,60},{90,-60}}, textString="U -> K+ -> w^2", textColor={0,0,127})}),
+    Documentation(info="<html>
 <p>Rows of K as printed in eq (2). The fourth row's sign is the reverse of eq (1)'s
 (-1)^(i+1); since the same K is used here and in the plant, the choice is immaterial.
 The rows of the pattern M are orthogonal (M*M' = diag(6, 3, 3, 6)), so the Moore-Penrose

@@ -3,7 +3,7 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
   parameter HexLow.Parameters.Table1 par "Vehicle parameters (Table 1)" annotation(Dialog(group="Vehicle"));
   parameter Boolean limitRotors = true
     "= true, if the rotor speeds are limited to [omegaMin, omegaMax] (no negative thrust)"
-    annotation(Dialog(group="Rotors"));
+    annotation(Evaluate=true, Dialog(group="Rotors"));
   parameter Real omegaMin(unit="rad/s", min=0) = 0 "Smallest rotor speed" annotation(Dialog(group="Rotors"));
   parameter Real omegaMax(unit="rad/s", min=0) = 450 "Largest rotor speed" annotation(Dialog(group="Rotors"));
   parameter Real hGear(unit="m", min=0) = 0.35
@@ -11,7 +11,7 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
     annotation(Dialog(group="Geometry"));
   parameter Real hRotor(unit="m") = 0.10 "Height of the rotor plane above the body origin"
     annotation(Dialog(group="Geometry"));
-  parameter Real tiltOverturn(unit="rad", min=0, max=3.14159265358979) = 1.0471975511966
+  parameter Real tiltOverturn(unit="rad", displayUnit="deg", min=0, max=3.14159265358979) = 1.0471975511966
     "Tilt angle acos(cos(phi)*cos(theta)) beyond which the vehicle counts as overturned (60 deg)"
     annotation(Dialog(group="Geometry"));
   parameter Real cDrag(unit="kg/s", min=0) = 0.6
@@ -29,50 +29,81 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
   parameter Real y0(unit="m") = 0 "Initial y position" annotation(Dialog(group="Initialization"));
   parameter Real z0(unit="m", min=0) = 0 "Initial altitude (0: resting on the ground)" annotation(Dialog(group="Initialization"));
   parameter Real vz0(unit="m/s") = 0 "Initial vertical velocity" annotation(Dialog(group="Initialization"));
-  parameter Real phi0(unit="rad") = 0 "Initial roll angle" annotation(Dialog(group="Initialization"));
-  parameter Real theta0(unit="rad") = 0 "Initial pitch angle" annotation(Dialog(group="Initialization"));
-  parameter Real psi0(unit="rad") = 0 "Initial yaw angle" annotation(Dialog(group="Initialization"));
-  parameter Real zTouch(unit="m") = par.g/omegaContact^2
+  parameter Real phi0(unit="rad", displayUnit="deg") = 0 "Initial roll angle" annotation(Dialog(group="Initialization"));
+  parameter Real theta0(unit="rad", displayUnit="deg") = 0 "Initial pitch angle" annotation(Dialog(group="Initialization"));
+  parameter Real psi0(unit="rad", displayUnit="deg") = 0 "Initial yaw angle" annotation(Dialog(group="Initialization"));
+  final parameter Real zTouch(unit="m") = par.g/omegaContact^2
     "Altitude at which the gear touches the ground: its spring carries the full weight at z = 0 (derived)";
-  parameter Real aContact(unit="s/m") = 2*zetaContact*omegaContact/par.g
+  final parameter Real aContact(unit="s/m") = 2*zetaContact*omegaContact/par.g
     "Hunt-Crossley damping factor of the gear spring (derived from zetaContact)";
-  parameter Real kGround(unit="N.m/rad") = par.Ix*omegaGround^2 "Roll/pitch stiffness of the landing gear (derived)";
-  parameter Real cGround(unit="N.m.s/rad") = 2*zetaGround*par.Ix*omegaGround "Roll/pitch damping of the landing gear (derived)";
-  parameter Real cGroundYaw(unit="N.m.s/rad") = 2*zetaGround*par.Iz*omegaGround "Yaw damping of the landing gear (derived)";
+  final parameter Real kGround(unit="N.m/rad") = par.Ix*omegaGround^2 "Roll/pitch stiffness of the landing gear (derived)";
+  final parameter Real cGround(unit="N.m.s/rad") = 2*zetaGround*par.Ix*omegaGround "Roll/pitch damping of the landing gear (derived)";
+  final parameter Real cGroundYaw(unit="N.m.s/rad") = 2*zetaGround*par.Iz*omegaGround "Yaw damping of the landing gear (derived)";
 
-  input Real U1(unit="N", start=0) "Total thrust command";
-  input Real U2(unit="N.m", start=0) "Roll torque command";
-  input Real U3(unit="N.m", start=0) "Pitch torque command";
-  input Real U4(unit="N.m", start=0) "Yaw torque command";
-  input Real d_z(unit="N", start=0) "Disturbance force along the thrust axis (d_z of eq 5)";
-  input Real d_phi(unit="N.m", start=0) "Disturbance torque about the body x-axis (eq 6)";
-  input Real d_theta(unit="N.m", start=0) "Disturbance torque about the body y-axis (eq 6)";
-  input Real d_psi(unit="N.m", start=0) "Disturbance torque about the body z-axis (eq 6)";
-  input Real wind_x(unit="m/s", start=0) "Wind velocity along x (drag input)";
-  input Real wind_y(unit="m/s", start=0) "Wind velocity along y (drag input)";
+  HexLow.Interfaces.RealInput U1(unit="N", start=0) "Total thrust command"
+    annotation(Placement(transformation(origin={-110,67.5}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealInput U2(unit="N.m", start=0) "Roll torque command"
+    annotation(Placement(transformation(origin={-110,22.5}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealInput U3(unit="N.m", start=0) "Pitch torque command"
+    annotation(Placement(transformation(origin={-110,-22.5}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealInput U4(unit="N.m", start=0) "Yaw torque command"
+    annotation(Placement(transformation(origin={-110,-67.5}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealInput d_z(unit="N", start=0) "Disturbance force along the thrust axis (d_z of eq 5)"
+    annotation(Placement(transformation(origin={-75,110}, extent={{-10,-10},{10,10}}, rotation=270)));
+  HexLow.Interfaces.RealInput d_phi(unit="N.m", start=0) "Disturbance torque about the body x-axis (eq 6)"
+    annotation(Placement(transformation(origin={-45,110}, extent={{-10,-10},{10,10}}, rotation=270)));
+  HexLow.Interfaces.RealInput d_theta(unit="N.m", start=0) "Disturbance torque about the body y-axis (eq 6)"
+    annotation(Placement(transformation(origin={-15,110}, extent={{-10,-10},{10,10}}, rotation=270)));
+  HexLow.Interfaces.RealInput d_psi(unit="N.m", start=0) "Disturbance torque about the body z-axis (eq 6)"
+    annotation(Placement(transformation(origin={15,110}, extent={{-10,-10},{10,10}}, rotation=270)));
+  HexLow.Interfaces.RealInput wind_x(unit="m/s", start=0) "Wind velocity along x (drag input)"
+    annotation(Placement(transformation(origin={45,110}, extent={{-10,-10},{10,10}}, rotation=270)));
+  HexLow.Interfaces.RealInput wind_y(unit="m/s", start=0) "Wind velocity along y (drag input)"
+    annotation(Placement(transformation(origin={75,110}, extent={{-10,-10},{10,10}}, rotation=270)));
 
-  output Real x(unit="m", start=x0, fixed=true) "Position x (inertial frame)";
-  output Real y(unit="m", start=y0, fixed=true) "Position y (inertial frame)";
-  output Real z(unit="m", start=z0, fixed=true) "Altitude, positive up; 0 when resting on the ground";
-  output Real vx(unit="m/s", start=0, fixed=true) "Velocity along x";
-  output Real vy(unit="m/s", start=0, fixed=true) "Velocity along y";
-  output Real vz(unit="m/s", start=vz0, fixed=true) "Vertical velocity, positive up";
-  output Real phi(unit="rad", start=phi0, fixed=true) "Roll angle (ZYX Euler)";
-  output Real theta(unit="rad", start=theta0, fixed=true) "Pitch angle (ZYX Euler)";
-  output Real psi(unit="rad", start=psi0, fixed=true) "Yaw angle (ZYX Euler)";
-  output Real p(unit="rad/s", start=0, fixed=true) "Body roll rate";
-  output Real q(unit="rad/s", start=0, fixed=true) "Body pitch rate";
-  output Real r(unit="rad/s", start=0, fixed=true) "Body yaw rate";
-  output Real phi_dot(unit="rad/s") "Roll Euler-angle rate (AVC)";
-  output Real theta_dot(unit="rad/s") "Pitch Euler-angle rate (AVC)";
-  output Real psi_dot(unit="rad/s") "Yaw Euler-angle rate (AVC)";
-  output Real tipHeight(unit="m") "Height above ground of the lowest rotor-disc point";
-  output Boolean overturned
-    "= true, if a rotor disc touches the ground or the tilt exceeds tiltOverturn";
-  output Boolean onGround "= true, if the landing gear touches the ground (z < zTouch)";
-  output Real normalForce(unit="N") "Ground reaction force";
-  output Real thrust(unit="N") "Total rotor thrust produced";
-  output Real omega[6](each unit="rad/s") "Rotor speeds";
+  HexLow.Interfaces.RealOutput x(unit="m", start=x0, fixed=true) "Position x (inertial frame)"
+    annotation(Placement(transformation(origin={106,82.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput y(unit="m", start=y0, fixed=true) "Position y (inertial frame)"
+    annotation(Placement(transformation(origin={106,67.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput z(unit="m", start=z0, fixed=true) "Altitude, positive up; 0 when resting on the ground"
+    annotation(Placement(transformation(origin={106,52.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput vx(unit="m/s", start=0, fixed=true) "Velocity along x"
+    annotation(Placement(transformation(origin={106,37.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput vy(unit="m/s", start=0, fixed=true) "Velocity along y"
+    annotation(Placement(transformation(origin={106,22.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput vz(unit="m/s", start=vz0, fixed=true) "Vertical velocity, positive up"
+    annotation(Placement(transformation(origin={106,7.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput phi(unit="rad", displayUnit="deg", start=phi0, fixed=true) "Roll angle (ZYX Euler)"
+    annotation(Placement(transformation(origin={106,-7.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput theta(unit="rad", displayUnit="deg", start=theta0, fixed=true) "Pitch angle (ZYX Euler)"
+    annotation(Placement(transformation(origin={106,-22.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput psi(unit="rad", displayUnit="deg", start=psi0, fixed=true) "Yaw angle (ZYX Euler)"
+    annotation(Placement(transformation(origin={106,-37.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput p(unit="rad/s", start=0, fixed=true) "Body roll rate"
+    annotation(Placement(transformation(origin={-80,-108}, extent={{-8,-8},{8,8}}, rotation=270)));
+  HexLow.Interfaces.RealOutput q(unit="rad/s", start=0, fixed=true) "Body pitch rate"
+    annotation(Placement(transformation(origin={-60,-108}, extent={{-8,-8},{8,8}}, rotation=270)));
+  HexLow.Interfaces.RealOutput r(unit="rad/s", start=0, fixed=true) "Body yaw rate"
+    annotation(Placement(transformation(origin={-40,-108}, extent={{-8,-8},{8,8}}, rotation=270)));
+  HexLow.Interfaces.RealOutput phi_dot(unit="rad/s") "Roll Euler-angle rate (AVC)"
+    annotation(Placement(transformation(origin={106,-52.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput theta_dot(unit="rad/s") "Pitch Euler-angle rate (AVC)"
+    annotation(Placement(transformation(origin={106,-67.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput psi_dot(unit="rad/s") "Yaw Euler-angle rate (AVC)"
+    annotation(Placement(transformation(origin={106,-82.5}, extent={{-6,-6},{6,6}})));
+  HexLow.Interfaces.RealOutput tipHeight(unit="m") "Height above ground of the lowest rotor-disc point"
+    annotation(Placement(transformation(origin={-20,-108}, extent={{-8,-8},{8,8}}, rotation=270)));
+  HexLow.Interfaces.BooleanOutput overturned
+    "= true, if a rotor disc touches the ground or the tilt exceeds tiltOverturn"
+    annotation(Placement(transformation(origin={80,-108}, extent={{-8,-8},{8,8}}, rotation=270)));
+  HexLow.Interfaces.BooleanOutput onGround "= true, if the landing gear touches the ground (z < zTouch)"
+    annotation(Placement(transformation(origin={60,-108}, extent={{-8,-8},{8,8}}, rotation=270)));
+  HexLow.Interfaces.RealOutput normalForce(unit="N") "Ground reaction force"
+    annotation(Placement(transformation(origin={0,-108}, extent={{-8,-8},{8,8}}, rotation=270)));
+  HexLow.Interfaces.RealOutput thrust(unit="N") "Total rotor thrust produced"
+    annotation(Placement(transformation(origin={20,-108}, extent={{-8,-8},{8,8}}, rotation=270)));
+  HexLow.Interfaces.RealOutput omega[6](each unit="rad/s") "Rotor speeds"
+    annotation(Placement(transformation(origin={40,-108}, extent={{-8,-8},{8,8}}, rotation=270)));
 
   HexLow.Plant.Allocation alloc(par=par, limitRotors=limitRotors, omegaMin=omegaMin, omegaMax=omegaMax)
     "Allocation of U to squared rotor speeds";
@@ -87,7 +118,7 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
   Real tauGroundZ(unit="N.m") "Ground friction torque about the body z-axis";
   Real hubHeight[6](each unit="m") "Height above ground of each rotor hub";
   Real discDrop(unit="m") "Drop of the lowest rotor-disc point below its hub, r*sin(tilt)";
-  Real tilt(unit="rad") "Angle between body z-axis and vertical";
+  Real tilt(unit="rad", displayUnit="deg") "Angle between body z-axis and vertical";
 equation
   // allocation and rotors (eq 1, 2)
   alloc.U1 = U1;
@@ -154,7 +185,25 @@ equation
                   min(hubHeight[5], hubHeight[6])) - discDrop;
   tilt = acos(min(max(R[3,3], -1), 1));
   overturned = tipHeight <= 0 or tilt > tiltOverturn;
-  annotation(Documentation(info="<html>
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Rectangle(extent={{-100,100},{100,-100}}, lineColor={0,0,127}, fillColor={255,255,255},
+        fillPattern=FillPattern.Solid),
+      Text(extent={{-150,-122},{150,-150}}, textString="%name", textColor={0,0,255}),
+      Line(points={{0,0},{50,0}}, color={95,95,95}, thickness=0.5),
+      Ellipse(extent={{32,18},{68,-18}}, lineColor={0,0,127}, fillColor={215,230,255}, fillPattern=FillPattern.Solid),
+      Line(points={{0,0},{25,43}}, color={95,95,95}, thickness=0.5),
+      Ellipse(extent={{7,61},{43,25}}, lineColor={0,0,127}, fillColor={215,230,255}, fillPattern=FillPattern.Solid),
+      Line(points={{0,0},{-25,43}}, color={95,95,95}, thickness=0.5),
+      Ellipse(extent={{-43,61},{-7,25}}, lineColor={0,0,127}, fillColor={215,230,255}, fillPattern=FillPattern.Solid),
+      Line(points={{0,0},{-50,0}}, color={95,95,95}, thickness=0.5),
+      Ellipse(extent={{-68,18},{-32,-18}}, lineColor={0,0,127}, fillColor={215,230,255}, fillPattern=FillPattern.Solid),
+      Line(points={{0,0},{-25,-43}}, color={95,95,95}, thickness=0.5),
+      Ellipse(extent={{-43,-25},{-7,-61}}, lineColor={0,0,127}, fillColor={215,230,255}, fillPattern=FillPattern.Solid),
+      Line(points={{0,0},{25,-43}}, color={95,95,95}, thickness=0.5),
+      Ellipse(extent={{7,-25},{43,-61}}, lineColor={0,0,127}, fillColor={215,230,255}, fillPattern=FillPattern.Solid),
+      Ellipse(extent={{-12,12},{12,-12}}, lineColor={95,95,95}, fillColor={95,95,95}, fillPattern=FillPattern.Solid),
+      Line(points={{-90,-92},{90,-92}}, color={135,135,135})}),
+    Documentation(info="<html>
 <p>States: position x, y, z (z altitude, positive up), velocity vx, vy, vz in the inertial frame,
 ZYX Euler angles phi, theta, psi and body rates p, q, r. The commands U pass through
 <code>Allocation</code> (pseudo-inverse of K and rotor limits); the thrust and torques the rotors

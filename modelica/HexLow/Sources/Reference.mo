@@ -32,31 +32,42 @@ block Reference "Trajectory through 8 waypoints (time, x, y, z, psi), quintic an
   parameter Real z6(unit="m") = 5 "Altitude at waypoint 6" annotation(Dialog(group="Waypoint 6"));
   parameter Real z7(unit="m") = 5 "Altitude at waypoint 7" annotation(Dialog(group="Waypoint 7"));
   parameter Real z8(unit="m") = 5 "Altitude at waypoint 8" annotation(Dialog(group="Waypoint 8"));
-  parameter Real psi1(unit="rad") = 0 "Yaw at waypoint 1" annotation(Dialog(group="Waypoint 1"));
-  parameter Real psi2(unit="rad") = 0 "Yaw at waypoint 2" annotation(Dialog(group="Waypoint 2"));
-  parameter Real psi3(unit="rad") = 0 "Yaw at waypoint 3" annotation(Dialog(group="Waypoint 3"));
-  parameter Real psi4(unit="rad") = 0 "Yaw at waypoint 4" annotation(Dialog(group="Waypoint 4"));
-  parameter Real psi5(unit="rad") = 0 "Yaw at waypoint 5" annotation(Dialog(group="Waypoint 5"));
-  parameter Real psi6(unit="rad") = 0 "Yaw at waypoint 6" annotation(Dialog(group="Waypoint 6"));
-  parameter Real psi7(unit="rad") = 0 "Yaw at waypoint 7" annotation(Dialog(group="Waypoint 7"));
-  parameter Real psi8(unit="rad") = 0 "Yaw at waypoint 8" annotation(Dialog(group="Waypoint 8"));
-  parameter Real tw[8](each unit="s") = {t1, t2, t3, t4, t5, t6, t7, t8} "Time of waypoints (derived)";
-  parameter Real xw[8](each unit="m") = {x1, x2, x3, x4, x5, x6, x7, x8} "x position at waypoints (derived)";
-  parameter Real yw[8](each unit="m") = {y1, y2, y3, y4, y5, y6, y7, y8} "y position at waypoints (derived)";
-  parameter Real zw[8](each unit="m") = {z1, z2, z3, z4, z5, z6, z7, z8} "Altitude at waypoints (derived)";
-  parameter Real psiw[8](each unit="rad") = {psi1, psi2, psi3, psi4, psi5, psi6, psi7, psi8} "Yaw at waypoints (derived)";
+  parameter Real psi1(unit="rad", displayUnit="deg") = 0 "Yaw at waypoint 1" annotation(Dialog(group="Waypoint 1"));
+  parameter Real psi2(unit="rad", displayUnit="deg") = 0 "Yaw at waypoint 2" annotation(Dialog(group="Waypoint 2"));
+  parameter Real psi3(unit="rad", displayUnit="deg") = 0 "Yaw at waypoint 3" annotation(Dialog(group="Waypoint 3"));
+  parameter Real psi4(unit="rad", displayUnit="deg") = 0 "Yaw at waypoint 4" annotation(Dialog(group="Waypoint 4"));
+  parameter Real psi5(unit="rad", displayUnit="deg") = 0 "Yaw at waypoint 5" annotation(Dialog(group="Waypoint 5"));
+  parameter Real psi6(unit="rad", displayUnit="deg") = 0 "Yaw at waypoint 6" annotation(Dialog(group="Waypoint 6"));
+  parameter Real psi7(unit="rad", displayUnit="deg") = 0 "Yaw at waypoint 7" annotation(Dialog(group="Waypoint 7"));
+  parameter Real psi8(unit="rad", displayUnit="deg") = 0 "Yaw at waypoint 8" annotation(Dialog(group="Waypoint 8"));
+  final parameter Real tw[8](each unit="s") = {t1, t2, t3, t4, t5, t6, t7, t8} "Time of waypoints (derived)";
+  final parameter Real xw[8](each unit="m") = {x1, x2, x3, x4, x5, x6, x7, x8} "x position at waypoints (derived)";
+  final parameter Real yw[8](each unit="m") = {y1, y2, y3, y4, y5, y6, y7, y8} "y position at waypoints (derived)";
+  final parameter Real zw[8](each unit="m") = {z1, z2, z3, z4, z5, z6, z7, z8} "Altitude at waypoints (derived)";
+  final parameter Real psiw[8](each unit="rad", each displayUnit="deg") = {psi1, psi2, psi3, psi4, psi5, psi6, psi7, psi8} "Yaw at waypoints (derived)";
 
-  output Real x_ref(unit="m") "Reference x position";
-  output Real y_ref(unit="m") "Reference y position";
-  output Real z_ref(unit="m") "Reference altitude";
-  output Real psi_ref(unit="rad") "Reference yaw";
-  output Real vx_ref(unit="m/s") "Reference velocity along x";
-  output Real vy_ref(unit="m/s") "Reference velocity along y";
-  output Real vz_ref(unit="m/s") "Reference vertical velocity";
-  output Real psi_dot_ref(unit="rad/s") "Reference yaw rate";
-  output Real ax_ref(unit="m/s2") "Reference acceleration along x";
-  output Real ay_ref(unit="m/s2") "Reference acceleration along y";
-  output Real az_ref(unit="m/s2") "Reference vertical acceleration";
+  HexLow.Interfaces.RealOutput x_ref(unit="m") "Reference x position"
+    annotation(Placement(transformation(origin={106.5,81.8}, extent={{-6.5,-6.5},{6.5,6.5}})));
+  HexLow.Interfaces.RealOutput y_ref(unit="m") "Reference y position"
+    annotation(Placement(transformation(origin={106.5,65.5}, extent={{-6.5,-6.5},{6.5,6.5}})));
+  HexLow.Interfaces.RealOutput z_ref(unit="m") "Reference altitude"
+    annotation(Placement(transformation(origin={106.5,49.1}, extent={{-6.5,-6.5},{6.5,6.5}})));
+  HexLow.Interfaces.RealOutput psi_ref(unit="rad", displayUnit="deg") "Reference yaw"
+    annotation(Placement(transformation(origin={106.5,32.7}, extent={{-6.5,-6.5},{6.5,6.5}})));
+  HexLow.Interfaces.RealOutput vx_ref(unit="m/s") "Reference velocity along x"
+    annotation(Placement(transformation(origin={106.5,16.4}, extent={{-6.5,-6.5},{6.5,6.5}})));
+  HexLow.Interfaces.RealOutput vy_ref(unit="m/s") "Reference velocity along y"
+    annotation(Placement(transformation(origin={106.5,0}, extent={{-6.5,-6.5},{6.5,6.5}})));
+  HexLow.Interfaces.RealOutput vz_ref(unit="m/s") "Reference vertical velocity"
+    annotation(Placement(transformation(origin={106.5,-16.4}, extent={{-6.5,-6.5},{6.5,6.5}})));
+  HexLow.Interfaces.RealOutput psi_dot_ref(unit="rad/s") "Reference yaw rate"
+    annotation(Placement(transformation(origin={106.5,-32.7}, extent={{-6.5,-6.5},{6.5,6.5}})));
+  HexLow.Interfaces.RealOutput ax_ref(unit="m/s2") "Reference acceleration along x"
+    annotation(Placement(transformation(origin={106.5,-49.1}, extent={{-6.5,-6.5},{6.5,6.5}})));
+  HexLow.Interfaces.RealOutput ay_ref(unit="m/s2") "Reference acceleration along y"
+    annotation(Placement(transformation(origin={106.5,-65.5}, extent={{-6.5,-6.5},{6.5,6.5}})));
+  HexLow.Interfaces.RealOutput az_ref(unit="m/s2") "Reference vertical acceleration"
+    annotation(Placement(transformation(origin={106.5,-81.8}, extent={{-6.5,-6.5},{6.5,6.5}})));
 
   Real s[7](each unit="1") "Normalised time within each segment";
   Real h[7](each unit="1") "Quintic blend of each segment, 0 before it and 1 after it";
@@ -151,7 +162,13 @@ equation
     + (zw[6] - zw[5])*hdd[5]
     + (zw[7] - zw[6])*hdd[6]
     + (zw[8] - zw[7])*hdd[7];
-  annotation(Documentation(info="<html>
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Rectangle(extent={{-100,100},{100,-100}}, lineColor={0,0,127}, fillColor={255,255,255},
+        fillPattern=FillPattern.Solid),
+      Text(extent={{-150,150},{150,122}}, textString="%name", textColor={0,0,255}),
+      Text(extent={{-90,90},{90,50}}, textString="DT", textColor={0,0,127}),
+      Line(points={{-80,-70},{-40,-70},{0,20},{40,20},{80,-40}}, color={0,0,127}, smooth=Smooth.Bezier)}),
+    Documentation(info="<html>
 <p>Between consecutive waypoints i and i+1 every coordinate moves with the quintic blend
 h(s) = 10 s^3 - 15 s^4 + 6 s^5, s = (t - t_i)/(t_(i+1) - t_i): position, velocity and acceleration
 are continuous, and the trajectory comes to rest at every waypoint. The output is the first

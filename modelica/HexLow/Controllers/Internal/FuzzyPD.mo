@@ -1,10 +1,10 @@
 within HexLow.Controllers.Internal;
 block FuzzyPD "Sugeno fuzzy PD: 7 triangular sets on the normalised error and error rate, 49 rules, singleton consequents, weighted-average defuzzification"
-  parameter Real eN(unit="1", min=1e-9) = 1 "Error that maps to the edge of the universe [-1, 1] (units of e)"
+  parameter Real eN(min=1e-9) = 1 "Error that maps to the edge of the universe [-1, 1] (in the unit of e)"
     annotation(Dialog(group="Scaling"));
-  parameter Real deN(unit="1", min=1e-9) = 1 "Error rate that maps to the edge of the universe [-1, 1] (units of de)"
+  parameter Real deN(min=1e-9) = 1 "Error rate that maps to the edge of the universe [-1, 1] (in the unit of de)"
     annotation(Dialog(group="Scaling"));
-  parameter Real uN(unit="1") = 1 "Output for the normalised consequent 1 (units of u)" annotation(Dialog(group="Scaling"));
+  parameter Real uN = 1 "Output for the normalised consequent 1 (in the unit of u)" annotation(Dialog(group="Scaling"));
   parameter Real sNB(unit="1") = -1 "Singleton consequent of the output set NB" annotation(Dialog(group="Consequents"));
   parameter Real sNM(unit="1") = -0.6 "Singleton consequent of the output set NM" annotation(Dialog(group="Consequents"));
   parameter Real sNS(unit="1") = -0.25 "Singleton consequent of the output set NS" annotation(Dialog(group="Consequents"));
@@ -12,7 +12,7 @@ block FuzzyPD "Sugeno fuzzy PD: 7 triangular sets on the normalised error and er
   parameter Real sPS(unit="1") = 0.25 "Singleton consequent of the output set PS" annotation(Dialog(group="Consequents"));
   parameter Real sPM(unit="1") = 0.6 "Singleton consequent of the output set PM" annotation(Dialog(group="Consequents"));
   parameter Real sPB(unit="1") = 1 "Singleton consequent of the output set PB" annotation(Dialog(group="Consequents"));
-  parameter Real R[7,7](each unit="1") = {{sNB, sNB, sNB, sNB, sNM, sNS, sZE},
+  final parameter Real R[7,7](each unit="1") = {{sNB, sNB, sNB, sNB, sNM, sNS, sZE},
       {sNB, sNB, sNB, sNM, sNS, sZE, sPS},
       {sNB, sNB, sNM, sNS, sZE, sPS, sPM},
       {sNB, sNM, sNS, sZE, sPS, sPM, sPB},
@@ -23,9 +23,12 @@ block FuzzyPD "Sugeno fuzzy PD: 7 triangular sets on the normalised error and er
   parameter Real c[7](each unit="1") = {-1, -2/3, -1/3, 0, 1/3, 2/3, 1} "Centres of the seven input sets";
   parameter Real w(unit="1") = 1/3 "Half-width of every triangular input set";
 
-  input Real e "Error (desired - actual)";
-  input Real de "Error rate";
-  output Real u "Defuzzified output, uN times a value in [-1, 1]";
+  HexLow.Interfaces.RealInput e "Error (desired - actual)"
+    annotation(Placement(transformation(origin={-110,45}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealInput de "Error rate"
+    annotation(Placement(transformation(origin={-110,-45}, extent={{-10,-10},{10,10}})));
+  HexLow.Interfaces.RealOutput u "Defuzzified output, uN times a value in [-1, 1]"
+    annotation(Placement(transformation(origin={110,0}, extent={{-10,-10},{10,10}})));
 
   Real E(unit="1") "Normalised error, clamped to [-1, 1]";
   Real DE(unit="1") "Normalised error rate, clamped to [-1, 1]";
@@ -50,7 +53,13 @@ equation
   row[7] = R[7,1]*muDE[1] + R[7,2]*muDE[2] + R[7,3]*muDE[3] + R[7,4]*muDE[4] + R[7,5]*muDE[5] + R[7,6]*muDE[6] + R[7,7]*muDE[7];
   activation = (muE[1] + muE[2] + muE[3] + muE[4] + muE[5] + muE[6] + muE[7])*(muDE[1] + muDE[2] + muDE[3] + muDE[4] + muDE[5] + muDE[6] + muDE[7]);
   u = uN*(muE[1]*row[1] + muE[2]*row[2] + muE[3]*row[3] + muE[4]*row[4] + muE[5]*row[5] + muE[6]*row[6] + muE[7]*row[7])/max(activation, 1e-12);
-  annotation(Documentation(info="<html>
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Rectangle(extent={{-100,100},{100,-100}}, lineColor={0,0,127}, fillColor={255,255,255},
+        fillPattern=FillPattern.Solid),
+      Text(extent={{-150,150},{150,122}}, textString="%name", textColor={0,0,255}),
+      Text(extent={{-90,80},{90,40}}, textString="fuzzy PD", textColor={0,0,127}),
+      Line(points={{-80,-60},{-50,0},{-20,-60},{10,0},{40,-60},{70,0}}, color={0,0,127})}),
+    Documentation(info="<html>
 <p><b>Fuzzification.</b> E = e/eN and DE = de/deN are clamped to the universe [-1, 1] and
 fuzzified by seven triangular sets NB, NM, NS, ZE, PS, PM, PB with centres -1, -2/3, ..., 1 and
 half-width 1/3 (a strong partition: memberships sum to 1; the outer sets act as shoulders
