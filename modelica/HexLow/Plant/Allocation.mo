@@ -46,7 +46,7 @@ block Allocation "Control allocation U -> squared rotor speeds through the pseud
     annotation(Placement(transformation(origin={110,-45}, extent={{-10,-10},{10,10}})));
   HexLow.Interfaces.RealOutput tauYaw(unit="N.m") "Yaw torque produced, row 4 of K*omegaSq"
     annotation(Placement(transformation(origin={110,-75}, extent={{-10,-10},{10,10}})));
-  Real u[4](each unit="1") "K*omegaSq in SI units of each row (N, N.m, N.m, N.m)";
+  Real u[4](unit={"N", "N.m", "N.m", "N.m"}) "K*omegaSq: thrust and the three torques";
 equation
   assert(omegaMax > omegaMin, "HexLow.Plant.Allocation: omegaMax must be larger than omegaMin");
   for i in 1:6 loop
