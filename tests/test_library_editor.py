@@ -40,7 +40,7 @@ def _classes():
 
 
 CLASSES = dict(_classes())
-SHOWN = [n for n, c in CLASSES.items() if c.restriction in ("block", "model", "record", "connector")]
+SHOWN = list(CLASSES)  # packages and functions too: the library browser shows them all
 BLOCKS = [n for n, c in CLASSES.items() if c.restriction == "block"]
 
 
@@ -74,7 +74,7 @@ def _components(name: str) -> list[ir.Component]:
 
 
 @pytest.mark.parametrize("name", SHOWN)
-def test_every_block_model_record_and_connector_has_an_icon(name):
+def test_every_class_has_an_icon(name):
     assert _icon(name), f"{name}: no Icon(graphics=...) annotation, in itself or a base class"
 
 
