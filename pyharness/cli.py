@@ -406,7 +406,8 @@ def main(argv: list[str] | None = None) -> int:
     u.add_argument("scenario", type=Path)
     u.add_argument("--controller", required=True, help="the controller choice to tune (smc, pid, flc)")
     u.add_argument("--samples", type=int, help="disturbance samples per evaluation (default: [tune].samples)")
-    u.add_argument("--seed", type=int, default=0, help="seed of the samples (claims use another one)")
+    u.add_argument("--seed", type=int, help="seed of the samples (default: [tune].seed, else 0; the report's "
+                   "claims use another one)")
     u.add_argument("--budget", type=int, help="evaluations of the cost (default: [tune].budget)")
     u.add_argument("--out", type=Path, help="directory: evaluations.jsonl (resumed) and tuned.json")
     u.add_argument("--evaluate", action="store_true", help="print the cost of the current values as JSON")

@@ -23,7 +23,10 @@ controller slot, the signals to record and the errors to measure::
     [controller]
     component = "controller"                # the slot in the system
     choice = "smc"
-    fmus = { smc = "../fmus/SMC.fmu", pid = "../fmus/PID.fmu", flc = "../fmus/FLC.fmu" }
+    registry = "../controllers.toml"        # the controllers (pyharness.registry), relative to this file
+    variants = "all"                        # optional: a variant per other registered controller
+                                            # ("all", or a list of labels), named by its label
+    # or, without a registry: fmus = { smc = "../fmus/SMC.fmu", pid = "../fmus/PID.fmu" }
     [controller.parameters.pid]             # applied only when that controller is chosen
     "kp_phi" = 1.0
 
@@ -58,6 +61,7 @@ from pathlib import Path
 
 from pyharness.checks import Check, parse_checks
 from pyharness.errors import InputError
+from pyharness.registry import load_registry, tune_tables
 from pyharness.sampling import SweepSpec, parse_sweep
 
 __all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "Variant", "check_span_of", "check_validity",
@@ -141,6 +145,7 @@ class ControllerSlot:
     choice: str | None = None
     fmus: dict[str, Path] = field(default_factory=dict)
     parameters: dict[str, dict[str, object]] = field(default_factory=dict)
+    registry: Path | None = None  # the controllers.toml the fmus come from (None: listed in the scenario)
 
 
 @dataclass(frozen=True)
@@ -307,6 +312,24 @@ def _validate(scenario: Scenario, where: str) -> None:
             raise InputError(f"{where}: record.interval must be a whole multiple of run.step")
 
 
+def _controller_variants(controller: dict, fmus: dict[str, Path], where: str) -> dict[str, Variant]:
+    """``controller.variants``: a variant per named controller (``"all"``: every one but the
+    choice), named by its label, in the order of ``fmus``."""
+    wanted = controller.get("variants", [])
+    choice = controller.get("choice")
+    if wanted == "all":
+        wanted = [label for label in fmus if label != choice]
+    if not isinstance(wanted, list) or not all(isinstance(v, str) for v in wanted):
+        raise InputError(f"{where}: controller.variants: expected \"all\" or a list of controller labels, "
+                         f"got {wanted!r}")
+    for label in wanted:
+        if label not in fmus:
+            raise InputError(f"{where}: controller.variants: {label!r} is not one of {', '.join(fmus)}")
+        if label == choice:
+            raise InputError(f"{where}: controller.variants: {label!r} is the scenario's own choice")
+    return {label: Variant(label) for label in wanted}
+
+
 def load_scenario(path: Path | str) -> Scenario:
     path = Path(path)
     where = str(path)
@@ -335,12 +358,21 @@ def load_scenario(path: Path | str) -> Scenario:
         if key in data:
             _string(data[key], f"{where}: {key}")
     controller = _table(data, "controller", where)
-    _check_keys(controller, {"component", "choice", "fmus", "parameters"}, f"{where}: [controller]")
-    for key in ("component", "choice"):
+    _check_keys(controller, {"component", "choice", "fmus", "parameters", "registry", "variants"},
+                f"{where}: [controller]")
+    for key in ("component", "choice", "registry"):
         if key in controller:
             _string(controller[key], f"{where}: controller.{key}")
-    fmus = {k: (base / _string(v, f"{where}: controller.fmus.{k}")).resolve()
-            for k, v in _table(controller, "fmus", f"{where}: [controller]").items()}
+    registry = None
+    if "registry" in controller:
+        if "fmus" in controller:
+            raise InputError(f"{where}: [controller]: give registry or fmus, not both")
+        registry = (base / controller["registry"]).resolve()
+        entries = load_registry(registry)
+        fmus = {label: c.fmu for label, c in entries.items()}
+    else:
+        fmus = {k: (base / _string(v, f"{where}: controller.fmus.{k}")).resolve()
+                for k, v in _table(controller, "fmus", f"{where}: [controller]").items()}
     per_choice = {choice: _parameters(values, f"{where}: [controller.parameters.{choice}]")
                   for choice, values in _table(controller, "parameters", f"{where}: [controller]").items()}
     for choice in per_choice:
@@ -365,8 +397,11 @@ def load_scenario(path: Path | str) -> Scenario:
         errors[name] = ErrorMetric(_string(spec["desired"], f"{at}.desired"),
                                    _string(spec["actual"], f"{at}.actual"),
                                    _number(spec.get("start", 0.0), f"{where}: metrics.errors.{name}.start"))
-    variants = {}
+    variants = _controller_variants(controller, fmus, where)
     for name, spec in _table(data, "variants", where).items():
+        if name in variants:
+            raise InputError(f"{where}: variants.{name}: also the variant of the registered controller "
+                             f"{name!r} (controller.variants): rename it")
         at = f"{where}: variants.{name}"
         if not isinstance(spec, dict):
             raise InputError(f"{at}: expected a table (controller, parameters), got {spec!r}")
@@ -382,6 +417,10 @@ def load_scenario(path: Path | str) -> Scenario:
         if "." not in key:
             raise InputError(f"{where}: parameter {key!r} must be written component.variable")
     run_table = _table(data, "run", where)
+    tune = _table(data, "tune", where)
+    if registry is not None:  # the registry's bounds, unless the scenario gives its own [tune.<label>]
+        component = controller.get("component", "controller")
+        tune = {**tune_tables(entries, component), **tune}
     scenario = Scenario(
         run_given=frozenset(run_table),
         name=data.get("name", path.stem),
@@ -390,7 +429,7 @@ def load_scenario(path: Path | str) -> Scenario:
         description=data.get("description", ""),
         run=_run(run_table, f"{where}: [run]", check_span=_spans(frozenset(run_table))),
         controller=ControllerSlot(controller.get("component", "controller"), controller.get("choice"),
-                                  fmus, per_choice),
+                                  fmus, per_choice, registry),
         parameters=parameters,
         record=Record(tuple(signals),
                       None if "interval" not in record
@@ -399,7 +438,7 @@ def load_scenario(path: Path | str) -> Scenario:
         variants=variants,
         sweep=None if "sweep" not in data else parse_sweep(data["sweep"], where, list(variants)),
         checks=parse_checks(data.get("checks", {}), where, errors, list(variants)),
-        tune=_table(data, "tune", where),
+        tune=tune,
     )
     _validate(scenario, where)
     return scenario

@@ -1,12 +1,15 @@
 """One tuning procedure for every controller: a derivative-free search over a scenario's ``[tune]`` table.
 
-The scenario declares, per controller choice, the FMU parameters to tune with their bounds::
+Each controller's entry in the registry (``controllers.toml``, :mod:`pyharness.registry`) names the
+FMU parameters to tune with their bounds; the scenario gives the rest, and may give a controller's
+bounds itself (they replace the registry's)::
 
     [tune]
     horizon = 20.0        # stop time of the tuning runs [s] (default: the scenario's)
     samples = 4           # default --samples
     budget = 40           # default --budget: evaluations of the cost per controller
-    [tune.smc]
+    seed = 0              # default --seed: the tuning's samples (claims are judged on another seed)
+    [tune.smc]            # optional: instead of the registry's [controllers.smc.tune]
     "ctrl.k1phi" = { bounds = [1.0, 30.0], log = true }
     k1 = { bounds = [1.0, 30.0], log = true, set = ["ctrl.k1phi", "ctrl.k1theta"] }   # one value, two parameters
 
@@ -40,7 +43,7 @@ from pyharness.errors import InputError
 from sspsystem.files import write_atomic
 from pyharness.scenario import Scenario
 
-__all__ = ["Knob", "evaluate", "knobs", "run_cost", "tune"]
+__all__ = ["Knob", "evaluate", "knobs", "run_cost", "tune", "tuning_seed"]
 
 Z_SCALE = 0.1  # [m]
 ANGLE_SCALE = 0.02  # [rad]
@@ -113,11 +116,20 @@ def _setting(scenario: Scenario, key: str, default):
     return value
 
 
+def tuning_seed(scenario: Scenario) -> int:
+    """``[tune].seed``: the seed of the tuning's samples (default 0).  Claims are judged on samples
+    of another seed (held out: :mod:`reproduction.campaign`)."""
+    value = scenario.tune.get("seed", 0)
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise InputError(f"{scenario.path}: [tune].seed: expected a non-negative integer, got {value!r}")
+    return value
+
+
 def for_controller(scenario: Scenario, controller: str) -> Scenario:
     """The scenario with ``controller`` in its slot and the ``[tune]`` horizon as its stop time."""
     if controller not in scenario.controller.fmus:
-        raise InputError(f"--controller {controller}: not one of {', '.join(scenario.controller.fmus)} "
-                         f"(the [controller] fmus of {scenario.path})")
+        where = scenario.controller.registry or f"the [controller] fmus of {scenario.path}"
+        raise InputError(f"--controller {controller}: not one of {', '.join(scenario.controller.fmus)} ({where})")
     overrides = [f'controller.choice="{controller}"']
     if "horizon" in scenario.tune:
         overrides.append(f"run.stop_time={float(_setting(scenario, 'horizon', 1.0))!r}")
@@ -212,9 +224,10 @@ def _current(scenario: Scenario, knob: Knob) -> float:
         prepared.close()
 
 
-def evaluate(scenario: Scenario, controller: str, samples: int, seed: int, sets: list[str] | None = None,
+def evaluate(scenario: Scenario, controller: str, samples: int, seed: int | None, sets: list[str] | None = None,
              scheduler: str | None = None, workers: int | None = None) -> dict:
     """The cost of the scenario's current values (with ``--set`` overrides) for ``controller``."""
+    seed = tuning_seed(scenario) if seed is None else seed
     run = for_controller(scenario, controller).with_overrides(list(sets or []))
     draws = _samples(run, samples, seed)
     client, cluster = _connect(scheduler, workers)
@@ -241,12 +254,13 @@ def _close(client, cluster):
         cluster.close()
 
 
-def tune(scenario: Scenario, controller: str, samples: int | None, seed: int, budget: int | None, out: Path,
+def tune(scenario: Scenario, controller: str, samples: int | None, seed: int | None, budget: int | None, out: Path,
          scheduler: str | None = None, workers: int | None = None, log=print) -> dict:
     """Minimize the cost over ``[tune.<controller>]``; resumable from ``out/evaluations.jsonl``."""
     from scipy.optimize import minimize
 
     out = Path(out)
+    seed = tuning_seed(scenario) if seed is None else seed
     run = for_controller(scenario, controller)
     space = knobs(scenario, controller)
     samples = int(samples or _setting(scenario, "samples", 4))

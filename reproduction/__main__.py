@@ -3,8 +3,11 @@
     python -m reproduction [--scenarios scenarios] [--results results] [--out report] [--fmus fmus]
                            [--jobs N] [--sweep-samples N] [--sweep-seed S] [--sweep-jobs N]
 
-``--sweep-samples N`` (make report: SWEEP_SAMPLES, default 200) adds the robustness
-campaign of Case 2 (reproduction.campaign); 0, the default here, leaves it out.
+``--sweep-samples N`` (make report: SWEEP_SAMPLES, default 20) adds the robustness
+campaign of Case 2 (reproduction.campaign); 0, the default here, leaves it out.  Its samples are
+held out: ``--sweep-seed`` defaults to the tuning's seed + 1 and may not be the tuning's.
+The controllers (the gains table, the campaign's runs) are those of the scenarios' registry
+(``controllers.toml``).
 
 Exit code 0 when the report was written (failing claims are reported, not fatal),
 2 on bad input.
@@ -18,11 +21,24 @@ from pathlib import Path
 
 from pyharness.cli import DeprecatedAlias
 from pyharness.errors import BAD_INPUT
+from pyharness.registry import load_registry
+from pyharness.scenario import load_scenario
 from reproduction.claims import judge_all
 from reproduction.figures import Drawing
 from reproduction.gains import small_signal_gains
 from reproduction.report import write_report
 from reproduction.runs import run_all
+
+
+def controller_names(scenarios: Path) -> list[str]:
+    """The names (the classes' last names, e.g. ``PID``) of every controller of the scenarios'
+    registries, in the registries' order."""
+    names: dict[str, None] = {}
+    for path in sorted(scenarios.glob("*.toml")):
+        registry = load_scenario(path).controller.registry
+        if registry is not None:
+            names.update(dict.fromkeys(c.name for c in load_registry(registry).values()))
+    return list(names)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -33,7 +49,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--fmus", type=Path, default=Path("fmus"))
     parser.add_argument("--jobs", type=int, help="runs at once (default: one per core)")
     parser.add_argument("--sweep-samples", type=int, default=0, help="Case 2 campaign samples (0: none)")
-    parser.add_argument("--sweep-seed", type=int, default=0)
+    parser.add_argument("--sweep-seed", type=int, help="the campaign's seed (default: [tune] seed + 1; "
+                        "never the tuning's own)")
     parser.add_argument("--sweep-jobs", type=int, help="workers of the campaign's local dask cluster "
                         "(default: one per core)")
     parser.add_argument("--sweep-workers", dest="sweep_jobs", type=int, action=DeprecatedAlias,
@@ -47,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     claims = judge_all(runs)
     figures = drawing.finish()
-    gains = small_signal_gains({n: args.fmus / f"{n}.fmu" for n in ("SMC", "PID", "FLC")})
+    gains = small_signal_gains({n: args.fmus / f"{n}.fmu" for n in controller_names(args.scenarios)})
     summary = {k: {"status": "completed" if r.ok else f"failed: {r.error}", "wall": r.metrics["wall_time_s"]}
                for k, r in runs.items()}
     sections = []

@@ -20,20 +20,18 @@ import fmpy
 import numpy as np
 
 from sspsystem.ssp import read_system
-from reproduction.events import (alcgp_firings, atcgp_releases, events, horizontal_events, liftoff,
+from reproduction.events import (alcgp_firings, atcgp_releases, horizontal_events, liftoff,
                                  reference_events, segment_starts, target)
-from reproduction.runs import Run
+from reproduction.measures import (AXES, DEG, angle_error, peaks)
+from reproduction.orderings import C23_CHANNELS, ORDERINGS, PAPER, judge
+from reproduction.run_metrics import metrics_of
+from reproduction.runs import Run, controller_run
 from reproduction.signals import between, crossing, peak, rms, series, settling_time
 
 __all__ = ["CLAIMS", "CLAIM_IDS", "Claim", "judge_all"]
 
-DEG = 180 / math.pi
 TABLE2 = {"FLC": {"x": 0.0619, "y": 0.0552, "z": 0.0436, "phi": 0.0017, "theta": 0.0042},
           "SMC": {"x": 0.0528, "y": 0.0483, "z": 0.0432, "phi": 0.0014, "theta": 0.0038}}
-AXES = ("phi", "theta", "psi")
-#: the paper's window "11 < t < 13 s" about ALCGP's firing at 11.5 s, as offsets from the run's own firing
-ALCGP_WINDOW = (-0.5, 1.5)
-SETTLE = 2.0  # [s] after an event: the errors of a sudden change of the desired values (Err_SCD)
 
 
 @dataclass
@@ -55,11 +53,6 @@ class Claim:
         # a mixed rule that fails says which of its parts did
         if not self.passed and not self.note and self.ordering is not None:
             self.note = _order_note(self.ordering)
-
-
-def _angle_error(run: Run, axis: str) -> np.ndarray:
-    e = series(run.frame, f"planner.{axis}_d") - series(run.frame, f"plant.{axis}")
-    return (e + math.pi) % (2 * math.pi) - math.pi
 
 
 def _parameter(run: Run, name: str) -> float:
@@ -134,13 +127,13 @@ def c4(runs):
     f = r.frame
     t_cross = (atcgp_releases(r) or [math.inf])[0]
     marks = [t_cross, *(t for t in segment_starts(r) if t > t_cross), float(f["time"].iloc[-1])]
-    floor = {a: peak(_angle_error(hover, a)[_steady_hover(hover)]) for a in ("phi", "theta")}
+    floor = {a: peak(angle_error(hover, a)[_steady_hover(hover)]) for a in ("phi", "theta")}
     times = []
     for k in range(len(marks) - 1):
         t0, t1 = marks[k], marks[k + 1]
         window = between(f, t0, t1)
         for axis in ("phi", "theta"):
-            e = _angle_error(r, axis)
+            e = angle_error(r, axis)
             size = peak(e[window])
             if size < math.radians(1):
                 continue
@@ -187,57 +180,41 @@ def c7(runs):
                  "jump 3 +/- 0.1 m", abs(dh - 3.0) <= 0.1, dh)
 
 
+# -- Case 2's orderings: the rules of reproduction.orderings on the per-run rows -------------
+
+CASE2 = "case2_landing"
+_ORDERING = {o.id: o for o in ORDERINGS}
+
+
+def _case2(runs) -> tuple[dict[str, dict], dict[str, bool]]:
+    """The per-run metric rows (:func:`reproduction.run_metrics.metrics_of`) of Case 2's SMC, PID
+    and FLC runs, and whether each completed."""
+    chosen = {c: controller_run(runs, CASE2, c) for c in PAPER}
+    return {c: metrics_of(r) for c, r in chosen.items()}, {c: r.ok for c, r in chosen.items()}
+
+
+def _ordering_claim(cid: str, paper: str, measured: str, rows, ok, value: float | None = None) -> Claim:
+    o = _ORDERING[cid]
+    return Claim(cid, "O", o.text, paper, measured, o.rule, judge(o, rows, ok), value)
+
+
 def c8(runs):
-    rows = []
-    ok = True
-    for key in ("case2_landing", "case2_landing.pid", "case2_landing.flc"):
-        f = runs[key].frame
-        x, y, z = (series(f, f"plant.{a}")[-1] for a in "xyz")
-        over = float(np.max(series(f, "plant.overturned")))
-        tx, ty = target(runs[key])
-        miss = math.hypot(x - tx, y - ty)
-        good = runs[key].ok and miss < 0.3 and z < 0.05 and over == 0
-        ok &= good if key == "case2_landing" else True
-        rows.append(f"{key.split('.')[-1] if '.' in key else 'smc'}: miss {miss:.2f} m, z {z:.3f} m, "
-                    f"overturned {'yes' if over else 'no'}")
-    return Claim("C8", "O", "Then level flight, hover, landing at the target (V.3)", "lands at (6, 5)",
-                 "; ".join(rows), "SMC lands within 0.3 m of the target, z < 5 cm, no overturn", ok)
-
-
-def _attitude_rms(run: Run, mask: np.ndarray) -> float:
-    e = np.column_stack([_angle_error(run, a) for a in AXES])[mask]
-    return float(np.sqrt(np.mean(np.sum(e * e, axis=1)))) if e.size else float("nan")
-
-
-def alcgp_window(run: Run) -> np.ndarray:
-    """The paper's "11 < t < 13 s" about ALCGP's firing at 11.5 s, about the run's own first firing
-    (empty if ALCGP never fired)."""
-    fired = alcgp_firings(run)
-    if not fired:
-        return np.zeros(len(run.frame), dtype=bool)
-    return between(run.frame, fired[0] + ALCGP_WINDOW[0], fired[0] + ALCGP_WINDOW[1])
-
+    rows, ok = _case2(runs)
+    tx, ty = target(controller_run(runs, CASE2, "smc"))
+    text = "; ".join(f"{c}: miss {r['c8_miss_m']:.2f} m, z {r['c8_final_z_m']:.3f} m, overturned "
+                     f"{'yes' if r['c8_overturned'] else 'no'}" for c, r in rows.items())
+    return _ordering_claim("C8", "lands at the target", f"target ({tx:g}, {ty:g}), the reference's end; {text}",
+                           rows, ok)
 
 def c9(runs):
-    r = runs["case2_landing.pid"]
-    inside = alcgp_window(r)
-    outside = ~inside & _airborne(r)
-    a, b = _attitude_rms(r, inside), _attitude_rms(r, outside)
-    return Claim("C9", "O", "PID fluctuates, worst in 11 < t < 13 s (V.3)", "worst in 11-13 s",
-                 f"RMS |e_eta| {a * DEG:.2f} deg inside, {b * DEG:.2f} deg outside",
-                 "PID error RMS larger about its ALCGP firing (-0.5 to +1.5 s) than outside it (airborne)",
-                 bool(a > b), a / b if b else None)
-
-
-def _peaks(run: Run, t0=None, t1=None, error=False) -> dict[str, float]:
-    """Peaks of the attitude (or its error) in [t0, t1), by default in :func:`alcgp_window`."""
-    w = alcgp_window(run) if t0 is None else between(run.frame, t0, t1)
-    return {a: peak((_angle_error(run, a) if error else series(run.frame, f"plant.{a}"))[w]) * DEG
-            for a in AXES}
-
+    rows, ok = _case2(runs)
+    r = rows["pid"]
+    a, b = r["c9_rms_inside_deg"], r["c9_rms_outside_deg"]
+    return _ordering_claim("C9", "worst in 11-13 s", f"RMS |e_eta| {a:.2f} deg inside, {b:.2f} deg outside",
+                           rows, ok, a / b if b else None)
 
 def c10(runs):
-    p = _peaks(runs["case2_landing.pid"])
+    p = peaks(controller_run(runs, CASE2, "pid"))
     paper = {"phi": 13.0, "theta": 2.0, "psi": 5.2}
     ok = all(_within(p[a], paper[a], 2.0) for a in AXES)
     return Claim("C10", "M", "PID peaks about 13 deg roll, 2 deg pitch, 5.2 deg yaw in 11 < t < 13 s (V.3)",
@@ -250,115 +227,51 @@ def c11(runs):
     fluctuation is eliminated ...; for AL-SMC the corresponding values are nearly zero") compares
     the attitude each controller reaches in 11-13 s, so the peaks are of the attitude, as in C10
     and C12 (the tracking errors are C13's and C14's)."""
-    peaks = {c: _peaks(runs[k]) for c, k in
-             (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))}
-    ok = all(peaks["PID"][a] > peaks["FLC"][a] > peaks["SMC"][a] for a in AXES)
-    text = "; ".join(f"{a}: " + " / ".join(f"{peaks[c][a]:.2f}" for c in peaks) for a in AXES)
-    return Claim("C11", "O", "FLC removes the violent fluctuation, a small one remains (V.3)", "PID > FLC > SMC",
-                 f"peak |eta| about each run's ALCGP firing (-0.5 to +1.5 s), PID / FLC / SMC [deg]: {text}",
-                 "peak PID > FLC > SMC on each axis", ok)
-
+    rows, ok = _case2(runs)
+    text = "; ".join(f"{a}: " + " / ".join(f"{rows[c][f'c12_peak_{a}_deg']:.2f}" for c in PAPER) for a in AXES)
+    return _ordering_claim("C11", "PID > FLC > SMC",
+                           f"peak |eta| about each run's ALCGP firing (-0.5 to +1.5 s), PID / FLC / SMC [deg]: {text}",
+                           rows, ok)
 
 def c12(runs):
-    p = _peaks(runs["case2_landing"])
+    p = peaks(runs["case2_landing"])
     ok = p["phi"] < 1 and p["theta"] < 1 and 1.4 <= p["psi"] <= 5.6
     return Claim("C12", "M", "SMC roll and pitch nearly zero, yaw 2.8 deg (V.3)", "~0, ~0, 2.8 deg",
                  ", ".join(f"{a} {p[a]:.2f}" for a in AXES) + " deg", "roll, pitch < 1 deg; yaw 1.4-5.6 deg",
                  ok, p["psi"])
 
 
-CHATTER_FLOOR = 1e-9  # below this the >20 Hz share is the window's leakage of the disturbance sinusoids
-
-
-def _hf_fraction(run: Run, mask: np.ndarray, above: float = 20.0) -> float:
-    """Share of the torque commands' energy above ``above`` Hz in ``mask`` (Hann window: without
-    it the leakage of the 0.05-1.25 Hz disturbance sinusoids, the same for every controller that
-    cancels them, would swamp the measure); shares below CHATTER_FLOOR count as 0."""
-    f = run.frame
-    t = f["time"].to_numpy()
-    dt = float(np.median(np.diff(t)))
-    energy_hf = energy = 0.0
-    for u in ("ctrl.U2", "ctrl.U3", "ctrl.U4"):
-        x = series(f, u)[mask]
-        spectrum = np.abs(np.fft.rfft((x - np.mean(x)) * np.hanning(len(x)))) ** 2
-        freq = np.fft.rfftfreq(len(x), dt)
-        energy += spectrum.sum()
-        energy_hf += spectrum[freq > above].sum()
-    share = energy_hf / energy if energy else 0.0
-    return share if share >= CHATTER_FLOOR else 0.0
-
-
-def hover_before_landing(run: Run) -> np.ndarray:
-    """The steady hover before the landing: the 3 s before the reference's last manoeuvre begins."""
-    starts = segment_starts(run)
-    t = starts[-1] if starts else math.inf
-    return between(run.frame, t - 3.0, t)
-
-
 def c13(runs):
     """Overshoot: peak attitude error in the 2 s after each change of the desired values (the
     run's own: :func:`reproduction.events.events`); residual: RMS attitude error in the hover
-    before the landing (:func:`hover_before_landing`); chattering: share of the torque commands'
-    energy above 20 Hz in that hover.  Chattering is a steady-state
+    before the landing (:func:`~reproduction.measures.hover_before_landing`); chattering: share of
+    the torque commands' energy above 20 Hz in that hover.  Chattering is a steady-state
     phenomenon: over the whole run the spectrum would be dominated by the torque steps that
     answer the jumps of the desired attitude at z_cg (broadband, and not chattering)."""
-    table = {}
-    for c, k in (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing")):
-        r = runs[k]
-        over = max(max(_peaks(r, t, t + SETTLE, error=True).values()) for t in events(r))
-        hover = hover_before_landing(r)
-        table[c] = (over, _attitude_rms(r, hover) * DEG, _hf_fraction(r, hover))
-    ok = all(table["SMC"][i] <= min(table["PID"][i], table["FLC"][i]) for i in range(3))
-    text = "; ".join(f"{c}: overshoot {v[0]:.2f} deg, residual {v[1]:.3f} deg, >20 Hz {v[2]:.2g}"
-                     for c, v in table.items())
-    return Claim("C13", "O", "SMC: no oscillation, no steady-state error, no chattering (V.3)", "SMC best",
-                 text, "SMC least overshoot, residual error and >20 Hz control energy of the three", ok)
-
-
-def _airborne(run: Run) -> np.ndarray:
-    """From the lift-off to the touchdown of the landing, the first time on the ground after the
-    reference's last manoeuvre began (after it the thrust is cut and the landing gear holds the
-    vehicle: the errors there are not the controller's)."""
-    t, z = run.frame["time"].to_numpy(), series(run.frame, "plant.z")
-    starts = segment_starts(run)
-    landed = np.flatnonzero((t > (starts[-1] if starts else math.inf)) & (z <= 0.02))
-    return between(run.frame, liftoff(run), t[landed[0]] if landed.size else math.inf)
-
-
-def _outside_events(run: Run) -> np.ndarray:
-    """Airborne, not in the 2 s after a change of the desired values (the run's own events:
-    the reference's starts and stops, ALCGP's firings, ATCGP's releases) and not while ALCGP's
-    Delta_h moves: the errors the disturbances cause (the paper's Err_ED, V.3), not those of
-    sudden changes of the desired values (Err_SCD)."""
-    mask = _airborne(run)
-    for t in events(run):
-        mask &= ~between(run.frame, t, t + SETTLE)
-    t = run.frame["time"].to_numpy()
-    return mask & ~(np.abs(np.gradient(series(run.frame, "planner.dh"), t)) > 1e-3)
-
+    rows, ok = _case2(runs)
+    text = "; ".join(f"{c.upper()}: overshoot {rows[c]['c13_overshoot_deg']:.2f} deg, residual "
+                     f"{rows[c]['c13_residual_deg']:.3f} deg, >20 Hz {rows[c]['c13_hf_fraction']:.2g}" for c in PAPER)
+    return _ordering_claim("C13", "SMC best", text, rows, ok)
 
 def c14(runs):
-    v = {c: _attitude_rms(runs[k], _outside_events(runs[k])) * DEG
-         for c, k in (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"), ("SMC", "case2_landing"))}
-    ok = v["PID"] > 2 * v["FLC"] and v["FLC"] >= v["SMC"]
-    return Claim("C14", "O", "Disturbance-caused error almost eliminated by FLC and SMC (V.3)", "PID >> FLC >= SMC",
-                 ", ".join(f"{c} {x:.3f}" for c, x in v.items()) + " deg RMS outside the 2 s after reference changes, airborne",
-                 "PID > 2 x FLC and FLC >= SMC", ok)
-
+    rows, ok = _case2(runs)
+    text = ", ".join(f"{c.upper()} {rows[c]['c14_rms_deg']:.3f}" for c in PAPER)
+    return _ordering_claim("C14", "PID >> FLC >= SMC",
+                           text + " deg RMS outside the 2 s after reference changes, airborne", rows, ok)
 
 def c15(runs):
     """5 % settling of the pitch error after the ALCGP event: band 5 % of its peak between the
     run's ALCGP firing and the reference's next stop, but not narrower than the steady band (the
     peak pitch error of the disturbed hover), as in C4."""
     r, hover = runs["case2_landing"], runs["hover_disturbed"]
-    e = _angle_error(r, "theta")
+    e = angle_error(r, "theta")
     fired = (alcgp_firings(r) or [math.inf])[0]
     end = min([t for t in reference_events(r) if t > fired] or [math.inf])
     w = between(r.frame, fired, end)
     if not w.any():
         return Claim("C15", "M", "SMC pitch settles in < 0.5 s (V.3)", "< 0.5 s", "ALCGP never fired",
                      "5 % settling < 1 s (strict < 0.5 s)", False)
-    floor = peak(_angle_error(hover, "theta")[_steady_hover(hover)])
+    floor = peak(angle_error(hover, "theta")[_steady_hover(hover)])
     band = max(0.05 * peak(e[w]), floor)
     start = float(r.frame["time"].to_numpy()[w][np.argmax(np.abs(e[w]))])
     value = settling_time(r.frame, e, start, end, band)
@@ -378,7 +291,7 @@ def c16(runs):
     bound = delta * d_max / (lam * k1)
     # the variant's window is the base run's (the same reference): the variant overturns
     t0 = float(base.frame["time"].to_numpy()[steady][0]) if steady.any() else math.inf
-    e = {k: peak(_angle_error(r, "phi")[between(r.frame, t0, math.inf)]) for k, r in (("base", base), ("low", low))}
+    e = {k: peak(angle_error(r, "phi")[between(r.frame, t0, math.inf)]) for k, r in (("base", base), ("low", low))}
     lam_low = _parameter(low, "ctrl.lambdaphi")
     ok = e["base"] <= bound and e["low"] > e["base"]
     return Claim("C16", "O", "Theorems 1-2: bounded error when d_max <= lambda",
@@ -426,7 +339,7 @@ def _flight_rms(run: Run, windows) -> dict[str, float]:
     mask = np.zeros(len(run.frame), dtype=bool)
     for t0, t1 in windows:
         mask |= between(run.frame, t0, t1)
-    return {a: rms(_angle_error(run, a)[mask]) for a in ("phi", "theta")}
+    return {a: rms(angle_error(run, a)[mask]) for a in ("phi", "theta")}
 
 
 def c17(runs):
@@ -496,7 +409,7 @@ def _table2_row(run: Run) -> dict[str, float]:
     w = between(f, liftoff(run), math.inf) & (series(f, "planner.c_z") < 0.5)
     row = {a: rms((series(f, f"ref.{a}_ref") - series(f, f"plant.{a}"))[w]) for a in ("x", "y")}
     row["z"] = rms((series(f, "planner.z_d") - series(f, "plant.z"))[w])
-    row.update({a: rms(_angle_error(run, a)[w]) for a in ("phi", "theta")})
+    row.update({a: rms(angle_error(run, a)[w]) for a in ("phi", "theta")})
     return row
 
 
@@ -529,23 +442,12 @@ def c23(runs):
     per channel is taken where the disturbances, not the jumps of the desired values, cause it
     (the mask of C14).  Over the whole run the altitude RMS would measure how fast each
     controller climbs after ALCGP's 3 m jump of z_d."""
-    def channel_rms(key):
-        r = runs[key]
-        w = _outside_events(r)
-        out = {"z": rms((series(r.frame, "planner.z_d") - series(r.frame, "plant.z"))[w])}
-        out.update({a: rms(_angle_error(r, a)[w]) for a in AXES})
-        return out
+    rows, ok = _case2(runs)
+    text = "; ".join(f"{a}: " + " / ".join(f"{rows[c][f'c23_rms_{a}']:.4f}" for c in PAPER) for a in C23_CHANNELS)
+    return _ordering_claim("C23", "PID, FLC > SMC",
+                           f"error RMS outside the 2 s after reference changes, airborne, PID / FLC / SMC: {text}",
+                           rows, ok)
 
-    v = {c: channel_rms(k) for c, k in (("PID", "case2_landing.pid"), ("FLC", "case2_landing.flc"),
-                                         ("SMC", "case2_landing"))}
-    ok = all(v["PID"][a] > v["SMC"][a] and v["FLC"][a] > v["SMC"][a] for a in v["SMC"])
-    text = "; ".join(f"{a}: " + " / ".join(f"{v[c][a]:.4f}" for c in v) for a in v["SMC"])
-    return Claim("C23", "O", "PID and FLC oscillate more in z, phi, theta, psi (V.5)", "PID, FLC > SMC",
-                 f"error RMS outside the 2 s after reference changes, airborne, PID / FLC / SMC: {text}",
-                 "PID > SMC and FLC > SMC on each channel", ok)
-
-
-#: the ablation's conditions: (label, variant with the planners on, variant with them off)
 ABLATION = (("1.5 rad misoperation at 0.5 m", "", "planners_off"),
             ("0.7 rad misoperation at 0.5 m", "moderate", "moderate_planners_off"),
             ("1.5 rad misoperation at 3 m (above z_cg)", "above_zcg", "above_zcg_planners_off"),

@@ -2,10 +2,10 @@
 
 A campaign keeps one row per sample and controller, not the recorded signals, so
 everything a claim measures on one run is computed here, on the worker, with the
-definitions of :mod:`reproduction.claims` (its helpers, the same windows, each from the
-run's own events).  The
-orderings between controllers are judged afterwards from these rows
-(:mod:`reproduction.campaign`).  A window the run did not reach (a shortened or
+measurements of :mod:`reproduction.measures` (the same windows, each from the run's own
+events).  The orderings between controllers are judged from these rows by the rules of
+:mod:`reproduction.orderings`, for the report's runs (:mod:`reproduction.claims`) and for each
+campaign sample (:mod:`reproduction.campaign`) alike.  A window the run did not reach (a shortened or
 failed run) gives NaN, not an error.
 """
 
@@ -17,13 +17,13 @@ import numpy as np
 
 from pyharness.results import RunResult
 from pyharness.scenario import Scenario
-from reproduction.claims import (AXES, DEG, SETTLE, _airborne, _angle_error, _attitude_rms, _hf_fraction,
-                                 _outside_events, _peaks, alcgp_window, hover_before_landing)
+from reproduction.measures import (AXES, DEG, SETTLE, airborne, alcgp_window, angle_error, attitude_rms,
+                                   hf_fraction, hover_before_landing, outside_events, peaks)
 from reproduction.events import events, liftoff, segment_starts, target
 from reproduction.runs import Run
 from reproduction.signals import between, crossing, peak, rms, series
 
-__all__ = ["case2_landing", "peak_attitude_error"]
+__all__ = ["case2_landing", "metrics_of", "peak_attitude_error"]
 
 NAN = math.nan
 
@@ -34,7 +34,7 @@ def peak_attitude_error(run: Run, after: float | None = None) -> float:
     w = between(run.frame, liftoff(run) if after is None else after, math.inf)
     if not w.any():
         return NAN
-    return max(peak(_angle_error(run, a)[w]) for a in AXES) * DEG
+    return max(peak(angle_error(run, a)[w]) for a in AXES) * DEG
 
 
 def _reached(run: Run, t: float) -> bool:
@@ -52,45 +52,45 @@ def _landing(run: Run) -> dict:
 
 
 def _mask_rms(run: Run, mask) -> float:
-    return _attitude_rms(run, mask) * DEG if mask.any() else NAN
+    return attitude_rms(run, mask) * DEG if mask.any() else NAN
 
 
 def _c9(run: Run) -> dict:
     inside = alcgp_window(run)
-    outside = ~inside & _airborne(run)
-    return {"c9_rms_inside_deg": _attitude_rms(run, inside) * DEG if inside.any() else NAN,
-            "c9_rms_outside_deg": _attitude_rms(run, outside) * DEG if outside.any() else NAN}
+    outside = ~inside & airborne(run)
+    return {"c9_rms_inside_deg": attitude_rms(run, inside) * DEG if inside.any() else NAN,
+            "c9_rms_outside_deg": attitude_rms(run, outside) * DEG if outside.any() else NAN}
 
 
 def _c11_c12(run: Run) -> dict:
     """The attitude's peaks about ALCGP's firing: C12's magnitudes, and C11's ordering between controllers."""
     if not alcgp_window(run).any():
         return {f"c12_peak_{a}_deg": NAN for a in AXES}
-    angles = _peaks(run)
+    angles = peaks(run)
     return {f"c12_peak_{a}_deg": angles[a] for a in AXES}
 
 
 def _c13(run: Run) -> dict:
     marks = events(run)
     windows = [t for t in marks if between(run.frame, t, t + SETTLE).any()]
-    over = max(max(_peaks(run, t, t + SETTLE, error=True).values()) for t in windows) if windows else NAN
+    over = max(max(peaks(run, t, t + SETTLE, error=True).values()) for t in windows) if windows else NAN
     hover = hover_before_landing(run)
     return {"c13_overshoot_deg": over if windows and len(windows) == len(marks) else NAN,
             "c13_residual_deg": _mask_rms(run, hover),
-            "c13_hf_fraction": _hf_fraction(run, hover) if hover.sum() > 2 else NAN}
+            "c13_hf_fraction": hf_fraction(run, hover) if hover.sum() > 2 else NAN}
 
 
 def _c14(run: Run) -> dict:
-    mask = _outside_events(run)
-    return {"c14_rms_deg": _attitude_rms(run, mask) * DEG if mask.any() else NAN}
+    mask = outside_events(run)
+    return {"c14_rms_deg": attitude_rms(run, mask) * DEG if mask.any() else NAN}
 
 
 def _c23(run: Run) -> dict:
-    w = _outside_events(run)   # C23's mask is C14's
+    w = outside_events(run)   # C23's mask is C14's
     if not w.any():
         return {f"c23_rms_{a}": NAN for a in ("z", *AXES)}
     out = {"c23_rms_z": rms((series(run.frame, "planner.z_d") - series(run.frame, "plant.z"))[w])}
-    out.update({f"c23_rms_{a}": rms(_angle_error(run, a)[w]) for a in AXES})
+    out.update({f"c23_rms_{a}": rms(angle_error(run, a)[w]) for a in AXES})
     return out
 
 
@@ -100,11 +100,18 @@ def _c6_c7(run: Run) -> dict:
             "c7_dh_m": float(np.max(series(run.frame, "planner.dh")))}
 
 
+def metrics_of(run: Run) -> dict:
+    """Every per-run quantity of claims C6-C14 and C23 on a Case 2 run, and the peak attitude error
+    (computed once per run: the claims share it).  C15's band needs the disturbed hover's run,
+    which a campaign sample does not have."""
+    if "case2" not in run.cache:
+        out = {"peak_attitude_error_deg": peak_attitude_error(run)}
+        for part in (_c6_c7, _landing, _c9, _c11_c12, _c13, _c14, _c23):
+            out.update(part(run))
+        run.cache["case2"] = out
+    return run.cache["case2"]
+
+
 def case2_landing(result: RunResult, scenario: Scenario) -> dict:
-    """Every per-run quantity of claims C6-C14 and C23 on a Case 2 run, and the peak attitude error.
-    (C15's band needs the disturbed hover's run, which a campaign sample does not have.)"""
-    run = Run(scenario.name, scenario, result.frame, result.metrics, result.ok, result.error)
-    out = {"peak_attitude_error_deg": peak_attitude_error(run)}
-    for part in (_c6_c7, _landing, _c9, _c11_c12, _c13, _c14, _c23):
-        out.update(part(run))
-    return out
+    """:func:`metrics_of` a campaign's run (``[sweep] metrics`` names this function)."""
+    return dict(metrics_of(Run(scenario.name, scenario, result.frame, result.metrics, result.ok, result.error)))

@@ -16,7 +16,7 @@ import multiprocessing
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
@@ -25,7 +25,7 @@ from pyharness.core import CoreUnavailable, load_core
 from pyharness.runner import run_scenario
 from pyharness.scenario import Scenario, load_scenario
 
-__all__ = ["MACRO_STEPS", "Run", "plan_runs", "run_all"]
+__all__ = ["MACRO_STEPS", "Run", "controller_run", "plan_runs", "run_all"]
 
 #: Macro steps of the study of tracking error against step size (on hover_disturbed).
 MACRO_STEPS = (1e-3, 5e-4, 2.5e-4, 1e-4, 5e-5)
@@ -40,6 +40,17 @@ class Run:
     metrics: dict
     ok: bool
     error: str | None
+    #: what has been measured on the run (reproduction.run_metrics.metrics_of), computed once
+    cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+
+def controller_run(runs: dict[str, Run], scenario: str, controller: str) -> Run:
+    """The run of ``scenario`` with ``controller`` (a registry label) in its slot: the scenario as
+    declared if that is its choice, else its variant of that name (``controller.variants``)."""
+    base = runs[scenario]
+    if base.scenario.controller.choice == controller:
+        return base
+    return runs[f"{scenario}.{controller}"]
 
 
 def _scenarios(directory: Path) -> list[Scenario]:

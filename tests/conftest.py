@@ -30,8 +30,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 @pytest.fixture(scope="session")
 def hexlow_tree(tmp_path_factory) -> Path:
     """The repository's layout in a temporary directory: ``fmus/`` (the FMUs and systems of
-    exports.toml, and the cross-check references, as make fmus puts them) and ``scenarios/`` (a copy,
-    so that their ``../fmus/`` paths lead to these FMUs), before the build (:func:`hexlow_build`).
+    exports.toml, and the cross-check references, as make fmus puts them), ``scenarios/`` and the
+    controller registry ``controllers.toml`` (copies, so that their ``fmus/`` paths lead to these
+    FMUs), before the build (:func:`hexlow_build`).
     The repository's ``fmus/`` is only read: when make fmus left its FMUs and build records there,
     they seed the build here, which then rebuilds only what changed since."""
     import shutil
@@ -47,6 +48,7 @@ def hexlow_tree(tmp_path_factory) -> Path:
         for reference in (ROOT / "tests" / "references").glob(pattern):
             shutil.copy2(reference, out / reference.name)
     shutil.copytree(ROOT / "scenarios", tree / "scenarios")
+    shutil.copy2(ROOT / "controllers.toml", tree / "controllers.toml")  # the scenarios' registry
     return tree
 
 

@@ -1,5 +1,7 @@
 """The campaign's verdicts (reproduction.campaign on reproduction.run_metrics rows) are the claims'
-(reproduction.claims on the runs themselves), the Wilson interval, and the slow 200-sample campaign."""
+(reproduction.claims on the runs themselves: both with the rules of reproduction.orderings), the
+rules themselves on hand-made rows, the Wilson interval and the verdicts, the held-out seed, and
+the slow 200-sample campaign."""
 
 from __future__ import annotations
 
@@ -11,8 +13,10 @@ import pytest
 
 from pyharness.results import RunResult
 from pyharness.scenario import load_scenario
-from reproduction.campaign import CASE2_O_CLAIMS, judge_samples, summarize, wilson
+from pyharness.errors import InputError
+from reproduction.campaign import held_out_seed, judge_samples, summarize, verdict, wilson
 from reproduction.claims import c8, c9, c11, c13, c14, c23
+from reproduction.orderings import ORDERINGS, judge
 from reproduction.run_metrics import case2_landing
 from reproduction.runs import Run
 from tests.conftest import ROOT
@@ -76,17 +80,17 @@ SEEDS = range(16)
 @pytest.mark.parametrize("seed", SEEDS)
 def test_campaign_verdicts_are_the_claims_verdicts(seed):
     runs, verdicts = _sample(seed)
-    for claim in CASE2_O_CLAIMS:
+    for claim in ORDERINGS:
         expected = CLAIMS[claim.id](runs).passed
         if not all(runs[KEYS[r]].ok for r in claim.needs):
-            expected = False  # the campaign counts a failed run against the claim
+            assert not expected, claim.id  # both count a failed run against the claim
         assert verdicts[claim.id] == expected, claim.id
 
 
 def test_the_synthetic_samples_exercise_both_verdicts():
     """The comparison above is not vacuous: over its seeds each claim both holds and fails."""
     verdicts = [_sample(seed)[1] for seed in SEEDS]
-    seen = {c.id: {bool(v[c.id]) for v in verdicts} for c in CASE2_O_CLAIMS}
+    seen = {c.id: {bool(v[c.id]) for v in verdicts} for c in ORDERINGS}
     assert all(v == {True, False} for v in seen.values()), seen
 
 
@@ -99,9 +103,58 @@ def test_wilson_interval():
     low, high = wilson(200, 200)
     assert high == 1.0 and low == pytest.approx(0.9812, abs=1e-4)
     summary = summarize(pd.DataFrame({"sample": range(4), **{c.id: [True, False, True, True]
-                                                             for c in CASE2_O_CLAIMS}}))
-    assert [s["holds"] for s in summary] == [3] * len(CASE2_O_CLAIMS)
+                                                             for c in ORDERINGS}}))
+    assert [s["holds"] for s in summary] == [3] * len(ORDERINGS)
     assert all(math.isclose(s["fraction"], 0.75) for s in summary)
+
+
+def _rows(**changes):
+    """Rows of one flight in which every ordering holds, with ``changes`` ({label: {column: value}})."""
+    base = {"c8_lands": True, "c9_rms_inside_deg": 2.0, "c9_rms_outside_deg": 1.0,
+            **{f"c12_peak_{a}_deg": 1.0 for a in ("phi", "theta", "psi")},
+            "c13_overshoot_deg": 1.0, "c13_residual_deg": 0.1, "c13_hf_fraction": 0.0, "c14_rms_deg": 0.1,
+            **{f"c23_rms_{a}": 0.01 for a in ("z", "phi", "theta", "psi")}}
+    scale = {"smc": 1.0, "flc": 2.0, "pid": 5.0}
+    rows = {c: {k: (v * s if isinstance(v, float) and not k.startswith("c9") else v) for k, v in base.items()}
+            for c, s in scale.items()}
+    for label, values in changes.items():
+        rows[label].update(values)
+    return rows
+
+
+@pytest.mark.parametrize("cid, change", [
+    ("C8", {"smc": {"c8_lands": False}}),
+    ("C9", {"pid": {"c9_rms_inside_deg": 0.5}}),
+    ("C11", {"flc": {"c12_peak_theta_deg": 0.5}}),
+    ("C13", {"smc": {"c13_hf_fraction": 0.1}}),
+    ("C14", {"pid": {"c14_rms_deg": 0.3}}),
+    ("C23", {"pid": {"c23_rms_z": 0.005}}),
+    ("C23", {"flc": {"c23_rms_psi": float("nan")}}),
+])
+def test_each_ordering_rule_fails_on_its_own_counterexample(cid, change):
+    ok = {c: True for c in ("smc", "pid", "flc")}
+    rules = {o.id: o for o in ORDERINGS}
+    assert all(judge(o, _rows(), ok) for o in ORDERINGS)
+    assert not judge(rules[cid], _rows(**change), ok)
+    others = [o.id for o in ORDERINGS if o.id != cid and not judge(o, _rows(**change), ok)]
+    assert not others, others  # the change breaks its own claim only
+    assert not judge(rules[cid], _rows(), {**ok, rules[cid].needs[0]: False})  # a failed run counts against
+
+
+def test_verdicts_from_the_interval():
+    assert verdict(*wilson(20, 20)) == "holds" and verdict(*wilson(19, 20)) == "holds"
+    assert verdict(*wilson(18, 20)) == "depends" and verdict(*wilson(10, 20)) == "depends"
+    assert verdict(*wilson(0, 20)) == "does not hold" and verdict(*wilson(1, 20)) == "does not hold"
+    assert verdict(*wilson(2, 20)) == "depends" and verdict(*wilson(0, 0)) == "depends"
+
+
+def test_the_campaign_is_judged_on_held_out_samples():
+    scenario = load_scenario(ROOT / "scenarios" / "case2_landing.toml")
+    tuned = scenario.tune["seed"]
+    assert held_out_seed(scenario, None) != tuned
+    assert held_out_seed(scenario, tuned + 7) == tuned + 7
+    with pytest.raises(InputError, match="held-out"):
+        held_out_seed(scenario, tuned)
 
 
 @pytest.mark.slow
@@ -109,9 +162,9 @@ def test_case2_campaign_of_200_samples(hexlow_scenarios, tmp_path):
     """The issue's campaign: 200 samples of Case 2, SMC, PID and FLC, full runs, on a local cluster."""
     from reproduction.campaign import run_campaign
 
-    section, figures = run_campaign(hexlow_scenarios, tmp_path / "results", tmp_path / "report", 200, seed=0)
+    section, figures = run_campaign(hexlow_scenarios, tmp_path / "results", tmp_path / "report", 200)
     table = pd.read_parquet(tmp_path / "results" / "campaign_case2_landing" / "results.parquet")
     assert len(table) == 600 and table["sample"].nunique() == 200
     assert set(table["run"]) == {"smc", "pid", "flc"}
     assert not (table["status"] == "error").any(), table.loc[table["status"] == "error", "error"].head().tolist()
-    assert figures[0].exists() and "C11" in section and "Wilson" in section
+    assert figures[0].exists() and "C11" in section and "Wilson" in section and "held out" in section
