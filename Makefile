@@ -102,7 +102,8 @@ test-slow: fmus ssp
 	$(PY) -m pytest -m slow $(PYTEST_ARGS)
 
 # every scenario and variant, fresh, then the claims and figures: report/index.html;
-# with a robustness campaign of Case 2 on dask (SWEEP_SAMPLES samples x 3 controllers, full runs:
+# with a robustness campaign of Case 2 on dask (SWEEP_SAMPLES samples x every controller of
+# controllers.toml, held-out samples (seed: Case 2's [tune] seed + 1), full runs:
 # about 30 s for the default 20 on 2 cores; SWEEP_SAMPLES=200 for the full campaign, about 5 min
 # on 2 cores, or more on a dask cluster; 0 for none)
 SWEEP_SAMPLES ?= 20
@@ -110,12 +111,13 @@ report: blocks
 	$(PY) -m reproduction --scenarios scenarios --results results --out report --sweep-samples $(SWEEP_SAMPLES)
 
 # the one tuning procedure for every controller (pyharness tune, docs/campaigns.md): each
-# controller's [tune] table of Case 2 at its default budget and samples, seed 0, into results/tune/
-# (resumable: the same command goes on where it stopped); its output is not yet the shipped gains
-TUNE_CONTROLLERS ?= smc pid flc
+# controller of controllers.toml with its bounds there, Case 2's [tune] budget, samples and seed,
+# into results/tune/ (resumable: the same command goes on where it stopped); its output is not yet
+# the shipped gains
+TUNE_CONTROLLERS ?= $(shell sed -n 's/^\[controllers\.\([A-Za-z0-9_-]*\)\]$$/\1/p' controllers.toml)
 tune: blocks
 	@for c in $(TUNE_CONTROLLERS); do $(PY) -m pyharness tune scenarios/case2_landing.toml --controller $$c \
-	    --seed 0 --out results/tune/$$c || exit 1; done
+	    --out results/tune/$$c || exit 1; done
 
 # timings against OSP libcosim and the monolithic FMUs, the issue's targets: bench/results.json
 # (about 10 minutes; BENCH_ARGS=--quick for a smoke run)

@@ -15,6 +15,14 @@ TEST_MODELS = ROOT / "tests" / "models" / "ExporterTests"
 REPO_FMUS = ROOT / "fmus"
 
 
+def absolute_paths(scenario_text: str, fmus: Path) -> str:
+    """A scenario's text with its ``../fmus/`` paths, and its registry ``../controllers.toml``,
+    leading to ``fmus`` and to the registry beside it (``fmus/../controllers.toml``: the
+    repository's, or :func:`hexlow_tree`'s copy), so that it runs from another directory."""
+    return (scenario_text.replace('"../fmus/', f'"{fmus.as_posix()}/')
+            .replace('"../controllers.toml"', f'"{(fmus.parent / "controllers.toml").as_posix()}"'))
+
+
 @pytest.fixture(scope="session")
 def test_fmus(tmp_path_factory) -> dict[str, Path]:
     """Every exporter test model as an FMU, keyed by its short class name."""

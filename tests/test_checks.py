@@ -16,7 +16,7 @@ from pyharness.checks import evaluate_checks, parse_checks
 from pyharness.cli import _Progress, main
 from pyharness.errors import EXIT_BAD_INPUT, EXIT_CHECKS_FAILED, EXIT_OK, InputError
 from pyharness.scenario import ErrorMetric, load_scenario
-from tests.conftest import ROOT
+from tests.conftest import ROOT, absolute_paths
 
 SCENARIO = ROOT / "scenarios" / "hover_disturbed.toml"
 ERRORS = {"e": ErrorMetric("a.d", "a.x")}
@@ -162,7 +162,7 @@ def test_malformed_declarations_name_the_field(spec, field):
 
 def _scenario_with(tmp_path, checks: str, record: str = "") -> str:
     """hover_disturbed.toml with more checks (and record lines), its system given absolutely."""
-    text = SCENARIO.read_text().replace('"../fmus/', f'"{ROOT}/fmus/')
+    text = absolute_paths(SCENARIO.read_text(), ROOT / "fmus")
     text = text.replace('[record]\ninterval = 1e-3\n', f'[record]\ninterval = 1e-3\n{record}')
     path = tmp_path / "hover.toml"
     path.write_text(text + "\n" + checks)

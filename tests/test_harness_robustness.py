@@ -26,7 +26,7 @@ from pyharness.scenario import load_scenario
 from sspsystem.errors import SSPError
 from sspsystem.ssp import read_ssp, write_ssd
 from sspsystem.system import Component, System
-from tests.conftest import ROOT
+from tests.conftest import ROOT, absolute_paths
 from tests.harness_systems import oscillator, write_scenario
 
 
@@ -311,7 +311,7 @@ def _long_case2(case2, tmp_path):
     """Case 2 recorded every step, long enough that a signal reaches it mid-run."""
     scenario = tmp_path / "long.toml"
     fmus = case2.parent.parent / "fmus"
-    scenario.write_text(case2.read_text().replace('"../fmus/', f'"{fmus}/')
+    scenario.write_text(absolute_paths(case2.read_text(), fmus)
                         .replace("stop_time = 32.0", "stop_time = 3000.0")
                         .replace("interval = 1e-3", "interval = 1e-2"))
     return scenario

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.conftest import absolute_paths
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -79,8 +81,8 @@ def test_installed_pyharness_runs_a_scenario_elsewhere(installed, hexlow_fmus, t
     # case 1's first half second, its FMUs from the session's build; its [checks] (the last tables)
     # judge a full flight
     text = (ROOT / "scenarios" / "case1_takeoff.toml").read_text().split("\n[checks")[0]
-    assert '"../fmus/' in text
-    (tmp_path / "takeoff.toml").write_text(text.replace('"../fmus/', f'"{fmus.as_posix()}/'))
+    assert '"../fmus/' in text and '"../controllers.toml"' in text
+    (tmp_path / "takeoff.toml").write_text(absolute_paths(text, fmus))
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     env = _env(tmp_path)

@@ -6,14 +6,14 @@ from __future__ import annotations
 import numpy as np
 
 from reproduction.runs import MACRO_STEPS, plan_runs, run_all
-from tests.conftest import ROOT
+from tests.conftest import ROOT, absolute_paths
 
 
 def _short_scenarios(tmp_path, fmus):
     """hover_disturbed (two variants' worth of runs and the macro-step study), 0.2 s long, with
     the paths to the session's FMUs made absolute so that it runs from tmp_path."""
     text = (ROOT / "scenarios" / "hover_disturbed.toml").read_text()
-    text = text.replace('"../fmus/', f'"{fmus.as_posix()}/').replace("stop_time = 12.0", "stop_time = 0.2")
+    text = absolute_paths(text, fmus).replace("stop_time = 12.0", "stop_time = 0.2")
     directory = tmp_path / "scenarios"
     directory.mkdir()
     (directory / "hover_disturbed.toml").write_text(text)
