@@ -5,14 +5,19 @@ listed in :data:`FAILING`, each with the one-line reason ``docs/paper-notes.md``
 that fail"), and their tests assert that they still fail; a claim that starts to pass, or one
 that starts to fail, fails its test, and the list and the notes are due an update. The ordering
 part of every M rule that joins an ordering and a band (C6, C17, C20, C21, C22) is asserted as
-measured too.
+measured too.  So are the campaign's verdicts on Case 2's ordering claims (what ``make report``
+runs: 20 held-out samples, seed ``[tune] seed`` + 1): holds / does not hold / depends, each one
+that does not hold explained in one line (:data:`CAMPAIGN`, and "The campaign's verdicts" in
+``docs/paper-notes.md``).
 """
 
 from __future__ import annotations
 
 import pytest
 
+from reproduction.campaign import run_campaign
 from reproduction.claims import CLAIM_IDS, judge_all
+from reproduction.orderings import ORDERINGS
 from reproduction.runs import run_all
 from tests.conftest import ROOT
 
@@ -33,6 +38,22 @@ FAILING = {
 }
 #: The M claims whose ordering part fails as measured (none).
 ORDERING_FAILS: set[str] = set()
+#: The campaign's verdicts as measured (make report's 20 held-out samples), each with its share
+#: and, where it does not hold, why (the rule's part that breaks, counted over the samples).
+CAMPAIGN_SAMPLES = 20
+CAMPAIGN = {
+    "C8": ("depends", 3, "below z_cg ATCGP holds the attitude level, so nothing holds the position in the "
+           "vertical descent: median miss 0.88 m, 0.83 m without wind or misoperation"),
+    "C9": ("depends", 17, "in 3 samples the PID's error elsewhere (a disturbance peak, a misoperation) is "
+           "larger than about its ALCGP firing"),
+    "C11": ("depends", 12, "the FLC's attitude peak about ALCGP's firing is not above the SMC's in 2-4 "
+            "samples per axis (pitch: 4)"),
+    "C13": ("depends", 14, "the SMC's overshoot after an event is not the least in 6 samples (its residual "
+            "error is in 19, its >20 Hz share in all 20)"),
+    "C14": ("holds", 19, ""),
+    "C23": ("depends", 9, "the FLC's roll, pitch or yaw error RMS is not above the SMC's in 4-7 samples per "
+            "axis; the altitude ordering holds in all 20"),
+}
 
 
 @pytest.fixture(scope="module")
@@ -66,4 +87,29 @@ def test_every_failing_claim_is_explained_in_the_notes():
     notes = (ROOT / "docs" / "paper-notes.md").read_text()
     section = notes[notes.index("### Claims that fail"):]
     missing = [cid for cid in FAILING if f"**{cid}**" not in section]
+    assert not missing, missing
+
+
+@pytest.fixture(scope="module")
+def campaign(hexlow_scenarios, tmp_path_factory):
+    import json
+
+    out = tmp_path_factory.mktemp("campaign")
+    run_campaign(hexlow_scenarios, out / "results", out / "report", CAMPAIGN_SAMPLES, log=lambda _: None)
+    return {c["id"]: c for c in json.loads((out / "report" / "campaign.json").read_text())["claims"]}
+
+
+@pytest.mark.parametrize("cid", [o.id for o in ORDERINGS])
+def test_campaign_verdict_as_measured(campaign, cid):
+    verdict, holds, why = CAMPAIGN[cid]
+    claim = campaign[cid]
+    measured = f"{cid}: {claim['verdict']}, holds in {claim['holds']}/{claim['samples']} (95 % CI {claim['ci95']})"
+    assert (claim["verdict"], claim["holds"]) == (verdict, holds), f"update CAMPAIGN and the notes: {measured}"
+    assert bool(why) == (verdict != "holds"), cid  # every verdict but holds says why
+
+
+def test_every_campaign_verdict_is_in_the_notes():
+    notes = (ROOT / "docs" / "paper-notes.md").read_text()
+    section = notes[notes.index("### The campaign's verdicts"):]
+    missing = [cid for cid, (verdict, _, _) in CAMPAIGN.items() if f"**{cid}** ({verdict}" not in section]
     assert not missing, missing
