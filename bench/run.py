@@ -2,7 +2,7 @@
 
     python -m bench [--quick] [--span S] [--repeats N] [--only SCENARIO ...]
                     [--skip trivial default-experiment closed-loop isolation build clean make-fmus main-job
-                            memory sweep]
+                            memory sweep tune]
                     [--monolithic N] [--out FILE]
 
 (``--scenarios NAME ...`` and ``--skip a,b`` are the old spellings of ``--only`` and ``--skip a b``:
@@ -30,7 +30,7 @@ from pyharness.cli import DeprecatedAlias
 __all__ = ["main"]
 
 SECTIONS = ("trivial", "default-experiment", "closed-loop", "isolation", "build", "clean", "make-fmus", "main-job",
-            "memory", "sweep")
+            "memory", "sweep", "tune")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -125,6 +125,13 @@ def main(argv: list[str] | None = None) -> int:
             log("campaign on 1 and 2 local dask workers")
             results["sweep"] = _guard(failures, "sweep", lambda: measure_sweep(
                 work, samples=2 if quick else 4, span=0.5 if quick else 8.0, repeats=min(repeats, 3), log=log))
+        if "tune" not in skip:
+            from bench.tune import measure_tune
+
+            log("pyharness tune: each controller at a small budget, extrapolated to the default budget")
+            results["tune"] = _guard(failures, "tune", lambda: measure_tune(
+                work, budget=2 if quick else 3, samples=1 if quick else None, horizon=0.5 if quick else None,
+                log=log))
     results = {k: v for k, v in results.items() if v is not None}
     results["machine"]["load_average_at_end"] = list(__import__("os").getloadavg())
     results["bench_wall_s"] = time.perf_counter() - began

@@ -76,6 +76,15 @@ def judge(results: dict) -> list[dict]:
                                   f"{_f(campaign['two_workers_s'], 1)} s on 2 (median of per-repetition ratios); "
                                   f"each task took {_f(campaign['task_time_two_over_one'], 2)}x as long on 2 "
                                   "workers (1.0: both cores free)"})
+    tuning = results.get("tune")
+    if tuning:
+        minutes = tuning["extrapolated_all_controllers_s"] / 60
+        each = ", ".join(f"{c} {m['per_evaluation_s']:.1f} s" for c, m in tuning["controllers"].items())
+        targets.append({"target": "tuning: every controller at the default budget < 30 min on 2 cores (one vehicle)",
+                        "value": minutes, "limit": 30.0, "met": minutes < 30.0,
+                        "detail": f"EXTRAPOLATED from {tuning['budget']} evaluations per controller "
+                                  f"({tuning['samples']} runs of {tuning['horizon_s']:g} s each; per evaluation "
+                                  f"{each}) to budget {tuning['default_budget']}; two vehicles: twice"})
     return targets
 
 
@@ -193,6 +202,15 @@ def table(results: dict) -> str:
         out.append(f"Campaign ({campaign['scenario']}, {campaign['runs']} runs of {campaign['span_s']:g} s): "
                    f"1 worker {_f(campaign['one_worker_s'], 1)} s, 2 workers {_f(campaign['two_workers_s'], 1)} s, "
                    f"speed-up {_f(campaign['speedup'], 2)}x")
+    tuning = results.get("tune")
+    if tuning:
+        out.append("")
+        out.append(f"Tuning ({tuning['scenario']}, {tuning['samples']} runs of {tuning['horizon_s']:g} s per "
+                   f"evaluation, {tuning['budget']} evaluations each): "
+                   + ", ".join(f"{c} {m['per_evaluation_s']:.1f} s per evaluation"
+                               for c, m in tuning["controllers"].items())
+                   + f"; every controller at budget {tuning['default_budget']}: "
+                   f"{tuning['extrapolated_all_controllers_s'] / 60:.1f} min (extrapolated)")
     out.append("")
     out.append("Targets")
     for t in results.get("targets", []):
