@@ -43,7 +43,7 @@ from pyharness.errors import InputError
 from sspsystem.files import write_atomic
 from pyharness.scenario import Scenario
 
-__all__ = ["Knob", "evaluate", "knobs", "run_cost", "tune", "tuning_seed"]
+__all__ = ["Knob", "current_value", "evaluate", "for_controller", "knobs", "run_cost", "tune", "tuning_seed"]
 
 Z_SCALE = 0.1  # [m]
 ANGLE_SCALE = 0.02  # [rad]
@@ -199,7 +199,7 @@ def _mean_cost(client, scenario: Scenario, values: dict, draws: list[dict]) -> d
             "crashes": int(sum(bool(r["crashed"]) for r in rows))}
 
 
-def _current(scenario: Scenario, knob: Knob) -> float:
+def current_value(scenario: Scenario, knob: Knob) -> float:
     """The value the scenario would run ``knob`` with (scenario, system, or the FMU's start value)."""
     from pyharness.runner import prepare
 
@@ -268,7 +268,7 @@ def tune(scenario: Scenario, controller: str, samples: int | None, seed: int | N
     if budget < 1 or samples < 1:
         raise InputError("--budget and --samples: expected at least 1")
     draws = _samples(run, samples, seed)
-    x0 = np.array([min(max(k.to_unit(_current(run, k)), 0.0), 1.0) for k in space])
+    x0 = np.array([min(max(k.to_unit(current_value(run, k)), 0.0), 1.0) for k in space])
     out.mkdir(parents=True, exist_ok=True)
     header = {"scenario": str(scenario.path), "controller": controller, "samples": samples, "seed": seed,
               "knobs": [k.name for k in space], "horizon": run.run.stop_time}

@@ -1,0 +1,93 @@
+"""The one-knob check of issue 15: does halving or doubling one main gain beat the shipped gains?
+
+    python -m reproduction.one_knob [--scenario scenarios/case2_landing.toml] [--samples N] [--seed S]
+                                    [--controllers smc pid ...] [--jobs K] [--out FILE]
+
+For every controller of the registry and every knob of its tuning bounds (``controllers.toml``),
+the cost of :mod:`pyharness.tune` (what ``tune --evaluate`` prints) is measured on held-out samples
+(``--seed``, default the tuning's seed + 1; never the tuning's) at the shipped values and with that
+knob alone x0.5 and x2.  Gains count as tuned when no such one-knob change lowers the cost by more
+than :data:`TOLERANCE` (5 %).  This module reports, it does not judge the project: it prints one
+line per controller and writes the table as JSON; exit 0 either way (2 on bad input).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from pyharness.errors import BAD_INPUT
+from pyharness.scenario import Scenario, load_scenario
+from pyharness.tune import current_value, evaluate, for_controller, knobs
+from reproduction.campaign import held_out_seed
+
+__all__ = ["FACTORS", "TOLERANCE", "one_knob_check"]
+
+FACTORS = (0.5, 2.0)
+TOLERANCE = 0.05  # a one-knob change that lowers the cost by more than this: the gains are not tuned
+
+
+def one_knob_check(scenario: Scenario, controllers: list[str] | None = None, samples: int = 3,
+                   seed: int | None = None, scheduler: str | None = None, log=print) -> dict:
+    """Per controller: the shipped cost, each knob's cost at x0.5 and x2, the best change and
+    whether the gains are tuned by the issue's criterion."""
+    seed = held_out_seed(scenario, seed)
+    out = {"scenario": str(scenario.path), "samples": samples, "seed": seed, "tolerance": TOLERANCE,
+           "controllers": {}}
+    for controller in controllers or list(scenario.controller.fmus):
+        chosen = for_controller(scenario, controller)
+        shipped = evaluate(scenario, controller, samples, seed, scheduler=scheduler)["cost"]
+        changes = []
+        for knob in knobs(scenario, controller):
+            value = current_value(chosen, knob)
+            for factor in FACTORS:
+                sets = [f"{p}={value * factor!r}" for p in knob.parameters]
+                cost = evaluate(scenario, controller, samples, seed, sets, scheduler=scheduler)["cost"]
+                changes.append({"knob": knob.name, "shipped": value, "factor": factor, "cost": cost,
+                                "gain": 1 - cost / shipped})
+        best = max(changes, key=lambda c: c["gain"])
+        tuned = best["gain"] <= TOLERANCE
+        out["controllers"][controller] = {"shipped_cost": shipped, "changes": changes, "best": best, "tuned": tuned}
+        log(f"{controller}: shipped cost {shipped:.4g}; best one-knob change {best['knob']} x{best['factor']:g} "
+            f"cost {best['cost']:.4g} ({100 * best['gain']:+.1f} %): "
+            + ("tuned (no change beats it by more than 5 %)" if tuned else "NOT TUNED YET"))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m reproduction.one_knob", description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", type=Path, default=Path("scenarios/case2_landing.toml"))
+    parser.add_argument("--samples", type=int, default=3)
+    parser.add_argument("--seed", type=int, help="held-out samples (default: [tune] seed + 1)")
+    parser.add_argument("--controllers", nargs="+", help="default: every controller of the registry")
+    parser.add_argument("--jobs", type=int, help="workers of the local dask cluster (default: one per core)")
+    parser.add_argument("--scheduler", help="address of a running dask scheduler")
+    parser.add_argument("--out", type=Path, help="write the table as JSON")
+    args = parser.parse_args(argv)
+    from pyharness.sweep import dask_client
+
+    client = cluster = None
+    try:
+        scenario = load_scenario(args.scenario)
+        scheduler = args.scheduler
+        if scheduler is None:  # one local cluster for every evaluation
+            client, cluster = dask_client(None, args.jobs)
+            scheduler = cluster.scheduler_address
+        result = one_knob_check(scenario, args.controllers, args.samples, args.seed, scheduler)
+    except BAD_INPUT as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    if args.out:
+        args.out.write_text(json.dumps(result, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
