@@ -7,8 +7,8 @@ Each check is a named criterion over one quantity of the run::
     never = true
 
     [checks.touchdown_near_target]          # a value at an event of the run
-    distance = { of = ["plant.x", "plant.y"], to = [6.0, 5.0] }
-    at = { signal = "plant.z", below = 0.02, after = 25.0 }
+    distance = { of = ["plant.x", "plant.y"], to = [6.0, 5.0] }   # to: numbers, or signals
+    at = { signal = "plant.z", below = 0.02, after = 25.0 }       # (the reference's, say)
     max = 0.3
 
     [checks.roll_steady]                    # a bound at all times in a window
@@ -24,7 +24,9 @@ Each check is a named criterion over one quantity of the run::
 
 The quantity is exactly one of ``signal`` (a recorded signal), ``error`` (a
 ``[metrics.errors]`` entry), ``distance`` (the Euclidean distance of recorded
-signals to a point) or ``metric`` (a number of ``metrics.json``: ``errors.NAME.rms``,
+signals to a point, whose coordinates are numbers or recorded signals: a target the scenario's
+reference defines is then written once, in the reference) or ``metric`` (a number of
+``metrics.json``: ``errors.NAME.rms``,
 ``errors.NAME.max_abs``, ``wall_time_s``, ``real_time_factor``, ``fmu_time_s``,
 ``retries``, ``fmu_time_by_instance_s.INSTANCE``).
 
@@ -181,7 +183,7 @@ class Check:
     description: str = ""
     signal: str | None = None
     error: str | None = None
-    distance: tuple[tuple[str, ...], tuple[float, ...]] | None = None
+    distance: tuple[tuple[str, ...], tuple[float | str, ...]] | None = None  # to: numbers or signals
     metric: str | None = None
     window: Window = Window()
     measure: str = "all"  # one of MEASURES, or "never", "ever", "value" (at), "metric"
@@ -199,7 +201,7 @@ class Check:
             return f"error {self.error}"
         if self.distance is not None:
             of, to = self.distance
-            return f"|({', '.join(of)}) - ({', '.join(f'{c:g}' for c in to)})|"
+            return f"|({', '.join(of)}) - ({', '.join(c if isinstance(c, str) else f'{c:g}' for c in to)})|"
         return f"metric {self.metric}"
 
     def criterion(self) -> str:
@@ -228,7 +230,7 @@ class Check:
         if self.error is not None:
             names += [errors[self.error].desired, errors[self.error].actual]
         if self.distance is not None:
-            names += list(self.distance[0])
+            names += list(self.distance[0]) + [c for c in self.distance[1] if isinstance(c, str)]
         return names
 
 
@@ -254,12 +256,13 @@ def _check(name: str, data: object, where: str, errors: dict, variants: list[str
     elif source == "distance":
         spec = data["distance"]
         if not isinstance(spec, dict) or set(spec) != {"of", "to"}:
-            raise InputError(f"{where}.distance: expected {{ of = [signals], to = [numbers] }}")
+            raise InputError(f"{where}.distance: expected {{ of = [signals], to = [numbers or signals] }}")
         of, to = spec["of"], spec["to"]
         if not isinstance(of, list) or not of or not isinstance(to, list) or len(of) != len(to):
             raise InputError(f"{where}.distance: 'of' and 'to' must be lists of the same length")
         kwargs["distance"] = (tuple(_name(s, f"{where}.distance.of") for s in of),
-                              tuple(_number(c, f"{where}.distance.to") for c in to))
+                              tuple(_name(c, f"{where}.distance.to") if isinstance(c, str)
+                                    else _number(c, f"{where}.distance.to") for c in to))
     else:
         kwargs["metric"] = _metric(_name(data["metric"], f"{where}.metric"), f"{where}.metric", errors)
     for key in ("min", "max"):
@@ -420,7 +423,8 @@ def _quantity(check: Check, frame: pd.DataFrame, errors: dict) -> np.ndarray:
         spec = errors[check.error]
         return frame[spec.desired].to_numpy(dtype=float) - frame[spec.actual].to_numpy(dtype=float)
     of, to = check.distance
-    return np.sqrt(sum((frame[s].to_numpy(dtype=float) - c) ** 2 for s, c in zip(of, to)))
+    return np.sqrt(sum((frame[s].to_numpy(dtype=float) - (frame[c].to_numpy(dtype=float) if isinstance(c, str) else c))
+                       ** 2 for s, c in zip(of, to)))
 
 
 def _resolve(x: Instant | None, t: np.ndarray, frame: pd.DataFrame) -> tuple[float | None, str | None]:

@@ -84,6 +84,16 @@ def test_value_at_an_event_after_a_time():
     assert r.status == "pass" and r.value == pytest.approx(4.0) and r.time == pytest.approx(7.0)
 
 
+def test_distance_to_recorded_signals():
+    """A target given as signals (the reference's, written once in the model): (a.x, a.y) to
+    (a.d, a.z) = (2t, 10 - t) at t = 7: |(7, 4) - (14, 3)| = sqrt(50)."""
+    r = judge({"distance": {"of": ["a.x", "a.y"], "to": ["a.d", "a.z"]},
+               "at": {"signal": "a.flag", "above": 0.5, "after": 7.0}, "max": 7.1})
+    assert r.status == "pass" and r.value == pytest.approx(50 ** 0.5) and "(a.d, a.z)" in r.criterion
+    assert judge({"distance": {"of": ["a.x", "a.y"], "to": ["a.d", 3.0]},
+                  "at": {"signal": "a.flag", "above": 0.5, "after": 7.0}, "max": 7.1}).value == pytest.approx(50 ** 0.5)
+
+
 @pytest.mark.parametrize("measure, expected", [("max_abs", 10.0), ("max", 10.0), ("min", 0.0),
                                                ("final", 10.0), ("mean", 5.0)])
 def test_measures_over_the_run(measure, expected):
