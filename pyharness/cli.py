@@ -404,7 +404,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
     u = sub.add_parser("tune", help="tune a controller's [tune] parameters on sampled disturbances (or --evaluate)")
     u.add_argument("scenario", type=Path)
-    u.add_argument("--controller", required=True, help="the controller choice to tune (smc, pid, flc)")
+    u.add_argument("--controller", required=True, help="the controller to tune (a label of controllers.toml)")
     u.add_argument("--samples", type=int, help="disturbance samples per evaluation (default: [tune].samples)")
     u.add_argument("--seed", type=int, help="seed of the samples (default: [tune].seed, else 0; the report's "
                    "claims use another one)")
