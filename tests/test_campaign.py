@@ -164,7 +164,8 @@ def test_case2_campaign_of_200_samples(hexlow_scenarios, tmp_path):
 
     section, figures = run_campaign(hexlow_scenarios, tmp_path / "results", tmp_path / "report", 200)
     table = pd.read_parquet(tmp_path / "results" / "campaign_case2_landing" / "results.parquet")
-    assert len(table) == 600 and table["sample"].nunique() == 200
-    assert set(table["run"]) == {"smc", "pid", "flc"}
+    controllers = list(load_scenario(hexlow_scenarios / "case2_landing.toml").controller.fmus)  # the registry's
+    assert len(table) == 200 * len(controllers) and table["sample"].nunique() == 200
+    assert list(dict.fromkeys(table["run"])) == controllers
     assert not (table["status"] == "error").any(), table.loc[table["status"] == "error", "error"].head().tolist()
     assert figures[0].exists() and "C11" in section and "Wilson" in section and "held out" in section

@@ -19,6 +19,7 @@ import pytest
 
 from pyharness.runner import run_scenario
 from pyharness.scenario import load_scenario
+from reproduction.__main__ import controller_names
 from reproduction.claims import judge_all
 from reproduction.figures import case1_figures
 from reproduction.gains import small_signal_gains
@@ -39,7 +40,7 @@ def small_report(hexlow_scenarios, hexlow_fmus, tmp_path_factory) -> Path:
     assert result.ok, result.error
     runs = {"case1_takeoff": Run("case1_takeoff", scenario, result.frame, result.metrics, True, None)}
     claims = judge_all(runs)
-    gains = small_signal_gains({n: hexlow_fmus[n] for n in ("SMC", "PID", "FLC")})
+    gains = small_signal_gains({n: hexlow_fmus[n] for n in controller_names(hexlow_scenarios)})
     summary = {"case1_takeoff": {"status": "completed", "wall": result.metrics["wall_time_s"]}}
     return write_report(out, claims, case1_figures(runs["case1_takeoff"], out), gains, summary)
 
