@@ -40,7 +40,7 @@ from fmpy.validation import validate_model_description
 
 from pyharness.errors import FMUCallError, InputError
 
-__all__ = ["CALL_TYPE", "FMUInstance", "IOBinding", "VariableInfo"]
+__all__ = ["CALL_TYPE", "FMUInstance", "IOBinding", "RawCalls", "VariableInfo"]
 
 log = logging.getLogger(__name__)
 
@@ -149,6 +149,28 @@ class IOBinding:
         self.count = ctypes.c_size_t(n)  # the size_t argument, made once
 
 
+class RawCalls:
+    """An instance's per-step FMI functions, called without fmpy in between: the public table a
+    master steps through (the Python engine calls them, the compiled core takes their addresses).
+
+    ``typed[name]`` has ``argtypes`` (ordinary Python arguments); ``untyped[name]`` (the
+    ``fmi2Set<Type>``/``fmi2Get<Type>`` and ``fmi2DoStep``) passes its ctypes arguments as they
+    are: no conversion, so the caller passes exactly ``c_void_p``, arrays, ``c_size_t``,
+    ``c_double`` and ``c_int``.  A Model Exchange FMU's ``fmi2DoStep`` is the master's integration
+    over the macro step, a Python function with no address."""
+
+    def __init__(self, typed: dict[str, ctypes._CFuncPtr], untyped: dict[str, ctypes._CFuncPtr]) -> None:
+        self.typed = typed
+        self.untyped = untyped
+
+    def address(self, name: str) -> int:
+        """The C function ``name``'s address (for the compiled core)."""
+        function = self.typed[name]
+        if not isinstance(function, ctypes._CFuncPtr):
+            raise TypeError(f"{name} is not a C function here (a Model Exchange FMU's step)")
+        return ctypes.cast(function, ctypes.c_void_p).value
+
+
 class FMUInstance:
     """An FMU loaded and instantiated for Co-Simulation under the name ``instance``."""
 
@@ -216,7 +238,8 @@ class FMUInstance:
             else:
                 self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._directory,
                                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance)
-            self._raw, self._untyped = self._raw_functions()
+            #: the per-step FMI functions (:class:`RawCalls`)
+            self.raw_calls = self._raw_functions()
             if me:
                 from pyharness.modelexchange import ModelExchangeStepper
 
@@ -224,8 +247,8 @@ class FMUInstance:
                                for v in md.modelVariables)
                 self._me = ModelExchangeStepper(self._fmu, md, tolerance, discrete)
                 # the master calls fmi2DoStep through these: the integration over the macro step
-                self._raw["fmi2DoStep"] = lambda _c, time, step, _flag: self._me_step(time, step)
-                self._untyped["fmi2DoStep"] = \
+                self.raw_calls.typed["fmi2DoStep"] = lambda _c, time, step, _flag: self._me_step(time, step)
+                self.raw_calls.untyped["fmi2DoStep"] = \
                     lambda _c, time, step, _flag: self._me_step(time.value, step.value)
         except Exception as error:  # noqa: BLE001 - no binary for this platform, a missing symbol
             shutil.rmtree(self._directory, ignore_errors=True)
@@ -237,6 +260,12 @@ class FMUInstance:
         self.handle = ctypes.c_void_p()  # the fmi2Component, as a ctypes object for untyped calls
         self._saved = ctypes.c_void_p()
         self.failed = False  # an FMU that returned fmi2Error is only freed, not terminated
+
+    @property
+    def model_exchange(self):
+        """The integrator of a Model Exchange FMU (:class:`~pyharness.modelexchange.ModelExchangeStepper`:
+        its ``tolerance`` and ``event_times``), None for a Co-Simulation one."""
+        return self._me
 
     # -- lifecycle -----------------------------------------------------------------
 
@@ -272,12 +301,8 @@ class FMUInstance:
             addLoggerProxy(ctypes.byref(callbacks))
         return callbacks
 
-    def _raw_functions(self) -> tuple[dict[str, ctypes._CFuncPtr], dict[str, ctypes._CFuncPtr]]:
-        """Typed prototypes of the per-step functions, and untyped ones of set/get/doStep.
-
-        An untyped prototype passes its ctypes arguments as they are (pointers
-        for arrays and ``c_void_p``, ``size_t`` for ``c_size_t``, ``double`` for
-        ``c_double``): no conversion; the caller must pass exactly those types."""
+    def _raw_functions(self) -> RawCalls:
+        """Typed prototypes of the per-step functions, and untyped ones of set/get/doStep."""
         dll = self._fmu.dll
         signatures = {
             "fmi2DoStep": [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int],
@@ -305,7 +330,7 @@ class FMUInstance:
             raw[name] = ctypes.CFUNCTYPE(ctypes.c_int, *argtypes)(address)
             if (name[4:7] in ("Set", "Get") and name[7:] in _TYPES) or name == "fmi2DoStep":
                 untyped[name] = ctypes.CFUNCTYPE(ctypes.c_int)(address)
-        return raw, untyped
+        return RawCalls(raw, untyped)
 
     def _call(self, function: str, *args):
         try:
@@ -321,8 +346,7 @@ class FMUInstance:
         except Exception as error:  # noqa: BLE001 - fmpy raises a bare Exception here
             raise FMUCallError(self.instance, "fmi2Instantiate", 3, self._time,
                                [str(error), *self.messages]) from None
-        self._component = self._fmu.component
-        self.handle.value = self._component
+        self.handle.value = self._fmu.component
         self._instantiated = True
 
     def setup_experiment(self, start_time: float, stop_time: float | None = None) -> None:
@@ -470,10 +494,14 @@ class FMUInstance:
 
     # -- the per-step calls (no allocation) ----------------------------------------
 
-    def _check(self, function: str, status: int) -> None:
+    def check(self, function: str, status: int, time: float | None = None) -> None:
+        """Raises :class:`FMUCallError` (``function`` at ``time``, default the last lifecycle call's,
+        with the FMU's log) when ``status`` is worse than fmi2Warning; the instance is then
+        :attr:`failed`."""
         if status > _WARNING:
             self.failed = True
-            raise FMUCallError(self.instance, function, status, self._time, list(self.messages))
+            raise FMUCallError(self.instance, function, status, self._time if time is None else time,
+                               list(self.messages))
 
     def calls(self, bindings: dict[str, IOBinding], direction: str) -> list[tuple]:
         """``(function, name, handle, vr, count, buffer)`` per binding: one
@@ -482,7 +510,7 @@ class FMUInstance:
         result = []
         for type_, b in bindings.items():
             name = f"fmi2{direction}{type_}"
-            function = self._untyped[name]
+            function = self.raw_calls.untyped[name]
             if self._me is not None and direction == "Set":
                 function = self._me_setter(function)
             result.append((function, name, self.handle, b.vr, b.count, b.buffer))
@@ -512,13 +540,13 @@ class FMUInstance:
         for function, name, handle, vr, count, buffer in self.calls(bindings, "Set"):
             status = function(handle, vr, count, buffer)
             if status > _WARNING:
-                self._check(name, status)
+                self.check(name, status)
 
     def get_outputs(self, bindings: dict[str, IOBinding]) -> None:
         for function, name, handle, vr, count, buffer in self.calls(bindings, "Get"):
             status = function(handle, vr, count, buffer)
             if status > _WARNING:
-                self._check(name, status)
+                self.check(name, status)
 
     def terminate_requested(self) -> bool:
         """After an ``fmi2Discard`` from ``fmi2DoStep``: whether the FMU asks to end the run
@@ -527,7 +555,7 @@ class FMUInstance:
             return self._me.terminated
         value = ctypes.c_int(0)
         try:
-            status = self._raw["fmi2GetBooleanStatus"](self._component, _TERMINATED, ctypes.byref(value))
+            status = self.raw_calls.typed["fmi2GetBooleanStatus"](self.handle, _TERMINATED, ctypes.byref(value))
         except (KeyError, ctypes.ArgumentError):
             return False
         return status <= _WARNING and bool(value.value)
@@ -538,33 +566,25 @@ class FMUInstance:
             return self._me.time
         value = ctypes.c_double(default)
         try:
-            status = self._raw["fmi2GetRealStatus"](self._component, _LAST_SUCCESSFUL_TIME, ctypes.byref(value))
+            status = self.raw_calls.typed["fmi2GetRealStatus"](self.handle, _LAST_SUCCESSFUL_TIME, ctypes.byref(value))
         except (KeyError, ctypes.ArgumentError):
             return default
         return value.value if status <= _WARNING and math.isfinite(value.value) else default
-
-    def do_step(self, time: float, step: float) -> int:
-        """``fmi2DoStep``; returns the status (fmi2Discard is the caller's to handle)."""
-        self._time = time
-        status = self._raw["fmi2DoStep"](self._component, time, step, 1)
-        if status > _DISCARD:
-            self._check("fmi2DoStep", status)
-        return status
 
     # -- FMU state, for rollback: one state object, reused every macro step ------------
 
     def save_state(self) -> None:
         """``fmi2GetFMUstate`` into the instance's one saved state (allocated on first use)."""
-        status = self._raw["fmi2GetFMUstate"](self._component, ctypes.byref(self._saved))
-        self._check("fmi2GetFMUstate", status)
+        status = self.raw_calls.typed["fmi2GetFMUstate"](self.handle, ctypes.byref(self._saved))
+        self.check("fmi2GetFMUstate", status)
 
     def restore_state(self) -> None:
-        status = self._raw["fmi2SetFMUstate"](self._component, self._saved)
-        self._check("fmi2SetFMUstate", status)
+        status = self.raw_calls.typed["fmi2SetFMUstate"](self.handle, self._saved)
+        self.check("fmi2SetFMUstate", status)
         # FMI 2.0 (2.1.3): after fmi2Error the FMU goes on only from a state set with
         # fmi2SetFMUstate, so a restored FMU is usable again (and terminated at the end)
         self.failed = False
 
     def free_saved_state(self) -> None:
         if self._saved:
-            self._raw["fmi2FreeFMUstate"](self._component, ctypes.byref(self._saved))
+            self.raw_calls.typed["fmi2FreeFMUstate"](self.handle, ctypes.byref(self._saved))

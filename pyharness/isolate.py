@@ -136,7 +136,7 @@ def _report(scenario: Scenario, out: Path, shared: SharedRecording, order: list[
         instance, time = None, run.start_time
         message = f"the run's process {death} before its first step or after its last (run --isolate)"
     recorder = shared.recorder(recorded)
-    recorder.rows = max(0, min(rows, shared.rows))
+    recorder.commit(max(0, min(rows, shared.rows)))
     frame = recorder.frame()
     write_atomic(out / "results.csv", lambda p: write_csv(frame, p))
     try:

@@ -31,15 +31,19 @@ from pyharness.core import CoreUnavailable, csv_rows
 from pyharness.errors import InputError
 from sspsystem.files import write_atomic
 
-__all__ = ["RUN_FILES", "Recorder", "RunResult", "RunWriter", "check_out", "write_csv", "write_run",
-           "write_strings"]
+__all__ = ["RUN_FILES", "Recorder", "RunResult", "RunWriter", "StringRecorder", "check_out", "write_csv",
+           "write_run", "write_strings"]
 
 #: the files of a run directory (and ``plots/``, made from them)
 RUN_FILES = ("results.csv", "strings.csv", "metrics.json", "run.json")
 
 
 class Recorder:
-    """Rows of ``columns`` at ``capacity`` times at most."""
+    """Rows of ``columns`` at ``capacity`` times at most: an observer of the master's bus.
+
+    :meth:`attach` finds its columns on a bus; :meth:`observe` records the bus's row; the compiled
+    engine writes rows into :attr:`time` and :attr:`values` itself and :meth:`commit` s them.  The
+    master writes none of its fields."""
 
     def __init__(self, columns: list[str], capacity: int, buffer: np.ndarray | None = None,
                  live: np.ndarray | None = None) -> None:
@@ -55,16 +59,49 @@ class Recorder:
             self.values = buffer[capacity:capacity * (len(columns) + 1)].reshape(capacity, len(columns))
         self.live = live
         self.rows = 0
+        #: the bus slot of each column (:meth:`attach`)
+        self.slots = np.zeros(0, dtype=np.intp)
 
-    def record(self, time: float, row: np.ndarray) -> None:
-        self.time[self.rows] = time
-        self.values[self.rows] = row
-        self.rows += 1
+    def attach(self, signals: list[str]) -> None:
+        """Record from a bus of ``signals`` (each column is one of them)."""
+        index = {s: k for k, s in enumerate(signals)}
+        missing = [c for c in self.columns if c not in index]
+        if missing:
+            raise ValueError(f"recorded signals not on the bus: {', '.join(missing)}")
+        self.slots = np.array([index[c] for c in self.columns], dtype=np.intp)
+
+    def observe(self, time: float, bus) -> None:
+        """The row of ``bus`` (a :class:`~pyharness.bus.Bus`) at ``time``, straight into the buffer."""
+        row = self.rows
+        self.time[row] = time
+        bus.values.take(self.slots, None, self.values[row], "clip")
+        self.rows = row + 1
+
+    def commit(self, rows: int) -> None:
+        """``rows`` rows are recorded: the compiled engine wrote those past :attr:`rows` itself."""
+        self.rows = rows
+
+    @property
+    def last_time(self) -> float | None:
+        """The time of the last row (None: no row yet)."""
+        return float(self.time[self.rows - 1]) if self.rows else None
 
     def frame(self) -> pd.DataFrame:
         df = pd.DataFrame(self.values[: self.rows], columns=self.columns)
         df.insert(0, "time", self.time[: self.rows])
         return df
+
+
+class StringRecorder:
+    """The recorded String signals' rows ``(time, values)``: an observer of the bus's Strings."""
+
+    def __init__(self, signals: list[str]) -> None:
+        self.signals = list(signals)
+        self.rows: list[tuple[float, list[str]]] = []
+
+    def observe(self, time: float, bus) -> None:
+        strings = bus.strings
+        self.rows.append((time, [strings.get(s, "") for s in self.signals]))
 
 
 @dataclass

@@ -140,7 +140,7 @@ def prepare(scenario: Scenario) -> Prepared:
         integrated = [name for name, fmu in fmus.items() if fmu.interface == "ModelExchange"]
         if integrated:
             warnings.append(f"Model Exchange: {', '.join(integrated)} integrated by the master (CVODE, "
-                            "rtol " + ", ".join(f"{fmus[n]._me.tolerance:g}" for n in integrated) + ")"
+                            "rtol " + ", ".join(f"{fmus[n].model_exchange.tolerance:g}" for n in integrated) + ")"
                             + ("; the compiled core steps Co-Simulation FMUs only, so this run steps in "
                                "the Python engine" if scenario.run.engine == "compiled" else ""))
         if scenario.run.engine == "compiled" and (recorded_strings or any(
@@ -320,8 +320,7 @@ class _Watchdog:
         self.done.set()
 
     def _position(self):
-        stepper = self.master.stepper
-        where = None if stepper is None else stepper.where()
+        where = self.master.where()
         return where if where is not None else ("rows", self.recorder.rows)
 
     def _watch(self) -> None:
@@ -343,12 +342,12 @@ class _Watchdog:
         if self.done.is_set():
             return
         run = self.master.run
-        stepper = self.master.stepper
-        where = None if stepper is None else stepper.where()
+        where = self.master.where()
         instance = None
         try:
-            if stepper is not None:
-                self.recorder.rows = max(self.recorder.rows, stepper.plan.recordRows)
+            rows = self.master.rows_recorded()
+            if rows is not None:
+                self.recorder.commit(max(self.recorder.rows, rows))
             limit = (f"its limit of {step_limit:g} s for one step (run.step_timeout_s)" if step_limit is not None
                      else f"{self.grace:g} s past the run's limit of {self.timeout_s:g} s")
             if where is not None:
@@ -454,8 +453,8 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
     elif error is not None:
         result.error, result.error_time = str(error), error.time
         result.error_instance, result.error_variable = error.instance, error.variable
-    integrated = {name: {"rtol": fmu._me.tolerance, "event_times": fmu._me.event_times}
-                  for name, fmu in prepared.fmus.items() if fmu._me is not None}
+    integrated = {name: {"rtol": fmu.model_exchange.tolerance, "event_times": fmu.model_exchange.event_times}
+                  for name, fmu in prepared.fmus.items() if fmu.model_exchange is not None}
     if integrated:
         info["model_exchange"] = integrated
     result.metrics = _metrics(scenario, frame, wall, master)

@@ -5,9 +5,13 @@
  * type in use, one fmi2DoStep, one fmi2Get<Type> per type, scatter the outputs
  * into the bus and check them for NaN/Inf; record a row every k steps.
  *
- * It does exactly the arithmetic of the Python master (master.py), in the same
+ * It does exactly the arithmetic of the Python engine (algorithm.py), in the same
  * order, so both produce the same bits: build with -ffp-contract=off so that
  * v * factor + offset is not fused into one rounding.
+ *
+ * Component and Plan are filled in by Python (pyharness/core/layout.py, ctypes):
+ * hexlow_layout exports their layout, which Python compares with its own on
+ * every load.  A field changed here must change there, or the core is refused.
  */
 #include <math.h>
 #include <stddef.h>
@@ -71,6 +75,49 @@ typedef struct {
      * core runs (the watchdog of a hung run) or after its process died (an isolated run) */
     volatile long *where;
 } Plan;
+
+/* Each structure's fields (name, offset, size) and size, for the check against layout.py. */
+typedef struct {
+    const char *name;
+    long offset;
+    long size;
+} Field;
+
+#define FIELD(type, member) {#member, (long)offsetof(type, member), (long)sizeof(((type *)0)->member)}
+
+static const Field COMPONENT_FIELDS[] = {
+    FIELD(Component, instance), FIELD(Component, setReal), FIELD(Component, getReal),
+    FIELD(Component, setInt), FIELD(Component, getInt), FIELD(Component, doStep),
+    FIELD(Component, nIn), FIELD(Component, inVR), FIELD(Component, inSource),
+    FIELD(Component, inFactor), FIELD(Component, inOffset), FIELD(Component, nOut),
+    FIELD(Component, outVR), FIELD(Component, outSlot), FIELD(Component, realIn),
+    FIELD(Component, intIn), FIELD(Component, realOut), FIELD(Component, intOut),
+    FIELD(Component, seconds)};
+
+static const Field PLAN_FIELDS[] = {
+    FIELD(Plan, nComponents), FIELD(Plan, components), FIELD(Plan, bus), FIELD(Plan, previous),
+    FIELD(Plan, nBus), FIELD(Plan, jacobi), FIELD(Plan, startTime), FIELD(Plan, step),
+    FIELD(Plan, firstStep), FIELD(Plan, lastStep), FIELD(Plan, recordEvery), FIELD(Plan, nRecord),
+    FIELD(Plan, recordSlots), FIELD(Plan, recordTime), FIELD(Plan, recordValues),
+    FIELD(Plan, recordRows), FIELD(Plan, failedStep), FIELD(Plan, failedComponent),
+    FIELD(Plan, failedStatus), FIELD(Plan, failedCall), FIELD(Plan, failedSlot),
+    FIELD(Plan, fmuSeconds), FIELD(Plan, where)};
+
+/* which: 0 Component, 1 Plan; sets *fields and *size, returns the number of fields (-1: no such) */
+long hexlow_layout(int which, const Field **fields, long *size) {
+    switch (which) {
+    case 0:
+        *fields = COMPONENT_FIELDS;
+        *size = (long)sizeof(Component);
+        return (long)(sizeof COMPONENT_FIELDS / sizeof COMPONENT_FIELDS[0]);
+    case 1:
+        *fields = PLAN_FIELDS;
+        *size = (long)sizeof(Plan);
+        return (long)(sizeof PLAN_FIELDS / sizeof PLAN_FIELDS[0]);
+    default:
+        return -1;
+    }
+}
 
 static double now(void) {
     struct timespec t;

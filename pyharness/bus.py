@@ -1,0 +1,117 @@
+"""The signal bus of a run: every value read from an FMU, one NumPy vector, and each component's wiring.
+
+Built once from public data only (the system's connections, the FMUs' variables and
+:meth:`~pyharness.fmu.FMUInstance.binding`), like libcosim's execution graph: the bus holds
+every connection's source and every recorded variable, one slot each; a component's
+:class:`Port` says which slots feed its inputs (with the connections' linear
+transformations) and which slots its outputs go to.  Every algorithm
+(:mod:`pyharness.algorithm`, :mod:`pyharness.core.stepper`) moves values through it; no
+algorithm builds wiring of its own.
+
+Strings have no place in a vector of doubles: they travel beside it, by name, in
+:attr:`Bus.strings`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pyharness.errors import InputError
+from pyharness.fmu import FMUInstance, IOBinding
+from sspsystem.system import System
+
+__all__ = ["Bus", "Port"]
+
+
+@dataclass
+class Port:
+    """A component's wiring: where its inputs come from, where its outputs go."""
+
+    name: str
+    fmu: FMUInstance
+    inputs: dict[str, IOBinding]
+    input_sources: dict[str, np.ndarray]  # per type: bus indices
+    input_factor: dict[str, np.ndarray | None]  # per type: None, no conversion
+    input_offset: dict[str, np.ndarray | None]
+    outputs: dict[str, IOBinding]
+    output_slots: dict[str, np.ndarray]  # per type: bus indices
+    #: String inputs, the signals that feed them, String outputs read (connected or recorded)
+    string_inputs: list[str]
+    string_sources: list[str]
+    string_outputs: list[str]
+
+    @property
+    def has_strings(self) -> bool:
+        return bool(self.string_inputs or self.string_outputs)
+
+
+class Bus:
+    """The bus of ``system`` run with ``fmus``, ports in the stepping ``order``, holding the
+    ``recorded`` signals (and the ``recorded_strings`` beside it)."""
+
+    def __init__(self, system: System, fmus: dict[str, FMUInstance], order: list[str], recorded: list[str],
+                 recorded_strings: list[str] | None = None) -> None:
+        string_connections = [c for c in system.connections
+                              if fmus[c.start_element].variables.get(c.start_connector) is not None
+                              and fmus[c.start_element].variables[c.start_connector].type == "String"]
+        self.recorded_strings = list(recorded_strings or [])
+        #: the String signals' current values, by name
+        self.strings: dict[str, str] = {}
+        self.has_strings = bool(string_connections or self.recorded_strings)
+        string_out: dict[str, list[str]] = {name: [] for name in system.components}
+        for signal in [c.start for c in string_connections] + self.recorded_strings:
+            instance, _, variable = signal.partition(".")
+            if variable not in string_out[instance]:
+                string_out[instance].append(variable)
+        # one slot per connection's source and per recorded variable
+        needed: dict[str, list[str]] = {name: [] for name in system.components}
+        for c in system.connections:
+            if c in string_connections:
+                continue
+            if c.start_connector not in needed[c.start_element]:
+                needed[c.start_element].append(c.start_connector)
+        for signal in recorded:
+            instance, _, variable = signal.partition(".")
+            if instance not in needed:
+                raise InputError(f"recorded signal {signal!r}: no component {instance!r}")
+            fmus[instance].variable(variable, f"recorded signal {signal!r}")
+            if variable not in needed[instance]:
+                needed[instance].append(variable)
+        #: the bus's signals, ``instance.variable``, in slot order
+        self.signals = [f"{i}.{v}" for i, names in needed.items() for v in names]
+        slot = {s: k for k, s in enumerate(self.signals)}
+        #: the values: the bus itself
+        self.values = np.zeros(len(self.signals))
+        #: Jacobi's copy of the bus at t_n
+        self.previous = np.zeros(len(self.signals))
+
+        ports = {}
+        for name in system.components:
+            fmu = fmus[name]
+            incoming = [c for c in system.connections if c.end_element == name and c not in string_connections]
+            inputs = fmu.binding([c.end_connector for c in incoming])
+            by_input = {c.end_connector: c for c in incoming}
+            sources, factors, offsets = {}, {}, {}
+            for t, b in inputs.items():
+                cs = [by_input[n] for n in b.names]
+                sources[t] = np.array([slot[c.start] for c in cs], dtype=np.intp)
+                converts = any(c.converts for c in cs)
+                factors[t] = np.array([c.factor for c in cs]) if converts else None
+                offsets[t] = np.array([c.offset for c in cs]) if converts else None
+            outputs = fmu.binding(needed[name])
+            slots = {t: np.array([slot[f"{name}.{n}"] for n in b.names], dtype=np.intp)
+                     for t, b in outputs.items()}
+            strings_in = [c for c in string_connections if c.end_element == name]
+            ports[name] = Port(name, fmu, inputs, sources, factors, offsets, outputs, slots,
+                               [c.end_connector for c in strings_in], [c.start for c in strings_in],
+                               string_out[name])
+        #: the components' ports in stepping order
+        self.ports = [ports[name] for name in order]
+        self.order = list(order)
+
+    def slots(self, signals: list[str]) -> np.ndarray:
+        """The slots of ``signals`` (each on the bus)."""
+        index = {s: k for k, s in enumerate(self.signals)}
+        return np.array([index[s] for s in signals], dtype=np.intp)
