@@ -138,7 +138,6 @@ class PythonEngine(Algorithm):
 
     def __init__(self, bus: Bus, jacobi: bool) -> None:
         super().__init__(bus, jacobi)
-        self.fmu_seconds = 0.0
         self.fmu_seconds_by = {port.name: 0.0 for port in bus.ports}
         self._entries = [self._entry(k, port) for k, port in enumerate(bus.ports)]
         self._string_source: dict[str, str] = {}  # Jacobi: the Strings at t_n
@@ -166,6 +165,10 @@ class PythonEngine(Algorithm):
         return (index, port.name, fmu, gather, others, fmu.calls(port.inputs, "Set"),
                 fmu.raw_calls.untyped["fmi2DoStep"], fmu.handle, fmu.calls(port.outputs, "Get"),
                 check, scatter, strings)
+
+    @property
+    def fmu_seconds(self) -> float:
+        return sum(self.fmu_seconds_by.values())
 
     # -- the one pass ----------------------------------------------------------------
 
@@ -200,9 +203,7 @@ class PythonEngine(Algorithm):
             if stepping:
                 began = clock()
                 status = do_step(component, time_arg, step_arg, true_arg)
-                elapsed = clock() - began
-                self.fmu_seconds += elapsed
-                seconds[name] += elapsed
+                seconds[name] += clock() - began
                 if status > _WARNING:
                     if status == _DISCARD:
                         if fmu.terminate_requested():

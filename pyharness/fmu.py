@@ -21,6 +21,7 @@ import math
 import shutil
 import tempfile
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -156,19 +157,33 @@ class RawCalls:
     ``typed[name]`` has ``argtypes`` (ordinary Python arguments); ``untyped[name]`` (the
     ``fmi2Set<Type>``/``fmi2Get<Type>`` and ``fmi2DoStep``) passes its ctypes arguments as they
     are: no conversion, so the caller passes exactly ``c_void_p``, arrays, ``c_size_t``,
-    ``c_double`` and ``c_int``.  A Model Exchange FMU's ``fmi2DoStep`` is the master's integration
-    over the macro step, a Python function with no address."""
+    ``c_double`` and ``c_int``."""
 
-    def __init__(self, typed: dict[str, ctypes._CFuncPtr], untyped: dict[str, ctypes._CFuncPtr]) -> None:
-        self.typed = typed
-        self.untyped = untyped
+    def __init__(self) -> None:
+        self.typed: dict[str, Callable[..., int]] = {}
+        self.untyped: dict[str, Callable[..., int]] = {}
+        self.addresses: dict[str, int] = {}
+
+    def add(self, name: str, address: int, argtypes: list, untyped: bool) -> None:
+        """The C function ``name`` at ``address``, typed, and untyped too when ``untyped``."""
+        self.addresses[name] = address
+        self.typed[name] = ctypes.CFUNCTYPE(ctypes.c_int, *argtypes)(address)
+        if untyped:
+            self.untyped[name] = ctypes.CFUNCTYPE(ctypes.c_int)(address)
+
+    def replace_step(self, step: Callable[[float, float], int]) -> None:
+        """``fmi2DoStep`` as ``step(time, step) -> status``, a Python function (a Model Exchange
+        FMU's macro step, integrated by the master): it has no address."""
+        self.addresses.pop("fmi2DoStep", None)
+        self.typed["fmi2DoStep"] = lambda _component, time, h, _flag: step(time, h)
+        self.untyped["fmi2DoStep"] = lambda _component, time, h, _flag: step(time.value, h.value)
 
     def address(self, name: str) -> int:
         """The C function ``name``'s address (for the compiled core)."""
-        function = self.typed[name]
-        if not isinstance(function, ctypes._CFuncPtr):
-            raise TypeError(f"{name} is not a C function here (a Model Exchange FMU's step)")
-        return ctypes.cast(function, ctypes.c_void_p).value
+        try:
+            return self.addresses[name]
+        except KeyError:
+            raise KeyError(f"{name} is no C function of this instance") from None
 
 
 class FMUInstance:
@@ -247,9 +262,7 @@ class FMUInstance:
                                for v in md.modelVariables)
                 self._me = ModelExchangeStepper(self._fmu, md, tolerance, discrete)
                 # the master calls fmi2DoStep through these: the integration over the macro step
-                self.raw_calls.typed["fmi2DoStep"] = lambda _c, time, step, _flag: self._me_step(time, step)
-                self.raw_calls.untyped["fmi2DoStep"] = \
-                    lambda _c, time, step, _flag: self._me_step(time.value, step.value)
+                self.raw_calls.replace_step(self._me_step)
         except Exception as error:  # noqa: BLE001 - no binary for this platform, a missing symbol
             shutil.rmtree(self._directory, ignore_errors=True)
             raise InputError(f"{self.path}: cannot load the FMU's binary (component {instance!r}): "
@@ -318,7 +331,7 @@ class FMUInstance:
             "fmi2SetFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
             "fmi2FreeFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
         }
-        raw, untyped = {}, {}
+        calls = RawCalls()
         cosimulation_only = ("fmi2DoStep", "fmi2GetBooleanStatus", "fmi2GetRealStatus")
         for name, argtypes in signatures.items():
             if not hasattr(dll, name):
@@ -326,11 +339,9 @@ class FMUInstance:
                     continue
                 if name.endswith("FMUstate") and not self.can_get_set_state:
                     continue
-            address = ctypes.cast(getattr(dll, name), ctypes.c_void_p).value
-            raw[name] = ctypes.CFUNCTYPE(ctypes.c_int, *argtypes)(address)
-            if (name[4:7] in ("Set", "Get") and name[7:] in _TYPES) or name == "fmi2DoStep":
-                untyped[name] = ctypes.CFUNCTYPE(ctypes.c_int)(address)
-        return RawCalls(raw, untyped)
+            calls.add(name, ctypes.cast(getattr(dll, name), ctypes.c_void_p).value, argtypes,
+                      (name[4:7] in ("Set", "Get") and name[7:] in _TYPES) or name == "fmi2DoStep")
+        return calls
 
     def _call(self, function: str, *args):
         try:

@@ -408,7 +408,8 @@ def test_a_keyboard_interrupt_in_a_library_call_writes_the_run_and_is_raised_aga
     info = json.loads((out / "run.json").read_text())
     assert info["status"] == "interrupted" and "interrupted by SIGINT" in info["error"]["message"]
     frame = pd.read_csv(out / "results.csv")
-    assert frame["time"].iloc[-1] == pytest.approx(info["error"]["time"]) and len(frame) == calls[-1] + 2
+    # progress(done, total) after each chunk of steps, both engines: every step done is a row, and t = 0
+    assert frame["time"].iloc[-1] == pytest.approx(info["error"]["time"]) and len(frame) == calls[-1] + 1
 
 
 def test_a_timeout_fails_the_run_and_keeps_its_rows(case2, tmp_path):

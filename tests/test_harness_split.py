@@ -118,7 +118,8 @@ def test_the_master_uses_no_private_name_of_another_object(module):
     tree = ast.parse((ROOT / module).read_text(encoding="utf-8"))
     found = [f"{module}:{node.lineno}: {ast.unparse(node)}" for node in ast.walk(tree)
              if isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__")
-             and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))]
+             and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))
+             and ast.unparse(node) != "os._exit"]  # the standard library's, by that name
     assert not found, "\n".join(found)
 
 
