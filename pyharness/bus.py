@@ -110,8 +110,3 @@ class Bus:
         #: the components' ports in stepping order
         self.ports = [ports[name] for name in order]
         self.order = list(order)
-
-    def slots(self, signals: list[str]) -> np.ndarray:
-        """The slots of ``signals`` (each on the bus)."""
-        index = {s: k for k, s in enumerate(self.signals)}
-        return np.array([index[s] for s in signals], dtype=np.intp)
