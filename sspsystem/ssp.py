@@ -339,8 +339,8 @@ def _experiment(root: ET.Element, where: str) -> dict[str, object]:
     for key, attribute in (("start_time", "startTime"), ("stop_time", "stopTime")):
         if experiment.get(attribute):
             values[key] = _float(experiment.get(attribute), f"{where}: DefaultExperiment {attribute}")
-    # SSP 1.0 declares the element ssd:Annotations (what OMSimulator writes and libcosim reads);
-    # ssc:Annotations is what this writer wrote before 2026-12-19, still read
+    # ssd:Annotations, as OMSimulator writes and libcosim reads them (libcosim finds no algorithm
+    # under ssc:Annotations, what this writer wrote until 2026-12-19: still read)
     found = experiment.findall("ssd:Annotations/ssc:Annotation", NS) + experiment.findall(
         "ssc:Annotations/ssc:Annotation", NS)
     for annotation in found:
