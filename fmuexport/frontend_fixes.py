@@ -214,6 +214,10 @@ def _subscript_counted(self):
     return found
 
 
+#: the operator of ``lag[i].y`` as the parser leaves it (see :func:`_primary_with_end`)
+MEMBER = "[]."
+
+
 def _primary_with_end(self):
     token = self.token
     stack = self.__dict__.get("_hx_brackets")
@@ -221,7 +225,103 @@ def _primary_with_end(self):
         self.at += 1
         base, dimension = stack[-1]
         return ir.Call("size", (ir.Ref(base), ir.IntLiteral(dimension)), ())
-    return _front_end_primary(self)
+    start = self.at
+    try:
+        return _front_end_primary(self)
+    except _parse.ModelicaSyntaxError as error:
+        if "a subscript on an inner component" not in str(error):
+            raise
+        refusal = error
+    self.at = start
+    return _member_of_element(self, refusal)
+
+
+def _member_of_element(self, error):
+    """``lag[i].y``, ``lag[end].y``: a variable of an element of a component array.  The
+    parser refuses a subscript before a dot; it is read as ``Binary(MEMBER, lag[i], "y")``,
+    which the for-loop substitution carries like any expression and the flattener resolves to
+    the variable ``lag[2].y`` once the subscript is known.  Only the last name of the chain
+    may be subscripted after the dot (``lag[i].x[2]`` is refused as before)."""
+    where = self._at(self.token)
+    base = ir.Subscript(ir.Ref(self._dotted(), where), self._bracketed())
+    rest = []
+    while self._accept(Kind.OP, "."):
+        rest.extend(self._dotted())
+    if self._check(Kind.OP, "["):
+        raise error
+    return ir.Binary(MEMBER, base, ir.StringLiteral(".".join(rest)))
+
+
+_front_end_prefix_expr = _flatten._prefix_expr
+
+
+def _colons_as_ranges(node):
+    """``A[:, 2]``: the bare colon, every index of its dimension k, as ``1:size(A, k)``."""
+    if isinstance(node, ir.Subscript) and any(isinstance(i, ir.Colon) for i in node.indices):
+        return ir.Subscript(node.base, tuple(
+            ir.Range(ir.IntLiteral(1), ir.Call("size", (node.base, ir.IntLiteral(k)), ()))
+            if isinstance(i, ir.Colon) else i for k, i in enumerate(node.indices, start=1)))
+    return node
+
+
+def _prefix_expr_with_colons(node, prefix, local, **options):
+    """``c = M[:, 2]``: the flattener reads a range subscript as a slice (an array literal
+    that array equations split element by element) but refuses the bare colon; it is read as
+    the range of its whole dimension, whose size the flattener knows (as for ``end``).
+    ``lag[2].y`` (a ``MEMBER`` node) becomes the name of the element's variable."""
+    if isinstance(node, ir.Binary) and node.op == MEMBER:
+        element_ref = _prefix_expr_with_colons(node.lhs, prefix, local, **options)
+        if not isinstance(element_ref, ir.Ref):
+            raise _flatten.FlattenError(f"a slice of a component array ({node.lhs.base.name}[...].{node.rhs.value})"
+                                        f" is not supported{_flatten.at(node.lhs.base.span)}")
+        return ir.Ref((*element_ref.parts, *node.rhs.value.split(".")), node.lhs.base.span)
+    return _front_end_prefix_expr(_colons_as_ranges(node), prefix, local, **options)
+
+
+_front_end_prefix_modification = _flatten._prefix_modification
+
+
+def _subscripts(node):
+    """The ``Subscript`` and ``MEMBER`` nodes in ``node``."""
+    match node:
+        case ir.Subscript():
+            return [node]
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
+            return ([node] if op == MEMBER else []) + _subscripts(lhs) + _subscripts(rhs)
+        case ir.Unary(operand=o):
+            return _subscripts(o)
+        case ir.Call(args=args, named=named):
+            return [s for a in (*args, *(v for _, v in named)) for s in _subscripts(a)]
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            return _subscripts(c) + _subscripts(t) + _subscripts(o)
+        case ir.Array(elements=elements):
+            return [s for e in elements for s in _subscripts(e)]
+        case ir.Matrix(rows=rows):
+            return [s for r in rows for e in r for s in _subscripts(e)]
+    return []
+
+
+def _needs_values(mod, prefix) -> bool:
+    found = _subscripts(mod.value) if mod.value is not None else []
+    return any(isinstance(n, ir.Binary) or not all(isinstance(i, ir.IntLiteral) for i in n.indices)
+               for n in found) or bool(prefix and found) or any(
+        _needs_values(entry, prefix) for entry in mod.entries.values())
+
+
+def _prefix_modification_with_subscripts(mod, prefix, local):
+    """``output Real ylast = lag[end].y``, ``Real r[2] = A[1, :]`` inside a component: the
+    front end prefixes a modification without the parameter values, which a subscript needs
+    (refused inside a component: "subscripted references are not expanded here"; left as a
+    ``Subscript`` at the top, where only literal subscripts are read later).  Such a
+    modification is prefixed with the values; any other is left to the front end."""
+    flattener = _current[0]
+    if not mod or flattener is None or not _needs_values(mod, prefix):
+        return _front_end_prefix_modification(mod, prefix, local)
+    return ir.Modification(
+        value=None if mod.value is None else _flatten._prefix_expr(
+            mod.value, prefix, local, strict=False, values=flattener.values),
+        entries={name: _prefix_modification_with_subscripts(entry, prefix, local)
+                 for name, entry in mod.entries.items()})
 
 
 _front_end_if_equation = _flatten._Flattener._if_equation
@@ -440,6 +540,8 @@ def install() -> None:
     _flatten._boolean = _boolean_recorded
     _flatten._inline = _inline_or_keep
     _flatten._index_value = _index_value_of_matrix
+    _flatten._prefix_expr = _prefix_expr_with_colons
+    _flatten._prefix_modification = _prefix_modification_with_subscripts
     _flatten._Flattener._component = _component_indexing_outer
     _flatten._Flattener._leaf = _leaf_keeping_display_unit
     _parse._Parser._component_clause = _component_clause_final
