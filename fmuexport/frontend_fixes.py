@@ -248,7 +248,8 @@ def _member_of_element(self, error):
     while self._accept(Kind.OP, "."):
         rest.extend(self._dotted())
     if self._check(Kind.OP, "["):
-        raise error
+        raise self._error(f"a subscript after a member of an "
+                          f"element ({base.base.name}[...].{'.'.join(rest)}[...]) is not supported yet")
     return ir.Binary(MEMBER, base, ir.StringLiteral(".".join(rest)))
 
 
@@ -322,6 +323,82 @@ def _prefix_modification_with_subscripts(mod, prefix, local):
             mod.value, prefix, local, strict=False, values=flattener.values),
         entries={name: _prefix_modification_with_subscripts(entry, prefix, local)
                  for name, entry in mod.entries.items()})
+
+
+_front_end_endpoint = _parse._Parser._endpoint
+
+
+def _endpoint_of_element(self):
+    """``connect(lag[i].y, lag[i + 1].u)``: the parser takes a subscript only on the last
+    name of a connect endpoint; one on an earlier name is read as for an expression."""
+    start = self.at
+    try:
+        return _front_end_endpoint(self)
+    except _parse.ModelicaSyntaxError as error:
+        if "must be on the last name" not in str(error):
+            raise
+        refusal = error
+    self.at = start
+    return _member_of_element(self, refusal)
+
+
+def _is_member(node) -> bool:
+    return isinstance(node, ir.Binary) and node.op == MEMBER
+
+
+_front_end_substitute_equation = _flatten._substitute_equation
+
+
+def _substitute_equation_in_members(node, values):
+    """A ``for`` loop's index substituted into connect endpoints ``lag[i].y`` as well (the
+    front end takes only a reference or a subscript as an endpoint)."""
+    if isinstance(node, ir.Connect) and (_is_member(node.a) or _is_member(node.b)):
+        return dataclasses.replace(node, a=_flatten._substitute(node.a, values),
+                                   b=_flatten._substitute(node.b, values))
+    return _front_end_substitute_equation(node, values)
+
+
+_front_end_prefix_ref = _flatten._prefix_ref
+#: True while a connect endpoint that names an element of a component array is resolved
+_element_heads: list[bool] = [False]
+
+
+def _prefix_ref_of_element(ref, prefix, local, **options):
+    """``lag[2].y`` written in this class: its head ``lag[2]`` is an element of the local
+    component array ``lag`` (only while a connect endpoint of that form is resolved)."""
+    match = _ELEMENT.search(ref.parts[0]) if _element_heads[0] else None
+    if match and ref.parts[0][:match.start()] in local:
+        return ir.Ref((*prefix, *ref.parts), ref.span)
+    return _front_end_prefix_ref(ref, prefix, local, **options)
+
+
+_front_end_equation = _flatten._Flattener._equation
+
+
+def _element_endpoint(flattener, end, prefix, local):
+    """``lag[i + 1].u`` (a ``MEMBER`` node, the index known) as the reference ``lag[3].u``."""
+    if not _is_member(end):
+        return end
+    base = end.lhs.base
+    indices = tuple(_flatten._integer(_flatten._prefix_expr(i, prefix, local, values=flattener.values),
+                                      flattener.values, f"a subscript on connect() endpoint {base.name!r}")
+                    for i in end.lhs.indices)
+    return ir.Ref((*base.parts[:-1], _flatten.element(base.parts[-1], indices), *end.rhs.value.split(".")),
+                  base.span)
+
+
+def _equation_with_element_connects(self, equation, prefix, local, **options):
+    """``connect(lag[1].y, lag[2].u)``: the endpoints resolved to the elements' connectors,
+    then joined by the front end like any other connect."""
+    if not (isinstance(equation, ir.Connect) and (_is_member(equation.a) or _is_member(equation.b))):
+        return _front_end_equation(self, equation, prefix, local, **options)
+    equation = dataclasses.replace(equation, a=_element_endpoint(self, equation.a, prefix, local),
+                                   b=_element_endpoint(self, equation.b, prefix, local))
+    _element_heads[0] = True
+    try:
+        return _front_end_equation(self, equation, prefix, local, **options)
+    finally:
+        _element_heads[0] = False
 
 
 _front_end_if_equation = _flatten._Flattener._if_equation
@@ -542,6 +619,10 @@ def install() -> None:
     _flatten._index_value = _index_value_of_matrix
     _flatten._prefix_expr = _prefix_expr_with_colons
     _flatten._prefix_modification = _prefix_modification_with_subscripts
+    _flatten._prefix_ref = _prefix_ref_of_element
+    _flatten._substitute_equation = _substitute_equation_in_members
+    _flatten._Flattener._equation = _equation_with_element_connects
+    _parse._Parser._endpoint = _endpoint_of_element
     _flatten._Flattener._component = _component_indexing_outer
     _flatten._Flattener._leaf = _leaf_keeping_display_unit
     _parse._Parser._component_clause = _component_clause_final
