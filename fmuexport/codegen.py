@@ -122,6 +122,7 @@ def generate_config(model: Model, identifier: str, guid: str,
         f"#define N_WHEN_CONDITIONS {counts_ev['when_conditions']}",
         f"#define N_SAMPLES {counts_ev['samples']}",
         f"#define N_DISCRETE_REALS {counts_ev['discrete_reals']}",
+        *([f"#define N_DELAYS {counts_ev['delays']}"] if counts_ev["delays"] else []),
         "",
         f"#define DEFAULT_INTERNAL_STEP {_double(step.start)}",
         f"#define VR_INTERNAL_STEP {step.vr}",
@@ -179,6 +180,7 @@ class _Events:
         self.keys: dict[str, int] = {}
         self.relations: list[dict] = []
         self.samples: dict[tuple[str, str], int] = {}
+        self.delays: dict[tuple[str, str, str], int] = {}
 
     def _only(self, node: ir.Expr, allowed: set[str]) -> bool:
         return all(n in allowed for n in variables_in(node))
@@ -217,6 +219,21 @@ class _Events:
         key = (go(n.args[0]), go(n.args[1]))
         j = self.samples.setdefault(key, len(self.samples))
         return f"HX_SAMPLE({j})"
+
+    def delay(self, n: ir.Call, go) -> str:
+        """``delay(expr, delayTime[, delayMax])``: a history buffer each (``hx_delay`` in
+        model.h); equal calls share one.  Without ``delayMax`` the delay time must be a
+        parameter expression (Modelica 3.6, 3.7.4.1), and is its own maximum."""
+        if len(n.args) not in (2, 3) or n.named:
+            raise ExportError(f"{self.model.origin}: delay() takes (expr, delayTime) or (expr, "
+                              f"delayTime, delayMax){_at(n)}")
+        if not self.is_parameter(n.args[-1]):
+            which = "delayMax" if len(n.args) == 3 else "delayTime (without a delayMax)"
+            raise ExportError(f"{self.model.origin}: the {which} of delay() must be a parameter "
+                              f"expression{_at(n)}")
+        key = (go(n.args[0]), go(n.args[1]), go(n.args[-1]))
+        k = self.delays.setdefault(key, len(self.delays))
+        return f"hx_delay(d, {k}, {key[0]}, {key[1]}, {key[2]})"
 
     def finish(self, texts: list[str]) -> tuple[list[str], list[dict]]:
         """Renumber the relation slots the final code uses, in order of first use."""
@@ -306,6 +323,8 @@ class _Writer:
                 return "0"
             case ir.Call(name="sample"):
                 return self.events.sample(n, go)
+            case ir.Call(name="delay"):
+                return self.events.delay(n, go)
             case ir.Call(name=name, args=args) if name in _EVENT_FUNCTIONS and not plain:
                 if not all(self.events.is_discrete(a) for a in args):
                     raise ExportError(
@@ -593,6 +612,7 @@ class _Generated:
     samples: list[tuple[str, str]]
     when_conditions: int
     loops: list[str]
+    delays: int = 0
 
 
 def _loop_code(model: Model, w: "_Writer") -> list[str]:
@@ -722,7 +742,8 @@ def _generated(model: Model, options: CodegenOptions) -> _Generated:
     n_eval, n_when = len(evaluate_body), len(when_body)
     texts, relations = events.finish(evaluate_body + when_body + loop_body)
     generated = _Generated(list(hoister.slots), texts[:n_eval], texts[n_eval:n_eval + n_when],
-                           relations, list(events.samples), n_conditions, texts[n_eval + n_when:])
+                           relations, list(events.samples), n_conditions, texts[n_eval + n_when:],
+                           len(events.delays))
     cache[options] = generated
     return generated
 
@@ -740,6 +761,7 @@ def event_counts(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> dic
         "indicators": sum(r["kind"] == "state" for r in g.relations),
         "when_conditions": g.when_conditions,
         "samples": len(g.samples),
+        "delays": g.delays,
         "discrete_reals": sum(v.type == "Real" and v.variability == "discrete"
                               for v in model.variables),
     }

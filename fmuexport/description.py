@@ -103,8 +103,10 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
         variableNamingConvention="structured",
         numberOfEventIndicators=str(event_counts(model, options)["indicators"]),
     )
+    # a delay() samples its history at fmi2CompletedIntegratorStep
+    needs_steps = event_counts(model, options)["delays"] > 0
     for kind, extra in (
-        ("ModelExchange", {"completedIntegratorStepNotNeeded": "true"}),
+        ("ModelExchange", {"completedIntegratorStepNotNeeded": "false" if needs_steps else "true"}),
         ("CoSimulation", {"canHandleVariableCommunicationStepSize": "true"}),
     ):
         element = ET.SubElement(

@@ -702,6 +702,7 @@ fmi2Status hexlowEventIteration(ModelInstance *inst, const char *caller, bool *s
 
 void hexlowEndEvent(ModelInstance *inst) {
     ModelData *d = &inst->s.d;
+    HX_DELAY_RECORD(d);   /* the values after the event */
 #if N_SAMPLES > 0
     size_t j;
     for (j = 0; j < N_SAMPLES; j++) {
@@ -770,6 +771,7 @@ fmi2Status hexlowInitialize(ModelInstance *inst, const char *caller) {
         d->sampleCount[j] = k > 0.0 ? k : 0.0;
     }
 #endif
+    HX_DELAY_RECORD(d);   /* the first sample of each delay: its value at the start time */
     return fmi2OK;
 }
 
@@ -1051,7 +1053,10 @@ static fmi2Status integrateFixed(ModelInstance *inst, double t1, double span, bo
             *stateEvent = true;
             return fmi2OK;
         }
+#elif N_DELAYS > 0
+        modelEvaluate(d);   /* the delayed expressions at the substep end */
 #endif
+        HX_DELAY_RECORD(d);
     }
     return fmi2OK;
 }
@@ -1213,6 +1218,7 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
                 return fmi2OK;
             }
 #endif
+            HX_DELAY_RECORD(d);   /* an accepted step without an event: a sample of each delay */
             t = tNew;
             memcpy(x, z2, sizeof(double) * n);
             memcpy(f0, f2, sizeof(double) * n);
@@ -1296,6 +1302,7 @@ fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
     /* Outputs must belong to the new time, and are checked there. */
     status = hexlowEvaluate(inst, "fmi2DoStep");
     if (status != fmi2OK) return status;
+    HX_DELAY_RECORD(d);
     inst->s.nSteps++;
     inst->s.lastSuccessfulTime = tEnd;
     return fmi2OK;

@@ -547,8 +547,15 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
         return fmi2Error;
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
-    /* An accepted step is where model assertions are checked in ME. */
+    /* An accepted step is where model assertions are checked in ME, and where each delay()
+     * takes a sample. */
+#if N_DELAYS > 0
+    if (hexlowEnsureEvaluated(inst, "fmi2CompletedIntegratorStep") != fmi2OK) return fmi2Error;
+    HX_DELAY_RECORD(&inst->s.d);
+    return fmi2OK;
+#else
     return hexlowEnsureEvaluated(inst, "fmi2CompletedIntegratorStep");
+#endif
 }
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {

@@ -217,6 +217,16 @@ typedef struct {
 /* Array length that stays legal C when a count is 0. */
 #define MODEL_DIM(n) ((n) > 0 ? (n) : 1)
 
+/* delay(expr, delayTime[, delayMax]): config.h defines N_DELAYS (> 0) when the model has
+ * any; each keeps a history of (time, expr) in a ring of DELAY_BUFFER samples (below).
+ * Without delays nothing of it is compiled. */
+#ifndef N_DELAYS
+#define N_DELAYS 0
+#endif
+#ifndef DELAY_BUFFER
+#define DELAY_BUFFER 1024
+#endif
+
 typedef struct {
     double time;
     double r[N_REALS];
@@ -243,6 +253,16 @@ typedef struct {
     int startEvent;  /* the event at the start time, right after initialization */
     int reinitDone;  /* a reinit() in the last modelWhen call */
     int loopFailed;  /* 1 + the algebraic loop whose Newton iteration failed in modelEvaluate */
+#if N_DELAYS > 0
+    /* delay k: its expression's value at d->time (written by modelEvaluate), its delayMax,
+     * and the samples recorded at accepted points, oldest at delayFirst, delayCount of them */
+    double delayIn[N_DELAYS];
+    double delayMax[N_DELAYS];
+    double delayT[N_DELAYS][DELAY_BUFFER];
+    double delayV[N_DELAYS][DELAY_BUFFER];
+    int delayFirst[N_DELAYS];
+    int delayCount[N_DELAYS];
+#endif
 } ModelData;
 
 /* Tables, generated in model.c. */
@@ -297,6 +317,77 @@ static inline fmi2Boolean hx_crossing(ModelData *d, int k, double z, int strict)
     d->rel[k] = (strict ? zz > 0.0 : zz >= 0.0) ? fmi2True : fmi2False;
     return d->rel[k];
 }
+
+#if N_DELAYS > 0
+/* Modelica's delay(): expr at time - delayTime, linear between the recorded samples (and
+ * between the newest one and the present value); expr at the first sample (the start time)
+ * before it.  delayTime must lie in [0, delayMax]: otherwise NaN, which the framework
+ * reports naming the variable it reaches.  The samples are the accepted points (the end of
+ * initialization, accepted integrator steps, events, communication points); a sample closer
+ * than delayMax / (DELAY_BUFFER / 2) to the one before the newest replaces the newest, so
+ * the ring always spans delayMax (the history is bounded, its resolution at least that). */
+#include <math.h>
+#define HX_DELAY_SLOT(k, j) (((d->delayFirst[k]) + (j)) % DELAY_BUFFER)
+static inline double hx_delay(ModelData *d, int k, double value, double delayTime, double delayMax) {
+    const int n = d->delayCount[k];
+    const double tau = d->time - delayTime;
+    int lo, hi;
+    d->delayIn[k] = value;
+    d->delayMax[k] = delayMax;
+    if (!(delayTime >= 0.0 && delayTime <= delayMax)) return NAN;
+    if (n == 0 || delayTime == 0.0) return value;
+    if (tau <= d->delayT[k][HX_DELAY_SLOT(k, 0)]) return d->delayV[k][HX_DELAY_SLOT(k, 0)];
+    {
+        const int last = HX_DELAY_SLOT(k, n - 1);
+        const double tl = d->delayT[k][last], vl = d->delayV[k][last];
+        if (tau >= tl) {
+            return d->time > tl ? vl + (value - vl) * (tau - tl) / (d->time - tl) : vl;
+        }
+    }
+    /* the last sample at or before tau: delayT[lo] <= tau < delayT[hi] */
+    lo = 0;
+    hi = n - 1;
+    while (hi - lo > 1) {
+        const int mid = (lo + hi) / 2;
+        if (d->delayT[k][HX_DELAY_SLOT(k, mid)] <= tau) lo = mid; else hi = mid;
+    }
+    {
+        const double t0 = d->delayT[k][HX_DELAY_SLOT(k, lo)], v0 = d->delayV[k][HX_DELAY_SLOT(k, lo)];
+        const double t1 = d->delayT[k][HX_DELAY_SLOT(k, hi)], v1 = d->delayV[k][HX_DELAY_SLOT(k, hi)];
+        return t1 > t0 ? v0 + (v1 - v0) * (tau - t0) / (t1 - t0) : v1;
+    }
+}
+
+/* Record the present values (d evaluated at d->time) as samples of every delay. */
+static inline void hx_delay_record(ModelData *d) {
+    int k;
+    for (k = 0; k < N_DELAYS; k++) {
+        const int n = d->delayCount[k];
+        const double spacing = d->delayMax[k] / (DELAY_BUFFER / 2);
+        if (n > 0) {
+            const int last = HX_DELAY_SLOT(k, n - 1);
+            if (d->time < d->delayT[k][last]) continue;   /* not after the newest: ignored */
+            if (d->time == d->delayT[k][last] && d->delayIn[k] == d->delayV[k][last]) continue;
+            if (n >= 2 && d->time > d->delayT[k][last]
+                && d->time - d->delayT[k][HX_DELAY_SLOT(k, n - 2)] < spacing) {
+                d->delayT[k][last] = d->time;   /* too close: the newest sample moves on */
+                d->delayV[k][last] = d->delayIn[k];
+                continue;
+            }
+        }
+        if (n == DELAY_BUFFER) {   /* full: the oldest goes (older than delayMax, by the spacing) */
+            d->delayFirst[k] = (d->delayFirst[k] + 1) % DELAY_BUFFER;
+            d->delayCount[k]--;
+        }
+        d->delayT[k][HX_DELAY_SLOT(k, d->delayCount[k])] = d->time;
+        d->delayV[k][HX_DELAY_SLOT(k, d->delayCount[k])] = d->delayIn[k];
+        d->delayCount[k]++;
+    }
+}
+#define HX_DELAY_RECORD(d) hx_delay_record(d)
+#else
+#define HX_DELAY_RECORD(d) ((void)0)
+#endif
 
 #if MODEL_HAS_EVENTS
 /* modelWhen: the when clauses, in event mode after modelEvaluate: evaluate
