@@ -108,3 +108,40 @@ def test_a_history_longer_than_the_buffer(package, tmp_path):
         want = 1 + math.sin(max(t - 2.0, 0.0))
         # samples 2 s / 512 apart at most: h^2/8 |x''| < 2e-6
         assert abs(row["y"] - want) <= 1e-5, (t, row["y"], want)
+
+
+def test_the_history_is_part_of_the_fmu_state(forms):
+    """Back to a saved (and to a serialized) state at t = 1: the steps after it repeat exactly."""
+    from tests.fmu_calls import cs_instance, remove
+
+    fmu = cs_instance(forms, "delay-state")
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        vr = [fmu.vr["yT"], fmu.vr["yv"], fmu.vr["x"]]
+        t = 0.0
+        for _ in range(100):
+            fmu.doStep(t, 0.01)
+            t += 0.01
+        saved = fmu.getFMUstate()
+        serialized = fmu.serializeFMUstate(saved)
+
+        def run_on():
+            time = 1.0
+            for _ in range(60):
+                fmu.doStep(time, 0.01)
+                time += 0.01
+            return fmu.getReal(vr)
+
+        first = run_on()
+        fmu.setFMUstate(saved)
+        assert run_on() == first
+        fmu.setFMUstate(fmu.deSerializeFMUstate(serialized))
+        assert run_on() == first
+        assert abs(first[0] - math.sin(1.6 - 0.3)) < 3e-5, first
+        fmu.freeFMUstate(saved)
+        fmu.terminate()
+        fmu.freeInstance()
+    finally:
+        remove(fmu)
