@@ -9,7 +9,8 @@ references to names that are no variables.  :func:`scalarize` rewrites each equa
 takes element ``(i, j)`` of it; in a scalar context ``sum``, ``product``, ``ndims``,
 ``size``, ``min``/``max`` of one array and the scalar product of two vectors are expanded.
 
-Supported array expressions: variables and literals ``{...}``, ``[...; ...]``;
+Supported array expressions: variables (``lag.y`` of a component array ``lag`` is the array of
+``lag[k].y``) and literals ``{...}``, ``[...; ...]``;
 ``transpose diagonal identity zeros ones fill cross skew outerProduct cat(1, ...)``;
 ``+ - .* ./ .^`` element-wise (a scalar broadcast), ``*`` (scalar times array, matrix times
 vector or matrix, vector times matrix, the scalar product of two vectors), ``/`` by a scalar,
@@ -30,6 +31,8 @@ from fmuexport.errors import ExportError
 __all__ = ["ArrayError", "scalarize"]
 
 _ELEMENT = re.compile(r"^(.*)\[(\d+(?:, \d+)*)\]$")
+#: ``lag[2].y``: the member ``y`` of element 2 of the component array ``lag``
+_MEMBER_OF_ELEMENT = re.compile(r"^(.*?)\[(\d+(?:, \d+)*)\]\.(.+)$")
 _ARRAY_CALLS = {"transpose", "diagonal", "identity", "zeros", "ones", "fill", "cross", "skew",
                 "outerProduct", "cat"}
 _SCALAR_CALLS = {"sum", "product", "ndims", "size", "min", "max"}
@@ -64,6 +67,19 @@ class _Arrays:
                 if len(old) == len(idx):
                     self.shapes[m.group(1)] = tuple(max(a, b) for a, b in zip(old, idx))
         self.names = {v.name for v in flat.variables}
+        #: ``lag.y`` -> (prefix, member): the array of ``lag[k].y`` over a component array
+        self.members: dict[str, tuple[str, str]] = {}
+        for v in flat.variables:
+            m = _MEMBER_OF_ELEMENT.match(v.name)
+            if m:
+                whole = f"{m.group(1)}.{m.group(3)}"
+                if whole in self.names or (whole in self.shapes and whole not in self.members):
+                    continue  # a name of its own, or an array declared under that name
+                idx = tuple(int(i) for i in m.group(2).split(", "))
+                old = self.shapes.get(whole, (0,) * len(idx))
+                if len(old) == len(idx):
+                    self.shapes[whole] = tuple(max(a, b) for a, b in zip(old, idx))
+                    self.members[whole] = (m.group(1), m.group(3))
 
     # -- shapes ----------------------------------------------------------------------------
 
@@ -123,6 +139,9 @@ class _Arrays:
         if not self.shape(n):
             return self.scalar(n)  # a scalar broadcasts
         match n:
+            case ir.Ref(name=name) if name in self.members:
+                prefix, member = self.members[name]
+                return ir.Ref((f"{_name(prefix, idx)}.{member}",))
             case ir.Ref(name=name):
                 return ir.Ref((_name(name, idx),))
             case ir.Array(elements=elements):

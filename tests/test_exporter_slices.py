@@ -3,8 +3,9 @@
 ``SlicesAndEnd`` and ``ComponentArray`` of tests/models/UserModels hold one use of each; these
 models hold the others a user writes: a slice of a state vector under ``der``, a reversed range,
 a whole matrix ``A[:, :]``, slices in the bindings of a component, ``c.lag[2].y`` of a component
-array inside a component, ``each`` and array-valued modifiers on it, and connect() between its
-elements in a ``for`` loop.  Each is exported and run in ME and CS against its closed form.
+array inside a component, ``each`` and array-valued modifiers on it, connect() between its
+elements in a ``for`` loop, and ``lag.y``, the array of one member over the elements.  Each is
+exported and run in ME and CS against its closed form.
 """
 
 from __future__ import annotations
@@ -83,6 +84,16 @@ PACKAGE = '''package Sl
     end for;
     connect(lag[end].y, y);
   end Connected;
+  model Members "lag.y: the array of the members of a component array"
+    Lag lag[3](T = {1, 2, 4});
+    Real z[3];
+    output Real s = sum(lag.y);
+  equation
+    for i in 1:3 loop
+      lag[i].u = 1;
+    end for;
+    z = 2 * lag.y;
+  end Members;
   model SlicedMember "a slice of a component array's member: refused"
     Lag lag[2];
     Real z[2];
@@ -109,6 +120,7 @@ EXPECTED = {
     "Arrays": {"y2": _chain(1)[1], "c.yend": _chain(1)[2], "c.lag[3].y": _chain(1)[2],
                "s": 3 * (1 - math.exp(-2))},
     "Connected": {"lag[2].y": _chain(1)[1], "y": _chain(1)[2]},
+    "Members": {"s": sum(1 - math.exp(-1 / T) for T in (1, 2, 4)), "z[3]": 2 * (1 - math.exp(-1 / 4))},
 }
 
 
