@@ -231,17 +231,16 @@ def _primary_with_end(self):
     except _parse.ModelicaSyntaxError as error:
         if "a subscript on an inner component" not in str(error):
             raise
-        refusal = error
     self.at = start
-    return _member_of_element(self, refusal)
+    return _member_of_element(self)
 
 
-def _member_of_element(self, error):
+def _member_of_element(self):
     """``lag[i].y``, ``lag[end].y``: a variable of an element of a component array.  The
     parser refuses a subscript before a dot; it is read as ``Binary(MEMBER, lag[i], "y")``,
     which the for-loop substitution carries like any expression and the flattener resolves to
     the variable ``lag[2].y`` once the subscript is known.  Only the last name of the chain
-    may be subscripted after the dot (``lag[i].x[2]`` is refused as before)."""
+    may be subscripted after the dot (``lag[i].x[2]`` is refused)."""
     where = self._at(self.token)
     base = ir.Subscript(ir.Ref(self._dotted(), where), self._bracketed())
     rest = []
@@ -337,9 +336,8 @@ def _endpoint_of_element(self):
     except _parse.ModelicaSyntaxError as error:
         if "must be on the last name" not in str(error):
             raise
-        refusal = error
     self.at = start
-    return _member_of_element(self, refusal)
+    return _member_of_element(self)
 
 
 def _is_member(node) -> bool:
