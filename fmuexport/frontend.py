@@ -367,6 +367,12 @@ def _parameter_order(variables, where: str) -> tuple[list[str], list[str]]:
             del pending[n]
     return independent, ordered
 
+def _evaluation_env(by_name, values: dict[str, float]) -> dict[str, object]:
+    """``values`` as the front end's evaluator takes them: a Boolean parameter as a bool (the
+    evaluator refuses 0.0 as the condition of ``if b then ... else ...``), the rest as numbers."""
+    return {n: (x != 0.0) if by_name[n].base_type == "Boolean" else x for n, x in values.items()}
+
+
 def _default_values(by_name, independent: list[str], calculated: list[str], where: str) -> dict[str, float]:
     """Every parameter's default value, for start values and bounds."""
     env: dict[str, object] = {}
@@ -374,6 +380,9 @@ def _default_values(by_name, independent: list[str], calculated: list[str], wher
         v = by_name[n]
         value = _literal(v.binding) if v.binding is not None else _literal(v.start)
         env[n] = 0.0 if value is None else value
+    # a Boolean parameter may be bound in another's binding (record switches such as Table1's
+    # consistent): evaluate with its literal's bool, not the 0.0/1.0 stored for the start value
+    env = _evaluation_env(by_name, env)
     for n in calculated:
         try:
             env[n] = evaluate(by_name[n].binding, env)
@@ -475,7 +484,8 @@ class _Reader:
             clauses.append(WhenClause(tuple(branches)))
         return clauses
 
-    def bound(self, node: ir.Expr | None, env: dict[str, float], what: str) -> float | None:
+    def bound(self, node: ir.Expr | None, env: dict[str, object], what: str) -> float | None:
+        """``node``'s value; ``env`` as :func:`_evaluation_env` gives it (Booleans as bools)."""
         if node is None:
             return None
         try:
@@ -487,6 +497,7 @@ class _Reader:
         self.check_supported()
         independent, calculated = _parameter_order(self.all_variables, self.where)
         env = _default_values(self.flat, independent, calculated, self.where)
+        typed = _evaluation_env(self.flat, env)
         calculated_set = set(calculated)
         computed = {n for b in self.mode.blocks for n in b.solved} | set(self.system.aliases)
         when_assigned = {name for clause in self.system.whens for branch in clause.branches
@@ -504,8 +515,8 @@ class _Reader:
                 name=v.name,
                 type=v.base_type,
                 unit=v.unit,
-                minimum=self.bound(v.minimum, env, f"min of {v.name}"),
-                maximum=self.bound(v.maximum, env, f"max of {v.name}"),
+                minimum=self.bound(v.minimum, typed, f"min of {v.name}"),
+                maximum=self.bound(v.maximum, typed, f"max of {v.name}"),
                 description=v.comment,
             )
             discrete = v.base_type != "Real"
@@ -542,7 +553,7 @@ class _Reader:
                              start=env[v.name], **common)
                 )
             elif v.causality == "input":
-                start = self.bound(v.start, env, f"start of {v.name}") if v.start else 0.0
+                start = self.bound(v.start, typed, f"start of {v.name}") if v.start else 0.0
                 variables.append(
                     Variable(causality="input", variability="discrete" if discrete else "continuous",
                              initial=None, start=start, **common)
@@ -573,7 +584,7 @@ class _Reader:
                 )
             elif v.name in when_assigned:
                 # discrete-time: keeps its value between the events that assign it
-                start = self.bound(v.start, env, f"start of {v.name}") if v.start is not None else 0.0
+                start = self.bound(v.start, typed, f"start of {v.name}") if v.start is not None else 0.0
                 variables.append(
                     Variable(causality="output" if v.causality == "output" else "local",
                              variability="discrete", initial="exact", start=start, **common)
@@ -603,7 +614,7 @@ class _Reader:
             equations.append(Loop(b.unknowns[0], ir.Call("hx_loop", tuple(ir.Ref((n,)) for n in reads)),
                                   span, tuple(b.unknowns), residuals, tuple(b.torn),
                                   sum(isinstance(a, Loop) for a in equations),
-                                  tuple(self.bound(self.flat[u].start, env, f"start of {u}") or 0.0
+                                  tuple(self.bound(self.flat[u].start, typed, f"start of {u}") or 0.0
                                         for u in b.unknowns)))
         # eliminated aliases are computed from what the blocks computed; an alias
         # der_x = v only says that v is the derivative of x, and is no variable
@@ -658,7 +669,7 @@ class _Reader:
             whens=self.when_clauses(when_assigned),
             initial=Initialization(
                 tuple(free), tuple(ir.Binary("-", e.lhs, e.rhs) for e in self.system.initial_equations),
-                tuple(self.bound(self.flat[n].start, env, f"start of {n}") or env.get(n, 0.0)
+                tuple(self.bound(self.flat[n].start, typed, f"start of {n}") or env.get(n, 0.0)
                       if self.flat[n].start is not None else env.get(n, 0.0) for n in free),
                 self.system.initial_equations[0].span if self.system.initial_equations else None),
             parameter_values=env,
