@@ -4,6 +4,9 @@ block Allocation "Control allocation U -> squared rotor speeds through the pseud
   parameter Boolean limitRotors = true
     "= true, if the squared rotor speeds are limited to [omegaMin^2, omegaMax^2] (no negative thrust)"
     annotation(Dialog(group="Rotor limits"));
+  parameter Boolean prioritize = false
+    "= true, if the limits keep the thrust first, then roll and pitch, then yaw (each scaled to fit); = false: each squared speed is clipped alone"
+    annotation(Dialog(group="Rotor limits"));
   parameter Real omegaMin(unit="rad/s", min=0) = 0 "Smallest rotor speed" annotation(Dialog(group="Rotor limits"));
   parameter Real omegaMax(unit="rad/s", min=0) = 450
     "Largest rotor speed (450 rad/s: 22.8 N per rotor, 2.7 times the hover thrust)"
@@ -37,11 +40,26 @@ block Allocation "Control allocation U -> squared rotor speeds through the pseud
   output Real tauPitch(unit="N.m") "Pitch torque produced, row 3 of K*omegaSq";
   output Real tauYaw(unit="N.m") "Yaw torque produced, row 4 of K*omegaSq";
   Real u[4](each unit="1") "K*omegaSq in SI units of each row (N, N.m, N.m, N.m)";
+  Real omegaSqThrust(unit="rad2/s2") "Squared speed of every rotor for the thrust alone, limited (priority 1)";
+  Real dRollPitch[6](each unit="rad2/s2") "Change of the squared speeds for the roll and pitch torques, Kinv*[0, U2, U3, 0]";
+  Real dYaw[6](each unit="rad2/s2") "Change of the squared speeds for the yaw torque, Kinv*[0, 0, 0, U4]";
+  Real omegaSqPrioritized[6](each unit="rad2/s2") "Squared speeds limited with priorities (thrust, roll/pitch, yaw)";
 equation
   assert(omegaMax > omegaMin, "HexLow.Plant.Allocation: omegaMax must be larger than omegaMin");
+  // prioritized limits (computed in any case, used only with prioritize = true)
+  omegaSqThrust = HexLow.Functions.clamp(Kinv[1,1]*U1, omegaMin^2, omegaMax^2);
+  for i in 1:6 loop
+    dRollPitch[i] = Kinv[i,2]*U2 + Kinv[i,3]*U3;
+    dYaw[i] = Kinv[i,4]*U4;
+    omegaSqPrioritized[i] = HexLow.Functions.prioritizedSpeedSq(omegaSqThrust,
+      dRollPitch[1], dRollPitch[2], dRollPitch[3], dRollPitch[4], dRollPitch[5], dRollPitch[6],
+      dYaw[1], dYaw[2], dYaw[3], dYaw[4], dYaw[5], dYaw[6], omegaMin^2, omegaMax^2, i);
+  end for;
   for i in 1:6 loop
     omegaSqCmd[i] = Kinv[i,1]*U1 + Kinv[i,2]*U2 + Kinv[i,3]*U3 + Kinv[i,4]*U4;
-    omegaSq[i] = if limitRotors then min(max(omegaSqCmd[i], omegaMin^2), omegaMax^2) else omegaSqCmd[i];
+    omegaSq[i] = if not limitRotors then omegaSqCmd[i]
+      elseif prioritize then omegaSqPrioritized[i]
+      else min(max(omegaSqCmd[i], omegaMin^2), omegaMax^2);
   end for;
   for j in 1:4 loop
     u[j] = K[j,1]*omegaSq[1] + K[j,2]*omegaSq[2] + K[j,3]*omegaSq[3]
@@ -59,6 +77,12 @@ pseudo-inverse has the closed form given in <code>Kinv</code> and K*Kinv is the 
 <p>With <code>limitRotors = true</code> each squared speed is clipped to
 [omegaMin^2, omegaMax^2] (element-wise, no re-allocation), so thrust is never negative; with
 <code>limitRotors = false</code> the allocation is linear, as in the paper's simulations, and may
-ask for negative squared speeds. <code>T</code>, <code>tauRoll</code>, <code>tauPitch</code>, <code>tauYaw</code> are what the rotors then produce.</p>
+ask for negative squared speeds. With <code>limitRotors = prioritize = true</code> (the consistent vehicle,
+<code>Parameters.Table1.consistent</code>) the limits keep a priority instead: the thrust's equal share
+of every rotor, clipped to the range, comes first; of the roll/pitch demand the largest share
+a in [0, 1] that keeps every rotor in range is added (the torque's direction is kept, its size
+reduced); of the yaw demand the largest share that fits in what is left. So a saturated rotor
+costs yaw authority before roll/pitch, and roll/pitch before thrust, as a flight controller's
+mixer does (the yaw torque of drag is the weakest and least urgent). <code>T</code>, <code>tauRoll</code>, <code>tauPitch</code>, <code>tauYaw</code> are what the rotors then produce.</p>
 </html>"));
 end Allocation;

@@ -6,6 +6,15 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
     annotation(Dialog(group="Rotors"));
   parameter Real omegaMin(unit="rad/s", min=0) = 0 "Smallest rotor speed" annotation(Dialog(group="Rotors"));
   parameter Real omegaMax(unit="rad/s", min=0) = 450 "Largest rotor speed" annotation(Dialog(group="Rotors"));
+  parameter Boolean sensorNoise = false
+    "= true, if white noise of standard deviation sigmaRate is added to the Euler-rate outputs (rate gyros)"
+    annotation(Dialog(group="Sensor noise"));
+  parameter Real sigmaRate(unit="rad/s", min=0) = 0.005
+    "Standard deviation of the rate-gyro noise on phi_dot, theta_dot, psi_dot" annotation(Dialog(group="Sensor noise"));
+  parameter Real noiseInterval(unit="s", min=1e-6) = 1e-3
+    "Sample interval of the rate-gyro noise (held between samples)" annotation(Dialog(group="Sensor noise"));
+  parameter Integer noiseSeed = 1 "Seed of the rate-gyro noise: the same seed gives the same noise"
+    annotation(Dialog(group="Sensor noise"));
   parameter Real hGear(unit="m", min=0) = 0.35
     "Height of the body origin (centre of gravity) above the ground when resting level"
     annotation(Dialog(group="Geometry"));
@@ -39,6 +48,8 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
   parameter Real kGround(unit="N.m/rad") = par.Ix*omegaGround^2 "Roll/pitch stiffness of the landing gear (derived)";
   parameter Real cGround(unit="N.m.s/rad") = 2*zetaGround*par.Ix*omegaGround "Roll/pitch damping of the landing gear (derived)";
   parameter Real cGroundYaw(unit="N.m.s/rad") = 2*zetaGround*par.Iz*omegaGround "Yaw damping of the landing gear (derived)";
+  parameter Real omegaStart(unit="rad/s") = if z0 > 0 then sqrt(par.m*par.g/(6*par.kT)) else 0
+    "Initial rotor speed of the rotor lag: hover speed when starting in the air, 0 on the ground (derived)";
 
   input Real U1(unit="N", start=0) "Total thrust command";
   input Real U2(unit="N.m", start=0) "Roll torque command";
@@ -73,8 +84,14 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
   output Real normalForce(unit="N") "Ground reaction force";
   output Real thrust(unit="N") "Total rotor thrust produced";
   output Real omega[6](each unit="rad/s") "Rotor speeds";
+  Real omegaLag[6](each unit="rad/s", each start=omegaStart, each fixed=true)
+    "Rotor speeds of the first-order lag (states; held constant and unused when par.tauRotor = 0)";
+  Real torque[3](each unit="N.m") "Roll, pitch and yaw torques the rotors produce";
+  Real etaDot[3](each unit="rad/s") "Euler-angle rates eta_dot = W^-1*Omega, without sensor noise";
+  Real rateNoise[3](each unit="rad/s") "Rate-gyro noise added to the Euler-rate outputs (0 unless sensorNoise)";
 
-  HexLow.Plant.Allocation alloc(par=par, limitRotors=limitRotors, omegaMin=omegaMin, omegaMax=omegaMax)
+  HexLow.Plant.Allocation alloc(par=par, limitRotors=limitRotors, prioritize=par.consistent, omegaMin=omegaMin,
+    omegaMax=omegaMax)
     "Allocation of U to squared rotor speeds";
   Real R[3,3](each unit="1") "Rotation matrix body -> inertial, R = Rz(psi)*Ry(theta)*Rx(phi)";
   Real ax_free(unit="m/s2") "Acceleration along x without ground contact";
@@ -94,10 +111,21 @@ equation
   alloc.U2 = U2;
   alloc.U3 = U3;
   alloc.U4 = U4;
+  // rotor dynamics: with par.tauRotor > 0 each speed lags its (limited) command,
+  // tauRotor*der(omega) = omegaCmd - omega, and the rotors produce K*omega^2; with 0 they
+  // produce the allocation's K*omegaSq at once (the paper's idealisation, bit for bit)
   for i in 1:6 loop
-    omega[i] = sqrt(max(alloc.omegaSq[i], 0));
+    der(omegaLag[i]) = if par.tauRotor > 0 then (sqrt(max(alloc.omegaSq[i], 0)) - omegaLag[i])/par.tauRotor else 0;
+    omega[i] = if par.tauRotor > 0 then omegaLag[i] else sqrt(max(alloc.omegaSq[i], 0));
   end for;
-  thrust = alloc.T;
+  thrust = if par.tauRotor > 0 then alloc.K[1,1]*omega[1]^2 + alloc.K[1,2]*omega[2]^2 + alloc.K[1,3]*omega[3]^2
+    + alloc.K[1,4]*omega[4]^2 + alloc.K[1,5]*omega[5]^2 + alloc.K[1,6]*omega[6]^2 else alloc.T;
+  torque[1] = if par.tauRotor > 0 then alloc.K[2,1]*omega[1]^2 + alloc.K[2,2]*omega[2]^2 + alloc.K[2,3]*omega[3]^2
+    + alloc.K[2,4]*omega[4]^2 + alloc.K[2,5]*omega[5]^2 + alloc.K[2,6]*omega[6]^2 else alloc.tauRoll;
+  torque[2] = if par.tauRotor > 0 then alloc.K[3,1]*omega[1]^2 + alloc.K[3,2]*omega[2]^2 + alloc.K[3,3]*omega[3]^2
+    + alloc.K[3,4]*omega[4]^2 + alloc.K[3,5]*omega[5]^2 + alloc.K[3,6]*omega[6]^2 else alloc.tauPitch;
+  torque[3] = if par.tauRotor > 0 then alloc.K[4,1]*omega[1]^2 + alloc.K[4,2]*omega[2]^2 + alloc.K[4,3]*omega[3]^2
+    + alloc.K[4,4]*omega[4]^2 + alloc.K[4,5]*omega[5]^2 + alloc.K[4,6]*omega[6]^2 else alloc.tauYaw;
 
   // attitude
   R[1,1] = cos(psi)*cos(theta);
@@ -111,9 +139,9 @@ equation
   R[3,3] = cos(theta)*cos(phi);
 
   // translation (eq 5, thrust + d_z along the body z-axis, gravity down, linear drag)
-  ax_free = ((alloc.T + d_z)*R[1,3] + cDrag*(wind_x - vx))/par.m;
-  ay_free = ((alloc.T + d_z)*R[2,3] + cDrag*(wind_y - vy))/par.m;
-  az_free = (alloc.T + d_z)*R[3,3]/par.m - par.g;
+  ax_free = ((thrust + d_z)*R[1,3] + cDrag*(wind_x - vx))/par.m;
+  ay_free = ((thrust + d_z)*R[2,3] + cDrag*(wind_y - vy))/par.m;
+  az_free = (thrust + d_z)*R[3,3]/par.m - par.g;
 
   // ground contact: a Hunt-Crossley gear spring, N = m*w^2*d*(1 - a*vz) >= 0 with the
   // compression d = max(zTouch - z, 0); continuous in z and vz (zero at touch), so that a
@@ -133,17 +161,24 @@ equation
   tauGroundX = -weightOnGear*(kGround*phi + cGround*p);
   tauGroundY = -weightOnGear*(kGround*theta + cGround*q);
   tauGroundZ = -weightOnGear*cGroundYaw*r;
-  par.Ix*der(p) = (par.Iy - par.Iz)*q*r + alloc.tauRoll + d_phi + tauGroundX;
-  par.Iy*der(q) = (par.Iz - par.Ix)*p*r + alloc.tauPitch + d_theta + tauGroundY;
-  par.Iz*der(r) = (par.Ix - par.Iy)*p*q + alloc.tauYaw + d_psi + tauGroundZ;
+  par.Ix*der(p) = (par.Iy - par.Iz)*q*r + torque[1] + d_phi + tauGroundX;
+  par.Iy*der(q) = (par.Iz - par.Ix)*p*r + torque[2] + d_theta + tauGroundY;
+  par.Iz*der(r) = (par.Ix - par.Iy)*p*q + torque[3] + d_psi + tauGroundZ;
 
   // Euler-angle kinematics (eq 4), the AVC: eta_dot = W^-1 * Omega
-  phi_dot = p + (q*sin(phi) + r*cos(phi))*tan(theta);
-  theta_dot = q*cos(phi) - r*sin(phi);
-  psi_dot = (q*sin(phi) + r*cos(phi))/cos(theta);
-  der(phi) = phi_dot;
-  der(theta) = theta_dot;
-  der(psi) = psi_dot;
+  etaDot[1] = p + (q*sin(phi) + r*cos(phi))*tan(theta);
+  etaDot[2] = q*cos(phi) - r*sin(phi);
+  etaDot[3] = (q*sin(phi) + r*cos(phi))/cos(theta);
+  der(phi) = etaDot[1];
+  der(theta) = etaDot[2];
+  der(psi) = etaDot[3];
+  // optional rate-gyro noise, sample number round(time/noiseInterval): a function of time alone
+  for i in 1:3 loop
+    rateNoise[i] = if sensorNoise then sigmaRate*HexLow.Functions.normalNoise(time, noiseInterval, noiseSeed, i) else 0;
+  end for;
+  phi_dot = etaDot[1] + rateNoise[1];
+  theta_dot = etaDot[2] + rateNoise[2];
+  psi_dot = etaDot[3] + rateNoise[3];
 
   // rotor-tip clearance and overturn
   for i in 1:6 loop
@@ -166,6 +201,18 @@ disturbance d_z read as a force along the thrust axis, plus optional linear wind
 <li>Euler-angle rates from the body rates (eq 4): these are the outputs
 <code>phi_dot</code>, <code>theta_dot</code>, <code>psi_dot</code> (the paper's AVC).</li>
 </ul>
+<h4>Rotors and sensors</h4>
+<p>The record's switch <code>par.consistent</code> selects the vehicle: with it, each rotor speed
+follows its command (the square root of the limited squared speed) through a first-order lag of
+time constant <code>par.tauRotor</code>, the rotors produce K*omega^2 from the lagged speeds, and the
+allocation limits the rotor speeds with priorities (thrust, roll/pitch, yaw). With Table 1 as
+printed (<code>consistent = false</code>, <code>tauRotor = 0</code>) the rotors produce the
+allocation's output at once and the limits clip each rotor alone, as before; the six lag states
+then stay constant. The lag starts at the hover speed when the vehicle starts in the air
+(<code>z0 &gt; 0</code>). With <code>sensorNoise = true</code> the Euler-rate outputs (the AVC, what
+a rate gyro measures) carry white noise of standard deviation <code>sigmaRate</code>, a new
+sample every <code>noiseInterval</code>, determined by <code>noiseSeed</code> and the time alone;
+the attitude itself integrates the noise-free rates <code>etaDot</code>. Off by default.</p>
 <h4>Ground contact</h4>
 <p>Continuous, without events. The landing gear is a vertical spring with Hunt-Crossley
 damping: below zTouch = g/omegaContact^2 (1 mm) the ground pushes with
