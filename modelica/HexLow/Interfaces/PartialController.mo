@@ -6,6 +6,9 @@ partial block PartialController "Altitude and attitude tracking controller: (z_d
     annotation(Dialog(group="Landing"));
   parameter Real vLand(unit="m/s", min=0) = 0.3
     "Largest |vz| at which the vehicle counts as landed" annotation(Dialog(group="Landing"));
+  parameter Real U1min(unit="N", min=0) = 0
+    "Smallest thrust command in flight, before the landing cut (a flight controller's minimum collective; 0: none)"
+    annotation(Dialog(group="Limits"));
   parameter Real cosTiltMin(unit="1", min=0.1, max=1) = 0.5
     "Lower bound on cos(phi)*cos(theta) in the thrust tilt compensation" annotation(Dialog(group="Limits"));
 
@@ -53,7 +56,7 @@ equation
   landCut = (if z_d <= zLand then 1 else 0)*HexLow.Functions.clamp(1 - z/max(zLand, 1e-6), 0, 1)
     *HexLow.Functions.clamp(2 - abs(vz)/max(vLand, 1e-6), 0, 1);
   landed = landCut > 0.5;
-  U1 = (1 - landCut)*max(U1c, 0);
+  U1 = (1 - landCut)*max(U1c, U1min);
   annotation(Documentation(info="<html>
 <p>The common interface of <code>SMC</code>, <code>PID</code> and <code>FLC</code>: any of them can
 sit in the controller slot of a closed loop or be exported as the controller FMU.</p>
