@@ -91,7 +91,8 @@ def test_table1_rotors_follow_their_command_at_once(plant):
     assert np.all(r["omega[1]"] == pytest.approx(math.sqrt(1.2 * M * G / (6 * KT)), rel=1e-12))
 
 
-ALLOCATION = ["alloc.T", "alloc.tauRoll", "alloc.tauPitch", "alloc.tauYaw"] + [f"alloc.omegaSq[{i}]" for i in range(1, 7)]
+ALLOCATION = ["alloc.T", "alloc.tauRoll", "alloc.tauPitch", "alloc.tauYaw"]
+ALLOCATION += [f"alloc.omegaSq[{i}]" for i in range(1, 7)]
 
 
 def _allocate(plant, consistent, U):
