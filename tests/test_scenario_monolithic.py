@@ -48,9 +48,25 @@ SIGNALS = ("plant.x", "plant.y", "plant.z", "plant.phi", "plant.theta", "plant.p
 VARIANT_EXAMPLES = {
     ("case2_landing", "pid"): "Case2LandingPID",
     ("case2_landing", "flc"): "Case2LandingFLC",
+    ("case2_landing_consistent", "pid"): "Case2LandingPID",
+    ("case2_landing_consistent", "flc"): "Case2LandingFLC",
     ("flight60", "flc"): "Flight60FLC",
     ("ablation_misoperation", "planners_off"): "MisoperationWithoutPlanners",
 }
+
+
+def _monolithic_parameters(scenario) -> dict[str, object]:
+    """The run's parameters (the scenario's, its chosen controller's, its variant's) as the
+    monolithic example names them: one vehicle record ``par`` that every block is bound to, so
+    the co-simulation's ``plant.par.consistent``, ``ctrl.par.consistent``, ... are its ``par.consistent``."""
+    controller = scenario.controller
+    values = {**{f"{controller.component}.{k}": v for k, v in controller.parameters.get(controller.choice, {}).items()},
+              **scenario.parameters}
+    monolithic = {}
+    for name, value in values.items():
+        _, dot, field = name.partition(".par.")
+        monolithic[f"par.{field}" if dot else name] = value
+    return monolithic
 
 
 def _cases():
@@ -61,15 +77,16 @@ def _cases():
     for path in sorted((ROOT / "scenarios").glob("*.toml")):
         scenario = load_scenario(path)
         base = example_of_system[scenario.system.stem]
-        cases.append(pytest.param(path.stem, None, base, {}, id=path.stem))
+        cases.append(pytest.param(path.stem, None, base, _monolithic_parameters(scenario), id=path.stem))
         for name, variant in scenario.variants.items():
+            parameters = _monolithic_parameters(scenario.variant(name))
             if (path.stem, name) in VARIANT_EXAMPLES:
-                cases.append(pytest.param(path.stem, name, VARIANT_EXAMPLES[(path.stem, name)], {},
+                cases.append(pytest.param(path.stem, name, VARIANT_EXAMPLES[(path.stem, name)],
+                                          {k: v for k, v in parameters.items() if k not in variant.parameters},
                                           id=f"{path.stem}.{name}"))
             else:
                 assert variant.controller is None, f"{path.stem}.{name}: which example has its controller?"
-                cases.append(pytest.param(path.stem, name, base, dict(variant.parameters),
-                                          id=f"{path.stem}.{name}"))
+                cases.append(pytest.param(path.stem, name, base, parameters, id=f"{path.stem}.{name}"))
     return cases
 
 
