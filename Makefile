@@ -50,7 +50,7 @@ ssp: fmus
 SCENARIO_REFERENCES = tests/references/scenarios
 REFERENCE_SIGNALS = plant.x plant.y plant.z plant.phi plant.theta plant.psi planner.z_d
 # overturns at 0.56 s and tumbles on the ground: chaotic, nothing a reference pins down (its check does)
-REFERENCE_EXCLUDE = hover_disturbed.lambda_below_dmax case2_landing_consistent.pid
+REFERENCE_EXCLUDE = hover_disturbed.lambda_below_dmax
 
 # regenerate tests/references/ from fresh runs of the FMUs (after a change to the library)
 references: fmus

@@ -200,8 +200,7 @@ def test_write_reference_is_small_and_deterministic(tmp_path):
 def test_the_repository_keeps_a_small_reference_for_every_run():
     """make references writes one per scenario and variant (Makefile's REFERENCE_EXCLUDE aside)."""
     expected = {name for toml in (ROOT / "scenarios").glob("*.toml") for name, _, _ in runs(load_scenario(toml))}
-    # runs that overturn (by design, or a known failure): a reference of a tumble says nothing
-    expected -= {"hover_disturbed.lambda_below_dmax", "case2_landing_consistent.pid"}
+    expected -= {"hover_disturbed.lambda_below_dmax"}
     kept = {p.name.removesuffix(".csv.gz"): p for p in REFERENCES.glob("*.csv.gz")}
     assert set(kept) == expected
-    assert sum(p.stat().st_size for p in kept.values()) < 350_000
+    assert sum(p.stat().st_size for p in kept.values()) < 400_000  # 19 runs, both vehicles

@@ -63,7 +63,7 @@ sit in the controller slot of a closed loop or be exported as the controller FMU
 <p>A concrete controller computes <code>U1c</code>, <code>U2</code>, <code>U3</code>,
 <code>U4</code>. This partial block forms the errors (desired - actual, eq 7; the yaw error is
 wrapped) and applies the landing cut: once the desired altitude is below <code>zLand</code>, the thrust
-U1 = (1 - landCut)*max(U1c, 0) (rotors cannot pull downwards) fades to zero over the last
+U1 = (1 - landCut)*max(U1c, U1min) (rotors cannot pull downwards; U1min, default 0, is a minimum collective in flight that keeps torque under thrust-first rotor limits) fades to zero over the last
 <code>zLand</code> of height (zero at z &le; 0: the vehicle stands on its landing gear), unless
 the vehicle sinks faster than <code>vLand</code> (fully kept above 2 vLand). The cut is continuous
 in z and vz, so that a variable-step solver does not stall on a thrust switched on and off at
