@@ -199,3 +199,32 @@ def test_sensor_noise_has_its_deviation_and_is_seeded(plant):
     # the channels are independent, and white at the sample interval (1 ms, the output interval)
     assert abs(np.corrcoef(noise["phi_dot"], noise["theta_dot"])[0, 1]) < 0.06
     assert abs(np.corrcoef(noise["phi_dot"][1:], noise["phi_dot"][:-1])[0, 1]) < 0.06
+
+
+# ----------------------------------------------------------------------------- the FMUs and the scenario
+CARRIES_THE_RECORD = {"Hexacopter": "plant", "CGPlanner": "planner", "SMC": "ctrl", "PID": "ctrl", "FLC": "ctrl"}
+
+
+@pytest.mark.parametrize("name", [*CARRIES_THE_RECORD, "Reference", "Disturbance", "Case2Landing"])
+def test_every_fmu_with_the_record_offers_the_switch(hexlow_fmus, name):
+    from fmpy import read_model_description
+
+    by_name = {v.name: v for v in read_model_description(str(hexlow_fmus[name])).modelVariables}
+    if name in ("Reference", "Disturbance"):
+        assert "par.consistent" not in by_name
+        return
+    switch = by_name["par.consistent"]
+    assert (switch.type, switch.causality, switch.variability) == ("Boolean", "parameter", "fixed")
+    assert switch.start in ("false", False)
+    assert by_name["par.Ix"].causality == "calculatedParameter"   # follows the switch, not set alone
+
+
+def test_the_consistent_scenario_sets_the_switch_in_every_block_that_carries_it():
+    from pyharness.scenario import load_scenario
+
+    scenario = load_scenario(ROOT / "scenarios" / "case2_landing_consistent.toml")
+    switched = {name.removesuffix(".par.consistent") for name, value in scenario.parameters.items()
+                if name.endswith(".par.consistent") and value is True}
+    assert switched == set(CARRIES_THE_RECORD.values())
+    for variant in scenario.variants:
+        assert scenario.variant(variant).parameters["plant.par.consistent"] is True
