@@ -76,6 +76,15 @@ def judge(results: dict) -> list[dict]:
                                   f"{_f(campaign['two_workers_s'], 1)} s on 2 (median of per-repetition ratios); "
                                   f"each task took {_f(campaign['task_time_two_over_one'], 2)}x as long on 2 "
                                   "workers (1.0: both cores free)"})
+    tuning = results.get("tune")
+    if tuning:
+        minutes = tuning["extrapolated_all_controllers_s"] / 60
+        each = ", ".join(f"{c} {m['per_evaluation_s']:.1f} s" for c, m in tuning["controllers"].items())
+        targets.append({"target": "tuning: every controller at the default budget < 30 min on 2 cores (one vehicle)",
+                        "value": minutes, "limit": 30.0, "met": minutes < 30.0,
+                        "detail": f"EXTRAPOLATED from {tuning['budget']} evaluations per controller "
+                                  f"({tuning['samples']} runs of {tuning['horizon_s']:g} s each; per evaluation "
+                                  f"{each}) to budget {tuning['default_budget']}; two vehicles: twice"})
     return targets
 
 
@@ -176,8 +185,11 @@ def table(results: dict) -> str:
     main_job = results.get("main_job")
     if main_job:
         out.append("")
-        out.append(f"Main job from a fresh clone (make all, {main_job['cpus']} CPUs): {main_job['wall_s']:.0f} s")
-        out.append("  " + ", ".join(f"make {k} {v['wall_s']:.1f} s" for k, v in main_job["steps"].items()))
+        cpu = f", CPU {main_job['cpu_s']:.0f} s" if "cpu_s" in main_job else ""
+        out.append(f"Main job from a fresh clone (make all, {main_job['cpus']} CPUs): {main_job['wall_s']:.0f} s{cpu}")
+        out.append("  " + ", ".join(f"make {k} {v['wall_s']:.1f} s"
+                                    + (f" (CPU {v['cpu_s']:.0f} s)" if "cpu_s" in v else "")
+                                    for k, v in main_job["steps"].items()))
     memory = results.get("memory")
     if memory and "peak_rss_bytes" in memory:
         out.append("")
@@ -193,6 +205,15 @@ def table(results: dict) -> str:
         out.append(f"Campaign ({campaign['scenario']}, {campaign['runs']} runs of {campaign['span_s']:g} s): "
                    f"1 worker {_f(campaign['one_worker_s'], 1)} s, 2 workers {_f(campaign['two_workers_s'], 1)} s, "
                    f"speed-up {_f(campaign['speedup'], 2)}x")
+    tuning = results.get("tune")
+    if tuning:
+        out.append("")
+        out.append(f"Tuning ({tuning['scenario']}, {tuning['samples']} runs of {tuning['horizon_s']:g} s per "
+                   f"evaluation, {tuning['budget']} evaluations each): "
+                   + ", ".join(f"{c} {m['per_evaluation_s']:.1f} s per evaluation"
+                               for c, m in tuning["controllers"].items())
+                   + f"; every controller at budget {tuning['default_budget']}: "
+                   f"{tuning['extrapolated_all_controllers_s'] / 60:.1f} min (extrapolated)")
     out.append("")
     out.append("Targets")
     for t in results.get("targets", []):

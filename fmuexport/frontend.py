@@ -27,7 +27,7 @@ from modelica.ir.flatten import FlattenError, flatten
 from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
-from fmuexport import frontend_fixes
+from fmuexport import alias_elimination, frontend_fixes
 from fmuexport.arrays import ArrayError, scalarize
 from fmuexport.errors import ExportError
 from fmuexport.functions import CFunction, FunctionError, Functions
@@ -120,6 +120,7 @@ def _affine_guarded(work, equation):
 
 
 _causalize_module._affine = _affine_guarded
+alias_elimination.install()
 
 
 @dataclass
@@ -133,6 +134,7 @@ class Variable:
     initial: str | None  # FMI: exact approx calculated, or None where it must be omitted
     start: float | None  # the value written as start=, or None when calculated
     unit: str = ""
+    display_unit: str = ""  # Modelica's displayUnit, written where the unit converts to it
     minimum: float | None = None
     maximum: float | None = None
     description: str = ""
@@ -515,6 +517,7 @@ class _Reader:
                 name=v.name,
                 type=v.base_type,
                 unit=v.unit,
+                display_unit=frontend_fixes.DISPLAY_UNITS.get(v.name, "") if v.unit else "",
                 minimum=self.bound(v.minimum, typed, f"min of {v.name}"),
                 maximum=self.bound(v.maximum, typed, f"max of {v.name}"),
                 description=v.comment,
@@ -878,6 +881,7 @@ def read_model(paths: list[Path], class_name: str) -> Model:
         raise ExportError(f"{where}: {class_name} is partial and cannot be exported")
     try:
         frontend_fixes.KEPT_FUNCTIONS.clear()  # they belong to this program only
+        frontend_fixes.forget_flattening()
         with frontend_fixes.structural_names() as structural:
             flat = _discrete_when_targets(flatten(program, class_name), where)
         try:

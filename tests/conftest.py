@@ -15,6 +15,14 @@ TEST_MODELS = ROOT / "tests" / "models" / "ExporterTests"
 REPO_FMUS = ROOT / "fmus"
 
 
+def absolute_paths(scenario_text: str, fmus: Path) -> str:
+    """A scenario's text with its ``../fmus/`` paths, and its registry ``../controllers.toml``,
+    leading to ``fmus`` and to the registry beside it (``fmus/../controllers.toml``: the
+    repository's, or :func:`hexlow_tree`'s copy), so that it runs from another directory."""
+    return (scenario_text.replace('"../fmus/', f'"{fmus.as_posix()}/')
+            .replace('"../controllers.toml"', f'"{(fmus.parent / "controllers.toml").as_posix()}"'))
+
+
 @pytest.fixture(scope="session")
 def test_fmus(tmp_path_factory) -> dict[str, Path]:
     """Every exporter test model as an FMU, keyed by its short class name."""
@@ -30,8 +38,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 @pytest.fixture(scope="session")
 def hexlow_tree(tmp_path_factory) -> Path:
     """The repository's layout in a temporary directory: ``fmus/`` (the FMUs and systems of
-    exports.toml, and the cross-check references, as make fmus puts them) and ``scenarios/`` (a copy,
-    so that their ``../fmus/`` paths lead to these FMUs), before the build (:func:`hexlow_build`).
+    exports.toml, and the cross-check references, as make fmus puts them), ``scenarios/`` and the
+    controller registry ``controllers.toml`` (copies, so that their ``fmus/`` paths lead to these
+    FMUs), before the build (:func:`hexlow_build`).
     The repository's ``fmus/`` is only read: when make fmus left its FMUs and build records there,
     they seed the build here, which then rebuilds only what changed since."""
     import shutil
@@ -47,6 +56,7 @@ def hexlow_tree(tmp_path_factory) -> Path:
         for reference in (ROOT / "tests" / "references").glob(pattern):
             shutil.copy2(reference, out / reference.name)
     shutil.copytree(ROOT / "scenarios", tree / "scenarios")
+    shutil.copy2(ROOT / "controllers.toml", tree / "controllers.toml")  # the scenarios' registry
     return tree
 
 

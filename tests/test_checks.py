@@ -16,7 +16,7 @@ from pyharness.checks import evaluate_checks, parse_checks
 from pyharness.cli import _Progress, main
 from pyharness.errors import EXIT_BAD_INPUT, EXIT_CHECKS_FAILED, EXIT_OK, InputError
 from pyharness.scenario import ErrorMetric, load_scenario
-from tests.conftest import ROOT
+from tests.conftest import ROOT, absolute_paths
 
 SCENARIO = ROOT / "scenarios" / "hover_disturbed.toml"
 ERRORS = {"e": ErrorMetric("a.d", "a.x")}
@@ -82,6 +82,16 @@ def test_value_at_an_event_after_a_time():
     r = judge({"distance": {"of": ["a.x", "a.y"], "to": [7.0, 0.0]},
                "at": {"signal": "a.flag", "above": 0.5, "after": 7.0}, "max": 4.01})
     assert r.status == "pass" and r.value == pytest.approx(4.0) and r.time == pytest.approx(7.0)
+
+
+def test_distance_to_recorded_signals():
+    """A target given as signals (the reference's, written once in the model): (a.x, a.y) to
+    (a.d, a.z) = (2t, 10 - t) at t = 7: |(7, 4) - (14, 3)| = sqrt(50)."""
+    r = judge({"distance": {"of": ["a.x", "a.y"], "to": ["a.d", "a.z"]},
+               "at": {"signal": "a.flag", "above": 0.5, "after": 7.0}, "max": 7.1})
+    assert r.status == "pass" and r.value == pytest.approx(50 ** 0.5) and "(a.d, a.z)" in r.criterion
+    assert judge({"distance": {"of": ["a.x", "a.y"], "to": ["a.d", 3.0]},
+                  "at": {"signal": "a.flag", "above": 0.5, "after": 7.0}, "max": 7.1}).value == pytest.approx(50 ** 0.5)
 
 
 @pytest.mark.parametrize("measure, expected", [("max_abs", 10.0), ("max", 10.0), ("min", 0.0),
@@ -162,7 +172,7 @@ def test_malformed_declarations_name_the_field(spec, field):
 
 def _scenario_with(tmp_path, checks: str, record: str = "") -> str:
     """hover_disturbed.toml with more checks (and record lines), its system given absolutely."""
-    text = SCENARIO.read_text().replace('"../fmus/', f'"{ROOT}/fmus/')
+    text = absolute_paths(SCENARIO.read_text(), ROOT / "fmus")
     text = text.replace('[record]\ninterval = 1e-3\n', f'[record]\ninterval = 1e-3\n{record}')
     path = tmp_path / "hover.toml"
     path.write_text(text + "\n" + checks)
