@@ -17,7 +17,12 @@ algorithm
     u[j] := 1e-12 + (1 - 2e-12)*(s[j] - noEvent(floor(s[j])));
   end for;
   y := sqrt(-2*log(u[1]))*cos(6.28318530717959*u[2]);
-  annotation(Documentation(info="<html><p>Box-Muller transform of two uniform values in (0, 1),
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Text(extent={{-150,105},{150,145}}, textString="%name", textColor={0,0,255}),
+      Ellipse(extent={{-100,-100},{100,100}}, lineColor={108,88,49}, fillColor={255,215,136},
+        fillPattern=FillPattern.Solid),
+      Text(extent={{-90,-90},{90,90}}, textString="f", textColor={108,88,49})}),
+    Documentation(info="<html><p>Box-Muller transform of two uniform values in (0, 1),
 each the fractional part of a scaled sine of (k, seed, channel): a hash, not a recursive
 generator, so a sample depends on its number only; a run is deterministic whatever the solver's
 steps, and reproducible from the seed. The statistics are those of a noise source, not of a

@@ -49,7 +49,12 @@ algorithm
   end for;
   aYaw := max(aYaw, 0);
   y := min(max(thrustShare + aRollPitch*rp[i] + aYaw*yaw[i], lower), upper);
-  annotation(Documentation(info="<html><p>The thrust's share comes first (the caller limits it to
+  annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
+      Text(extent={{-150,105},{150,145}}, textString="%name", textColor={0,0,255}),
+      Ellipse(extent={{-100,-100},{100,100}}, lineColor={108,88,49}, fillColor={255,215,136},
+        fillPattern=FillPattern.Solid),
+      Text(extent={{-90,-90},{90,90}}, textString="f", textColor={108,88,49})}),
+    Documentation(info="<html><p>The thrust's share comes first (the caller limits it to
 [lower, upper]); of the roll/pitch change the largest share a in [0, 1] that keeps every rotor in
 range is added, so the torque keeps its direction and loses size; of the yaw change the largest
 share that fits in what is then left. The final clip only removes rounding. A loop, so it is

@@ -4,14 +4,14 @@ record Table1 "Hexacopter parameters of Table 1"
   parameter Real l(unit="m", min=0) = 0.48 "Length of each arm";
   parameter Boolean consistent = false
     "= true, if the physically consistent vehicle (inertia from the geometry, rotor lag, prioritized rotor limits) replaces Table 1's idealised one"
-    annotation(Dialog(group="Vehicle switch"));
-  parameter Real Ix(unit="kg.m2", min=0) = if consistent then IxConsistent else 5.6e-3
+    annotation(Evaluate=true, Dialog(group="Vehicle switch"));
+  final parameter Real Ix(unit="kg.m2", min=0) = if consistent then IxConsistent else 5.6e-3
     "Moment of inertia around the body x-axis (Table 1: 5.6e-3)";
-  parameter Real Iy(unit="kg.m2", min=0) = if consistent then IyConsistent else 5.6e-3
+  final parameter Real Iy(unit="kg.m2", min=0) = if consistent then IyConsistent else 5.6e-3
     "Moment of inertia around the body y-axis (Table 1: 5.6e-3)";
-  parameter Real Iz(unit="kg.m2", min=0) = if consistent then IzConsistent else 9.1e-3
+  final parameter Real Iz(unit="kg.m2", min=0) = if consistent then IzConsistent else 9.1e-3
     "Moment of inertia around the body z-axis (Table 1: 9.1e-3)";
-  parameter Real tauRotor(unit="s", min=0) = if consistent then tauRotorConsistent else 0
+  final parameter Real tauRotor(unit="s", min=0) = if consistent then tauRotorConsistent else 0
     "Time constant of the first-order lag of each rotor speed (0: the speed follows its command at once, as in the paper)";
   parameter Real mRotorSet(unit="kg", min=0) = 0.22
     "Consistent vehicle: motor, propeller, ESC and mount of one rotor, a point mass at the arm tip"

@@ -6,7 +6,7 @@ block Allocation "Control allocation U -> squared rotor speeds through the pseud
     annotation(Evaluate=true, Dialog(group="Rotor limits"));
   parameter Boolean prioritize = false
     "= true, if the limits keep the thrust first, then roll and pitch, then yaw (each scaled to fit); = false: each squared speed is clipped alone"
-    annotation(Dialog(group="Rotor limits"));
+    annotation(Evaluate=true, Dialog(group="Rotor limits"));
   parameter Real omegaMin(unit="rad/s", min=0) = 0 "Smallest rotor speed" annotation(Dialog(group="Rotor limits"));
   parameter Real omegaMax(unit="rad/s", min=0) = 450
     "Largest rotor speed (450 rad/s: 22.8 N per rotor, 2.7 times the hover thrust)"

@@ -4,13 +4,13 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
   parameter Boolean limitRotors = true
     "= true, if the rotor speeds are limited to [omegaMin, omegaMax] (no negative thrust)"
     annotation(Evaluate=true, Dialog(group="Rotors"));
-  parameter Real omegaMin(unit="rad/s", min=0) = if par.consistent then 100 else 0
+  final parameter Real omegaMin(unit="rad/s", min=0) = if par.consistent then 100 else 0
     "Smallest rotor speed (the consistent vehicle: the ESCs' idle speed, 100 rad/s, 1.1 N per rotor; Table 1: 0)"
     annotation(Dialog(group="Rotors"));
   parameter Real omegaMax(unit="rad/s", min=0) = 450 "Largest rotor speed" annotation(Dialog(group="Rotors"));
   parameter Boolean sensorNoise = false
     "= true, if white noise of standard deviation sigmaRate is added to the Euler-rate outputs (rate gyros)"
-    annotation(Dialog(group="Sensor noise"));
+    annotation(Evaluate=true, Dialog(group="Sensor noise"));
   parameter Real sigmaRate(unit="rad/s", min=0) = 0.005
     "Standard deviation of the rate-gyro noise on phi_dot, theta_dot, psi_dot" annotation(Dialog(group="Sensor noise"));
   parameter Real noiseInterval(unit="s", min=1e-6) = 1e-3
