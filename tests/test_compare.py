@@ -203,4 +203,4 @@ def test_the_repository_keeps_a_small_reference_for_every_run():
     expected -= {"hover_disturbed.lambda_below_dmax"}
     kept = {p.name.removesuffix(".csv.gz"): p for p in REFERENCES.glob("*.csv.gz")}
     assert set(kept) == expected
-    assert sum(p.stat().st_size for p in kept.values()) < 300_000
+    assert sum(p.stat().st_size for p in kept.values()) < 400_000  # 19 runs, both vehicles
