@@ -92,8 +92,11 @@ cross-tools:
 	    else echo "note: not installed: $$missing (make cross-tools as root): FMUs without those binaries, \
 	tests/test_win64.py skips them"; fi; fi
 
+# the default tier on every core (pytest-xdist; a test file's tests stay on one worker, which
+# keeps its module fixtures); PYTEST_JOBS=0 runs it in this process
+PYTEST_JOBS ?= auto
 test: fmus ssp
-	$(PY) -m pytest -m "not slow" --durations=25 $(PYTEST_ARGS)
+	$(PY) -m pytest -m "not slow" -n $(PYTEST_JOBS) --dist loadfile --durations=25 $(PYTEST_ARGS)
 
 lint: setup
 	$(PY) -m ruff check .
