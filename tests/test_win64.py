@@ -289,7 +289,7 @@ def _check(runs, hexlow_fmus, platform: Platform, name: str, interface: str, rec
     md = read_model_description(str(hexlow_fmus[name]))
     kinds = {v.name: v.type for v in md.modelVariables}
     stats = compare(native[(name, interface)], results[(name, interface)], kinds)
-    record_property("max_relative_difference", stats["relative"])
+    record_property("max_relative_difference", float(stats["relative"]))  # a plain float: xdist sends it
     print(f"{platform.name} vs linux64 {job}: max |diff|/max|y| {stats['relative']:.3g} ({stats['signal']}), "
           f"{stats['differing']} of {stats['values']} values not bit-equal")
 
