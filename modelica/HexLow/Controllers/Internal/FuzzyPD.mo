@@ -44,15 +44,9 @@ equation
     muE[k] = HexLow.Functions.triangle(E, c[k], w);
     muDE[k] = HexLow.Functions.triangle(DE, c[k], w);
   end for;
-  row[1] = R[1,1]*muDE[1] + R[1,2]*muDE[2] + R[1,3]*muDE[3] + R[1,4]*muDE[4] + R[1,5]*muDE[5] + R[1,6]*muDE[6] + R[1,7]*muDE[7];
-  row[2] = R[2,1]*muDE[1] + R[2,2]*muDE[2] + R[2,3]*muDE[3] + R[2,4]*muDE[4] + R[2,5]*muDE[5] + R[2,6]*muDE[6] + R[2,7]*muDE[7];
-  row[3] = R[3,1]*muDE[1] + R[3,2]*muDE[2] + R[3,3]*muDE[3] + R[3,4]*muDE[4] + R[3,5]*muDE[5] + R[3,6]*muDE[6] + R[3,7]*muDE[7];
-  row[4] = R[4,1]*muDE[1] + R[4,2]*muDE[2] + R[4,3]*muDE[3] + R[4,4]*muDE[4] + R[4,5]*muDE[5] + R[4,6]*muDE[6] + R[4,7]*muDE[7];
-  row[5] = R[5,1]*muDE[1] + R[5,2]*muDE[2] + R[5,3]*muDE[3] + R[5,4]*muDE[4] + R[5,5]*muDE[5] + R[5,6]*muDE[6] + R[5,7]*muDE[7];
-  row[6] = R[6,1]*muDE[1] + R[6,2]*muDE[2] + R[6,3]*muDE[3] + R[6,4]*muDE[4] + R[6,5]*muDE[5] + R[6,6]*muDE[6] + R[6,7]*muDE[7];
-  row[7] = R[7,1]*muDE[1] + R[7,2]*muDE[2] + R[7,3]*muDE[3] + R[7,4]*muDE[4] + R[7,5]*muDE[5] + R[7,6]*muDE[6] + R[7,7]*muDE[7];
-  activation = (muE[1] + muE[2] + muE[3] + muE[4] + muE[5] + muE[6] + muE[7])*(muDE[1] + muDE[2] + muDE[3] + muDE[4] + muDE[5] + muDE[6] + muDE[7]);
-  u = uN*(muE[1]*row[1] + muE[2]*row[2] + muE[3]*row[3] + muE[4]*row[4] + muE[5]*row[5] + muE[6]*row[6] + muE[7]*row[7])/max(activation, 1e-12);
+  row = R*muDE;
+  activation = sum(muE)*sum(muDE);
+  u = uN*(muE*row)/max(activation, 1e-12);
   annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
       Rectangle(extent={{-100,100},{100,-100}}, lineColor={0,0,127}, fillColor={255,255,255},
         fillPattern=FillPattern.Solid),
