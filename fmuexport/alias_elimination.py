@@ -22,6 +22,7 @@ Installed by :mod:`fmuexport.frontend`.
 
 from __future__ import annotations
 
+from modelica import ir
 from modelica.ir import causalize as _causalize
 from modelica.ir.derive import simplify
 from modelica.ir.rewrite import names, substitute
@@ -49,7 +50,7 @@ class _Settled:
 
 
 def _names_of(node) -> set[str]:
-    if isinstance(node, _causalize.ir.Equal):
+    if isinstance(node, ir.Equal):
         return set(names(node.lhs)) | set(names(node.rhs))
     return set(names(node))
 
