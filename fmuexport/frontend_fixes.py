@@ -225,11 +225,17 @@ def _primary_with_end(self):
         self.at += 1
         base, dimension = stack[-1]
         return ir.Call("size", (ir.Ref(base), ir.IntLiteral(dimension)), ())
+    return _or_member_of_element(self, _front_end_primary, "a subscript on an inner component")
+
+
+def _or_member_of_element(self, parse, refusal: str):
+    """``parse`` as the front end does; where it refuses a subscript on an earlier name with
+    ``refusal``, the same tokens again as ``lag[i].y`` (:func:`_member_of_element`)."""
     start = self.at
     try:
-        return _front_end_primary(self)
+        return parse(self)
     except _parse.ModelicaSyntaxError as error:
-        if "a subscript on an inner component" not in str(error):
+        if refusal not in str(error):
             raise
     self.at = start
     return _member_of_element(self)
@@ -330,14 +336,7 @@ _front_end_endpoint = _parse._Parser._endpoint
 def _endpoint_of_element(self):
     """``connect(lag[i].y, lag[i + 1].u)``: the parser takes a subscript only on the last
     name of a connect endpoint; one on an earlier name is read as for an expression."""
-    start = self.at
-    try:
-        return _front_end_endpoint(self)
-    except _parse.ModelicaSyntaxError as error:
-        if "must be on the last name" not in str(error):
-            raise
-    self.at = start
-    return _member_of_element(self)
+    return _or_member_of_element(self, _front_end_endpoint, "must be on the last name")
 
 
 def _is_member(node) -> bool:
