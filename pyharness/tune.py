@@ -21,9 +21,15 @@ dask, and averages one cost (:func:`run_cost`, documented in ``docs/campaigns.md
         + 0.1 * sum over U2, U3, U4 of rms(dU/dt)/(100 N m/s)      (control effort / chattering)
         + 100 if the run failed or the vehicle overturned           (crash penalty)
 
-with the errors of the scenario's ``[metrics.errors]`` (names z, phi, theta, psi).  The search is
-scipy's Nelder-Mead on the parameters mapped to [0, 1] (logarithmically where ``log = true``),
-from the current values, at most ``budget`` evaluations.  Every evaluation is appended to
+(a crashed run's first three terms count up to 100, so a crash costs 100 to 200), with the errors
+of the scenario's ``[metrics.errors]`` (names z, phi, theta, psi).  The search is scipy's Nelder-Mead on the parameters mapped to [0, 1] (logarithmically where ``log = true``),
+from the current values, then a compass search: each knob alone x2 and x0.5 (clipped to its
+bounds), a move kept when it lowers the cost, until no such move does (then x sqrt 2); at most
+``budget`` evaluations in all, of which Nelder-Mead takes what the compass does not need
+(:func:`nelder_mead_share`).  The compass is the issue's acceptance test turned into the search's
+last stage: a result it leaves is one no one-knob change of x0.5 or x2 beats on the tuning's own
+samples (``converged`` in tuned.json), and ``at_bound`` names the knobs that ended on a bound.
+Every evaluation is appended to
 ``DIR/evaluations.jsonl`` as it ends; a restarted search replays the same deterministic path from
 that cache, so an interrupted tuning resumes where it stopped.  ``DIR/tuned.json`` holds the
 result: parameters, cost, budget, seed, samples, wall time.
@@ -43,7 +49,8 @@ from pyharness.errors import InputError
 from sspsystem.files import write_atomic
 from pyharness.scenario import Scenario
 
-__all__ = ["Knob", "current_value", "evaluate", "for_controller", "knobs", "run_cost", "tune", "tuning_seed"]
+__all__ = ["COMPASS_FACTORS", "Knob", "current_value", "evaluate", "for_controller", "knobs", "nelder_mead_share",
+           "run_cost", "tune", "tuning_seed"]
 
 Z_SCALE = 0.1  # [m]
 ANGLE_SCALE = 0.02  # [rad]
@@ -52,6 +59,7 @@ EFFORT_WEIGHT = 0.1
 CRASH = 100.0
 EVALUATIONS = "evaluations.jsonl"
 RESULT = "tuned.json"
+COMPASS_FACTORS = (2.0, math.sqrt(2.0))  # the one-knob check's factor first, then a finer one
 
 
 @dataclass(frozen=True)
@@ -65,6 +73,10 @@ class Knob:
     @property
     def parameters(self) -> tuple[str, ...]:
         return self.targets or (self.name,)
+
+    def scaled(self, u: float, factor: float) -> float:
+        """The unit coordinate of this knob's value at ``u`` times ``factor``, clipped to the bounds."""
+        return min(max(self.to_unit(self.from_unit(u) * factor), 0.0), 1.0)
 
     def to_unit(self, value: float) -> float:
         if self.log:
@@ -107,6 +119,12 @@ def knobs(scenario: Scenario, controller: str) -> list[Knob]:
             raise InputError(f"{at}: log = true needs bounds above 0, got {bounds!r}")
         out.append(Knob(name, float(bounds[0]), float(bounds[1]), log, tuple(targets)))
     return out
+
+
+def nelder_mead_share(budget: int, dimensions: int) -> int:
+    """Evaluations left to Nelder-Mead: half the budget (at least one simplex), the compass the rest.
+    Measured on Case 2 (budget 40): Nelder-Mead found the basin, the compass most of the gain."""
+    return max((budget + 1) // 2, dimensions + 1)
 
 
 def _setting(scenario: Scenario, key: str, default):
@@ -160,7 +178,9 @@ def run_cost(result, scenario: Scenario) -> dict:
         if t is not None and column in frame:
             rate = np.diff(frame[column].to_numpy(dtype=float)) / np.diff(t)
             effort += float(np.sqrt(np.mean(rate * rate))) / RATE_SCALE
-    cost = tracking + EFFORT_WEIGHT * effort + (CRASH if crashed else 0.0)
+    cost = tracking + EFFORT_WEIGHT * effort
+    if crashed:  # what a run did before it crashed counts up to CRASH: every crash costs 100 to 200
+        cost = CRASH + (min(cost, CRASH) if math.isfinite(cost) else CRASH)
     return {"cost": cost if math.isfinite(cost) else CRASH, "tracking": tracking, "effort": effort,
             "crashed": crashed}
 
@@ -206,6 +226,11 @@ def current_value(scenario: Scenario, knob: Knob) -> float:
     first = knob.parameters[0]
     if first in scenario.parameters:
         return float(scenario.parameters[first])
+    slot = scenario.controller
+    component, _, variable = first.partition(".")
+    chosen = slot.parameters.get(slot.choice, {}) if component == slot.component else {}
+    if variable in chosen:  # [controller.parameters.<choice>]: the runner applies it under [parameters]
+        return float(chosen[variable])
     prepared = prepare(scenario)
     try:
         values = []
@@ -310,7 +335,9 @@ def tune(scenario: Scenario, controller: str, samples: int | None, seed: int | N
         simplex = np.array([x0] + [np.clip(x0 + 0.25 * (np.eye(len(space))[i] * (1 if x0[i] <= 0.75 else -1)), 0, 1)
                                    for i in range(len(space))])
         minimize(cost, x0, method="Nelder-Mead", bounds=[(0.0, 1.0)] * len(space),
-                 options={"maxfev": budget, "initial_simplex": simplex, "xatol": 1e-3, "fatol": 1e-4})
+                 options={"maxfev": nelder_mead_share(budget, len(space)), "initial_simplex": simplex,
+                          "xatol": 1e-3, "fatol": 1e-4})
+        converged = _compass(cost, space, min(cache.values(), key=lambda r: r["cost"])["unit"])
     finally:
         _close(client, cluster)
     best = min(cache.values(), key=lambda r: r["cost"])
@@ -318,6 +345,32 @@ def tune(scenario: Scenario, controller: str, samples: int | None, seed: int | N
               "knob_values": {k.name: k.from_unit(x) for k, x in zip(space, best["unit"])},
               "cost": best["cost"], "per_sample": best["per_sample"], "crashes": best["crashes"],
               "start_cost": cache.get(tuple(round(float(x), 12) for x in x0), {}).get("cost"),
+              "converged": converged,
+              "at_bound": [k.name for k, x in zip(space, best["unit"]) if x <= 1e-9 or x >= 1 - 1e-9],
               "wall_time_s": time.perf_counter() - began}
     write_atomic(out / RESULT, lambda p: p.write_text(json.dumps(result, indent=2) + "\n"))
     return result
+
+
+def _compass(cost, space: list[Knob], start) -> bool:
+    """Move one knob at a time by each of :data:`COMPASS_FACTORS` (up, then down) while that lowers
+    ``cost``; True when no move of the finest factor does, False when the budget ran out first."""
+    u = [float(x) for x in start]
+    best = cost(np.array(u))
+    for factor in COMPASS_FACTORS:
+        improved = True
+        while improved:
+            improved = False
+            for i, knob in enumerate(space):
+                for f in (factor, 1.0 / factor):
+                    trial = list(u)
+                    trial[i] = knob.scaled(u[i], f)
+                    if trial[i] == u[i]:
+                        continue  # on the bound already
+                    c = cost(np.array(trial))
+                    if math.isinf(c):
+                        return False  # the budget is spent
+                    if c < best:
+                        u, best, improved = trial, c, True
+                        break
+    return True

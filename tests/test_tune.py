@@ -89,3 +89,54 @@ def test_evaluate_prints_the_cost_as_json_on_its_last_line(hexlow_systems, capsy
     weak = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert base["cost"] > 0 and weak["cost"] != base["cost"]
     assert main(["tune", str(CASE2), "--controller", "nope", "--evaluate", "--samples", "1"]) == 2
+
+
+def _knob(name):
+    from pyharness.tune import Knob
+
+    return Knob(name, 0.1, 100.0, True)
+
+
+def test_the_compass_ends_where_no_one_knob_change_of_x2_or_x0_5_helps():
+    from pyharness.tune import _compass
+
+    space = [_knob("ctrl.a"), _knob("ctrl.b")]
+    optimum = (7.0, 0.3)  # a bowl in log space, away from both bounds
+
+    def bowl(values):
+        return sum(math.log(v / o) ** 2 for v, o in zip(values, optimum))
+
+    calls = []
+
+    def cost(u):
+        values = [k.from_unit(x) for k, x in zip(space, u)]
+        calls.append(values)
+        return bowl(values)
+
+    assert _compass(cost, space, [space[0].to_unit(1.0), space[1].to_unit(1.0)])
+    best = min(calls, key=bowl)
+    for i in range(len(space)):
+        for factor in (0.5, 2.0):
+            moved = list(best)
+            moved[i] = best[i] * factor
+            assert bowl(moved) >= bowl(best)
+
+
+def test_the_compass_stops_when_the_budget_is_spent():
+    from pyharness.tune import _compass
+
+    space = [_knob("ctrl.a")]
+    left = {"n": 3}
+
+    def cost(u):
+        left["n"] -= 1
+        return math.inf if left["n"] < 0 else -space[0].from_unit(u[0])  # better and better upward
+
+    assert not _compass(cost, space, [space[0].to_unit(1.0)])
+
+
+def test_nelder_mead_takes_half_the_budget_and_at_least_a_simplex():
+    from pyharness.tune import nelder_mead_share
+
+    assert nelder_mead_share(80, 4) == 40
+    assert nelder_mead_share(6, 4) == 5
