@@ -27,7 +27,7 @@ from modelica.ir.flatten import FlattenError, flatten
 from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
-from fmuexport import alias_elimination, frontend_fixes
+from fmuexport import alias_elimination, frontend_fixes, state_selection
 from fmuexport.arrays import ArrayError, scalarize
 from fmuexport.errors import ExportError
 from fmuexport.functions import CFunction, FunctionError, Functions
@@ -417,8 +417,13 @@ class _Reader:
 
         self.cls = cls
         self.where = where
-        self.mode = system.modes[0]
         self.flat = {v.name: v for v in self.all_variables}
+        self.use(state_selection.Selection(system.modes[0]))
+
+    def use(self, selection: state_selection.Selection) -> None:
+        """Integrate the states of ``selection`` (one of the front end's modes)."""
+        self.selection = selection
+        self.mode = selection.mode
         self.states = list(self.mode.states)
         self.derivative = dict(self.mode.derivative)
         self.der_of = {d: s for s, d in self.derivative.items()}
@@ -427,8 +432,6 @@ class _Reader:
         return ExportError(f"{_where(span, self.where)}: {what}")
 
     def check_supported(self) -> None:
-        if len(self.system.modes) > 1:
-            raise self.refuse("dynamic state selection (several state sets) is not supported")
         for block in self.mode.blocks:
             if block.assignment is not None and (block.torn or len(block.unknowns) != 1):
                 span = block.equations[0].span if block.equations else None
@@ -496,10 +499,12 @@ class _Reader:
             raise self.refuse(f"{what} must be a parameter expression: {error}") from None
 
     def read(self, class_name: str) -> Model:
-        self.check_supported()
         independent, calculated = _parameter_order(self.all_variables, self.where)
         env = _default_values(self.flat, independent, calculated, self.where)
         typed = _evaluation_env(self.flat, env)
+        # an index-reduced model: one of the front end's state sets, kept for the run
+        self.use(state_selection.select(self.system, self.flat, typed, self.where))
+        self.check_supported()
         calculated_set = set(calculated)
         computed = {n for b in self.mode.blocks for n in b.solved} | set(self.system.aliases)
         when_assigned = {name for clause in self.system.whens for branch in clause.branches
@@ -644,6 +649,8 @@ class _Reader:
         assertions = [
             Assertion(a.condition, _message(a, self.where)) for a in self.system.asserts
         ]
+        if self.selection.guard is not None:
+            assertions.append(Assertion(self.selection.guard, self.selection.message))
         experiment = experiment_of(self.cls)
         variables.append(
             Variable(name=INTERNAL_STEP, type="Real", causality="parameter", variability="fixed",

@@ -210,7 +210,7 @@ CASES: list[Case] = [
     Case("TimeIfEquation", "if-equation on time (a time event at 0.5)",
          {"x": _at((0.25, 0.75, 1.0), lambda t: t if t <= 0.5 else 0.5 - 2 * (t - 0.5))},
          tol=EVENT, events=True),
-    Case("Pendulum", "index-3 pendulum (index reduction, dynamic state selection)",
+    Case("Pendulum", "index-3 pendulum (index reduction, dummy derivatives: the states (x, vx) for the swing)",
          {"x": _at((0.5, 1.0), lambda t: _pendulum(t)[0]), "y": _at((0.5, 1.0), lambda t: _pendulum(t)[1])},
          tol=1e-4),
 ]
