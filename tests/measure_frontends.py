@@ -85,12 +85,14 @@ def _verdict(case: Case, values: dict | None) -> tuple[str, list[str]]:
 
 
 def isolated(model: str, work: Path) -> Path:
-    """A copy of the collection with only ``model`` and the shared packages.
+    """A copy of the collection with only ``model``, the models it extends (``extends
+    IntegerParameter(k = 3)``) and the shared packages.
 
     The exporter parses every file of a library directory, and one file the front end cannot
     parse (``xs[end]``) makes every class of the package unexportable; each feature is
     measured on its own in such a copy (the whole-package effect is measured separately).
     """
+    import re
     import shutil
 
     root = work / model / "UserModels"
@@ -101,8 +103,11 @@ def isolated(model: str, work: Path) -> Path:
     for name in shared:
         shutil.copytree(USER_MODELS / name, root / name)
     shutil.copy(USER_MODELS / "package.mo", root / "package.mo")
-    shutil.copy(USER_MODELS / f"{model}.mo", root / f"{model}.mo")
-    (root / "package.order").write_text("\n".join([*shared, model]) + "\n")
+    text = (USER_MODELS / f"{model}.mo").read_text()
+    extended = [m for m in re.findall(r"\bextends\s+(\w+)", text) if (USER_MODELS / f"{m}.mo").exists()]
+    for name in [*extended, model]:
+        shutil.copy(USER_MODELS / f"{name}.mo", root / f"{name}.mo")
+    (root / "package.order").write_text("\n".join([*shared, *extended, model]) + "\n")
     return root
 
 

@@ -9,7 +9,9 @@ subprocess with a timeout and a memory limit. Then:
 * the export times out / is killed -> xfail, with what happened (not strict);
 * the exporter raises a traceback  -> FAIL (a refusal must name the construct);
 * the FMU does not run in fmpy     -> FAIL;
-* the FMU runs with a wrong answer -> FAIL: never a silent wrong answer.
+* the FMU runs with a wrong answer -> FAIL: never a silent wrong answer;
+* a case sets a structural parameter (fixed at translation, a constant of the FMU) -> it
+  passes only if fmpy and the FMU's fmi2SetXXX both refuse to set it.
 
 Expected answers: tests/user_models.py.
 """
@@ -54,6 +56,29 @@ def _not_settable(fmu: str, names) -> list[str]:
     return [n for n in names if n in by_name and by_name[n].variability == "constant"]
 
 
+def _assert_set_refused(fmu: str, name: str, value, fmi_type: str) -> None:
+    """fmi2SetInteger/Real/Boolean of ``name`` in the instantiated FMU returns fmi2Error."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Model, FMU2Slave
+
+    md = read_model_description(fmu)
+    variable = next(v for v in md.modelVariables if v.name == name)
+    unzipped = extract(fmu)
+    kind = FMU2Model if fmi_type == "ModelExchange" else FMU2Slave
+    interface = md.modelExchange if fmi_type == "ModelExchange" else md.coSimulation
+    instance = kind(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=interface.modelIdentifier,
+                    instanceName="structural")
+    instance.instantiate()
+    setter = {"Integer": instance.setInteger, "Real": instance.setReal,
+              "Boolean": instance.setBoolean, "Enumeration": instance.setInteger}[variable.type]
+    try:
+        with pytest.raises(FMICallException, match="status 3"):
+            setter([variable.valueReference], [value])
+    finally:
+        instance.freeInstance()
+
+
 @pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
 @pytest.mark.parametrize("index", range(len(CASES)), ids=[c.id for c in CASES])
 def test_user_model(user_fmus, index, fmi_type):
@@ -68,9 +93,15 @@ def test_user_model(user_fmus, index, fmi_type):
         pytest.xfail(f"{status} after {result['seconds']} s: {result.get('message', '')}")
     structural = _not_settable(result["fmu"], case.start_values)
     if structural:
-        # the exporter declares a parameter the flattener consumed (a subscript, a dimension)
-        # a constant: setting it is refused by the FMU instead of being silently ignored
-        pytest.xfail(f"refused: {', '.join(structural)} is structural (fixed at export, constant)")
+        # a parameter the flattener consumed (a subscript, a dimension) is a constant of the
+        # FMU: setting it must be refused (by fmpy and by the FMU), never silently ignored;
+        # its other values are exported with a modifier (IntegerParameterModified)
+        assert sorted(structural) == sorted(case.start_values), structural
+        run = probe_fmu(result["fmu"], index, fmi_type)
+        assert "could not be set" in run.get("error", ""), run
+        for name in structural:
+            _assert_set_refused(result["fmu"], name, case.start_values[name], fmi_type)
+        return
     run = probe_fmu(result["fmu"], index, fmi_type)
     assert "error" not in run, f"{case.model} exported but does not run in {fmi_type}: {run['error']}"
     problems = check(case, lambda n, t: (run["values"].get(n) or {}).get(repr(float(t))))

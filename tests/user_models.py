@@ -167,8 +167,12 @@ CASES: list[Case] = [
          {"z": _at(T3, lambda t: 20.0)}),
     Case("IntegerParameter", "Integer parameter used as a subscript (default k = 2)",
          {"x": _at(T3, lambda t: math.exp(-2 * t))}),
+    # k is structural (it picks an element at translation): setting it from outside must be
+    # refused by the FMU and by fmpy; its k = 3 answer comes from a modifier, at translation
     Case("IntegerParameter", "Integer parameter used as a subscript, set to k = 3 from outside",
          {"x": _at(T3, lambda t: math.exp(-3 * t))}, start_values={"k": 3}),
+    Case("IntegerParameterModified", "structural Integer parameter modified to k = 3 (extends ...(k = 3))",
+         {"x": _at(T3, lambda t: math.exp(-3 * t)), "k": _at(T3, lambda t: 3.0)}),
     Case("BooleanEnumParameter", "Boolean and enumeration parameters choosing the dynamics",
          {"x": _at(T3, lambda t: math.exp(-3 * t)), "y": _at(T3, lambda t: math.exp(-3 * t) + 1)}),
     Case("BooleanEnumParameter", "Boolean parameter set to false from outside",
