@@ -418,11 +418,16 @@ class _Reader:
         self.cls = cls
         self.where = where
         self.flat = {v.name: v for v in self.all_variables}
-        self.use(state_selection.Selection(system.modes[0]))
+        self.use(state_selection.Selection(system))
 
     def use(self, selection: state_selection.Selection) -> None:
-        """Integrate the states of ``selection`` (one of the front end's modes)."""
+        """Integrate the states of ``selection`` (its system's first mode), with the
+        variables it adds (the state set of dynamic state selection)."""
         self.selection = selection
+        added = [v for v in selection.system.variables if v.name not in self.flat]
+        self.system = selection.system
+        self.all_variables += added
+        self.flat.update((v.name, v) for v in added)
         self.mode = selection.mode
         self.states = list(self.mode.states)
         self.derivative = dict(self.mode.derivative)
