@@ -64,11 +64,11 @@ def _nonlinear_y(t: float) -> float:
 
 
 @cache
-def _pendulum(t: float) -> tuple[float, float]:
+def _pendulum(t: float, phi0: float = 0.5) -> tuple[float, float]:
     import numpy as np
     from scipy.integrate import solve_ivp
 
-    L, g, phi0 = 1.0, 9.81, 0.5
+    L, g = 1.0, 9.81
     sol = solve_ivp(lambda _, s: [s[1], -g / L * np.sin(s[0])], (0, t), [phi0, 0.0],
                     method="DOP853", rtol=1e-12, atol=1e-14)
     phi = sol.y[0, -1]
@@ -217,6 +217,9 @@ CASES: list[Case] = [
     Case("Pendulum", "index-3 pendulum (index reduction, dummy derivatives: the states (x, vx) for the swing)",
          {"x": _at((0.5, 1.0), lambda t: _pendulum(t)[0]), "y": _at((0.5, 1.0), lambda t: _pendulum(t)[1])},
          tol=1e-4),
+    Case("PendulumLargeSwing", "index-3 pendulum at 74 degrees (dynamic state selection: (x, vx), then (y, vy), ...)",
+         {"x": _at((0.5, 1.0, 1.5, 2.0), lambda t: _pendulum(t, 1.3)[0]),
+          "y": _at((0.5, 1.0, 1.5, 2.0), lambda t: _pendulum(t, 1.3)[1])}, stop=2, tol=1e-4, events=True),
 ]
 
 
