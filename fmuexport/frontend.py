@@ -2,7 +2,8 @@
 
 The ``modelica`` package does the language work: it flattens the class
 (``extends``, modifiers, records, arrays and ``for`` loops, inlined functions) and
-causalizes it (alias elimination, matching, BLT sorting).  This module reads the
+causalizes it (alias elimination, index reduction, matching, BLT sorting; which state
+set an index-reduced model integrates: :mod:`fmuexport.state_selection`).  This module reads the
 result into :class:`Model`: every variable with its FMI causality, variability,
 initial, start, unit and bounds; the sorted assignments; and what the FMI
 ``ModelStructure`` needs.  Whatever the back end cannot generate is refused here,
@@ -507,7 +508,7 @@ class _Reader:
         independent, calculated = _parameter_order(self.all_variables, self.where)
         env = _default_values(self.flat, independent, calculated, self.where)
         typed = _evaluation_env(self.flat, env)
-        # an index-reduced model: one of the front end's state sets, kept for the run
+        # an index-reduced model: the state set, switched at run time where it can be
         self.use(state_selection.select(self.system, self.flat, typed, self.where))
         self.check_supported()
         calculated_set = set(calculated)
