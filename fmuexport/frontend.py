@@ -2,7 +2,8 @@
 
 The ``modelica`` package does the language work: it flattens the class
 (``extends``, modifiers, records, arrays and ``for`` loops, inlined functions) and
-causalizes it (alias elimination, matching, BLT sorting).  This module reads the
+causalizes it (alias elimination, index reduction, matching, BLT sorting; which state
+set an index-reduced model integrates: :mod:`fmuexport.state_selection`).  This module reads the
 result into :class:`Model`: every variable with its FMI causality, variability,
 initial, start, unit and bounds; the sorted assignments; and what the FMI
 ``ModelStructure`` needs.  Whatever the back end cannot generate is refused here,
@@ -27,7 +28,7 @@ from modelica.ir.flatten import FlattenError, flatten
 from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
-from fmuexport import alias_elimination, frontend_fixes
+from fmuexport import alias_elimination, frontend_fixes, state_selection
 from fmuexport.arrays import ArrayError, scalarize
 from fmuexport.errors import ExportError
 from fmuexport.functions import CFunction, FunctionError, Functions
@@ -417,8 +418,18 @@ class _Reader:
 
         self.cls = cls
         self.where = where
-        self.mode = system.modes[0]
         self.flat = {v.name: v for v in self.all_variables}
+        self.use(state_selection.Selection(system))
+
+    def use(self, selection: state_selection.Selection) -> None:
+        """Integrate the states of ``selection`` (its system's first mode), with the
+        variables it adds (the state set of dynamic state selection)."""
+        self.selection = selection
+        added = [v for v in selection.system.variables if v.name not in self.flat]
+        self.system = selection.system
+        self.all_variables += added
+        self.flat.update((v.name, v) for v in added)
+        self.mode = selection.mode
         self.states = list(self.mode.states)
         self.derivative = dict(self.mode.derivative)
         self.der_of = {d: s for s, d in self.derivative.items()}
@@ -427,8 +438,6 @@ class _Reader:
         return ExportError(f"{_where(span, self.where)}: {what}")
 
     def check_supported(self) -> None:
-        if len(self.system.modes) > 1:
-            raise self.refuse("dynamic state selection (several state sets) is not supported")
         for block in self.mode.blocks:
             if block.assignment is not None and (block.torn or len(block.unknowns) != 1):
                 span = block.equations[0].span if block.equations else None
@@ -496,10 +505,12 @@ class _Reader:
             raise self.refuse(f"{what} must be a parameter expression: {error}") from None
 
     def read(self, class_name: str) -> Model:
-        self.check_supported()
         independent, calculated = _parameter_order(self.all_variables, self.where)
         env = _default_values(self.flat, independent, calculated, self.where)
         typed = _evaluation_env(self.flat, env)
+        # an index-reduced model: the state set, switched at run time where it can be
+        self.use(state_selection.select(self.system, self.flat, typed, self.where))
+        self.check_supported()
         calculated_set = set(calculated)
         computed = {n for b in self.mode.blocks for n in b.solved} | set(self.system.aliases)
         when_assigned = {name for clause in self.system.whens for branch in clause.branches
@@ -644,6 +655,8 @@ class _Reader:
         assertions = [
             Assertion(a.condition, _message(a, self.where)) for a in self.system.asserts
         ]
+        if self.selection.guard is not None:
+            assertions.append(Assertion(self.selection.guard, self.selection.message))
         experiment = experiment_of(self.cls)
         variables.append(
             Variable(name=INTERNAL_STEP, type="Real", causality="parameter", variability="fixed",

@@ -64,11 +64,11 @@ def _nonlinear_y(t: float) -> float:
 
 
 @cache
-def _pendulum(t: float) -> tuple[float, float]:
+def _pendulum(t: float, phi0: float = 0.5) -> tuple[float, float]:
     import numpy as np
     from scipy.integrate import solve_ivp
 
-    L, g, phi0 = 1.0, 9.81, 0.5
+    L, g = 1.0, 9.81
     sol = solve_ivp(lambda _, s: [s[1], -g / L * np.sin(s[0])], (0, t), [phi0, 0.0],
                     method="DOP853", rtol=1e-12, atol=1e-14)
     phi = sol.y[0, -1]
@@ -167,8 +167,12 @@ CASES: list[Case] = [
          {"z": _at(T3, lambda t: 20.0)}),
     Case("IntegerParameter", "Integer parameter used as a subscript (default k = 2)",
          {"x": _at(T3, lambda t: math.exp(-2 * t))}),
+    # k is structural (it picks an element at translation): setting it from outside must be
+    # refused by the FMU and by fmpy; its k = 3 answer comes from a modifier, at translation
     Case("IntegerParameter", "Integer parameter used as a subscript, set to k = 3 from outside",
          {"x": _at(T3, lambda t: math.exp(-3 * t))}, start_values={"k": 3}),
+    Case("IntegerParameterModified", "structural Integer parameter modified to k = 3 (extends ...(k = 3))",
+         {"x": _at(T3, lambda t: math.exp(-3 * t)), "k": _at(T3, lambda t: 3.0)}),
     Case("BooleanEnumParameter", "Boolean and enumeration parameters choosing the dynamics",
          {"x": _at(T3, lambda t: math.exp(-3 * t)), "y": _at(T3, lambda t: math.exp(-3 * t) + 1)}),
     Case("BooleanEnumParameter", "Boolean parameter set to false from outside",
@@ -210,9 +214,12 @@ CASES: list[Case] = [
     Case("TimeIfEquation", "if-equation on time (a time event at 0.5)",
          {"x": _at((0.25, 0.75, 1.0), lambda t: t if t <= 0.5 else 0.5 - 2 * (t - 0.5))},
          tol=EVENT, events=True),
-    Case("Pendulum", "index-3 pendulum (index reduction, dynamic state selection)",
+    Case("Pendulum", "index-3 pendulum (index reduction, dummy derivatives: the states (x, vx) for the swing)",
          {"x": _at((0.5, 1.0), lambda t: _pendulum(t)[0]), "y": _at((0.5, 1.0), lambda t: _pendulum(t)[1])},
          tol=1e-4),
+    Case("PendulumLargeSwing", "index-3 pendulum at 74 degrees (dynamic state selection: (x, vx), then (y, vy), ...)",
+         {"x": _at((0.5, 1.0, 1.5, 2.0), lambda t: _pendulum(t, 1.3)[0]),
+          "y": _at((0.5, 1.0, 1.5, 2.0), lambda t: _pendulum(t, 1.3)[1])}, stop=2, tol=1e-4, events=True),
 ]
 
 
