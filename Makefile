@@ -114,13 +114,17 @@ report: blocks
 	$(PY) -m reproduction --scenarios scenarios --results results --out report --sweep-samples $(SWEEP_SAMPLES)
 
 # the one tuning procedure for every controller (pyharness tune, docs/campaigns.md): each
-# controller of controllers.toml with its bounds there, Case 2's [tune] budget, samples and seed,
-# into results/tune/ (resumable: the same command goes on where it stopped); its output is not yet
-# the shipped gains
+# controller of controllers.toml with its bounds there, on each vehicle (a scenario with a [tune]
+# table: its budget, samples and seed), into results/tune/<scenario>/<controller>/ (resumable: the
+# same command goes on where it stopped); then the shipped gains are compared with what it found
+# (reproduction.shipped_gains; the tuning they came from is kept in tuned/). About 25 minutes on 2 cores.
 TUNE_CONTROLLERS ?= $(shell sed -n 's/^\[controllers\.\([A-Za-z0-9_-]*\)\]$$/\1/p' controllers.toml)
+TUNE_SCENARIOS ?= case2_landing case2_landing_consistent
 tune: blocks
-	@for c in $(TUNE_CONTROLLERS); do $(PY) -m pyharness tune scenarios/case2_landing.toml --controller $$c \
-	    --out results/tune/$$c || exit 1; done
+	@for s in $(TUNE_SCENARIOS); do for c in $(TUNE_CONTROLLERS); do \
+	    $(PY) -m pyharness tune scenarios/$$s.toml --controller $$c --out results/tune/$$s/$$c || exit 1; \
+	done; done
+	$(PY) -m reproduction.shipped_gains --tuned results/tune
 
 # timings against OSP libcosim and the monolithic FMUs, the issue's targets: bench/results.json
 # (about 10 minutes; BENCH_ARGS=--quick for a smoke run)

@@ -21,7 +21,8 @@ dask, and averages one cost (:func:`run_cost`, documented in ``docs/campaigns.md
         + 0.1 * sum over U2, U3, U4 of rms(dU/dt)/(100 N m/s)      (control effort / chattering)
         + 100 if the run failed or the vehicle overturned           (crash penalty)
 
-(a crashed run's first three terms count up to 100, so a crash costs 100 to 200), with the errors
+(the first three terms count up to 100 in each run: a spinning yaw or a divergence is as bad as a
+crash, and a crash costs 100 to 200), with the errors
 of the scenario's ``[metrics.errors]`` (names z, phi, theta, psi).  The search is scipy's Nelder-Mead on the parameters mapped to [0, 1] (logarithmically where ``log = true``),
 from the current values, then a compass search: each knob alone x2 and x0.5 (clipped to its
 bounds), a move kept when it lowers the cost, until no such move does (then x sqrt 2); at most
@@ -178,10 +179,11 @@ def run_cost(result, scenario: Scenario) -> dict:
         if t is not None and column in frame:
             rate = np.diff(frame[column].to_numpy(dtype=float)) / np.diff(t)
             effort += float(np.sqrt(np.mean(rate * rate))) / RATE_SCALE
+    # tracking and effort count up to CRASH: a yaw that spins (its error grows by 2 pi a turn) or a
+    # run that diverges is as bad as a crash, not 60 times worse, so one sample cannot outweigh the rest
     cost = tracking + EFFORT_WEIGHT * effort
-    if crashed:  # what a run did before it crashed counts up to CRASH: every crash costs 100 to 200
-        cost = CRASH + (min(cost, CRASH) if math.isfinite(cost) else CRASH)
-    return {"cost": cost if math.isfinite(cost) else CRASH, "tracking": tracking, "effort": effort,
+    cost = min(cost, CRASH) if math.isfinite(cost) else CRASH
+    return {"cost": cost + (CRASH if crashed else 0.0), "tracking": tracking, "effort": effort,
             "crashed": crashed}
 
 

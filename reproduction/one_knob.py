@@ -1,13 +1,16 @@
 """The one-knob check of issue 15: does halving or doubling one main gain beat the shipped gains?
 
     python -m reproduction.one_knob [--scenario scenarios/case2_landing.toml] [--samples N] [--seed S]
-                                    [--controllers smc pid ...] [--jobs K] [--out FILE]
+                                    [--controllers smc pid ...] [--tuned DIR] [--jobs K] [--out FILE]
 
 For every controller of the registry and every knob of its tuning bounds (``controllers.toml``),
 the cost of :mod:`pyharness.tune` (what ``tune --evaluate`` prints) is measured on held-out samples
 (``--seed``, default the tuning's seed + 1; never the tuning's) at the shipped values and with that
 knob alone x0.5 and x2.  Gains count as tuned when no such one-knob change lowers the cost by more
-than :data:`TOLERANCE` (5 %).  This module reports, it does not judge the project: it prints one
+than :data:`TOLERANCE` (5 %).  ``--tuned DIR`` checks the parameters of ``DIR/<controller>/tuned.json``
+(what ``pyharness tune --out DIR/<controller>`` wrote) instead of the shipped ones: a tuning is checked
+on held-out samples before its values are shipped.  A change that leaves a knob's bounds is measured
+and flagged (``beyond_bounds``): it counts like any other.  This module reports, it does not judge the project: it prints one
 line per controller and writes the table as JSON; exit 0 either way (2 on bad input).
 """
 
@@ -18,7 +21,7 @@ import json
 import sys
 from pathlib import Path
 
-from pyharness.errors import BAD_INPUT
+from pyharness.errors import BAD_INPUT, InputError
 from pyharness.scenario import Scenario, load_scenario
 from pyharness.tune import current_value, evaluate, for_controller, knobs
 from reproduction.campaign import held_out_seed
@@ -29,30 +32,48 @@ FACTORS = (0.5, 2.0)
 TOLERANCE = 0.05  # a one-knob change that lowers the cost by more than this: the gains are not tuned
 
 
+def tuned_values(directory: Path, controller: str) -> dict[str, float]:
+    """The parameters ``pyharness tune`` wrote to ``directory/<controller>/tuned.json``."""
+    path = Path(directory) / controller / "tuned.json"
+    try:
+        held = json.loads(path.read_text())
+        return {str(k): float(v) for k, v in held["parameters"].items()}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
+        raise InputError(f"{path}: not a tuned.json of pyharness tune ({type(error).__name__}: {error})") from None
+
+
 def one_knob_check(scenario: Scenario, controllers: list[str] | None = None, samples: int = 3,
-                   seed: int | None = None, scheduler: str | None = None, log=print) -> dict:
-    """Per controller: the shipped cost, each knob's cost at x0.5 and x2, the best change and
-    whether the gains are tuned by the issue's criterion."""
+                   seed: int | None = None, scheduler: str | None = None, tuned: Path | None = None,
+                   log=print) -> dict:
+    """Per controller: the shipped (or ``tuned``) cost, each knob's cost at x0.5 and x2, the best
+    change and whether the gains are tuned by the issue's criterion."""
     seed = held_out_seed(scenario, seed)
     out = {"scenario": str(scenario.path), "samples": samples, "seed": seed, "tolerance": TOLERANCE,
-           "controllers": {}}
+           "tuned": None if tuned is None else str(tuned), "controllers": {}}
     for controller in controllers or list(scenario.controller.fmus):
-        chosen = for_controller(scenario, controller)
-        shipped = evaluate(scenario, controller, samples, seed, scheduler=scheduler)["cost"]
+        base = [] if tuned is None else [f"{p}={v!r}" for p, v in tuned_values(tuned, controller).items()]
+        chosen = for_controller(scenario, controller).with_overrides(base)
+        at_shipped = evaluate(scenario, controller, samples, seed, base, scheduler=scheduler)
+        shipped = at_shipped["cost"]
         changes = []
         for knob in knobs(scenario, controller):
             value = current_value(chosen, knob)
             for factor in FACTORS:
-                sets = [f"{p}={value * factor!r}" for p in knob.parameters]
-                cost = evaluate(scenario, controller, samples, seed, sets, scheduler=scheduler)["cost"]
+                sets = base + [f"{p}={value * factor!r}" for p in knob.parameters]
+                changed = evaluate(scenario, controller, samples, seed, sets, scheduler=scheduler)
+                cost = changed["cost"]
                 changes.append({"knob": knob.name, "shipped": value, "factor": factor, "cost": cost,
-                                "gain": 1 - cost / shipped})
+                                "per_sample": changed["per_sample"],
+                                "gain": 1 - cost / shipped,
+                                "beyond_bounds": not knob.low <= value * factor <= knob.high})
         best = max(changes, key=lambda c: c["gain"])
-        tuned = best["gain"] <= TOLERANCE
-        out["controllers"][controller] = {"shipped_cost": shipped, "changes": changes, "best": best, "tuned": tuned}
-        log(f"{controller}: shipped cost {shipped:.4g}; best one-knob change {best['knob']} x{best['factor']:g} "
+        ok = best["gain"] <= TOLERANCE
+        out["controllers"][controller] = {"shipped_cost": shipped, "per_sample": at_shipped["per_sample"],
+                                          "changes": changes, "best": best, "tuned": ok}
+        log(f"{controller}: {'tuned' if tuned else 'shipped'} cost {shipped:.4g}; best one-knob change "
+            f"{best['knob']} x{best['factor']:g}{' (beyond its bounds)' if best['beyond_bounds'] else ''} "
             f"cost {best['cost']:.4g} ({100 * best['gain']:+.1f} %): "
-            + ("tuned (no change beats it by more than 5 %)" if tuned else "NOT TUNED YET"))
+            + ("tuned (no change beats it by more than 5 %)" if ok else "NOT TUNED YET"))
     return out
 
 
@@ -62,6 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--samples", type=int, default=3)
     parser.add_argument("--seed", type=int, help="held-out samples (default: [tune] seed + 1)")
     parser.add_argument("--controllers", nargs="+", help="default: every controller of the registry")
+    parser.add_argument("--tuned", type=Path, help="check DIR/<controller>/tuned.json instead of the shipped values")
     parser.add_argument("--jobs", type=int, help="workers of the local dask cluster (default: one per core)")
     parser.add_argument("--scheduler", help="address of a running dask scheduler")
     parser.add_argument("--out", type=Path, help="write the table as JSON")
@@ -75,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
         if scheduler is None:  # one local cluster for every evaluation
             client, cluster = dask_client(None, args.jobs)
             scheduler = cluster.scheduler_address
-        result = one_knob_check(scenario, args.controllers, args.samples, args.seed, scheduler)
+        result = one_knob_check(scenario, args.controllers, args.samples, args.seed, scheduler, args.tuned)
     except BAD_INPUT as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -58,6 +58,9 @@ def test_cost_is_tracking_effort_and_crash():
     assert run_cost(_result(overturned=1.0), s)["cost"] == pytest.approx(c["cost"] + CRASH)
     assert run_cost(_result(ok=False), s)["crashed"]
     assert run_cost(_result(rms=0.02), s)["cost"] > c["cost"]
+    # a spinning yaw (rms 60 rad) is as bad as a crash, no worse; a crash on top of it costs 200
+    assert run_cost(_result(rms=60.0), s)["cost"] == CRASH
+    assert run_cost(_result(rms=60.0, overturned=1.0), s)["cost"] == 2 * CRASH
 
 
 def test_tune_writes_tuned_json_and_resumes(hexlow_systems, tmp_path):
