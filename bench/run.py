@@ -126,7 +126,9 @@ def main(argv: list[str] | None = None) -> int:
             results["sweep"] = _guard(failures, "sweep", lambda: measure_sweep(
                 work, samples=2 if quick else 4, span=0.5 if quick else 8.0, repeats=min(repeats, 3), log=log))
         if "tune" not in skip:
-            from bench.tune import measure_tune
+            from bench.tune import measure_tune, recorded_tuning
+
+            results["tune_recorded"] = recorded_tuning(ROOT)
 
             log("pyharness tune: each controller at a small budget, extrapolated to the default budget")
             results["tune"] = _guard(failures, "tune", lambda: measure_tune(

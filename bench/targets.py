@@ -76,11 +76,19 @@ def judge(results: dict) -> list[dict]:
                                   f"{_f(campaign['two_workers_s'], 1)} s on 2 (median of per-repetition ratios); "
                                   f"each task took {_f(campaign['task_time_two_over_one'], 2)}x as long on 2 "
                                   "workers (1.0: both cores free)"})
+    recorded = results.get("tune_recorded")
+    if recorded:
+        minutes = recorded["all_s"] / 60
+        each = ", ".join(f"{k} {r['wall_time_s'] / 60:.1f} min ({r['evaluations']} evaluations)"
+                         for k, r in recorded["runs"].items())
+        targets.append({"target": "tuning: every controller, both vehicles, default budget < 30 min on 2 cores",
+                        "value": minutes, "limit": 30.0, "met": minutes < 30.0 and recorded["vehicles"] >= 2,
+                        "detail": f"MEASURED: the make tune the shipped gains came from (tuned/): {each}"})
     tuning = results.get("tune")
     if tuning:
         minutes = tuning["extrapolated_all_controllers_s"] / 60
         each = ", ".join(f"{c} {m['per_evaluation_s']:.1f} s" for c, m in tuning["controllers"].items())
-        targets.append({"target": "tuning: every controller at the default budget < 30 min on 2 cores (one vehicle)",
+        targets.append({"target": "tuning (live): every controller at the default budget, one vehicle, < 30 min",
                         "value": minutes, "limit": 30.0, "met": minutes < 30.0,
                         "detail": f"EXTRAPOLATED from {tuning['budget']} evaluations per controller "
                                   f"({tuning['samples']} runs of {tuning['horizon_s']:g} s each; per evaluation "

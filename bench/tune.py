@@ -11,6 +11,10 @@ scenario's default budget; per vehicle, so twice that once there are two vehicle
 evaluations are near the hand-set gains; candidates that crash end early and cost less, so the
 extrapolation is of the search's start, not a bound.  Nelder-Mead
 evaluates one candidate at a time, so an evaluation runs ``samples`` runs in parallel, at most.
+
+What the shipped gains' tuning took is *measured*: ``tuned/<scenario>/<controller>/tuned.json``
+(what ``make tune`` wrote when the gains were shipped) keeps each search's wall time, evaluations
+and whether its compass converged (:func:`recorded_tuning`); that is the figure the target judges.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from pathlib import Path
 from bench.common import SCENARIOS
 from pyharness.scenario import load_scenario
 
-__all__ = ["measure_tune"]
+__all__ = ["measure_tune", "recorded_tuning"]
 
 
 def _one(scenario, controller: str, budget: int, samples: int, work: Path) -> dict:
@@ -39,6 +43,22 @@ def _one(scenario, controller: str, budget: int, samples: int, work: Path) -> di
     return {"evaluations": len(ends), "wall_s": wall, "per_evaluation_s": per_evaluation,
             "cluster_start_s": max(0.0, (ends[0] - began) - per_evaluation) if ends else 0.0,
             "horizon_s": result["horizon"]}
+
+
+def recorded_tuning(root: Path) -> dict | None:
+    """The tuning the shipped gains came from (``root/tuned``): per scenario and controller, and the sum."""
+    import json
+
+    runs = {}
+    for path in sorted((Path(root) / "tuned").glob("*/*/tuned.json")):
+        held = json.loads(path.read_text())
+        runs[f"{path.parent.parent.name}/{path.parent.name}"] = {
+            k: held.get(k) for k in ("wall_time_s", "evaluations", "budget", "samples", "converged", "cost",
+                                     "start_cost")}
+    if not runs:
+        return None
+    return {"runs": runs, "all_s": sum(r["wall_time_s"] for r in runs.values()),
+            "vehicles": len({k.split("/")[0] for k in runs})}
 
 
 def measure_tune(work: Path, budget: int = 3, samples: int | None = None, horizon: float | None = None,
