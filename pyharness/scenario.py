@@ -7,6 +7,7 @@ controller slot, the signals to record and the errors to measure::
     name = "case1_takeoff"
     description = "Take-off through the close-to-ground band"
     system = "hexlow.ssd"                   # relative to this file
+    extends = "other.toml"                  # optional: start from another scenario (see below)
 
     [run]
     start_time = 0.0
@@ -52,6 +53,14 @@ controller slot, the signals to record and the errors to measure::
     [checks.no_overturn]                    # pass/fail criteria of a run (pyharness.checks)
     signal = "plant.overturned"
     never = true
+
+``extends`` makes a scenario another one with changes, e.g. the same flight and campaign on
+another vehicle: the other file's tables are merged with this file's, key by key, and where both
+give a key this file's value wins (a table is merged, any other value replaced). A relative path
+(``system``, ``controller.registry``, ``controller.fmus``) is resolved from the file that wrote it.
+``name`` and ``description`` (what this file is) and ``[checks]`` (limits measured on the runs of
+the file that states them) are never inherited. The other file must be a valid scenario itself
+(its errors name it); it may extend a third one, but not back (a cycle is an error).
 """
 
 from __future__ import annotations
@@ -193,6 +202,8 @@ class Scenario:
     #: --strict: an FMU that fmpy's validator faults, or two FMUs with one GUID, are errors
     strict: bool = False
     tune: dict = field(default_factory=dict)  # [tune]: read and checked by pyharness.tune
+    #: the files the scenario was read from: its own, then those it extends (``extends``)
+    sources: tuple[Path, ...] = ()
 
     def variant(self, name: str) -> Scenario:
         """This scenario with the variant ``name`` applied (its controller and parameters)."""
@@ -338,9 +349,79 @@ def _controller_variants(controller: dict, fmus: dict[str, Path], where: str) ->
     return {label: Variant(label) for label in wanted}
 
 
+def _toml(path: Path, raw: bytes) -> dict:
+    try:
+        return tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as error:
+        line = raw[: error.start].count(b"\n") + 1
+        raise InputError(f"{path}: not UTF-8 text (byte {raw[error.start]:#04x} on line {line}); "
+                         "a scenario is a UTF-8 TOML file") from None
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(f"{path}: {error}") from None
+
+
+#: what a scenario that ``extends`` another never inherits: what the file itself is, and the limits
+#: measured on the runs of the file that states them
+NOT_INHERITED = ("name", "description", "checks")
+
+
+def _absolute_paths(data: dict, base: Path) -> dict:
+    """``data`` with its relative paths (system, controller.registry, controller.fmus) resolved
+    from ``base``, the directory of the file that wrote them."""
+    data = dict(data)
+    if isinstance(data.get("system"), str):
+        data["system"] = str((base / data["system"]).resolve())
+    controller = data.get("controller")
+    if isinstance(controller, dict):
+        controller = data["controller"] = dict(controller)
+        if isinstance(controller.get("registry"), str):
+            controller["registry"] = str((base / controller["registry"]).resolve())
+        if isinstance(controller.get("fmus"), dict):
+            controller["fmus"] = {k: str((base / v).resolve()) if isinstance(v, str) else v
+                                  for k, v in controller["fmus"].items()}
+    return data
+
+
+def _merged(parent: dict, child: dict) -> dict:
+    """``child`` over ``parent``: tables merged key by key, any other value of the child's replaces."""
+    out = dict(parent)
+    for key, value in child.items():
+        out[key] = _merged(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+def _extended(data: dict, path: Path, chain: tuple[Path, ...]) -> tuple[dict, tuple[Path, ...]]:
+    """``data`` (of ``path``) over the scenario it ``extends`` (itself loaded and checked first, so
+    that its errors name it), and the files read, this one first."""
+    if "extends" not in data:
+        return data, (path,)
+    where = f"{path}: extends"
+    name = _string(data["extends"], where)
+    parent = (path.parent / name).resolve()
+    if parent.suffix != ".toml":
+        raise InputError(f"{where}: {name!r} is not a scenario (.toml) file")
+    if parent in chain:
+        cycle = " -> ".join(str(p) for p in (*chain, parent))
+        raise InputError(f"{where}: {name!r} extends this file again (a cycle: {cycle})")
+    if not parent.is_file():
+        raise InputError(f"{where}: {name!r}: no such file ({parent})")
+    inherited, sources = _read(parent, parent.read_bytes(), (*chain, parent))
+    _scenario(parent, inherited, sources)  # the parent is a scenario of its own: its errors name it
+    inherited = {k: v for k, v in _absolute_paths(inherited, parent.parent).items() if k not in NOT_INHERITED}
+    child = {k: v for k, v in data.items() if k != "extends"}
+    return _merged(inherited, child), (path, *sources)
+
+
+def _read(path: Path, raw: bytes, chain: tuple[Path, ...]) -> tuple[dict, tuple[Path, ...]]:
+    """The scenario's table (merged over what it extends) and the files read, this one first."""
+    data = _toml(path, raw)
+    _check_keys(data, {"name", "description", "system", "run", "controller", "parameters",
+                       "record", "metrics", "variants", "sweep", "checks", "tune", "extends"}, str(path))
+    return _extended(data, path, chain)
+
+
 def load_scenario(path: Path | str) -> Scenario:
     path = Path(path)
-    where = str(path)
     try:
         raw = path.read_bytes()
     except OSError as error:
@@ -349,16 +430,12 @@ def load_scenario(path: Path | str) -> Scenario:
         # a system description or an SSP package runs as it comes: its DefaultExperiment (and the
         # FMUs') gives the span and step, every connection and output is recorded
         return Scenario(name=path.stem, path=path, system=path.resolve(), run_given=frozenset())
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as error:
-        line = raw[: error.start].count(b"\n") + 1
-        raise InputError(f"{path}: not UTF-8 text (byte {raw[error.start]:#04x} on line {line}); "
-                         "a scenario is a UTF-8 TOML file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"{path}: {error}") from None
-    _check_keys(data, {"name", "description", "system", "run", "controller", "parameters",
-                       "record", "metrics", "variants", "sweep", "checks", "tune"}, where)
+    return _scenario(path, *_read(path, raw, (path.resolve(),)))
+
+
+def _scenario(path: Path, data: dict, sources: tuple[Path, ...]) -> Scenario:
+    """The scenario of ``path`` from its table ``data`` (with what it extends merged in), checked."""
+    where = str(path)
     if "system" not in data:
         raise InputError(f"{where}: missing key 'system' (the .ssd or .ssp to run)")
     base = path.parent
@@ -447,6 +524,7 @@ def load_scenario(path: Path | str) -> Scenario:
         sweep=None if "sweep" not in data else parse_sweep(data["sweep"], where, list(variants)),
         checks=parse_checks(data.get("checks", {}), where, errors, list(variants)),
         tune=tune,
+        sources=sources,
     )
     _validate(scenario, where)
     return scenario

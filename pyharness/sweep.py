@@ -184,7 +184,8 @@ def _sha256(path: Path) -> str:
 def _files(scenario: Scenario) -> list[Path]:
     from sspsystem.ssp import read_system
 
-    files = {Path(scenario.path), Path(scenario.system)}
+    # the scenario and every file it extends: a change of an inherited [sweep] is another campaign
+    files = {*(Path(f) for f in scenario.sources or (scenario.path,)), Path(scenario.system)}
     system = read_system(scenario.system)
     try:
         # a package's FMUs are in the package, which is hashed itself
