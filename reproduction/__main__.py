@@ -4,8 +4,9 @@
                            [--jobs N] [--sweep-samples N] [--sweep-seed S] [--sweep-jobs N]
 
 ``--sweep-samples N`` (make report: SWEEP_SAMPLES, default 20) adds the robustness
-campaign of Case 2 (reproduction.campaign); 0, the default here, leaves it out.  Its samples are
-held out: ``--sweep-seed`` defaults to the tuning's seed + 1 and may not be the tuning's.
+campaign of Case 2 on each vehicle (reproduction.campaign: Table 1 as printed and the physically
+consistent one, N samples each); 0, the default here, leaves it out.  Its samples are held out:
+``--sweep-seed`` defaults to each scenario's tuning seed + 1 and may not be the tuning's.
 The controllers (the gains table, the campaign's runs) are those of the scenarios' registry
 (``controllers.toml``).
 
@@ -48,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("report"))
     parser.add_argument("--fmus", type=Path, default=Path("fmus"))
     parser.add_argument("--jobs", type=int, help="runs at once (default: one per core)")
-    parser.add_argument("--sweep-samples", type=int, default=0, help="Case 2 campaign samples (0: none)")
+    parser.add_argument("--sweep-samples", type=int, default=0, help="Case 2 campaign samples per vehicle (0: none)")
     parser.add_argument("--sweep-seed", type=int, help="the campaign's seed (default: [tune] seed + 1; "
                         "never the tuning's own)")
     parser.add_argument("--sweep-jobs", type=int, help="workers of the campaign's local dask cluster "

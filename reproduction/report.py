@@ -13,7 +13,7 @@ __all__ = ["write_report"]
 
 _STYLE = """body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #bbb;padding:4px 6px;vertical-align:top}
-.pass{background:#e6f4e6}.fail{background:#fbe3e3}.depends{background:#fdf4dc}img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}
+.pass{background:#e6f4e6}.fail{background:#fbe3e3}.depends{background:#fdf4dc}.na{background:#ececec}img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}
 code{background:#f4f4f4}"""
 
 

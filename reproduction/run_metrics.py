@@ -23,9 +23,24 @@ from reproduction.events import events, liftoff, segment_starts, target
 from reproduction.runs import Run
 from reproduction.signals import between, crossing, peak, rms, series
 
-__all__ = ["case2_landing", "metrics_of", "peak_attitude_error"]
+__all__ = ["case2_landing", "metrics_of", "peak_attitude_error", "unmeasured"]
 
 NAN = math.nan
+
+#: why a column is NaN on a run that completed: the window it is measured in, absent from the run
+_WINDOWS = (("c9_rms_inside", "ALCGP never fired (no window about its firing)"),
+            ("c12_peak", "ALCGP never fired (no window about its firing)"),
+            ("c9_rms_outside", "no airborne time outside the window about ALCGP's firing"),
+            ("c13_overshoot", "the 2 s after one of its events lie past the end of the run"),
+            ("c13_residual", "no hover before the landing (the reference's last manoeuvre)"),
+            ("c13_hf_fraction", "no hover before the landing (the reference's last manoeuvre)"),
+            ("c14_rms", "no airborne time outside the 2 s after its events"),
+            ("c23_rms", "no airborne time outside the 2 s after its events"))
+
+
+def unmeasured(column: str) -> str:
+    """Why ``column`` of :func:`metrics_of` has no value (NaN) on a run: the window it needs."""
+    return next((why for prefix, why in _WINDOWS if column.startswith(prefix)), f"{column} was not measured")
 
 
 def peak_attitude_error(run: Run, after: float | None = None) -> float:

@@ -14,7 +14,8 @@ import pytest
 from pyharness.results import RunResult
 from pyharness.scenario import load_scenario
 from pyharness.errors import InputError
-from reproduction.campaign import held_out_seed, judge_samples, summarize, verdict, wilson
+from reproduction.campaign import (NOT_APPLICABLE, held_out_seed, judge_samples, summarize, unjudged, verdict,
+                                   wilson)
 from reproduction.claims import c8, c9, c11, c13, c14, c23
 from reproduction.orderings import ORDERINGS, judge
 from reproduction.run_metrics import case2_landing
@@ -139,6 +140,43 @@ def test_each_ordering_rule_fails_on_its_own_counterexample(cid, change):
     others = [o.id for o in ORDERINGS if o.id != cid and not judge(o, _rows(**change), ok)]
     assert not others, others  # the change breaks its own claim only
     assert not judge(rules[cid], _rows(), {**ok, rules[cid].needs[0]: False})  # a failed run counts against
+
+
+def _table(samples: int, **changes) -> pd.DataFrame:
+    """A campaign table of ``samples`` flights in which every ordering holds, with ``changes``
+    ({label: {column: value}}, ``ok`` among them) in every sample."""
+    rows = _rows(**{c: {k: v for k, v in values.items() if k != "ok"} for c, values in changes.items()})
+    return pd.DataFrame([{"sample": i, "run": c, "ok": changes.get(c, {}).get("ok", True), **rows[c]}
+                         for i in range(samples) for c in ("smc", "pid", "flc")])
+
+
+def test_a_claim_whose_window_never_occurs_is_not_applicable_with_the_reason():
+    """No ALCGP firing in the PID's runs (its window's measures are NaN): C9 and C11 cannot be
+    judged in any sample, so they are not applicable, and say why; the other claims are judged."""
+    nan = float("nan")
+    table = _table(20, pid={"c9_rms_inside_deg": nan, **{f"c12_peak_{a}_deg": nan for a in ("phi", "theta", "psi")}})
+    summary = {s["id"]: s for s in summarize(judge_samples(table), reasons=unjudged(table))}
+    for cid in ("C9", "C11"):
+        assert summary[cid]["verdict"] == NOT_APPLICABLE and summary[cid]["holds"] == 0
+        assert summary[cid]["not_judged"] == ["PID: ALCGP never fired (no window about its firing) "
+                                              "(in 20 of 20 samples)"]
+    assert all(summary[c]["verdict"] == "holds" and not summary[c]["not_judged"] for c in ("C8", "C13", "C14", "C23"))
+
+
+def test_a_window_missing_in_some_samples_counts_against_the_claim_with_the_reason():
+    unmeasured = _table(2, flc={"c13_residual_deg": float("nan")}).assign(sample=lambda t: t["sample"] + 3)
+    table = pd.concat([_table(3), unmeasured])
+    c13 = {s["id"]: s for s in summarize(judge_samples(table), reasons=unjudged(table))}["C13"]
+    assert (c13["holds"], c13["samples"], c13["verdict"]) == (3, 5, "depends")
+    assert c13["not_judged"] == ["FLC: no hover before the landing (the reference's last manoeuvre) "
+                                 "(in 2 of 5 samples)"]
+
+
+def test_a_run_that_did_not_complete_is_a_reason_not_a_missing_window():
+    table = _table(20, flc={"ok": False, "c14_rms_deg": float("nan")})
+    c14 = {s["id"]: s for s in summarize(judge_samples(table), reasons=unjudged(table))}["C14"]
+    assert (c14["holds"], c14["verdict"]) == (0, "does not hold")
+    assert c14["not_judged"] == ["the FLC run did not complete (in 20 of 20 samples)"]
 
 
 def test_verdicts_from_the_interval():
