@@ -197,13 +197,16 @@ def test_the_campaign_is_judged_on_held_out_samples():
 
 @pytest.mark.slow
 def test_case2_campaign_of_200_samples(hexlow_scenarios, tmp_path):
-    """The issue's campaign: 200 samples of Case 2, SMC, PID and FLC, full runs, on a local cluster."""
-    from reproduction.campaign import run_campaign
+    """The issue's campaign: 200 samples of Case 2 on each vehicle, every registered controller (and
+    the consistent vehicle's noise variant), full runs, on a local cluster."""
+    from reproduction.campaign import VEHICLES, run_campaign
 
     section, figures = run_campaign(hexlow_scenarios, tmp_path / "results", tmp_path / "report", 200)
-    table = pd.read_parquet(tmp_path / "results" / "campaign_case2_landing" / "results.parquet")
     controllers = list(load_scenario(hexlow_scenarios / "case2_landing.toml").controller.fmus)  # the registry's
-    assert len(table) == 200 * len(controllers) and table["sample"].nunique() == 200
-    assert list(dict.fromkeys(table["run"])) == controllers
-    assert not (table["status"] == "error").any(), table.loc[table["status"] == "error", "error"].head().tolist()
-    assert figures[0].exists() and "C11" in section and "Wilson" in section and "held out" in section
+    for scenario, extra in (("case2_landing", []), ("case2_landing_consistent", ["noise"])):
+        table = pd.read_parquet(tmp_path / "results" / f"campaign_{scenario}" / "results.parquet")
+        assert len(table) == 200 * (len(controllers) + len(extra)) and table["sample"].nunique() == 200
+        assert list(dict.fromkeys(table["run"])) == controllers + extra
+        assert not (table["status"] == "error").any(), table.loc[table["status"] == "error", "error"].head().tolist()
+    assert len(figures) == len(VEHICLES) and all(f.exists() for f in figures)
+    assert "C11" in section and "Wilson" in section and "held out" in section
