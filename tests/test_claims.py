@@ -5,10 +5,10 @@ listed in :data:`FAILING`, each with the one-line reason ``docs/paper-notes.md``
 that fail"), and their tests assert that they still fail; a claim that starts to pass, or one
 that starts to fail, fails its test, and the list and the notes are due an update. The ordering
 part of every M rule that joins an ordering and a band (C6, C17, C20, C21, C22) is asserted as
-measured too.  So are the campaign's verdicts on Case 2's ordering claims (what ``make report``
-runs: 20 held-out samples, seed ``[tune] seed`` + 1): holds / does not hold / depends, each one
-that does not hold explained in one line (:data:`CAMPAIGN`, and "The campaign's verdicts" in
-``docs/paper-notes.md``).
+measured too.  So are the campaign's verdicts on Case 2's ordering claims, for each vehicle (what
+``make report`` runs: 20 held-out samples, seed ``[tune] seed`` + 1, on Table 1 as printed and on
+the consistent vehicle): holds / does not hold / depends, each one that does not hold explained in
+one line (:data:`CAMPAIGN`, and "The campaign's verdicts" in ``docs/paper-notes.md``).
 """
 
 from __future__ import annotations
@@ -38,21 +38,34 @@ FAILING = {
 }
 #: The M claims whose ordering part fails as measured (none).
 ORDERING_FAILS: set[str] = set()
-#: The campaign's verdicts as measured (make report's 20 held-out samples), each with its share
-#: and, where it does not hold, why (the rule's part that breaks, counted over the samples).
+#: The campaign's verdicts as measured (make report's 20 held-out samples), per vehicle (Case 2's
+#: scenario for it), each with its share and, where it does not hold, why (the rule's part that
+#: breaks, counted over the samples).
 CAMPAIGN_SAMPLES = 20
 CAMPAIGN = {
-    "C8": ("depends", 3, "below z_cg ATCGP holds the attitude level, so nothing holds the position in the "
-           "vertical descent: median miss 0.88 m, 0.83 m without wind or misoperation"),
-    "C9": ("depends", 17, "in 3 samples the PID's error elsewhere (a disturbance peak, a misoperation) is "
-           "larger than about its ALCGP firing"),
-    "C11": ("depends", 12, "the FLC's attitude peak about ALCGP's firing is not above the SMC's in 2-4 "
-            "samples per axis (pitch: 4)"),
-    "C13": ("depends", 14, "the SMC's overshoot after an event is not the least in 6 samples (its residual "
-            "error is in 19, its >20 Hz share in all 20)"),
-    "C14": ("holds", 19, ""),
-    "C23": ("depends", 9, "the FLC's roll, pitch or yaw error RMS is not above the SMC's in 4-7 samples per "
-            "axis; the altitude ordering holds in all 20"),
+    "case2_landing": {
+        "C8": ("depends", 3, "below z_cg ATCGP holds the attitude level, so nothing holds the position in the "
+               "vertical descent: median miss 0.88 m, 0.83 m without wind or misoperation"),
+        "C9": ("depends", 17, "in 3 samples the PID's error elsewhere (a disturbance peak, a misoperation) is "
+               "larger than about its ALCGP firing"),
+        "C11": ("depends", 12, "the FLC's attitude peak about ALCGP's firing is not above the SMC's in 2-4 "
+                "samples per axis (pitch: 4)"),
+        "C13": ("depends", 14, "the SMC's overshoot after an event is not the least in 6 samples (its residual "
+                "error is in 19, its >20 Hz share in all 20)"),
+        "C14": ("holds", 19, ""),
+        "C23": ("depends", 9, "the FLC's roll, pitch or yaw error RMS is not above the SMC's in 4-7 samples per "
+                "axis; the altitude ordering holds in all 20"),
+    },
+    "case2_landing_consistent": {
+        "C8": ("does not hold", 0, "ALCGP holds the SMC near 3 m in 11 samples; where it touches down it misses "
+               "by 1.3-28 m"),
+        "C9": ("depends", 4, "the disturbances alone keep the PID's error as large elsewhere as about its ALCGP "
+               "firing (16 samples)"),
+        "C11": ("does not hold", 0, "PID > FLC in only 8-12 and FLC > SMC in 10-15 samples per axis"),
+        "C13": ("depends", 2, "the SMC has the least residual error in only 3 samples, the least overshoot in 9"),
+        "C14": ("depends", 2, "the PID has the least attitude error (median 5.9 deg, FLC 8.6, SMC 8.4)"),
+        "C23": ("does not hold", 0, "PID > SMC in only 3-10 samples per channel (pitch: 3)"),
+    },
 }
 
 
@@ -96,20 +109,32 @@ def campaign(hexlow_scenarios, tmp_path_factory):
 
     out = tmp_path_factory.mktemp("campaign")
     run_campaign(hexlow_scenarios, out / "results", out / "report", CAMPAIGN_SAMPLES, log=lambda _: None)
-    return {c["id"]: c for c in json.loads((out / "report" / "campaign.json").read_text())["claims"]}
+    vehicles = json.loads((out / "report" / "campaign.json").read_text())["vehicles"]
+    return {scenario: {c["id"]: c for c in v["claims"]} for scenario, v in vehicles.items()}
 
 
+@pytest.mark.parametrize("scenario", list(CAMPAIGN))
 @pytest.mark.parametrize("cid", [o.id for o in ORDERINGS])
-def test_campaign_verdict_as_measured(campaign, cid):
-    verdict, holds, why = CAMPAIGN[cid]
-    claim = campaign[cid]
-    measured = f"{cid}: {claim['verdict']}, holds in {claim['holds']}/{claim['samples']} (95 % CI {claim['ci95']})"
+def test_campaign_verdict_as_measured(campaign, scenario, cid):
+    verdict, holds, why = CAMPAIGN[scenario][cid]
+    claim = campaign[scenario][cid]
+    measured = (f"{scenario} {cid}: {claim['verdict']}, holds in {claim['holds']}/{claim['samples']} "
+                f"(95 % CI {claim['ci95']}; not judged: {claim['not_judged']})")
     assert (claim["verdict"], claim["holds"]) == (verdict, holds), f"update CAMPAIGN and the notes: {measured}"
     assert bool(why) == (verdict != "holds"), cid  # every verdict but holds says why
 
 
-def test_every_campaign_verdict_is_in_the_notes():
-    notes = (ROOT / "docs" / "paper-notes.md").read_text()
+def _vehicle_section(notes: str, scenario: str) -> str:
+    """The notes' "The campaign's verdicts" subsection of ``scenario`` (its heading names it)."""
     section = notes[notes.index("### The campaign's verdicts"):]
-    missing = [cid for cid, (verdict, _, _) in CAMPAIGN.items() if f"**{cid}** ({verdict}" not in section]
+    start = section.index(f"(`{scenario}`)\n")
+    end = section.find("\n#### ", start)
+    return section[start:] if end < 0 else section[start:end]
+
+
+@pytest.mark.parametrize("scenario", list(CAMPAIGN))
+def test_every_campaign_verdict_is_in_the_notes(scenario):
+    section = _vehicle_section((ROOT / "docs" / "paper-notes.md").read_text(), scenario)
+    missing = [f"**{cid}** ({verdict}, {holds}/{CAMPAIGN_SAMPLES}" for cid, (verdict, holds, _) in
+               CAMPAIGN[scenario].items() if f"**{cid}** ({verdict}, {holds}/{CAMPAIGN_SAMPLES}" not in section]
     assert not missing, missing
