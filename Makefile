@@ -107,7 +107,8 @@ test-slow: fmus ssp
 # every scenario and variant, fresh, then the claims and figures: report/index.html;
 # with a robustness campaign of Case 2 on dask on each vehicle (Table 1 as printed and the
 # consistent one: SWEEP_SAMPLES samples x every controller of controllers.toml each), held-out
-# samples (seed: each scenario's [tune] seed + 1), full runs:
+# samples (seed: each scenario's [tune] seed + 1), full runs (the consistent vehicle's at 2 ms add
+# about a fifth):
 # about 30 s for the default 20 on 2 cores; SWEEP_SAMPLES=200 for the full campaign, about 5 min
 # on 2 cores, or more on a dask cluster; 0 for none)
 SWEEP_SAMPLES ?= 20
