@@ -14,7 +14,8 @@ import pytest
 from pyharness.results import RunResult
 from pyharness.scenario import load_scenario
 from pyharness.errors import InputError
-from reproduction.campaign import held_out_seed, judge_samples, summarize, verdict, wilson
+from reproduction.campaign import (NOT_APPLICABLE, held_out_seed, judge_samples, summarize, unjudged, verdict,
+                                   wilson)
 from reproduction.claims import c8, c9, c11, c13, c14, c23
 from reproduction.orderings import ORDERINGS, judge
 from reproduction.run_metrics import case2_landing
@@ -141,6 +142,43 @@ def test_each_ordering_rule_fails_on_its_own_counterexample(cid, change):
     assert not judge(rules[cid], _rows(), {**ok, rules[cid].needs[0]: False})  # a failed run counts against
 
 
+def _table(samples: int, **changes) -> pd.DataFrame:
+    """A campaign table of ``samples`` flights in which every ordering holds, with ``changes``
+    ({label: {column: value}}, ``ok`` among them) in every sample."""
+    rows = _rows(**{c: {k: v for k, v in values.items() if k != "ok"} for c, values in changes.items()})
+    return pd.DataFrame([{"sample": i, "run": c, "ok": changes.get(c, {}).get("ok", True), **rows[c]}
+                         for i in range(samples) for c in ("smc", "pid", "flc")])
+
+
+def test_a_claim_whose_window_never_occurs_is_not_applicable_with_the_reason():
+    """No ALCGP firing in the PID's runs (its window's measures are NaN): C9 and C11 cannot be
+    judged in any sample, so they are not applicable, and say why; the other claims are judged."""
+    nan = float("nan")
+    table = _table(20, pid={"c9_rms_inside_deg": nan, **{f"c12_peak_{a}_deg": nan for a in ("phi", "theta", "psi")}})
+    summary = {s["id"]: s for s in summarize(judge_samples(table), reasons=unjudged(table))}
+    for cid in ("C9", "C11"):
+        assert summary[cid]["verdict"] == NOT_APPLICABLE and summary[cid]["holds"] == 0
+        assert summary[cid]["not_judged"] == ["PID: ALCGP never fired (no window about its firing) "
+                                              "(in 20 of 20 samples)"]
+    assert all(summary[c]["verdict"] == "holds" and not summary[c]["not_judged"] for c in ("C8", "C13", "C14", "C23"))
+
+
+def test_a_window_missing_in_some_samples_counts_against_the_claim_with_the_reason():
+    unmeasured = _table(2, flc={"c13_residual_deg": float("nan")}).assign(sample=lambda t: t["sample"] + 3)
+    table = pd.concat([_table(3), unmeasured])
+    c13 = {s["id"]: s for s in summarize(judge_samples(table), reasons=unjudged(table))}["C13"]
+    assert (c13["holds"], c13["samples"], c13["verdict"]) == (3, 5, "depends")
+    assert c13["not_judged"] == ["FLC: no hover before the landing (the reference's last manoeuvre) "
+                                 "(in 2 of 5 samples)"]
+
+
+def test_a_run_that_did_not_complete_is_a_reason_not_a_missing_window():
+    table = _table(20, flc={"ok": False, "c14_rms_deg": float("nan")})
+    c14 = {s["id"]: s for s in summarize(judge_samples(table), reasons=unjudged(table))}["C14"]
+    assert (c14["holds"], c14["verdict"]) == (0, "does not hold")
+    assert c14["not_judged"] == ["the FLC run did not complete (in 20 of 20 samples)"]
+
+
 def test_verdicts_from_the_interval():
     assert verdict(*wilson(20, 20)) == "holds" and verdict(*wilson(19, 20)) == "holds"
     assert verdict(*wilson(18, 20)) == "depends" and verdict(*wilson(10, 20)) == "depends"
@@ -159,13 +197,16 @@ def test_the_campaign_is_judged_on_held_out_samples():
 
 @pytest.mark.slow
 def test_case2_campaign_of_200_samples(hexlow_scenarios, tmp_path):
-    """The issue's campaign: 200 samples of Case 2, SMC, PID and FLC, full runs, on a local cluster."""
-    from reproduction.campaign import run_campaign
+    """The issue's campaign: 200 samples of Case 2 on each vehicle, every registered controller (and
+    the consistent vehicle's noise variant), full runs, on a local cluster."""
+    from reproduction.campaign import VEHICLES, run_campaign
 
     section, figures = run_campaign(hexlow_scenarios, tmp_path / "results", tmp_path / "report", 200)
-    table = pd.read_parquet(tmp_path / "results" / "campaign_case2_landing" / "results.parquet")
     controllers = list(load_scenario(hexlow_scenarios / "case2_landing.toml").controller.fmus)  # the registry's
-    assert len(table) == 200 * len(controllers) and table["sample"].nunique() == 200
-    assert list(dict.fromkeys(table["run"])) == controllers
-    assert not (table["status"] == "error").any(), table.loc[table["status"] == "error", "error"].head().tolist()
-    assert figures[0].exists() and "C11" in section and "Wilson" in section and "held out" in section
+    for scenario, extra in (("case2_landing", []), ("case2_landing_consistent", ["noise"])):
+        table = pd.read_parquet(tmp_path / "results" / f"campaign_{scenario}" / "results.parquet")
+        assert len(table) == 200 * (len(controllers) + len(extra)) and table["sample"].nunique() == 200
+        assert list(dict.fromkeys(table["run"])) == controllers + extra
+        assert not (table["status"] == "error").any(), table.loc[table["status"] == "error", "error"].head().tolist()
+    assert len(figures) == len(VEHICLES) and all(f.exists() for f in figures)
+    assert "C11" in section and "Wilson" in section and "held out" in section
