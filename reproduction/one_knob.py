@@ -7,7 +7,12 @@ For every controller of the registry and every knob of its tuning bounds (``cont
 the cost of :mod:`pyharness.tune` (what ``tune --evaluate`` prints) is measured on held-out samples
 (``--seed``, default the tuning's seed + 1; never the tuning's) at the shipped values and with that
 knob alone x0.5 and x2.  Gains count as tuned when no such one-knob change lowers the cost by more
-than :data:`TOLERANCE` (5 %).  ``--tuned DIR`` checks the parameters of ``DIR/<controller>/tuned.json``
+than :data:`TOLERANCE` (5 %).  Each change's gain also gets a 95 % interval from the paired
+per-sample differences (the same held-out samples at both values; normal approximation of their
+mean): a gain whose whole interval is above 5 % is ``significant``, and ``tuned_within_noise`` says
+that no change's is.  The cost is heavy-tailed (a spin or a crash costs 100 to 200 against about
+10), so one sample can move a 20-sample mean by a third: the literal criterion (``tuned``) and the
+sampling error are reported side by side.  ``--tuned DIR`` checks the parameters of ``DIR/<controller>/tuned.json``
 (what ``pyharness tune --out DIR/<controller>`` wrote) instead of the shipped ones: a tuning is checked
 on held-out samples before its values are shipped.  A change that leaves a knob's bounds is measured
 and flagged (``beyond_bounds``): it counts like any other.  This module reports, it does not judge the project: it prints one
@@ -18,15 +23,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
+
+import numpy as np
 
 from pyharness.errors import BAD_INPUT, InputError
 from pyharness.scenario import Scenario, load_scenario
 from pyharness.tune import current_value, evaluate, for_controller, knobs
 from reproduction.campaign import held_out_seed
 
-__all__ = ["FACTORS", "TOLERANCE", "one_knob_check"]
+__all__ = ["FACTORS", "TOLERANCE", "one_knob_check", "paired_gain_interval"]
 
 FACTORS = (0.5, 2.0)
 TOLERANCE = 0.05  # a one-knob change that lowers the cost by more than this: the gains are not tuned
@@ -40,6 +48,15 @@ def tuned_values(directory: Path, controller: str) -> dict[str, float]:
         return {str(k): float(v) for k, v in held["parameters"].items()}
     except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
         raise InputError(f"{path}: not a tuned.json of pyharness tune ({type(error).__name__}: {error})") from None
+
+
+def paired_gain_interval(shipped: list[float], changed: list[float], z: float = 1.959963984540054
+                         ) -> tuple[float, float]:
+    """95 % interval of a change's gain, 1 - mean(changed)/mean(shipped), from the paired differences."""
+    d = np.asarray(shipped, dtype=float) - np.asarray(changed, dtype=float)
+    base = float(np.mean(shipped))
+    half = z * float(np.std(d, ddof=1)) / math.sqrt(d.size) if d.size > 1 else math.inf
+    return (float(np.mean(d)) - half) / base, (float(np.mean(d)) + half) / base
 
 
 def one_knob_check(scenario: Scenario, controllers: list[str] | None = None, samples: int = 3,
@@ -62,18 +79,23 @@ def one_knob_check(scenario: Scenario, controllers: list[str] | None = None, sam
                 sets = base + [f"{p}={value * factor!r}" for p in knob.parameters]
                 changed = evaluate(scenario, controller, samples, seed, sets, scheduler=scheduler)
                 cost = changed["cost"]
+                low, high = paired_gain_interval(at_shipped["per_sample"], changed["per_sample"])
                 changes.append({"knob": knob.name, "shipped": value, "factor": factor, "cost": cost,
                                 "per_sample": changed["per_sample"],
-                                "gain": 1 - cost / shipped,
+                                "gain": 1 - cost / shipped, "gain_95": [low, high], "significant": low > TOLERANCE,
                                 "beyond_bounds": not knob.low <= value * factor <= knob.high})
         best = max(changes, key=lambda c: c["gain"])
         ok = best["gain"] <= TOLERANCE
+        within_noise = not any(c["significant"] for c in changes)
         out["controllers"][controller] = {"shipped_cost": shipped, "per_sample": at_shipped["per_sample"],
-                                          "changes": changes, "best": best, "tuned": ok}
+                                          "changes": changes, "best": best, "tuned": ok,
+                                          "tuned_within_noise": within_noise}
         log(f"{controller}: {'tuned' if tuned else 'shipped'} cost {shipped:.4g}; best one-knob change "
             f"{best['knob']} x{best['factor']:g}{' (beyond its bounds)' if best['beyond_bounds'] else ''} "
-            f"cost {best['cost']:.4g} ({100 * best['gain']:+.1f} %): "
-            + ("tuned (no change beats it by more than 5 %)" if ok else "NOT TUNED YET"))
+            f"cost {best['cost']:.4g} ({100 * best['gain']:+.1f} %, 95 % {100 * best['gain_95'][0]:+.0f} to "
+            f"{100 * best['gain_95'][1]:+.0f} %): "
+            + ("tuned (no change beats it by more than 5 %)" if ok else
+               "not tuned by the 5 % criterion" + (", within the sampling error" if within_noise else "")))
     return out
 
 
