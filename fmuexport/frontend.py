@@ -278,6 +278,28 @@ def _literal(node: ir.Expr | None) -> float | None:
     return None
 
 
+def _constant_value(node: ir.Expr | None) -> float | None:
+    """The number a binding of literals and constants stands for (``0.02*pi``, ``2/3``,
+    ``sqrt(3)/2``: the flattener has put in the constants' values), else None: a binding that
+    names no variable is a settable parameter with that start value, not a calculated one."""
+    if node is None:
+        return None
+    value = _literal(node)
+    if value is not None:
+        return value
+    if any(True for _ in names(node)):
+        return None
+    try:
+        value = evaluate(node, {})
+    except (EvaluationError, TypeError, ValueError, ZeroDivisionError, OverflowError):
+        return None  # a user function, or not a number: left to the generated code
+    if isinstance(value, bool):
+        return 1.0 if value else 0.0
+    if isinstance(value, (int, float)) and math.isfinite(value):
+        return float(value)
+    return None
+
+
 def _number(value: object, what: str) -> float:
     if isinstance(value, bool):
         return 1.0 if value else 0.0
@@ -346,7 +368,7 @@ def _parameter_order(variables, where: str) -> tuple[list[str], list[str]]:
     independent: list[str] = []
     pending: dict[str, set[str]] = {}
     for v in params:
-        if v.binding is None or _literal(v.binding) is not None:
+        if v.binding is None or _constant_value(v.binding) is not None:
             independent.append(v.name)
             continue
         used = set(names(v.binding))
@@ -380,7 +402,7 @@ def _default_values(by_name, independent: list[str], calculated: list[str], wher
     env: dict[str, object] = {}
     for n in independent:
         v = by_name[n]
-        value = _literal(v.binding) if v.binding is not None else _literal(v.start)
+        value = _constant_value(v.binding) if v.binding is not None else _literal(v.start)
         env[n] = 0.0 if value is None else value
     # a Boolean parameter may be bound in another's binding (record switches such as Table1's
     # consistent): evaluate with its literal's bool, not the 0.0/1.0 stored for the start value
