@@ -607,9 +607,26 @@ def _leaf_keeping_display_unit(self, component, path, total, base, variability):
         DISPLAY_UNITS[".".join(path)] = entry.value.value
 
 
+_front_end_extends_member = _flatten._extends_member
+
+
+def _extends_member_with_constants(member, picked_up, writer, name):
+    """``extends PartialClosedLoop(ref(psi = {0, 2.8*D2R, ...}))``, ``import ...Constants.D2R``:
+    the front end puts a package constant's value into a component's own modification (where the
+    component is declared) but not into a modification an ``extends`` clause writes, so the
+    binding named ``D2R`` and was refused ("bound to non-parameter").  Such a modification's
+    constants are resolved in the scope that wrote it, as the front end does for the others; a
+    name that is a component of the writing class is left alone, as there."""
+    if picked_up is not None and writer.chain:
+        local = frozenset(c.name for c in writer.chain[0].components)
+        picked_up = _flatten._literal_modification(picked_up, writer, local)
+    return _front_end_extends_member(member, picked_up, writer, name)
+
+
 def install() -> None:
     """Put the corrections in place (idempotent)."""
     _flatten._rebind = _rebind_keeping_modifiers
+    _flatten._extends_member = _extends_member_with_constants
     _flatten._integer = _integer_recorded
     _flatten._boolean = _boolean_recorded
     _flatten._inline = _inline_or_keep

@@ -46,3 +46,17 @@ def test_a_folded_parameter_set_from_outside_takes_effect(fmu, fmi_type):
     assert default["y"][-1] == pytest.approx(y(FOLDED["w"], 1.0), rel=1e-9)
     assert changed["y"][-1] == pytest.approx(y(1.5, 1.0), rel=1e-9)
     assert changed["twice"][-1] == 3.0
+
+
+def test_constants_in_the_modifiers_of_an_extends_clause(tmp_path):
+    """``extends Base(c = {1, 2.8*D2R, 3})``, ``D2R`` imported: the front end resolved constants in
+    a component's own modifiers only; this binding was refused ("bound to non-parameter 'D2R'")."""
+    fmu = export_fmu([TEST_MODELS], "ExporterTests.ConstantModifier", tmp_path)
+    by_name = {v.name: v for v in read_model_description(str(fmu)).modelVariables}
+    expected = {"w": 0.5 * math.pi, "c[1]": 1.0, "c[2]": 2.8 * (math.pi / 180), "c[3]": 3.0}
+    assert {n: (by_name[n].causality, float(by_name[n].start)) for n in expected} == {
+        n: ("parameter", value) for n, value in expected.items()}
+    result = simulate_fmu(str(fmu), output=["y"])
+    y = (math.sin(expected["w"]) + FOLDED["third"] + FOLDED["half"] + FOLDED["heading"] + expected["c[2]"]
+         + expected["c[3]"] + 2 * expected["w"])
+    assert result["y"][-1] == pytest.approx(y, rel=1e-9)
