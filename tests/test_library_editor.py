@@ -135,17 +135,24 @@ def test_angles_are_shown_in_degrees():
     assert missing == []
 
 
+#: the constants of HexLow.Constants, as a class names them (imported, or qualified)
+CONSTANTS = {form for c in CLASSES["HexLow.Constants"].components if c.variability == "constant"
+             for form in (c.name, f"Constants.{c.name}", f"HexLow.Constants.{c.name}")}
+
+
 def test_derived_parameters_are_final():
     """A parameter bound to an expression of other parameters is derived: a modifier on it
-    would silently break the relation, so it is final (or protected)."""
+    would silently break the relation, so it is final (or protected). One bound to constants
+    (``0.02*pi``) is not derived: it is a value, written as what it means."""
+    assert {"pi", "D2R", "R2D"} <= CONSTANTS
     open_ = []
     for name, cls in CLASSES.items():
         if cls.restriction == "function":
             continue
         for c in cls.components:
             binding = c.modification.value
-            if c.variability == "parameter" and binding is not None and set(variables_in(binding)) \
-                    and not is_final(c):
+            if c.variability == "parameter" and binding is not None \
+                    and set(variables_in(binding)) - CONSTANTS and not is_final(c):
                 open_.append(f"{name}.{c.name}")
     assert open_ == []
 

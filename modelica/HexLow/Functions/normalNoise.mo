@@ -1,5 +1,6 @@
 within HexLow.Functions;
 function normalNoise "Deterministic standard normal sample of the stream (seed, channel) held over each interval"
+  import HexLow.Constants.pi;
   input Real t(unit="s") "Time";
   input Real interval(unit="s", min=0) "Sample interval (> 0): sample number k = round(t/interval)";
   input Real seed "Seed of the stream (an integer value)";
@@ -16,7 +17,7 @@ algorithm
   for j in 1:2 loop
     u[j] := 1e-12 + (1 - 2e-12)*(s[j] - noEvent(floor(s[j])));
   end for;
-  y := sqrt(-2*log(u[1]))*cos(6.28318530717959*u[2]);
+  y := sqrt(-2*log(u[1]))*cos(2*pi*u[2]);
   annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
       Text(extent={{-150,105},{150,145}}, textString="%name", textColor={0,0,255}),
       Ellipse(extent={{-100,-100},{100,100}}, lineColor={108,88,49}, fillColor={255,215,136},

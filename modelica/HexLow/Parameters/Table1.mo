@@ -1,5 +1,6 @@
 within HexLow.Parameters;
 record Table1 "Hexacopter parameters of Table 1"
+  import HexLow.Constants.pi;
   parameter Real m(unit="kg", min=0) = 5.2 "Mass of the platform";
   parameter Real l(unit="m", min=0) = 0.48 "Length of each arm";
   parameter Boolean consistent = false
@@ -42,9 +43,9 @@ record Table1 "Hexacopter parameters of Table 1"
   parameter Real rho(unit="kg/m3", min=0) = 1.2 "Air density";
   parameter Real g(unit="m/s2", min=0) = 9.81 "Acceleration of gravity";
   parameter Real z_cg(unit="m", min=0) = 2 "Near-ground threshold distance";
-  final parameter Real cT(unit="1") = kT/(rho*r^4*3.14159265358979)
+  final parameter Real cT(unit="1") = kT/(rho*r^4*pi)
     "Dimensionless thrust coefficient c_T = k_T/(rho*r^4*pi) implied by k_T (derived)";
-  final parameter Real cQ(unit="1") = kQ/(rho*r^5*3.14159265358979)
+  final parameter Real cQ(unit="1") = kQ/(rho*r^5*pi)
     "Dimensionless torque coefficient c_Q = k_Q/(rho*r^5*pi) implied by k_Q (derived)";
   annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
       Rectangle(extent={{-100,50},{100,-100}}, lineColor={0,0,0}, fillColor={255,255,127}, fillPattern=FillPattern.Solid),

@@ -71,10 +71,7 @@ equation
       elseif prioritize then omegaSqPrioritized[i]
       else min(max(omegaSqCmd[i], omegaMin^2), omegaMax^2);
   end for;
-  for j in 1:4 loop
-    u[j] = K[j,1]*omegaSq[1] + K[j,2]*omegaSq[2] + K[j,3]*omegaSq[3]
-         + K[j,4]*omegaSq[4] + K[j,5]*omegaSq[5] + K[j,6]*omegaSq[6];
-  end for;
+  u = K*omegaSq;
   T = u[1];
   tauRoll = u[2];
   tauPitch = u[3];

@@ -1,5 +1,6 @@
 within HexLow.Plant;
 block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturbance inputs, wind drag and continuous ground contact"
+  import HexLow.Constants.pi;
   parameter HexLow.Parameters.Table1 par "Vehicle parameters (Table 1)" annotation(Dialog(group="Vehicle"));
   parameter Boolean limitRotors = true
     "= true, if the rotor speeds are limited to [omegaMin, omegaMax] (no negative thrust)"
@@ -22,7 +23,7 @@ block Hexacopter "Six-rotor rigid body (eq 1-6) with rotor allocation, disturban
     annotation(Dialog(group="Geometry"));
   parameter Real hRotor(unit="m") = 0.10 "Height of the rotor plane above the body origin"
     annotation(Dialog(group="Geometry"));
-  parameter Real tiltOverturn(unit="rad", displayUnit="deg", min=0, max=3.14159265358979) = 1.0471975511966
+  parameter Real tiltOverturn(unit="rad", displayUnit="deg", min=0, max=pi) = pi/3
     "Tilt angle acos(cos(phi)*cos(theta)) beyond which the vehicle counts as overturned (60 deg)"
     annotation(Dialog(group="Geometry"));
   parameter Real cDrag(unit="kg/s", min=0) = 0.6
@@ -151,14 +152,10 @@ equation
     der(omegaLag[i]) = if par.tauRotor > 0 then (sqrt(max(alloc.omegaSq[i], 0)) - omegaLag[i])/par.tauRotor else 0;
     omega[i] = if par.tauRotor > 0 then omegaLag[i] else sqrt(max(alloc.omegaSq[i], 0));
   end for;
-  thrust = if par.tauRotor > 0 then alloc.K[1,1]*omega[1]^2 + alloc.K[1,2]*omega[2]^2 + alloc.K[1,3]*omega[3]^2
-    + alloc.K[1,4]*omega[4]^2 + alloc.K[1,5]*omega[5]^2 + alloc.K[1,6]*omega[6]^2 else alloc.T;
-  torque[1] = if par.tauRotor > 0 then alloc.K[2,1]*omega[1]^2 + alloc.K[2,2]*omega[2]^2 + alloc.K[2,3]*omega[3]^2
-    + alloc.K[2,4]*omega[4]^2 + alloc.K[2,5]*omega[5]^2 + alloc.K[2,6]*omega[6]^2 else alloc.tauRoll;
-  torque[2] = if par.tauRotor > 0 then alloc.K[3,1]*omega[1]^2 + alloc.K[3,2]*omega[2]^2 + alloc.K[3,3]*omega[3]^2
-    + alloc.K[3,4]*omega[4]^2 + alloc.K[3,5]*omega[5]^2 + alloc.K[3,6]*omega[6]^2 else alloc.tauPitch;
-  torque[3] = if par.tauRotor > 0 then alloc.K[4,1]*omega[1]^2 + alloc.K[4,2]*omega[2]^2 + alloc.K[4,3]*omega[3]^2
-    + alloc.K[4,4]*omega[4]^2 + alloc.K[4,5]*omega[5]^2 + alloc.K[4,6]*omega[6]^2 else alloc.tauYaw;
+  thrust = if par.tauRotor > 0 then alloc.K[1, :]*omega.^2 else alloc.T;
+  torque[1] = if par.tauRotor > 0 then alloc.K[2, :]*omega.^2 else alloc.tauRoll;
+  torque[2] = if par.tauRotor > 0 then alloc.K[3, :]*omega.^2 else alloc.tauPitch;
+  torque[3] = if par.tauRotor > 0 then alloc.K[4, :]*omega.^2 else alloc.tauYaw;
 
   // attitude
   R[1,1] = cos(psi)*cos(theta);
@@ -218,8 +215,7 @@ equation
     hubHeight[i] = z + hGear - R[3,1]*par.l*alloc.M[3,i] + R[3,2]*par.l*alloc.M[2,i] + R[3,3]*hRotor;
   end for;
   discDrop = par.r*sqrt(max(1 - R[3,3]^2, 0));
-  tipHeight = min(min(min(hubHeight[1], hubHeight[2]), min(hubHeight[3], hubHeight[4])),
-                  min(hubHeight[5], hubHeight[6])) - discDrop;
+  tipHeight = min(hubHeight) - discDrop;
   tilt = acos(min(max(R[3,3], -1), 1));
   overturned = tipHeight <= 0 or tilt > tiltOverturn;
   annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={

@@ -131,9 +131,9 @@ equation
 
   // monitoring
   z_e = planner.z_d - plant.z;
-  phiDeg = plant.phi*57.2957795130823;
-  thetaDeg = plant.theta*57.2957795130823;
-  psiDeg = plant.psi*57.2957795130823;
+  phiDeg = plant.phi*HexLow.Constants.R2D;
+  thetaDeg = plant.theta*HexLow.Constants.R2D;
+  psiDeg = plant.psi*HexLow.Constants.R2D;
   annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
       Ellipse(extent={{-100,-100},{100,100}}, lineColor={75,138,73}, fillColor={255,255,255}, fillPattern=FillPattern.Solid),
       Polygon(points={{-36,60},{64,0},{-36,-60},{-36,60}}, lineColor={0,0,255}, fillColor={75,138,73},
