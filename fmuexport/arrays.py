@@ -209,6 +209,11 @@ class _Arrays:
     # -- a scalar expression that may hold array reductions ------------------------------------
 
     def scalar(self, n: ir.Expr) -> ir.Expr:  # noqa: C901, PLR0911
+        element = _element_of(n, self)
+        if element is not None:
+            # read by the sorting and the dependencies as the variable it is (as a subscript it
+            # named the array, no variable: the assignment that read it came first, a step late)
+            return ir.Ref((element,))
         match n:
             case ir.Call(name="sum", args=(a,)) if self.shape(a):
                 return _sum(self.all_elements(a))
@@ -275,8 +280,20 @@ def _text(n: ir.Expr) -> str:
         return type(n).__name__
 
 
+def _element_of(n: ir.Expr, arrays: _Arrays) -> str | None:
+    """``mix.v[1]`` left by the flattener as a subscript of the array (``output Real y1 =
+    mix.v[1]``, a binding that names a component's element): the element's variable."""
+    if isinstance(n, ir.Subscript) and isinstance(n.base, ir.Ref) and n.base.name in arrays.shapes and all(
+            isinstance(i, ir.IntLiteral) for i in n.indices):
+        name = _name(n.base.name, tuple(i.value for i in n.indices))
+        return name if name in arrays.names else None
+    return None
+
+
 def _touches_arrays(n: ir.Expr, arrays: _Arrays) -> bool:
     match n:
+        case ir.Subscript():
+            return _element_of(n, arrays) is not None
         case ir.Ref(name=name):
             return name in arrays.shapes and name not in arrays.names
         case ir.Array() | ir.Matrix():

@@ -274,7 +274,18 @@ def _prefix_expr_with_colons(node, prefix, local, **options):
     """``c = M[:, 2]``: the flattener reads a range subscript as a slice (an array literal
     that array equations split element by element) but refuses the bare colon; it is read as
     the range of its whole dimension, whose size the flattener knows (as for ``end``).
-    ``lag[2].y`` (a ``MEMBER`` node) becomes the name of the element's variable."""
+    ``lag[2].y`` (a ``MEMBER`` node) becomes the name of the element's variable.
+
+    An array literal's elements are prefixed like any expression: the front end returned
+    ``{u, a}`` and ``[a, b; c, d]`` as they were, so in a component's ``v = M*{u, a}`` or
+    ``D = diagonal({a, 10*a})*M`` the names were read as the enclosing model's (a silent wrong
+    answer where it has an ``a``, "unknown variable" where not)."""
+    if isinstance(node, ir.Array):
+        return dataclasses.replace(node, elements=tuple(
+            _prefix_expr_with_colons(e, prefix, local, **options) for e in node.elements))
+    if isinstance(node, ir.Matrix):
+        return dataclasses.replace(node, rows=tuple(
+            tuple(_prefix_expr_with_colons(e, prefix, local, **options) for e in row) for row in node.rows))
     if isinstance(node, ir.Binary) and node.op == MEMBER:
         element_ref = _prefix_expr_with_colons(node.lhs, prefix, local, **options)
         if not isinstance(element_ref, ir.Ref):

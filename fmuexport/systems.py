@@ -23,6 +23,7 @@ from fmpy import read_model_description
 from modelica import ir
 from modelica.ir.flatten import flatten
 
+from fmuexport.arrays import scalarize
 from fmuexport.frontend import (FIXED_STEP, SOLVER_PARAMETERS, ExportError, class_of, experiment_of,
                                 parameter_values)
 from fmuexport.library import load_files
@@ -41,7 +42,12 @@ def example_system(paths: list[Path], example: str, fmus: dict[str, Path], name:
 
     program, _ = load_files([Path(p) for p in paths])
     flat = flatten(program, example)
-    values = parameter_values(flat, example)
+    try:
+        values = parameter_values(flat, example)
+    except ExportError:
+        values = {}  # a binding of array expressions (K = diagonal(...)*M): sizes are literals
+    # array expressions in bindings element by element, as the exporter reads them
+    values = parameter_values(scalarize(flat, values), example)
     experiment = experiment_of(class_of(program, example))
     prefixes: dict[str, set[str]] = {}
     for v in flat.variables:
