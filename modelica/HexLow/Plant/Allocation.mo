@@ -13,21 +13,14 @@ block Allocation "Control allocation U -> squared rotor speeds through the pseud
     annotation(Dialog(group="Rotor limits"));
   parameter Real M[4,6] = {{1, 1, 1, 1, 1, 1},
       {-0.5, -1, -0.5, 0.5, 1, 0.5},
-      {0.866025403784439, 0, -0.866025403784439, -0.866025403784439, 0, 0.866025403784439},
+      {sqrt(3)/2, 0, -sqrt(3)/2, -sqrt(3)/2, 0, sqrt(3)/2},
       {-1, 1, -1, 1, -1, 1}}
-    "Sign and lever pattern of K (eq 2, rows: lift, roll, pitch, yaw)";
-  final parameter Real K[4,6] = {{1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT, 1*par.kT},
-      {(-0.5)*par.kT*par.l, (-1)*par.kT*par.l, (-0.5)*par.kT*par.l, 0.5*par.kT*par.l, 1*par.kT*par.l, 0.5*par.kT*par.l},
-      {0.866025403784439*par.kT*par.l, 0*par.kT*par.l, (-0.866025403784439)*par.kT*par.l, (-0.866025403784439)*par.kT*par.l, 0*par.kT*par.l, 0.866025403784439*par.kT*par.l},
-      {(-1)*par.kQ, 1*par.kQ, (-1)*par.kQ, 1*par.kQ, (-1)*par.kQ, 1*par.kQ}}
+    "Sign and lever pattern of K (eq 2, rows: lift, roll, pitch, yaw; arms 60 degrees apart)";
+  final parameter Real K[4,6] = diagonal({par.kT, par.kT*par.l, par.kT*par.l, par.kQ})*M
     "Mixer K of eq (2): u = K*omega^2";
-  final parameter Real Kinv[6,4] = {{1/(6*par.kT), (-0.5)/(3*par.kT*par.l), 0.866025403784439/(3*par.kT*par.l), (-1)/(6*par.kQ)},
-      {1/(6*par.kT), (-1)/(3*par.kT*par.l), 0/(3*par.kT*par.l), 1/(6*par.kQ)},
-      {1/(6*par.kT), (-0.5)/(3*par.kT*par.l), (-0.866025403784439)/(3*par.kT*par.l), (-1)/(6*par.kQ)},
-      {1/(6*par.kT), 0.5/(3*par.kT*par.l), (-0.866025403784439)/(3*par.kT*par.l), 1/(6*par.kQ)},
-      {1/(6*par.kT), 1/(3*par.kT*par.l), 0/(3*par.kT*par.l), (-1)/(6*par.kQ)},
-      {1/(6*par.kT), 0.5/(3*par.kT*par.l), 0.866025403784439/(3*par.kT*par.l), 1/(6*par.kQ)}}
-    "Pseudo-inverse K' (M*M' = diag(6, 3, 3, 6), so K+ = M'*diag(1/(6 kT), 1/(3 kT l), 1/(3 kT l), 1/(6 kQ)))";
+  final parameter Real Kinv[6,4] = transpose(M)*diagonal({1/(6*par.kT), 1/(3*par.kT*par.l), 1/(3*par.kT*par.l),
+      1/(6*par.kQ)})
+    "Pseudo-inverse K+ of K: M*M' = diag(6, 3, 3, 6), so K+ = M'*diag(1/(6 kT), 1/(3 kT l), 1/(3 kT l), 1/(6 kQ))";
 
   HexLow.Interfaces.RealInput U1(unit="N") "Total thrust command"
     annotation(Placement(transformation(origin={-110,67.5}, extent={{-10,-10},{10,10}})));
@@ -58,15 +51,15 @@ equation
   assert(omegaMax > omegaMin, "HexLow.Plant.Allocation: omegaMax must be larger than omegaMin");
   // prioritized limits (computed in any case, used only with prioritize = true)
   omegaSqThrust = HexLow.Functions.clamp(Kinv[1,1]*U1, omegaMin^2, omegaMax^2);
+  dRollPitch = Kinv[:, 2]*U2 + Kinv[:, 3]*U3;
+  dYaw = Kinv[:, 4]*U4;
   for i in 1:6 loop
-    dRollPitch[i] = Kinv[i,2]*U2 + Kinv[i,3]*U3;
-    dYaw[i] = Kinv[i,4]*U4;
     omegaSqPrioritized[i] = HexLow.Functions.prioritizedSpeedSq(omegaSqThrust,
       dRollPitch[1], dRollPitch[2], dRollPitch[3], dRollPitch[4], dRollPitch[5], dRollPitch[6],
       dYaw[1], dYaw[2], dYaw[3], dYaw[4], dYaw[5], dYaw[6], omegaMin^2, omegaMax^2, i);
   end for;
+  omegaSqCmd = Kinv*{U1, U2, U3, U4};
   for i in 1:6 loop
-    omegaSqCmd[i] = Kinv[i,1]*U1 + Kinv[i,2]*U2 + Kinv[i,3]*U3 + Kinv[i,4]*U4;
     omegaSq[i] = if not limitRotors then omegaSqCmd[i]
       elseif prioritize then omegaSqPrioritized[i]
       else min(max(omegaSqCmd[i], omegaMin^2), omegaMax^2);
