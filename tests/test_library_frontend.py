@@ -381,7 +381,8 @@ def test_fuzzy_small_signal_slope():
 
 # ----------------------------------------------------------------------------- sources
 def test_reference_is_smooth_through_waypoints():
-    s = wrap("HexLow.Sources.Reference", modifiers="t2=4, x2=2, z2=6")
+    s = wrap("HexLow.Sources.Reference", modifiers="t={0, 4, 1000, 1001, 1002, 1003, 1004, 1005}, "
+                                                  "x={0, 2, 0, 0, 0, 0, 0, 0}, z={0, 6, 5, 5, 5, 5, 5, 5}")
     t, d = rk4(s, 6, 1e-2, ["b.x_ref", "b.z_ref", "b.vz_ref", "b.az_ref"])
     assert d["b.z_ref"][0] == 0 and d["b.z_ref"][200] == pytest.approx(3) and d["b.z_ref"][-1] == pytest.approx(6)
     assert d["b.vz_ref"][200] == pytest.approx(1.875 * 6 / 4)

@@ -26,7 +26,7 @@ def _case1(scenarios, overrides):
 
 def test_claims_follow_a_changed_scenario(hexlow_scenarios):
     base = _case1(hexlow_scenarios, [])
-    slower = _case1(hexlow_scenarios, ["ref.z2=3.0"])  # climbing to 3 m, 2 m is two thirds of the way
+    slower = _case1(hexlow_scenarios, ["ref.z[2]=3.0"])  # climbing to 3 m, 2 m is two thirds of the way
     assert c1(base).passed and c1(slower).passed
     t_base, t_slow = c2(base).value, c2(slower).value
     assert t_base == pytest.approx(1.5, abs=0.3)

@@ -1,8 +1,7 @@
 within HexLow.Examples;
 model MisoperationWithoutPlanners "Ablation: a large roll misoperation while hovering at 0.5 m, CG planners off"
   extends HexLow.Examples.BaseClasses.PartialClosedLoop(
-    ref(t1=0, z1=0, t2=4, z2=0.5, x2=0, y2=0, psi2=0, t3=1000, z3=0.5, t4=1001, z4=0.5,
-      t5=1002, z5=0.5, t6=1003, z6=0.5, t7=1004, z7=0.5, t8=1005, z8=0.5),
+    ref(t={0, 4, 1000, 1001, 1002, 1003, 1004, 1005}, z={0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5}),
     dist(misStart=8, misDuration=1.5, misRise=0.1, misPhi=1.5),
     planner(useATCGP=false, useALCGP=false));
   annotation(experiment(StopTime=9, Interval=1e-4),
