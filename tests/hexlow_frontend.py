@@ -69,10 +69,16 @@ def all_classes() -> list[tuple[str, str]]:
 
 
 def _causalize(flat):
-    """Causalize as the exporter does: what when clauses assign is discrete (known)."""
-    from fmuexport.frontend import _discrete_when_targets  # noqa: PLC0415
+    """Causalize as the exporter does: the array expressions written element by element (the
+    front end's simulator has no ``diagonal``), and what when clauses assign is discrete (known)."""
+    from fmuexport.arrays import scalarize  # noqa: PLC0415
+    from fmuexport.frontend import ExportError, _discrete_when_targets, parameter_values  # noqa: PLC0415
 
-    return causalize(_discrete_when_targets(flat, flat.name))
+    try:
+        values = parameter_values(flat, flat.name)
+    except ExportError:
+        values = {}  # sizes are literals then, as in fmuexport.frontend.read_model
+    return causalize(_discrete_when_targets(scalarize(flat, values), flat.name))
 
 
 def system_of(name: str):

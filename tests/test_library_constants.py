@@ -53,9 +53,10 @@ def test_parameters_bound_to_constants_are_settable_with_their_value(hexlow_fmus
     variables = {v.name: v for v in read_model_description(str(hexlow_fmus[fmu])).modelVariables}
     bound = _constant_bindings(CLASSES[fmu])
     assert bound, f"{fmu}: no parameter bound to constants found: the test reads nothing"
-    wrong = [f"{n}: {variables[n].causality}, start {variables[n].start}, expected {value!r}"
+    fmu_name = {n: n.replace(", ", ",") for n in bound}  # the FMU writes M[1,1] for the flat M[1, 1]
+    wrong = [f"{n}: {variables[fmu_name[n]].causality}, start {variables[fmu_name[n]].start}, expected {value!r}"
              for n, value in bound.items()
-             if variables[n].causality != "parameter" or float(variables[n].start) != value]
+             if variables[fmu_name[n]].causality != "parameter" or float(variables[fmu_name[n]].start) != value]
     assert wrong == []
 
 
