@@ -9,7 +9,7 @@ reproduction takes its controllers from it, and the tuner its bounds.  Each entr
     description = "PID baseline ..."
     [controllers.pid.tune]                  # pyharness tune's bounds: the FMU's parameters
     pAtt = { bounds = [5.0, 200.0], log = true }
-    k1 = { bounds = [1.0, 40.0], log = true, set = ["k1phi", "k1theta"] }   # one value, several
+    k1 = { bounds = [1.0, 40.0], log = true, set = ["k1[1]", "k1[2]"] }   # one value, several
 
 The tuning names are the controller FMU's own variables; a scenario prefixes them with its slot's
 component (``ctrl.pAtt``), so the same entry serves every scenario.  Adding a controller:

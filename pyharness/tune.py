@@ -10,8 +10,8 @@ bounds itself (they replace the registry's)::
     budget = 40           # default --budget: evaluations of the cost per controller
     seed = 0              # default --seed: the tuning's samples (claims are judged on another seed)
     [tune.smc]            # optional: instead of the registry's [controllers.smc.tune]
-    "ctrl.k1phi" = { bounds = [1.0, 30.0], log = true }
-    k1 = { bounds = [1.0, 30.0], log = true, set = ["ctrl.k1phi", "ctrl.k1theta"] }   # one value, two parameters
+    "ctrl.k1[1]" = { bounds = [1.0, 30.0], log = true }
+    k1 = { bounds = [1.0, 30.0], log = true, set = ["ctrl.k1[1]", "ctrl.k1[2]"] }   # one value, two parameters
 
 Each evaluation runs the scenario with the candidate values on ``samples`` disturbance samples
 of its ``[sweep]`` (seed ``seed``; the same samples for every candidate and every controller) on

@@ -286,13 +286,13 @@ def c16(runs):
     the controller's parameters in the run, d_max the peak of the recorded roll disturbance."""
     base, low = runs["hover_disturbed"], runs["hover_disturbed.lambda_below_dmax"]
     steady = _steady_hover(base)
-    delta, lam, k1 = (_parameter(base, f"ctrl.{p}") for p in ("deltaphi", "lambdaphi", "k1phi"))
+    delta, lam, k1 = (_parameter(base, f"ctrl.{p}") for p in ("delta[1]", "lambda[1]", "k1[1]"))
     d_max = peak(series(base.frame, "dist.d_phi")[steady])
     bound = delta * d_max / (lam * k1)
     # the variant's window is the base run's (the same reference): the variant overturns
     t0 = float(base.frame["time"].to_numpy()[steady][0]) if steady.any() else math.inf
     e = {k: peak(angle_error(r, "phi")[between(r.frame, t0, math.inf)]) for k, r in (("base", base), ("low", low))}
-    lam_low = _parameter(low, "ctrl.lambdaphi")
+    lam_low = _parameter(low, "ctrl.lambda[1]")
     ok = e["base"] <= bound and e["low"] > e["base"]
     return Claim("C16", "O", "Theorems 1-2: bounded error when d_max <= lambda",
                  f"bound delta d_max/(lambda k1) = {delta:g} x {d_max:.2f}/({lam:g} x {k1:g}) = {bound:.4f} rad",

@@ -217,7 +217,7 @@ def test_a_broken_controller_gain_fails_with_exit_4_naming_check_and_value(tmp_p
     """lambda = 2 below the disturbance's 5.5 N m (Theorems 1-2): the vehicle overturns."""
     out, junit = tmp_path / "broken", tmp_path / "junit.xml"
     code = main(["run", str(SCENARIO), "--out", str(out), "--set", "run.stop_time=2",
-                 "--set", "ctrl.lambdaphi=2.0", "--junit", str(junit)])
+                 "--set", "ctrl.lambda[1]=2.0", "--junit", str(junit)])
     captured = capsys.readouterr()
     assert code == EXIT_CHECKS_FAILED
     line = next(x for x in captured.out.splitlines() if "no_overturn" in x)

@@ -95,7 +95,7 @@ def test_results_must_cover_the_reference_and_hold_its_signals():
 def hover_runs(tmp_path_factory):
     """hover_disturbed for 4 s: a reference run, a rerun, and one with the roll gain k1 2 % higher."""
     base = tmp_path_factory.mktemp("hover")
-    runs = {"reference": [], "rerun": [], "gain": ["--set", "ctrl.k1phi=6.12"]}  # k1phi = 6 by default
+    runs = {"reference": [], "rerun": [], "gain": ["--set", "ctrl.k1[1]=6.12"]}  # k1[1] = 6 by default
     for name, extra in runs.items():
         assert main(["run", str(HOVER), "--out", str(base / name), "--quiet", "--set", "run.stop_time=4",
                      *extra]) == EXIT_OK
@@ -166,7 +166,7 @@ def test_run_compare_with_the_repository_reference_and_junit(tmp_path, capsys):
     assert "compare plant.z" in names and "simulation" in names
     capsys.readouterr()
     code = main(["run", str(HOVER), "--out", str(tmp_path / "gain"), "--compare", str(REFERENCES),
-                 "--set", "ctrl.k1phi=6.12"])
+                 "--set", "ctrl.k1[1]=6.12"])
     assert code == EXIT_CHECKS_FAILED
     assert "FAIL    compare plant.phi" in capsys.readouterr().out
 

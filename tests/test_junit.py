@@ -42,7 +42,7 @@ def check_junit(tmp_path_factory):
     base = tmp_path_factory.mktemp("check")
     junit = base / "junit.xml"
     code = main(["check", str(HOVER), "--out", str(base / "runs"), "--junit", str(junit), "--jobs", "1",
-                 "--set", "run.stop_time=2", "--set", "ctrl.lambdaphi=2.0"])
+                 "--set", "run.stop_time=2", "--set", "ctrl.lambda[1]=2.0"])
     assert code == EXIT_CHECKS_FAILED
     return ET.parse(junit).getroot()
 

@@ -34,7 +34,7 @@ def test_the_tuning_bounds_come_from_the_registry_with_the_slot_prefixed():
     pid = knobs(scenario, "pid")
     assert [k.name for k in pid] == ["ctrl.pAtt", "ctrl.pYaw", "ctrl.pz"]
     k1 = knobs(scenario, "smc")[0]
-    assert k1.name == "k1" and k1.targets == ("ctrl.k1phi", "ctrl.k1theta", "ctrl.k1psi")
+    assert k1.name == "k1" and k1.targets == ("ctrl.k1[1]", "ctrl.k1[2]", "ctrl.k1[3]")
     assert {"horizon", "samples", "budget", "seed"} <= set(scenario.tune)
 
 

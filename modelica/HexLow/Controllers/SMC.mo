@@ -9,62 +9,42 @@ block SMC "Sliding-mode controllers PL-SMC (eq 15-20) and AL-SMC (eq 25-29), sig
     annotation(Dialog(group="PL-SMC (altitude)"));
   parameter Real deltaz(unit="m/s", min=1e-9) = 0.05 "PL-SMC boundary-layer width delta_z"
     annotation(Dialog(group="PL-SMC (altitude)"));
-  parameter Real k1phi(unit="1/s", min=0) = 6 "AL-SMC surface gain k1 for roll" annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real k1theta(unit="1/s", min=0) = 6 "AL-SMC surface gain k1 for pitch" annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real k1psi(unit="1/s", min=0) = 6 "AL-SMC surface gain k1 for yaw" annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real k2phi(unit="1", min=1e-6) = 1 "AL-SMC surface gain k2 for roll" annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real k2theta(unit="1", min=1e-6) = 1 "AL-SMC surface gain k2 for pitch" annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real k2psi(unit="1", min=1e-6) = 1 "AL-SMC surface gain k2 for yaw" annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real lambdaphi(unit="N.m", min=0) = 10 "AL-SMC switching gain for roll (> largest |d_phi|)"
+  parameter Real k1[3](each unit="1/s", each min=0) = {6, 6, 6}
+    "AL-SMC surface gains k1 (roll, pitch, yaw): sigma = k1*eta_e + k2*deta_e" annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real k2[3](each unit="1", each min=1e-6) = {1, 1, 1} "AL-SMC surface gains k2 (roll, pitch, yaw)"
     annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real lambdatheta(unit="N.m", min=0) = 10 "AL-SMC switching gain for pitch (> largest |d_theta|)"
+  parameter Real lambda[3](each unit="N.m", each min=0) = {10, 10, 10}
+    "AL-SMC switching gains (roll, pitch, yaw; each > the largest disturbance torque about its axis)"
     annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real lambdapsi(unit="N.m", min=0) = 10 "AL-SMC switching gain for yaw (> largest |d_psi|)"
-    annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real deltaphi(unit="rad/s", min=1e-9) = 0.1 "AL-SMC boundary-layer width for roll"
-    annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real deltatheta(unit="rad/s", min=1e-9) = 0.1 "AL-SMC boundary-layer width for pitch"
-    annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real deltapsi(unit="rad/s", min=1e-9) = 0.1 "AL-SMC boundary-layer width for yaw"
-    annotation(Dialog(group="AL-SMC (attitude)"));
+  parameter Real delta[3](each unit="rad/s", each min=1e-9) = {0.1, 0.1, 0.1}
+    "AL-SMC boundary-layer widths (roll, pitch, yaw)" annotation(Dialog(group="AL-SMC (attitude)"));
 
   Real dz_e(unit="m/s") "Vertical velocity error vz_d - vz";
-  Real dphi_e(unit="rad/s") "Roll rate error phi_d_dot - phi_dot";
-  Real dtheta_e(unit="rad/s") "Pitch rate error theta_d_dot - theta_dot";
-  Real dpsi_e(unit="rad/s") "Yaw rate error psi_d_dot - psi_dot";
+  Real deta_e[3](each unit="rad/s") "Euler-rate errors eta_d_dot - eta_dot (roll, pitch, yaw)";
   Real sigma_z(unit="m/s") "Altitude sliding variable (eq 15)";
-  Real sigma_phi(unit="rad/s") "Roll sliding variable (eq 25)";
-  Real sigma_theta(unit="rad/s") "Pitch sliding variable (eq 25)";
-  Real sigma_psi(unit="rad/s") "Yaw sliding variable (eq 25)";
+  Real sigma[3](each unit="rad/s") "Attitude sliding variables (eq 25; roll, pitch, yaw)";
   Real v[3](each unit="rad/s2") "Equivalent Euler-angle acceleration (k1/k2)*deta_e";
   Real U1eq(unit="N") "Equivalent thrust (eq 16, sign-corrected)";
   Real Ueq[3](each unit="N.m") "Equivalent torques I*W*v (eq 26, sign-corrected, A_eta^-1 = I*W)";
 equation
-  assert(deltaz > 0 and deltaphi > 0 and deltatheta > 0 and deltapsi > 0,
-    "HexLow.Controllers.SMC: every boundary-layer width delta must be > 0");
+  assert(deltaz > 0 and min(delta) > 0, "HexLow.Controllers.SMC: every boundary-layer width delta must be > 0");
   dz_e = vz_d - vz;
-  dphi_e = phi_d_dot - phi_dot;
-  dtheta_e = theta_d_dot - theta_dot;
-  dpsi_e = psi_d_dot - psi_dot;
+  deta_e = {phi_d_dot - phi_dot, theta_d_dot - theta_dot, psi_d_dot - psi_dot};
   sigma_z = k1z*z_e + k2z*dz_e;
-  sigma_phi = k1phi*phi_e + k2phi*dphi_e;
-  sigma_theta = k1theta*theta_e + k2theta*dtheta_e;
-  sigma_psi = k1psi*psi_e + k2psi*dpsi_e;
+  sigma = k1 .* {phi_e, theta_e, psi_e} + k2 .* deta_e;
 
   // PL-SMC: U1 = m/(cos(phi) cos(theta))*(g + az_d + (k1/k2)*dz_e) + lambda*sat(sigma_z)
   U1eq = par.m/cosTilt*(par.g + az_d + k1z/k2z*dz_e);
   U1c = U1eq + lambdaz*HexLow.Functions.sat(sigma_z, deltaz);
 
   // AL-SMC: U_eta = I*W*(ddeta_d + (k1/k2)*deta_e) + lambda*sat(sigma_eta), ddeta_d = 0
-  v[1] = k1phi/k2phi*dphi_e;
-  v[2] = k1theta/k2theta*dtheta_e;
-  v[3] = k1psi/k2psi*dpsi_e;
+  v = k1 ./ k2 .* deta_e;
   Ueq[1] = par.Ix*(v[1] - sin(theta)*v[3]);
   Ueq[2] = par.Iy*(cos(phi)*v[2] + sin(phi)*cos(theta)*v[3]);
   Ueq[3] = par.Iz*(-sin(phi)*v[2] + cos(phi)*cos(theta)*v[3]);
-  U2 = Ueq[1] + lambdaphi*HexLow.Functions.sat(sigma_phi, deltaphi);
-  U3 = Ueq[2] + lambdatheta*HexLow.Functions.sat(sigma_theta, deltatheta);
-  U4 = Ueq[3] + lambdapsi*HexLow.Functions.sat(sigma_psi, deltapsi);
+  U2 = Ueq[1] + lambda[1]*HexLow.Functions.sat(sigma[1], delta[1]);
+  U3 = Ueq[2] + lambda[2]*HexLow.Functions.sat(sigma[2], delta[2]);
+  U4 = Ueq[3] + lambda[3]*HexLow.Functions.sat(sigma[3], delta[3]);
   annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
       Text(extent={{-90,70},{90,30}}, textString="PL-SMC", textColor={0,0,127}),
       Text(extent={{-90,20},{90,-20}}, textString="AL-SMC", textColor={0,0,127}),
