@@ -9,6 +9,8 @@ bounds itself (they replace the registry's)::
     samples = 4           # default --samples
     budget = 40           # default --budget: evaluations of the cost per controller
     seed = 0              # default --seed: the tuning's samples (claims are judged on another seed)
+    [tune.start.smc]      # optional: where the search starts (default: the values the scenario runs with)
+    k1 = 6.0              # a knob's name as in tuned.json's knob_values
     [tune.smc]            # optional: instead of the registry's [controllers.smc.tune]
     "ctrl.k1[1]" = { bounds = [1.0, 30.0], log = true }
     k1 = { bounds = [1.0, 30.0], log = true, set = ["ctrl.k1[1]", "ctrl.k1[2]"] }   # one value, two parameters
@@ -22,9 +24,10 @@ dask, and averages one cost (:func:`run_cost`, documented in ``docs/campaigns.md
         + 100 if the run failed or the vehicle overturned           (crash penalty)
 
 (the first three terms count up to 100 in each run: a spinning yaw or a divergence is as bad as a
-crash, and a crash costs 100 to 200), with the errors
-of the scenario's ``[metrics.errors]`` (names z, phi, theta, psi).  The search is scipy's Nelder-Mead on the parameters mapped to [0, 1] (logarithmically where ``log = true``),
-from the current values, then a compass search: each knob alone x2 and x0.5 (clipped to its
+crash, and a crash costs 100 to 200), with the errors of the scenario's ``[metrics.errors]`` (names
+z, phi, theta, psi).  The search is scipy's Nelder-Mead on the parameters mapped to [0, 1]
+(logarithmically where ``log = true``), from ``[tune.start.<controller>]`` (else the scenario's
+values), then a compass search: each knob alone x2 and x0.5 (clipped to its
 bounds), a move kept when it lowers the cost, until no such move does (then x sqrt 2); at most
 ``budget`` evaluations in all, of which Nelder-Mead takes what the compass does not need
 (:func:`nelder_mead_share`).  The compass is the issue's acceptance test turned into the search's
@@ -126,6 +129,28 @@ def nelder_mead_share(budget: int, dimensions: int) -> int:
     """Evaluations left to Nelder-Mead: half the budget (at least one simplex), the compass the rest.
     Measured on Case 2 (budget 40): Nelder-Mead found the basin, the compass most of the gain."""
     return max((budget + 1) // 2, dimensions + 1)
+
+
+def start_value(scenario: Scenario, controller: str, knob: Knob) -> float:
+    """Where the search starts ``knob``: ``[tune.start.<controller>]``, else the value the scenario
+    runs with.  A recorded start keeps ``make tune`` reproducible once its output is shipped (the
+    search would otherwise start from its own result)."""
+    table = scenario.tune.get("start", {})
+    where = f"{scenario.path}: [tune.start]"
+    if not isinstance(table, dict) or not all(isinstance(v, dict) for v in table.values()):
+        raise InputError(f"{where}: expected [tune.start.<controller>] tables of knob = value, got {table!r}")
+    chosen = table.get(controller, {})
+    unknown = set(chosen) - {k.name for k in knobs(scenario, controller)}
+    if unknown:
+        raise InputError(f"{where}.{controller}: no knob {', '.join(sorted(unknown))} "
+                         f"(the knobs: {', '.join(k.name for k in knobs(scenario, controller))})")
+    if knob.name not in chosen:
+        return current_value(for_controller(scenario, controller), knob)
+    value = chosen[knob.name]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not knob.low <= value <= knob.high:
+        raise InputError(f"{where}.{controller}.{knob.name}: expected a number in [{knob.low:g}, {knob.high:g}], "
+                         f"got {value!r}")
+    return float(value)
 
 
 def _setting(scenario: Scenario, key: str, default):
@@ -295,7 +320,7 @@ def tune(scenario: Scenario, controller: str, samples: int | None, seed: int | N
     if budget < 1 or samples < 1:
         raise InputError("--budget and --samples: expected at least 1")
     draws = _samples(run, samples, seed)
-    x0 = np.array([min(max(k.to_unit(current_value(run, k)), 0.0), 1.0) for k in space])
+    x0 = np.array([min(max(k.to_unit(start_value(scenario, controller, k)), 0.0), 1.0) for k in space])
     out.mkdir(parents=True, exist_ok=True)
     header = {"scenario": str(scenario.path), "controller": controller, "samples": samples, "seed": seed,
               "knobs": [k.name for k in space], "horizon": run.run.stop_time}

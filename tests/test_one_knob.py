@@ -1,6 +1,9 @@
-"""Issue 15's one-knob check on held-out samples (reproduction.one_knob): run for every controller,
-reported, not asserted: while the shipped gains are the hand-set ones, some one-knob change beats
-them, and the test says which as a warning (the machinery itself is asserted)."""
+"""Issue 15's one-knob check on held-out samples (reproduction.one_knob), for both vehicles.
+
+The machinery is asserted; the criterion itself (no x0.5 or x2 of one knob lowers the cost by more
+than 5 %) is reported per controller as a warning when it fails, with the change's 95 % interval:
+on the few held-out samples a test can afford, one spin or crash moves the mean by a third, so
+the verdict is measured in docs/campaigns.md on 20 (consistent) and 3 (Table 1) samples."""
 
 from __future__ import annotations
 
@@ -17,10 +20,11 @@ from reproduction.one_knob import FACTORS, TOLERANCE, one_knob_check
 pytestmark = pytest.mark.slow
 
 
-def test_one_knob_check_of_every_controller(hexlow_scenarios):
-    scenario = load_scenario(hexlow_scenarios / "case2_landing.toml")
+@pytest.mark.parametrize("vehicle", ["case2_landing", "case2_landing_consistent"])
+def test_one_knob_check_of_every_controller(hexlow_scenarios, vehicle):
+    scenario = load_scenario(hexlow_scenarios / f"{vehicle}.toml")
     lines = []
-    result = one_knob_check(scenario, samples=1, log=lines.append)
+    result = one_knob_check(scenario, samples=2, log=lines.append)
     assert result["seed"] != scenario.tune["seed"]  # held out
     assert list(result["controllers"]) == list(scenario.controller.fmus) and len(lines) == len(scenario.controller.fmus)
     for controller, r in result["controllers"].items():
@@ -29,11 +33,12 @@ def test_one_knob_check_of_every_controller(hexlow_scenarios):
         assert all(math.isfinite(c["cost"]) and c["cost"] > 0 for c in r["changes"]) and r["shipped_cost"] > 0
         assert r["tuned"] == (r["best"]["gain"] <= TOLERANCE)
         if not r["tuned"]:
-            warnings.warn(f"{controller}: gains not tuned yet: {r['best']['knob']} x{r['best']['factor']:g} lowers "
-                          f"the cost by {100 * r['best']['gain']:.0f} % on held-out samples", stacklevel=1)
+            warnings.warn(f"{vehicle} {controller}: {r['best']['knob']} x{r['best']['factor']:g} lowers the cost by "
+                          f"{100 * r['best']['gain']:.0f} % on 2 held-out samples", stacklevel=1)
 
 
 def test_the_check_refuses_the_tuning_samples(hexlow_scenarios):
     scenario = load_scenario(hexlow_scenarios / "case2_landing.toml")
     with pytest.raises(InputError, match="held-out"):
         one_knob_check(scenario, ["pid"], samples=1, seed=scenario.tune["seed"])
+

@@ -143,3 +143,27 @@ def test_nelder_mead_takes_half_the_budget_and_at_least_a_simplex():
 
     assert nelder_mead_share(80, 4) == 40
     assert nelder_mead_share(6, 4) == 5
+
+
+def test_the_one_knob_checks_paired_interval_holds_the_gain():
+    from reproduction.one_knob import paired_gain_interval
+
+    shipped, changed = [10.0, 12.0, 9.0, 30.0], [9.0, 11.5, 9.5, 20.0]
+    low, high = paired_gain_interval(shipped, changed)
+    gain = 1 - sum(changed) / sum(shipped)
+    assert low < gain < high
+    assert paired_gain_interval(shipped, shipped) == (0.0, 0.0)
+
+
+def test_the_search_starts_where_tune_start_says_and_it_is_checked():
+    from pyharness.tune import start_value
+
+    s = load_scenario(CASE2)
+    pid = {k.name: k for k in knobs(s, "pid")}
+    assert start_value(s, "pid", pid["ctrl.pAtt"]) == s.tune["start"]["pid"]["ctrl.pAtt"]
+    bad = replace(s, tune={**s.tune, "start": {"pid": {"ctrl.pAt": 30.0}}})
+    with pytest.raises(InputError, match=r"\[tune.start\].pid: no knob ctrl.pAt"):
+        start_value(bad, "pid", pid["ctrl.pAtt"])
+    bad = replace(s, tune={**s.tune, "start": {"pid": {"ctrl.pAtt": 1e4}}})
+    with pytest.raises(InputError, match=r"ctrl.pAtt: expected a number in \[2, 200\]"):
+        start_value(bad, "pid", pid["ctrl.pAtt"])

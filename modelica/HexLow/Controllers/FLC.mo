@@ -3,11 +3,11 @@ block FLC "Fuzzy logic controller: a Sugeno fuzzy PD per channel plus a clamped 
   extends HexLow.Interfaces.PartialController;
   parameter Real ezN(unit="m", min=1e-9) = 1 "Altitude error at the edge of the fuzzy universe" annotation(Dialog(group="Altitude"));
   parameter Real dezN(unit="m/s", min=1e-9) = 1.3 "Vertical speed error at the edge of the fuzzy universe" annotation(Dialog(group="Altitude"));
-  parameter Real azN(unit="m/s2", min=0) = 6 "Vertical acceleration for the consequent 1" annotation(Dialog(group="Altitude"));
+  parameter Real azN(unit="m/s2", min=0) = 40.75 "Vertical acceleration for the consequent 1" annotation(Dialog(group="Altitude"));
   parameter Real KIz(unit="1/s3", min=0) = 2 "Altitude integral gain (per unit mass)" annotation(Dialog(group="Altitude"));
-  parameter Real eAttN(unit="rad", displayUnit="deg", min=1e-9) = 0.1 "Roll/pitch error at the edge of the fuzzy universe" annotation(Dialog(group="Roll and pitch"));
-  parameter Real deAttN(unit="rad/s", min=1e-9) = 6.5 "Roll/pitch rate error at the edge of the fuzzy universe" annotation(Dialog(group="Roll and pitch"));
-  parameter Real UattN(unit="N.m", min=0) = 8 "Roll/pitch torque for the consequent 1" annotation(Dialog(group="Roll and pitch"));
+  parameter Real eAttN(unit="rad", displayUnit="deg", min=1e-9) = 0.02412 "Roll/pitch error at the edge of the fuzzy universe" annotation(Dialog(group="Roll and pitch"));
+  parameter Real deAttN(unit="rad/s", min=1e-9) = 26.11 "Roll/pitch rate error at the edge of the fuzzy universe" annotation(Dialog(group="Roll and pitch"));
+  parameter Real UattN(unit="N.m", min=0) = 17.53 "Roll/pitch torque for the consequent 1" annotation(Dialog(group="Roll and pitch"));
   parameter Real KIatt(unit="N.m/(rad.s)", min=0) = 600 "Roll/pitch integral gain" annotation(Dialog(group="Roll and pitch"));
   parameter Real eYawN(unit="rad", displayUnit="deg", min=1e-9) = 0.1 "Yaw error at the edge of the fuzzy universe" annotation(Dialog(group="Yaw"));
   parameter Real deYawN(unit="rad/s", min=1e-9) = 4 "Yaw rate error at the edge of the fuzzy universe" annotation(Dialog(group="Yaw"));
@@ -70,8 +70,17 @@ clamp.</p>
 <li>U2, U3, U4 = torque_fuzzy + KI*&int;e, torque_fuzzy in [-UN, UN].</li>
 </ul>
 <p>Small-signal gains near zero error (slope 0.75 of the rule surface): roll/pitch
-0.75*UattN/eAttN = 60 N.m/rad and 0.75*UattN/deAttN = 0.92 N.m.s/rad, between the PID (20.6)
-and the SMC (400). The scaling factors were chosen so that the roll/pitch loop has a natural
-frequency of about 100 rad/s with damping about 0.8 (see docs/paper-notes.md).</p>
+0.75*UattN/eAttN and 0.75*UattN/deAttN, 545 N.m/rad and 0.50 N.m.s/rad with the defaults.</p>
+<h4>Gains</h4>
+<p>The paper publishes none. The scaling factors eAttN, UattN, deAttN and azN are the output of
+the project's one tuning procedure (<code>make tune</code>: <code>pyharness tune</code>,
+docs/campaigns.md), the same cost, bounds (controllers.toml) and budget as the SMC's and the
+PID's, rounded to 4 digits, on the Table 1 vehicle: Case 2 to 16 s, 3 disturbance samples of
+seed 0, budget 80, from the hand-set eAttN = 0.1 rad, UattN = 8 N.m, deAttN = 6.5 rad/s,
+azN = 6 m/s2 (cost 8.47) to cost 3.85 (tuned/case2_landing/flc/tuned.json). On the physically
+consistent vehicle (<code>par.consistent = true</code>) the same procedure gives eAttN = 0.1616 rad,
+UattN = 44.93 N.m, deAttN = 1.423 rad/s, azN = 14.04 m/s2 (20 samples;
+tuned/case2_landing_consistent/flc/tuned.json), which scenarios/case2_landing_consistent.toml
+sets. The other factors and the integral gains are hand-set.</p>
 </html>"));
 end FLC;

@@ -1,11 +1,11 @@
 within HexLow.Controllers;
 block PID "PID altitude and attitude controller with clamped integrators (anti-windup) and output limits"
   extends HexLow.Interfaces.PartialController;
-  parameter Real pz(unit="rad/s", min=0) = 4 "Triple closed-loop pole of the altitude loop (K_P = 3p^2, K_I = p^3, K_D = 3p)"
+  parameter Real pz(unit="rad/s", min=0) = 2.717 "Triple closed-loop pole of the altitude loop (K_P = 3p^2, K_I = p^3, K_D = 3p)"
     annotation(Dialog(group="Gains"));
-  parameter Real pAtt(unit="rad/s", min=0) = 35 "Triple closed-loop pole of the roll and pitch loops"
+  parameter Real pAtt(unit="rad/s", min=0) = 99.13 "Triple closed-loop pole of the roll and pitch loops"
     annotation(Dialog(group="Gains"));
-  parameter Real pYaw(unit="rad/s", min=0) = 20 "Triple closed-loop pole of the yaw loop"
+  parameter Real pYaw(unit="rad/s", min=0) = 76.22 "Triple closed-loop pole of the yaw loop"
     annotation(Dialog(group="Gains"));
   final parameter Real KPz(unit="1/s2") = 3*pz^2 "Altitude proportional gain (per unit mass)" annotation(Dialog(group="Gains"));
   final parameter Real KIz(unit="1/s3") = pz^3 "Altitude integral gain (per unit mass)" annotation(Dialog(group="Gains"));
@@ -61,9 +61,18 @@ equation
     Documentation(info="<html>
 <p>Per axis U = I*(K_P e + K_I &int;e + K_D de) (roll, pitch, yaw, with the inertia of the axis)
 and U1 = m*(g + az_d + K_P z_e + K_I &int;z_e + K_D dz_e)/(cos(phi) cos(theta)). The gains
-place a triple closed-loop pole at p: K_P = 3p^2, K_D = 3p, K_I = p^3 (altitude p = 4 rad/s,
-roll/pitch 35 rad/s, yaw 20 rad/s). The roll/pitch proportional gain is then
-Ix*3p^2 = 20.6 N.m/rad, against the SMC's 400 N.m/rad inside its boundary layer.</p>
+place a triple closed-loop pole at p: K_P = 3p^2, K_D = 3p, K_I = p^3. With the defaults the
+roll/pitch proportional gain is Ix*3p^2 = 165 N.m/rad on Table 1's inertia.</p>
+<h4>Gains</h4>
+<p>The paper publishes none. The defaults are the output of the project's one tuning procedure
+(<code>make tune</code>: <code>pyharness tune</code>, docs/campaigns.md), the same cost, bounds
+(controllers.toml) and budget as the SMC's and the FLC's, rounded to 4 digits, on the Table 1
+vehicle: Case 2 to 16 s, 3 disturbance samples of seed 0, budget 80, from the hand-set poles
+pz = 4, pAtt = 35, pYaw = 20 rad/s (cost 14.04) to cost 2.30 (tuned/case2_landing/pid/tuned.json).
+On the physically consistent vehicle (<code>par.consistent = true</code>) the same procedure gives
+pAtt = 11.26, pYaw = 5.134, pz = 1.276 rad/s (20 samples;
+tuned/case2_landing_consistent/pid/tuned.json), which scenarios/case2_landing_consistent.toml
+sets.</p>
 <p><b>Anti-windup</b>: each integrator is clamped; at its limit it stops integrating errors that
 would drive it further out (conditional integration). The limits are given as the largest
 contribution of the integral term (aImax, UImax). <b>Output limits</b>: U1 &le; U1max (and

@@ -4,19 +4,19 @@ block SMC "Sliding-mode controllers PL-SMC (eq 15-20) and AL-SMC (eq 25-29), sig
   parameter Real k1z(unit="1/s", min=0) = 2 "PL-SMC surface gain k1 on z_e (sigma_z = k1z*z_e + k2z*dz_e)"
     annotation(Dialog(group="PL-SMC (altitude)"));
   parameter Real k2z(unit="1", min=1e-6) = 1 "PL-SMC surface gain k2 on dz_e" annotation(Dialog(group="PL-SMC (altitude)"));
-  parameter Real lambdaz(unit="N", min=0) = 30
-    "PL-SMC switching gain lambda_z (> largest |d_z|; 30 N reaches the surface after ALCGP's 3 m jump in about 1.4 s)"
+  parameter Real lambdaz(unit="N", min=0) = 82.77
+    "PL-SMC switching gain lambda_z (> largest |d_z|; tuned, see Documentation)"
     annotation(Dialog(group="PL-SMC (altitude)"));
   parameter Real deltaz(unit="m/s", min=1e-9) = 0.05 "PL-SMC boundary-layer width delta_z"
     annotation(Dialog(group="PL-SMC (altitude)"));
-  parameter Real k1[3](each unit="1/s", each min=0) = {6, 6, 6}
+  parameter Real k1[3](each unit="1/s", each min=0) = fill(136.6, 3)
     "AL-SMC surface gains k1 (roll, pitch, yaw): sigma = k1*eta_e + k2*deta_e" annotation(Dialog(group="AL-SMC (attitude)"));
   parameter Real k2[3](each unit="1", each min=1e-6) = {1, 1, 1} "AL-SMC surface gains k2 (roll, pitch, yaw)"
     annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real lambda[3](each unit="N.m", each min=0) = {10, 10, 10}
+  parameter Real lambda[3](each unit="N.m", each min=0) = fill(7.552, 3)
     "AL-SMC switching gains (roll, pitch, yaw; each > the largest disturbance torque about its axis)"
     annotation(Dialog(group="AL-SMC (attitude)"));
-  parameter Real delta[3](each unit="rad/s", each min=1e-9) = {0.1, 0.1, 0.1}
+  parameter Real delta[3](each unit="rad/s", each min=1e-9) = fill(0.1836, 3)
     "AL-SMC boundary-layer widths (roll, pitch, yaw)" annotation(Dialog(group="AL-SMC (attitude)"));
 
   Real dz_e(unit="m/s") "Vertical velocity error vz_d - vz";
@@ -63,17 +63,23 @@ dimensionally), so A_eta^-1 = I*W with W the map from Euler rates to body rates.
 </ul>
 <p>The Euler-angle rates are the AVC outputs of the plant; the desired Euler rates are the
 planner's filtered derivatives of the ACM demand (inputs, default 0), the desired Euler
-accelerations are taken as zero (their term I*W*ddeta_d is below 0.1 N.m against lambda = 10 N.m). The vertical feed-forward
+accelerations are taken as zero (their term I*W*ddeta_d is small against lambda). The vertical feed-forward
 vz_d, az_d is used when connected. Near the surface the law is linear with gains
-lambda*k1/delta and lambda*k2/delta; with the defaults (k1 = 6, k2 = 1, lambda = 10 N.m,
-delta = 0.1 rad/s) that is 600 N.m/rad and 100 N.m.s/rad in roll, which puts a closed-loop pole
-at lambda*k2/(delta*Ix) = 17 860 1/s: a co-simulation with the controller held between
-communication points needs a macro step below about 1e-4 s.</p>
-<p>Gains (not in the paper): k1/k2 = 6 1/s on the attitude surfaces, so that an error on the
-surface decays to 5 % in ln(20)/6 = 0.5 s (the paper's pitch settling, t_s &lt; 0.5 s);
-lambda_z = 30 N rather than just above max|d_z| = 8 N: far from the surface the PL-SMC climbs
-at only about lambda_z/(m k1z/k2z), so with 10 N the 3 m jump of ALCGP took 3 s to reach
-(1 m/s); with 30 N the reaching time m k2z |sigma_z(0)|/(lambda_z - d_max) is about 1.4 s.</p>
+lambda*k1/delta and lambda*k2/delta; with the defaults that is 5 620 N.m/rad and 41 N.m.s/rad in
+roll, a closed-loop pole at lambda*k2/(delta*Ix) = 7 300 1/s on Table 1's inertia: a
+co-simulation with the controller held between communication points needs a macro step below
+about 1e-4 s.</p>
+<h4>Gains</h4>
+<p>The paper publishes none. The defaults are the output of the project's one tuning procedure
+(<code>make tune</code>: <code>pyharness tune</code>, docs/campaigns.md), the same cost, bounds
+(controllers.toml) and budget as the PID's and the FLC's, rounded to 4 digits, on the Table 1
+vehicle: Case 2 to 16 s, 3 disturbance samples of seed 0, budget 80, from the hand-set
+k1 = 6 1/s, lambda = 10 N.m, delta = 0.1 rad/s, lambda_z = 30 N (cost 7.39) to cost 2.94
+(tuned/case2_landing/smc/tuned.json). The three axes share one value of each gain, as the search
+sets them. On the physically consistent vehicle (<code>par.consistent = true</code>) the same
+procedure gives k1 = 28.81 1/s, lambda = 7.462 N.m, delta = 0.7093 rad/s, lambda_z = 34.33 N (20
+samples; tuned/case2_landing_consistent/smc/tuned.json), which
+scenarios/case2_landing_consistent.toml sets.</p>
 <p>Theorems 1 and 2: with the boundary layer the error converges to a band of about
 delta*d_max/(lambda*k1), not to zero.</p>
 </html>"));
