@@ -4,8 +4,9 @@ At a level hover (z = z_d = 5 m, everything else zero) each controller's roll
 torque is read for a small roll error and for a small roll rate: U2/e_phi is the
 proportional gain [N m/rad], -U2/phi_dot the derivative gain [N m s/rad].  The
 SMC inside its boundary layer is a PD controller too, and that is what these
-numbers compare: an SMC with lambda k1/delta = 600 N m/rad against a PID's tens
-is mostly a gain comparison (docs/paper-notes.md).
+numbers compare: with the hand-set gains an SMC of lambda k1/delta = 600 N m/rad
+met a PID of 20.6, mostly a gain comparison; the shipped gains are the tuner's
+(docs/paper-notes.md, "Gains and vehicles").
 """
 
 from __future__ import annotations

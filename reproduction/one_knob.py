@@ -8,8 +8,7 @@ the cost of :mod:`pyharness.tune` (what ``tune --evaluate`` prints) is measured 
 (``--seed``, default the tuning's seed + 1; never the tuning's) at the shipped values and with that
 knob alone x0.5 and x2.  Gains count as tuned when no such one-knob change lowers the cost by more
 than :data:`TOLERANCE` (5 %).  Each change's gain also gets a 95 % interval from the paired
-per-sample differences (the same held-out samples at both values; normal approximation of their
-mean): a gain whose whole interval is above 5 % is ``significant``, and ``tuned_within_noise`` says
+per-sample differences (the same held-out samples at both values; Student's t on their mean): a gain whose whole interval is above 5 % is ``significant``, and ``tuned_within_noise`` says
 that no change's is.  The cost is heavy-tailed (a spin or a crash costs 100 to 200 against about
 10), so one sample can move a 20-sample mean by a third: the literal criterion (``tuned``) and the
 sampling error are reported side by side.  ``--tuned DIR`` checks the parameters of ``DIR/<controller>/tuned.json``
@@ -50,12 +49,14 @@ def tuned_values(directory: Path, controller: str) -> dict[str, float]:
         raise InputError(f"{path}: not a tuned.json of pyharness tune ({type(error).__name__}: {error})") from None
 
 
-def paired_gain_interval(shipped: list[float], changed: list[float], z: float = 1.959963984540054
-                         ) -> tuple[float, float]:
-    """95 % interval of a change's gain, 1 - mean(changed)/mean(shipped), from the paired differences."""
+def paired_gain_interval(shipped: list[float], changed: list[float]) -> tuple[float, float]:
+    """95 % interval of a change's gain, 1 - mean(changed)/mean(shipped), from the paired differences
+    (Student's t with n - 1 degrees of freedom: at 3 samples its quantile is 4.3, not 1.96)."""
+    from scipy.stats import t
+
     d = np.asarray(shipped, dtype=float) - np.asarray(changed, dtype=float)
     base = float(np.mean(shipped))
-    half = z * float(np.std(d, ddof=1)) / math.sqrt(d.size) if d.size > 1 else math.inf
+    half = float(t.ppf(0.975, d.size - 1)) * float(np.std(d, ddof=1)) / math.sqrt(d.size) if d.size > 1 else math.inf
     return (float(np.mean(d)) - half) / base, (float(np.mean(d)) + half) / base
 
 

@@ -36,9 +36,10 @@ def rounded(value: float) -> float:
 
 
 def tuned_scenarios(directory: Path) -> list[Scenario]:
-    """The scenarios of ``directory`` that have a ``[tune]`` table, by name."""
-    out = [load_scenario(p) for p in sorted(Path(directory).glob("*.toml")) if not p.name.startswith("_")]
-    return [s for s in out if s.tune]
+    """The scenarios of ``directory`` that set up a tuning (``[tune]`` samples or budget of their own or
+    inherited, not only the registry's bounds every scenario with a controller slot has)."""
+    out = [load_scenario(p) for p in sorted(Path(directory).glob("*.toml"))]
+    return [s for s in out if {"samples", "budget"} & set(s.tune)]
 
 
 def compare(scenario: Scenario, tuned: Path) -> list[dict]:
