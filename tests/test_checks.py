@@ -214,26 +214,26 @@ def test_short_run_passes_and_skips_windows_it_does_not_reach(tmp_path, capsys):
 
 
 def test_a_broken_controller_gain_fails_with_exit_4_naming_check_and_value(tmp_path, capsys):
-    """lambda = 2 below the disturbance's 5.5 N m (Theorems 1-2): the vehicle overturns."""
+    """lambda = 2 below the disturbance's 5.5 N m (Theorems 1-2): the vehicle overturns (at 2.27 s)."""
     out, junit = tmp_path / "broken", tmp_path / "junit.xml"
-    code = main(["run", str(SCENARIO), "--out", str(out), "--set", "run.stop_time=2",
+    code = main(["run", str(SCENARIO), "--out", str(out), "--set", "run.stop_time=3",
                  "--set", "ctrl.lambda[1]=2.0", "--junit", str(junit)])
     captured = capsys.readouterr()
     assert code == EXIT_CHECKS_FAILED
     line = next(x for x in captured.out.splitlines() if "no_overturn" in x)
-    assert line.strip().startswith("FAIL") and re.search(r"plant\.overturned is true at t = 0\.\d+ s", line)
+    assert line.strip().startswith("FAIL") and re.search(r"plant\.overturned is true at t = 2\.\d+ s", line)
     assert "checks failed" in captured.err
     failed = [c for c in json.loads((out / "checks.json").read_text())["checks"] if c["status"] == "fail"]
-    assert [c["name"] for c in failed] == ["no_overturn"] and 0 < failed[0]["time"] < 2
+    assert [c["name"] for c in failed] == ["no_overturn"] and 2 < failed[0]["time"] < 3
     case = ET.parse(junit).getroot().find("testsuite/testcase[@name='no_overturn']")
     assert case.get("classname") == "hover_disturbed"
-    assert re.search(r"true at t = 0\.\d+ s", case.find("failure").get("message"))
+    assert re.search(r"true at t = 2\.\d+ s", case.find("failure").get("message"))
 
 
 def test_the_variant_label_selects_its_checks(tmp_path, capsys):
     out = tmp_path / "v"
     assert main(["run", str(SCENARIO), "--out", str(out), "--variant", "lambda_below_dmax",
-                 "--set", "run.stop_time=1"]) == EXIT_OK
+                 "--set", "run.stop_time=3"]) == EXIT_OK
     report = json.loads((out / "checks.json").read_text())
     assert report["variant"] == "lambda_below_dmax"
     assert [(c["name"], c["status"]) for c in report["checks"]] == [("overturns_with_lambda_below_dmax", "pass")]

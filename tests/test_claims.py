@@ -26,45 +26,47 @@ pytestmark = pytest.mark.slow
 
 #: The claims that fail as measured, each explained under "Claims that fail" in docs/paper-notes.md.
 FAILING = {
-    "C10": "PID pitch and yaw peaks: our PID is equally weak on every axis against 1.5-8 N m",
-    "C12": "SMC roll and pitch follow the ACM demand of 2.5-3.5 deg still present about ALCGP's firing (yaw holds)",
-    "C15": "SMC pitch error leaves the steady band again at the arrival at the target",
-    "C18": "2.3 deg of pitch where braking into the 25 s waypoint starts, on 1.6 deg of wind tilt",
-    "C20": "body-rate peaks answer the jump of the attitude demand when ATCGP releases it",
-    "C21": "Table 2 is of an outdoor flight; the analogue carries the simulation's disturbances",
-    "C22": "the cut measures the rejection of the simulation's torque disturbances",
     "A1": "a misoperation after the planners strikes with and without them; ATCGP's level attitude below "
           "z_cg cannot arrest it and only lets the vehicle drift",
+    "C3": "tuned: the stiffer SMC tilts 3.6 deg at the disturbances' onset during the take-off",
+    "C4": "tuned: the attitude settles in 0.08 s, far inside the band about the paper's 1.5 s",
+    "C7": "tuned: ALCGP's dh = k_z*||e|| is 1.24 m, the tuned SMC's attitude error does not saturate it at 3 m",
+    "C10": "tuned: the PID's peaks are 2.4, 3.6, 3.5 deg, far below the paper's 13 deg of roll",
+    "C11": "tuned: the FLC's roll and pitch peaks are below the SMC's, the PID's yaw peak below the FLC's",
+    "C12": "SMC roll and pitch follow the ACM demand of 2.5-3.5 deg still present about ALCGP's firing (yaw holds)",
+    "C13": "tuned: the SMC's overshoot 2.81 deg is not below the PID's 2.77 deg",
+    "C14": "tuned: the PID's attitude RMS is below the FLC's, so PID > 2 x FLC fails",
+    "C17": "tuned: the SMC cuts the FLC's fluctuation by 81 %, beyond the 20-60 % band (ordering holds)",
+    "C18": "2.15 deg of tilt in steady flight, on 1.6 deg of wind tilt",
+    "C19": "tuned: no rate peak at the 38 s adjustment",
+    "C20": "body-rate peaks answer the jump of the attitude demand when ATCGP releases it",
+    "C21": "Table 2 is of an outdoor flight; the analogue carries the simulation's disturbances (and z: FLC < SMC)",
+    "C22": "the cut measures the rejection of the simulation's torque disturbances",
 }
-#: The M claims whose ordering part fails as measured (none).
-ORDERING_FAILS: set[str] = set()
+#: The M claims whose ordering part fails as measured: C21 on z (FLC 0.164 m, SMC 0.197 m).
+ORDERING_FAILS: set[str] = {"C21"}
 #: The campaign's verdicts as measured (make report's 20 held-out samples), per vehicle (Case 2's
 #: scenario for it), each with its share and, where it does not hold, why (the rule's part that
 #: breaks, counted over the samples).
 CAMPAIGN_SAMPLES = 20
 CAMPAIGN = {
     "case2_landing": {
-        "C8": ("depends", 3, "below z_cg ATCGP holds the attitude level, so nothing holds the position in the "
-               "vertical descent: median miss 0.88 m, 0.83 m without wind or misoperation"),
-        "C9": ("depends", 17, "in 3 samples the PID's error elsewhere (a disturbance peak, a misoperation) is "
-               "larger than about its ALCGP firing"),
-        "C11": ("depends", 12, "the FLC's attitude peak about ALCGP's firing is not above the SMC's in 2-4 "
-                "samples per axis (pitch: 4)"),
-        "C13": ("depends", 14, "the SMC's overshoot after an event is not the least in 6 samples (its residual "
-                "error is in 19, its >20 Hz share in all 20)"),
-        "C14": ("holds", 19, ""),
-        "C23": ("depends", 9, "the FLC's roll, pitch or yaw error RMS is not above the SMC's in 4-7 samples per "
-                "axis; the altitude ordering holds in all 20"),
+        "C8": ("depends", 16, "the 4 misses are all samples with wind or a misoperation (median miss 0.12 m)"),
+        "C9": ("holds", 20, ""),
+        "C11": ("does not hold", 0, "FLC > SMC in roll and pitch in 1 sample each: with equal tuning the FLC's peaks "
+                "are below the SMC's"),
+        "C13": ("depends", 9, "the SMC's overshoot, residual and >20 Hz share are all the least in 9 samples"),
+        "C14": ("does not hold", 0, "PID > 2 x FLC in no sample (median PID 0.19, FLC 0.70, SMC 0.09 deg)"),
+        "C23": ("depends", 17, "the PID or the FLC is not above the SMC on some channel in 3 samples"),
     },
     "case2_landing_consistent": {
-        "C8": ("does not hold", 0, "ALCGP holds the SMC near 3 m in 11 samples; where it touches down it misses "
-               "by 1.3-28 m"),
-        "C9": ("depends", 4, "the disturbances alone keep the PID's error as large elsewhere as about its ALCGP "
-               "firing (16 samples)"),
-        "C11": ("does not hold", 0, "PID > FLC in only 8-12 and FLC > SMC in 10-15 samples per axis"),
-        "C13": ("depends", 2, "the SMC has the least residual error in only 3 samples, the least overshoot in 9"),
-        "C14": ("depends", 2, "the PID has the least attitude error (median 5.9 deg, FLC 8.6, SMC 8.4)"),
-        "C23": ("does not hold", 0, "PID > SMC in only 3-10 samples per channel (pitch: 3)"),
+        "C8": ("depends", 2, "ATCGP holds the attitude level below z_cg: nothing holds the position in the descent "
+               "(median miss 1.46 m)"),
+        "C9": ("depends", 8, "the PID's error about its ALCGP firing is above its error elsewhere in 8 samples"),
+        "C11": ("does not hold", 0, "PID > FLC in yaw in 5 samples, FLC > SMC in 10-14 per axis"),
+        "C13": ("depends", 14, "the SMC is not the least on every measure in 6 samples"),
+        "C14": ("does not hold", 0, "PID > 2 x FLC in no sample (median PID 3.95, FLC 5.01, SMC 0.86 deg)"),
+        "C23": ("depends", 11, "the PID or the FLC is not above the SMC on some channel in 9 samples"),
     },
 }
 

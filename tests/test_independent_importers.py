@@ -84,18 +84,25 @@ def _run(tool: str, interface: str, name: str, out: Path) -> pd.DataFrame:
     return frame
 
 
-#: Known to miss the bound: since issue 15 the ablation's misoperation enters after the planners,
-#: an 86 degree step of the desired roll with no rate filter, and forward Euler at 1e-4 s (the
-#: Model Exchange runs of both importers) parts from the reference by 1.5 cm (bound 1 cm) in y
-#: before the overturn at 8.5 s; Co-Simulation stays within the bounds.  (The experiment ends at
-#: 9 s: at 9.24 s the tumble reaches a pitch of 90 degrees, where eq 4's Euler-angle kinematics
-#: are singular and no integrator goes on.)  Strict: an entry must go when it passes.
-KNOWN_FAILING = {("MisoperationWithoutPlanners", "me")}
+#: Known to miss the bound, measured 2026-12-20 with the tuned gains (issue 15: the tuner's gains
+#: are stiffer than the hand-set ones: the Table 1 FLC's roll loop has Kp = 545 N m/rad with
+#: little damping, 0.5 N m s/rad, about 310 rad/s at a damping ratio of 0.14), so forward Euler at
+#: the DefaultExperiment's 1e-4 s (Model Exchange) and fmusim's CS step part from the CVode
+#: reference by more than 1 cm / 0.1 degree: Case2Landing fmusim ME 0.31 deg of roll at 11.8 s;
+#: Case2LandingFLC ME 10 cm of x at 32 s (both importers); Flight60 fmusim ME 0.18 deg;
+#: Flight60FLC fmusim CS 0.19 deg, ME 0.48 deg (fmusim) and 0.43 deg (Checker) of roll.  The
+#: co-simulation scenarios (the harness at 1e-4 s) and the references are unaffected; a smaller
+#: DefaultExperiment step, or a tuning bound on the damping, is the fix still to choose.  The
+#: ablation's ME entry of before (1.5 cm in y) passes with the tuned gains.  Strict: an entry must
+#: go when it passes.
+KNOWN_FAILING = {("Case2Landing", "fmusim", "me"), ("Case2LandingFLC", "fmusim", "me"),
+                 ("Case2LandingFLC", "checker", "me"), ("Flight60", "fmusim", "me"),
+                 ("Flight60FLC", "fmusim", "cs"), ("Flight60FLC", "fmusim", "me"), ("Flight60FLC", "checker", "me")}
 _IMPORTERS = [("fmusim", "cs"), ("fmusim", "me"), ("checker", "cs"), ("checker", "me")]
 
 
 def _case(name: str, tool: str, interface: str):
-    if (name, interface) in KNOWN_FAILING:
+    if (name, tool, interface) in KNOWN_FAILING:
         return pytest.param(name, tool, interface, marks=pytest.mark.xfail(strict=True, reason="see KNOWN_FAILING"))
     return pytest.param(name, tool, interface)
 

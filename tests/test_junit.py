@@ -38,11 +38,12 @@ def pytest_junit(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def check_junit(tmp_path_factory):
-    """``pyharness check`` of hover_disturbed (as declared and its variant), 2 s, roll lambda 2."""
+    """``pyharness check`` of hover_disturbed (as declared and its variant), 3 s, roll lambda 2
+    (it overturns at 2.27 s)."""
     base = tmp_path_factory.mktemp("check")
     junit = base / "junit.xml"
     code = main(["check", str(HOVER), "--out", str(base / "runs"), "--junit", str(junit), "--jobs", "1",
-                 "--set", "run.stop_time=2", "--set", "ctrl.lambda[1]=2.0"])
+                 "--set", "run.stop_time=3", "--set", "ctrl.lambda[1]=2.0"])
     assert code == EXIT_CHECKS_FAILED
     return ET.parse(junit).getroot()
 
@@ -87,7 +88,7 @@ def test_one_suite_per_run_one_case_per_check_failure_names_the_value(check_juni
     assert list(base) == ["simulation", "no_overturn", "altitude_error_hover", "roll_error_hover",
                           "pitch_error_hover", "roll_error_rms"]
     failure = base["no_overturn"].find("failure")
-    assert failure is not None and "plant.overturned is true at t = 0." in failure.get("message")
+    assert failure is not None and "plant.overturned is true at t = 2." in failure.get("message")
     assert "plant.overturned never true" in failure.text  # the criterion
     assert base["roll_error_hover"].find("skipped").get("message").startswith("not reached")
     assert base["simulation"].find("*") is None

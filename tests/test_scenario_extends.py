@@ -152,8 +152,9 @@ def test_the_consistent_vehicle_flies_case2s_campaign():
     case2 = load_scenario(ROOT / "scenarios" / "case2_landing.toml")
     consistent = load_scenario(ROOT / "scenarios" / "case2_landing_consistent.toml")
     assert consistent.sweep == case2.sweep and consistent.errors == case2.errors
-    assert {k: consistent.tune[k] for k in ("samples", "budget", "seed", "horizon")} == \
-        {k: case2.tune[k] for k in ("samples", "budget", "seed", "horizon")}
+    assert {k: consistent.tune[k] for k in ("budget", "seed", "horizon")} == \
+        {k: case2.tune[k] for k in ("budget", "seed", "horizon")}
+    assert consistent.tune["samples"] == 20  # its own: a run here costs a twentieth of a Table 1 run
     assert consistent.system == case2.system and consistent.run.stop_time == case2.run.stop_time
     assert consistent.controller.fmus == case2.controller.fmus
     registered = [c for c in case2.controller.fmus if c != case2.controller.choice]
