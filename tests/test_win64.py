@@ -45,8 +45,9 @@ REFERENCES = ROOT / "tests" / "references"
 RTOL = 1e-9
 #: A floor for signals that are zero but for rounding (e.g. a yaw lag of 1e-25 rad in Case 2:
 #: the adaptive integrator's Newton iterations round differently on each libm; since the tuned
-#: gains Case 2's psiAcmLag, at most 8e-9 rad, differs by 1.8e-15 on win64)
-ATOL = 1e-14
+#: gains Case 2's psiAcmLag, at most 8e-9 rad, differs by 1.8e-15 on win64 and its ctrl.psi_d_dot,
+#: at most 4e-7 rad/s, by 9e-14)
+ATOL = 1e-12
 #: Known to differ beyond RTOL on win64 (strict: it must go when it passes), measured 2026-12-20:
 #: Hexacopter in Co-Simulation, x 1.8e-7 m of 0.06 m after the 20 s open-loop tumble of its
 #: reference input (rates up to 668 rad/s amplify a last-bit difference). It matched to the bit
