@@ -2,7 +2,7 @@
 
 ``python -m fmuexport check fmus/*.fmu`` is the main job's last step.  For each
 FMU: fmpy's validation must report no problem, and a run of its default
-experiment in Model Exchange (fmpy's CVode, reporting 500 points: a variable-step
+experiment in Model Exchange (fmpy's CVode, reporting 5000 points: a variable-step
 solver's output interval is only where it reports) and in Co-Simulation (the FMU's
 own solver, communicating at the experiment's stepSize as an importer's default)
 must end at the stop time with finite outputs.  Each FMU is checked in its own
@@ -50,10 +50,13 @@ def check_fmu(path: Path) -> CheckResult:
     experiment = md.defaultExperiment
     stop = float(experiment.stopTime) if experiment and experiment.stopTime else 1.0
     # CS: the communication step an importer takes, the experiment's stepSize, else 500 intervals;
-    # ME: CVode chooses its own steps, the interval is only where it reports (1e-4 s would make
-    # fmpy's Python loop, not the FMU, the cost of the check)
+    # ME: CVode chooses its own steps, the interval is only where it reports (1e-4 s, fmpy's own
+    # default, would make fmpy's Python loop, not the FMU, the cost of the check). Not coarser than
+    # stop/5000: CVode takes at most 500 steps between two reports (its mxstep), too few over
+    # stop/500 = 0.12 s for the tuned Table 1 FLC's fast, lightly damped roll (Flight60FLC stopped
+    # at 2.47 s; at 12 ms it runs in 0.9 s)
     step = float(experiment.stepSize) if experiment and experiment.stepSize else stop / 500
-    for kind, interval in (("ModelExchange", max(step, stop / 500)), ("CoSimulation", step)):
+    for kind, interval in (("ModelExchange", max(step, stop / 5000)), ("CoSimulation", step)):
         try:
             out = simulate_fmu(str(path), fmi_type=kind, stop_time=stop, output_interval=interval)
         except Exception as error:  # noqa: BLE001 - any failure of the run is the finding
