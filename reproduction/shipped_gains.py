@@ -2,8 +2,9 @@
 
     python -m reproduction.shipped_gains [--tuned DIR] [--scenarios scenarios] [--keep FILE...]
 
-For every scenario with a ``[tune]`` table (one per vehicle: ``case2_landing``, Table 1 as printed;
-``case2_landing_consistent``) and every controller of its registry, the value each tuned knob runs
+For every scenario that sets up a tuning (``[tune]`` samples or budget, its own or inherited; one per
+vehicle: ``case2_landing``, Table 1 as printed; ``case2_landing_consistent``) and every controller of
+its registry, the value each tuned knob runs
 with (the scenario's, else the system's, else the FMU's default: :func:`pyharness.tune.current_value`)
 against the ``knob_values`` of ``DIR/<scenario>/<controller>/tuned.json``.  ``DIR`` is ``tuned/``
 (the record of the tuning the shipped gains came from, committed) or ``results/tune`` (what
