@@ -47,11 +47,11 @@ def _one(scenario, controller: str, budget: int, samples: int, work: Path) -> di
 
 def recorded_tuning(root: Path) -> dict | None:
     """The tuning the shipped gains came from (``root/tuned``): per scenario and controller, and the sum."""
-    import json
+    from pyharness.tune import read_result
 
     runs = {}
     for path in sorted((Path(root) / "tuned").glob("*/*/tuned.json")):
-        held = json.loads(path.read_text())
+        held = read_result(path.parent, "wall_time_s")
         runs[f"{path.parent.parent.name}/{path.parent.name}"] = {
             k: held.get(k) for k in ("wall_time_s", "evaluations", "budget", "samples", "converged", "cost",
                                      "start_cost")}

@@ -54,7 +54,7 @@ from sspsystem.files import write_atomic
 from pyharness.scenario import Scenario
 
 __all__ = ["COMPASS_FACTORS", "Knob", "current_value", "evaluate", "for_controller", "knobs", "nelder_mead_share",
-           "run_cost", "tune", "tuning_seed"]
+           "read_result", "run_cost", "start_value", "tune", "tuning_seed"]
 
 Z_SCALE = 0.1  # [m]
 ANGLE_SCALE = 0.02  # [rad]
@@ -123,6 +123,20 @@ def knobs(scenario: Scenario, controller: str) -> list[Knob]:
             raise InputError(f"{at}: log = true needs bounds above 0, got {bounds!r}")
         out.append(Knob(name, float(bounds[0]), float(bounds[1]), log, tuple(targets)))
     return out
+
+
+def read_result(directory: Path, *keys: str) -> dict:
+    """``directory/tuned.json`` as :func:`tune` wrote it, with ``keys`` required; bad input names the file."""
+    path = Path(directory) / RESULT
+    try:
+        held = json.loads(path.read_text())
+        missing = [k for k in keys if k not in held]
+    except (OSError, ValueError, TypeError) as error:
+        raise InputError(f"{path}: no tuned.json of pyharness tune ({type(error).__name__}: {error}); "
+                         "run pyharness tune (make tune)") from None
+    if missing:
+        raise InputError(f"{path}: not a tuned.json of pyharness tune: no {', '.join(missing)}")
+    return held
 
 
 def nelder_mead_share(budget: int, dimensions: int) -> int:

@@ -28,9 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pyharness.errors import BAD_INPUT, InputError
+from pyharness.errors import BAD_INPUT
 from pyharness.scenario import Scenario, load_scenario
-from pyharness.tune import current_value, evaluate, for_controller, knobs
+from pyharness.tune import current_value, evaluate, for_controller, knobs, read_result
 from reproduction.campaign import held_out_seed
 
 __all__ = ["FACTORS", "TOLERANCE", "one_knob_check", "paired_gain_interval"]
@@ -41,12 +41,8 @@ TOLERANCE = 0.05  # a one-knob change that lowers the cost by more than this: th
 
 def tuned_values(directory: Path, controller: str) -> dict[str, float]:
     """The parameters ``pyharness tune`` wrote to ``directory/<controller>/tuned.json``."""
-    path = Path(directory) / controller / "tuned.json"
-    try:
-        held = json.loads(path.read_text())
-        return {str(k): float(v) for k, v in held["parameters"].items()}
-    except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
-        raise InputError(f"{path}: not a tuned.json of pyharness tune ({type(error).__name__}: {error})") from None
+    held = read_result(Path(directory) / controller, "parameters")
+    return {str(k): float(v) for k, v in held["parameters"].items()}
 
 
 def paired_gain_interval(shipped: list[float], changed: list[float]) -> tuple[float, float]:

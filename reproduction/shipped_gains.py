@@ -16,14 +16,13 @@ line per knob), 2 on bad input.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
 
 from pyharness.errors import BAD_INPUT, InputError
 from pyharness.scenario import Scenario, load_scenario
-from pyharness.tune import RESULT, current_value, for_controller, knobs
+from pyharness.tune import RESULT, current_value, for_controller, knobs, read_result
 
 __all__ = ["DIGITS", "RTOL", "compare", "rounded", "tuned_scenarios"]
 
@@ -47,12 +46,9 @@ def compare(scenario: Scenario, tuned: Path) -> list[dict]:
     """One row per controller and knob: the shipped value, the tuned one and whether they agree."""
     rows = []
     for controller in scenario.controller.fmus:
-        path = Path(tuned) / scenario.name / controller / RESULT
-        try:
-            held = json.loads(path.read_text())["knob_values"]
-        except (OSError, ValueError, KeyError, TypeError) as error:
-            raise InputError(f"{path}: no tuned.json of pyharness tune ({type(error).__name__}: {error}); "
-                             f"run make tune") from None
+        directory = Path(tuned) / scenario.name / controller
+        path = directory / RESULT
+        held = read_result(directory, "knob_values")["knob_values"]
         chosen = for_controller(scenario, controller)
         for knob in knobs(scenario, controller):
             if knob.name not in held:
