@@ -26,6 +26,9 @@ from pyharness.errors import InputError
 
 __all__ = ["Controller", "load_registry", "tune_tables"]
 
+#: a scenario's [tune] table holds these settings beside its [tune.<label>] tables: a controller
+#: of one of these names could not be told from them
+RESERVED_LABELS = frozenset({"horizon", "samples", "budget", "seed", "start"})
 _ENTRY_KEYS = {"class", "fmu", "description", "tune"}
 
 
@@ -64,6 +67,9 @@ def load_registry(path: Path | str) -> dict[str, Controller]:
     out = {}
     for label, entry in table.items():
         where = f"{path}: [controllers.{label}]"
+        if label in RESERVED_LABELS:
+            raise InputError(f"{where}: the label {label!r} is a setting of a scenario's [tune] table "
+                             f"(reserved: {', '.join(sorted(RESERVED_LABELS))}); choose another")
         if not isinstance(entry, dict):
             raise InputError(f"{where}: expected a table (class, fmu, description, tune), got {entry!r}")
         if set(entry) - _ENTRY_KEYS:

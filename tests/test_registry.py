@@ -65,6 +65,8 @@ def test_a_scenario_with_the_registry(tmp_path):
     ('registry = "controllers.toml"', "", "", "no \\[controllers.<label>\\] entry"),
     ('registry = "controllers.toml"', "[controllers.a]\nclass = 'Lib.A'\n[controllers.a.tune]\n"
      "'ctrl.k' = { bounds = [1.0, 2.0] }\n", "", "name the FMU's own variables"),
+    ('registry = "controllers.toml"', "[controllers.start]\nclass = 'Lib.A'\n", "",
+     r"\[controllers.start\]: the label 'start' is a setting of a scenario's \[tune\] table"),
 ])
 def test_bad_registries_and_slots_name_the_file_and_field(tmp_path, controller, registry, extra, message):
     with pytest.raises(InputError, match=message):
