@@ -28,7 +28,7 @@ __all__ = ["Controller", "load_registry", "tune_tables"]
 
 #: a scenario's [tune] table holds these settings beside its [tune.<label>] tables: a controller
 #: of one of these names could not be told from them
-RESERVED_LABELS = frozenset({"horizon", "samples", "budget", "seed", "start"})
+RESERVED_LABELS = frozenset({"horizon", "samples", "budget", "seed", "held_out", "start"})
 _ENTRY_KEYS = {"class", "fmu", "description", "tune"}
 
 

@@ -9,6 +9,7 @@ bounds itself (they replace the registry's)::
     samples = 4           # default --samples
     budget = 40           # default --budget: evaluations of the cost per controller
     seed = 0              # default --seed: the tuning's samples (claims are judged on another seed)
+    held_out = 12         # default --samples of the one-knob check on held-out samples (reproduction.one_knob)
     [tune.start.smc]      # optional: where the search starts (default: the values the scenario runs with)
     k1 = 6.0              # a knob's name as in tuned.json's knob_values
     [tune.smc]            # optional: instead of the registry's [controllers.smc.tune]
@@ -53,7 +54,8 @@ from pyharness.errors import InputError
 from sspsystem.files import write_atomic
 from pyharness.scenario import Scenario
 
-__all__ = ["COMPASS_FACTORS", "Knob", "current_value", "evaluate", "for_controller", "knobs", "nelder_mead_share",
+__all__ = ["COMPASS_FACTORS", "Knob", "current_value", "evaluate", "for_controller", "held_out_samples", "knobs",
+           "nelder_mead_share",
            "read_result", "run_cost", "start_value", "tune", "tuning_seed"]
 
 Z_SCALE = 0.1  # [m]
@@ -172,6 +174,11 @@ def _setting(scenario: Scenario, key: str, default):
     if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
         raise InputError(f"{scenario.path}: [tune].{key}: expected a positive number, got {value!r}")
     return value
+
+
+def held_out_samples(scenario: Scenario) -> int:
+    """``[tune].held_out``: how many held-out samples the one-knob check takes (default 12)."""
+    return int(_setting(scenario, "held_out", 12))
 
 
 def tuning_seed(scenario: Scenario) -> int:

@@ -5,7 +5,8 @@
 
 For every controller of the registry and every knob of its tuning bounds (``controllers.toml``),
 the cost of :mod:`pyharness.tune` (what ``tune --evaluate`` prints) is measured on held-out samples
-(``--seed``, default the tuning's seed + 1; never the tuning's) at the shipped values and with that
+(``--seed``, default the tuning's seed + 1; never the tuning's; ``--samples``, default the
+scenario's ``[tune] held_out``) at the shipped values and with that
 knob alone x0.5 and x2.  Gains count as tuned when no such one-knob change lowers the cost by more
 than :data:`TOLERANCE` (5 %).  Each change's gain also gets a 95 % interval from the paired
 per-sample differences (the same held-out samples at both values; Student's t on their mean): a gain whose whole interval is above 5 % is ``significant``, and ``tuned_within_noise`` says
@@ -30,7 +31,7 @@ import numpy as np
 
 from pyharness.errors import BAD_INPUT
 from pyharness.scenario import Scenario, load_scenario
-from pyharness.tune import current_value, evaluate, for_controller, knobs, read_result
+from pyharness.tune import current_value, evaluate, for_controller, held_out_samples, knobs, read_result
 from reproduction.campaign import held_out_seed
 
 __all__ = ["FACTORS", "TOLERANCE", "one_knob_check", "paired_gain_interval"]
@@ -56,12 +57,13 @@ def paired_gain_interval(shipped: list[float], changed: list[float]) -> tuple[fl
     return (float(np.mean(d)) - half) / base, (float(np.mean(d)) + half) / base
 
 
-def one_knob_check(scenario: Scenario, controllers: list[str] | None = None, samples: int = 3,
+def one_knob_check(scenario: Scenario, controllers: list[str] | None = None, samples: int | None = None,
                    seed: int | None = None, scheduler: str | None = None, tuned: Path | None = None,
                    log=print) -> dict:
     """Per controller: the shipped (or ``tuned``) cost, each knob's cost at x0.5 and x2, the best
     change and whether the gains are tuned by the issue's criterion."""
     seed = held_out_seed(scenario, seed)
+    samples = held_out_samples(scenario) if samples is None else samples
     out = {"scenario": str(scenario.path), "samples": samples, "seed": seed, "tolerance": TOLERANCE,
            "tuned": None if tuned is None else str(tuned), "controllers": {}}
     for controller in controllers or list(scenario.controller.fmus):
@@ -99,7 +101,7 @@ def one_knob_check(scenario: Scenario, controllers: list[str] | None = None, sam
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m reproduction.one_knob", description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", type=Path, default=Path("scenarios/case2_landing.toml"))
-    parser.add_argument("--samples", type=int, default=3)
+    parser.add_argument("--samples", type=int, help="held-out samples (default: [tune] held_out)")
     parser.add_argument("--seed", type=int, help="held-out samples (default: [tune] seed + 1)")
     parser.add_argument("--controllers", nargs="+", help="default: every controller of the registry")
     parser.add_argument("--tuned", type=Path, help="check DIR/<controller>/tuned.json instead of the shipped values")

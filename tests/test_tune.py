@@ -14,7 +14,7 @@ import pytest
 from pyharness.cli import main
 from pyharness.errors import InputError
 from pyharness.scenario import load_scenario
-from pyharness.tune import CRASH, knobs, run_cost, tune
+from pyharness.tune import CRASH, held_out_samples, knobs, run_cost, tune
 from tests.conftest import ROOT
 
 CASE2 = ROOT / "scenarios" / "case2_landing.toml"
@@ -25,6 +25,14 @@ def test_every_controller_has_a_tune_table_with_the_same_budget():
     for controller in s.controller.fmus:
         assert knobs(s, controller), controller
     assert {"budget", "samples", "horizon"} <= set(s.tune)
+
+
+def test_the_one_knob_checks_held_out_samples_come_from_the_scenario():
+    s = load_scenario(CASE2)
+    assert held_out_samples(s) == s.tune["held_out"] > s.tune["samples"]
+    assert held_out_samples(replace(s, tune={})) == 12
+    with pytest.raises(InputError, match=r"\[tune\].held_out: expected a positive number"):
+        held_out_samples(replace(s, tune={"held_out": 0}))
 
 
 @pytest.mark.parametrize("spec, message", [
