@@ -1,6 +1,8 @@
 within HexLow.Controllers;
 block PID "PID altitude and attitude controller with clamped integrators (anti-windup) and output limits"
-  extends HexLow.Interfaces.PartialController;
+  // U1max is PartialController's (a limit for every controller); the PID bounds its own thrust
+  // command U1c by it too, as it did before the limit was common
+  extends HexLow.Interfaces.PartialController(U1max=120);
   parameter Real pz(unit="rad/s", min=0) = 2.717 "Triple closed-loop pole of the altitude loop (K_P = 3p^2, K_I = p^3, K_D = 3p)"
     annotation(Dialog(group="Gains"));
   parameter Real pAtt(unit="rad/s", min=0) = 99.13 "Triple closed-loop pole of the roll and pitch loops"
@@ -20,7 +22,6 @@ block PID "PID altitude and attitude controller with clamped integrators (anti-w
     annotation(Dialog(group="Anti-windup"));
   parameter Real UImax(unit="N.m", min=0) = 8 "Largest torque an attitude integrator may contribute"
     annotation(Dialog(group="Anti-windup"));
-  parameter Real U1max(unit="N", min=0) = 120 "Largest thrust command" annotation(Dialog(group="Output limits"));
   parameter Real Umax(unit="N.m", min=0) = 15 "Largest roll and pitch torque command" annotation(Dialog(group="Output limits"));
   parameter Real U4max(unit="N.m", min=0) = 8 "Largest yaw torque command" annotation(Dialog(group="Output limits"));
   final parameter Real xiZmax(unit="m.s") = aImax/max(KIz, 1e-12) "Clamp of the altitude error integral (derived)";
@@ -70,7 +71,7 @@ roll/pitch proportional gain is Ix*3p^2 = 165 N.m/rad on Table 1's inertia.</p>
 vehicle: Case 2 to 16 s, 3 disturbance samples of seed 0, budget 80, from the hand-set poles
 pz = 4, pAtt = 35, pYaw = 20 rad/s (cost 14.04) to cost 2.30 (tuned/case2_landing/pid/tuned.json).
 On the physically consistent vehicle (<code>par.consistent = true</code>) the same procedure gives
-pAtt = 11.26, pYaw = 5.134, pz = 1.276 rad/s (20 samples;
+pAtt = 10.92, pYaw = 13.42, pz = 1.452 rad/s (50 samples;
 tuned/case2_landing_consistent/pid/tuned.json), which scenarios/case2_landing_consistent.toml
 sets.</p>
 <p><b>Anti-windup</b>: each integrator is clamped; at its limit it stops integrating errors that

@@ -9,6 +9,9 @@ partial block PartialController "Altitude and attitude tracking controller: (z_d
   parameter Real U1min(unit="N", min=0) = 0
     "Smallest thrust command in flight, before the landing cut (a flight controller's minimum collective; 0: none)"
     annotation(Dialog(group="Limits"));
+  parameter Real U1max(unit="N", min=0) = 1e4
+    "Largest thrust command in flight (a flight controller's maximum collective; the default never binds)"
+    annotation(Dialog(group="Limits"));
   parameter Real cosTiltMin(unit="1", min=0.1, max=1) = 0.5
     "Lower bound on cos(phi)*cos(theta) in the thrust tilt compensation" annotation(Dialog(group="Limits"));
 
@@ -78,7 +81,7 @@ equation
   landCut = (if z_d <= zLand then 1 else 0)*HexLow.Functions.clamp(1 - z/max(zLand, 1e-6), 0, 1)
     *HexLow.Functions.clamp(2 - abs(vz)/max(vLand, 1e-6), 0, 1);
   landed = landCut > 0.5;
-  U1 = (1 - landCut)*max(U1c, U1min);
+  U1 = (1 - landCut)*min(max(U1c, U1min), U1max);
   annotation(Icon(coordinateSystem(preserveAspectRatio=false, extent={{-100,-100},{100,100}}), graphics={
       Rectangle(extent={{-100,100},{100,-100}}, lineColor={0,0,127}, fillColor={255,255,255},
         fillPattern=FillPattern.Solid),
@@ -89,7 +92,7 @@ sit in the controller slot of a closed loop or be exported as the controller FMU
 <p>A concrete controller computes <code>U1c</code>, <code>U2</code>, <code>U3</code>,
 <code>U4</code>. This partial block forms the errors (desired - actual, eq 7; the yaw error is
 wrapped) and applies the landing cut: once the desired altitude is below <code>zLand</code>, the thrust
-U1 = (1 - landCut)*max(U1c, U1min) (rotors cannot pull downwards; U1min, default 0, is a minimum collective in flight that keeps torque under thrust-first rotor limits) fades to zero over the last
+U1 = (1 - landCut)*min(max(U1c, U1min), U1max) (rotors cannot pull downwards; U1min, default 0, and U1max, default 1e4 N, are the minimum and maximum collective in flight that keep torque under thrust-first rotor limits, the same for every controller) fades to zero over the last
 <code>zLand</code> of height (zero at z &le; 0: the vehicle stands on its landing gear), unless
 the vehicle sinks faster than <code>vLand</code> (fully kept above 2 vLand). The cut is continuous
 in z and vz, so that a variable-step solver does not stall on a thrust switched on and off at
