@@ -60,13 +60,15 @@ CAMPAIGN = {
         "C23": ("depends", 17, "the PID or the FLC is not above the SMC on some channel in 3 samples"),
     },
     "case2_landing_consistent": {
-        "C8": ("depends", 2, "ATCGP holds the attitude level below z_cg: nothing holds the position in the descent "
-               "(median miss 1.46 m)"),
-        "C9": ("depends", 8, "the PID's error about its ALCGP firing is above its error elsewhere in 8 samples"),
-        "C11": ("does not hold", 0, "PID > FLC in yaw in 5 samples, FLC > SMC in 10-14 per axis"),
-        "C13": ("depends", 14, "the SMC is not the least on every measure in 6 samples"),
-        "C14": ("does not hold", 0, "PID > 2 x FLC in no sample (median PID 3.95, FLC 5.01, SMC 0.86 deg)"),
-        "C23": ("depends", 11, "the PID or the FLC is not above the SMC on some channel in 9 samples"),
+        "C8": ("depends", 3, "ATCGP holds the attitude level below z_cg: nothing holds the position in the descent "
+               "(median miss SMC 1.63 m, FLC 0.64, PID 0.84)"),
+        "C9": ("depends", 16, "in 4 samples the PID's error about its ALCGP firing is not above its error elsewhere"),
+        "C11": ("does not hold", 0, "PID > FLC in 15-17 samples in roll and pitch but 6 in yaw; FLC > SMC in 0-11 per "
+                "axis; all six together in none"),
+        "C13": ("depends", 9, "the SMC is not the least on every measure in 11 samples"),
+        "C14": ("depends", 3, "PID > 2 x FLC in 3 samples (median PID 1.92, FLC 2.27, SMC 0.70 deg)"),
+        "C23": ("does not hold", 0, "the SMC is the least on every channel in no sample: the FLC's altitude error and "
+                "the PID's yaw error are below it (medians z FLC 0.003, SMC 0.008 m; psi PID 0.005, SMC 0.006 rad)"),
     },
 }
 

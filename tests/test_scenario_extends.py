@@ -10,9 +10,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 
 from pyharness.errors import InputError
+from pyharness.sampling import draw_samples
 from pyharness.scenario import load_scenario
 from pyharness.sweep import manifest
 from tests.conftest import ROOT
@@ -147,14 +150,20 @@ def test_an_error_of_the_parent_names_the_parent(tmp_path, parent):
 
 
 def test_the_consistent_vehicle_flies_case2s_campaign():
-    """Case 2 on the consistent vehicle: Case 2's sweep, tuning, errors and span, every registered
-    controller (and its own noise variant), its own step, gains and checks."""
+    """Case 2 on the consistent vehicle: Case 2's sweep (the same draws, the yaw disturbance's
+    amplitudes halved), tuning, errors and span, every registered controller (and its own noise
+    variant), its own step, gains and checks."""
     case2 = load_scenario(ROOT / "scenarios" / "case2_landing.toml")
     consistent = load_scenario(ROOT / "scenarios" / "case2_landing_consistent.toml")
-    assert consistent.sweep == case2.sweep and consistent.errors == case2.errors
+    assert consistent.errors == case2.errors and consistent.sweep.parameters == case2.sweep.parameters
+    ours, theirs = draw_samples(consistent.sweep, 1, 20), draw_samples(case2.sweep, 1, 20)
+    yaw = ["dist.A_psi1", "dist.A_psi2"]
+    assert np.allclose(ours[yaw], theirs[yaw] / 2)
+    others = [c for c in theirs.columns if c not in yaw]
+    pd.testing.assert_frame_equal(ours[others], theirs[others])
     assert {k: consistent.tune[k] for k in ("budget", "seed", "horizon")} == \
         {k: case2.tune[k] for k in ("budget", "seed", "horizon")}
-    assert consistent.tune["samples"] == 20  # its own: a run here costs a twentieth of a Table 1 run
+    assert consistent.tune["samples"] == 50  # its own: a run here costs a fifth of a Table 1 run
     assert consistent.system == case2.system and consistent.run.stop_time == case2.run.stop_time
     assert consistent.controller.fmus == case2.controller.fmus
     registered = [c for c in case2.controller.fmus if c != case2.controller.choice]
