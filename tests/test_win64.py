@@ -115,6 +115,25 @@ def _skip_or_fail(platform: Platform, why: str) -> None:
     pytest.skip(why)
 
 
+def _unbuilt(platform: Platform, fmus: dict[str, Path]) -> str | None:
+    """Why the FMUs cannot run on ``platform``: the first that holds no binary for it (None: all do)."""
+    for name, fmu in sorted(fmus.items()):
+        member = f"binaries/{platform.name}/{name}{platform.suffix}"
+        with zipfile.ZipFile(fmu) as archive:
+            if member not in archive.namelist():
+                return f"{fmu} has no {member}"
+    return None
+
+
+def _skip_or_fail_unbuilt(platform: Platform, why: str) -> None:
+    """Skip where ``HEXLOW_PLATFORMS`` built the FMUs without ``platform`` (make fmus builds only
+    those it names); fail otherwise: the tools are here, so the FMUs should carry its binaries."""
+    chosen = os.environ.get("HEXLOW_PLATFORMS", "").strip()
+    if chosen and platform.name not in [n.strip() for n in chosen.split(",")]:
+        pytest.skip(f"{why}: HEXLOW_PLATFORMS={chosen} builds without {platform.name}")
+    pytest.fail(f"{why} (built before its cross-compiler was installed? make fmus)")
+
+
 def _bits(x: float) -> str:
     return format(struct.unpack("<Q", struct.pack("<d", float(x)))[0], "016x")
 
@@ -229,8 +248,11 @@ def runs(hexlow_fmus, tmp_path_factory):
     def run(platform: Platform):
         if platform.name not in cache:
             runner = _runner(platform)
+            unbuilt = None if runner.missing else _unbuilt(platform, hexlow_fmus)
             if runner.missing:
                 cache[platform.name] = ("skip", runner.missing)
+            elif unbuilt:
+                cache[platform.name] = ("unbuilt", unbuilt)
             else:
                 try:
                     work = tmp_path_factory.mktemp(f"importer-{platform.name}")
@@ -246,6 +268,8 @@ def runs(hexlow_fmus, tmp_path_factory):
         outcome, value = cache[platform.name]
         if outcome == "skip":
             _skip_or_fail(platform, value)
+        if outcome == "unbuilt":
+            _skip_or_fail_unbuilt(platform, value)
         if outcome == "fail":
             pytest.fail(value)
         return value
@@ -359,8 +383,9 @@ def test_win64_dll_exports_fmi2_and_needs_only_system_dlls(name, hexlow_fmus, tm
     if not WIN64.available():
         _skip_or_fail(WIN64, _runner(WIN64).missing)
     member = f"binaries/win64/{name}.dll"
+    if unbuilt := _unbuilt(WIN64, {name: hexlow_fmus[name]}):
+        _skip_or_fail_unbuilt(WIN64, unbuilt)
     with zipfile.ZipFile(hexlow_fmus[name]) as archive:
-        assert member in archive.namelist(), f"{hexlow_fmus[name]} has no {member} (built before mingw-w64?)"
         dll = Path(archive.extract(member, tmp_path))
     header = subprocess.run(["file", "-b", str(dll)], capture_output=True, text=True, check=False).stdout
     assert not header or header.startswith("PE32+ executable (DLL)") and "x86-64" in header, header
@@ -435,8 +460,9 @@ def test_aarch64_library_is_arm64_and_needs_only_libc_and_libm(name, hexlow_fmus
     if not AARCH64_LINUX.available():
         _skip_or_fail(AARCH64_LINUX, _runner(AARCH64_LINUX).missing)
     member = f"binaries/aarch64-linux/{name}.so"
+    if unbuilt := _unbuilt(AARCH64_LINUX, {name: hexlow_fmus[name]}):
+        _skip_or_fail_unbuilt(AARCH64_LINUX, unbuilt)
     with zipfile.ZipFile(hexlow_fmus[name]) as archive:
-        assert member in archive.namelist(), f"{hexlow_fmus[name]} has no {member}"
         library = Path(archive.extract(member, tmp_path))
     header = subprocess.run(["readelf", "-h", str(library)], capture_output=True, text=True, check=True).stdout
     assert "AArch64" in header, header
