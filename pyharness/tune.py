@@ -55,8 +55,7 @@ from sspsystem.files import write_atomic
 from pyharness.scenario import Scenario
 
 __all__ = ["COMPASS_FACTORS", "Knob", "current_value", "evaluate", "for_controller", "held_out_samples", "knobs",
-           "nelder_mead_share",
-           "read_result", "run_cost", "start_value", "tune", "tuning_seed"]
+           "nelder_mead_share", "read_result", "run_cost", "start_value", "tune", "tuning_seed"]
 
 Z_SCALE = 0.1  # [m]
 ANGLE_SCALE = 0.02  # [rad]

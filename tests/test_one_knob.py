@@ -3,7 +3,8 @@
 The machinery is asserted; the criterion itself (no x0.5 or x2 of one knob lowers the cost by more
 than 5 %) is reported per controller as a warning when it fails, with the change's 95 % interval:
 on the few held-out samples a test can afford, one spin or crash moves the mean by a third, so
-the verdict is measured in docs/campaigns.md on 20 (consistent) and 3 (Table 1) samples."""
+the verdict is measured in docs/campaigns.md on the scenarios' [tune] held_out samples (100 on the
+consistent vehicle, 12 on Table 1's)."""
 
 from __future__ import annotations
 
