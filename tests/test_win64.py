@@ -37,7 +37,7 @@ from fmpy import read_model_description
 from fmpy.util import read_csv
 
 from fmuexport.build import read_exports_all, system_blocks
-from fmuexport.compiler import AARCH64_LINUX, LINUX64, WIN64, Platform, fmi_headers
+from fmuexport.compiler import AARCH64_LINUX, LINUX64, WIN64, Platform, fmi_headers, resolve_platforms
 
 ROOT = Path(__file__).resolve().parents[1]
 IMPORTER = ROOT / "tests" / "win_importer" / "importer.c"
@@ -126,11 +126,11 @@ def _unbuilt(platform: Platform, fmus: dict[str, Path]) -> str | None:
 
 
 def _skip_or_fail_unbuilt(platform: Platform, why: str) -> None:
-    """Skip where ``HEXLOW_PLATFORMS`` built the FMUs without ``platform`` (make fmus builds only
-    those it names); fail otherwise: the tools are here, so the FMUs should carry its binaries."""
-    chosen = os.environ.get("HEXLOW_PLATFORMS", "").strip()
-    if chosen and platform.name not in [n.strip() for n in chosen.split(",")]:
-        pytest.skip(f"{why}: HEXLOW_PLATFORMS={chosen} builds without {platform.name}")
+    """Skip where the build leaves ``platform`` out by choice (``HEXLOW_PLATFORMS``, as
+    :func:`fmuexport.compiler.resolve_platforms` reads it for make fmus); fail otherwise: the build
+    would have compiled it, so the FMUs should carry its binaries."""
+    if platform not in resolve_platforms():
+        pytest.skip(f"{why}: HEXLOW_PLATFORMS={os.environ.get('HEXLOW_PLATFORMS')} builds without {platform.name}")
     pytest.fail(f"{why} (built before its cross-compiler was installed? make fmus)")
 
 
