@@ -18,15 +18,12 @@ import ctypes
 import itertools
 import logging
 import math
-import shutil
-import tempfile
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
 from fmpy.fmi2 import (
     FMU2Model,
@@ -37,8 +34,8 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 from fmpy.logging import addLoggerProxy
-from fmpy.validation import validate_model_description
 
+from pyharness import unpacked
 from pyharness.errors import FMUCallError, InputError
 
 __all__ = ["CALL_TYPE", "FMUInstance", "IOBinding", "RawCalls", "VariableInfo"]
@@ -201,19 +198,15 @@ class FMUInstance:
                              + ("; run make fmus)" if _is_ours(self.path) else ")"))
         #: what fmpy's validator finds wrong in the modelDescription (pyharness.runner warns, or
         #: refuses with --strict)
-        self.problems: list[str] = []
+        self._file = unpacked.key(self.path)
         try:
-            self.model_description = read_model_description(str(self.path))
-        except Exception as error:  # noqa: BLE001 - the schema or the reader's checks: read it anyway
-            try:
-                self.model_description = read_model_description(str(self.path), validate=False)
-            except Exception:  # noqa: BLE001 - any unreadable FMU is bad input
-                raise InputError(f"{self.path}: not a readable FMU: {error}") from None
-            self.problems.append(str(error))
+            self.model_description, problems = unpacked.describe(self.path, self._file)
+        except Exception as error:  # noqa: BLE001 - any unreadable FMU is bad input
+            raise InputError(f"{self.path}: not a readable FMU: {error}") from None
+        self.problems: list[str] = problems
         md = self.model_description
         if md.fmiVersion != "2.0":
             raise InputError(f"{self.path}: FMI {md.fmiVersion}; the harness runs FMI 2.0")
-        self.problems += validate_model_description(md, validate_model_structure=True)
         if md.coSimulation is None and md.modelExchange is None:
             raise InputError(f"{self.path}: the FMU has neither a CoSimulation nor a ModelExchange interface")
         wanted = {"CoSimulation": md.coSimulation, "ModelExchange": md.modelExchange}.get(implementation, True)
@@ -244,9 +237,8 @@ class FMUInstance:
         self._me = None
         self.messages: deque[str] = deque(maxlen=50)
         self._instantiated = False
-        self._directory = tempfile.mkdtemp(prefix="pyharness-")
+        self._directory = unpacked.acquire(self.path, self._file)
         try:
-            extract(str(self.path), unzipdir=self._directory)
             if me:
                 self._fmu = FMU2Model(guid=md.guid, unzipDirectory=self._directory,
                                       modelIdentifier=md.modelExchange.modelIdentifier, instanceName=instance)
@@ -264,7 +256,7 @@ class FMUInstance:
                 # the master calls fmi2DoStep through these: the integration over the macro step
                 self.raw_calls.replace_step(self._me_step)
         except Exception as error:  # noqa: BLE001 - no binary for this platform, a missing symbol
-            shutil.rmtree(self._directory, ignore_errors=True)
+            unpacked.release(self._file, self._directory, reusable=False)
             raise InputError(f"{self.path}: cannot load the FMU's binary (component {instance!r}): "
                              f"{error}") from None
         self._callbacks = self._make_callbacks()
@@ -380,12 +372,19 @@ class FMUInstance:
     def terminate(self) -> None:
         self._call("terminate")
 
-    def free(self) -> None:
+    def free(self, reuse: bool = True) -> None:
+        """Free the instance; its unpacked files serve the next instance of the same FMU file
+        (:mod:`pyharness.unpacked`) unless ``reuse`` is false (the file itself is about to go)."""
         if self._instantiated:
             self.free_saved_state()
-            self._fmu.freeInstance()
+            self._fmu.freeInstance()  # and unloads the library
             self._instantiated = False
-        shutil.rmtree(self._directory, ignore_errors=True)
+        elif self._directory is not None:
+            self._fmu.freeLibrary()
+        if self._directory is not None:
+            # the next instance of this file loads its own copy of the library from it
+            unpacked.release(self._file, self._directory, reusable=reuse)
+            self._directory = None
         _by_key.pop(getattr(self, "_log_key", None), None)
 
     # -- variables -----------------------------------------------------------------

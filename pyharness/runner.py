@@ -62,8 +62,9 @@ class Prepared:
     experiment: dict = field(default_factory=dict)
 
     def close(self) -> None:
+        temporary = self.system.directory is not None  # an extracted .ssp: its FMU files go too
         for fmu in self.fmus.values():
-            fmu.free()
+            fmu.free(reuse=not temporary)
         self.system.close()
 
 
@@ -153,7 +154,7 @@ def prepare(scenario: Scenario) -> Prepared:
                       {f"{n}.{v}": i.type for n, f in fmus.items() for v, i in f.variables.items()}, list(fmus))
     except BaseException:
         for fmu in fmus.values():
-            fmu.free()
+            fmu.free(reuse=system.directory is None)  # an extracted .ssp's files go too
         system.close()
         raise
     return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings, recorded_strings,
