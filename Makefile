@@ -119,7 +119,7 @@ report: blocks
 # controller of controllers.toml with its bounds there, on each vehicle (a scenario with a [tune]
 # table: its budget, samples and seed), into results/tune/<scenario>/<controller>/ (resumable: the
 # same command goes on where it stopped); then the shipped gains are compared with what it found
-# (reproduction.shipped_gains; the tuning they came from is kept in tuned/). About 22 minutes on 2 cores.
+# (reproduction.shipped_gains; the tuning they came from is kept in tuned/). About 24 minutes on 2 cores.
 TUNE_CONTROLLERS ?= $(shell sed -n 's/^\[controllers\.\([A-Za-z0-9_-]*\)\]$$/\1/p' controllers.toml)
 TUNE_SCENARIOS ?= case2_landing case2_landing_consistent
 tune: blocks

@@ -61,14 +61,15 @@ CAMPAIGN = {
     },
     "case2_landing_consistent": {
         "C8": ("depends", 3, "ATCGP holds the attitude level below z_cg: nothing holds the position in the descent "
-               "(median miss SMC 1.63 m, FLC 0.64, PID 0.84)"),
+               "(median miss SMC 1.22 m, FLC 0.58, PID 0.89)"),
         "C9": ("depends", 16, "in 4 samples the PID's error about its ALCGP firing is not above its error elsewhere"),
-        "C11": ("does not hold", 0, "PID > FLC in 15-17 samples in roll and pitch but 6 in yaw; FLC > SMC in 0-11 per "
-                "axis; all six together in none"),
-        "C13": ("depends", 9, "the SMC is not the least on every measure in 11 samples"),
-        "C14": ("depends", 3, "PID > 2 x FLC in 3 samples (median PID 1.92, FLC 2.27, SMC 0.70 deg)"),
-        "C23": ("does not hold", 0, "the SMC is the least on every channel in no sample: the FLC's altitude error and "
-                "the PID's yaw error are below it (medians z FLC 0.003, SMC 0.008 m; psi PID 0.005, SMC 0.006 rad)"),
+        "C11": ("does not hold", 0, "PID > FLC in 15-16 samples in roll and pitch but 5 in yaw; FLC > SMC in 3-4 in "
+                "roll and pitch, 15 in yaw; all six together in none"),
+        "C13": ("depends", 11, "the SMC's overshoot is not the least in 9 samples (its residual and >20 Hz share are "
+                "in 20 and 19)"),
+        "C14": ("depends", 3, "PID > 2 x FLC in 3 samples (median PID 1.98, FLC 2.26, SMC 0.54 deg)"),
+        "C23": ("does not hold", 1, "the FLC's altitude error is below the SMC's in 16 samples (medians FLC 0.003, "
+                "SMC 0.012 m)"),
     },
 }
 

@@ -1,10 +1,9 @@
 """Issue 15's one-knob check on held-out samples (reproduction.one_knob), for both vehicles.
 
-The machinery is asserted; the criterion itself (no x0.5 or x2 of one knob lowers the cost by more
-than 5 %) is reported per controller as a warning when it fails, with the change's 95 % interval:
-on the few held-out samples a test can afford, one spin or crash moves the mean by a third, so
-the verdict is measured in docs/campaigns.md on the scenarios' [tune] held_out samples (100 on the
-consistent vehicle, 12 on Table 1's)."""
+On two held-out samples the machinery is asserted and a failing criterion is only a warning (one
+spin or crash there moves the mean by a third). On the scenarios' [tune] held_out samples (100 on
+the consistent vehicle, 12 on Table 1's; docs/campaigns.md) the criterion itself is asserted: no
+x0.5 or x2 of one knob lowers the shipped gains' cost by more than 5 %."""
 
 from __future__ import annotations
 
@@ -36,6 +35,16 @@ def test_one_knob_check_of_every_controller(hexlow_scenarios, vehicle):
         if not r["tuned"]:
             warnings.warn(f"{vehicle} {controller}: {r['best']['knob']} x{r['best']['factor']:g} lowers the cost by "
                           f"{100 * r['best']['gain']:.0f} % on 2 held-out samples", stacklevel=1)
+
+
+@pytest.mark.parametrize("vehicle", ["case2_landing", "case2_landing_consistent"])
+def test_the_shipped_gains_meet_the_criterion_on_the_held_out_samples(hexlow_scenarios, vehicle):
+    scenario = load_scenario(hexlow_scenarios / f"{vehicle}.toml")
+    lines = []
+    result = one_knob_check(scenario, log=lines.append)
+    assert result["samples"] == scenario.tune["held_out"]
+    beaten = [line for line, r in zip(lines, result["controllers"].values()) if not r["tuned"]]
+    assert not beaten, "\n".join(beaten)
 
 
 def test_the_check_refuses_the_tuning_samples(hexlow_scenarios):

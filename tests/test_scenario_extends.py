@@ -163,7 +163,7 @@ def test_the_consistent_vehicle_flies_case2s_campaign():
     pd.testing.assert_frame_equal(ours[others], theirs[others])
     assert {k: consistent.tune[k] for k in ("budget", "seed", "horizon")} == \
         {k: case2.tune[k] for k in ("budget", "seed", "horizon")}
-    assert consistent.tune["samples"] == 50  # its own: a run here costs a fifth of a Table 1 run
+    assert consistent.tune["samples"] == 100  # its own: a run here costs a fifth of a Table 1 run
     assert consistent.system == case2.system and consistent.run.stop_time == case2.run.stop_time
     assert consistent.controller.fmus == case2.controller.fmus
     registered = [c for c in case2.controller.fmus if c != case2.controller.choice]

@@ -78,8 +78,8 @@ docs/campaigns.md), the same cost, bounds (controllers.toml) and budget as the S
 PID's, rounded to 4 digits, on the Table 1 vehicle: Case 2 to 16 s, 3 disturbance samples of
 seed 0, budget 80, from the hand-set eAttN = 0.1 rad, UattN = 8 N.m, deAttN = 6.5 rad/s,
 azN = 6 m/s2 (cost 8.47) to cost 3.85 (tuned/case2_landing/flc/tuned.json). On the physically
-consistent vehicle (<code>par.consistent = true</code>) the same procedure gives eAttN = 0.1605 rad,
-UattN = 82.89 N.m, deAttN = 1.881 rad/s, azN = 160 m/s2, on its bound (50 samples, with the common U1max = 100 N;
+consistent vehicle (<code>par.consistent = true</code>) the same procedure gives eAttN = 0.06128 rad,
+UattN = 31.97 N.m, deAttN = 0.9904 rad/s, azN = 160 m/s2, on its bound (100 samples, with the common U1max = 100 N;
 tuned/case2_landing_consistent/flc/tuned.json), which scenarios/case2_landing_consistent.toml
 sets. The other factors and the integral gains are hand-set.</p>
 </html>"));

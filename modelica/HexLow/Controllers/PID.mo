@@ -71,7 +71,7 @@ roll/pitch proportional gain is Ix*3p^2 = 165 N.m/rad on Table 1's inertia.</p>
 vehicle: Case 2 to 16 s, 3 disturbance samples of seed 0, budget 80, from the hand-set poles
 pz = 4, pAtt = 35, pYaw = 20 rad/s (cost 14.04) to cost 2.30 (tuned/case2_landing/pid/tuned.json).
 On the physically consistent vehicle (<code>par.consistent = true</code>) the same procedure gives
-pAtt = 10.92, pYaw = 13.42, pz = 1.452 rad/s (50 samples;
+pAtt = 10.9, pYaw = 8.904, pz = 1.331 rad/s (100 samples, with the common U1max = 100 N;
 tuned/case2_landing_consistent/pid/tuned.json), which scenarios/case2_landing_consistent.toml
 sets.</p>
 <p><b>Anti-windup</b>: each integrator is clamped; at its limit it stops integrating errors that

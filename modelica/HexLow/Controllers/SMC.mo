@@ -77,7 +77,7 @@ vehicle: Case 2 to 16 s, 3 disturbance samples of seed 0, budget 80, from the ha
 k1 = 6 1/s, lambda = 10 N.m, delta = 0.1 rad/s, lambda_z = 30 N (cost 7.39) to cost 2.94
 (tuned/case2_landing/smc/tuned.json). The three axes share one value of each gain, as the search
 sets them. On the physically consistent vehicle (<code>par.consistent = true</code>) the same
-procedure gives k1 = 4.696 1/s, lambda = 8.805 N.m, delta = 0.1295 rad/s, lambda_z = 69.66 N (50
+procedure gives k1 = 14.19 1/s, lambda = 6.892 N.m, delta = 0.2111 rad/s, lambda_z = 42.16 N (100
 samples, with the common U1max = 100 N; tuned/case2_landing_consistent/smc/tuned.json), which
 scenarios/case2_landing_consistent.toml sets.</p>
 <p>Theorems 1 and 2: with the boundary layer the error converges to a band of about
