@@ -57,7 +57,10 @@ def describe(path: Path, file: tuple) -> tuple[object, list[str]]:
         try:
             description = read_model_description(str(path))
         except Exception as error:  # noqa: BLE001 - the schema or the reader's checks: read it anyway
-            description = read_model_description(str(path), validate=False)
+            try:
+                description = read_model_description(str(path), validate=False)
+            except Exception:  # noqa: BLE001 - unreadable: the first error says why
+                raise error from None
             problems.append(str(error))
         problems += validate_model_description(description, validate_model_structure=True)
         known = (description, tuple(problems))
