@@ -48,6 +48,21 @@ pytestmark = pytest.mark.slow
 PLANNER_IN_FRONT_END_SIMULATOR = pytest.mark.xfail(
     strict=True, reason="modelica.sim: a when-condition has to be a relation (CGPlanner's latch)")
 
+#: The same simulator has no translation for the library's algorithmic functions, which the plant
+#: calls (Functions.prioritizedSpeedSq, the rotor limits' priority, and Functions.normalNoise, the
+#: gyro noise; both behind the vehicle switch, but a flattened model holds both branches). The
+#: plant is checked on its FMU: tests/test_vehicle.py (allocation, priority, rotor lag, noise)
+#: and tests/test_references.py and the scenarios (its flight); strict, as above.
+PLANT_IN_FRONT_END_SIMULATOR = pytest.mark.xfail(
+    strict=True, reason="modelica.sim: no translation for the plant's algorithmic functions "
+                        "(Functions.prioritizedSpeedSq, Functions.normalNoise)")
+
+#: The controllers' laws are checked by hand for these gains (the hand-set ones before the tuning),
+#: whatever the library ships as defaults (the tuner's, which change with a retuning)
+SMC_GAINS = "k1=fill(6, 3), lambda=fill(10, 3), delta=fill(0.1, 3), lambdaz=30, deltaz=0.05, k1z=2, k2z=1"
+PID_GAINS = "pz=4, pAtt=35, pYaw=20"
+FLC_GAINS = "eAttN=0.1, UattN=8, deAttN=6.5"
+
 
 # ----------------------------------------------------------------------------- structure
 @pytest.mark.parametrize("name", CONCRETE)
@@ -127,6 +142,7 @@ def allocation_matrices():
     return K, Kinv
 
 
+@PLANT_IN_FRONT_END_SIMULATOR
 def test_mixer_times_its_inverse_is_identity():
     K, Kinv = allocation_matrices()
     assert K @ Kinv == pytest.approx(np.eye(4), abs=1e-12)
@@ -136,6 +152,7 @@ def test_mixer_times_its_inverse_is_identity():
     assert K == pytest.approx(np.diag([KT, KT * L, KT * L, KQ]) @ pattern, rel=1e-12)
 
 
+@PLANT_IN_FRONT_END_SIMULATOR
 def test_allocation_hover_and_rotor_limits():
     v = evaluate(wrap("HexLow.Plant.Allocation", {"U1": str(M * G)}))
     for i in range(1, 7):
@@ -150,6 +167,7 @@ def test_allocation_hover_and_rotor_limits():
 
 
 # ----------------------------------------------------------------------------- plant
+@PLANT_IN_FRONT_END_SIMULATOR
 def test_plant_at_rest_on_the_ground_stays_at_rest():
     t, d = rk4(wrap("HexLow.Plant.Hexacopter"), 2.0, 1e-3,
                ["b.z", "b.vz", "b.x", "b.phi", "b.tipHeight", "b.overturned"])
@@ -158,6 +176,7 @@ def test_plant_at_rest_on_the_ground_stays_at_rest():
     assert d["b.tipHeight"][-1] == pytest.approx(0.45) and not d["b.overturned"].any()
 
 
+@PLANT_IN_FRONT_END_SIMULATOR
 def test_free_fall_lands_and_stops():
     t, d = rk4(wrap("HexLow.Plant.Hexacopter", modifiers="z0=3"), 2.0, 1e-4, ["b.z", "b.vz", "b.normalForce"])
     impact = math.sqrt(2 * G * (3 - G / 100**2))  # the gear touches at z = g/omegaContact^2
@@ -167,11 +186,13 @@ def test_free_fall_lands_and_stops():
     assert d["b.normalForce"][-1] == pytest.approx(M * G, rel=1e-6)
 
 
+@PLANT_IN_FRONT_END_SIMULATOR
 def test_hover_thrust_holds_altitude():
     t, d = rk4(wrap("HexLow.Plant.Hexacopter", {"U1": str(M * G)}, "z0=5"), 2.0, 1e-3, ["b.z", "b.vz"])
     assert np.abs(d["b.z"] - 5).max() < 1e-9
 
 
+@PLANT_IN_FRONT_END_SIMULATOR
 def test_pure_roll_torque_gives_phi_ddot_U2_over_Ix():
     v = evaluate(wrap("HexLow.Plant.Hexacopter", {"U1": str(M * G), "U2": "0.02"}, "z0=5"))
     assert v["der_b.p"] == pytest.approx(0.02 / IX, rel=1e-9)
@@ -180,6 +201,7 @@ def test_pure_roll_torque_gives_phi_ddot_U2_over_Ix():
     assert v["der_b.p"] == pytest.approx(-1.5 / IX) and v["der_b.r"] == pytest.approx(0.3 / IZ)
 
 
+@PLANT_IN_FRONT_END_SIMULATOR
 def test_thrust_tilt_and_disturbance_force():
     v = evaluate(wrap("HexLow.Plant.Hexacopter", {"U1": "60", "d_z": "2"}, "z0=5, phi0=0.2, theta0=0.1, psi0=0.3"))
     phi, th, psi, T = 0.2, 0.1, 0.3, 62.0
@@ -190,6 +212,7 @@ def test_thrust_tilt_and_disturbance_force():
     assert v["der_b.vz"] == pytest.approx(T / M * math.cos(phi) * math.cos(th) - G, rel=1e-9)
 
 
+@PLANT_IN_FRONT_END_SIMULATOR
 def test_tip_height_and_overturn_flag():
     level = evaluate(wrap("HexLow.Plant.Hexacopter", modifiers="z0=1"))
     assert level["b.tipHeight"] == pytest.approx(1.45) and level["b.overturned"] == 0
@@ -313,7 +336,7 @@ def test_all_zero_inputs_and_landing_cut(name):
 def test_smc_laws_by_hand():
     z_e, vz, phi_e, dphi, dphi_d = 0.01, -0.02, 0.004, 0.03, 0.02
     v = controller("SMC", {"z_d": str(5 + z_e), "z": "5", "vz": str(vz), "phi_d": str(phi_e), "phi_dot": str(dphi),
-                           "phi_d_dot": str(dphi_d)})
+                           "phi_d_dot": str(dphi_d)}, SMC_GAINS)
     sigma_z = 2 * z_e + 1 * (0 - vz)
     U1 = M * (G + 2 / 1 * (0 - vz)) + 30 * max(-1, min(1, sigma_z / 0.05))
     assert v["b.U1"] == pytest.approx(U1, rel=1e-12)
@@ -321,7 +344,7 @@ def test_smc_laws_by_hand():
     sigma = 6 * phi_e + (dphi_d - dphi)
     assert v["b.U2"] == pytest.approx(IX * 6 * (dphi_d - dphi) + 10 * max(-1, min(1, sigma / 0.1)), rel=1e-12)
     # far outside the boundary layer the switching term is +-lambda
-    v = controller("SMC", {"z_d": "5", "z": "5", "theta_d": "0.5", "psi_d": "-1"})
+    v = controller("SMC", {"z_d": "5", "z": "5", "theta_d": "0.5", "psi_d": "-1"}, SMC_GAINS)
     assert v["b.U3"] == pytest.approx(10) and v["b.U4"] == pytest.approx(-10)
 
 
@@ -331,14 +354,14 @@ def test_smc_yaw_error_is_wrapped():
 
 
 def test_pid_gains_and_output_limits():
-    v = controller("PID", {"z_d": "5", "z": "5", "phi_d": "0.01"})
+    v = controller("PID", {"z_d": "5", "z": "5", "phi_d": "0.01"}, PID_GAINS)
     assert v["b.U2"] == pytest.approx(IX * 3 * 35**2 * 0.01)
-    v = controller("PID", {"z_d": "50", "z": "5", "phi_d": "1", "psi_d": "-1"})
+    v = controller("PID", {"z_d": "50", "z": "5", "phi_d": "1", "psi_d": "-1"}, PID_GAINS)
     assert v["b.U2"] == pytest.approx(15) and v["b.U4"] == pytest.approx(-8) and v["b.U1"] == pytest.approx(120)
 
 
 def test_pid_integrator_clamps():
-    t, d = rk4(wrap("HexLow.Controllers.PID", {"z_d": "5", "z": "5", "phi_d": "0.5"}), 1.0, 1e-3,
+    t, d = rk4(wrap("HexLow.Controllers.PID", {"z_d": "5", "z": "5", "phi_d": "0.5"}, PID_GAINS), 1.0, 1e-3,
                ["b.xiPhi", "b.xiPhiMax"])
     assert d["b.xiPhi"][-1] == pytest.approx(d["b.xiPhiMax"][-1], rel=1e-2)
     assert d["b.xiPhi"].max() <= d["b.xiPhiMax"][-1] * 1.01
@@ -351,7 +374,7 @@ def test_pid_integrator_clamps():
 def test_flc_integrates_only_inside_the_fuzzy_universe(inputs, xi_z, xi_phi):
     """Conditional integration: an FLC integral stands still while its fuzzy PD is saturated
     (a 2 m jump of z_d used to wind the altitude integral up to its clamp)."""
-    _, d = rk4(wrap("HexLow.Controllers.FLC", inputs), 0.2, 1e-3, ["b.xiZ", "b.xiPhi"])
+    _, d = rk4(wrap("HexLow.Controllers.FLC", inputs, FLC_GAINS), 0.2, 1e-3, ["b.xiZ", "b.xiPhi"])
     assert d["b.xiZ"][-1] == pytest.approx(xi_z, rel=1e-9, abs=1e-15)
     assert d["b.xiPhi"][-1] == pytest.approx(xi_phi, rel=1e-9, abs=1e-15)
 
@@ -375,7 +398,7 @@ def test_fuzzy_pd_against_hand_inference(e, de):
 
 def test_fuzzy_small_signal_slope():
     assert fuzzy(0.1, 0) == pytest.approx(0.075)
-    v = controller("FLC", {"z_d": "5", "z": "5", "phi_d": "0.01"})
+    v = controller("FLC", {"z_d": "5", "z": "5", "phi_d": "0.01"}, FLC_GAINS)
     assert v["b.U2"] == pytest.approx(8 * 0.75 * 0.01 / 0.1)
 
 
@@ -418,6 +441,7 @@ def closed_loop(name, stop, h=1e-4):
 
 
 @pytest.mark.slow  # the same checks run on the FMUs in tests/test_library_fmus.py
+@PLANT_IN_FRONT_END_SIMULATOR
 def test_hover_settles():
     t, d = closed_loop("HexLow.Examples.Hover", 15)
     late = t > 10
@@ -427,6 +451,7 @@ def test_hover_settles():
 
 
 @pytest.mark.slow  # the same checks run on the FMUs in tests/test_library_fmus.py
+@PLANT_IN_FRONT_END_SIMULATOR
 def test_hover_with_default_disturbance_stays_within_2_degrees():
     t, d = closed_loop("HexLow.Examples.HoverDisturbed", 20)
     late = t > 8
