@@ -196,13 +196,13 @@ class FMUInstance:
         if not self.path.exists():
             raise InputError(f"{self.path}: no such FMU (for component {instance!r}"
                              + ("; run make fmus)" if _is_ours(self.path) else ")"))
-        #: what fmpy's validator finds wrong in the modelDescription (pyharness.runner warns, or
-        #: refuses with --strict)
         self._file = unpacked.key(self.path)
         try:
             self.model_description, problems = unpacked.describe(self.path, self._file)
         except Exception as error:  # noqa: BLE001 - any unreadable FMU is bad input
             raise InputError(f"{self.path}: not a readable FMU: {error}") from None
+        #: what fmpy's validator finds wrong in the modelDescription (pyharness.runner warns, or
+        #: refuses with --strict)
         self.problems: list[str] = problems
         md = self.model_description
         if md.fmiVersion != "2.0":

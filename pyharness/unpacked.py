@@ -2,7 +2,8 @@
 
 A campaign or a tuning runs thousands of short runs of the same few FMUs in each worker; reading,
 validating and unzipping each FMU for every run took more than half of a run's time (the
-consistent vehicle's 16 s landing: 96 of 165 ms).  Here the model description (with what fmpy's
+consistent vehicle's 16 s landing: 96 of 165 ms under cProfile; 137 ms a run without the
+profiler, 87 ms with this module).  Here the model description (with what fmpy's
 validator says of it) is kept per file, and an unpacked directory, once its instance is freed, is
 handed to the next instance of the same file.  A directory is never shared by two live instances:
 each loads its own copy of the library, as when every instance unpacked its own.  A file is known
