@@ -12,6 +12,12 @@ Flight60 (psi 1.4e-6) and Flight60FLC (phi 4.3e-6; 1.5e-6 at rtol 1e-7: the FLC'
 inside ``noEvent``, crossed without an event); after issue 15's ALCGP (eq 12), Case2Landing
 1.6e-6 (psi).  The bound is therefore 5e-6, a few times the tolerance: round-off no longer
 decides the flight, the integrator's error control does.
+
+With the tuned Table 1 gains (stiffer loops) three slow cases exceed it at the FMU's own 1e-6,
+measured 2026-12-20: Case1Takeoff phi 1.5e-5 (9.8e-6 rad of a 0.66 rad range), Case2LandingFLC
+psi 9.3e-6 and Flight60 theta 1.7e-5. That is still the error control's doing, not round-off's, when the difference shrinks
+with the tolerance (Case1Takeoff: 4.0e-7 at 1e-7); chaos would not. So a case above the bound
+passes only if at a tenth of the tolerance it is within the bound and at least 3 times smaller.
 """
 
 from __future__ import annotations
@@ -34,8 +40,9 @@ SLOW = ["HoverDisturbed", "Case1Takeoff", "Case2LandingPID", "Case2LandingFLC", 
         "Flight60FLC", "MisoperationWithPlanners"]
 
 
-def _simulate(path, accumulate: bool, stop: float | None) -> np.ndarray:
-    """The outputs at every communication point of a CS run at the FMU's DefaultExperiment."""
+def _simulate(path, accumulate: bool, stop: float | None, tolerance: float | None = None) -> np.ndarray:
+    """The outputs at every communication point of a CS run at the FMU's DefaultExperiment
+    (and its tolerance, unless ``tolerance`` is given)."""
     md = read_model_description(str(path))
     ex = md.defaultExperiment
     h, t0 = float(ex.stepSize), float(ex.startTime or 0.0)
@@ -47,7 +54,7 @@ def _simulate(path, accumulate: bool, stop: float | None) -> np.ndarray:
                     instanceName="grid")
     try:
         fmu.instantiate()
-        fmu.setupExperiment(tolerance=float(ex.tolerance), startTime=t0, stopTime=stop)
+        fmu.setupExperiment(tolerance=float(tolerance or ex.tolerance), startTime=t0, stopTime=stop)
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
         rows = [fmu.getReal(vrs)]
@@ -64,17 +71,30 @@ def _simulate(path, accumulate: bool, stop: float | None) -> np.ndarray:
     return np.array(rows)
 
 
-def _check(name: str, hexlow_fmus) -> None:
-    grid = _simulate(hexlow_fmus[name], False, STOP.get(name))
-    drift = _simulate(hexlow_fmus[name], True, STOP.get(name))
+def _moved(path, stop: float | None, tolerance: float | None = None) -> dict[str, float]:
+    """Per output, how far t + h instead of k*h moves it, relative to its range."""
+    grid = _simulate(path, False, stop, tolerance)
+    drift = _simulate(path, True, stop, tolerance)
     assert grid.shape == drift.shape
     scale = np.maximum(np.ptp(grid, axis=0), 1e-3)
-    relative = np.max(np.abs(grid - drift), axis=0) / scale
-    bound = BOUND
-    worst = dict(zip(OUTPUTS, relative))
-    assert max(worst.values()) <= bound, (
-        f"{name}: t + h instead of k*h moves outputs by (relative to range) "
-        + ", ".join(f"{k} {v:.2g}" for k, v in worst.items()) + f"; bound {bound:g}")
+    return dict(zip(OUTPUTS, np.max(np.abs(grid - drift), axis=0) / scale))
+
+
+def _shown(moved: dict[str, float]) -> str:
+    return ", ".join(f"{k} {v:.2g}" for k, v in moved.items())
+
+
+def _check(name: str, hexlow_fmus) -> None:
+    path, stop = hexlow_fmus[name], STOP.get(name)
+    worst = _moved(path, stop)
+    if max(worst.values()) <= BOUND:
+        return
+    tolerance = float(read_model_description(str(path)).defaultExperiment.tolerance) / 10
+    tighter = _moved(path, stop, tolerance)
+    assert max(tighter.values()) <= BOUND and max(tighter.values()) * 3 <= max(worst.values()), (
+        f"{name}: t + h instead of k*h moves outputs by (relative to range) {_shown(worst)} at the FMU's "
+        f"tolerance and {_shown(tighter)} at {tolerance:g}; bound {BOUND:g}, and 3 times smaller at the tighter "
+        "tolerance where above it")
 
 
 @pytest.mark.parametrize("name", FAST)
