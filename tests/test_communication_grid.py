@@ -15,9 +15,10 @@ decides the flight, the integrator's error control does.
 
 With the tuned Table 1 gains (stiffer loops) three slow cases exceed it at the FMU's own 1e-6,
 measured 2026-12-20: Case1Takeoff phi 1.5e-5 (9.8e-6 rad of a 0.66 rad range), Case2LandingFLC
-psi 9.3e-6 and Flight60 theta 1.7e-5. That is still the error control's doing, not round-off's, when the difference shrinks
-with the tolerance (Case1Takeoff: 4.0e-7 at 1e-7); chaos would not. So a case above the bound
-passes only if at a tenth of the tolerance it is within the bound and at least 3 times smaller.
+psi 9.3e-6 and Flight60 theta 1.7e-5. That is still the error control's doing, not round-off's,
+when the difference shrinks with the tolerance (Case1Takeoff: 4.0e-7 at 1e-7); chaos would not.
+So a case above the bound passes only if at a tenth of the tolerance it is within the bound and
+at least 3 times smaller.
 """
 
 from __future__ import annotations
