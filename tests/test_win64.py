@@ -248,10 +248,9 @@ def runs(hexlow_fmus, tmp_path_factory):
     def run(platform: Platform):
         if platform.name not in cache:
             runner = _runner(platform)
-            unbuilt = None if runner.missing else _unbuilt(platform, hexlow_fmus)
             if runner.missing:
                 cache[platform.name] = ("skip", runner.missing)
-            elif unbuilt:
+            elif unbuilt := _unbuilt(platform, hexlow_fmus):
                 cache[platform.name] = ("unbuilt", unbuilt)
             else:
                 try:
