@@ -51,8 +51,8 @@ def _blocks_and_examples():
 
 
 def measure_per_fmu(work: Path, monolithic: int = 1, log=print) -> dict:
-    from fmuexport.export import generate, write_fmu
-    from fmuexport.frontend import read_model
+    from fmuexport.backend.fmu import generate, write_fmu
+    from fmuexport.export import read_model
 
     paths, blocks, examples, _ = _blocks_and_examples()
     chosen = blocks + examples[:monolithic]

@@ -82,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"        {problem}")
                 failed += not result.ok
             return 2 if len(readable) < len(args.fmus) else 1 if failed else 0
-        from fmuexport.compiler import resolve_platforms
+        from fmuexport.backend.compiler import resolve_platforms
         from fmuexport.export import export_fmu
 
         path = export_fmu(args.paths, args.class_name, args.out, args.name, resolve_platforms(args.platforms))

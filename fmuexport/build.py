@@ -17,7 +17,7 @@ Incremental in two steps.  When neither the library files, the exporter nor the
 declaration of an FMU changed since its last build, nothing is read.  Otherwise
 the class is flattened and its code generated; only if the generated files
 differ from the last build's is it compiled again.  The fingerprints are kept
-in ``<out>/.build/``; both include the platforms built (:mod:`fmuexport.compiler`), so that
+in ``<out>/.build/``; both include the platforms built (:mod:`fmuexport.backend.compiler`), so that
 installing or removing a cross-compiler rebuilds every FMU.
 """
 
@@ -34,10 +34,10 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from fmuexport.compiler import WIN64, Platform, resolve_platforms
-from fmuexport.export import Generated, generate, write_fmu
+from fmuexport.backend.compiler import WIN64, Platform, resolve_platforms
+from fmuexport.backend.fmu import Generated, generate, write_fmu
 from fmuexport.errors import ExportError
-from fmuexport.frontend import read_model
+from fmuexport.export import read_model
 
 __all__ = ["BuildResult", "Declaration", "ExportsError", "SystemDeclaration", "build_all", "build_system",
            "read_exports", "read_exports_all", "system_blocks"]
@@ -220,7 +220,7 @@ def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bo
 
     ``only``: these FMUs, and no systems; ``systems_only``: the FMUs the systems are made of
     (:func:`system_blocks`, not the monolithic examples), and the systems; ``platforms``: the
-    binaries' platform names (default: :func:`~fmuexport.compiler.resolve_platforms`, every one
+    binaries' platform names (default: :func:`~fmuexport.backend.compiler.resolve_platforms`, every one
     whose compiler is installed; a named one that is missing raises CompileError)."""
     library_paths, declarations, systems = read_exports_all(exports)
     chosen = resolve_platforms(platforms)

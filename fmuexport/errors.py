@@ -5,13 +5,13 @@ specific classes are defined beside the code that raises them and derive from
 :class:`ExportError`:
 
 * :class:`fmuexport.build.ExportsError`      -- a bad ``exports.toml`` (file and key)
-* :class:`fmuexport.library.LibraryError`    -- a library file that cannot be placed (file and line)
-* :class:`fmuexport.cexpr.CExpressionError`  -- an expression with no C translation
-* :class:`fmuexport.compiler.CompileError`   -- the C compiler failed or is missing (its output)
+* :class:`fmuexport.legacy.library.LibraryError` -- a library file that cannot be placed (file and line)
+* :class:`fmuexport.backend.cexpr.CExpressionError` -- an expression with no C translation
+* :class:`fmuexport.backend.compiler.CompileError` -- the C compiler failed or is missing (its output)
 * :class:`fmuexport.omc.OmcNotFound`         -- ``omc`` is not on PATH
 
 :class:`ExportError` itself is raised for a model the exporter cannot turn into
-an FMU (:mod:`fmuexport.frontend`, :mod:`fmuexport.codegen`).
+an FMU (the front end, :mod:`fmuexport.middle`, :mod:`fmuexport.backend.codegen`).
 """
 
 from __future__ import annotations

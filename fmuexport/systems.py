@@ -23,10 +23,12 @@ from fmpy import read_model_description
 from modelica import ir
 from modelica.ir.flatten import flatten
 
-from fmuexport.arrays import scalarize
-from fmuexport.frontend import (FIXED_STEP, SOLVER_PARAMETERS, ExportError, class_of, experiment_of,
-                                parameter_values)
-from fmuexport.library import load_files
+from fmuexport.legacy.arrays import scalarize
+from fmuexport.errors import ExportError
+from fmuexport.legacy.frontend import class_of, experiment_of
+from fmuexport.middle.causalization import parameter_values
+from fmuexport.middle.model import FIXED_STEP, SOLVER_PARAMETERS
+from fmuexport.legacy.library import load_files
 
 __all__ = ["example_system"]
 

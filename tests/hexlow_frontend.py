@@ -20,7 +20,7 @@ LIBRARY = ROOT / "modelica" / "HexLow"
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from fmuexport.library import load_library  # noqa: E402
+from fmuexport.legacy.library import load_library  # noqa: E402
 from modelica import ir  # noqa: E402
 from modelica.ir.causalize import causalize  # noqa: E402
 from modelica.ir.flatten import flatten  # noqa: E402
@@ -71,13 +71,14 @@ def all_classes() -> list[tuple[str, str]]:
 def _causalize(flat):
     """Causalize as the exporter does: the array expressions written element by element (the
     front end's simulator has no ``diagonal``), and what when clauses assign is discrete (known)."""
-    from fmuexport.arrays import scalarize  # noqa: PLC0415
-    from fmuexport.frontend import ExportError, _discrete_when_targets, parameter_values  # noqa: PLC0415
+    from fmuexport.legacy.arrays import scalarize  # noqa: PLC0415
+    from fmuexport.errors import ExportError
+    from fmuexport.middle.causalization import discrete_when_targets as _discrete_when_targets, parameter_values  # noqa: PLC0415
 
     try:
         values = parameter_values(flat, flat.name)
     except ExportError:
-        values = {}  # sizes are literals then, as in fmuexport.frontend.read_model
+        values = {}  # sizes are literals then, as in fmuexport.legacy.frontend.read_model
     return causalize(_discrete_when_targets(scalarize(flat, values), flat.name))
 
 

@@ -115,7 +115,7 @@ def probe_modelica(model: str, library: Path) -> dict:
     """Flatten and causalize with ``modelica``; then its own simulator on the default case."""
     import numpy as np
 
-    from fmuexport.library import load_files
+    from fmuexport.legacy.library import load_files
     from modelica.ir.causalize import causalize
     from modelica.ir.flatten import flatten
 

@@ -1,4 +1,4 @@
-"""fmuexport.alias_elimination gives the front end's own alias elimination, file for file.
+"""fmuexport.middle.alias_elimination gives the front end's own alias elimination, file for file.
 
 Each model is exported twice, once with the front end's pass (quadratic) and once with ours
 (linear), and every generated file (model.c, config.h, modelDescription.xml, whose GUID hashes
@@ -15,10 +15,10 @@ from pathlib import Path
 import pytest
 from modelica.ir import causalize
 
-from fmuexport import alias_elimination
+from fmuexport.middle import alias_elimination
 from fmuexport.errors import ExportError
-from fmuexport.export import generate
-from fmuexport.frontend import read_model
+from fmuexport.backend.fmu import generate
+from fmuexport.export import read_model
 
 ROOT = Path(__file__).resolve().parents[1]
 HEXLOW = ROOT / "modelica" / "HexLow"

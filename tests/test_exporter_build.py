@@ -15,7 +15,8 @@ from fmpy import read_model_description, simulate_fmu
 
 from fmuexport.build import ExportsError, build_all, read_exports
 from fmuexport.export import export_fmu
-from fmuexport.frontend import ExportError, read_model
+from fmuexport.errors import ExportError
+from fmuexport.export import read_model
 from tests.conftest import ROOT, TEST_MODELS
 
 
@@ -152,10 +153,10 @@ def test_omc_path_says_plainly_when_missing(tmp_path):
 
 
 def test_every_exporter_error_is_an_export_error():
-    from fmuexport.cexpr import CExpressionError
-    from fmuexport.compiler import CompileError
+    from fmuexport.backend.cexpr import CExpressionError
+    from fmuexport.backend.compiler import CompileError
     from fmuexport.errors import ExportError as Base
-    from fmuexport.library import LibraryError
+    from fmuexport.legacy.library import LibraryError
     from fmuexport.omc import OmcNotFound
 
     assert ExportError is Base  # the front end's name for it is the same class
@@ -165,7 +166,7 @@ def test_every_exporter_error_is_an_export_error():
 
 @pytest.mark.parametrize("compiler, message", [("false", "FirstOrder"), ("/nowhere/cc", "not found")])
 def test_cli_reports_a_compiler_failure_without_a_traceback(tmp_path, compiler, message):
-    from fmuexport.compiler import LINUX64
+    from fmuexport.backend.compiler import LINUX64
 
     env = {**os.environ, LINUX64.compiler_variable: compiler}
     run = subprocess.run([sys.executable, "-m", "fmuexport", "export", str(TEST_MODELS),

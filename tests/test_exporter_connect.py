@@ -17,9 +17,9 @@ import time
 import pytest
 from fmpy import simulate_fmu
 
-from fmuexport.codegen import generate_model
+from fmuexport.backend.codegen import generate_model
 from fmuexport.export import export_fmu
-from fmuexport.frontend import read_model
+from fmuexport.export import read_model
 from tests.user_models import USER_MODELS
 
 

@@ -16,7 +16,7 @@ from fmpy import read_model_description, simulate_fmu
 
 from fmuexport.errors import ExportError
 from fmuexport.export import export_fmu
-from fmuexport.frontend import read_model
+from fmuexport.export import read_model
 
 PACKAGE = '''package Dl
   model Forms
@@ -93,7 +93,7 @@ def test_a_delay_time_beyond_delay_max_is_an_error(package, tmp_path):
 
 def test_delay_max_must_be_a_parameter_expression(package):
     with pytest.raises(ExportError, match="delayTime .without a delayMax. of delay.. must be a parameter"):
-        from fmuexport.codegen import generate_model
+        from fmuexport.backend.codegen import generate_model
 
         generate_model(read_model([package], "Dl.NotParameterMax"))
 

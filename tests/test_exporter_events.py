@@ -21,7 +21,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Model
 
 from fmuexport.export import export_fmu
-from fmuexport.frontend import ExportError
+from fmuexport.errors import ExportError
 from tests.conftest import TEST_MODELS
 
 EVENT_MODELS = ["StateEvent", "TimeEvent", "BouncingBall", "Thermostat", "SampledIntegrator"]

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from fmuexport.frontend import ExportError, read_model
+from fmuexport.errors import ExportError
+from fmuexport.export import read_model
 
 MODELS = """package Funcs
   function fact "recursive"
@@ -66,7 +67,7 @@ def test_refusals_name_the_file_the_function_and_the_construct(library, model, c
 
 
 def test_a_function_becomes_one_c_function(library):
-    from fmuexport.codegen import generate_model
+    from fmuexport.backend.codegen import generate_model
 
     code = generate_model(read_model([library], "Funcs.Loop"))
     assert code.count("static double hx_f_Funcs_sumTo(double m_n) {") == 1

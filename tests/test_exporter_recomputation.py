@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from fmuexport.codegen import CodegenOptions, generate_model, hoisted_expressions
+from fmuexport.backend.codegen import CodegenOptions, generate_model, hoisted_expressions
 from fmuexport.export import export_fmu
-from fmuexport.frontend import read_model
+from fmuexport.export import read_model
 from tests.conftest import ROOT, TEST_MODELS
 
 
@@ -105,8 +105,8 @@ def test_closed_loops_are_bit_for_bit_with_and_without_the_rewrites(tmp_path):
 
 def test_the_code_is_generated_once_per_export(monkeypatch):
     """config.h, model.c and modelDescription.xml share one generation (issue 17)."""
-    import fmuexport.codegen as codegen
-    from fmuexport.export import generate
+    import fmuexport.backend.codegen as codegen
+    from fmuexport.backend.fmu import generate
 
     calls = []
     original = codegen._evaluate_code

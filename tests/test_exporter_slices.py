@@ -17,7 +17,7 @@ from fmpy import simulate_fmu
 from scipy.integrate import solve_ivp
 
 from fmuexport.export import export_fmu
-from fmuexport.frontend import read_model
+from fmuexport.export import read_model
 from fmuexport.errors import ExportError
 
 PACKAGE = '''package Sl

@@ -22,7 +22,7 @@ from fmpy import read_model_description, simulate_fmu
 from scipy.integrate import solve_ivp
 from scipy.special import ellipk
 
-from fmuexport import state_selection
+from fmuexport.middle import state_selection
 from fmuexport.errors import ExportError
 from fmuexport.export import export_fmu
 from tests.measure_frontends import isolated
@@ -268,7 +268,7 @@ def test_sets_that_differ_in_a_torn_block_are_kept_static_and_checked(tmp_path):
     from modelica.ir.evaluate import evaluate
     from modelica.ir.flatten import flatten
 
-    from fmuexport.library import load_files
+    from fmuexport.legacy.library import load_files
 
     program, _ = load_files([isolated("Pendulum", tmp_path)])
     system = causalize(flatten(program, "UserModels.Pendulum"))

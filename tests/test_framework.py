@@ -1,4 +1,4 @@
-"""Tests of the HexLow FMI 2.0 framework (fmuexport/framework) through the
+"""Tests of the HexLow FMI 2.0 framework (fmuexport/backend/framework) through the
 hand-written Van der Pol fixture in tests/framework_fixture.
 
 Run with:  /tmp/ev/bin/python -m pytest tests/test_framework.py
@@ -37,7 +37,7 @@ from fmpy.validation import validate_fmu  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FIXTURE = os.path.join(HERE, "framework_fixture")
-FRAMEWORK = os.path.join(HERE, "..", "fmuexport", "framework")
+FRAMEWORK = os.path.join(HERE, "..", "fmuexport", "backend", "framework")
 ID = "VanDerPolFixture"
 CCODE = os.path.join(os.path.dirname(fmpy.__file__), "c-code")
 

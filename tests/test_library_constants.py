@@ -18,8 +18,8 @@ from fmpy import read_model_description
 from modelica.ir.evaluate import evaluate
 from modelica.ir.rewrite import names
 
-import fmuexport.frontend  # noqa: F401 -- installs the front-end corrections
-from fmuexport.library import load_files
+import fmuexport.legacy.frontend  # noqa: F401 -- installs the front-end corrections
+from fmuexport.legacy.library import load_files
 from modelica.ir.flatten import flatten
 
 LIBRARY = Path(__file__).resolve().parents[1] / "modelica" / "HexLow"

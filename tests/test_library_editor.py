@@ -15,10 +15,10 @@ import pytest
 from modelica import ir
 from modelica.ir.evaluate import evaluate
 
-import fmuexport.frontend  # noqa: F401 -- installs the front-end corrections (final, displayUnit)
-from fmuexport.frontend_fixes import is_final
-from fmuexport.library import load_library
-from fmuexport.frontend import variables_in
+import fmuexport.legacy.frontend  # noqa: F401 -- installs the front-end corrections (final, displayUnit)
+from fmuexport.legacy.frontend_fixes import is_final
+from fmuexport.legacy.library import load_library
+from fmuexport.middle.model import variables_in
 
 LIBRARY = Path(__file__).resolve().parents[1] / "modelica" / "HexLow"
 CONNECTORS = {"HexLow.Interfaces.RealInput", "HexLow.Interfaces.RealOutput", "HexLow.Interfaces.BooleanOutput"}

@@ -73,8 +73,8 @@ def test_flattens_and_causalizes_explicitly(name):
     switching = {"HexLow.Plant.Hexacopter", "HexLow.Planner.CGPlanner", "HexLow.Controllers.SMC",
                  "HexLow.Controllers.PID", "HexLow.Controllers.FLC", "HexLow.Sources.Disturbance"}
     if any(name.startswith(s) for s in switching) or name.startswith("HexLow.Examples"):
-        from fmuexport.codegen import event_counts  # noqa: PLC0415
-        from fmuexport.frontend import read_model  # noqa: PLC0415
+        from fmuexport.backend.codegen import event_counts  # noqa: PLC0415
+        from fmuexport.export import read_model  # noqa: PLC0415
 
         counts = event_counts(read_model([LIBRARY], name))
         assert counts["relations"] + counts["when_conditions"] > 0, name

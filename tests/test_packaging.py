@@ -68,8 +68,8 @@ def _env(tmp: Path) -> dict[str, str]:
 def test_wheel_holds_the_packages_and_their_c_sources(installed):
     _, purelib = installed
     for path in ("pyharness/core/stepper.c", "pyharness/core/csvrows.c", "pyharness/core/logproxy.c",
-                 "fmuexport/framework/fmi2Functions.c", "fmuexport/framework/cosimulation.c",
-                 "fmuexport/framework/cosimulation.h", "fmuexport/framework/model.h",
+                 "fmuexport/backend/framework/fmi2Functions.c", "fmuexport/backend/framework/cosimulation.c",
+                 "fmuexport/backend/framework/cosimulation.h", "fmuexport/backend/framework/model.h",
                  "pyharness/results.py", "fmuexport/export.py"):
         assert (purelib / path).is_file(), f"{path} is not in the installed wheel"
 

@@ -29,7 +29,7 @@ from fmpy.build import build_platform_binary
 from fmpy.util import create_zip_archive, read_csv, read_ref_opt_file
 
 from fmuexport.build import read_exports_all
-from fmuexport.compiler import fmi_headers
+from fmuexport.backend.compiler import fmi_headers
 from tests.make_references import REFERENCES, reference_signals, run_reference
 from tests.test_conformance import TEST_MODELS
 

@@ -37,7 +37,7 @@ from fmpy import read_model_description
 from fmpy.util import read_csv
 
 from fmuexport.build import read_exports_all, system_blocks
-from fmuexport.compiler import AARCH64_LINUX, LINUX64, WIN64, Platform, fmi_headers, resolve_platforms
+from fmuexport.backend.compiler import AARCH64_LINUX, LINUX64, WIN64, Platform, fmi_headers, resolve_platforms
 
 ROOT = Path(__file__).resolve().parents[1]
 IMPORTER = ROOT / "tests" / "win_importer" / "importer.c"
@@ -127,7 +127,7 @@ def _unbuilt(platform: Platform, fmus: dict[str, Path]) -> str | None:
 
 def _skip_or_fail_unbuilt(platform: Platform, why: str) -> None:
     """Skip where the build leaves ``platform`` out by choice (``HEXLOW_PLATFORMS``, as
-    :func:`fmuexport.compiler.resolve_platforms` reads it for make fmus); fail otherwise: the build
+    :func:`fmuexport.backend.compiler.resolve_platforms` reads it for make fmus); fail otherwise: the build
     would have compiled it, so the FMUs should carry its binaries."""
     if platform not in resolve_platforms():
         pytest.skip(f"{why}: HEXLOW_PLATFORMS={os.environ.get('HEXLOW_PLATFORMS')} builds without {platform.name}")

@@ -15,7 +15,7 @@ of a library's bytes are graphics and documentation that no compilation reads.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Union
+from typing import Literal
 
 __all__ = [
     "Algorithm", "Annotation", "Argument", "ArrayConstructor", "ArrayComprehension", "Assignment",
@@ -236,8 +236,8 @@ class OutputList:
     span: Span | None = _span()
 
 
-Expr = Union[Real, Integer, String, Boolean, ComponentRef, Colon, End, Unary, Binary, IfExpression,
-             Range, Call, FunctionArgument, ArrayConstructor, ArrayComprehension, Matrix, OutputList]
+Expr = (Real | Integer | String | Boolean | ComponentRef | Colon | End | Unary | Binary | IfExpression | Range
+        | Call | FunctionArgument | ArrayConstructor | ArrayComprehension | Matrix | OutputList)
 
 
 # --------------------------------------------------------------------------------------------
@@ -310,7 +310,7 @@ class ElementReplaceable:
     span: Span | None = _span()
 
 
-Argument = Union[ElementModification, ElementRedeclaration, ElementReplaceable]
+Argument = (ElementModification | ElementRedeclaration | ElementReplaceable)
 
 
 @dataclass(frozen=True, slots=True)
@@ -378,7 +378,7 @@ class WhenEquation:
     span: Span | None = _span()
 
 
-Equation = Union[Equality, Connect, CallEquation, IfEquation, ForEquation, WhenEquation]
+Equation = (Equality | Connect | CallEquation | IfEquation | ForEquation | WhenEquation)
 
 
 @dataclass(frozen=True, slots=True)
@@ -435,8 +435,7 @@ class WhenStatement:
     span: Span | None = _span()
 
 
-Statement = Union[Assignment, CallStatement, Break, Return, IfStatement, ForStatement,
-                  WhileStatement, WhenStatement]
+Statement = (Assignment | CallStatement | Break | Return | IfStatement | ForStatement | WhileStatement | WhenStatement)
 
 
 @dataclass(frozen=True, slots=True)
@@ -598,7 +597,7 @@ class ClassDef:
     span: Span | None = _span()
 
 
-Element = Union[Import, Extends, Component, ClassDef]
+Element = (Import | Extends | Component | ClassDef)
 
 
 @dataclass(frozen=True, slots=True)

@@ -11,7 +11,7 @@
 set -eu
 
 here=$(cd "$(dirname "$0")" && pwd)
-framework=$(cd "$here/../../fmuexport/framework" && pwd)
+framework=$(cd "$here/../../fmuexport/backend/framework" && pwd)
 out=${1:?usage: build.sh OUTDIR}
 id=VanDerPolFixture
 python=${PYTHON:-python3}

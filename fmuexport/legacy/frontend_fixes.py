@@ -1,7 +1,7 @@
 """Corrections to the pinned front end (``modelica`` 0.0.205) where it gives a wrong answer.
 
 Each one wraps a function of the front end and changes only the case it gets wrong; the
-rest of its behaviour is left as it is.  Imported for its effect by :mod:`fmuexport.frontend`.
+rest of its behaviour is left as it is.  Imported for its effect by :mod:`fmuexport.legacy.frontend`.
 """
 
 from __future__ import annotations
@@ -109,7 +109,7 @@ def _inline_or_keep(found, scope, call, depth):
     """The front end inlines a function into the expression it computes and refuses what it
     cannot inline (loops, ``return``, ``break``, external functions).  Such a call is kept as
     a call, under the function's qualified name, for the exporter to compile the function
-    to C (:mod:`fmuexport.functions`), which refuses in turn what it cannot compile."""
+    to C (:mod:`fmuexport.legacy.functions`), which refuses in turn what it cannot compile."""
     try:
         return _front_end_inline(found, scope, call, depth)
     except _flatten.FlattenError as error:

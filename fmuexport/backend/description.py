@@ -1,4 +1,4 @@
-"""Write the FMI 2.0 ``modelDescription.xml`` of a :class:`~fmuexport.frontend.Model`.
+"""Write the FMI 2.0 ``modelDescription.xml`` of a :class:`~fmuexport.middle.model.Model`.
 
 Complete in the way the FMI Reference FMUs are: causality, variability, initial,
 description, unit and bounds on every variable, ``UnitDefinitions``,
@@ -12,8 +12,8 @@ import xml.etree.ElementTree as ET
 
 from modelica.ir.rewrite import names
 
-from fmuexport.codegen import DEFAULT_OPTIONS, CodegenOptions, event_counts
-from fmuexport.frontend import Model, Variable, solved_by
+from fmuexport.backend.codegen import DEFAULT_OPTIONS, CodegenOptions, event_counts
+from fmuexport.middle.model import Model, Variable, solved_by
 from sspsystem.units import base_units
 
 __all__ = ["LOG_CATEGORIES", "SOURCE_FILES", "dependencies", "model_description", "ordered_variables"]

@@ -1,13 +1,13 @@
-"""From a Modelica class to the model the back end generates code for.
+"""From the front end's flat model to the model the back end generates code for.
 
-The ``modelica`` package does the language work: it flattens the class
-(``extends``, modifiers, records, arrays and ``for`` loops, inlined functions) and
-causalizes it (alias elimination, index reduction, matching, BLT sorting; which state
-set an index-reduced model integrates: :mod:`fmuexport.state_selection`).  This module reads the
-result into :class:`Model`: every variable with its FMI causality, variability,
-initial, start, unit and bounds; the sorted assignments; and what the FMI
-``ModelStructure`` needs.  Whatever the back end cannot generate is refused here,
-with the file and line where the front end knows them.
+``modelica.ir.causalize`` arranges the flat equations into a computation (alias elimination,
+index reduction, matching, BLT sorting, tearing; with this package's alias elimination,
+:mod:`fmuexport.middle.alias_elimination`); :mod:`fmuexport.middle.state_selection` chooses which
+state set an index-reduced model integrates.  This module reads the result into
+:class:`~fmuexport.middle.model.Model`: every variable with its FMI causality, variability,
+initial, start, unit and bounds; the sorted assignments; the when-clauses; the initialization
+system; and what the FMI ``ModelStructure`` needs.  Whatever the back end cannot generate is
+refused here, with the file and line where the front end knows them.
 """
 
 from __future__ import annotations
@@ -15,75 +15,41 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from modelica import ir
 from modelica.ir import causalize as _causalize_module
 from modelica.ir.causalize import CausalizationError, causalize
-from modelica.ir.derive import DerivativeError
 from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatModel
-from modelica.ir.flatten import FlattenError, flatten
 from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
-from fmuexport import alias_elimination, frontend_fixes, state_selection
-from fmuexport.arrays import ArrayError, scalarize
 from fmuexport.errors import ExportError
-from fmuexport.functions import CFunction, FunctionError, Functions
-from fmuexport.library import LibraryError, SourceFile, load_files
+from fmuexport.middle import alias_elimination, state_selection
+from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, SOLVER_PARAMETERS, Assertion, Assignment,
+                                    Experiment, Initialization, Loop, Model, Variable, WhenBranch, WhenClause,
+                                    expression_nodes, solved_by, variables_in)
 
-frontend_fixes.install()
+__all__ = ["CausalizationError", "ClassInfo", "causalize", "discrete_when_targets", "literal_value", "parameter_values",
+           "read_system"]
 
-__all__ = ["SOLVER_PARAMETERS", "Assignment", "ExportError", "Experiment", "Loop", "Model", "Variable",
-           "WhenClause", "class_of", "experiment_of", "expression_nodes", "parameter_values", "read_model",
-           "solved_by", "variables_in"]
-
-#: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
-INTERNAL_STEP = "internalStepSize"
-#: The Boolean parameter that selects that RK4 instead of the adaptive TR-BDF2 integrator.
-FIXED_STEP = "fixedStepSolver"
-#: The parameters every FMU adds for its Co-Simulation solver (no Modelica variable has them).
-SOLVER_PARAMETERS = (INTERNAL_STEP, FIXED_STEP)
 _RESERVED = SOLVER_PARAMETERS
 
 _RELATIONS = {"<", "<=", ">", ">="}
 
 
-def expression_nodes(node: ir.Expr):
-    """``node`` and every expression below it (subscripts included)."""
-    yield node
-    match node:
-        case ir.Subscript(indices=indices):
-            children = indices
-        case ir.Unary(operand=o):
-            children = (o,)
-        case ir.Binary(lhs=lhs, rhs=rhs):
-            children = (lhs, rhs)
-        case ir.IfExpr(condition=c, then=t, otherwise=o):
-            children = (c, t, o)
-        case ir.Call(args=args):
-            children = args
-        case ir.Array(elements=elements):
-            children = elements
-        case _:
-            children = ()
-    for child in children:
-        yield from expression_nodes(child)
+@dataclass(frozen=True)
+class ClassInfo:
+    """What the middle needs of the exported class besides its equations: its description,
+    its experiment, whether its Co-Simulation integrates fixed-step by default, and the
+    ``displayUnit`` of its variables (by flat name, where one is declared)."""
 
-
-def variables_in(node: ir.Expr):
-    """Every variable ``node`` reads, subscripted elements by their scalar name, and time."""
-    for n in expression_nodes(node):
-        match n:
-            case ir.Ref(name=name):
-                yield name
-            case ir.Subscript(base=base, indices=indices):
-                if all(isinstance(i, ir.IntLiteral) for i in indices):
-                    yield f"{base.name}[{', '.join(str(i.value) for i in indices)}]"
-                else:
-                    yield base.name  # unknown element: never in an allowed set
+    description: str = ""
+    experiment: Experiment = Experiment()
+    fixed_step: bool = False
+    display_units: Mapping[str, str] = field(default_factory=dict)
 
 
 _PIECEWISE_CALLS = {"sign", "floor", "ceil", "integer", "div", "mod", "rem", "pre", "edge", "change",
@@ -124,138 +90,6 @@ _causalize_module._affine = _affine_guarded
 alias_elimination.install()
 
 
-@dataclass
-class Variable:
-    """One scalar of the FMU, with the attributes modelDescription.xml needs."""
-
-    name: str  # Modelica name, e.g. "p.m" or "K[1, 2]"
-    type: str  # "Real", "Integer" or "Boolean"
-    causality: str  # FMI: parameter calculatedParameter input output local independent
-    variability: str  # FMI: constant fixed tunable discrete continuous
-    initial: str | None  # FMI: exact approx calculated, or None where it must be omitted
-    start: float | None  # the value written as start=, or None when calculated
-    unit: str = ""
-    display_unit: str = ""  # Modelica's displayUnit, written where the unit converts to it
-    minimum: float | None = None
-    maximum: float | None = None
-    description: str = ""
-    derivative_of: str | None = None  # for a derivative: the state's name
-    vr: int = -1  # value reference, unique per type
-
-    @property
-    def fmi_name(self) -> str:
-        """The FMI name: array subscripts written without spaces, as other tools do."""
-        return self.name.replace(", ", ",")
-
-
-@dataclass(frozen=True)
-class Assignment:
-    """``target := expression``, one line of generated code."""
-
-    target: str
-    expression: ir.Expr
-    span: ir.Span | None = None
-
-
-@dataclass(frozen=True)
-class Loop(Assignment):
-    """An algebraic loop (or an implicit equation): ``unknowns`` solved by Newton's method on
-    ``residuals`` (each ``lhs - rhs``), the ``torn`` variables computed from them in order.
-    ``target`` is the first unknown; ``expression`` a call over everything the loop reads,
-    so that sorting sees its inputs."""
-
-    unknowns: tuple[str, ...] = ()
-    residuals: tuple[ir.Expr, ...] = ()
-    torn: tuple[tuple[str, ir.Expr], ...] = ()
-    index: int = 0
-    guesses: tuple[float, ...] = ()  # the unknowns' start values: Newton's start at initialization
-
-    @property
-    def solved(self) -> tuple[str, ...]:
-        return (*self.unknowns, *(name for name, _ in self.torn))
-
-
-def solved_by(a: Assignment) -> tuple[str, ...]:
-    """The variables one entry of :attr:`Model.equations` computes."""
-    return a.solved if isinstance(a, Loop) else (a.target,)
-
-
-@dataclass(frozen=True)
-class Initialization:
-    """The initialization system: ``unknowns`` (free states, ``fixed = false`` parameters) such
-    that every residual of the initial equations is zero; solved by Newton's method from
-    ``guesses`` whenever the calculated parameters are (at entering and leaving
-    initialization), after them and the equations."""
-
-    unknowns: tuple[str, ...] = ()
-    residuals: tuple[ir.Expr, ...] = ()
-    guesses: tuple[float, ...] = ()
-    span: ir.Span | None = None
-
-
-@dataclass(frozen=True)
-class Experiment:
-    start_time: float = 0.0
-    stop_time: float = 1.0
-    tolerance: float = 1e-6
-    interval: float | None = None
-    internal_step: float = 1e-3
-
-
-@dataclass(frozen=True)
-class WhenBranch:
-    """One ``when``/``elsewhen`` branch: its condition (a Boolean or a vector of them) and
-    its body, each statement ``("assign", target, value)`` or ``("reinit", state, value)``."""
-
-    condition: ir.Expr
-    statements: tuple[tuple[str, str, ir.Expr], ...]
-
-
-@dataclass(frozen=True)
-class WhenClause:
-    branches: tuple[WhenBranch, ...]
-    span: ir.Span | None = None
-
-
-@dataclass(frozen=True)
-class Assertion:
-    condition: ir.Expr
-    message: str
-
-
-@dataclass
-class Model:
-    """A causalized model, ready for code generation."""
-
-    class_name: str
-    description: str
-    variables: list[Variable]
-    states: list[str]
-    derivatives: list[str]  # derivatives[i] is the derivative of states[i]
-    parameter_code: list[Assignment]  # calculated parameters and calculated starts, in order
-    equations: list[Assignment]  # everything else, in evaluation order
-    assertions: list[Assertion]
-    experiment: Experiment
-    whens: list[WhenClause] = field(default_factory=list)
-    source_files: list[Path] = field(default_factory=list)
-    parameter_values: dict[str, float] = field(default_factory=dict)  # defaults, calculated ones too
-    where: str = ""  # the file that defines the class, for messages
-    functions: dict[str, CFunction] = field(default_factory=dict)  # call name -> C function
-    function_table: list[CFunction] = field(default_factory=list)  # every one, callees first
-    initial: Initialization = field(default_factory=Initialization)
-
-    def __post_init__(self) -> None:
-        self.by_name = {v.name: v for v in self.variables}
-
-    @property
-    def origin(self) -> str:
-        """``file: Class``, the prefix of a refusal that the front end gave no line for."""
-        return f"{self.where}: {self.class_name}" if self.where else self.class_name
-
-    def of_type(self, type_: str) -> list[Variable]:
-        return [v for v in self.variables if v.type == type_]
-
-
 # --------------------------------------------------------------------------------------
 # helpers
 
@@ -264,7 +98,7 @@ def _where(span: ir.Span | None, fallback: str) -> str:
     return f"{span.file}:{span.line}" if span is not None else fallback
 
 
-def _literal(node: ir.Expr | None) -> float | None:
+def literal_value(node: ir.Expr | None) -> float | None:
     """The number a literal (or a signed literal) stands for, else None."""
     match node:
         case ir.RealLiteral(value=v) | ir.IntLiteral(value=v):
@@ -272,10 +106,10 @@ def _literal(node: ir.Expr | None) -> float | None:
         case ir.BoolLiteral(value=v):
             return 1.0 if v else 0.0
         case ir.Unary(op="-", operand=inner):
-            value = _literal(inner)
+            value = literal_value(inner)
             return None if value is None else -value
         case ir.Unary(op="+", operand=inner):
-            return _literal(inner)
+            return literal_value(inner)
     return None
 
 
@@ -285,7 +119,7 @@ def _constant_value(node: ir.Expr | None) -> float | None:
     names no variable is a settable parameter with that start value, not a calculated one."""
     if node is None:
         return None
-    value = _literal(node)
+    value = literal_value(node)
     if value is not None:
         return value
     if any(True for _ in names(node)):
@@ -308,58 +142,6 @@ def _number(value: object, what: str) -> float:
         return float(value)
     raise ExportError(f"{what}: expected a number, got {value!r}")
 
-
-def _class_chain(program: ir.Program, qualified: str) -> tuple[ir.Class, ...]:
-    """The class and its enclosing classes outward (how the front end resolves names)."""
-    classes = program.classes
-    chain: list[ir.Class] = []
-    for part in qualified.split("."):
-        found = next((c for c in classes if c.name == part), None)
-        if found is None:
-            raise ExportError(f"class {qualified!r} not found in the library (no {part!r})")
-        chain.insert(0, found)
-        classes = found.classes
-    return tuple(chain)
-
-
-def class_of(program: ir.Program, qualified: str) -> ir.Class:
-    """The class named ``qualified`` (dotted) in ``program``."""
-    return _class_chain(program, qualified)[0]
-
-
-def _file_of(files: list[SourceFile], qualified: str) -> str:
-    """The file that defines ``qualified`` (or the package file that holds it)."""
-    best = ""
-    for f in files:
-        name = f.qualified_name
-        if (qualified == name or qualified.startswith(name + ".")) and len(name) > len(best):
-            best, path = name, f.path
-    return str(path) if best else "<library>"
-
-
-def experiment_of(cls: ir.Class) -> Experiment:
-    entries = cls.annotation.entries
-    values: dict[str, float] = {}
-    exp = entries.get("experiment")
-    if exp is not None:
-        for key, mod in exp.entries.items():
-            v = _literal(mod.value)
-            if v is not None:
-                values[key] = v
-    vendor = entries.get("__HexLow")
-    step = None
-    if vendor is not None and "internalStepSize" in vendor.entries:
-        step = _literal(vendor.entries["internalStepSize"].value)
-    interval = values.get("Interval")
-    if step is None:
-        step = min(interval, 1e-3) if interval else 1e-3
-    return Experiment(
-        start_time=values.get("StartTime", 0.0),
-        stop_time=values.get("StopTime", 1.0),
-        tolerance=values.get("Tolerance", 1e-6),
-        interval=interval,
-        internal_step=step,
-    )
 
 
 def _parameter_order(variables, where: str) -> tuple[list[str], list[str]]:
@@ -403,7 +185,7 @@ def _default_values(by_name, independent: list[str], calculated: list[str], wher
     env: dict[str, object] = {}
     for n in independent:
         v = by_name[n]
-        value = _constant_value(v.binding) if v.binding is not None else _literal(v.start)
+        value = _constant_value(v.binding) if v.binding is not None else literal_value(v.start)
         env[n] = 0.0 if value is None else value
     # a Boolean parameter may be bound in another's binding (record switches such as Table1's
     # consistent): evaluate with its literal's bool, not the 0.0/1.0 stored for the start value
@@ -428,7 +210,7 @@ def parameter_values(flat: FlatModel, where: str = "<model>") -> dict[str, float
 
 
 class _Reader:
-    def __init__(self, flat: FlatModel, system: System, cls: ir.Class, where: str,
+    def __init__(self, flat: FlatModel, system: System, info: ClassInfo, where: str,
                  structural: set[str] = frozenset()) -> None:
         self.system = system
         self.structural = structural
@@ -438,7 +220,7 @@ class _Reader:
             v for v in flat.variables if v.name not in kept
         ]
 
-        self.cls = cls
+        self.info = info
         self.where = where
         self.flat = {v.name: v for v in self.all_variables}
         self.use(state_selection.Selection(system))
@@ -550,7 +332,7 @@ class _Reader:
                 name=v.name,
                 type=v.base_type,
                 unit=v.unit,
-                display_unit=frontend_fixes.DISPLAY_UNITS.get(v.name, "") if v.unit else "",
+                display_unit=self.info.display_units.get(v.name, "") if v.unit else "",
                 minimum=self.bound(v.minimum, typed, f"min of {v.name}"),
                 maximum=self.bound(v.maximum, typed, f"max of {v.name}"),
                 description=v.comment,
@@ -595,7 +377,7 @@ class _Reader:
                              initial=None, start=start, **common)
                 )
             elif v.name in self.derivative:
-                literal = _literal(v.start) if v.start is not None else 0.0
+                literal = literal_value(v.start) if v.start is not None else 0.0
                 causality = "output" if v.causality == "output" else "local"
                 if literal is None:
                     # a start written as a parameter expression: computed at initialisation
@@ -679,7 +461,7 @@ class _Reader:
         ]
         if self.selection.guard is not None:
             assertions.append(Assertion(self.selection.guard, self.selection.message))
-        experiment = experiment_of(self.cls)
+        experiment = self.info.experiment
         variables.append(
             Variable(name=INTERNAL_STEP, type="Real", causality="parameter", variability="fixed",
                      initial="exact", start=experiment.internal_step, unit="s",
@@ -688,7 +470,7 @@ class _Reader:
         )
         variables.append(
             Variable(name=FIXED_STEP, type="Boolean", causality="parameter", variability="fixed",
-                     initial="exact", start=1.0 if _vendor(self.cls, FIXED_STEP) else 0.0,
+                     initial="exact", start=1.0 if self.info.fixed_step else 0.0,
                      description="= true, if Co-Simulation integrates with fixed-step RK4 at "
                                  "internalStepSize instead of the adaptive TR-BDF2 integrator "
                                  "at the experiment's tolerance")
@@ -696,7 +478,7 @@ class _Reader:
         _number_value_references(variables)
         return Model(
             class_name=class_name,
-            description=self.cls.comment,
+            description=self.info.description,
             variables=variables,
             states=list(self.states),
             derivatives=[self.derivative[s] for s in self.states],
@@ -712,6 +494,8 @@ class _Reader:
                 self.system.initial_equations[0].span if self.system.initial_equations else None),
             parameter_values=env,
         )
+
+
 
 
 def _target_name(target: ir.Expr, where: str) -> str:
@@ -737,15 +521,6 @@ def _continuous_in_noevent(node: ir.Expr, discrete: set[str]) -> str | None:
     return None
 
 
-def _vendor(cls: ir.Class, key: str) -> float | None:
-    """A value of the class's ``__HexLow(...)`` vendor annotation."""
-    vendor = cls.annotation.entries.get("__HexLow")
-    if vendor is None or key not in vendor.entries:
-        return None
-    mod = vendor.entries[key].value
-    if isinstance(mod, ir.BoolLiteral):
-        return 1.0 if mod.value else 0.0
-    return _literal(mod)
 
 
 def _derivative_unit(unit: str) -> str:
@@ -797,7 +572,7 @@ def _number_value_references(variables: list[Variable]) -> None:
         counters[v.type] += 1
 
 
-def _discrete_when_targets(flat: FlatModel, where: str) -> FlatModel:
+def discrete_when_targets(flat: FlatModel, where: str) -> FlatModel:
     """Mark what when clauses assign as discrete, so that causalization takes it as known
     (the front end would otherwise report it as determined by no equation)."""
     assigned = {_target_name(st.target, where) for when in flat.whens for branch in when.branches
@@ -810,136 +585,11 @@ def _discrete_when_targets(flat: FlatModel, where: str) -> FlatModel:
 
 
 #: Calls the code generator translates itself (operators and built-ins), never user functions.
-_OPERATORS = {"der", "pre", "edge", "change", "initial", "terminal", "sample", "noEvent", "smooth",
-              "homotopy", "size"}
 
 
-def _map_calls(node: ir.Expr, fn) -> ir.Expr:
-    """``node`` with every call (innermost first) replaced by ``fn(call)``."""
-    match node:
-        case ir.Call(name=name, args=args, named=named):
-            return fn(ir.Call(name, tuple(_map_calls(a, fn) for a in args),
-                              tuple((k, _map_calls(v, fn)) for k, v in named)))
-        case ir.Unary(op=op, operand=o):
-            return ir.Unary(op, _map_calls(o, fn))
-        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
-            return ir.Binary(op, _map_calls(lhs, fn), _map_calls(rhs, fn))
-        case ir.IfExpr(condition=c, then=t, otherwise=o):
-            return ir.IfExpr(_map_calls(c, fn), _map_calls(t, fn), _map_calls(o, fn))
-        case ir.Array(elements=elements):
-            return ir.Array(tuple(_map_calls(e, fn) for e in elements))
-    return node
-
-
-def _compile_functions(model: Model, functions: Functions) -> None:
-    """Compile every user function the model calls to C, and pass vector arguments element
-    by element (the front end hands ``poly(a, time)`` a reference to the array ``a``, of
-    which only the elements ``a[1]``... are variables)."""
-    from fmuexport.cexpr import C_FUNCTIONS as _FUNCTIONS
-
-    def call(node: ir.Call, element: int | None = None) -> ir.Call:
-        if node.name in _FUNCTIONS or node.name in _OPERATORS:
-            return node
-        try:
-            function = functions.function(node.name)
-        except FunctionError as error:
-            raise ExportError(str(error)) from None
-        if function is None:
-            return node  # refused by the code generator, with the name
-        if function.element and element is None:
-            raise ExportError(f"{model.origin}: {node.name}() returns a vector; the exporter "
-                              "supports it only as the whole binding or right-hand side of a "
-                              "vector, v = f(...)")
-        if node.named or len(node.args) != len(function.arrays) - function.element:
-            raise ExportError(f"{model.origin}: {node.name}() is called with named or missing "
-                              "arguments, which the exporter does not support")
-        model.functions[node.name] = function
-        args = []
-        for arg, array in zip(node.args, function.arrays):
-            if array and isinstance(arg, ir.Ref) and arg.name not in model.by_name:
-                elements = []
-                while f"{arg.name}[{len(elements) + 1}]" in model.by_name:
-                    elements.append(ir.Ref((f"{arg.name}[{len(elements) + 1}]",)))
-                if not elements:
-                    raise ExportError(f"{model.origin}: the argument {arg.name!r} of {node.name}() "
-                                      "is not a vector of variables")
-                arg = ir.Array(tuple(elements))
-            elif array and not isinstance(arg, ir.Array):
-                raise ExportError(f"{model.origin}: the vector argument of {node.name}() must be "
-                                  "a vector variable or a literal {...}")
-            args.append(arg)
-        if function.element:
-            args.append(ir.IntLiteral(element))
-        return ir.Call(node.name, tuple(args), ())
-
-    def rewrite(expression: ir.Expr) -> ir.Expr:
-        return _map_calls(expression, call)
-
-    def equation(a: Assignment) -> Assignment:
-        # v[k] = f(...) with f returning a vector: the front end gave element k the whole call
-        e = a.expression
-        if isinstance(a, Loop):
-            return dataclasses.replace(
-                a, residuals=tuple(rewrite(r) for r in a.residuals),
-                torn=tuple((n, rewrite(x)) for n, x in a.torn))
-        match = re.fullmatch(r".*\[(\d+)\]", a.target)
-        if isinstance(e, ir.Call) and match and e.name not in _FUNCTIONS and e.name not in _OPERATORS:
-            try:
-                function = functions.function(e.name)
-            except FunctionError as error:
-                raise ExportError(str(error)) from None
-            if function is not None and function.element:
-                inner = ir.Call(e.name, tuple(rewrite(x) for x in e.args), e.named)
-                return dataclasses.replace(a, expression=call(inner, int(match.group(1))))
-        return dataclasses.replace(a, expression=rewrite(a.expression))
-
-    model.equations = [equation(a) for a in model.equations]
-    model.parameter_code = [dataclasses.replace(a, expression=rewrite(a.expression))
-                            for a in model.parameter_code]
-    model.assertions = [dataclasses.replace(a, condition=rewrite(a.condition)) for a in model.assertions]
-    model.whens = [dataclasses.replace(w, branches=tuple(
-        dataclasses.replace(b, condition=rewrite(b.condition),
-                            statements=tuple((k, t, rewrite(v)) for k, t, v in b.statements))
-        for b in w.branches)) for w in model.whens]
-
-
-def read_model(paths: list[Path], class_name: str) -> Model:
-    """Flatten and causalize ``class_name`` from the library files or directories ``paths``."""
-    try:
-        program, files = load_files([Path(p) for p in paths])
-    except LibraryError as error:
-        raise ExportError(str(error)) from None
-    chain = _class_chain(program, class_name)
-    cls = chain[0]
-    where = _file_of(files, class_name)
-    if cls.partial:
-        raise ExportError(f"{where}: {class_name} is partial and cannot be exported")
-    try:
-        frontend_fixes.KEPT_FUNCTIONS.clear()  # they belong to this program only
-        frontend_fixes.forget_flattening()
-        with frontend_fixes.structural_names() as structural:
-            flat = _discrete_when_targets(flatten(program, class_name), where)
-        try:
-            values = parameter_values(flat, where)
-        except ExportError:
-            values = {}  # sizes then have to be literals
-        try:
-            flat = scalarize(flat, values)
-        except ArrayError as error:
-            raise ExportError(f"{where}: {class_name}: {error} is not supported by the exporter") from None
-        system = causalize(flat)
-    except (FlattenError, CausalizationError, EvaluationError, DerivativeError) as error:
-        raise ExportError(f"{where}: {class_name}: {error}") from None
-    except SyntaxError as error:  # the parser's errors carry file and line already
-        raise ExportError(str(error)) from None
-    parameters = {v.name for v in flat.variables if v.is_constant and v.variability != "constant"}
-    model = _Reader(flat, system, cls, where, structural & parameters).read(class_name)
-    model.source_files = sorted({f.path for f in files})
-    model.where = where
-    functions = Functions(program, chain, frontend_fixes.KEPT_FUNCTIONS, [Path(f.path) for f in files])
-    _compile_functions(model, functions)
-    model.function_table = list(functions.compiled.values())
-    for v in model.variables:
-        if v.start is not None and not math.isfinite(v.start):
-            raise ExportError(f"{where}: start value of {v.name!r} is not finite")
-    return model
+def read_system(flat: FlatModel, system: System, class_name: str, info: ClassInfo, where: str,
+                structural: set[str] = frozenset()) -> Model:
+    """Read ``system``, the causalization of ``flat``, into a :class:`Model`; ``structural`` are
+    the parameters the front end evaluated at translation (exported as constants); ``where``
+    the class's file, for messages."""
+    return _Reader(flat, system, info, where, structural).read(class_name)

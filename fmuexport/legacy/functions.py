@@ -3,7 +3,7 @@
 The front end inlines a function into the expression it computes wherever it can
 (assignments and ``if``); what it cannot inline -- ``for``, ``while``, ``break``,
 ``return``, external functions -- it leaves as a call (see
-:mod:`fmuexport.frontend_fixes`), and so it does with calls in bindings.  Here each such
+:mod:`fmuexport.legacy.frontend_fixes`), and so it does with calls in bindings.  Here each such
 function becomes one ``static double`` C function, emitted once in ``model.c`` and called
 from the equations, not inlined into them.
 
@@ -11,7 +11,7 @@ Supported: inputs that are scalars (Real, Integer, Boolean, passed as double) or
 of Real (``input Real a[:]``: a pointer and a length, ``size(a, 1)``), one scalar output,
 protected scalars and vectors (their size a literal or ``size(input, 1)``), the statements
 ``:=`` (to a scalar or a vector element), ``if``/``elseif``/``else``, ``for i in a:b`` and
-``a:s:b``, ``while``, ``break``, ``return``; the built-ins of :mod:`fmuexport.cexpr`, ``size``
+``a:s:b``, ``while``, ``break``, ``return``; the built-ins of :mod:`fmuexport.backend.cexpr`, ``size``
 and calls of other such functions; ``external "builtin"`` (a libm function) and
 ``external "C"`` with an ``Include`` annotation.  A subscript out of range makes the result
 NaN, which the framework reports as an error naming the variable it reaches.  Everything
@@ -27,7 +27,7 @@ from pathlib import Path
 from modelica import ir
 from modelica.ir import flatten as _flatten
 
-from fmuexport.cexpr import BINARY_OPERATORS, C_FUNCTIONS, TRANSPARENT_CALLS, c_double
+from fmuexport.backend.cexpr import BINARY_OPERATORS, C_FUNCTIONS, TRANSPARENT_CALLS, c_double
 from fmuexport.errors import ExportError
 
 __all__ = ["CFunction", "FunctionError", "Functions"]

@@ -17,7 +17,7 @@ and ``_apply_to`` -- and skips only work whose outcome is known:
   is kept as it is, instead of being substituted (a no-op) and simplified again (idempotent).
 
 ``tests/test_alias_elimination.py`` checks the result against the front end's own pass.
-Installed by :mod:`fmuexport.frontend`.
+Installed by :mod:`fmuexport.legacy.frontend`.
 """
 
 from __future__ import annotations

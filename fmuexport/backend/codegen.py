@@ -15,11 +15,12 @@ from modelica import ir
 from modelica.ir.rewrite import names
 
 # the public tables under this module's old private names
-from fmuexport.cexpr import C_FUNCTIONS as _FUNCTIONS
-from fmuexport.cexpr import TRANSPARENT_CALLS as _TRANSPARENT
-from fmuexport.cexpr import CExpressionError, to_c
-from fmuexport.frontend import (FIXED_STEP, INTERNAL_STEP, ExportError, Loop, Model, Variable,
-                                expression_nodes, solved_by, variables_in)
+from fmuexport.backend.cexpr import C_FUNCTIONS as _FUNCTIONS
+from fmuexport.backend.cexpr import TRANSPARENT_CALLS as _TRANSPARENT
+from fmuexport.backend.cexpr import CExpressionError, to_c
+from fmuexport.errors import ExportError
+from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, solved_by,
+                                    variables_in)
 
 __all__ = ["DEFAULT_OPTIONS", "CodegenOptions", "c_identifier_map", "event_counts", "generate_config",
            "generate_model", "hoisted_expressions"]
@@ -768,11 +769,11 @@ def event_counts(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> dic
 
 
 def _function_code(model: Model) -> list[str]:
-    """The user functions the model calls, as C functions (see fmuexport.functions), callees
+    """The user functions the model calls, as C functions (see fmuexport.legacy.functions), callees
     first; the Include code of external "C" functions before them."""
     if not model.function_table:
         return []
-    out = ["/* user functions (fmuexport.functions), callees first */"]
+    out = ["/* user functions (fmuexport.legacy.functions), callees first */"]
     out += list(dict.fromkeys(f.include for f in model.function_table if f.include))
     out += ["static inline double hx_dot(const double *a, const double *b, int n) {",
             "    double s = 0.0;",

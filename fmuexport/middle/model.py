@@ -1,0 +1,194 @@
+"""What the middle of the compiler hands the back end: a causalized model.
+
+:class:`Model` is every variable with the attributes ``modelDescription.xml`` needs, the sorted
+assignments (and the algebraic loops among them), the when-clauses, the initialization system
+and the experiment: the back end (:mod:`fmuexport.backend`) generates C and the model
+description from it and from nothing else.  Expressions are the ``modelica`` package's IR nodes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from modelica import ir
+
+__all__ = ["FIXED_STEP", "INTERNAL_STEP", "SOLVER_PARAMETERS", "Assertion", "Assignment", "Experiment",
+           "Initialization", "Loop", "Model", "Variable", "WhenBranch", "WhenClause", "expression_nodes",
+           "solved_by", "variables_in"]
+
+#: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
+INTERNAL_STEP = "internalStepSize"
+#: The Boolean parameter that selects that RK4 instead of the adaptive TR-BDF2 integrator.
+FIXED_STEP = "fixedStepSolver"
+#: The parameters every FMU adds for its Co-Simulation solver (no Modelica variable has them).
+SOLVER_PARAMETERS = (INTERNAL_STEP, FIXED_STEP)
+
+
+def expression_nodes(node: ir.Expr):
+    """``node`` and every expression below it (subscripts included)."""
+    yield node
+    match node:
+        case ir.Subscript(indices=indices):
+            children = indices
+        case ir.Unary(operand=o):
+            children = (o,)
+        case ir.Binary(lhs=lhs, rhs=rhs):
+            children = (lhs, rhs)
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            children = (c, t, o)
+        case ir.Call(args=args):
+            children = args
+        case ir.Array(elements=elements):
+            children = elements
+        case _:
+            children = ()
+    for child in children:
+        yield from expression_nodes(child)
+
+
+def variables_in(node: ir.Expr):
+    """Every variable ``node`` reads, subscripted elements by their scalar name, and time."""
+    for n in expression_nodes(node):
+        match n:
+            case ir.Ref(name=name):
+                yield name
+            case ir.Subscript(base=base, indices=indices):
+                if all(isinstance(i, ir.IntLiteral) for i in indices):
+                    yield f"{base.name}[{', '.join(str(i.value) for i in indices)}]"
+                else:
+                    yield base.name  # unknown element: never in an allowed set
+
+
+
+@dataclass
+class Variable:
+    """One scalar of the FMU, with the attributes modelDescription.xml needs."""
+
+    name: str  # Modelica name, e.g. "p.m" or "K[1, 2]"
+    type: str  # "Real", "Integer" or "Boolean"
+    causality: str  # FMI: parameter calculatedParameter input output local independent
+    variability: str  # FMI: constant fixed tunable discrete continuous
+    initial: str | None  # FMI: exact approx calculated, or None where it must be omitted
+    start: float | None  # the value written as start=, or None when calculated
+    unit: str = ""
+    display_unit: str = ""  # Modelica's displayUnit, written where the unit converts to it
+    minimum: float | None = None
+    maximum: float | None = None
+    description: str = ""
+    derivative_of: str | None = None  # for a derivative: the state's name
+    vr: int = -1  # value reference, unique per type
+
+    @property
+    def fmi_name(self) -> str:
+        """The FMI name: array subscripts written without spaces, as other tools do."""
+        return self.name.replace(", ", ",")
+
+
+@dataclass(frozen=True)
+class Assignment:
+    """``target := expression``, one line of generated code."""
+
+    target: str
+    expression: ir.Expr
+    span: ir.Span | None = None
+
+
+@dataclass(frozen=True)
+class Loop(Assignment):
+    """An algebraic loop (or an implicit equation): ``unknowns`` solved by Newton's method on
+    ``residuals`` (each ``lhs - rhs``), the ``torn`` variables computed from them in order.
+    ``target`` is the first unknown; ``expression`` a call over everything the loop reads,
+    so that sorting sees its inputs."""
+
+    unknowns: tuple[str, ...] = ()
+    residuals: tuple[ir.Expr, ...] = ()
+    torn: tuple[tuple[str, ir.Expr], ...] = ()
+    index: int = 0
+    guesses: tuple[float, ...] = ()  # the unknowns' start values: Newton's start at initialization
+
+    @property
+    def solved(self) -> tuple[str, ...]:
+        return (*self.unknowns, *(name for name, _ in self.torn))
+
+
+def solved_by(a: Assignment) -> tuple[str, ...]:
+    """The variables one entry of :attr:`Model.equations` computes."""
+    return a.solved if isinstance(a, Loop) else (a.target,)
+
+
+@dataclass(frozen=True)
+class Initialization:
+    """The initialization system: ``unknowns`` (free states, ``fixed = false`` parameters) such
+    that every residual of the initial equations is zero; solved by Newton's method from
+    ``guesses`` whenever the calculated parameters are (at entering and leaving
+    initialization), after them and the equations."""
+
+    unknowns: tuple[str, ...] = ()
+    residuals: tuple[ir.Expr, ...] = ()
+    guesses: tuple[float, ...] = ()
+    span: ir.Span | None = None
+
+
+@dataclass(frozen=True)
+class Experiment:
+    start_time: float = 0.0
+    stop_time: float = 1.0
+    tolerance: float = 1e-6
+    interval: float | None = None
+    internal_step: float = 1e-3
+
+
+@dataclass(frozen=True)
+class WhenBranch:
+    """One ``when``/``elsewhen`` branch: its condition (a Boolean or a vector of them) and
+    its body, each statement ``("assign", target, value)`` or ``("reinit", state, value)``."""
+
+    condition: ir.Expr
+    statements: tuple[tuple[str, str, ir.Expr], ...]
+
+
+@dataclass(frozen=True)
+class WhenClause:
+    branches: tuple[WhenBranch, ...]
+    span: ir.Span | None = None
+
+
+@dataclass(frozen=True)
+class Assertion:
+    condition: ir.Expr
+    message: str
+
+
+@dataclass
+class Model:
+    """A causalized model, ready for code generation."""
+
+    class_name: str
+    description: str
+    variables: list[Variable]
+    states: list[str]
+    derivatives: list[str]  # derivatives[i] is the derivative of states[i]
+    parameter_code: list[Assignment]  # calculated parameters and calculated starts, in order
+    equations: list[Assignment]  # everything else, in evaluation order
+    assertions: list[Assertion]
+    experiment: Experiment
+    whens: list[WhenClause] = field(default_factory=list)
+    source_files: list[Path] = field(default_factory=list)
+    parameter_values: dict[str, float] = field(default_factory=dict)  # defaults, calculated ones too
+    where: str = ""  # the file that defines the class, for messages
+    functions: dict[str, object] = field(default_factory=dict)  # call name -> C function
+    function_table: list[object] = field(default_factory=list)  # every one, callees first
+    initial: Initialization = field(default_factory=Initialization)
+
+    def __post_init__(self) -> None:
+        self.by_name = {v.name: v for v in self.variables}
+
+    @property
+    def origin(self) -> str:
+        """``file: Class``, the prefix of a refusal that the front end gave no line for."""
+        return f"{self.where}: {self.class_name}" if self.where else self.class_name
+
+    def of_type(self, type_: str) -> list[Variable]:
+        return [v for v in self.variables if v.type == type_]
+
