@@ -17,23 +17,26 @@ import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from modelica import ir
 from modelica.ir import causalize as _causalize_module
 from modelica.ir.causalize import CausalizationError, causalize
+from modelica.ir.derive import DerivativeError
 from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatModel
 from modelica.ir.system import System
 from modelica.ir.rewrite import names
 
 from fmuexport.errors import ExportError
+from fmuexport.flat import FlatClass
 from fmuexport.middle import alias_elimination, state_selection
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, SOLVER_PARAMETERS, Assertion, Assignment,
                                     Experiment, Initialization, Loop, Model, Variable, WhenBranch, WhenClause,
                                     expression_nodes, solved_by, variables_in)
 
-__all__ = ["CausalizationError", "ClassInfo", "causalize", "discrete_when_targets", "literal_value", "parameter_values",
-           "read_system"]
+__all__ = ["CausalizationError", "ClassInfo", "causalize", "discrete_when_targets", "experiment_from", "literal_value",
+           "model_of", "parameter_values", "read_system"]
 
 _RESERVED = SOLVER_PARAMETERS
 
@@ -593,3 +596,37 @@ def read_system(flat: FlatModel, system: System, class_name: str, info: ClassInf
     the parameters the front end evaluated at translation (exported as constants); ``where``
     the class's file, for messages."""
     return _Reader(flat, system, info, where, structural).read(class_name)
+
+
+def experiment_from(values: Mapping[str, float], vendor: Mapping[str, object]) -> Experiment:
+    """The :class:`Experiment` of an ``experiment`` annotation's values; the fixed step of
+    Co-Simulation from ``__HexLow(internalStepSize = ...)``, else the interval up to 1 ms."""
+    interval = values.get("Interval")
+    step = vendor.get(INTERNAL_STEP)
+    if not isinstance(step, (int, float)) or isinstance(step, bool):
+        step = min(interval, 1e-3) if interval else 1e-3
+    return Experiment(start_time=values.get("StartTime", 0.0), stop_time=values.get("StopTime", 1.0),
+                      tolerance=values.get("Tolerance", 1e-6), interval=interval, internal_step=float(step))
+
+
+def model_of(flat_class: FlatClass) -> Model:
+    """The causalized :class:`Model` of the front end's :class:`~fmuexport.flat.FlatClass`, its
+    functions and external objects passed on to the back end."""
+    where = flat_class.where or flat_class.name
+    flat = discrete_when_targets(flat_class.model, where)
+    try:
+        system = causalize(flat)
+    except (CausalizationError, EvaluationError, DerivativeError) as error:
+        raise ExportError(f"{where}: {flat_class.name}: {error}") from None
+    info = ClassInfo(flat_class.description, experiment_from(flat_class.experiment, flat_class.vendor),
+                     bool(flat_class.vendor.get(FIXED_STEP, False)), flat_class.display_units)
+    parameters = {v.name for v in flat.variables if v.is_constant and v.variability != "constant"}
+    model = read_system(flat, system, flat_class.name, info, where, set(flat_class.structural) & parameters)
+    model.source_files = sorted(Path(f) for f in flat_class.files)
+    model.where = where
+    model.flat_functions = dict(flat_class.functions)
+    model.external_objects = tuple(flat_class.external_objects)
+    for v in model.variables:
+        if v.start is not None and not math.isfinite(v.start):
+            raise ExportError(f"{where}: start value of {v.name!r} is not finite")
+    return model

@@ -180,6 +180,10 @@ class Model:
     functions: dict[str, object] = field(default_factory=dict)  # call name -> C function
     function_table: list[object] = field(default_factory=list)  # every one, callees first
     initial: Initialization = field(default_factory=Initialization)
+    # from the compiler's own front end: the functions the model calls (fmuexport.flat.Function,
+    # by qualified name) and its external objects (fmuexport.flat.ExternalObject), in order
+    flat_functions: dict[str, object] = field(default_factory=dict)
+    external_objects: tuple[object, ...] = ()
 
     def __post_init__(self) -> None:
         self.by_name = {v.name: v for v in self.variables}
