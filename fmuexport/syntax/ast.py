@@ -15,18 +15,19 @@ of a library's bytes are graphics and documentation that no compilation reads.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Union
+from typing import Literal
 
 __all__ = [
-    "Algorithm", "Annotation", "Argument", "ArrayConstructor", "ArrayComprehension", "Assignment",
-    "BinaryOp", "Binary", "Boolean", "Break", "Call", "CallEquation", "CallStatement", "ClassDef",
-    "ClassModification", "Colon", "ComponentRef", "Component", "Composition", "Connect",
-    "ConstrainingClause", "Element", "ElementModification", "ElementRedeclaration",
-    "ElementReplaceable", "End", "EnumLiteral", "Equality", "Equation", "EquationSection", "Expr",
-    "Extends", "External", "ForEquation", "ForStatement", "FunctionArgument", "IfEquation",
-    "IfExpression", "IfStatement", "Import", "Integer", "Iterator", "Matrix", "Modification", "Name",
-    "OutputList", "Range", "Real", "RefPart", "Return", "Span", "Statement", "StoredDefinition",
-    "String", "Unary", "UnaryOp", "WhenEquation", "WhenStatement", "WhileStatement",
+    "Algorithm", "Annotation", "Argument", "ArrayComprehension", "ArrayConstructor", "Assignment",
+    "Binary", "BinaryOp", "Boolean", "Break", "BreakBinding", "Call", "CallEquation",
+    "CallStatement", "ClassDef", "ClassModification", "Colon", "Component", "ComponentRef",
+    "Composition", "Connect", "ConstrainingClause", "Element", "ElementModification",
+    "ElementRedeclaration", "ElementReplaceable", "End", "EnumLiteral", "Equality", "Equation",
+    "EquationSection", "Expr", "Extends", "External", "ForEquation", "ForStatement",
+    "FunctionArgument", "IfEquation", "IfExpression", "IfStatement", "Import", "InheritanceBreak",
+    "Integer", "Iterator", "Matrix", "Modification", "Name", "OutputList", "Range", "Real",
+    "RefPart", "Return", "Span", "Statement", "StoredDefinition", "String", "Unary", "UnaryOp",
+    "WhenEquation", "WhenStatement", "WhileStatement",
 ]
 
 
@@ -236,8 +237,9 @@ class OutputList:
     span: Span | None = _span()
 
 
-Expr = Union[Real, Integer, String, Boolean, ComponentRef, Colon, End, Unary, Binary, IfExpression,
-             Range, Call, FunctionArgument, ArrayConstructor, ArrayComprehension, Matrix, OutputList]
+Expr = (Real | Integer | String | Boolean | ComponentRef | Colon | End | Unary | Binary |
+        IfExpression | Range | Call | FunctionArgument | ArrayConstructor | ArrayComprehension |
+        Matrix | OutputList)
 
 
 # --------------------------------------------------------------------------------------------
@@ -247,18 +249,28 @@ Expr = Union[Real, Integer, String, Boolean, ComponentRef, Colon, End, Unary, Bi
 @dataclass(frozen=True, slots=True)
 class Annotation:
     """``annotation(...)``, kept as the source text between its parentheses; parsed on demand
-    by :func:`fmuexport.syntax.parse_annotation` into a :class:`ClassModification`."""
+    by :func:`fmuexport.syntax.parse_annotation` into a :class:`ClassModification`.  ``span`` is
+    where the opening parenthesis is, so that positions inside the text can be told exactly."""
 
     text: str
     span: Span | None = _span()
 
 
 @dataclass(frozen=True, slots=True)
+class BreakBinding:
+    """``= break`` as a modification's value (Modelica 3.6): the inherited binding is removed,
+    which is not the same as no binding written (``binding`` None keeps the inherited one)."""
+
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True, slots=True)
 class Modification:
-    """``(args) = expr``, ``(args)``, ``= expr`` or ``:= expr`` (``assign`` True)."""
+    """``(args) = expr``, ``(args)``, ``= expr`` or ``:= expr`` (``assign`` True); ``= break``
+    is a :class:`BreakBinding` binding."""
 
     arguments: ClassModification | None = None
-    binding: Expr | None = None
+    binding: Expr | BreakBinding | None = None
     assign: bool = False
     span: Span | None = _span()
 
@@ -277,7 +289,9 @@ class ElementModification:
 
 @dataclass(frozen=True, slots=True)
 class ConstrainingClause:
-    """``constrainedby T(mod)``."""
+    """``constrainedby T(mod)``.  A description and annotation written after it apply to the whole
+    declaration (specification 7.3.2.2): the parser stores them on the element, and leaves
+    ``description`` empty."""
 
     type_name: Name
     modification: ClassModification | None = None
@@ -310,12 +324,23 @@ class ElementReplaceable:
     span: Span | None = _span()
 
 
-Argument = Union[ElementModification, ElementRedeclaration, ElementReplaceable]
+@dataclass(frozen=True, slots=True)
+class InheritanceBreak:
+    """``break x`` or ``break connect(a, b)`` in the modification of an ``extends`` clause
+    (Modelica 3.6): the inherited element ``name`` or the inherited ``connect`` equation is not
+    inherited.  Exactly one of ``name`` and ``connect`` is set."""
+
+    name: str | None = None
+    connect: Connect | None = None
+    span: Span | None = _span()
+
+
+Argument = ElementModification | ElementRedeclaration | ElementReplaceable | InheritanceBreak
 
 
 @dataclass(frozen=True, slots=True)
 class ClassModification:
-    """``(arg, arg, ...)``."""
+    """``(arg, arg, ...)``; :class:`InheritanceBreak` arguments only in an ``extends`` clause's."""
 
     arguments: tuple[Argument, ...] = ()
     span: Span | None = _span()
@@ -332,6 +357,7 @@ class Equality:
     lhs: Expr
     rhs: Expr
     description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
@@ -340,6 +366,7 @@ class Connect:
     a: ComponentRef
     b: ComponentRef
     description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
@@ -350,6 +377,7 @@ class CallEquation:
 
     call: Call
     description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
@@ -358,6 +386,7 @@ class IfEquation:
     branches: tuple[tuple[Expr, tuple[Equation, ...]], ...]
     otherwise: tuple[Equation, ...] = ()
     description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
@@ -366,6 +395,7 @@ class ForEquation:
     iterators: tuple[Iterator, ...]
     body: tuple[Equation, ...]
     description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
@@ -375,10 +405,11 @@ class WhenEquation:
 
     branches: tuple[tuple[Expr, tuple[Equation, ...]], ...]
     description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
-Equation = Union[Equality, Connect, CallEquation, IfEquation, ForEquation, WhenEquation]
+Equation = Equality | Connect | CallEquation | IfEquation | ForEquation | WhenEquation
 
 
 @dataclass(frozen=True, slots=True)
@@ -388,6 +419,7 @@ class Assignment:
     target: Expr
     value: Expr
     description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
@@ -395,16 +427,21 @@ class Assignment:
 class CallStatement:
     call: Call
     description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
 @dataclass(frozen=True, slots=True)
 class Break:
+    description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
 @dataclass(frozen=True, slots=True)
 class Return:
+    description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
@@ -412,6 +449,8 @@ class Return:
 class IfStatement:
     branches: tuple[tuple[Expr, tuple[Statement, ...]], ...]
     otherwise: tuple[Statement, ...] = ()
+    description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
@@ -419,6 +458,8 @@ class IfStatement:
 class ForStatement:
     iterators: tuple[Iterator, ...]
     body: tuple[Statement, ...]
+    description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
@@ -426,17 +467,21 @@ class ForStatement:
 class WhileStatement:
     condition: Expr
     body: tuple[Statement, ...]
+    description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
 @dataclass(frozen=True, slots=True)
 class WhenStatement:
     branches: tuple[tuple[Expr, tuple[Statement, ...]], ...]
+    description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
-Statement = Union[Assignment, CallStatement, Break, Return, IfStatement, ForStatement,
-                  WhileStatement, WhenStatement]
+Statement = (Assignment | CallStatement | Break | Return | IfStatement | ForStatement |
+             WhileStatement | WhenStatement)
 
 
 @dataclass(frozen=True, slots=True)
@@ -470,6 +515,7 @@ class Import:
     names: tuple[str, ...] = ()
     visibility: Visibility = "public"
     description: str = ""
+    annotation: Annotation | None = None
     span: Span | None = _span()
 
 
@@ -571,7 +617,11 @@ class ClassDef:
 
     The element prefixes (``redeclare``, ``final``, ``inner``, ``outer``, ``replaceable``,
     ``constraining``) and ``visibility`` are those of the element that declares it; a top-level
-    class has their defaults (``final`` may be written before a top-level class)."""
+    class has their defaults (``final`` may be written before a top-level class).
+
+    ``annotation`` is that of a short, enumeration or der class; a long class has its own in
+    ``composition.annotation``.  A description or annotation written after ``constrainedby`` is
+    stored in these fields, as the specification applies it to the whole declaration."""
 
     name: str
     restriction: Restriction
@@ -598,7 +648,7 @@ class ClassDef:
     span: Span | None = _span()
 
 
-Element = Union[Import, Extends, Component, ClassDef]
+Element = Import | Extends | Component | ClassDef
 
 
 @dataclass(frozen=True, slots=True)
