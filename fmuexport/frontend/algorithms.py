@@ -19,7 +19,7 @@ from modelica import ir
 
 from fmuexport.frontend.errors import FrontEndError, at
 from fmuexport.frontend.expand import Env, ir_span
-from fmuexport.frontend.values import Val, if_expr, substitute
+from fmuexport.frontend.values import Val, binary, if_expr, substitute
 from fmuexport.syntax import ast
 
 if TYPE_CHECKING:
@@ -32,8 +32,8 @@ __all__ = ["flatten_algorithm"]
 class _Run:
     """The symbolic state of one algorithm section: each variable assigned, its value now."""
 
-    def __init__(self, fl: Flattener, scope: Node, initial: bool) -> None:
-        self.fl, self.scope, self.initial = fl, scope, initial
+    def __init__(self, fl: Flattener, scope: Node, initial: bool, in_when: bool = False) -> None:
+        self.fl, self.scope, self.initial, self.in_when = fl, scope, initial, in_when
         self.values: dict[str, ir.Expr] = {}
         self.refs: dict[str, ir.Ref] = {}
         self.order: list[str] = []
@@ -55,6 +55,37 @@ class _Run:
             self.values[a.name] = b
             self.refs[a.name] = a
 
+    def assign_dynamic(self, target: ast.Expr, value: ast.Expr, env: Env, span) -> bool:
+        """``buf[k] := u`` with ``k`` known only at run time: each element ``buf[i]`` becomes
+        ``if k == i then u else <its value so far>``.  False where the target's subscripts are
+        all known at translation (an ordinary assignment)."""
+        if not isinstance(target, ast.ComponentRef) or not target.parts[-1].subscripts:
+            return False
+        last = target.parts[-1]
+        if len(last.subscripts) != 1 or isinstance(last.subscripts[0], ast.Colon):
+            return False
+        index = self.expand(last.subscripts[0], env)
+        if not index.is_scalar or self.fl.ex._index_value(index.item()) is not None:
+            return False
+        base_ref = ast.ComponentRef(target.parts[:-1] + (ast.RefPart(last.name),), target.fully_qualified, target.span)
+        base = self.fl.ex.expand(base_ref, self.scope, env)
+        if len(base.shape) != 1:
+            raise FrontEndError(f"{at(span)}a subscript known only at run time on an array of "
+                                f"{len(base.shape)} dimensions")
+        v = self.expand(value, env)
+        if not v.is_scalar:
+            raise FrontEndError(f"{at(span)}an array assigned to an element chosen at run time")
+        k = index.item()
+        for i, element in enumerate(base.data.flat, 1):
+            if not isinstance(element, ir.Ref):
+                raise FrontEndError(f"{at(span)}the target of an assignment must be a variable")
+            current = self.values.get(element.name, ir.Call("pre", (element,)))
+            if element.name not in self.values:
+                self.order.append(element.name)
+            self.values[element.name] = if_expr(binary("==", k, ir.IntLiteral(i)), v.item(), current)
+            self.refs[element.name] = element
+        return True
+
     def run(self, statements: tuple[ast.Statement, ...], env: Env) -> None:
         for s in statements:
             self.statement(s, env)
@@ -69,13 +100,13 @@ class _Run:
                     if target is not None:
                         self.assign(self.fl.ex.expand(target, self.scope, env), self.read(out), s.span)
             case ast.Assignment(target=target, value=value):
-                self.assign(self.fl.ex.expand(target, self.scope, env), self.expand(value, env), s.span)
+                if not self.assign_dynamic(target, value, env, s.span):
+                    self.assign(self.fl.ex.expand(target, self.scope, env), self.expand(value, env), s.span)
             case ast.CallStatement(call=call) if str(call.function) == "assert":
                 a = self.fl.assertion(call, self.scope, env, s.span)
                 self.fl.asserts.append(ir.Assert(substitute(a.condition, self.values), a.message, a.level, a.span))
             case ast.CallStatement(call=call):
-                raise FrontEndError(f"{at(s.span)}the call {call.function}() as a statement of a model's algorithm is "
-                                    "not supported")
+                self.fl.check_call(call, self.scope, env, s.span)
             case ast.IfStatement():
                 self.if_statement(s, env)
             case ast.ForStatement(iterators=iterators, body=body):
@@ -128,15 +159,28 @@ class _Run:
     def _unassigned(self, name: str, span) -> ir.Expr:
         info = self.fl.tr._refs.get(name)
         component = info[0] if info else None
-        if component is not None and (component.variability == "discrete" or not component.type.type_name == "Real"):
+        if self.in_when or component is not None and (component.variability == "discrete"
+                                                      or component.type.type_name != "Real"):
             return ir.Call("pre", (self.refs[name],))
         raise FrontEndError(f"{at(span)}the continuous variable {name} is not assigned on every path of the algorithm")
 
     def when(self, s: ast.WhenStatement, env: Env) -> None:
+        if _at_terminal(s):
+            self.fl.tr.ctx.warn(f"{at(s.span)}'when terminal()' is not run by the FMU (its statements would run "
+                                "only when the simulation ends)")
+            # what it assigns stays discrete, at its start value, as it is until the end
+            targets: list[ir.Ref] = []
+            for target in _assigned(s.branches[0][1]):
+                for element in self.fl.ex.expand(target, self.scope, env).data.flat:
+                    if isinstance(element, ir.Ref):
+                        targets.append(element)
+            statements = tuple(ir.Assign(t, ir.Call("pre", (t,))) for t in targets)
+            self.fl.whens.append(ir.When((ir.WhenBranch(ir.BoolLiteral(False), statements),)))
+            return
         branches = []
         for condition, body in s.branches:
             c = self.fl.when_condition(condition, self.scope, env, s.span)
-            inner = _Run(self.fl, self.scope, False)
+            inner = _Run(self.fl, self.scope, False, in_when=True)
             inner.values = {}
             inner.run(body, env)
             statements = [ir.Assign(inner.refs[n], inner.values[n]) for n in inner.order]
@@ -151,3 +195,27 @@ def flatten_algorithm(fl: Flattener, section: ast.Algorithm, scope: Node) -> Non
     out = fl.initial_equations if section.initial else fl.equations
     for name in run.order:
         out.append(ir.Equal(run.refs[name], run.values[name], ir_span(section.span)))
+
+
+def _at_terminal(s: ast.WhenStatement) -> bool:
+    condition = s.branches[0][0]
+    return (len(s.branches) == 1 and isinstance(condition, ast.Call) and len(condition.function.parts) == 1
+            and condition.function.parts[0].name == "terminal")
+
+
+def _assigned(statements) -> list[ast.Expr]:
+    """The targets the statements assign, on any path (syntactically)."""
+    out: list[ast.Expr] = []
+    for s in statements:
+        match s:
+            case ast.Assignment(target=ast.OutputList(items=items)):
+                out += [t for t in items if t is not None]
+            case ast.Assignment(target=target):
+                out.append(target)
+            case ast.IfStatement(branches=branches, otherwise=otherwise):
+                for _, body in branches:
+                    out += _assigned(body)
+                out += _assigned(otherwise)
+            case ast.ForStatement(body=body) | ast.WhileStatement(body=body):
+                out += _assigned(body)
+    return out

@@ -275,7 +275,7 @@ def expand_builtin(ex: Expander, name: str, e: ast.Call, scope: Node, env: Env) 
         dims = [_int_arg(ex, a, scope, env, "a size of fill()") for a in e.args[1:]]
         out = np.empty(tuple(dims) + v.shape, dtype=object)
         for index in np.ndindex(*dims):
-            out[index] = v.data
+            out[index] = v.data if v.shape else v.data[()]
         return Val(out, v.type)
     if name == "identity":
         return identity_val(_int_arg(ex, e.args[0], scope, env, "the size of identity()"))

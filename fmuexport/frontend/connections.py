@@ -46,7 +46,7 @@ def _leaves(tr: Translator, item: object, span) -> list[_Leaf]:
         if node.restriction not in ("connector",) and getattr(node, "component_of", None) is not None:
             raise FrontEndError(f"{at(span)}connect() of {'.'.join(node.path or ())}, a {node.restriction}, not a "
                                 "connector")
-        owner = node.component_of.owner.path  # type: ignore[attr-defined]
+        owner = _connector_owner(node.component_of.owner)  # type: ignore[attr-defined]
         out: list[_Leaf] = []
         _collect(tr, node, "", owner, out, span)
         return out
@@ -57,8 +57,16 @@ def _leaves(tr: Translator, item: object, span) -> list[_Leaf]:
         component, _ = info
         if component.connector_type == "stream":
             raise FrontEndError(f"{at(span)}stream variables ({item.name}) are not supported")
-        return [_Leaf(item.name, item, component.connector_type == "flow", component.owner.path or (), "")]
+        return [_Leaf(item.name, item, component.connector_type == "flow", _connector_owner(component.owner), "")]
     raise FrontEndError(f"{at(span)}connect() of something that is not a connector")
+
+
+def _connector_owner(owner: Node) -> tuple[str, ...]:
+    """The path of the instance a connector belongs to: for an element of a connector
+    (``plug_p.pin[2]``), that of the outermost connector's owner."""
+    while owner.restriction in ("connector", "expandable connector") and getattr(owner, "component_of", None):
+        owner = owner.component_of.owner  # type: ignore[attr-defined]
+    return owner.path or ()
 
 
 def _collect(tr: Translator, node: Node, prefix: str, owner: tuple[str, ...], out: list[_Leaf], span) -> None:

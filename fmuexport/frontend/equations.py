@@ -159,8 +159,32 @@ class Flattener:
             return
         if name in ("terminate", "reinit"):
             raise FrontEndError(f"{at(span)}{name}() outside a when-clause")
-        raise FrontEndError(f"{at(span)}the call {name}() as an equation (a function without outputs) is not "
-                            "supported")
+        self.check_call(call, scope, env, span)
+
+    def check_call(self, call: ast.Call, scope: Node, env: Env, span) -> None:
+        """A call of a function without outputs, for its assertions (``isValidTable(table)``):
+        run at translation, its arguments becoming structural; refused where it cannot be."""
+        from fmuexport.frontend.interpreter import InterpreterError, call_function
+
+        target = self.ex.function_target(call.function, scope)
+        if target is None or not isinstance(target, Node) or target.restriction != "function":
+            raise FrontEndError(f"{at(span)}{call.function}() is not a function")
+        function = self.tr.function(target, span)
+        if function.outputs:
+            raise FrontEndError(f"{at(span)}the result of {function.name}() is not used")
+        args = self.ex.arguments(function, target, call, scope, env)
+        try:
+            values = [self.tr.evaluate_ir(a.item(), structural=True) if a.is_scalar else _array_value(self.tr, a)
+                      for a in args]
+            call_function(function, values, self.tr.functions)
+        except InterpreterError as error:
+            if "assertion failed" in str(error):
+                raise FrontEndError(f"{at(span)}{function.name}(): {error}") from None
+            raise FrontEndError(f"{at(span)}the call {function.name}() for its effect is supported only where it can "
+                                f"run at translation ({error})") from None
+        except (NotConstant, EvaluationFailed) as error:
+            raise FrontEndError(f"{at(span)}the call {function.name}() for its effect is supported only where its "
+                                f"arguments are known at translation ({error})") from None
 
     def assertion(self, call: ast.Call, scope: Node, env: Env, span) -> ir.Assert:
         args = dict(zip(("condition", "message", "level"), call.args))
@@ -233,6 +257,11 @@ class Flattener:
     # when
 
     def when(self, eq: ast.WhenEquation, scope: Node, env: Env) -> None:
+        condition = eq.branches[0][0]
+        if len(eq.branches) == 1 and isinstance(condition, ast.Call) and str(condition.function) == "terminal":
+            self.tr.ctx.warn(f"{at(eq.span)}'when terminal()' is not run by the FMU (its equations would hold only "
+                             "when the simulation ends)")
+            return
         branches = []
         for condition, body in eq.branches:
             c = self.when_condition(condition, scope, env, eq.span)
@@ -352,6 +381,10 @@ class Flattener:
             if b is not None:
                 out.append(ir.Equal(ir.Ref(component.element_parts(index)), b, ir_span(component.span)))
         return out
+
+
+def _array_value(tr, a: Val):
+    return np.array([tr.evaluate_ir(x, structural=True) for x in a.data.flat]).reshape(a.shape)
 
 
 def _sections(node: Node):

@@ -199,6 +199,9 @@ class Expander:
         if not component.enabled:
             raise DisabledComponent(f"{at(cref.span)}{cref}: the conditional component {component.qualified_name} is "
                                 "disabled (its condition is false) and cannot be used")
+        if component.is_builtin and component.type.type_name == STRING:
+            value = self.tr.string_value(component, cref.span)
+            return self.subscripted(value, subscripts, scope, env, cref.span)
         if component.is_builtin:
             value = self.tr.variable_refs(component)
             value = self.subscripted(value, subscripts, scope, env, cref.span)
@@ -374,7 +377,11 @@ class Expander:
             if a.type.startswith("enum:") or b.type.startswith("enum:") or {a.type, b.type} <= {BOOLEAN}:
                 pass
             elif a.type == STRING or b.type == STRING:
-                raise FrontEndError(f"{at(span)}relations on Strings are not supported")
+                x, y = a.item(), b.item()
+                if isinstance(x, ir.StringLiteral) and isinstance(y, ir.StringLiteral) and op in ("==", "<>"):
+                    return scalar(ir.BoolLiteral((x.value == y.value) == (op == "==")), BOOLEAN)
+                raise FrontEndError(f"{at(span)}relations on Strings are supported only between Strings known at "
+                                    "translation (== and <>)")
             return scalar(binary(op, a.item(), b.item()), BOOLEAN)
         if not (_numeric(a.type) and _numeric(b.type)):
             if op == "+" and a.type == STRING and b.type == STRING:
@@ -475,6 +482,12 @@ class Expander:
             items = self._promote([then, result])
             then, result = items[0], items[1]
             cond = c.item()
+            if not is_literal(cond) and (then.shape != result.shape or then.type != result.type):
+                # branches of different sizes: only a condition known at translation can choose
+                try:
+                    cond = from_python(bool(self.tr.evaluate_ir(cond, structural=True)))  # type: ignore[arg-type]
+                except (NotConstant, EvaluationFailed):
+                    pass
             if is_literal(cond):
                 result = then if literal_value(cond) else result
                 continue

@@ -442,9 +442,9 @@ def _literal_ir(value: Val, span, text: str) -> ir.Expr:
                                 "can be used in a function)")
         return x  # type: ignore[return-value]
 
-    def nest(data: np.ndarray) -> ir.Expr:
-        if data.ndim == 0:
-            return one(data[()])
+    def nest(data: object) -> ir.Expr:
+        if not isinstance(data, np.ndarray) or data.ndim == 0:
+            return one(data[()] if isinstance(data, np.ndarray) else data)
         return ir.Array(tuple(nest(data[k]) for k in range(data.shape[0])))
 
     return nest(value.data)
@@ -464,12 +464,12 @@ def _builtin_of(function: flat.Function) -> str | None:
 
 
 def _flat_arg(v: Val, span, function: str) -> ir.Expr:
-    def nest(data: np.ndarray) -> ir.Expr:
-        if data.ndim == 0:
-            x = data[()]
+    def nest(data: object) -> ir.Expr:
+        if not isinstance(data, np.ndarray) or data.ndim == 0:
+            x = data[()] if isinstance(data, np.ndarray) else data
             if isinstance(x, RecordValue):
                 raise FrontEndError(f"{at(span)}a record argument of {function}() is not supported")
-            return x
+            return x  # type: ignore[return-value]
         return ir.Array(tuple(nest(data[k]) for k in range(data.shape[0])))
 
     return nest(v.data)

@@ -97,6 +97,30 @@ class Translator:
         self._ref_values[id(component)] = value
         return value
 
+    def string_value(self, component: Component, span) -> Val:
+        """A String component's value: Strings are parameters or constants whose values the
+        translation uses (file and table names, messages, switches like ``terminalConnection``)."""
+        if component.variability not in ("parameter", "constant"):
+            raise FrontEndError(f"{at(span)}the String variable {component.qualified_name} is not supported (only "
+                                "String parameters and constants)")
+        value = self.component_binding_value(component, span)
+        if value is None:
+            start = self.attribute(component, (), "start")
+            value = scalar(start if start is not None else ir.StringLiteral(""), "String")
+        def literal(x: object) -> ir.StringLiteral:
+            if isinstance(x, ir.StringLiteral):
+                return x
+            try:
+                result = self.evaluate_ir(x, structural=True)  # type: ignore[arg-type]
+            except (NotConstant, EvaluationFailed) as error:
+                raise FrontEndError(f"{at(span)}the String parameter {component.qualified_name} must have a value "
+                                    f"known at translation ({error})") from None
+            if not isinstance(result, str):
+                raise FrontEndError(f"{at(span)}the String parameter {component.qualified_name} is not a String")
+            return ir.StringLiteral(result)
+
+        return value.map(literal)
+
     def inner_of(self, component: Component) -> Component | None:
         """The ``inner`` component an ``outer`` one stands for: the nearest instance up the tree
         that declares an inner element of that name; else one made at the top, with a warning."""

@@ -92,7 +92,10 @@ def make_array(items: list[Val], type_: str | None = None) -> Val:
     for k, v in enumerate(items):
         if v.shape != shape:
             raise ValueError(f"array elements of different sizes {shape} and {v.shape}")
-        out[k] = v.data
+        if shape:
+            out[k] = v.data
+        else:  # numpy would store a 0-d array itself in an object array's slot
+            out[k] = v.data[()]
     return Val(out, type_ or _common_type([v.type for v in items]))
 
 
