@@ -35,7 +35,8 @@ __all__ = ["ModelicaSyntaxError", "ast", "parse", "parse_annotation", "parse_exp
 
 def parse(text: str, file: str) -> ast.StoredDefinition:
     """The classes of a file's ``text``; ``file`` names it in spans and errors."""
-    return Parser(tokenize(text, file)).stored_definition()
+    parser = Parser(tokenize(text, file))
+    return _guarded(parser, parser.stored_definition)
 
 
 def parse_file(path: str | Path) -> ast.StoredDefinition:
@@ -58,8 +59,8 @@ def parse_file(path: str | Path) -> ast.StoredDefinition:
 
 def parse_expression(text: str, file: str = "<expr>") -> ast.Expr:
     """One Modelica expression, all of ``text``."""
-    parser = Parser(tokenize(text, file))
-    expression = parser.expression()
+    parser = Parser(tokenize(text, file), "text")
+    expression = _guarded(parser, parser.expression)
     parser.at_end()
     return expression
 
@@ -74,11 +75,21 @@ def parse_annotation(annotation: ast.Annotation) -> ast.ClassModification:
 def _parse_annotation(text: str, span: ast.Span | None) -> ast.ClassModification:
     file, line, column = (span.file, span.line, span.column) if span else ("<annotation>", 1, 1)
     # the text is tokenized with its parentheses, the '(' where the span says it is
-    parser = Parser(tokenize(f"({text})", file, line, column))
-    modification = parser.class_modification()
+    parser = Parser(tokenize(f"({text})", file, line, column), "annotation")
+    modification = _guarded(parser, parser.class_modification)
     if parser.kinds[parser.i] != "EOF":
         raise parser.fail(f"the annotation's ')' is followed by {parser.found()}: its parentheses do not match")
     return modification
+
+
+def _guarded(parser: Parser, production):
+    """``production()``, a nesting deeper than Python's stack (thousands of parentheses) reported as
+    a syntax error where it was reached."""
+    try:
+        return production()
+    except RecursionError:
+        raise parser.fail("the text nests too deeply to be parsed (parentheses, arrays or classes "
+                          "hundreds of levels deep)") from None
 
 
 @lru_cache(maxsize=1)

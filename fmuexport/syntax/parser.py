@@ -15,7 +15,7 @@ from dataclasses import replace
 
 from fmuexport.syntax import ast
 from fmuexport.syntax.errors import ModelicaSyntaxError
-from fmuexport.syntax.lexer import Tokens
+from fmuexport.syntax.lexer import KEYWORDS, Tokens
 
 __all__ = ["Parser"]
 
@@ -32,6 +32,7 @@ _RELATIONS = frozenset(("<", "<=", ">", ">=", "==", "<>"))
 _ADDITIVE = frozenset(("+", "-", ".+", ".-"))
 _MULTIPLICATIVE = frozenset(("*", "/", ".*", "./"))
 _POWER = frozenset(("^", ".^"))
+_PUNCTUATION = frozenset("= := ( [ { , ; : + - * / ^ .+ .- .* ./ .^ < <= > >= == <>".split())
 _RESTRICTIONS = ("class, model, record, block, connector, type, package, function, operator, "
                  "expandable connector or operator record")
 
@@ -40,15 +41,16 @@ class Parser:
     """Parses one :class:`~.lexer.Tokens`; each public method reads one construct from the current
     token on and leaves the index after it."""
 
-    __slots__ = ("tokens", "kinds", "values", "offsets", "i", "file", "_parts")
+    __slots__ = ("tokens", "kinds", "values", "offsets", "i", "file", "source", "_parts")
 
-    def __init__(self, tokens: Tokens):
+    def __init__(self, tokens: Tokens, source: str = "file"):
         self.tokens = tokens
         self.kinds = tokens.kinds
         self.values = tokens.values
         self.offsets = tokens.offsets
         self.file = tokens.file
         self.i = 0
+        self.source = source  # what the text is, in "found the end of the file"
         # one RefPart per plain name: shared, so a parsed file is smaller and pickles smaller
         self._parts: dict[str, ast.RefPart] = {}
 
@@ -63,7 +65,7 @@ class Parser:
         i = self.i if i is None else i
         kind = self.kinds[i]
         if kind == "EOF":
-            return "the end of the file" if self.tokens._line0 == 1 else "the end of the text"
+            return f"the end of the {self.source}"
         if kind == "STRING":
             return "a string"
         if kind == "ANNOTATION":
@@ -167,7 +169,7 @@ class Parser:
             modification = self.class_modification() if self.kinds[self.i] == "(" else None
             description = self.description_string()
             composition = self.composition()
-            self.end_of_class(name)
+            self.end_of_class(name, composition)
             return ast.ClassDef(name, kind="extends", description=description, composition=composition,
                                 modification=modification, **common)
         name = self.ident(f"as the name of the {restriction}")
@@ -175,11 +177,17 @@ class Parser:
             return self.short_class_specifier(name, common)
         description = self.description_string()
         composition = self.composition()
-        self.end_of_class(name)
+        self.end_of_class(name, composition)
         return ast.ClassDef(name, description=description, composition=composition, **common)
 
-    def end_of_class(self, name: str) -> None:
+    def end_of_class(self, name: str, composition: ast.Composition) -> None:
         if self.kinds[self.i] != "end":
+            if composition.annotation is not None:
+                raise self.expected(f"'end {name}'", f"after the annotation of the class {name!r} (the class "
+                                    "annotation comes last)")
+            if composition.external is not None:
+                raise self.expected(f"'end {name}'", f"or the annotation of the function {name!r} after its "
+                                    "external clause")
             raise self.expected(f"'end {name}'", f"or an element, a section or the annotation of the class {name!r}")
         self.i += 1
         at = self.i
@@ -259,6 +267,7 @@ class Parser:
                 self.i += 1 if kind == "algorithm" else 2
                 algorithms.append(ast.Algorithm(self.statement_list(), kind == "initial", span))
             elif kind == "annotation":
+                self.i += 1
                 raise self.expected("'('", "after 'annotation'")
             else:
                 break
@@ -857,7 +866,9 @@ class Parser:
             return ast.End(self.span(i))
         if kind in _ADDITIVE:
             raise self.fail(f"a sign starts an expression, it cannot follow an operator: write '({kind}x)'")
-        raise self.expected("an expression", "here")
+        previous = self.kinds[i - 1] if i else None
+        raise self.expected("an expression", f"after '{self.values[i - 1]}'" if previous in _PUNCTUATION
+                            or previous in KEYWORDS else "here")
 
     def part(self, name: str, subscripts: tuple = ()) -> ast.RefPart:
         if subscripts:
@@ -1060,6 +1071,7 @@ class Parser:
         if self.kinds[self.i] == "ANNOTATION":
             return text, self.annotation()
         if self.kinds[self.i] == "annotation":
+            self.i += 1
             raise self.expected("'('", "after 'annotation'")
         return text, None
 

@@ -8,6 +8,8 @@ as one clause each; annotations come back as their source text.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from fmuexport.syntax import ast
 
 __all__ = ["unparse"]
@@ -276,8 +278,12 @@ def _element_prefixes(e) -> str:
 def _element(e, indent: str) -> str:
     kind = type(e)
     if kind is ast.Component:
-        text = indent + _element_prefixes(e) + _component_body(e)
-        return text + (" " + _constraining(e.constraining) if e.constraining is not None else "")
+        if e.constraining is None:
+            return indent + _element_prefixes(e) + _component_body(e)
+        # the declaration's description after the constraining clause, where the specification
+        # recommends it
+        return (indent + _element_prefixes(e) + _component_body(e, described=False) + " "
+                + _constraining(e.constraining) + _description(e.description, e.annotation))
     if kind is ast.ClassDef:
         return _class(e, indent)
     if kind is ast.Import:
@@ -298,7 +304,7 @@ def _element(e, indent: str) -> str:
     raise TypeError(f"not an element: {e!r}")
 
 
-def _component_body(c: ast.Component) -> str:
+def _component_body(c: ast.Component, described: bool = True) -> str:
     """A component's type prefix, type and declaration, without the element prefixes."""
     text = " ".join(p for p in (c.connector_type, c.variability, c.causality) if p)
     text = (text + " " if text else "") + str(c.type_name)
@@ -311,7 +317,7 @@ def _component_body(c: ast.Component) -> str:
         text += _modification(c.modification)
     if c.condition is not None:
         text += " if " + _expression(c.condition, _IF)
-    return text + _description(c.description, c.annotation)
+    return text + _description(c.description, c.annotation) if described else text
 
 
 def _class_header(c: ast.ClassDef) -> str:
@@ -321,7 +327,7 @@ def _class_header(c: ast.ClassDef) -> str:
     return text + c.restriction
 
 
-def _short_class(c: ast.ClassDef) -> str:
+def _short_class(c: ast.ClassDef, described: bool = True) -> str:
     """A short, enumeration or der class from its restriction on (no element prefixes)."""
     text = f"{_class_header(c)} {c.name} = "
     if c.kind == "enumeration":
@@ -337,7 +343,7 @@ def _short_class(c: ast.ClassDef) -> str:
             text += _subscripts(c.base_subscripts)
         if c.modification is not None:
             text += _class_modification(c.modification)
-    return text + _description(c.description, c.annotation)
+    return text + _description(c.description, c.annotation) if described else text
 
 
 def _literal(literal: ast.EnumLiteral) -> str:
@@ -347,17 +353,19 @@ def _literal(literal: ast.EnumLiteral) -> str:
 def _class(c: ast.ClassDef, indent: str) -> str:
     prefixes = indent + _element_prefixes(c)
     if c.kind in ("short", "enumeration", "der"):
-        text = prefixes + _short_class(c)
-    else:
-        head = f"{_class_header(c)} extends {c.name}" if c.kind == "extends" else f"{_class_header(c)} {c.name}"
-        if c.kind == "extends" and c.modification is not None:
-            head += _class_modification(c.modification)
-        if c.description:
-            head += " " + _string(c.description)
-        body = _composition(c.composition or ast.Composition(), indent)
-        text = f"{prefixes}{head}\n{body}{indent}end {c.name}"
-        if c.annotation is not None:
-            text += " " + _annotation(c.annotation)
+        if c.constraining is None:
+            return prefixes + _short_class(c)
+        return (prefixes + _short_class(c, described=False) + " " + _constraining(c.constraining)
+                + _description(c.description, c.annotation))
+    head = f"{_class_header(c)} extends {c.name}" if c.kind == "extends" else f"{_class_header(c)} {c.name}"
+    if c.kind == "extends" and c.modification is not None:
+        head += _class_modification(c.modification)
+    if c.description:
+        head += " " + _string(c.description)
+    composition = c.composition or ast.Composition()
+    if c.annotation is not None and composition.annotation is None:  # a long class's is in its body
+        composition = replace(composition, annotation=c.annotation)
+    text = f"{prefixes}{head}\n{_composition(composition, indent)}{indent}end {c.name}"
     if c.constraining is not None:
         text += " " + _constraining(c.constraining)
     return text
