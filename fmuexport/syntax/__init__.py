@@ -6,7 +6,7 @@
 >>> parse("model M Real x; equation der(x) = -x; end M;", "m.mo").classes[0].name
 'M'
 
-* :func:`parse`, :func:`parse_file` -- a file (``stored-definition``) into :class:`ast.StoredDefinition`;
+* :func:`parse`, :func:`parse_file`, :func:`parse_bytes` -- a file (``stored-definition``) into :class:`ast.StoredDefinition`;
 * :func:`parse_expression` -- one expression;
 * :func:`parse_annotation` -- an :class:`ast.Annotation`, kept as text by the parser, into its
   :class:`ast.ClassModification` (once per annotation: the result is remembered);
@@ -19,6 +19,7 @@ The stage imports nothing of the exporter but :mod:`fmuexport.errors`.
 
 from __future__ import annotations
 
+import gc
 import hashlib
 from functools import lru_cache
 from pathlib import Path
@@ -29,8 +30,8 @@ from fmuexport.syntax.lexer import tokenize
 from fmuexport.syntax.parser import Parser
 from fmuexport.syntax.unparse import unparse
 
-__all__ = ["ModelicaSyntaxError", "ast", "parse", "parse_annotation", "parse_expression", "parse_file",
-           "unparse", "version"]
+__all__ = ["ModelicaSyntaxError", "ast", "parse", "parse_annotation", "parse_bytes", "parse_expression",
+           "parse_file", "unparse", "version"]
 
 
 def parse(text: str, file: str) -> ast.StoredDefinition:
@@ -46,6 +47,11 @@ def parse_file(path: str | Path) -> ast.StoredDefinition:
         data = Path(path).read_bytes()
     except OSError as error:
         raise ModelicaSyntaxError(f"cannot read the file: {error.strerror or error}", file, 1, 1) from None
+    return parse_bytes(data, file)
+
+
+def parse_bytes(data: bytes, file: str) -> ast.StoredDefinition:
+    """The classes of a file's bytes, UTF-8 (a byte order mark is tolerated); ``file`` names it."""
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
@@ -84,12 +90,20 @@ def _parse_annotation(text: str, span: ast.Span | None) -> ast.ClassModification
 
 def _guarded(parser: Parser, production):
     """``production()``, a nesting deeper than Python's stack (thousands of parentheses) reported as
-    a syntax error where it was reached."""
+    a syntax error where it was reached.
+
+    The cyclic garbage collector is paused meanwhile: a tree is made of many young objects and no
+    cycles, and the collections that their allocation triggers would cost a third of the time."""
+    collecting = gc.isenabled()
+    gc.disable()
     try:
         return production()
     except RecursionError:
         raise parser.fail("the text nests too deeply to be parsed (parentheses, arrays or classes "
                           "hundreds of levels deep)") from None
+    finally:
+        if collecting:
+            gc.enable()
 
 
 @lru_cache(maxsize=1)
