@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import threading
 import time
 from pathlib import Path
 
@@ -58,6 +59,10 @@ def library(root: Path, name: str = "Lib", version: str | None = "1.0", uses: st
         f"{name}/Sub/C.mo": f"within {name}.Sub;\nmodel C\n  {name}.Models.A a;\nend C;\n",
         f"{name}/Broken.mo": f"within {name};\nmodel Broken\n  Real x\nend Broken;\n",
     })
+
+
+EVERY_LINE = "model M\n" + "".join(f"  Real x{i}(start = {i}) = sin(time * {i}) annotation(Dialog);\n"
+                                  for i in range(40)) + "end M;\n"
 
 
 @pytest.fixture
@@ -391,13 +396,25 @@ def test_an_unwritable_or_missing_cache_directory_only_costs_parsing(tmp_path):
         assert loader.find("Lib.Sub.C").definition.name == "C"
 
 
-def test_cache_writes_are_atomic_and_leave_no_temporary_file(tmp_path):
-    cache = ParseCache(tmp_path / "c")
-    definition = parse("model M end M;", "m.mo")
-    for _ in range(3):  # writers racing for one entry each replace it whole
-        cache.store(b"model M end M;", definition)
+def test_cache_writers_racing_for_one_entry_leave_it_whole(tmp_path):
+    data = EVERY_LINE.encode()
+    definition = parse(EVERY_LINE, "m.mo")
+    expected = dataclasses.replace(definition, file="elsewhere.mo")
+    seen = []
+
+    def writer():
+        cache = ParseCache(tmp_path / "c")  # one per writer, as separate processes would have
+        for _ in range(10):
+            cache.store(data, definition)
+            seen.append(cache.load(data, "elsewhere.mo"))
+
+    threads = [threading.Thread(target=writer) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(seen) == 40 and all(loaded == expected for loaded in seen)
     assert [p.suffix for p in (tmp_path / "c").rglob("*") if p.is_file()] == [".pickle"]
-    assert cache.load(b"model M end M;", "elsewhere.mo") == dataclasses.replace(definition, file="elsewhere.mo")
 
 
 def test_the_default_cache_directory(monkeypatch, tmp_path):
@@ -563,3 +580,16 @@ def test_every_class_of_the_msl_is_where_its_file_says(tmp_path):
 def test_every_class_of_the_project_libraries_loads(tmp_path, package):
     loader = loader_for(tmp_path, ROOT / package)
     assert _every_class(loader.top(Path(package).name)) > 10
+
+
+def test_the_stage_imports_the_parser_and_the_errors_and_nothing_else_of_the_exporter():
+    import ast as python_ast
+
+    found = []
+    for path in sorted((ROOT / "fmuexport" / "loading").glob("*.py")):
+        for node in python_ast.walk(python_ast.parse(path.read_text(encoding="utf-8"))):
+            modules = ([a.name for a in node.names] if isinstance(node, python_ast.Import) else
+                       [node.module] if isinstance(node, python_ast.ImportFrom) and node.module else [])
+            found += [f"{path.name}: {m}" for m in modules if m.split(".")[0] == "fmuexport"
+                      and m != "fmuexport.errors" and m.split(".")[1] not in ("syntax", "loading")]
+    assert not found

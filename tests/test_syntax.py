@@ -8,6 +8,8 @@ trip) in the slow tier.
 
 from __future__ import annotations
 
+import ast as python_ast
+import doctest
 import pickle
 import random
 import time
@@ -703,3 +705,17 @@ def test_broken_msl_files_always_end_in_a_syntax_error():
     rng = random.Random(2)
     texts = [p.read_text(encoding="utf-8-sig") for p in rng.sample(MSL_FILES, 80)]
     assert _fuzz(texts, 50, seed=3) > 1000
+
+
+def test_the_stage_imports_nothing_of_the_exporter_but_its_errors():
+    import fmuexport.syntax
+
+    found = []
+    for path in sorted((ROOT / "fmuexport" / "syntax").glob("*.py")):
+        for node in python_ast.walk(python_ast.parse(path.read_text(encoding="utf-8"))):
+            modules = ([a.name for a in node.names] if isinstance(node, python_ast.Import) else
+                       [node.module] if isinstance(node, python_ast.ImportFrom) and node.module else [])
+            found += [f"{path.name}: {m}" for m in modules if m.split(".")[0] == "fmuexport"
+                      and m != "fmuexport.errors" and not m.startswith("fmuexport.syntax")]
+    assert not found
+    assert doctest.testmod(fmuexport.syntax).failed == 0

@@ -17,6 +17,7 @@ processes writing the same entry at once leave one whole entry.
 
 from __future__ import annotations
 
+import contextlib
 import copyreg
 import dataclasses
 import gc
@@ -146,7 +147,8 @@ class ParseCache:
                     out.write(buffer.getvalue())
                 os.replace(temporary, path)
             except BaseException:
-                os.unlink(temporary)
+                with contextlib.suppress(OSError):
+                    os.unlink(temporary)
                 raise
         except OSError:
             self._usable = False  # read-only or full: parse without it from now on

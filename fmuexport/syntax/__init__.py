@@ -2,11 +2,12 @@
 
 >>> from fmuexport.syntax import parse, parse_expression, unparse
 >>> unparse(parse_expression("-2^2 + x[end].y"))
-'-2 ^ 2 + x[end].y'
+'-2^2 + x[end].y'
 >>> parse("model M Real x; equation der(x) = -x; end M;", "m.mo").classes[0].name
 'M'
 
-* :func:`parse`, :func:`parse_file`, :func:`parse_bytes` -- a file (``stored-definition``) into :class:`ast.StoredDefinition`;
+* :func:`parse`, :func:`parse_file`, :func:`parse_bytes` -- a file (``stored-definition``) into
+  :class:`ast.StoredDefinition`;
 * :func:`parse_expression` -- one expression;
 * :func:`parse_annotation` -- an :class:`ast.Annotation`, kept as text by the parser, into its
   :class:`ast.ClassModification` (once per annotation: the result is remembered);
@@ -109,9 +110,8 @@ def _guarded(parser: Parser, production):
 @lru_cache(maxsize=1)
 def version() -> str:
     """A digest of this stage's sources: what a cache of parsed files is keyed by, so that any
-    change to the lexer, the parser or the tree invalidates it."""
+    change to the lexer, the parser or the tree (or any other module of the stage) invalidates it."""
     digest = hashlib.sha256()
-    here = Path(__file__).parent
-    for name in ("ast.py", "lexer.py", "parser.py"):
-        digest.update((here / name).read_bytes())
+    for source in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(source.name.encode() + b"\0" + source.read_bytes())
     return digest.hexdigest()[:16]

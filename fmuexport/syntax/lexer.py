@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import re
 from bisect import bisect_right
+from dataclasses import fields
 
 from fmuexport.syntax.ast import Span
 
@@ -112,8 +113,32 @@ class Tokens:
         return index + self._line0 - 1, column
 
     def span(self, offset: int) -> Span:
-        line, column = self.position(offset)
-        return Span(self.file, line, column)
+        """The :class:`Span` of ``offset`` (made without the dataclass's ``__init__``: a parse
+        makes one for every node, and this way costs half as much)."""
+        lines = self._lines
+        if lines is None:
+            lines = self._lines = _line_starts(self.text)
+        index = bisect_right(lines, offset)
+        column = offset - lines[index - 1] + 1
+        if index == 1:
+            column += self._column0 - 1
+        return _make_span(self.file, index + self._line0 - 1, column)
+
+
+_new = object.__new__
+_set_file, _set_line, _set_column = Span.file.__set__, Span.line.__set__, Span.column.__set__
+
+
+def _fast_span(file: str, line: int, column: int) -> Span:
+    span = _new(Span)
+    _set_file(span, file)
+    _set_line(span, line)
+    _set_column(span, column)
+    return span
+
+
+# Span's slots set directly; should Span gain a field, its constructor is used again
+_make_span = _fast_span if [f.name for f in fields(Span)] == ["file", "line", "column"] else Span
 
 
 def _line_starts(text: str) -> list[int]:

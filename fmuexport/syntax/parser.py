@@ -32,6 +32,9 @@ _RELATIONS = frozenset(("<", "<=", ">", ">=", "==", "<>"))
 _ADDITIVE = frozenset(("+", "-", ".+", ".-"))
 _MULTIPLICATIVE = frozenset(("*", "/", ".*", "./"))
 _POWER = frozenset(("^", ".^"))
+_OPERATORS = _RELATIONS | _ADDITIVE | _MULTIPLICATIVE | _POWER | {"and", "or"}
+# what a logical expression may start with before its first primary
+_PREFIXES = _ADDITIVE | {"not"}
 _PUNCTUATION = frozenset("= := ( [ { , ; : + - * / ^ .+ .- .* ./ .^ < <= > >= == <>".split())
 _RESTRICTIONS = ("class, model, record, block, connector, type, package, function, operator, "
                  "expandable connector or operator record")
@@ -759,14 +762,29 @@ class Parser:
         return ast.Range(start, self.logical_expression(), second, start.span)
 
     def logical_expression(self) -> ast.Expr:
-        lhs = self.logical_term()
+        kinds = self.kinds
+        if kinds[self.i] in _PREFIXES:
+            lhs = self.logical_term()
+        else:
+            # most expressions are one primary, or start with one: read it first and climb the
+            # levels of the grammar only as far as the operators that follow it ask
+            lhs = self.primary()
+            if kinds[self.i] not in _OPERATORS:
+                return lhs
+            lhs = self.logical_term_rest(self.relation_rest(self.arithmetic_rest(self.term_rest(
+                self.factor_rest(lhs)))))
+        return self.logical_expression_rest(lhs)
+
+    def logical_expression_rest(self, lhs: ast.Expr) -> ast.Expr:
         while self.kinds[self.i] == "or":
             self.i += 1
             lhs = ast.Binary("or", lhs, self.logical_term(), lhs.span)
         return lhs
 
     def logical_term(self) -> ast.Expr:
-        lhs = self.logical_factor()
+        return self.logical_term_rest(self.logical_factor())
+
+    def logical_term_rest(self, lhs: ast.Expr) -> ast.Expr:
         while self.kinds[self.i] == "and":
             self.i += 1
             lhs = ast.Binary("and", lhs, self.logical_factor(), lhs.span)
@@ -782,7 +800,9 @@ class Parser:
         return ast.Unary("not", self.relation(), span)
 
     def relation(self) -> ast.Expr:
-        lhs = self.arithmetic_expression()
+        return self.relation_rest(self.arithmetic_expression())
+
+    def relation_rest(self, lhs: ast.Expr) -> ast.Expr:
         op = self.kinds[self.i]
         if op not in _RELATIONS:
             return lhs
@@ -802,6 +822,10 @@ class Parser:
             lhs = ast.Unary(op, self.term(), span)
         else:
             lhs = self.term()
+        return self.arithmetic_rest(lhs)
+
+    def arithmetic_rest(self, lhs: ast.Expr) -> ast.Expr:
+        kinds = self.kinds
         while kinds[self.i] in _ADDITIVE:
             op = kinds[self.i]
             self.i += 1
@@ -809,8 +833,10 @@ class Parser:
         return lhs
 
     def term(self) -> ast.Expr:
+        return self.term_rest(self.factor())
+
+    def term_rest(self, lhs: ast.Expr) -> ast.Expr:
         kinds = self.kinds
-        lhs = self.factor()
         while kinds[self.i] in _MULTIPLICATIVE:
             op = kinds[self.i]
             self.i += 1
@@ -818,7 +844,9 @@ class Parser:
         return lhs
 
     def factor(self) -> ast.Expr:
-        base = self.primary()
+        return self.factor_rest(self.primary())
+
+    def factor_rest(self, base: ast.Expr) -> ast.Expr:
         op = self.kinds[self.i]
         if op not in _POWER:
             return base
