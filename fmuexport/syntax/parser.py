@@ -100,9 +100,9 @@ class Parser:
     def ident(self, context: str) -> str:
         i = self.i
         if self.kinds[i] != "IDENT":
-            if self.kinds[i] in ("EOF", "ERROR", "STRING", "INT", "REAL", "ANNOTATION") or not self.values[i].isalpha():
-                raise self.expected("an identifier", context)
-            raise self.fail(f"expected an identifier {context}, found the keyword {self.found()}")
+            if self.kinds[i] in KEYWORDS:
+                raise self.fail(f"expected an identifier {context}, found the keyword {self.found()}")
+            raise self.expected("an identifier", context)
         self.i = i + 1
         return self.values[i]
 
