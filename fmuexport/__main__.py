@@ -3,7 +3,8 @@
     python -m fmuexport build [--exports exports.toml] [--out fmus] [--exporter hexlow|omc]
                               [--only NAME ... | --systems-only] [--force] [--jobs N]
                               [--platforms linux64 win64 aarch64-linux]
-    python -m fmuexport export PATH... --class CLASS [--out DIR] [--name ID] [--platforms ...]
+    python -m fmuexport export [PATH...] --class CLASS [--modelica-path DIR ...] [--out DIR] [--name ID]
+                               [--platforms ...] [--frontend new|legacy]
     python -m fmuexport check FMU... [--jobs N]
 
 Exit codes: 0 success, 1 an FMU of ``build`` failed (each failure is reported, the others are
@@ -40,8 +41,14 @@ def main(argv: list[str] | None = None) -> int:
                       "platform whose compiler is installed)")
     b.add_argument("--platforms", nargs="+", help=platforms_help)
     e = sub.add_parser("export", help="export one class")
-    e.add_argument("paths", nargs="+", type=Path, help=".mo files or library directories")
+    e.add_argument("paths", nargs="*", type=Path, help=".mo files or package directories (besides the libraries "
+                                                         "found on the MODELICAPATH)")
     e.add_argument("--class", dest="class_name", required=True)
+    e.add_argument("--modelica-path", action="append", default=[], metavar="DIR",
+                   help="a directory holding libraries (Modelica/package.mo...), before $MODELICAPATH; repeatable, "
+                        "or several separated by the path separator")
+    e.add_argument("--frontend", choices=("new", "legacy"), default="new",
+                   help="the compiler's own front end (default) or the one on the modelica package")
     e.add_argument("--out", type=Path, default=Path("."))
     e.add_argument("--name", help="modelIdentifier (default: the class's last name)")
     e.add_argument("--platforms", nargs="+", help=platforms_help)
@@ -85,7 +92,8 @@ def main(argv: list[str] | None = None) -> int:
         from fmuexport.backend.compiler import resolve_platforms
         from fmuexport.export import export_fmu
 
-        path = export_fmu(args.paths, args.class_name, args.out, args.name, resolve_platforms(args.platforms))
+        path = export_fmu(args.paths, args.class_name, args.out, args.name, resolve_platforms(args.platforms),
+                          library_path=args.modelica_path, frontend=args.frontend)
         print(path)
         return 0
     except ExportError as error:  # CompileError too: in export, or a build's missing cross-compiler

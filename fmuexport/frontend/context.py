@@ -50,8 +50,8 @@ class Context:
         """``A.B.C`` looked up from the top level (an import, or a fully qualified name)."""
         found = self.global_name(parts[0])
         if found is None:
-            raise FrontEndError(f"{at(span)}{'.'.join(parts)}: no top-level class {parts[0]!r} (loaded: "
-                                f"{', '.join(self.loader.loaded_names()) or 'none'})")
+            raise FrontEndError(f"{at(span)}{'.'.join(parts)}: no top-level class {parts[0]!r} among the files given "
+                                "and on the MODELICAPATH")
         for i, part in enumerate(parts[1:], 1):
             current = self.as_class(found, span, ".".join(parts[:i]))
             if isinstance(current, Enumeration):

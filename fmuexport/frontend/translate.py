@@ -414,7 +414,7 @@ class Translator:
             external_objects=tuple(flattener.external_objects),
             structural=frozenset(self.ctx.structural), display_units=dict(self._display_units),
             description=top.definition.description, experiment=annotations_.experiment(annotation),
-            vendor=annotations_.vendor(annotation), files=tuple(self.ctx.loader.files_read()),
+            vendor=annotations_.vendor(annotation), files=tuple(self.ctx.loader.files_read),
             where=top.file)
 
     def _instances(self, root: Node) -> list[Node]:
@@ -462,9 +462,10 @@ class Translator:
         else:
             assert isinstance(t, Builtin)
             base = _BASE_TYPES[t.name]
+        # as declared: an Integer or Boolean without a prefix is "continuous" here, as the
+        # modelica package's flat model has it (an unknown of its equation; the middle knows
+        # that its value changes only at events); what a when-clause assigns is made discrete there
         variability = component.variability
-        if variability == "continuous" and base != "Real":
-            variability = "discrete"
         causality = component.top_causality or "none"
         binding = self.element_binding(component, index) if variability in ("parameter", "constant") else None
         if base == "String":
