@@ -206,7 +206,7 @@ def read_reference(example: Example) -> pd.DataFrame:
     if path is None:
         raise RegressionError(f"{example.directory}: no {example.directory.name}.csv (nothing to compare with)")
     try:
-        frame = pd.read_csv(path, dtype=float, float_precision="round_trip")
+        frame = pd.read_csv(path, dtype=float)
     except FileNotFoundError:
         raise RegressionError(f"{path}: no such file") from None
     except (OSError, ValueError, pd.errors.ParserError) as error:

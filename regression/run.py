@@ -96,16 +96,17 @@ def exit_code(records) -> int:
 
 
 def compiler_commit(root: Path = ROOT) -> str:
-    """The repository's commit (``+dirty`` with uncommitted changes in ``fmuexport/``), or
-    ``unknown`` outside git."""
+    """The compiler's commit: the last one that changed ``fmuexport/`` or ``requirements.txt`` (its
+    front end's pin), ``+dirty`` with uncommitted changes there; ``unknown`` outside git."""
+    paths = ["fmuexport", "requirements.txt"]
     try:
-        head = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=10", "HEAD"], capture_output=True,
-                              text=True, timeout=30)
-        if head.returncode != 0:
+        last = subprocess.run(["git", "-C", str(root), "log", "-1", "--format=%h", "--abbrev=10", "--", *paths],
+                              capture_output=True, text=True, timeout=30)
+        if last.returncode != 0 or not last.stdout.strip():
             return "unknown"
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--", "fmuexport"],
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--", *paths],
                                capture_output=True, text=True, timeout=30)
-        return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+        return last.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
 

@@ -27,7 +27,7 @@ from pathlib import Path
 from regression.process import run_command
 from regression.references import Experiment
 
-__all__ = ["INTERFACES", "Simulation", "simulate"]
+__all__ = ["INTERFACES", "Simulation", "judge_report", "simulate"]
 
 _ROOT = Path(__file__).resolve().parents[1]  # where ``python -m regression.simulate`` is found
 
@@ -75,18 +75,26 @@ def simulate(fmu: Path, interface: str, experiment: Experiment, signals: tuple[s
         why = f"killed by {done.signal_name}" if done.signal_name else f"exit {done.returncode} without a report"
         return Simulation(interface, "crashed", why + (f": {tail[0].strip()}" if tail else ""), done.seconds)
     report = json.loads(report_path.read_text())
-    result = Simulation(interface, report["status"], report["message"], report["seconds"],
-                        Path(spec["csv"]) if report["status"] == "ok" or Path(spec["csv"]).exists() else None,
-                        report.get("end_time"), report.get("missing", []), report.get("log", []))
-    if result.ok:
-        end = result.end_time
-        if end is None or end < experiment.stop_time - 1e-3 * experiment.interval:
-            result.status = "failed"
-            result.message = f"ended at t = {end:.6g} s, before the stop time {experiment.stop_time:g} s"
-        elif report.get("nonfinite"):
-            name, at = report["nonfinite"]
-            result.status, result.message = "failed", f"{name} is not finite at t = {at:.6g} s"
-    return result
+    status, message = judge_report(report, experiment)
+    csv = Path(spec["csv"])
+    return Simulation(interface, status, message, report["seconds"], csv if csv.exists() else None,
+                      report.get("end_time"), report.get("missing", []), report.get("log", []))
+
+
+def judge_report(report: dict, experiment: Experiment) -> tuple[str, str]:
+    """The status and message of a simulation from the child's report: ``failed`` if fmpy or the
+    FMU failed, if the result ends before the stop time (by more than a thousandth of the
+    interval) or holds a value that is not finite; ``ok`` otherwise."""
+    if report["status"] != "ok":
+        return "failed", report["message"]
+    end = report.get("end_time")
+    if end is None or end < experiment.stop_time - 1e-3 * experiment.interval:
+        at = "no point" if end is None else f"t = {end:.6g} s"
+        return "failed", f"ended at {at}, before the stop time {experiment.stop_time:g} s"
+    if report.get("nonfinite"):
+        name, at = report["nonfinite"]
+        return "failed", f"{name} is not finite at t = {at:.6g} s"
+    return "ok", ""
 
 
 def _child(spec_path: Path) -> int:
@@ -94,11 +102,15 @@ def _child(spec_path: Path) -> int:
     spec = json.loads(spec_path.read_text())
     report: dict = {"status": "failed", "message": "", "seconds": 0.0, "missing": [], "log": []}
     messages: list[str] = []
+    first_error = None
 
     def logger(component, instance, status, category, message) -> None:
+        nonlocal first_error
         text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
         label = ["ok", "warning", "discard", "error", "fatal", "pending"][status] if 0 <= status < 6 else status
         messages.append(f"[{label}] {text}")
+        if first_error is None and label in ("error", "fatal", "discard"):
+            first_error = messages[-1]
         del messages[:-20]
 
     began = time.perf_counter()
@@ -131,10 +143,9 @@ def _child(spec_path: Path) -> int:
         report["seconds"] = time.perf_counter() - began
         text = str(error).strip().splitlines()
         report["message"] = f"{type(error).__name__}: {text[0] if text else ''}".rstrip(": ")
-        errors = [m for m in messages if m.startswith(("[error]", "[fatal]", "[discard]"))]
-        if errors or messages:
-            report["message"] += f" (FMU: {(errors or messages)[-1]})"
-    report["log"] = messages[-5:]
+        if first_error or messages:  # the first error says why; those after it, that it was an error
+            report["message"] += f" (FMU: {first_error or messages[-1]})"
+    report["log"] = ([first_error] if first_error and first_error not in messages[-5:] else []) + messages[-5:]
     Path(spec["report"]).write_text(json.dumps(report, indent=1, default=_json_number))
     return 0
 
