@@ -6,6 +6,7 @@
 #   make ssp     one SSP 1.0 package per scenario: fmus/<scenario>.ssp
 #   make report  build the block FMUs and the systems, run every scenario, write report/ (no monolithic FMUs)
 #   make scenario-checks  every scenario and variant: its [checks] and its reference (the CI recipe, JUnit XML)
+#   make msl     the MSL's examples exported, simulated and compared with their references: docs/msl.md
 # Everything installs itself: make setup creates .venv from requirements.txt.
 
 # The front end (the modelica package) needs Python >= 3.12; pyenv provides it here.
@@ -17,7 +18,7 @@ EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
 .PHONY: all setup browser cross-tools fmus blocks ssp references check lint test test-slow report bench clean \
-    scenario-checks tune
+    scenario-checks tune msl
 
 all: check ssp report
 
@@ -133,6 +134,15 @@ tune: blocks
 BENCH_ARGS ?=
 bench: fmus
 	$(PY) -m bench $(BENCH_ARGS)
+
+# issue 28: every example of the Modelica Standard Library with a reference result (../shared/msl)
+# exported with python -m fmuexport, simulated with fmpy (ME, the verdict, and CS), compared as
+# csv-compare does: results/msl/results.json and the table of docs/msl.md (merged by example, each
+# row dated); MSL_ARGS="--only 'Blocks.*'" for a part, "--only NAME -v" to debug one (docs/msl.md).
+# Exit 3 when an example does not pass, 4 when one gives a wrong answer.
+MSL_ARGS ?=
+msl: setup
+	$(PY) -m regression $(MSL_ARGS)
 
 clean:
 	rm -rf fmus/*.fmu fmus/*.ssd fmus/*.ssp fmus/*_ref.csv fmus/*_ref.opt fmus/*_in.csv fmus/.build \
