@@ -20,14 +20,12 @@ def file_name(interface: str, signal: str) -> str:
 def plot_signal(path: Path, title: str, verdict: SignalComparison, data: dict) -> Path:
     """Write the plot of one compared signal (``data``: the arrays :func:`regression.tube.compare`
     put in its ``arrays``) to ``path``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # not pyplot: examples are plotted on several threads
 
     t, y, lower, upper, bad = data["t"], data["y"], data["lower"], data["upper"], data["bad"]
     t_ref, y_ref = data["t_ref"], data["y_ref"]
-    fig, axes = plt.subplots(2, 1, figsize=(9, 7))
+    fig = Figure(figsize=(9, 7))
+    axes = fig.subplots(2, 1)
     centre = verdict.worst_time if verdict.worst_time is not None else float(t[len(t) // 2])
     half = max(20 * verdict.width, 0.01 * float(t_ref[-1] - t_ref[0]))
     for ax, (a, b) in zip(axes, ((t_ref[0], t_ref[-1]), (centre - half, centre + half))):
@@ -50,5 +48,4 @@ def plot_signal(path: Path, title: str, verdict: SignalComparison, data: dict) -
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=90)
-    plt.close(fig)
     return path

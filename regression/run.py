@@ -10,8 +10,10 @@ when interrupted) the table in ``docs/msl.md``.
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
+import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -164,6 +166,7 @@ def run(settings: Settings, progress: Callable[[str], None] = print, verbose: bo
     records: dict[str, dict] = {}
     merged = merge(previous, {}, known)
     interrupted = False
+    handler = None
     futures: dict = {}
     pool = ThreadPoolExecutor(max_workers=settings.jobs)
     try:
@@ -176,15 +179,17 @@ def run(settings: Settings, progress: Callable[[str], None] = print, verbose: bo
             progress(_line(len(records), len(selected), record))
             if verbose:
                 for key in ("me", "cs"):
-                    for signal in ((record[key] or {}).get("signals") or {}).values():
-                        progress(f"      {key}: {signal['signal']}: {'pass' if signal['passed'] else 'FAIL'} "
-                                 f"{signal.get('plot') or ''}".rstrip())
+                    for one in ((record[key] or {}).get("signals") or {}).values():
+                        progress(f"      {key}: {one['signal']}: {'pass' if one['passed'] else 'FAIL'} "
+                                 f"{one.get('plot') or ''}".rstrip())
                 if record.get("work"):
                     progress(f"      kept in {record['work']}")
                 if record["export"]["status"] != "exported" and record["export"]["log"]:
                     progress("      exporter said:\n" + record["export"]["log"].rstrip())
     except KeyboardInterrupt:
         interrupted = True
+        if threading.current_thread() is threading.main_thread():  # a second Ctrl-C must not lose the results
+            handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
         for future in futures:
             future.cancel()
         stop_all()
@@ -194,5 +199,7 @@ def run(settings: Settings, progress: Callable[[str], None] = print, verbose: bo
         save_results(results_path, merged, run_info)
         if settings.docs is not None and records:
             write_docs(settings.docs, records, examples)
+        if handler is not None:
+            signal.signal(signal.SIGINT, handler)
     return Outcome(records, merged, selected, interrupted)
 
