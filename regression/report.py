@@ -112,8 +112,9 @@ def render(rows: list[dict]) -> str:
     lines.append(f"{len(rows)} examples; the newest row was measured on {newest['date'][:10]} with the "
                  f"compiler at `{newest['commit']}`, and {at_newest} of the {len(rows)} rows with that commit"
                  + (" (the other rows are older: see their Measured column)." if at_newest < len(rows) else "."))
-    lines += ["", "| Package | Examples | Exported | Pass | Wrong answer | Other failure | Refused | Export failed "
-              "| Not compared | CS pass | CS wrong answer |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines += ["", "| Package | Examples | With reference | Exported | Pass | Wrong answer | Other failure | Refused "
+              "| Export failed | Not compared | CS pass | CS wrong answer |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for package in [*_packages(rows), None]:
         selected = [r for r in rows if package is None or r["package"] == package]
         c = counts(selected)
@@ -121,7 +122,8 @@ def render(rows: list[dict]) -> str:
         wrong = f"**{c['wrong answer']}**" if c["wrong answer"] else "0"
         cs_wrong = f"**{c['cs:wrong answer']}**" if c["cs:wrong answer"] else "0"
         name = "**Total**" if package is None else package
-        lines.append(f"| {name} | {c['examples']} | {c['exported']} | {c['pass']} | {wrong} | {other} | "
+        lines.append(f"| {name} | {c['examples']} | {c['with reference']} | {c['exported']} | {c['pass']} | "
+                     f"{wrong} | {other} | "
                      f"{c['refused']} | {c['export failed']} | {c['not compared']} | {c['cs:pass']} | {cs_wrong} |")
     lines += ["", "Pass: exported, simulated to the end in Model Exchange, every compared signal in the tube. "
               "**Wrong answer**: exported and simulated to the end, a compared signal outside the tube. "

@@ -475,7 +475,7 @@ def test_a_wrong_answer_is_a_wrong_answer_everywhere(stand_in):
     assert stand_in["outcome"].exit_code == EXIT_WRONG_ANSWER
     table = stand_in["docs"].read_text()
     assert "| Drift | **WRONG ANSWER** | exported | **WRONG ANSWER**: x:" in table
-    assert "| **Total** | 5 | 5 | 1 | **1** | 2 | 0 | 0 | 1 | 1 | **1** |" in table
+    assert "| **Total** | 5 | 4 | 5 | 1 | **1** | 2 | 0 | 0 | 1 | 1 | **1** |" in table
 
 
 def test_a_missing_signal_a_value_not_finite_and_no_reference_are_failures_not_wrong_answers(stand_in):
