@@ -31,7 +31,7 @@ import pytest
 
 from regression.__main__ import main
 from regression.errors import EXIT_BAD_INPUT, EXIT_WRONG_ANSWER, RegressionError
-from regression.exporter import Exporter, export_example, interpret
+from regression.exporter import Exporter, export_command, export_example, exporter_interface, interpret
 from regression.process import Completed
 from regression.references import Experiment, find_examples, read_creation, read_reference, select
 from regression.report import BEGIN, END, render, row
@@ -369,6 +369,20 @@ def test_an_exporter_that_raises_is_a_crash_with_its_exception(tmp_path):
     raises = Exporter(command=(sys.executable, "-c", "raise RuntimeError('the back end fell over')"))
     export = export_example(raises, tmp_path, "Modelica.Blocks.Examples.X", tmp_path / "out", timeout=30)
     assert (export.status, export.message) == ("crashed", "traceback: RuntimeError: the back end fell over")
+
+
+def test_the_library_is_given_as_the_exporter_takes_it(tmp_path):
+    """``--modelica-path`` where ``export --help`` offers it, else the library's paths."""
+    offers = Exporter(command=(sys.executable, "-c", "print('usage: export [--modelica-path DIR] --class C')"))
+    lacks = Exporter(command=(sys.executable, "-c", "print('usage: export paths [paths ...] --class C')"))
+    assert (exporter_interface(offers), exporter_interface(lacks)) == ("modelica-path", "paths")
+    library = _write(tmp_path / "msl" / "Modelica" / "package.mo", "package Modelica end Modelica;").parents[1]
+    (library / "Complex.mo").write_text("")
+    new = export_command(Exporter(command=("fmuexport",)), library, "Modelica.A", tmp_path / "out")
+    assert new == ["fmuexport", "export", "--modelica-path", str(library), "--class", "Modelica.A", "--out",
+                   str(tmp_path / "out"), "--platforms", "linux64"]
+    old = export_command(Exporter(command=("fmuexport",), interface="paths"), library, "Modelica.A", tmp_path)
+    assert old[2:4] == [str(library / "Modelica"), str(library / "Complex.mo")]  # no ModelicaServices here
 
 
 def test_the_regression_calls_the_compiler_only_through_its_command_line():
