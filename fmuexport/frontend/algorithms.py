@@ -190,6 +190,9 @@ class _Run:
 
 def flatten_algorithm(fl: Flattener, section: ast.Algorithm, scope: Node) -> None:
     """The equations (or initial equations) and when-clauses of one algorithm section."""
+    if _needs_function(section.statements):
+        _as_function(fl, section, scope)
+        return
     run = _Run(fl, scope, section.initial)
     run.run(section.statements, {})
     out = fl.initial_equations if section.initial else fl.equations
@@ -219,3 +222,105 @@ def _assigned(statements) -> list[ast.Expr]:
             case ast.ForStatement(body=body) | ast.WhileStatement(body=body):
                 out += _assigned(body)
     return out
+
+
+def _needs_function(statements) -> bool:
+    """Whether a section has what symbolic execution cannot follow: a ``while`` loop, ``break``,
+    ``return`` (outside when-statements, which it has none of then)."""
+    found = False
+    for s in statements:
+        match s:
+            case ast.WhileStatement() | ast.Break() | ast.Return():
+                found = True
+            case ast.IfStatement(branches=branches, otherwise=otherwise):
+                found = found or any(_needs_function(b) for _, b in branches) or _needs_function(otherwise)
+            case ast.ForStatement(body=body):
+                found = found or _needs_function(body)
+            case ast.WhenStatement():
+                return False
+    return found
+
+
+def _names(node, out: list[str]) -> None:
+    """The first parts of the component references in an AST subtree, in order."""
+    if isinstance(node, ast.ComponentRef):
+        if not node.fully_qualified and node.parts[0].name not in out:
+            out.append(node.parts[0].name)
+        for part in node.parts:
+            for sub in part.subscripts:
+                _names(sub, out)
+        return
+    if isinstance(node, (tuple, list)):
+        for x in node:
+            _names(x, out)
+        return
+    fields = getattr(node, "__dataclass_fields__", None)
+    if fields:
+        for name in fields:
+            if name != "span":
+                _names(getattr(node, name), out)
+
+
+def _as_function(fl: Flattener, section: ast.Algorithm, scope: Node) -> None:
+    """An algorithm section with loops that only running it can follow, as a function of the
+    instance's variables it reads, computing those it assigns: one equation per element
+    assigned, each a call of the function (Modelica 3.6, 11.1.2: the section is one unit that
+    computes the variables it assigns from the others)."""
+    from fmuexport import flat
+    from fmuexport.frontend.functions import function_of_algorithm
+
+    names: list[str] = []
+    _names(section.statements, names)
+    assigned: list[str] = []
+    for target in _assigned(section.statements):
+        if isinstance(target, ast.ComponentRef) and target.parts[0].name not in assigned:
+            assigned.append(target.parts[0].name)
+    tr = fl.tr
+    components = {}
+    for name in names:
+        element = scope.root.table().get(name)
+        if element is not None and not element.is_class:
+            components[name] = tr.component(scope.root, name)
+    for name in assigned:
+        if name not in components:
+            raise FrontEndError(f"{at(section.span)}the algorithm assigns {name}, which is not a component of "
+                                f"{scope.qualified}")
+    reads_time = "time" in names and scope.lookup_simple("time") is None
+    function, inputs = function_of_algorithm(tr, scope, section, components, assigned, reads_time)
+    args = []
+    for name in inputs:
+        value = fl.ex.expand(ast.ComponentRef((ast.RefPart(name),)), scope, {})
+        if name in assigned:  # read before it is assigned: its value before the section runs
+            value = _before(tr, value, section)
+        args.append(value)
+    flat_args = tuple(_nested(a) for a in args)
+    out = fl.initial_equations if section.initial else fl.equations
+    for j, name in enumerate(assigned, 1):
+        target = fl.ex.expand(ast.ComponentRef((ast.RefPart(name),)), scope, {})
+        for k, element in enumerate(target.data.flat, 1):
+            call = ir.Call(function.name, flat_args, ((flat.OUTPUT, ir.IntLiteral(j)), (flat.ELEMENT, ir.IntLiteral(k))))
+            out.append(ir.Equal(element, call, ir_span(section.span)))
+
+
+def _before(tr, value: Val, section: ast.Algorithm) -> Val:
+    """What a variable assigned in an algorithm holds when the section starts: ``pre(v)`` for a
+    discrete-time one, the start value for a continuous one (Modelica 3.6, 11.1.2)."""
+    def one(x: ir.Expr) -> ir.Expr:
+        component, index = tr._refs[x.name]
+        if component.type.type_name != "Real" or component.variability == "discrete":
+            return ir.Call("pre", (x,))
+        start = tr.attribute(component, index, "start")
+        return start if start is not None else ir.RealLiteral(0.0)
+
+    return value.map(one)
+
+
+def _nested(v: Val) -> ir.Expr:
+    def nest(data):
+        import numpy as np
+
+        if not isinstance(data, np.ndarray) or data.ndim == 0:
+            return data[()] if isinstance(data, np.ndarray) else data
+        return ir.Array(tuple(nest(data[k]) for k in range(data.shape[0])))
+
+    return nest(v.data)

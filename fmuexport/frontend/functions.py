@@ -225,6 +225,87 @@ def resolve_uri(tr: Translator, uri: str, span, must_exist: bool = True) -> str:
     return str(directory / path)
 
 
+def function_of_algorithm(tr: Translator, scope: Node, section: ast.Algorithm, components: dict,
+                          assigned: list[str], reads_time: bool = False) -> tuple[flat.Function, list[str]]:
+    """A function whose body is a model's algorithm section: an input per component it reads
+    (those it assigns are inputs too where they are read, with their values before the section),
+    an output per component it assigns.  Returns the function and its inputs' names."""
+    name = f"{scope.qualified}$algorithm{len([f for f in tr.functions if f.startswith(scope.qualified + '$algorithm')]) + 1}"
+    variables: list[flat.FunctionVariable] = []
+    inputs = [n for n in components if n not in assigned] + [n for n in assigned if _reads(section, n)]
+    if reads_time:
+        variables.append(flat.FunctionVariable("time", "Real", "input"))
+    for role, group in (("input", inputs), ("output", assigned)):
+        for n in group:
+            component = components[n]
+            if not component.is_builtin:
+                raise FrontEndError(f"{at(section.span)}{scope.qualified}: the algorithm uses {n}, a component of a "
+                                    "class type; only variables of predefined types are supported here")
+            dims = tuple(ir.IntLiteral(d) for d in component.dims)
+            variables.append(flat.FunctionVariable(n if role == "output" or n not in assigned else f"{n}$pre",
+                                                   _types(tr, component, name), role, dims))
+    renames = {n: f"{n}$pre" for n in assigned if n in inputs}
+    body = _Expressions(tr, scope, set(components) | ({"time"} if reads_time else set())).statements(
+        section.statements)
+    if renames:  # the outputs start from the inputs that carry their values before the section
+        body = [flat.Assign((ir.Ref((n,)),), ir.Ref((pre,)), None) for n, pre in renames.items()] + body
+    function = flat.Function(name, tuple(variables), tuple(body), span=ir_span(section.span))
+    tr.functions[name] = function
+    return function, (["time"] if reads_time else []) + inputs
+
+
+def _reads(section: ast.Algorithm, name: str) -> bool:
+    """Whether the section may read ``name`` before assigning it (on some path)."""
+    from fmuexport.frontend.algorithms import _names  # noqa: PLC0415
+
+    def target_name(t) -> str | None:
+        if isinstance(t, ast.ComponentRef) and not t.parts[0].subscripts and len(t.parts) == 1:
+            return t.parts[0].name
+        return None
+
+    def walk(statements, definite: set[str]) -> tuple[bool, set[str]]:
+        definite = set(definite)
+        for s in statements:
+            reads: list[str] = []
+            match s:
+                case ast.Assignment(target=ast.OutputList(items=items), value=value):
+                    _names(value, reads)
+                    assigned = [target_name(t) for t in items if t is not None]
+                    for t in items:
+                        if t is not None and target_name(t) is None:
+                            _names(t, reads)
+                case ast.Assignment(target=target, value=value):
+                    _names(value, reads)
+                    assigned = [target_name(target)]
+                    if assigned[0] is None:
+                        _names(target, reads)
+                case ast.IfStatement(branches=branches, otherwise=otherwise):
+                    _names(tuple(c for c, _ in branches), reads)
+                    if name in reads and name not in definite:
+                        return True, definite
+                    results = [walk(b, definite) for _, b in branches] + [walk(otherwise, definite)]
+                    if any(r for r, _ in results):
+                        return True, definite
+                    definite = set.intersection(*(d for _, d in results))
+                    continue
+                case ast.ForStatement(iterators=its, body=body) | ast.WhileStatement(body=body, condition=its):
+                    _names(its, reads)
+                    if name in reads and name not in definite:
+                        return True, definite
+                    if walk(body, definite)[0]:
+                        return True, definite
+                    continue
+                case _:
+                    _names(s, reads)
+                    assigned = []
+            if name in reads and name not in definite:
+                return True, definite
+            definite |= {a for a in assigned if a}
+        return False, definite
+
+    return walk(section.statements, set())[0]
+
+
 def input_default(tr: Translator, target: Node, name: str) -> tuple[ast.Expr, Node] | None:
     translate_function(tr, target, None)
     return tr._function_info[target.qualified].defaults.get(name)
