@@ -50,7 +50,7 @@ class _Run:
         for a, b in equal_values(target, value, span, "assignment"):
             if not isinstance(a, ir.Ref):
                 raise FrontEndError(f"{at(span)}the target of an assignment must be a variable")
-            if a.name not in self.values:
+            if a.name not in self.refs:
                 self.order.append(a.name)
             self.values[a.name] = b
             self.refs[a.name] = a
@@ -80,7 +80,7 @@ class _Run:
             if not isinstance(element, ir.Ref):
                 raise FrontEndError(f"{at(span)}the target of an assignment must be a variable")
             current = self.values.get(element.name, ir.Call("pre", (element,)))
-            if element.name not in self.values:
+            if element.name not in self.refs:
                 self.order.append(element.name)
             self.values[element.name] = if_expr(binary("==", k, ir.IntLiteral(i)), v.item(), current)
             self.refs[element.name] = element
@@ -149,8 +149,10 @@ class _Run:
         assigned = [n for n in self.order if any(n in r for r in results)]
         for name in assigned:
             default = before.get(name)
-            if default is None:
+            if default is None and not all(name in r for r in results):
                 default = self._unassigned(name, s.span)
+            if all(r.get(name, default) is before.get(name) for r in results) and before.get(name) is not None:
+                continue  # no branch changed it
             value = results[-1].get(name, default)
             for (condition, _), r in zip(reversed(branches[:-1]), reversed(results[:-1])):
                 value = if_expr(condition, r.get(name, default), value)  # type: ignore[arg-type]
@@ -298,7 +300,8 @@ def _as_function(fl: Flattener, section: ast.Algorithm, scope: Node) -> None:
     for j, name in enumerate(assigned, 1):
         target = fl.ex.expand(ast.ComponentRef((ast.RefPart(name),)), scope, {})
         for k, element in enumerate(target.data.flat, 1):
-            call = ir.Call(function.name, flat_args, ((flat.OUTPUT, ir.IntLiteral(j)), (flat.ELEMENT, ir.IntLiteral(k))))
+            selector = ((flat.OUTPUT, ir.IntLiteral(j)), (flat.ELEMENT, ir.IntLiteral(k)))
+            call = ir.Call(function.name, flat_args, selector)
             out.append(ir.Equal(element, call, ir_span(section.span)))
 
 

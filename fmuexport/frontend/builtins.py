@@ -155,7 +155,12 @@ def expand_builtin(ex: Expander, name: str, e: ast.Call, scope: Node, env: Env) 
         return _reduction(ex, name, e, scope, env)
 
     def arg(k: int) -> Val:
-        return ex.expand(e.args[k], scope, env)
+        if k >= len(e.args):
+            raise FrontEndError(f"{at(span)}{name}() needs at least {k + 1} argument(s)")
+        v = ex.expand(e.args[k], scope, env)
+        if v.type == "instance" or v.type.startswith("record:"):
+            raise FrontEndError(f"{at(span)}{name}() of a {'record' if v.type != 'instance' else 'component'}")
+        return v
 
     nargs = len(e.args)
     named = dict(e.named)

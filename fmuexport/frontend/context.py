@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from fmuexport.frontend.errors import FrontEndError, at
-from fmuexport.frontend.scope import Found, Node, builtin_type
+from fmuexport.frontend.scope import Element, Found, Node, builtin_type
 from fmuexport.frontend.types import Builtin, Enumeration
 from fmuexport.syntax import ast
 
@@ -35,8 +35,21 @@ class Context:
         """The node of the top-level class ``name`` (a library or a user's class), or None."""
         if name not in self._top:
             entry = self.loader.top(name)
-            self._top[name] = None if entry is None else Node(self, entry.definition, None, entry=entry)
+            if entry is None:
+                self._top[name] = None
+            elif entry.definition.kind in ("long", "extends"):
+                self._top[name] = Node(self, entry.definition, None, entry=entry)
+            else:  # type E = enumeration(...), type T = Real(...) at the top level
+                self._top[name] = self._global_scope().class_node(
+                    Element(name, entry.definition, self._global_scope(), entry=entry))
         return self._top[name]
+
+    def _global_scope(self) -> Node:
+        """A scope with nothing in it but the top level: where a top-level class is declared."""
+        if not hasattr(self, "_global"):
+            self._global = Node(self, ast.ClassDef(name="", restriction="package", composition=ast.Composition()),
+                                None)
+        return self._global
 
     def global_name(self, name: str) -> Found | None:
         """A name at the top level: a predefined type, or a top-level class."""

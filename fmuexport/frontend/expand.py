@@ -313,8 +313,8 @@ class Expander:
                 axis += 1
         result = Val(data if isinstance(data, np.ndarray) and data.shape else _as_scalar(data), value.type)
         if dynamic is not None:
-            result = self._dynamic_subscript(result, dynamic[0] - sum(isinstance(s, int) for s in selectors[:dynamic[0]]),
-                                             dynamic[1])
+            dropped = sum(isinstance(s, int) for s in selectors[:dynamic[0]])
+            result = self._dynamic_subscript(result, dynamic[0] - dropped, dynamic[1])
         return result
 
     def _index_value(self, x: object) -> int | None:

@@ -230,7 +230,8 @@ def function_of_algorithm(tr: Translator, scope: Node, section: ast.Algorithm, c
     """A function whose body is a model's algorithm section: an input per component it reads
     (those it assigns are inputs too where they are read, with their values before the section),
     an output per component it assigns.  Returns the function and its inputs' names."""
-    name = f"{scope.qualified}$algorithm{len([f for f in tr.functions if f.startswith(scope.qualified + '$algorithm')]) + 1}"
+    prefix = f"{scope.qualified}$algorithm"
+    name = f"{prefix}{sum(f.startswith(prefix) for f in tr.functions) + 1}"
     variables: list[flat.FunctionVariable] = []
     inputs = [n for n in components if n not in assigned] + [n for n in assigned if _reads(section, n)]
     if reads_time:
@@ -559,10 +560,10 @@ def _flat_arg(v: Val, span, function: str) -> ir.Expr:
 def _output_shape(tr: Translator, function: flat.Function, variable: flat.FunctionVariable,
                   args: dict[str, Val], span) -> tuple[int, ...]:
     shape = []
-    for k, d in enumerate(variable.dims):
+    for d in variable.dims:
         if d is None:
-            raise FrontEndError(f"{at(span)}the size of the output {variable.name} of {function.name} is ':' (known only "
-                                "when it runs), which is not supported in a call from the model")
+            raise FrontEndError(f"{at(span)}the size of the output {variable.name} of {function.name} is ':' (known "
+                                "only when it runs), which is not supported in a call from the model")
         shape.append(_dim_value(tr, d, args, function, span))
     return tuple(shape)
 

@@ -11,10 +11,11 @@ element (``lag[2]``), each with its element's modification (Modelica 3.6, 7.2.5)
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from fmuexport.frontend.errors import FrontEndError, at
-from fmuexport.frontend.mods import Mod
+from fmuexport.frontend.mods import Binding, Mod
 from fmuexport.frontend.scope import Element, Node, declared_mod
 from fmuexport.frontend.types import Builtin, Enumeration
 from fmuexport.syntax import ast
@@ -23,6 +24,21 @@ if TYPE_CHECKING:
     from fmuexport.frontend.translate import Translator
 
 __all__ = ["Component", "index_text"]
+
+
+def _fields_of(mod: Mod, record: Node) -> Mod:
+    """A record bound as a whole (``R r = R(a = 1)``): each field bound to its field of the
+    value, over the field's own modification."""
+    binding = mod.binding
+    assert isinstance(binding, Binding)
+    sub = dict(mod.sub)
+    for name, element in record.table().items():
+        if element.is_class or element.decl.variability == "constant" or element.decl.final or (
+                name in sub and sub[name].final):
+            continue  # a final field keeps its own binding: the same value, from the other fields
+        field = Mod(binding=replace(binding, fields=binding.fields + (name,)), span=mod.span)
+        sub[name] = field.merged(sub[name]) if name in sub else field
+    return Mod(sub=sub, redeclare=mod.redeclare, final=mod.final, each=mod.each, span=mod.span)
 
 
 def index_text(index: tuple[int, ...]) -> str:
@@ -208,6 +224,8 @@ class Component:
             if not isinstance(t, Node):
                 raise FrontEndError(f"{at(self.span)}{self.qualified_name} is of the predefined type {t.type_name}")
             mod = self.mod.picked(index) if index else self.mod
+            if t.restriction in ("record", "operator record") and isinstance(mod.binding, Binding):
+                mod = _fields_of(mod, t)
             node = t.instantiate(self.element_parts(index), mod)
             node.component_of = self  # type: ignore[attr-defined]
             node.up = self.owner  # type: ignore[attr-defined]

@@ -33,6 +33,7 @@ class Binding:
     scope: Node
     each: bool = False
     pick: tuple[int, ...] = ()
+    fields: tuple[str, ...] = ()  # the binding of a record, taken field by field
 
     @property
     def span(self) -> ast.Span | None:

@@ -363,8 +363,7 @@ class Node:
             if imp.kind == "multiple" and name in imp.names:
                 return self.ctx.resolve_global(parts + (name,), imp.span)
             if imp.kind == "unqualified":
-                package = self.ctx.resolve_global(parts, imp.span)
-                target = package.node if package is not None else None
+                target = self.ctx.as_class(self.ctx.resolve_global(parts, imp.span), imp.span, str(imp.name))
                 if isinstance(target, Node):
                     element = target.find(name)
                     if element is not None:

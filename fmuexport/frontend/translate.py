@@ -228,6 +228,9 @@ class Translator:
 
     def _binding_value(self, binding: Binding, span) -> Val:
         value = self.expander.expand(binding.expr, binding.scope)
+        for name in binding.fields:  # a field of a record's binding
+            value = self.expander.fields(value, (ast.RefPart(name),), binding.scope, {},
+                                         ast.ComponentRef((ast.RefPart(name),), span=binding.span))
         if binding.pick:
             pick = binding.pick[:len(value.shape)]
             if len(pick) < len(binding.pick) and not value.is_scalar:
@@ -426,13 +429,19 @@ class Translator:
         def walk(node: Node) -> None:
             out.append(node)
             for component in self.components(node):
-                if component.decl.outer or component.is_builtin:
+                if component.decl.outer:
+                    _ = component.inner  # an inner made at the top, where none is declared, joins the walk
+                    continue
+                if component.is_builtin:
                     continue
                 for index in component.indices():
                     walk(component.node(index))
 
         walk(root)
-        for component in self._auto_inner:
+        walked = 0
+        while walked < len(self._auto_inner):  # an inner made may hold outer components itself
+            component = self._auto_inner[walked]
+            walked += 1
             if not component.is_builtin:
                 for index in component.indices():
                     walk(component.node(index))

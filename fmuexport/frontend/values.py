@@ -176,6 +176,15 @@ def binary(op: str, a: ir.Expr, b: ir.Expr) -> ir.Expr:
                 return from_python(bool(x) or bool(y))
         except (ArithmeticError, TypeError, ValueError):
             pass
+    # identities that change no value (x + 0 is x, x * 1 is x) and keep flat models readable
+    if op in ("+", "-") and y == 0 and not isinstance(y, bool):
+        return a
+    if op == "+" and x == 0 and not isinstance(x, bool):
+        return b
+    if op in ("*", "/") and y == 1 and not isinstance(y, bool):
+        return a
+    if op == "*" and x == 1 and not isinstance(x, bool):
+        return b
     if op == "and":
         if x is False or y is False:
             return ir.BoolLiteral(False)
@@ -230,15 +239,15 @@ def substitute(node: ir.Expr, mapping: dict[str, ir.Expr], keep_pre: bool = True
             case ir.Ref():
                 return mapping.get(n.name, n)
             case ir.Binary(op=op, lhs=lhs, rhs=rhs):
-                return ir.Binary(op, go(lhs), go(rhs))
+                return binary(op, go(lhs), go(rhs)) if op not in (".*", "./", ".^") else ir.Binary(op, go(lhs), go(rhs))
             case ir.Unary(op=op, operand=o):
-                return ir.Unary(op, go(o))
+                return unary(op, go(o))
             case ir.Call(name="pre") if keep_pre:
                 return n
             case ir.Call(name=name, args=args, named=named):
                 return ir.Call(name, tuple(go(a) for a in args), tuple((k, go(v)) for k, v in named))
             case ir.IfExpr(condition=c, then=t, otherwise=o):
-                return ir.IfExpr(go(c), go(t), go(o))
+                return if_expr(go(c), go(t), go(o))
             case ir.Array(elements=elements):
                 return ir.Array(tuple(go(e) for e in elements))
             case ir.Subscript(base=base, indices=indices):
