@@ -421,3 +421,36 @@ def test_msl_examples_flatten_to_balanced_models(example):
     fc = translate(Loader([], [MSL]), example)
     assert balanced(fc)
     assert len(fc.files) < 80  # only what the example needs is loaded
+
+
+def test_expandable_connectors_grow_by_their_connections(tmp_path):
+    fc = flat(tmp_path, """
+        package P
+          connector Out = output Real;
+          connector In = input Real;
+          expandable connector Bus Real declaredButUnused; end Bus;
+          block Src Out y; equation y = time; end Src;
+          block Sink In u; Out y; equation y = 2 * u; end Sink;
+          model Part Bus bus; Src s; equation connect(s.y, bus.fromPart); end Part;
+          model M Bus bus; Part part; Sink sink;
+          equation
+            connect(part.bus, bus);
+            connect(bus.fromPart, sink.u);
+          end M;
+        end P;""", "P.M")
+    names = [v.name for v in fc.model.variables]
+    assert "bus.fromPart" in names and "part.bus.fromPart" in names
+    assert "bus.declaredButUnused" not in names
+    assert balanced(fc)
+
+
+@pytest.mark.skipif(not MSL.is_dir(), reason="../shared/msl (the Modelica Standard Library) is not here")
+def test_external_object_of_a_table_is_made_by_its_constructor():
+    fc = translate(Loader([], [MSL]), "Modelica.Blocks.Examples.SlewRateLimiter")
+    assert fc.external_objects == ()
+    fc = translate(Loader([], [MSL]), "Modelica.Mechanics.Translational.Examples.Friction")
+    (table,) = fc.external_objects
+    assert table.name == "supportFriction.tableID" and table.type == "Modelica.Blocks.Types.ExternalCombiTable1D"
+    for o in fc.external_objects:
+        assert o.constructor.name.endswith("constructor") and o.destructor.endswith("destructor")
+        assert o.constructor.name in fc.functions and o.destructor in fc.functions

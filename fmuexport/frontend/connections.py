@@ -41,8 +41,6 @@ def _leaves(tr: Translator, item: object, span) -> list[_Leaf]:
     """The scalars of one connector element, in a fixed order, with names relative to it."""
     if isinstance(item, InstanceRef) and item.node is not None:
         node: Node = item.node  # type: ignore[assignment]
-        if node.restriction == "expandable connector":
-            raise FrontEndError(f"{at(span)}expandable connectors ({node.qualified}) are not supported")
         if node.restriction not in ("connector",) and getattr(node, "component_of", None) is not None:
             raise FrontEndError(f"{at(span)}connect() of {'.'.join(node.path or ())}, a {node.restriction}, not a "
                                 "connector")

@@ -20,7 +20,7 @@ from modelica import ir
 from modelica.ir.flat import FlatVariable
 
 from fmuexport import flat
-from fmuexport.frontend import algorithms
+from fmuexport.frontend import algorithms, expandable
 from fmuexport.frontend.errors import DisabledComponent, FrontEndError, at
 from fmuexport.frontend.evaluate import EvaluationFailed, NotConstant
 from fmuexport.frontend.expand import Env, ir_span
@@ -73,6 +73,7 @@ class Flattener:
         self.whens: list[ir.When] = []
         self.asserts: list[ir.Assert] = []
         self.connects: list[Connect] = []
+        self.bus_pairs: list = []  # expandable connectors connected to each other
         self.external_objects: list[flat.ExternalObject] = []
 
     # ---------------------------------------------------------------------------------------
@@ -110,9 +111,14 @@ class Flattener:
                 if initial:
                     raise FrontEndError(f"{at(eq.span)}connect() in an initial equation section")
                 try:
-                    ends = self.ex.expand(a, scope, env), self.ex.expand(b, scope, env)
+                    ends = expandable.connect_ends(self, a, b, scope, env, eq.span)
                 except DisabledComponent:
                     return  # a connect to a disabled conditional component is removed
+                if all(isinstance(x, InstanceRef) and expandable.is_expandable(x.node)
+                       for v in ends for x in v.data.flat) and ends[0].shape == ends[1].shape:
+                    for x, y in zip(ends[0].data.flat, ends[1].data.flat):
+                        self.bus_pairs.append((x.node, y.node, scope, eq.span))
+                    return
                 self.connects.append(Connect(ends[0], ends[1], scope, eq.span))
             case ast.CallEquation(call=call):
                 self.call_equation(call, scope, env, eq.span)

@@ -20,7 +20,7 @@ from modelica import ir
 
 from fmuexport import flat
 from fmuexport.frontend import builtins
-from fmuexport.frontend.errors import DisabledComponent, FrontEndError, at
+from fmuexport.frontend.errors import DisabledComponent, FrontEndError, MissingElement, at
 from fmuexport.frontend.evaluate import EvaluationFailed, NotConstant
 from fmuexport.frontend.instance import Component
 from fmuexport.frontend.scope import Found, Node
@@ -209,6 +209,10 @@ class Expander:
                 raise FrontEndError(f"{at(cref.span)}{cref}: {component.qualified_name} is a "
                                     f"{component.type.type_name} and has no element {rest[0].name!r}")
             return value
+        t = component.type
+        if isinstance(t, Node) and t.is_external_object:
+            value = self.tr.external_object_refs(component)
+            return self.subscripted(value, subscripts, scope, env, cref.span)
         nodes = np.empty(component.dims, dtype=object)
         for index in component.indices():
             nodes[tuple(i - 1 for i in index)] = component.node(index)
@@ -219,6 +223,9 @@ class Expander:
         parts_values = []
         for node in selected.data.flat:
             element = node.root.table().get(head.name)
+            if element is None and node.restriction == "expandable connector":
+                raise MissingElement(f"{at(cref.span)}{cref}: the expandable connector {'.'.join(node.path)} has no "
+                                     f"element {head.name!r} (only a connect() can add one)", node, head.name)
             if element is None or element.is_class:
                 raise FrontEndError(f"{at(cref.span)}{cref}: {node.qualified} has no component {head.name!r}")
             child = self.tr.component(node.root, head.name)

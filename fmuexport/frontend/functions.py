@@ -40,7 +40,8 @@ from fmuexport.syntax import ast
 if TYPE_CHECKING:
     from fmuexport.frontend.translate import Translator
 
-__all__ = ["call_value", "input_default", "output_values", "translate_function"]
+__all__ = ["call_value", "called", "flat_argument", "function_of_algorithm", "input_default", "output_values",
+           "translate_function"]
 
 #: Built-ins that functions may call and the back end compiles (besides the math functions).
 _FUNCTION_BUILTINS = BUILTIN_FUNCTIONS | {"size", "ndims", "String", "Integer", "noEvent", "smooth", "homotopy",
@@ -545,7 +546,7 @@ def _builtin_of(function: flat.Function) -> str | None:
 # calls in the model
 
 
-def _flat_arg(v: Val, span, function: str) -> ir.Expr:
+def flat_argument(v: Val, span, function: str) -> ir.Expr:
     def nest(data: object) -> ir.Expr:
         if not isinstance(data, np.ndarray) or data.ndim == 0:
             x = data[()] if isinstance(data, np.ndarray) else data
@@ -682,7 +683,7 @@ def output_values(tr: Translator, function: flat.Function, target: Node, args: l
         raise FrontEndError(f"{at(span)}{function.name} has {len(outputs)} output(s), {count} wanted")
     by_name = {v.name: a for v, a in zip(function.inputs, args)}
     builtin = _builtin_of(function)
-    flat_args = tuple(_flat_arg(a, span, function.name) for a in args)
+    flat_args = tuple(flat_argument(a, span, function.name) for a in args)
     if builtin is not None and all(a.is_scalar for a in args):
         return [scalar(ir.Call(builtin, flat_args), REAL)]
     scalar_args = all(a.is_scalar for a in args)
@@ -708,6 +709,73 @@ def _value_type(v: flat.FunctionVariable) -> str:
     if v.type in ("Real", "Integer", "Boolean", "String"):
         return v.type
     return "extobj:" + v.type
+
+
+def called(model, objects, functions: dict[str, flat.Function]) -> dict[str, flat.Function]:
+    """The functions the flat model calls, and those they call, in the order translated (an
+    inlined or built-in one that nothing calls any more is left out)."""
+    from fmuexport.middle.model import expression_nodes  # noqa: PLC0415 -- a walker over the IR, no model
+
+    roots: list[ir.Expr] = []
+    for e in model.equations + model.initial_equations:
+        roots += [e.lhs, e.rhs]
+    for v in model.variables:
+        roots += [x for x in (v.binding, v.start, v.nominal, v.minimum, v.maximum) if x is not None]
+    for a in model.asserts:
+        roots += [a.condition]
+    for w in model.whens:
+        for b in w.branches:
+            roots.append(b.condition)
+            roots += [s.value for s in b.body if hasattr(s, "value")]
+            roots += [s.condition for s in b.body if isinstance(s, ir.Assert)]
+            roots += [s.call for s in b.body if isinstance(s, ir.CallStatement)]
+    wanted: set[str] = set()
+    pending = [o.constructor for o in objects] + [ir.Call(o.destructor, ()) for o in objects] + roots
+
+    def visit(node: ir.Expr) -> None:
+        for n in expression_nodes(node):
+            if isinstance(n, ir.Call) and n.name in functions and n.name not in wanted:
+                wanted.add(n.name)
+                for s in _statements(functions[n.name]):
+                    pending.append(s)
+
+    while pending:
+        item = pending.pop()
+        visit(item)
+    return {name: f for name, f in functions.items() if name in wanted}
+
+
+def _statements(function: flat.Function):
+    """Every expression in a function's declarations and body."""
+    out: list[ir.Expr] = []
+    for v in function.variables:
+        out += [d for d in v.dims if d is not None] + ([v.binding] if v.binding is not None else [])
+    if function.external is not None:
+        out += list(function.external.args)
+
+    def walk(statements) -> None:
+        for s in statements:
+            if isinstance(s, flat.Assign):
+                out.append(s.value)
+                out.extend(t for t in s.targets if t is not None)
+            elif isinstance(s, flat.If):
+                for c, body in s.branches:
+                    out.append(c)
+                    walk(body)
+                walk(s.otherwise)
+            elif isinstance(s, flat.For):
+                out.append(s.range)
+                walk(s.body)
+            elif isinstance(s, flat.While):
+                out.append(s.condition)
+                walk(s.body)
+            elif isinstance(s, flat.CallStatement):
+                out.append(s.call)
+            elif isinstance(s, flat.Terminate):
+                out.append(s.message)
+
+    walk(function.body)
+    return out
 
 
 def call_value(tr: Translator, function: flat.Function, target: Node, args: list[Val], span) -> Val:

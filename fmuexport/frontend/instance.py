@@ -121,7 +121,10 @@ class Component:
 
     @property
     def causality(self) -> str | None:
-        """``input``/``output`` as declared or by the type (``RealInput``), else None."""
+        """``input``/``output`` as declared or by the type (``RealInput``), else None (and None for
+        an element a connection added to an expandable connector)."""
+        if not getattr(self.element, "causal", True):
+            return None
         return self.decl.causality or self._prefix(("input", "output"))
 
     @property
@@ -132,6 +135,8 @@ class Component:
         owner_component = getattr(self.owner, "component_of", None)
         if owner_component is None:
             return self.causality
+        if owner_component.protected:
+            return None
         if owner_component.owner.path == () and isinstance(owner_component.type, Node) \
                 and owner_component.type.restriction in ("connector", "expandable connector", "record"):
             return self.causality or owner_component.top_causality

@@ -17,7 +17,7 @@ from modelica.ir.flat import FlatModel, FlatVariable
 
 from fmuexport import flat
 from fmuexport.frontend import annotations as annotations_
-from fmuexport.frontend import connections, equations, functions
+from fmuexport.frontend import connections, equations, expandable, functions
 from fmuexport.frontend.context import Context
 from fmuexport.frontend.errors import FrontEndError, at
 from fmuexport.frontend.evaluate import EvaluationFailed, NotConstant, evaluate
@@ -120,6 +120,49 @@ class Translator:
             return ir.StringLiteral(result)
 
         return value.map(literal)
+
+    def external_object_refs(self, component: Component) -> Val:
+        """An external object (``tableID``), as the reference the functions taking it are passed."""
+        value = self._ref_values.get(id(component))
+        if value is None:
+            data = np.empty(component.dims, dtype=object)
+            for index in component.indices():
+                parts = component.element_parts(index)
+                self._refs[".".join(parts)] = (component, index)
+                data[tuple(i - 1 for i in index)] = ir.Ref(parts)
+            value = Val(data, "extobj:" + component.type.qualified)  # type: ignore[union-attr]
+            self._ref_values[id(component)] = value
+            if component not in self._external_objects:
+                self._external_objects.append(component)
+        return value
+
+    def external_objects(self) -> list[flat.ExternalObject]:
+        """Each external object with the call of its class's constructor that makes it."""
+        out = []
+        for component in self._external_objects:
+            t = component.type
+            assert isinstance(t, Node)
+            constructor, destructor = t.find("constructor"), t.find("destructor")
+            if constructor is None or destructor is None or not constructor.is_class or not destructor.is_class:
+                raise FrontEndError(f"{at(t.span)}the external object class {t.qualified} needs a constructor and a "
+                                    "destructor function")
+            make = t.class_node(constructor)
+            free = t.class_node(destructor)
+            assert isinstance(make, Node) and isinstance(free, Node)
+            make_function = self.function(make, component.span)
+            self.function(free, component.span)
+            binding = component.mod.binding
+            if component.dims:
+                raise FrontEndError(f"{at(component.span)}arrays of external objects are not supported")
+            if not isinstance(binding, Binding) or not isinstance(binding.expr, ast.Call):
+                raise FrontEndError(f"{at(component.span)}the external object {component.qualified_name} must be "
+                                    f"bound to a call of {t.qualified}(...)")
+            args = self.expander.arguments(make_function, make, binding.expr, binding.scope, {})
+            call = ir.Call(make_function.name, tuple(functions.flat_argument(a, binding.span, make_function.name)
+                                                     for a in args))
+            out.append(flat.ExternalObject(component.qualified_name, t.qualified, call, free.qualified,
+                                           ir_span(component.span)))
+        return out
 
     def inner_of(self, component: Component) -> Component | None:
         """The ``inner`` component an ``outer`` one stands for: the nearest instance up the tree
@@ -398,11 +441,14 @@ class Translator:
         root.component_of = None  # type: ignore[attr-defined]
         self.root = root
         self._auto_inner: list[Component] = []
+        self._external_objects: list[Component] = []
         instances = self._instances(root)
-        variables = self._variables(instances)
         flattener = equations.Flattener(self)
         for node in instances:
             flattener.instance(node)
+        expandable.resolve(self, flattener)
+        instances = self._instances(root)  # with what the connects added to expandable connectors
+        variables = self._variables(instances)
         flattener.connections(connections.generate(self, instances, flattener.connects))
         for variable, equation in self.aux:
             variables.append(variable)
@@ -412,9 +458,10 @@ class Translator:
         model = FlatModel(class_name, tuple(variables), tuple(equations_), tuple(flattener.whens),
                           tuple(flattener.asserts), tuple(flattener.initial_equations))
         annotation = annotations_.class_annotation(top)
+        objects = tuple(self.external_objects())
         return flat.FlatClass(
-            name=class_name, model=model, functions=dict(self.functions),
-            external_objects=tuple(flattener.external_objects),
+            name=class_name, model=model, functions=functions.called(model, objects, self.functions),
+            external_objects=objects,
             structural=frozenset(self.ctx.structural), display_units=dict(self._display_units),
             description=top.definition.description, experiment=annotations_.experiment(annotation),
             vendor=annotations_.vendor(annotation), files=tuple(self.ctx.loader.files_read),
@@ -433,6 +480,10 @@ class Translator:
                     _ = component.inner  # an inner made at the top, where none is declared, joins the walk
                     continue
                 if component.is_builtin:
+                    continue
+                t = component.type
+                if isinstance(t, Node) and t.is_external_object:
+                    self.external_object_refs(component)
                     continue
                 for index in component.indices():
                     walk(component.node(index))
