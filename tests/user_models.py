@@ -64,6 +64,14 @@ def _nonlinear_y(t: float) -> float:
 
 
 @cache
+def _cubic_root(t: float) -> float:
+    """The real root of y + y^3 = 1 + t."""
+    from scipy.optimize import brentq
+
+    return brentq(lambda y: y + y ** 3 - (1 + t), -5, 5, xtol=1e-15)
+
+
+@cache
 def _pendulum(t: float, phi0: float = 0.5) -> tuple[float, float]:
     import numpy as np
     from scipy.integrate import solve_ivp
@@ -157,6 +165,15 @@ CASES: list[Case] = [
          {"s": _at(T3, lambda t: 15 * t), "x": _at(T3, lambda t: 7.5 * t * t)}),
     Case("ExternalCFunction", "external \"C\" function with an Include annotation",
          {"y": _at(T3, lambda t: 2 * t ** 3 + t)}),
+    Case("ExternalCNoInclude", "external \"C\" functions of the C library without an Include annotation",
+         {"y": _at(T3, math.sin), "h": _at(T3, lambda t: 5 * t)}),
+    Case("FunctionLoopImplicit", "a function with a for loop in an equation solved for its argument",
+         {"y": _at(T3, _cubic_root)}),
+    Case("AlgorithmWhile", "a while loop in a model's algorithm section",
+         {"r": _at(T3, lambda t: math.sqrt(2 + t)),
+          "x": _at(T3, lambda t: 2 / 3 * ((2 + t) ** 1.5 - 2 ** 1.5))}),
+    Case("IntegerArraySize", "an Integer parameter fixing array sizes, a for loop and a reduction",
+         {"s": _at(T3, lambda t: 10 * t), "w[3]": _at(T3, lambda t: math.exp(-3 * t))}),
     Case("RecordParameter", "record parameter with modifiers, fields in equations",
          {"u": _at(T3, lambda t: 2 * (1 - 0.5 * t) + 0.5 * (t - 0.25 * t * t))}),
     Case("NestedRecord", "nested record parameter vehicle(body(m = 2, x0 = 1), d = 4)",
