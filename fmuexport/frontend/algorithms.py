@@ -288,12 +288,12 @@ def _as_function(fl: Flattener, section: ast.Algorithm, scope: Node) -> None:
             raise FrontEndError(f"{at(section.span)}the algorithm assigns {name}, which is not a component of "
                                 f"{scope.qualified}")
     reads_time = "time" in names and scope.lookup_simple("time") is None
-    function, inputs = function_of_algorithm(tr, scope, section, components, assigned, reads_time)
+    function, arguments = function_of_algorithm(tr, scope, section, components, assigned, reads_time)
     args = []
-    for name in inputs:
-        value = fl.ex.expand(ast.ComponentRef((ast.RefPart(name),)), scope, {})
-        if name in assigned:  # read before it is assigned: its value before the section runs
-            value = _before(tr, value, section)
+    for argument in arguments:
+        value = fl.ex.expand(argument, scope, {})
+        if isinstance(argument, ast.ComponentRef) and argument.parts[0].name in assigned:
+            value = _before(tr, value, section)  # read before it is assigned: its value before the section runs
         args.append(value)
     flat_args = tuple(_nested(a) for a in args)
     out = fl.initial_equations if section.initial else fl.equations

@@ -201,5 +201,83 @@ def _elements(v: Val) -> list[object]:
 
 
 def cardinality(tr: Translator, e, scope: Node, env, span) -> int:
-    raise FrontEndError(f"{at(span)}cardinality() is not supported (it is deprecated since Modelica 3.0; use a "
-                        "parameter such as use_support)")
+    """How many ``connect`` equations of the whole model name the connector ``e`` (Modelica 3.6,
+    3.7.4.3; deprecated, but StateGraph checks its ports with it)."""
+    value = tr.expander.expand(e, scope, env)
+    if not value.is_scalar:
+        raise FrontEndError(f"{at(span)}cardinality() of an array of connectors")
+    item = value.item()
+    name = item.name if isinstance(item, InstanceRef) else getattr(item, "name", None)
+    if name is None:
+        raise FrontEndError(f"{at(span)}cardinality() of something that is not a connector")
+    counts = getattr(tr, "_cardinality", None)
+    if counts is None:
+        if getattr(tr, "_counting", False):
+            raise _Counting(f"{at(span)}cardinality() used to decide which connect() equations exist")
+        tr._counting = True  # type: ignore[attr-defined]
+        try:
+            counts = _census(tr)
+        finally:
+            tr._counting = False  # type: ignore[attr-defined]
+        tr._cardinality = counts  # type: ignore[attr-defined]
+    return counts.get(name, 0)
+
+
+class _Counting(FrontEndError):
+    """cardinality() asked for while the connects are being counted."""
+
+
+def _census(tr: Translator) -> dict[str, int]:
+    """Each connector's number of connect equations, over every instance of the model."""
+    from fmuexport.frontend.equations import Flattener
+
+    counts: dict[str, int] = {}
+    counter = Flattener(tr)
+    assert tr.root is not None
+    for node in tr._instances(tr.root):
+        for scope in _sections(node):
+            composition = scope.definition.composition
+            if composition is None:
+                continue
+            for section in composition.equations:
+                if not section.initial:
+                    _count(counter, section.equations, scope, {}, counts)
+    return counts
+
+
+def _sections(node: Node):
+    yield node
+    for base in node.bases:
+        yield from _sections(base)
+
+
+def _count(fl, equations, scope: Node, env, counts: dict[str, int]) -> None:
+    from fmuexport.syntax import ast
+
+    for eq in equations:
+        if isinstance(eq, ast.Connect):
+            try:
+                ends = fl.ex.expand(eq.a, scope, env), fl.ex.expand(eq.b, scope, env)
+            except FrontEndError:
+                continue  # a disabled component, an element an expandable connector gains later
+            for v in ends:
+                for x in v.data.flat:
+                    name = x.name if isinstance(x, InstanceRef) else getattr(x, "name", None)
+                    if name:
+                        counts[name] = counts.get(name, 0) + 1
+        elif isinstance(eq, ast.ForEquation):
+            for inner in fl.iterations(eq.iterators, scope, env):
+                _count(fl, eq.body, scope, inner, counts)
+        elif isinstance(eq, ast.IfEquation):
+            for condition, body in eq.branches:
+                try:
+                    value, _ = fl.decided(condition, scope, env, eq.span)
+                except _Counting:
+                    value = None
+                if value is True:
+                    _count(fl, body, scope, env, counts)
+                    break
+                if value is None:
+                    break  # connects under a condition known only at run time are refused later
+            else:
+                _count(fl, eq.otherwise, scope, env, counts)

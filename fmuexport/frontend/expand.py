@@ -275,7 +275,7 @@ class Expander:
             raise FrontEndError(f"{at(span)}{len(subscripts)} subscripts on a value of {len(value.shape)} "
                                 "dimension(s)")
         selectors: list[object] = []
-        dynamic: tuple[int, ir.Expr] | None = None
+        dynamic: list[tuple[int, ir.Expr]] = []  # subscripts known only at run time
         for k, s in enumerate(subscripts):
             size = value.shape[k]
             if isinstance(s, ast.Colon):
@@ -289,9 +289,7 @@ class Expander:
             if v.is_scalar:
                 index = self._index_value(v.item())
                 if index is None:
-                    if dynamic is not None:
-                        raise FrontEndError(f"{at(span)}two subscripts that vary at run time are not supported")
-                    dynamic = (k, v.item())  # type: ignore[assignment]
+                    dynamic.append((k, v.item()))  # type: ignore[arg-type]
                     selectors.append(slice(None))
                     continue
                 if not 1 <= index <= size:
@@ -319,14 +317,16 @@ class Expander:
             else:
                 axis += 1
         result = Val(data if isinstance(data, np.ndarray) and data.shape else _as_scalar(data), value.type)
-        if dynamic is not None:
-            dropped = sum(isinstance(s, int) for s in selectors[:dynamic[0]])
-            result = self._dynamic_subscript(result, dynamic[0] - dropped, dynamic[1])
+        for k, index_expr in reversed(dynamic):  # the last first: the axes before it keep their place
+            dropped = sum(isinstance(s, int) for s in selectors[:k])
+            result = self._dynamic_subscript(result, k - dropped, index_expr)
         return result
 
     def _index_value(self, x: object) -> int | None:
         if isinstance(x, ir.IntLiteral):
             return x.value
+        if isinstance(x, ir.BoolLiteral):  # an array indexed by Boolean: false is 1, true is 2
+            return 2 if x.value else 1
         if isinstance(x, ir.RealLiteral) and float(x.value).is_integer():
             return int(x.value)
         if is_literal(x):
@@ -480,16 +480,32 @@ class Expander:
         return result
 
     def if_expression(self, e: ast.IfExpression, scope: Node, env: Env) -> Val:
-        result = self.expand(e.otherwise, scope, env)
-        for condition, value in reversed(e.branches):
+        # a condition known at translation chooses its branch before the others are looked at:
+        # they may name what does not exist there (``if i == 1 then a else b[i - 1]``)
+        pending = []
+        for condition, value in e.branches:
             c = self.expand(condition, scope, env)
             if c.type != BOOLEAN or not c.is_scalar:
                 raise FrontEndError(f"{at(e.span)}the condition of an if-expression must be a Boolean scalar")
+            cond = c.item()
+            if is_literal(cond):
+                if literal_value(cond):
+                    if not pending:
+                        return self.expand(value, scope, env)
+                    pending.append((None, value))
+                    break
+                continue
+            pending.append((cond, value))
+        else:
+            pending.append((None, e.otherwise))
+        if len(pending) == 1:
+            return self.expand(pending[0][1], scope, env)
+        result = self.expand(pending[-1][1], scope, env)
+        for cond, value in reversed(pending[:-1]):
             then = self.expand(value, scope, env)
             items = self._promote([then, result])
             then, result = items[0], items[1]
-            cond = c.item()
-            if not is_literal(cond) and (then.shape != result.shape or then.type != result.type):
+            if then.shape != result.shape or then.type != result.type:
                 # branches of different sizes: only a condition known at translation can choose
                 try:
                     cond = from_python(bool(self.tr.evaluate_ir(cond, structural=True)))  # type: ignore[arg-type]
@@ -538,6 +554,9 @@ class Expander:
         if it.range is None:
             raise FrontEndError(f"{at(it.span)}a 'for {it.name}' without 'in' (the range deduced from its use) "
                                 "is not supported")
+        enum = self._type_range(it.range, scope)
+        if enum is not None:
+            return enum
         values = self.expand(it.range, scope, env)
         if len(values.shape) != 1:
             if values.is_scalar and values.type.startswith("enum:"):
@@ -552,6 +571,28 @@ class Expander:
                     raise FrontEndError(f"{at(it.span)}the range of {it.name} must be known at translation") from None
             result.append(scalar(x, values.type))
         return result
+
+    def _type_range(self, e: ast.Expr, scope: Node) -> list[Val] | None:
+        """``for e in E`` (an enumeration type) or ``for b in Boolean``: every value of the type."""
+        if not isinstance(e, ast.ComponentRef) or any(p.subscripts for p in e.parts):
+            return None
+        t = self.class_named(e, scope)
+        if isinstance(t, Enumeration):
+            return [scalar(ir.IntLiteral(k), t.type_name) for k in range(1, len(t.literals) + 1)]
+        if isinstance(t, Builtin) and t.name == "Boolean":
+            return [scalar(ir.BoolLiteral(False), BOOLEAN), scalar(ir.BoolLiteral(True), BOOLEAN)]
+        return None
+
+    def class_named(self, e: ast.ComponentRef, scope: Node):
+        """The class a component reference names, where it names one (else None)."""
+        try:
+            found = (self.ctx.resolve_global((e.parts[0].name,), e.span) if e.fully_qualified
+                     else scope.lookup_simple(e.parts[0].name))
+            if found is None or found.kind == "literal" or (found.kind == "element" and not found.element.is_class):
+                return None
+            return scope.lookup_type(ast.Name(tuple(p.name for p in e.parts), e.fully_qualified, e.span))
+        except FrontEndError:
+            return None
 
     def matrix(self, rows, scope: Node, env: Env, span) -> Val:
         """``[a, b; c, d]``: each row concatenated along dimension 2, the rows along 1."""

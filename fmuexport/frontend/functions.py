@@ -121,13 +121,16 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
     for scope, algorithm in algorithms:
         if algorithm.initial:
             raise FrontEndError(f"{at(algorithm.span)}{name}: an initial algorithm in a function")
-        body += _Expressions(tr, scope, local_names).statements(algorithm.statements)
+        statements = _Expressions(tr, scope, local_names)
+        statements.constants = translator.constants  # one set of constant arrays for the function
+        body += statements.statements(algorithm.statements)
     external = _external(tr, node, translator, variables)
     if external is not None and body:
         raise FrontEndError(f"{at(node.span)}{name} has both an algorithm and an external declaration")
     for scope in _sections(node):
         if scope.definition.composition is not None and scope.definition.composition.equations:
             raise FrontEndError(f"{at(node.span)}{name}: a function cannot have equations")
+    variables += translator.constant_variables()
     result = flat.Function(name, tuple(variables), tuple(body), external, function.impure,
                            _function_annotations(tr, node), function.span)
     tr.functions[name] = result
@@ -227,10 +230,12 @@ def resolve_uri(tr: Translator, uri: str, span, must_exist: bool = True) -> str:
 
 
 def function_of_algorithm(tr: Translator, scope: Node, section: ast.Algorithm, components: dict,
-                          assigned: list[str], reads_time: bool = False) -> tuple[flat.Function, list[str]]:
+                          assigned: list[str], reads_time: bool = False) -> tuple[flat.Function, list[ast.Expr]]:
     """A function whose body is a model's algorithm section: an input per component it reads
     (those it assigns are inputs too where they are read, with their values before the section),
-    an output per component it assigns.  Returns the function and its inputs' names."""
+    one per event operator it applies (``change(clock)``, ``pre(x)``, ``initial()``: the model
+    computes them and passes them in), an output per component it assigns.  Returns the function
+    and the expressions, in the model's scope, its inputs are given."""
     prefix = f"{scope.qualified}$algorithm"
     name = f"{prefix}{sum(f.startswith(prefix) for f in tr.functions) + 1}"
     variables: list[flat.FunctionVariable] = []
@@ -247,13 +252,25 @@ def function_of_algorithm(tr: Translator, scope: Node, section: ast.Algorithm, c
             variables.append(flat.FunctionVariable(n if role == "output" or n not in assigned else f"{n}$pre",
                                                    _types(tr, component, name), role, dims))
     renames = {n: f"{n}$pre" for n in assigned if n in inputs}
-    body = _Expressions(tr, scope, set(components) | ({"time"} if reads_time else set())).statements(
-        section.statements)
+    events: list[tuple[str, ast.Call]] = []
+    translator = _Expressions(tr, scope, set(components) | ({"time"} if reads_time else set()), events)
+    body = translator.statements(section.statements)
     if renames:  # the outputs start from the inputs that carry their values before the section
         body = [flat.Assign((ir.Ref((n,)),), ir.Ref((pre,)), None) for n, pre in renames.items()] + body
+    arguments: list[ast.Expr] = [ast.ComponentRef((ast.RefPart(n),), span=section.span)
+                                 for n in (["time"] if reads_time else []) + inputs]
+    for event_name, call in events:  # pre(x), change(x), edge(b), initial(): evaluated by the model
+        value = tr.expander.expand(call, scope, {})
+        type_ = value.type if value.type in ("Real", "Integer", "Boolean") else "Integer"
+        inputs_at = next(k for k, v in enumerate(variables) if v.role == "output") if any(
+            v.role == "output" for v in variables) else len(variables)
+        variables.insert(inputs_at, flat.FunctionVariable(event_name, type_, "input",
+                                                          tuple(ir.IntLiteral(n) for n in value.shape)))
+        arguments.append(call)
+    variables += translator.constant_variables()
     function = flat.Function(name, tuple(variables), tuple(body), span=ir_span(section.span))
     tr.functions[name] = function
-    return function, (["time"] if reads_time else []) + inputs
+    return function, arguments
 
 
 def _reads(section: ast.Algorithm, name: str) -> bool:
@@ -320,9 +337,12 @@ def input_default(tr: Translator, target: Node, name: str) -> tuple[ast.Expr, No
 class _Expressions:
     """AST expressions and statements inside a function, as ``modelica`` IR (not scalarized)."""
 
-    def __init__(self, tr: Translator, scope: Node, local_names: set[str]) -> None:
+    def __init__(self, tr: Translator, scope: Node, local_names: set[str],
+                 events: list[tuple[str, ast.Call]] | None = None) -> None:
         self.tr, self.scope, self.locals = tr, scope, set(local_names)
         self._end: list[tuple[ir.Expr, int]] = []
+        self.events = events  # for a model's algorithm: event operators become inputs
+        self.constants: dict[str, tuple[Val, ir.Expr]] = {}  # constant arrays subscripted at run time
 
     def expr(self, e: ast.Expr) -> ir.Expr:
         match e:
@@ -397,9 +417,49 @@ class _Expressions:
                 finally:
                     self._end.pop()
             return ir.Subscript(base, tuple(indices))
-        # a constant of a package, an enumeration literal: its value
+        # a constant of a package, an enumeration literal: its value; a constant array
+        # subscripted by the function's variables becomes a constant of the function
+        last = cref.parts[-1]
+        if last.subscripts and self._reads_locals(last.subscripts):
+            whole = ast.ComponentRef(cref.parts[:-1] + (ast.RefPart(last.name),), cref.fully_qualified, cref.span)
+            value = self.tr.expander.expand(whole, self.scope, {})
+            base = self.constant(value, cref)
+            indices = []
+            for k, s in enumerate(last.subscripts, 1):
+                self._end.append((base, k))
+                try:
+                    indices.append(self.expr(s))
+                finally:
+                    self._end.pop()
+            return ir.Subscript(base, tuple(indices))
         value = self.tr.expander.expand(cref, self.scope, {})
         return _literal_ir(value, cref.span, str(cref))
+
+    def _reads_locals(self, subscripts) -> bool:
+        from fmuexport.frontend.algorithms import _names  # noqa: PLC0415
+
+        found: list[str] = []
+        _names(subscripts, found)
+        return any(n in self.locals for n in found)
+
+    def constant(self, value: Val, cref: ast.ComponentRef) -> ir.Ref:
+        """A constant array as a protected variable of the function (once per array)."""
+        literal = _literal_ir(value, cref.span, str(cref))
+        for name, (_, known) in self.constants.items():
+            if known == literal:
+                return ir.Ref((name,))
+        name = f"$constant{len(self.constants) + 1}"
+        self.constants[name] = (value, literal)
+        self.locals.add(name)
+        return ir.Ref((name,))
+
+    def constant_variables(self) -> list[flat.FunctionVariable]:
+        out = []
+        for name, (value, literal) in self.constants.items():
+            type_ = value.type if value.type in ("Real", "Integer", "Boolean", "String") else "Integer"
+            out.append(flat.FunctionVariable(name, type_, "local", tuple(ir.IntLiteral(n) for n in value.shape),
+                                             literal))
+        return out
 
     def call(self, e: ast.Call) -> ir.Expr:
         name = ".".join(p.name for p in e.function.parts)
@@ -409,6 +469,15 @@ class _Expressions:
         if target is None or isinstance(target, Enumeration):
             if name not in _FUNCTION_BUILTINS and name not in BUILTIN_MATH and name not in OPERATORS:
                 raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: function {name} not found")
+            if self.events is not None and name in ("pre", "edge", "change", "initial", "sample"):
+                from fmuexport.syntax import unparse  # noqa: PLC0415
+
+                text = unparse(e)
+                for known, call in self.events:
+                    if unparse(call) == text:
+                        return ir.Ref((known,))
+                self.events.append((f"$event{len(self.events) + 1}", e))
+                return ir.Ref((self.events[-1][0],))
             if name in ("der", "pre", "edge", "change", "sample", "initial", "terminal", "reinit", "delay",
                         "cardinality", "inStream", "actualStream"):
                 raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: {name}() inside a function")

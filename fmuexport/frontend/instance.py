@@ -197,6 +197,10 @@ class Component:
             if isinstance(expr, ast.Colon):
                 dims.append(None)
                 continue
+            sized = self._type_size(expr, scope)
+            if sized is not None:  # Real x[E]: as many as the enumeration E has literals
+                dims.append(sized)
+                continue
             value = self.tr.evaluate_structural(expr, scope, f"the size of {self.qualified_name}")
             if isinstance(value, bool) or not isinstance(value, int):
                 if isinstance(value, float) and value.is_integer():
@@ -213,6 +217,16 @@ class Component:
                 raise FrontEndError(f"{at(self.span)}the size of {self.qualified_name} is ':' and no binding gives it")
             dims = [shape[k] if d is None else d for k, d in enumerate(dims)]
         return tuple(dims)  # type: ignore[arg-type]
+
+    def _type_size(self, expr: ast.Expr, scope: Node) -> int | None:
+        if not isinstance(expr, ast.ComponentRef):
+            return None
+        t = self.tr.expander.class_named(expr, scope)
+        if isinstance(t, Enumeration):
+            return len(t.literals)
+        if isinstance(t, Builtin) and t.name == "Boolean":
+            return 2
+        return None
 
     def indices(self) -> list[tuple[int, ...]]:
         """Every element's subscripts (1-based), row-major; ``[()]`` for a scalar."""
