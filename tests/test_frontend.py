@@ -454,3 +454,17 @@ def test_external_object_of_a_table_is_made_by_its_constructor():
     for o in fc.external_objects:
         assert o.constructor.name.endswith("constructor") and o.destructor.endswith("destructor")
         assert o.constructor.name in fc.functions and o.destructor in fc.functions
+
+
+def test_records_as_function_inputs_and_outputs_are_passed_field_by_field(tmp_path):
+    fc = flat(tmp_path, """
+        package P
+          record R Real a; Real b = 2; end R;
+          function f input R r; input Real x; output R s; algorithm s := R(a = r.a * x, b = r.b + x); end f;
+          function g input R r; output Real y;
+          algorithm y := 0; for k in 1:2 loop y := y + k * r.a; end for; y := y + r.b; end g;
+          model M parameter R p(a = 1); R q = f(p, time); Real y = g(q); end M;
+        end P;""", "P.M")
+    assert sorted(equations(fc)) == ["q.a = p.a * time;", "q.b = p.b + time;", "y = P.g(q.a, q.b);"]
+    assert [v.name for v in fc.functions["P.g"].inputs] == ["r.a", "r.b"]
+    assert call_function(fc.functions["P.g"], [1.5, 2.0], fc.functions) == 1.5 * 3 + 2.0

@@ -674,18 +674,22 @@ class Expander:
         return self.tr.call_value(function, target, args, e.span)
 
     def arguments(self, function: flat.Function, target: Node, e: ast.Call, scope: Node, env: Env) -> list[Val]:
-        """The call's arguments in the order of the function's inputs, defaults filled in."""
+        """The values of the function's flat inputs for the call ``e``: the arguments in the order
+        of the declared inputs, defaults filled in, a record argument field by field."""
         if e.iterators:
             raise FrontEndError(f"{at(e.span)}a reduction over the user function {function.name} is not supported")
-        inputs = function.inputs
+        from fmuexport.frontend.functions import flat_arguments  # noqa: PLC0415 -- the two modules call each other
+
+        self.tr.function(target, e.span)
+        declared = self.tr._function_info[function.name].declared_inputs()
+        names = [n for n, _ in declared]
         given: dict[str, Val] = {}
-        if len(e.args) > len(inputs):
-            raise FrontEndError(f"{at(e.span)}{function.name} takes {len(inputs)} input(s), {len(e.args)} given")
-        for value, variable in zip(e.args, inputs):
+        if len(e.args) > len(names):
+            raise FrontEndError(f"{at(e.span)}{function.name} takes {len(names)} input(s), {len(e.args)} given")
+        for value, name in zip(e.args, names):
             if isinstance(value, ast.FunctionArgument):
                 raise FrontEndError(f"{at(e.span)}a function as an argument ({function.name}) is not supported")
-            given[variable.name] = self.expand(value, scope, env)
-        names = {v.name for v in inputs}
+            given[name] = self.expand(value, scope, env)
         for key, value in e.named:
             if key not in names:
                 raise FrontEndError(f"{at(e.span)}{function.name} has no input {key!r}")
@@ -693,16 +697,16 @@ class Expander:
                 raise FrontEndError(f"{at(e.span)}the input {key!r} of {function.name} is given twice")
             given[key] = self.expand(value, scope, env)
         args = []
-        for variable in inputs:
-            if variable.name not in given:
-                default = self.tr.input_default(target, variable.name)
+        for name in names:
+            if name not in given:
+                default = self.tr.input_default(target, name)
                 if default is None:
-                    raise FrontEndError(f"{at(e.span)}the input {variable.name!r} of {function.name} is not given "
+                    raise FrontEndError(f"{at(e.span)}the input {name!r} of {function.name} is not given "
                                         "and has no default")
                 expr, default_scope = default
-                given[variable.name] = self.expand(expr, default_scope, dict(given))
-            args.append(given[variable.name])
-        return args
+                given[name] = self.expand(expr, default_scope, dict(given))
+            args.append(given[name])
+        return flat_arguments(self.tr, function, args, e.span)
 
 
 def _as_scalar(x: object) -> np.ndarray:

@@ -41,7 +41,7 @@ if TYPE_CHECKING:
     from fmuexport.frontend.translate import Translator
 
 __all__ = ["call_value", "called", "flat_argument", "function_of_algorithm", "input_default", "output_values",
-           "translate_function"]
+           "flat_arguments", "translate_function"]
 
 #: Built-ins that functions may call and the back end compiles (besides the math functions).
 _FUNCTION_BUILTINS = BUILTIN_FUNCTIONS | {"size", "ndims", "String", "Integer", "noEvent", "smooth", "homotopy",
@@ -49,10 +49,20 @@ _FUNCTION_BUILTINS = BUILTIN_FUNCTIONS | {"size", "ndims", "String", "Integer", 
 
 
 class _Function:
-    """What the translation of one function class keeps besides the flat function."""
+    """What the translation of one function class keeps besides the flat function: the defaults
+    of its inputs, and its inputs and outputs as declared, a record one with the names of the
+    flat variables its fields are (``r`` -> ``r.a``, ``r.b``)."""
 
-    def __init__(self, node: Node, function: flat.Function, defaults: dict[str, tuple[ast.Expr, Node]]) -> None:
+    def __init__(self, node: Node, function: flat.Function, defaults: dict[str, tuple[ast.Expr, Node]],
+                 declared: list[tuple[str, str, list[str]]] | None = None) -> None:
         self.node, self.function, self.defaults = node, function, defaults
+        self.declared = declared or [(v.name, v.role, [v.name]) for v in function.variables]
+
+    def declared_inputs(self) -> list[tuple[str, list[str]]]:
+        return [(n, fields) for n, role, fields in self.declared if role == "input"]
+
+    def declared_outputs(self) -> list[tuple[str, list[str]]]:
+        return [(n, fields) for n, role, fields in self.declared if role == "output"]
 
 
 def _types(tr: Translator, component: Component, where: str) -> str:
@@ -79,7 +89,9 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
         raise FrontEndError(f"{at(span)}the function {name} is partial and cannot be called")
     variables: list[flat.FunctionVariable] = []
     defaults: dict[str, tuple[ast.Expr, Node]] = {}
+    declared: list[tuple[str, str, list[str]]] = []
     local_names: set[str] = set()
+    records: dict[str, Node] = {}
     components = []
     for element_name, element in node.table().items():
         if element.is_class:
@@ -87,12 +99,23 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
         component = Component(tr, node, element)
         components.append(component)
         local_names.add(element_name)
-    translator = _Expressions(tr, node, local_names)
+        if _is_record(component.type):
+            records[element_name] = component.type  # type: ignore[assignment]
+    translator = _Expressions(tr, node, local_names, records=records)
     for component in components:
         decl = component.decl
         role = "input" if component.causality == "input" else "output" if component.causality == "output" else "local"
         if role != "local" and decl.visibility == "protected":
             raise FrontEndError(f"{at(decl.span)}{name}: a protected {role} {component.name}")
+        if component.name in records:
+            fields = _record_variables(tr, component, role, translator, name)
+            variables += fields
+            declared.append((component.name, role, [f.name for f in fields]))
+            b = component.mod.binding
+            if isinstance(b, Binding) and role == "input":
+                defaults[component.name] = (b.expr, b.scope)
+            continue
+        declared.append((component.name, role, [component.name]))
         type_ = _types(tr, component, name)
         dims: list[ir.Expr | None] = []
         for s in tuple(decl.subscripts) + tuple(decl.type_subscripts):
@@ -114,14 +137,16 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
     tr.functions[name] = function
     tr.function_nodes[name] = node
     tr._function_info = getattr(tr, "_function_info", {})
-    tr._function_info[name] = _Function(node, function, defaults)
+    order = {"input": 0, "output": 1, "local": 2}
+    declared.sort(key=lambda d: order[d[1]])
+    tr._function_info[name] = _Function(node, function, defaults, declared)
     body: list[flat.Statement] = []
     algorithms = [(scope, a) for scope in _sections(node) for a in (scope.definition.composition.algorithms
                                                                     if scope.definition.composition else ())]
     for scope, algorithm in algorithms:
         if algorithm.initial:
             raise FrontEndError(f"{at(algorithm.span)}{name}: an initial algorithm in a function")
-        statements = _Expressions(tr, scope, local_names)
+        statements = _Expressions(tr, scope, local_names, records=records)
         statements.constants = translator.constants  # one set of constant arrays for the function
         body += statements.statements(algorithm.statements)
     external = _external(tr, node, translator, variables)
@@ -134,8 +159,59 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
     result = flat.Function(name, tuple(variables), tuple(body), external, function.impure,
                            _function_annotations(tr, node), function.span)
     tr.functions[name] = result
-    tr._function_info[name] = _Function(node, result, defaults)
+    tr._function_info[name] = _Function(node, result, defaults, declared)
     return result
+
+
+def _is_record(t: object) -> bool:
+    return isinstance(t, Node) and t.restriction == "record"
+
+
+def _leaf_fields(tr: Translator, record: Node, where: str, span) -> list[tuple[str, Component]]:
+    """The fields of a record, nested records' fields by their dotted names, in order."""
+    out: list[tuple[str, Component]] = []
+    for name, element in record.table().items():
+        if element.is_class:
+            continue
+        field = Component(tr, record, element)
+        if _is_record(field.type):
+            if field.dims:
+                raise FrontEndError(f"{at(span)}{where}: an array of records ({name}) in a function is not supported")
+            out += [(f"{name}.{sub}", c) for sub, c in _leaf_fields(tr, field.type, where, span)]  # type: ignore[arg-type]
+        elif isinstance(field.type, (Builtin, Enumeration)):
+            out.append((name, field))
+        else:
+            raise FrontEndError(f"{at(span)}{where}: the record field {name} of {record.qualified} is a "
+                                f"{field.type.restriction}")  # type: ignore[union-attr]
+    return out
+
+
+def _record_variables(tr: Translator, component: Component, role: str, translator: _Expressions,
+                      where: str) -> list[flat.FunctionVariable]:
+    """A record variable of a function as one flat variable per field (``r.a``, ``r.b``), each
+    with the field's default where the record has no binding of its own."""
+    if component.dims:
+        raise FrontEndError(f"{at(component.span)}{where}: an array of records ({component.name}) is not supported")
+    record = component.type
+    assert isinstance(record, Node)
+    bound: dict[str, ir.Expr] = {}
+    b = component.mod.binding
+    if isinstance(b, Binding) and role != "input":
+        inside = b.scope.definition is translator.scope.definition or b.scope is translator.scope
+        values = _Expressions(tr, b.scope, translator.locals if inside else set(), records=translator.records
+                              if inside else {}).record_value(b.expr, record)
+        bound = dict(values)
+    out = []
+    for field_name, field in _leaf_fields(tr, record, where, component.span):
+        dims = tuple(ir.IntLiteral(d) for d in field.dims)
+        binding = bound.get(field_name)
+        if binding is None and role != "input":
+            fb = field.mod.binding
+            if isinstance(fb, Binding):
+                binding = _Expressions(tr, fb.scope, set()).expr(fb.expr)
+        out.append(flat.FunctionVariable(f"{component.name}.{field_name}", _types(tr, field, where), role, dims,
+                                         binding))
+    return out
 
 
 def _sections(node: Node):
@@ -338,8 +414,9 @@ class _Expressions:
     """AST expressions and statements inside a function, as ``modelica`` IR (not scalarized)."""
 
     def __init__(self, tr: Translator, scope: Node, local_names: set[str],
-                 events: list[tuple[str, ast.Call]] | None = None) -> None:
+                 events: list[tuple[str, ast.Call]] | None = None, records: dict[str, Node] | None = None) -> None:
         self.tr, self.scope, self.locals = tr, scope, set(local_names)
+        self.records = records or {}  # record variables of the function, flattened into their fields
         self._end: list[tuple[ir.Expr, int]] = []
         self.events = events  # for a model's algorithm: event operators become inputs
         self.constants: dict[str, tuple[Val, ir.Expr]] = {}  # constant arrays subscripted at run time
@@ -402,10 +479,20 @@ class _Expressions:
 
     def reference(self, cref: ast.ComponentRef) -> ir.Expr:
         head = cref.parts[0]
+        if not cref.fully_qualified and head.name in self.records:
+            if head.subscripts or any(p.subscripts for p in cref.parts[1:-1]):
+                raise FrontEndError(f"{at(cref.span)}{self.scope.qualified}: {cref}: arrays of records in functions "
+                                    "are not supported")
+            if len(cref.parts) == 1:
+                raise FrontEndError(f"{at(cref.span)}{self.scope.qualified}: the record {head.name} used whole where "
+                                    "a value is expected (only in assignments and as a function's argument)")
+            name = ".".join(p.name for p in cref.parts)
+            last = cref.parts[-1]
+            base = ir.Ref((name,))
+            return base if not last.subscripts else ir.Subscript(base, tuple(self.expr(s) for s in last.subscripts))
         if not cref.fully_qualified and head.name in self.locals:
             if len(cref.parts) > 1:
-                raise FrontEndError(f"{at(cref.span)}{self.scope.qualified}: {cref}: record fields in functions are "
-                                    "not supported")
+                raise FrontEndError(f"{at(cref.span)}{self.scope.qualified}: {cref}: {head.name} is not a record")
             base = ir.Ref((head.name,))
             if not head.subscripts:
                 return base
@@ -434,6 +521,53 @@ class _Expressions:
             return ir.Subscript(base, tuple(indices))
         value = self.tr.expander.expand(cref, self.scope, {})
         return _literal_ir(value, cref.span, str(cref))
+
+    def record_value(self, e: ast.Expr, record: Node) -> list[tuple[str, ir.Expr]]:
+        """A record-valued expression as its fields' expressions, in the order of the fields: a
+        record variable of the function, a constructor call ``R(a = 1)``, a record constant."""
+        fields = _leaf_fields(self.tr, record, self.scope.qualified, getattr(e, "span", None))
+        if isinstance(e, ast.ComponentRef) and not e.fully_qualified and e.parts[0].name in self.records:
+            prefix = ".".join(p.name for p in e.parts)
+            return [(f, ir.Ref((f"{prefix}.{f}",))) for f, _ in fields]
+        if isinstance(e, ast.Call):
+            target = self.tr.expander.function_target(e.function, self.scope)
+            if isinstance(target, Node) and _is_record(target):
+                given: dict[str, ast.Expr] = {}
+                top = [n for n, el in target.table().items() if not el.is_class and el.decl.variability != "constant"
+                       and el.decl.visibility == "public"]
+                for value, n in zip(e.args, top):
+                    given[n] = value
+                given.update(dict(e.named))
+                out = []
+                for f, component in fields:
+                    head = f.split(".")[0]
+                    if head in given:
+                        if "." in f:
+                            sub = self.record_value(given[head], component.owner)  # type: ignore[arg-type]
+                            out += [(f"{head}.{k}", x) for k, x in sub if f"{head}.{k}" == f]
+                        else:
+                            out.append((f, self.expr(given[head])))
+                    else:
+                        fb = component.mod.binding
+                        if not isinstance(fb, Binding):
+                            raise FrontEndError(f"{at(e.span)}the field {f} of {target.qualified} is not given and has "
+                                                "no default")
+                        out.append((f, _Expressions(self.tr, fb.scope, set()).expr(fb.expr)))
+                return out
+            if isinstance(target, Node) and target.restriction == "function":
+                raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: a function returning a record used as a "
+                                    "value (assign it to a record variable)")
+        value = self.tr.expander.expand(e, self.scope, {})  # a record constant
+        if value.is_scalar and isinstance(value.item(), RecordValue):
+            rv = value.item()
+            out = []
+            for f, _ in fields:
+                v = rv
+                for part in f.split("."):
+                    v = v.fields[part] if isinstance(v, RecordValue) else v.item().fields[part]  # type: ignore[union-attr]
+                out.append((f, _literal_ir(v, getattr(e, "span", None), str(e))))  # type: ignore[arg-type]
+            return out
+        raise FrontEndError(f"{at(getattr(e, 'span', None))}{self.scope.qualified}: not a record value")
 
     def _reads_locals(self, subscripts) -> bool:
         from fmuexport.frontend.algorithms import _names  # noqa: PLC0415
@@ -496,18 +630,31 @@ class _Expressions:
         return ir.Call(callee.name, tuple(args))
 
     def _arguments(self, callee: flat.Function, target: Node, e: ast.Call) -> list[ir.Expr]:
-        inputs = callee.inputs
-        given: dict[str, ir.Expr] = {}
-        if len(e.args) > len(inputs):
-            raise FrontEndError(f"{at(e.span)}{callee.name} takes {len(inputs)} input(s), {len(e.args)} given")
-        for a, v in zip(e.args, inputs):
+        info = self.tr._function_info[callee.name]
+        declared = info.declared_inputs()
+        if len(e.args) > len(declared):
+            raise FrontEndError(f"{at(e.span)}{callee.name} takes {len(declared)} input(s), {len(e.args)} given")
+        written: dict[str, ast.Expr] = {}
+        for a, (n, _) in zip(e.args, declared):
             if isinstance(a, ast.FunctionArgument):
                 raise FrontEndError(f"{at(e.span)}a function as an argument of {callee.name} is not supported")
-            given[v.name] = self.expr(a)
+            written[n] = a
         for k, a in e.named:
-            if k not in {v.name for v in inputs}:
+            if k not in {n for n, _ in declared}:
                 raise FrontEndError(f"{at(e.span)}{callee.name} has no input {k!r}")
-            given[k] = self.expr(a)
+            written[k] = a
+        given: dict[str, ir.Expr] = {}
+        callee_node = info.node
+        for n, fields in declared:
+            if n not in written:
+                continue
+            if fields == [n]:
+                given[n] = self.expr(written[n])
+            else:
+                record = Component(self.tr, callee_node, callee_node.table()[n]).type
+                for f, x in self.record_value(written[n], record):  # type: ignore[arg-type]
+                    given[f"{n}.{f}"] = x
+        inputs = callee.inputs
         out = []
         for v in inputs:
             if v.name not in given:
@@ -524,7 +671,8 @@ class _Expressions:
     def statements(self, statements: tuple[ast.Statement, ...]) -> list[flat.Statement]:
         out: list[flat.Statement] = []
         for s in statements:
-            out.append(self.statement(s))
+            result = self.statement(s)
+            out += result if isinstance(result, list) else [result]
         return out
 
     def target(self, e: ast.Expr | None) -> ir.Expr | None:
@@ -540,6 +688,9 @@ class _Expressions:
         match s:
             case ast.Assignment(target=ast.OutputList(items=items), value=value):
                 return flat.Assign(tuple(self.target(t) for t in items), self.expr(value), span)
+            case ast.Assignment(target=ast.ComponentRef() as target, value=value) if (
+                    not target.fully_qualified and target.parts[0].name in self.records and len(target.parts) == 1):
+                return self._record_assignment(target.parts[0].name, value, span)
             case ast.Assignment(target=target, value=value):
                 return flat.Assign((self.target(target),), self.expr(value), span)
             case ast.CallStatement(call=call) if str(call.function) == "terminate":
@@ -570,6 +721,23 @@ class _Expressions:
                 raise FrontEndError(f"{at(s.span)}{self.scope.qualified}: a when-statement inside a function")
         raise FrontEndError(f"{at(getattr(s, 'span', None))}{self.scope.qualified}: the statement "
                             f"{type(s).__name__} is not supported")
+
+    def _record_assignment(self, name: str, value: ast.Expr, span) -> flat.Statement | list[flat.Statement]:
+        """``r := R(...)``, ``r := s``, ``r := f(x)``: field by field (a function returning a
+        record assigns all of its fields' outputs at once)."""
+        record = self.records[name]
+        if isinstance(value, ast.Call):
+            target = self.tr.expander.function_target(value.function, self.scope)
+            if isinstance(target, Node) and target.restriction == "function":
+                callee = translate_function(self.tr, target, value.span)
+                outputs = self.tr._function_info[callee.name].declared_outputs()
+                if not outputs or outputs[0][1] == [outputs[0][0]]:
+                    raise FrontEndError(f"{at(span)}{callee.name} does not return a record")
+                fields = outputs[0][1]
+                targets = tuple(ir.Ref((f"{name}.{f[len(outputs[0][0]) + 1:]}",)) for f in fields)
+                return flat.Assign(targets, ir.Call(callee.name, tuple(self._arguments(callee, target, value))),
+                                   span)
+        return [flat.Assign((ir.Ref((f"{name}.{f}",)),), x, span) for f, x in self.record_value(value, record)]
 
     def _for(self, iterators: list[ast.Iterator], body, span) -> flat.For:
         it = iterators[0]
@@ -747,21 +915,22 @@ def output_values(tr: Translator, function: flat.Function, target: Node, args: l
                   count: int | None = None) -> list[Val]:
     """The value of each output of the call ``function(args)`` (the first ``count`` of them)."""
     outputs = function.outputs
-    count = len(outputs) if count is None else count
-    if count > len(outputs):
-        raise FrontEndError(f"{at(span)}{function.name} has {len(outputs)} output(s), {count} wanted")
+    declared_outputs = tr._function_info[function.name].declared_outputs()
+    count = len(declared_outputs) if count is None else count
+    if count > len(declared_outputs):
+        raise FrontEndError(f"{at(span)}{function.name} has {len(declared_outputs)} output(s), {count} wanted")
     by_name = {v.name: a for v, a in zip(function.inputs, args)}
     builtin = _builtin_of(function)
     flat_args = tuple(flat_argument(a, span, function.name) for a in args)
     if builtin is not None and all(a.is_scalar for a in args):
         return [scalar(ir.Call(builtin, flat_args), REAL)]
-    scalar_args = all(a.is_scalar for a in args)
-    if scalar_args:
+    inlined = None
+    if all(a.is_scalar for a in args):
         inlined = _inline(function, {v.name: x for v, x in zip(function.inputs, flat_args)})
+
+    def selected(j: int, variable: flat.FunctionVariable) -> Val:
         if inlined is not None:
-            return [scalar(inlined[v.name], _value_type(v)) for v in outputs[:count]]
-    values = []
-    for j, variable in enumerate(outputs[:count], 1):
+            return scalar(inlined[variable.name], _value_type(variable))
         shape = _output_shape(tr, function, variable, by_name, span)
         data = np.empty(shape, dtype=object)
         for k, index in enumerate(np.ndindex(*shape) if shape else [()], 1):
@@ -770,7 +939,24 @@ def output_values(tr: Translator, function: flat.Function, target: Node, args: l
             else:
                 data[index] = ir.Call(function.name, flat_args,
                                       ((flat.OUTPUT, ir.IntLiteral(j)), (flat.ELEMENT, ir.IntLiteral(k))))
-        values.append(Val(data, _value_type(variable)))
+        return Val(data, _value_type(variable))
+
+    position = {v.name: j for j, v in enumerate(outputs, 1)}
+    values = []
+    for declared_name, fields in tr._function_info[function.name].declared_outputs()[:count]:
+        if fields == [declared_name]:
+            values.append(selected(position[declared_name], outputs[position[declared_name] - 1]))
+            continue
+        record = RecordValue(declared_name, {})
+        for f in fields:  # r.a, r.s.b: nested records as nested RecordValues
+            parts = f.split(".")[1:]
+            holder = record
+            for p in parts[:-1]:
+                if p not in holder.fields:
+                    holder.fields[p] = scalar(RecordValue(p, {}), "record:" + p)
+                holder = holder.fields[p].item()  # type: ignore[assignment]
+            holder.fields[parts[-1]] = selected(position[f], outputs[position[f] - 1])
+        values.append(scalar(record, "record:" + declared_name))
     return values
 
 
@@ -847,8 +1033,40 @@ def _statements(function: flat.Function):
     return out
 
 
+def flat_arguments(tr: Translator, function: flat.Function, args: list[Val], span) -> list[Val]:
+    """The values of a call's declared inputs as those of the function's flat inputs: a record
+    argument field by field."""
+    out: list[Val] = []
+    for (name, fields), value in zip(tr._function_info[function.name].declared_inputs(), args):
+        if fields == [name]:
+            out.append(value)
+            continue
+        if not value.is_scalar or not isinstance(value.item(), RecordValue):
+            raise FrontEndError(f"{at(span)}the input {name} of {function.name} is a record; a {value.type} is given")
+        for f in fields:
+            v: object = value.item()
+            for part in f.split(".")[1:]:
+                v = v.fields[part] if isinstance(v, RecordValue) else v.item().fields[part]  # type: ignore[union-attr]
+            out.append(v)  # type: ignore[arg-type]
+    return out
+
+
 def call_value(tr: Translator, function: flat.Function, target: Node, args: list[Val], span) -> Val:
-    """The value of a call of ``function`` in an expression: its first output."""
+    """The value of a call of ``function`` in an expression: its first output; a function of
+    scalars called with arrays is applied element by element (Modelica 3.6, 12.4.6)."""
     if not function.outputs:
         raise FrontEndError(f"{at(span)}{function.name} has no output and cannot be used in an expression")
+    vectorized = [k for k, (v, a) in enumerate(zip(function.inputs, args)) if not v.dims and a.shape
+                  and a.type != "instance" and not a.type.startswith("record:")]
+    if vectorized and len(function.outputs) == 1 and not function.outputs[0].dims:
+        shape = args[vectorized[0]].shape
+        if any(args[k].shape != shape for k in vectorized):
+            raise FrontEndError(f"{at(span)}{function.name}() applied element-wise to arrays of different sizes")
+        out = np.empty(shape, dtype=object)
+        type_ = REAL
+        for index in np.ndindex(*shape):
+            element_args = [scalar(a.data[index], a.type) if k in vectorized else a for k, a in enumerate(args)]
+            value = output_values(tr, function, target, element_args, span, 1)[0]
+            out[index], type_ = value.item(), value.type
+        return Val(out, type_)
     return output_values(tr, function, target, args, span, 1)[0]

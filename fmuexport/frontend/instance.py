@@ -188,6 +188,9 @@ class Component:
     def _evaluate_dims(self) -> tuple[int, ...]:
         subscripts: list[tuple[ast.Expr, Node]] = [(s, self.scope) for s in self.decl.subscripts]
         subscripts += [(s, self.scope) for s in self.decl.type_subscripts]
+        if self.element.kept_dims is not None:  # redeclared without subscripts: the original's
+            kept, scope = self.element.kept_dims
+            subscripts = [(s, scope) for s in kept]
         for td in self.type.dims:
             subscripts += [(s, td.scope) for s in td.subscripts]
         if not subscripts:

@@ -50,6 +50,7 @@ class Element:
     inherited: bool = False
     entry: ClassEntry | None = None
     constraining: ast.ConstrainingClause | None = None
+    kept_dims: tuple | None = None  # a redeclaration without subscripts keeps the original's: (subscripts, scope)
 
     @property
     def is_class(self) -> bool:
@@ -191,7 +192,16 @@ class Node:
         constraining = r.constraining or element.constraining
         if element.constraining is not None:  # the constraining clause's modifiers stay (7.3.2)
             outer = outer.merged(from_class_modification(element.constraining.modification, element.scope))
-        return Element(element.name, r.element, r.scope, outer, element.inherited, constraining=constraining)
+        kept = None
+        old, new = element.decl, r.element
+        if isinstance(old, ast.Component) and isinstance(new, ast.Component) and not (new.subscripts or
+                                                                                     new.type_subscripts):
+            if old.subscripts or old.type_subscripts:
+                kept = (tuple(old.subscripts) + tuple(old.type_subscripts), element.scope)
+            elif element.kept_dims is not None:
+                kept = element.kept_dims
+        return Element(element.name, r.element, r.scope, outer, element.inherited, constraining=constraining,
+                       kept_dims=kept)
 
     def table(self) -> dict[str, Element]:
         """Every element of the class by name: declared and inherited, redeclarations applied,
@@ -220,7 +230,7 @@ class Node:
                                                 f"inherited from {base.qualified} ({at(inherited.span, '')})")
                         if local is None:
                             table[name] = Element(name, inherited.decl, inherited.scope, inherited.mod, True,
-                                                  inherited.entry, inherited.constraining)
+                                                  inherited.entry, inherited.constraining, inherited.kept_dims)
                 elif isinstance(e, (ast.Component, ast.ClassDef)):
                     table[e.name] = declared[e.name]
             self._table = {name: self._redeclared(e) for name, e in table.items()}

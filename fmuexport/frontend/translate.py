@@ -334,7 +334,7 @@ class Translator:
         rest = index[len(pick):] if pick else index
         data = value.data
         if pick and len(data.shape) >= len(pick) + len(rest) and len(pick) + len(rest) <= len(data.shape):
-            data = data[tuple(i - 1 for i in pick)]
+            data = _as_array(data[tuple(i - 1 for i in pick)])
         if len(data.shape) != len(rest) or (rest and data.shape != dims[len(dims) - len(rest):]):
             raise FrontEndError(f"{at(b.span)}the {name} of {component.qualified_name} has size "
                                 f"{list(value.shape)}, the component {list(dims)}")
