@@ -160,6 +160,9 @@ class Flattener:
 
     def call_equation(self, call: ast.Call, scope: Node, env: Env, span) -> None:
         name = str(call.function)
+        if name.startswith("Connections."):
+            raise FrontEndError(f"{at(span)}overdetermined connectors ({name}(), Modelica 3.6, 9.4) are not "
+                                "supported")
         if name == "assert":
             self.asserts.append(self.assertion(call, scope, env, span))
             return

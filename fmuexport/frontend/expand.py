@@ -614,6 +614,9 @@ class Expander:
 
     def call(self, e: ast.Call, scope: Node, env: Env) -> Val:
         name = e.function
+        if len(name.parts) == 2 and name.parts[0].name == "Connections":
+            raise FrontEndError(f"{at(e.span)}overdetermined connectors ({name}(), Modelica 3.6, 9.4) are not "
+                                "supported")
         simple = name.parts[0].name if len(name.parts) == 1 else None
         if simple in ("der", "initial", "terminal", "pure", "sample", "pre", "edge", "change") or simple in \
                 builtins.OPERATORS:

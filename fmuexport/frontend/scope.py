@@ -20,7 +20,7 @@ without the class's inherited elements (5.6.1).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from fmuexport.frontend.errors import FrontEndError, at
@@ -410,8 +410,14 @@ class Node:
 
 
 def _same_declaration(a: Element, b: Element) -> bool:
-    """Two declarations of one name that Modelica merges (the same text inherited twice)."""
-    return a.decl == b.decl
+    """Two declarations of one name that Modelica merges: the same but for their annotations
+    and descriptions (a diagram's placement differs where the same connector is declared again)."""
+    def essence(decl):
+        if isinstance(decl, (ast.Component, ast.ClassDef)):
+            return replace(decl, annotation=None, description="")
+        return decl
+
+    return essence(a.decl) == essence(b.decl)
 
 
 def declared_mod(element: Element) -> Mod:
