@@ -468,3 +468,21 @@ def test_records_as_function_inputs_and_outputs_are_passed_field_by_field(tmp_pa
     assert sorted(equations(fc)) == ["q.a = p.a * time;", "q.b = p.b + time;", "y = P.g(q.a, q.b);"]
     assert [v.name for v in fc.functions["P.g"].inputs] == ["r.a", "r.b"]
     assert call_function(fc.functions["P.g"], [1.5, 2.0], fc.functions) == 1.5 * 3 + 2.0
+
+
+def test_inner_outer_is_an_inner_below_and_the_outer_for_itself(tmp_path):
+    # the specification's example (Modelica 3.6, 5.5): the inner isEnabled of SubSystem is bound
+    # to the outer isEnabled of the system
+    fc = flat(tmp_path, """
+        package P
+          model ConditionalIntegrator outer Boolean isEnabled; Real x(start = 1); equation
+            der(x) = if isEnabled then -x else 0; end ConditionalIntegrator;
+          model SubSystem Boolean enableMe = time <= 1;
+            inner outer Boolean isEnabled = isEnabled and enableMe;
+            ConditionalIntegrator c1; ConditionalIntegrator c2; end SubSystem;
+          model M inner Boolean isEnabled = time >= 0.5; SubSystem s; end M;
+        end P;""", "P.M")
+    eqs = equations(fc)
+    assert "s.isEnabled = isEnabled and s.enableMe;" in eqs
+    assert "der(s.c1.x) = if s.isEnabled then -s.c1.x else 0;" in eqs
+    assert balanced(fc)

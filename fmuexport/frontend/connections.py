@@ -176,7 +176,7 @@ def generate(tr: Translator, instances: list[Node], connects: list[Connect]) -> 
     # every flow variable of every connector: zero unless joined from outside its component
     for node in instances:
         for component in tr.components(node):
-            if component.is_builtin or component.decl.outer:
+            if component.is_builtin or (component.decl.outer and not component.decl.inner):
                 continue
             t = component.type
             if not isinstance(t, Node) or t.restriction not in ("connector",):

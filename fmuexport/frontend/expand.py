@@ -192,10 +192,10 @@ class Expander:
     def component_value(self, component: Component, subscripts: tuple[ast.Expr, ...],
                         rest: tuple[ast.RefPart, ...], scope: Node, env: Env, cref: ast.ComponentRef) -> Val:
         """The value of ``component[subscripts].rest...`` in the instance."""
-        if component.decl.outer:
+        if component.decl.outer:  # local references of an `inner outer` one are to the outer too (5.5)
             inner = component.inner
             if inner is not None:
-                component = inner
+                component = inner  # the inner it stands for, as that inner (no second redirection)
         if not component.enabled:
             raise DisabledComponent(f"{at(cref.span)}{cref}: the conditional component {component.qualified_name} is "
                                 "disabled (its condition is false) and cannot be used")

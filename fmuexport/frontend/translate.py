@@ -478,7 +478,8 @@ class Translator:
             for component in self.components(node):
                 if component.decl.outer:
                     _ = component.inner  # an inner made at the top, where none is declared, joins the walk
-                    continue
+                    if not component.decl.inner:
+                        continue  # `inner outer`: its inner part is an instance of its own, for those below
                 if component.is_builtin:
                     continue
                 t = component.type
@@ -504,7 +505,7 @@ class Translator:
         builtin_components = []
         for node in instances:
             for component in self.components(node):
-                if component.is_builtin and not component.decl.outer:
+                if component.is_builtin and (not component.decl.outer or component.decl.inner):
                     builtin_components.append(component)
         builtin_components += [c for c in self._auto_inner if c.is_builtin]
         for component in builtin_components:
