@@ -44,14 +44,22 @@ def _substring(s: str, start: int, end: int) -> str:
 _EXTERNAL = {
     "ModelicaStrings_substring": _substring,
     "ModelicaStrings_length": len,
+    "ModelicaInternal_fullPathName": lambda name: __import__("os").path.abspath(name),
     "ModelicaStrings_compare": lambda a, b, case_sensitive: (
         1 + (a > b) - (a < b) if case_sensitive else 1 + (a.lower() > b.lower()) - (a.lower() < b.lower())),
 }
 
 
+#: Functions the tool provides at translation, by name (ModelicaServices' resource look-up).
+NATIVE: dict[str, object] = {}
+
+
 def call_function(function: flat.Function, args: list, functions: dict[str, flat.Function],
                   named: dict | None = None) -> object:
     """The first output of ``function(*args)`` (or the one ``$output``/``$element`` select)."""
+    native = NATIVE.get(function.name)
+    if native is not None:
+        return native(*args)  # type: ignore[operator]
     env: dict[str, object] = {}
     inputs = function.inputs
     if len(args) != len(inputs):

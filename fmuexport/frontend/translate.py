@@ -259,7 +259,14 @@ class Translator:
         function = self.functions.get(name)
         if function is None:
             raise NotConstant(name)
-        from fmuexport.frontend.interpreter import InterpreterError, call_function
+        from fmuexport.frontend.interpreter import NATIVE, InterpreterError, call_function
+
+        # what the tool's ModelicaServices does: a modelica:// URI as the file it names
+        def load_resource(uri: str) -> str:
+            return functions.resolve_uri(self, uri, None, must_exist=False) or uri
+
+        NATIVE["ModelicaServices.ExternalReferences.loadResource"] = load_resource
+        NATIVE["Modelica.Utilities.Files.loadResource"] = load_resource
 
         try:
             return call_function(function, args, self.functions, named or {})
