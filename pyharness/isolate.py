@@ -27,43 +27,17 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
 from pyharness.errors import EXIT_BAD_INPUT, EXIT_CHECKS_FAILED, EXIT_OK, EXIT_SIMULATION_FAILED
-from pyharness.results import Recorder, check_out, write_csv
-from sspsystem.files import write_atomic
+from pyharness.results import SharedRecording, check_out, write_csv
+from pyharness.runner import prepare, recording_rows
 from pyharness.scenario import Scenario
+from sspsystem.files import write_atomic
 
-__all__ = ["SharedRecording", "run_isolated"]
+__all__ = ["run_isolated"]
 
 #: exit codes with which a child run ended by itself, having written its files
 _OWN_CODES = {EXIT_OK, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_CHECKS_FAILED,
               128 + signal.SIGINT, 128 + signal.SIGTERM}
-
-
-class SharedRecording:
-    """A run's recording in the file ``path``, mapped by the child that records and the parent that
-    reads it after the child died: 64 bytes of header (``live``: step, component, rows), then the
-    recorder's buffer of ``rows`` times and ``rows x columns`` values."""
-
-    HEADER = 64
-
-    def __init__(self, path: Path, rows: int, columns: int, create: bool = False) -> None:
-        self.path, self.rows, self.columns = Path(path), rows, columns
-        size = self.HEADER + rows * (columns + 1) * 8
-        if create:
-            with open(path, "r+b") as f:
-                f.truncate(size)
-        elif os.path.getsize(path) != size:
-            raise ValueError(f"{path}: {os.path.getsize(path)} bytes, expected {size}")
-        self._map = np.memmap(path, dtype=np.uint8, mode="r+", shape=(size,))
-        self.live = self._map[:24].view(np.int64)
-        if create:
-            self.live[:] = (-1, -1, 0)
-        self.buffer = self._map[self.HEADER:].view(np.float64)
-
-    def recorder(self, columns: list[str]) -> Recorder:
-        return Recorder(columns, self.rows, self.buffer, self.live)
 
 
 def _describe_death(code: int) -> str:
@@ -78,8 +52,6 @@ def _describe_death(code: int) -> str:
 def run_isolated(argv: list[str], scenario: Scenario, out: Path) -> int:
     """Check ``scenario``, run ``python -m pyharness run`` with ``argv`` (the command line without
     ``--isolate``) in a child process, and report its death if it dies; returns the exit code."""
-    from pyharness.runner import prepare, recording_rows
-
     prepared = prepare(scenario)  # bad input is found here, before any process is started
     try:
         order, recorded = list(prepared.ordering.order), list(prepared.recorded)

@@ -31,8 +31,8 @@ from pyharness.core import CoreUnavailable, csv_rows
 from pyharness.errors import InputError
 from sspsystem.files import write_atomic
 
-__all__ = ["RUN_FILES", "Recorder", "RunResult", "RunWriter", "StringRecorder", "check_out", "write_csv",
-           "write_run", "write_strings"]
+__all__ = ["RUN_FILES", "Recorder", "RunResult", "RunWriter", "SharedRecording", "StringRecorder", "check_out",
+           "write_csv", "write_run", "write_strings"]
 
 #: the files of a run directory (and ``plots/``, made from them)
 RUN_FILES = ("results.csv", "strings.csv", "metrics.json", "run.json")
@@ -90,6 +90,31 @@ class Recorder:
         df = pd.DataFrame(self.values[: self.rows], columns=self.columns)
         df.insert(0, "time", self.time[: self.rows])
         return df
+
+
+class SharedRecording:
+    """A run's recording in the file ``path``, mapped by the child that records and the parent that
+    reads it after the child died: 64 bytes of header (``live``: step, component, rows), then the
+    recorder's buffer of ``rows`` times and ``rows x columns`` values."""
+
+    HEADER = 64
+
+    def __init__(self, path: Path, rows: int, columns: int, create: bool = False) -> None:
+        self.path, self.rows, self.columns = Path(path), rows, columns
+        size = self.HEADER + rows * (columns + 1) * 8
+        if create:
+            with open(path, "r+b") as f:
+                f.truncate(size)
+        elif os.path.getsize(path) != size:
+            raise ValueError(f"{path}: {os.path.getsize(path)} bytes, expected {size}")
+        self._map = np.memmap(path, dtype=np.uint8, mode="r+", shape=(size,))
+        self.live = self._map[:24].view(np.int64)
+        if create:
+            self.live[:] = (-1, -1, 0)
+        self.buffer = self._map[self.HEADER:].view(np.float64)
+
+    def recorder(self, columns: list[str]) -> Recorder:
+        return Recorder(columns, self.rows, self.buffer, self.live)
 
 
 class StringRecorder:

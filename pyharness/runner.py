@@ -39,7 +39,7 @@ from pyharness.experiment import resolve_experiment
 from pyharness.fmu import FMUInstance
 from pyharness.master import Master
 from pyharness.ordering import Ordering, order_components
-from pyharness.results import Recorder, RunResult, RunWriter, write_strings
+from pyharness.results import Recorder, RunResult, RunWriter, SharedRecording, write_strings
 from pyharness.scenario import Scenario
 from sspsystem.ssp import read_system
 from sspsystem.system import System, check_against_fmus
@@ -405,8 +405,6 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
     if shared is None:
         recorder = Recorder(prepared.recorded, rows)
     else:
-        from pyharness.isolate import SharedRecording
-
         recorder = SharedRecording(shared, rows, len(prepared.recorded)).recorder(prepared.recorded)
     master = Master(prepared.system, prepared.fmus, prepared.ordering, run, prepared.recorded,
                     prepared.recorded_strings)

@@ -2,6 +2,8 @@
 
 ``fmuexport`` and ``pyharness`` share the system model through ``sspsystem`` and import neither
 each other nor another module's private (``_``-prefixed) names; ``sspsystem`` imports neither.
+Inside ``pyharness`` data flows one way: its modules' import graph has no cycle (issue 29: the
+runner and ``isolate.py`` imported each other).
 """
 
 from __future__ import annotations
@@ -47,3 +49,62 @@ def test_the_check_sees_a_forbidden_import(tmp_path):
     (tmp_path / "m.py").write_text("def f():\n    from pyharness.ssp import _q\n    import fmuexport.build\n")
     assert [(m, n) for _, m, n in _imports(tmp_path / "m.py")] == [("pyharness.ssp", ["_q"]),
                                                                     ("fmuexport.build", [])]
+
+
+def _module(path: Path, root: Path) -> str:
+    parts = path.relative_to(root).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _graph(package: Path) -> dict[str, set[str]]:
+    """Module -> the modules of ``package`` it imports (``from a import b`` counts ``a`` and, where
+    ``a.b`` is a module, ``a.b``); the package itself (``__init__``) is a module like any other."""
+    root = package.parent
+    modules = {_module(p, root): p for p in package.rglob("*.py")}
+    graph: dict[str, set[str]] = {m: set() for m in modules}
+    for name, path in modules.items():
+        for _, module, names in _imports(path):
+            for target in [module, *(f"{module}.{n}" for n in names)]:
+                if target in modules and target != name:
+                    graph[name].add(target)
+    return graph
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One cycle of ``graph`` (its modules in order, the first repeated at the end), or None."""
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    path: list[str] = []
+
+    def visit(node: str) -> list[str] | None:
+        state[node] = 1
+        path.append(node)
+        for target in sorted(graph[node]):
+            if state.get(target) == 1:
+                return path[path.index(target):] + [target]
+            if target not in state and (found := visit(target)):
+                return found
+        path.pop()
+        state[node] = 2
+        return None
+
+    for node in sorted(graph):
+        if node not in state and (found := visit(node)):
+            return found
+    return None
+
+
+def test_the_harness_imports_in_one_direction():
+    cycle = _cycle(_graph(ROOT / "pyharness"))
+    assert cycle is None, "import cycle: " + " -> ".join(cycle)
+
+
+def test_the_cycle_check_sees_a_cycle_through_a_function_level_import(tmp_path):
+    package = tmp_path / "p"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "a.py").write_text("from p.b import f\n")
+    (package / "b.py").write_text("def f():\n    from p import c\n")
+    (package / "c.py").write_text("import p.a\n")
+    assert _cycle(_graph(package)) == ["p.a", "p.b", "p.c", "p.a"]
+    (package / "c.py").write_text("import p\n")
+    assert _cycle(_graph(package)) is None
