@@ -169,7 +169,9 @@ def _validation(scenario: Scenario, fmus: dict[str, FMUInstance]) -> list[str]:
     seen: dict[str, tuple[str, tuple]] = {}
     for name, fmu in fmus.items():
         md = fmu.model_description
-        identity = (md.modelName, len(md.modelVariables), md.coSimulation.modelIdentifier)
+        # the interface the run drives (an FMU may have Model Exchange only)
+        driven = md.modelExchange if fmu.interface == "ModelExchange" else md.coSimulation
+        identity = (md.modelName, len(md.modelVariables), driven.modelIdentifier)
         if fmu.guid in seen and seen[fmu.guid][1] != identity:
             problems.append(f"components {seen[fmu.guid][0]!r} and {name!r} are different FMUs "
                             f"({identity[0]} and {seen[fmu.guid][1][0]}) with the same GUID {fmu.guid}")
