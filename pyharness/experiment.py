@@ -12,6 +12,9 @@ Precedence, key by key (docs/harness.md, "The experiment"):
    different value is a warning;
 4. the harness's defaults (0 to 1 s at 1 ms, Gauss-Seidel, a row every step).
 
+The tolerance is the scenario's ``run.tolerance``, else each FMU's own DefaultExperiment
+tolerance (:class:`~pyharness.fmu.FMUInstance`), given to its ``fmi2SetupExperiment``.
+
 The result goes into ``run.json`` as ``experiment``: every key's value and its source.
 """
 
@@ -51,6 +54,13 @@ def _fmu_value(fmus: dict, key: str, where: str, warnings: list[str]) -> tuple[f
     return value, f"FMU {name}"
 
 
+def _tolerance(run: Run) -> dict:
+    """The tolerance's record: the scenario's, else each FMU's own (run.json ``fmus.NAME.tolerance``)."""
+    if run.tolerance is not None:
+        return {"value": run.tolerance, "from": "scenario"}
+    return {"value": None, "from": "each FMU's DefaultExperiment (fmus.NAME.tolerance)"}
+
+
 def resolve_experiment(scenario: Scenario, system: System, fmus: dict) -> tuple[Scenario, dict, list[str]]:
     """``scenario`` with every key of its experiment resolved, the ``experiment`` record of
     run.json, and warnings.  Raises :class:`InputError` when the resolved span and step do not fit
@@ -63,6 +73,7 @@ def resolve_experiment(scenario: Scenario, system: System, fmus: dict) -> tuple[
         record = {f.name: {"value": getattr(run, f.name), "from": "scenario"} for f in fields(Run)
                   if f.name in ("start_time", "stop_time", "step", "algorithm")}
         record["record_interval"] = {"value": scenario.record.interval, "from": "scenario"}
+        record["tolerance"] = _tolerance(run)
         return scenario, record, warnings
     where = str(scenario.path)
     defaults = Run()
@@ -94,6 +105,7 @@ def resolve_experiment(scenario: Scenario, system: System, fmus: dict) -> tuple[
             and record["step"]["value"] in (system.step, system.jacobi_step):
         interval, source = system.record_interval, f"{origin} DefaultExperiment"
     record["record_interval"] = {"value": interval, "from": source if interval is not None else "default"}
+    record["tolerance"] = _tolerance(run)
     resolved = replace(run, **values)
     sources = ", ".join(f"{k} {record[k]['value']!r} from {record[k]['from']}"
                         for k in ("start_time", "stop_time", "step"))

@@ -111,6 +111,20 @@ class VariableInfo:
                 "\"exact\" or \"approx\" before initialization")
 
 
+def _declared_tolerance(md, path: Path) -> float | None:
+    """The ``DefaultExperiment`` tolerance of a model description (None: it declares none)."""
+    text = None if md.defaultExperiment is None else md.defaultExperiment.tolerance
+    if text is None:
+        return None
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(f"{path}: DefaultExperiment tolerance {text!r} is not a positive number")
+    return value
+
+
 def _items(variable) -> dict[int, str] | None:
     if variable.type != "Enumeration" or variable.declaredType is None:
         return None
@@ -189,8 +203,11 @@ class FMUInstance:
     def __init__(self, path: Path | str, instance: str, implementation: str = "any",
                  tolerance: float | None = None) -> None:
         """``implementation`` (SSP's): ``any`` uses Co-Simulation where the FMU has it, else Model
-        Exchange (integrated by the master: :mod:`pyharness.modelexchange`); ``tolerance`` is the
-        relative tolerance of that integration (None: the FMU's, else 1e-6)."""
+        Exchange (integrated by the master: :mod:`pyharness.modelexchange`).  ``tolerance`` (the
+        run's ``run.tolerance``) goes to ``fmi2SetupExperiment`` with ``toleranceDefined = true``,
+        as does the FMU's ``DefaultExperiment`` tolerance where it is None (as fmpy does); with
+        neither the FMU keeps its own default (``toleranceDefined = false``).  It is also the
+        relative tolerance of a Model Exchange FMU's integration (there 1e-6 without either)."""
         self.path = Path(path)
         self.instance = instance
         if not self.path.exists():
@@ -207,6 +224,12 @@ class FMUInstance:
         md = self.model_description
         if md.fmiVersion != "2.0":
             raise InputError(f"{self.path}: FMI {md.fmiVersion}; the harness runs FMI 2.0")
+        declared = _declared_tolerance(md, self.path)
+        #: the tolerance given to fmi2SetupExperiment (None: toleranceDefined = false), and where it
+        #: came from ("run.tolerance", "DefaultExperiment", or None)
+        self.tolerance = tolerance if tolerance is not None else declared
+        self.tolerance_source = ("run.tolerance" if tolerance is not None
+                                 else "DefaultExperiment" if declared is not None else None)
         if md.coSimulation is None and md.modelExchange is None:
             raise InputError(f"{self.path}: the FMU has neither a CoSimulation nor a ModelExchange interface")
         wanted = {"CoSimulation": md.coSimulation, "ModelExchange": md.modelExchange}.get(implementation, True)
@@ -252,7 +275,7 @@ class FMUInstance:
 
                 discrete = any(v.causality == "input" and v.variability != "continuous"
                                for v in md.modelVariables)
-                self._me = ModelExchangeStepper(self._fmu, md, tolerance, discrete)
+                self._me = ModelExchangeStepper(self._fmu, md, self.tolerance, discrete)
                 # the master calls fmi2DoStep through these: the integration over the macro step
                 self.raw_calls.replace_step(self._me_step)
         except Exception as error:  # noqa: BLE001 - no binary for this platform, a missing symbol
@@ -353,8 +376,9 @@ class FMUInstance:
         self._instantiated = True
 
     def setup_experiment(self, start_time: float, stop_time: float | None = None) -> None:
+        """``fmi2SetupExperiment`` with :attr:`tolerance` (``toleranceDefined`` when it is not None)."""
         self._time = start_time
-        self._call("setupExperiment", None, start_time, stop_time)
+        self._call("setupExperiment", self.tolerance, start_time, stop_time)
 
     def enter_initialization_mode(self) -> None:
         self._call("enterInitializationMode")

@@ -47,9 +47,8 @@ class ModelExchangeStepper:
         self.fmu = fmu
         self.nx = model_description.numberOfContinuousStates
         self.nz = model_description.numberOfEventIndicators
-        experiment = model_description.defaultExperiment
-        declared = None if experiment is None or experiment.tolerance is None else float(experiment.tolerance)
-        self.tolerance = tolerance or declared or DEFAULT_TOLERANCE
+        # the run's tolerance, else the FMU's DefaultExperiment one (FMUInstance.tolerance)
+        self.tolerance = tolerance or DEFAULT_TOLERANCE
         self.discrete_inputs = discrete_inputs
         self.solver = None
         self.time = 0.0

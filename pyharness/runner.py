@@ -378,6 +378,8 @@ def _info(prepared: Prepared) -> dict:
                         "generationTool": f.model_description.generationTool,
                         "modelName": f.model_description.modelName,
                         "interface": f.interface,
+                        # what fmi2SetupExperiment got (None: toleranceDefined = false) and from where
+                        "tolerance": {"value": f.tolerance, "from": f.tolerance_source},
                         "capabilities": {
                             "canGetAndSetFMUstate": f.can_get_set_state,
                             "canHandleVariableCommunicationStepSize": f.can_vary_step,

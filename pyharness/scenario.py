@@ -21,7 +21,9 @@ controller slot, the signals to record and the errors to measure::
     engine = "compiled"                     # the C stepping core, or "python" (same results)
     timeout_s = 600.0                       # optional: wall-clock limit of the run (exit 3 past it)
     step_timeout_s = 10.0                   # optional: wall-clock limit of one FMU's step (a hang)
-    tolerance = 1e-8                        # optional: rtol of the master's integration of ME FMUs
+    tolerance = 1e-8                        # optional: every FMU's fmi2SetupExperiment tolerance (default:
+                                            # its DefaultExperiment's) and the rtol of the master's
+                                            # integration of ME FMUs
 
     [controller]
     component = "controller"                # the slot in the system
@@ -141,7 +143,8 @@ class Run:
     engine: str = "compiled"
     timeout_s: float | None = None  # wall-clock limit of the run; None: none
     step_timeout_s: float | None = None  # wall-clock limit of one FMU's fmi2DoStep; None: none
-    #: relative tolerance of the master's integration of Model Exchange FMUs (None: the FMU's, or 1e-6)
+    #: the relative tolerance given to every FMU's fmi2SetupExperiment (toleranceDefined = true), and
+    #: of the master's integration of Model Exchange FMUs (None: each FMU's DefaultExperiment's)
     tolerance: float | None = None
     #: the macro step at which a Jacobi master (every FMU from the previous step's values, OSP
     #: libcosim's fixed-step algorithm) flies as the scenario's algorithm does at ``step``; written
