@@ -6,7 +6,7 @@ Precedence, key by key (docs/harness.md, "The experiment"):
    changed in code, any key off its default);
 2. the system description's ``ssd:DefaultExperiment`` (``startTime``, ``stopTime``, and the step,
    algorithm and recording interval of the harness's own annotation, which ``package`` writes;
-   the recording interval only together with that step);
+   the recording interval is kept when the step comes from elsewhere, and must be a multiple of it);
 3. the FMUs' ``DefaultExperiment`` (``startTime``, ``stopTime``, ``stepSize``): the first
    component in the description's order that declares the key; another that declares a
    different value is a warning;
@@ -100,9 +100,9 @@ def resolve_experiment(scenario: Scenario, system: System, fmus: dict) -> tuple[
         values["step"] = system.jacobi_step
         record["step"] = {"value": system.jacobi_step, "from": f"{origin} DefaultExperiment ({OSP_ANNOTATION})"}
     interval, source = scenario.record.interval, "scenario"
-    # the system's recording interval belongs to its steps: used only with one of them
-    if interval is None and system.record_interval is not None and record["step"]["from"] != "scenario" \
-            and record["step"]["value"] in (system.step, system.jacobi_step):
+    # the system's recording interval is kept whatever the step (a step that does not divide it is
+    # bad input below, naming both): a finer step records as often as the package says
+    if interval is None and system.record_interval is not None:
         interval, source = system.record_interval, f"{origin} DefaultExperiment"
     record["record_interval"] = {"value": interval, "from": source if interval is not None else "default"}
     record["tolerance"] = _tolerance(run)
@@ -117,5 +117,5 @@ def resolve_experiment(scenario: Scenario, system: System, fmus: dict) -> tuple[
                         f"run.jacobi_step says this system needs {resolved.jacobi_step:g} for the same flight")
     check_span_of(resolved, f"{where}: the experiment ({sources}): run")
     out = replace(scenario, run=resolved, record=Record(scenario.record.signals, interval), run_given=None)
-    check_validity(out, f"{where}: the experiment ({sources}, record interval {interval!r})")
+    check_validity(out, f"{where}: the experiment ({sources}, record interval {interval!r} from {source})")
     return out, record, warnings

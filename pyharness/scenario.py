@@ -221,7 +221,8 @@ class Scenario:
 
     def with_overrides(self, assignments: list[str]) -> Scenario:
         """Apply ``--set dotted.key=value``: ``run.step=1e-4``, ``controller.choice=pid``,
-        or ``plant.m=6`` for a parameter (any key not starting with a scenario table)."""
+        ``record.interval=1e-3``, ``record.signals=["plant.*"]``, or ``plant.m=6`` for a parameter
+        (any key not starting with a scenario table)."""
         scenario = self
         for assignment in assignments:
             key, sep, text = assignment.partition("=")
@@ -242,6 +243,8 @@ class Scenario:
                 raise InputError(f"--set {key}: set one key of [run], e.g. run.stop_time=5")
             elif head == "controller" and rest == "choice":
                 scenario = replace(scenario, controller=replace(scenario.controller, choice=str(value)))
+            elif head == "record" and rest in ("interval", "signals"):
+                scenario = replace(scenario, record=_record_override(scenario.record, rest, value, key))
             elif head in ("record", "metrics", "controller", "system", "name", "sweep"):
                 raise InputError(f"--set {key}: this key cannot be overridden")
             else:
@@ -250,6 +253,17 @@ class Scenario:
                 scenario = replace(scenario, parameters=parameters)
         _validate(scenario, "--set")
         return scenario
+
+
+def _record_override(record: Record, key: str, value: object, where: str) -> Record:
+    """``record`` with ``--set record.interval=`` (a number of seconds) or ``record.signals=``
+    (a TOML list of glob patterns) applied."""
+    if key == "interval":
+        return replace(record, interval=_number(value, f"--set {where}", positive=True))
+    if not isinstance(value, list) or not all(isinstance(s, str) for s in value):
+        raise InputError(f"--set {where}: expected a list of glob patterns, e.g. "
+                         f"'{where}=[\"plant.*\"]', got {value!r}")
+    return replace(record, signals=tuple(value))
 
 
 def _literal(text: str) -> object:
@@ -329,9 +343,12 @@ def _validate(scenario: Scenario, where: str) -> None:
         raise InputError(f"{where}: controller.choice {slot.choice!r} is not one of "
                          f"{', '.join(slot.fmus)}")
     if scenario.record.interval is not None and (scenario.run_given is None or "step" in scenario.run_given):
-        ratio = scenario.record.interval / scenario.run.step
+        interval, step = scenario.record.interval, scenario.run.step
+        ratio = interval / step
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-            raise InputError(f"{where}: record.interval must be a whole multiple of run.step")
+            raise InputError(f"{where}: record.interval {interval!r} is not a whole multiple of run.step "
+                             f"{step!r} ({ratio:.6g} steps); give a multiple of the step, e.g. --set "
+                             f"record.interval={max(1, round(ratio)) * step!r}")
 
 
 def _controller_variants(controller: dict, fmus: dict[str, Path], where: str) -> dict[str, Variant]:

@@ -189,6 +189,37 @@ def test_a_package_carries_step_and_algorithm_and_runs_as_it_comes(own, tmp_path
     assert main(["validate", str(tmp_path / "p.ssp")]) == 0
 
 
+def test_a_package_s_recording_interval_is_kept_when_only_the_step_changes(own, tmp_path, capsys):
+    """Issue 29: ``--set run.step`` on a package keeps its recording interval; ``--set
+    record.interval`` sets it; an interval the step does not divide is bad input naming both."""
+    shutil.copytree(own, tmp_path, dirs_exist_ok=True)
+    write_ssd(tmp_path / "p.ssd", [component("ball", "Ball.fmu")])
+    toml = scenario_file(tmp_path / "p.toml", "p.ssd",
+                         "[run]\nstop_time = 1.0\nstep = 0.02\n[record]\ninterval = 0.04\n")
+    assert main(["package", str(toml), "--out", str(tmp_path / "p.ssp")]) == 0
+    ssp = str(tmp_path / "p.ssp")
+    assert main(["run", ssp, "--out", str(tmp_path / "a"), "--quiet", "--set", "run.step=0.01"]) == 0
+    experiment = run_json(tmp_path / "a")["experiment"]
+    assert experiment["step"] == {"value": 0.01, "from": "scenario"}
+    interval = experiment["record_interval"]
+    assert interval["value"] == 0.04 and "DefaultExperiment" in interval["from"]
+    assert np.allclose(frame(tmp_path / "a")["time"], np.arange(26) * 0.04, rtol=0, atol=1e-12)
+    assert main(["run", ssp, "--out", str(tmp_path / "b"), "--quiet", "--set", "record.interval=0.1"]) == 0
+    assert run_json(tmp_path / "b")["experiment"]["record_interval"] == {"value": 0.1, "from": "scenario"}
+    assert len(frame(tmp_path / "b")) == 11
+    assert main(["run", str(toml), "--out", str(tmp_path / "c"), "--quiet", "--set", "record.signals=[\"ball.h\"]",
+                 "--set", "record.interval=0.2"]) == 0
+    assert list(frame(tmp_path / "c").columns) == ["time", "ball.h"] and len(frame(tmp_path / "c")) == 6
+    capsys.readouterr()
+    assert main(["run", ssp, "--out", str(tmp_path / "d"), "--quiet", "--set", "run.step=0.025"]) == 2
+    err = capsys.readouterr().err
+    assert "record.interval 0.04 is not a whole multiple of run.step 0.025" in err and "DefaultExperiment" in err
+    assert main(["run", str(toml), "--out", str(tmp_path / "e"), "--quiet", "--set", "record.interval=0.03"]) == 2
+    assert "--set: record.interval 0.03 is not a whole multiple of run.step 0.02" in capsys.readouterr().err
+    assert main(["run", str(toml), "--out", str(tmp_path / "e"), "--quiet", "--set", "record.interval=fast"]) == 2
+    assert "--set record.interval: expected a number, got 'fast'" in capsys.readouterr().err
+
+
 def _package(path: Path, ssd: str, files: dict[str, Path | str]) -> Path:
     with zipfile.ZipFile(path, "w") as z:
         z.writestr("SystemStructure.ssd", ssd)

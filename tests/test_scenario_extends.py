@@ -127,7 +127,7 @@ def test_a_chain_of_three(tmp_path, parent):
     ('extends = "base/a.ssd"\n', r"child\.toml: extends: 'base/a\.ssd' is not a scenario"),
     ('extends = "child.toml"\n', r"child\.toml: extends: 'child\.toml' extends this file again \(a cycle"),
     ('extends = "base/parent.toml"\n[run]\nstep = 4e-3\n',
-     r"child\.toml: record\.interval must be a whole multiple of run\.step"),  # the merged scenario's
+     r"child\.toml: record\.interval 0\.002 is not a whole multiple of run\.step 0\.004"),  # the merged scenario's
     ('extends = "base/parent.toml"\nunknown = 1\n', r"child\.toml: unknown key 'unknown'"),
 ])
 def test_bad_input_names_the_file_and_the_field(tmp_path, parent, text, message):
