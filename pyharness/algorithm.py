@@ -159,7 +159,7 @@ class PythonEngine(Algorithm):
         if real is not None:
             # fsum over a memoryview of the buffer: a fast test that is finite whenever every value is
             check = (port.output_slots["Real"], real.values,
-                     memoryview(real.buffer).cast("B").cast("d")[: real.n], real.names)
+                     memoryview(real.buffer).cast("B").cast("d")[: real.n], real.names, port.output_stops)
         scatter = [(port.output_slots[t], b.values) for t, b in port.outputs.items() if t != "Real"]
         strings = port if port.has_strings else None
         return (index, port.name, fmu, gather, others, fmu.calls(port.inputs, "Set"),
@@ -215,19 +215,29 @@ class PythonEngine(Algorithm):
                 if status > _WARNING:
                     fmu.check(function_name, status, time)
             if check is not None:
-                slots, values, view, names = check
+                slots, values, view, names, stops = check
                 bus[slots] = values
                 if not _finite(view):
-                    bad = np.flatnonzero(~np.isfinite(values))
-                    if bad.size:
-                        end = time + step
-                        bad = names[int(bad[0])]
-                        raise SimulationError(f"{name}.{bad} is not finite at t = {end:.16g}", end, name, bad)
+                    self._nonfinite(name, values, names, stops, time + step)
             for slots, values in scatter:
                 bus[slots] = values
             if strings is not None and strings.string_outputs:
                 for variable, value in zip(strings.string_outputs, fmu.get_strings(strings.string_outputs)):
                     self.bus.strings[f"{name}.{variable}"] = value
+
+    def _nonfinite(self, name: str, values: np.ndarray, names: list[str], stops: np.ndarray, end: float) -> None:
+        """Component ``name``'s Real outputs ``values`` at ``end`` hold a NaN or an infinity: the
+        first that stops the run (:attr:`Port.output_stops`) raises; the others are noted in
+        :attr:`Bus.nonfinite` the first time."""
+        bad = np.flatnonzero(~np.isfinite(values))
+        stopping = bad[stops[bad]]
+        if stopping.size:
+            variable = names[int(stopping[0])]
+            raise SimulationError(f"{name}.{variable} is not finite at t = {end:.16g}"
+                                  + ("" if self.bus.nonfinite_policy == "stop" else " (it feeds an input)"),
+                                  end, name, variable)
+        for k in bad:
+            self.bus.nonfinite.setdefault(f"{name}.{names[int(k)]}", end)
 
     # -- what the master asks of it ----------------------------------------------------
 

@@ -41,6 +41,9 @@ class Port:
     string_inputs: list[str]
     string_sources: list[str]
     string_outputs: list[str]
+    #: per Real output (in ``outputs["Real"]``'s order): whether a non-finite value of it stops the
+    #: run (else it is recorded as it is, and warned about once: :attr:`Bus.nonfinite`)
+    output_stops: np.ndarray | None = None
 
     @property
     def has_strings(self) -> bool:
@@ -49,10 +52,14 @@ class Port:
 
 class Bus:
     """The bus of ``system`` run with ``fmus``, ports in the stepping ``order``, holding the
-    ``recorded`` signals (and the ``recorded_strings`` beside it)."""
+    ``recorded`` signals (and the ``recorded_strings`` beside it).
+
+    ``nonfinite`` is the run's policy for a non-finite Real output (``run.nonfinite``): ``"stop"``
+    (any stops the run), ``"warn"`` (none does), or None, the default: one that flows into an
+    input stops the run, one that goes nowhere (only recorded) does not."""
 
     def __init__(self, system: System, fmus: dict[str, FMUInstance], order: list[str], recorded: list[str],
-                 recorded_strings: list[str] | None = None) -> None:
+                 recorded_strings: list[str] | None = None, nonfinite: str | None = None) -> None:
         string_connections = [c for c in system.connections
                               if fmus[c.start_element].variables.get(c.start_connector) is not None
                               and fmus[c.start_element].variables[c.start_connector].type == "String"]
@@ -86,6 +93,11 @@ class Bus:
         self.values = np.zeros(len(self.signals))
         #: Jacobi's copy of the bus at t_n
         self.previous = np.zeros(len(self.signals))
+        #: the signals that were not finite where that did not stop the run, and the first time each
+        #: was (the engines fill it; the master warns once per signal)
+        self.nonfinite: dict[str, float] = {}
+        self.nonfinite_policy = nonfinite
+        feeding = {c.start for c in system.connections}
 
         ports = {}
         for name in system.components:
@@ -104,9 +116,13 @@ class Bus:
             slots = {t: np.array([slot[f"{name}.{n}"] for n in b.names], dtype=np.intp)
                      for t, b in outputs.items()}
             strings_in = [c for c in string_connections if c.end_element == name]
+            real = outputs.get("Real")
+            stops = None if real is None else np.array(
+                [nonfinite == "stop" or (nonfinite is None and f"{name}.{n}" in feeding) for n in real.names],
+                dtype=bool)
             ports[name] = Port(name, fmu, inputs, sources, factors, offsets, outputs, slots,
                                [c.end_connector for c in strings_in], [c.start for c in strings_in],
-                               string_out[name])
+                               string_out[name], stops)
         #: the components' ports in stepping order
         self.ports = [ports[name] for name in order]
         self.order = list(order)

@@ -54,7 +54,9 @@ class Master:
         self.ordering = ordering
         self.run = run
         self.jacobi = run.algorithm == "jacobi"
-        self.bus = Bus(system, fmus, ordering.order, recorded, recorded_strings)
+        self.bus = Bus(system, fmus, ordering.order, recorded, recorded_strings, run.nonfinite)
+        #: one warning per signal that was not finite where that did not stop the run
+        self.warnings: list[str] = []
         self.strings = StringRecorder(self.bus.recorded_strings)
         self.rollback = run.rollback and all(f.can_get_set_state and f.can_vary_step for f in fmus.values())
         #: the Python engine: initialization, the end of a run an FMU asks to end, and the fallback
@@ -112,6 +114,15 @@ class Master:
         for fmu in self.fmus.values():
             fmu.exit_initialization_mode()
         self.python.exchange(start)
+        self._warn_nonfinite()
+
+    def _warn_nonfinite(self) -> None:
+        """A warning (in :attr:`warnings`, which run.json and the CLI show), once, for each signal
+        newly in :attr:`Bus.nonfinite`."""
+        for signal, time in list(self.bus.nonfinite.items())[len(self.warnings):]:
+            why = 'run.nonfinite = "warn"' if self.run.nonfinite == "warn" else "it feeds no input (run.nonfinite)"
+            self.warnings.append(f"{signal} is not finite at t = {time:.16g} (the first time; not warned again): "
+                                 f"{why}, so the run goes on and records it as it is")
 
     # -- stepping --------------------------------------------------------------------
 
@@ -148,6 +159,8 @@ class Master:
             raise failure.error from None
         except TerminateRequest as request:
             self._end_run(request, recorder, observer)
+        finally:
+            self._warn_nonfinite()
 
     def _steps(self, schedule: Schedule, observer, progress) -> None:
         """All macro steps, in chunks of about a quarter second at most (4096 steps when the FMUs
@@ -157,7 +170,10 @@ class Master:
         while first < n_steps:
             last = min(first + chunk, n_steps)
             began = wallclock.perf_counter()
-            algorithm.run(first, last, schedule, observer)
+            try:
+                algorithm.run(first, last, schedule, observer)
+            finally:
+                self._warn_nonfinite()
             elapsed = wallclock.perf_counter() - began
             if elapsed > 0.5:
                 chunk = max(16, int(chunk * 0.25 / elapsed))

@@ -460,6 +460,9 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
                   for name, fmu in prepared.fmus.items() if fmu.model_exchange is not None}
     if integrated:
         info["model_exchange"] = integrated
+    if master.bus.nonfinite:  # non-finite values that did not stop the run: warned once each
+        info["warnings"] = [*info["warnings"], *master.warnings]
+        info["nonfinite"] = dict(master.bus.nonfinite)
     result.metrics = _metrics(scenario, frame, wall, master)
     result.strings = master.string_rows
     if writer is not None:

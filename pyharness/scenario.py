@@ -21,6 +21,8 @@ controller slot, the signals to record and the errors to measure::
     engine = "compiled"                     # the C stepping core, or "python" (same results)
     timeout_s = 600.0                       # optional: wall-clock limit of the run (exit 3 past it)
     step_timeout_s = 10.0                   # optional: wall-clock limit of one FMU's step (a hang)
+    nonfinite = "warn"                      # optional: a NaN/Inf output never stops the run ("stop":
+                                            # any does; default: one that feeds an input does)
     tolerance = 1e-8                        # optional: every FMU's fmi2SetupExperiment tolerance (default:
                                             # its DefaultExperiment's) and the rtol of the master's
                                             # integration of ME FMUs
@@ -82,6 +84,8 @@ __all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "Varian
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 ENGINES = ("compiled", "python")
+#: ``run.nonfinite``: what a NaN or infinite output does (pyharness.bus)
+NONFINITE = ("stop", "warn")
 #: how far a communication point may be from the FMUs' own time: the framework's tolerance (relative
 #: to max(1, |t|)) in fmi2DoStep
 STEP_TOLERANCE = 1e-9
@@ -146,6 +150,10 @@ class Run:
     #: the relative tolerance given to every FMU's fmi2SetupExperiment (toleranceDefined = true), and
     #: of the master's integration of Model Exchange FMUs (None: each FMU's DefaultExperiment's)
     tolerance: float | None = None
+    #: a Real output that is NaN or infinite: "stop" ends the run (exit 3), "warn" records it as it
+    #: is and warns once per signal; None (the default): "stop" for an output that feeds an input,
+    #: "warn" for one that goes nowhere
+    nonfinite: str | None = None
     #: the macro step at which a Jacobi master (every FMU from the previous step's values, OSP
     #: libcosim's fixed-step algorithm) flies as the scenario's algorithm does at ``step``; written
     #: into the .ssp as libcosim's default step (None: ``step``)
@@ -293,7 +301,11 @@ def _run(data: dict, where: str, check_span: bool = True) -> Run:
         else _number(data["tolerance"], f"{where}.tolerance", positive=True),
         jacobi_step=None if data.get("jacobi_step") is None
         else _number(data["jacobi_step"], f"{where}.jacobi_step", positive=True),
+        nonfinite=data.get("nonfinite"),
     )
+    if run.nonfinite is not None and run.nonfinite not in NONFINITE:
+        raise InputError(f"{where}.nonfinite: {run.nonfinite!r} is not one of {', '.join(map(repr, NONFINITE))} "
+                         "(leave it out for the default: stop where the value feeds an input, else warn)")
     if not isinstance(run.engine, str) or run.engine not in ENGINES:
         raise InputError(f"{where}.engine: {run.engine!r} is not one of {', '.join(ENGINES)}")
     if not isinstance(run.algorithm, str) or run.algorithm not in ALGORITHMS:

@@ -42,6 +42,7 @@ class Component(ctypes.Structure):
         ("intIn", ctypes.c_void_p * N_TYPES),
         ("realOut", ctypes.c_void_p),
         ("intOut", ctypes.c_void_p * N_TYPES),
+        ("outStop", ctypes.c_void_p),
         ("seconds", ctypes.c_double),
     ]
 
@@ -72,6 +73,7 @@ class Plan(ctypes.Structure):
         ("failedCall", ctypes.c_int),
         ("failedSlot", ctypes.c_long),
         ("fmuSeconds", ctypes.c_double),
+        ("firstNonfinite", ctypes.c_void_p),
         ("where", ctypes.c_void_p),
     ]
 

@@ -44,6 +44,8 @@ typedef struct {
     int *intIn[N_TYPES];
     double *realOut;
     int *intOut[N_TYPES];
+    const int *outStop;              /* per Real output: a non-finite value stops the run (1) or
+                                      * is noted in Plan.firstNonfinite (0); NULL: all stop */
     double seconds;                  /* out: time inside this component's fmi2DoStep */
 } Component;
 
@@ -71,6 +73,8 @@ typedef struct {
     int failedCall;                  /* 0 fmi2Set*, 1 fmi2DoStep, 2 fmi2Get* */
     long failedSlot;
     double fmuSeconds;
+    long *firstNonfinite;            /* in/out, per bus slot: the first step n whose end found it
+                                      * not finite, where that does not stop the run; -1: none */
     /* out, live: {the step, the component being stepped, the rows recorded}, read while the
      * core runs (the watchdog of a hung run) or after its process died (an isolated run) */
     volatile long *where;
@@ -92,7 +96,7 @@ static const Field COMPONENT_FIELDS[] = {
     FIELD(Component, inFactor), FIELD(Component, inOffset), FIELD(Component, nOut),
     FIELD(Component, outVR), FIELD(Component, outSlot), FIELD(Component, realIn),
     FIELD(Component, intIn), FIELD(Component, realOut), FIELD(Component, intOut),
-    FIELD(Component, seconds)};
+    FIELD(Component, outStop), FIELD(Component, seconds)};
 
 static const Field PLAN_FIELDS[] = {
     FIELD(Plan, nComponents), FIELD(Plan, components), FIELD(Plan, bus), FIELD(Plan, previous),
@@ -101,7 +105,7 @@ static const Field PLAN_FIELDS[] = {
     FIELD(Plan, recordSlots), FIELD(Plan, recordTime), FIELD(Plan, recordValues),
     FIELD(Plan, recordRows), FIELD(Plan, failedStep), FIELD(Plan, failedComponent),
     FIELD(Plan, failedStatus), FIELD(Plan, failedCall), FIELD(Plan, failedSlot),
-    FIELD(Plan, fmuSeconds), FIELD(Plan, where)};
+    FIELD(Plan, fmuSeconds), FIELD(Plan, firstNonfinite), FIELD(Plan, where)};
 
 /* which: 0 Component, 1 Plan; sets *fields and *size, returns the number of fields (-1: no such) */
 long hexlow_layout(int which, const Field **fields, long *size) {
@@ -125,7 +129,7 @@ static double now(void) {
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* 0: ok; 1: an FMI call failed (failedStatus); 2: a non-finite output (failedSlot) */
+/* 0: ok; 1: an FMI call failed (failedStatus); 2: a non-finite output that stops the run (failedSlot) */
 int hexlow_run(Plan *p) {
     long n, c, k, t;
     for (n = p->firstStep; n < p->lastStep; n++) {
@@ -184,10 +188,14 @@ int hexlow_run(Plan *p) {
                 for (k = 0; k < m->nOut[t]; k++) p->bus[m->outSlot[t][k]] = (double)m->intOut[t][k];
             for (k = 0; k < m->nOut[REAL]; k++) {
                 if (!isfinite(m->realOut[k])) {
-                    p->failedStep = n;
-                    p->failedComponent = c;
-                    p->failedSlot = m->outSlot[REAL][k];
-                    return 2;
+                    const long slot = m->outSlot[REAL][k];
+                    if (m->outStop == NULL || m->outStop[k]) {
+                        p->failedStep = n;
+                        p->failedComponent = c;
+                        p->failedSlot = slot;
+                        return 2;
+                    }
+                    if (p->firstNonfinite[slot] < 0) p->firstNonfinite[slot] = n;
                 }
             }
             continue;

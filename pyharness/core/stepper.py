@@ -72,6 +72,9 @@ class CompiledEngine(Algorithm):
                     c.nOut[t], c.outVR[t], c.outSlot[t], work = self._arrays(binding, port.output_slots[type_], t)
                     if t == 0:
                         c.realOut = _pointer(work)
+                        stops = np.ascontiguousarray(port.output_stops, dtype=np.int32)
+                        c.outStop = _pointer(stops)
+                        self._keep.append(stops)
                     else:
                         c.intOut[t] = _pointer(work)
         self._components = components
@@ -82,6 +85,9 @@ class CompiledEngine(Algorithm):
         plan.previous = _pointer(bus.previous)
         plan.nBus = len(bus.values)
         plan.jacobi = 1 if jacobi else 0
+        #: per bus slot, the first step that found it not finite where that goes on (-1: none)
+        self._first = np.full(len(bus.values), -1, dtype=np.int64)
+        plan.firstNonfinite = _pointer(self._first)
         self.live = np.zeros(3, np.int64)  # {step, component, rows}: the recorder's when it has some
         self.live[:] = (-1, -1, 0)
         plan.where = _pointer(self.live)
@@ -144,6 +150,7 @@ class CompiledEngine(Algorithm):
         status = self.core.hexlow_run(ctypes.byref(plan))
         self.live[1] = -1  # between calls, no component is being stepped
         observer.commit(plan.recordRows)
+        self._note_nonfinite(schedule.start, schedule.step)
         if status:
             self._raise(status, schedule.start + plan.failedStep * schedule.step, schedule.step)
 
@@ -154,8 +161,19 @@ class CompiledEngine(Algorithm):
         plan.firstStep, plan.lastStep = 0, 1
         status = self.core.hexlow_run(ctypes.byref(plan))
         self.live[1] = -1
+        self._note_nonfinite(time, step)
         if status:
             self._raise(status, time, step)
+
+    def _note_nonfinite(self, start: float, step: float) -> None:
+        """The outputs the core found not finite where that goes on, into :attr:`Bus.nonfinite`
+        with the time at the end of the step that found each (step n of this call's ``start``)."""
+        found = np.flatnonzero(self._first >= 0)
+        if found.size:
+            for slot in found:
+                signal = self.bus.signals[int(slot)]
+                self.bus.nonfinite.setdefault(signal, start + (int(self._first[slot]) + 1) * step)
+            self._first[found] = -1
 
     def _raise(self, status: int, time: float, step: float) -> None:
         """The failure the core reports (stepper.c's codes), as the Python engine raises it."""
@@ -164,7 +182,8 @@ class CompiledEngine(Algorithm):
         port = self.bus.ports[index]
         if status == 2:
             signal = self.bus.signals[plan.failedSlot]
-            raise SimulationError(f"{signal} is not finite at t = {time + step:.16g}",
+            feeds = "" if self.bus.nonfinite_policy == "stop" else " (it feeds an input)"
+            raise SimulationError(f"{signal} is not finite at t = {time + step:.16g}{feeds}",
                                   time, port.name, signal.partition(".")[2])
         fmu = port.fmu
         if plan.failedCall == 1 and plan.failedStatus == _DISCARD and fmu.terminate_requested():
