@@ -6,6 +6,7 @@ One module per concern (the system model it runs, and the ``.ssd``/``.ssp`` file
 * :mod:`pyharness.errors`    -- the exceptions, and the CLI's exit codes;
 * :mod:`pyharness.scenario`  -- ``scenarios/*.toml`` as a typed object that rejects unknown keys;
 * :mod:`pyharness.fmu`       -- one FMU instance with preallocated value-reference arrays;
+* :mod:`pyharness.inputs`    -- an input file (``--inputs``): checked, and its values at any time;
 * :mod:`pyharness.ordering`  -- the Gauss-Seidel order and the direct-feedthrough loop check;
 * :mod:`pyharness.master`    -- the fixed-step masters (Gauss-Seidel, Jacobi), with rollback;
 * :mod:`pyharness.results`   -- recording, the DataFrame, and ``results.csv``/``metrics.json``/``run.json``;

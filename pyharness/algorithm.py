@@ -265,7 +265,10 @@ class PythonEngine(Algorithm):
         entries, pass_, observe, jacobi = self._entries, self._pass, observer.observe, self.jacobi
         values, previous = bus.values, bus.previous
         source, strings_from = (previous, self._string_source) if jacobi else (values, bus.strings)
+        apply_inputs = bus.apply_inputs if bus.inputs is not None else None
         for n in range(first, last):
+            if apply_inputs is not None:  # an input file's values at t_n, before the step from it
+                apply_inputs(start + n * h)
             if jacobi:
                 np.copyto(previous, values)
                 if bus.has_strings:
@@ -278,6 +281,8 @@ class PythonEngine(Algorithm):
         """One pass from ``time`` to ``time + step`` (from component ``first`` of the order on: the
         rest of a step begun elsewhere)."""
         bus = self.bus
+        if first == 0:
+            bus.apply_inputs(time)
         if self.jacobi:
             if first == 0:
                 np.copyto(bus.previous, bus.values)

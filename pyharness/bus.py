@@ -20,9 +20,13 @@ import numpy as np
 
 from pyharness.errors import InputError
 from pyharness.fmu import FMUInstance, IOBinding
-from sspsystem.system import System
+from pyharness.inputs import InputTable
+from sspsystem.system import Connection, System
 
-__all__ = ["Bus", "Port"]
+__all__ = ["INPUTS", "Bus", "Port"]
+
+#: the element name of an input file's slots on the bus (no component has it: SSP names have no '<')
+INPUTS = "<inputs>"
 
 
 @dataclass
@@ -56,19 +60,29 @@ class Bus:
 
     ``nonfinite`` is the run's policy for a non-finite Real output (``run.nonfinite``): ``"stop"``
     (any stops the run), ``"warn"`` (none does), or None, the default: one that flows into an
-    input stops the run, one that goes nowhere (only recorded) does not."""
+    input stops the run, one that goes nowhere (only recorded) does not.
+
+    ``inputs`` (an input file, :class:`~pyharness.inputs.InputTable`) feeds the inputs it names as
+    a connection would, from slots of its own (``<inputs>.instance.variable``) that
+    :meth:`apply_inputs` fills at each communication point."""
 
     def __init__(self, system: System, fmus: dict[str, FMUInstance], order: list[str], recorded: list[str],
-                 recorded_strings: list[str] | None = None, nonfinite: str | None = None) -> None:
+                 recorded_strings: list[str] | None = None, nonfinite: str | None = None,
+                 inputs: InputTable | None = None) -> None:
+        #: the input file, and its inputs as connections from the file's slots
+        self.inputs = inputs
+        driven = [] if inputs is None else [Connection(INPUTS, c.signal, *c.signal.split(".", 1))
+                                            for c in inputs.columns]
         string_connections = [c for c in system.connections
                               if fmus[c.start_element].variables.get(c.start_connector) is not None
                               and fmus[c.start_element].variables[c.start_connector].type == "String"]
+        string_connections += [c for c in driven if fmus[c.end_element].variables[c.end_connector].type == "String"]
         self.recorded_strings = list(recorded_strings or [])
         #: the String signals' current values, by name
         self.strings: dict[str, str] = {}
         self.has_strings = bool(string_connections or self.recorded_strings)
         string_out: dict[str, list[str]] = {name: [] for name in system.components}
-        for signal in [c.start for c in string_connections] + self.recorded_strings:
+        for signal in [c.start for c in string_connections if c not in driven] + self.recorded_strings:
             instance, _, variable = signal.partition(".")
             if variable not in string_out[instance]:
                 string_out[instance].append(variable)
@@ -86,9 +100,13 @@ class Bus:
             fmus[instance].variable(variable, f"recorded signal {signal!r}")
             if variable not in needed[instance]:
                 needed[instance].append(variable)
-        #: the bus's signals, ``instance.variable``, in slot order
+        #: the bus's signals, ``instance.variable``, in slot order (then the input file's)
         self.signals = [f"{i}.{v}" for i, names in needed.items() for v in names]
+        self.signals += [c.start for c in driven if c not in string_connections]
         slot = {s: k for k, s in enumerate(self.signals)}
+        #: the input file's numeric columns' slots, in its order (InputTable.numbers)
+        self.input_slots = np.array([slot[c.start] for c in driven if c not in string_connections], dtype=np.intp)
+        self._string_inputs = [c.start for c in driven if c in string_connections]
         #: the values: the bus itself
         self.values = np.zeros(len(self.signals))
         #: Jacobi's copy of the bus at t_n
@@ -102,7 +120,8 @@ class Bus:
         ports = {}
         for name in system.components:
             fmu = fmus[name]
-            incoming = [c for c in system.connections if c.end_element == name and c not in string_connections]
+            incoming = [c for c in [*system.connections, *driven]
+                        if c.end_element == name and c not in string_connections]
             inputs = fmu.binding([c.end_connector for c in incoming])
             by_input = {c.end_connector: c for c in incoming}
             sources, factors, offsets = {}, {}, {}
@@ -126,3 +145,11 @@ class Bus:
         #: the components' ports in stepping order
         self.ports = [ports[name] for name in order]
         self.order = list(order)
+
+    def apply_inputs(self, time: float) -> None:
+        """The input file's values at ``time`` into its slots (and Strings), before a step from it."""
+        if self.inputs is not None:
+            if self.input_slots.size:
+                self.values[self.input_slots] = self.inputs.numbers(time)
+            if self._string_inputs:
+                self.strings.update(zip(self._string_inputs, self.inputs.texts(time)))

@@ -1,7 +1,8 @@
 """Command line of the harness.
 
-    python -m pyharness run SCENARIO --out DIR [--controller smc|pid|flc] [--variant NAME]
-                            [--set key=value ...] [--timeout S] [--step-timeout S] [--isolate] [--quiet]
+    python -m pyharness run SCENARIO|SYSTEM.ssp|FMU.fmu --out DIR [--controller smc|pid|flc] [--variant NAME]
+                            [--set key=value ...] [--inputs FILE.csv] [--timeout S] [--step-timeout S]
+                            [--isolate] [--quiet]
                             [--compare REFERENCE_DIR] [--junit FILE]
     python -m pyharness compare RESULTS.csv REFERENCE.csv [--signals S ...] [--out DIR]
                                 [--rtol R] [--atol A] [--time-tol T]
@@ -113,6 +114,8 @@ def _run(args) -> int:
     if getattr(args, "step_timeout", None) is not None:
         overrides.append(f"run.step_timeout_s={args.step_timeout!r}")
     scenario = replace(scenario.with_overrides(overrides), strict=args.strict)
+    if args.inputs is not None:  # --inputs FILE.csv, over the scenario's [inputs] file
+        scenario = replace(scenario, inputs=args.inputs.resolve())
     if args.isolate and not args.isolated_child:
         from pyharness.isolate import run_isolated
 
@@ -193,6 +196,8 @@ def _validate(args) -> int:
     from pyharness.scenario import load_scenario
 
     scenario = replace(load_scenario(args.scenario), strict=args.strict)
+    if args.inputs is not None:
+        scenario = replace(scenario, inputs=args.inputs.resolve())
     prepared = prepare(scenario)
     try:
         for name in scenario.variants:  # each variant as it would run: its controller, its values
@@ -343,6 +348,9 @@ def main(argv: list[str] | None = None) -> int:
                         "(exit 3) naming it and the time, with the rows before it")
     r.add_argument("--strict", action="store_true",
                    help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
+    r.add_argument("--inputs", type=Path, metavar="FILE.csv",
+                   help="input values over time: a time column, one column per input (the layout of the "
+                        "Reference FMUs' <Name>_in.csv and fmpy's); over the scenario's [inputs] file")
     r.add_argument("--isolated-child", type=Path, help=argparse.SUPPRESS)
     r.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     r.add_argument("--compare", type=Path, metavar="REFERENCE_DIR",
@@ -375,6 +383,7 @@ def main(argv: list[str] | None = None) -> int:
     v.add_argument("scenario", type=Path)
     v.add_argument("--strict", action="store_true",
                    help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
+    v.add_argument("--inputs", type=Path, metavar="FILE.csv", help="an input file to check with the scenario")
     ls = sub.add_parser("list", help="list scenarios and FMUs")
     ls.add_argument("--scenarios", default="scenarios")
     ls.add_argument("--fmus", default="fmus")

@@ -289,6 +289,14 @@ class FMUInstance:
         self._saved = ctypes.c_void_p()
         self.failed = False  # an FMU that returned fmi2Error is only freed, not terminated
 
+    def drive_inputs(self, table) -> None:
+        """An input file's values (a :class:`~pyharness.inputs.InputTable`) inside a Model Exchange
+        FMU's macro step as well (a Co-Simulation FMU gets them at communication points only)."""
+        if self._me is not None:
+            hook = table.applier(self.instance, self.variables, self._fmu)
+            if hook is not None:
+                self._me.drive(hook)
+
     @property
     def model_exchange(self):
         """The integrator of a Model Exchange FMU (:class:`~pyharness.modelexchange.ModelExchangeStepper`:
@@ -524,6 +532,8 @@ class FMUInstance:
 
     def set_strings(self, names: list[str], values: list[str]) -> None:
         if names:
+            if self._me is not None:  # a String input is discrete: set in Event Mode
+                self._me.before_inputs()
             self._call("setString", [self.variables[n].vr for n in names], list(values))
 
     # -- the per-step calls (no allocation) ----------------------------------------

@@ -33,6 +33,7 @@ from pyharness.algorithm import Algorithm, Observers, PythonEngine, Schedule, St
 from pyharness.bus import Bus
 from pyharness.errors import FMUCallError, RunTerminated
 from pyharness.fmu import FMUInstance
+from pyharness.inputs import InputTable
 from pyharness.ordering import Ordering
 from pyharness.results import Recorder, StringRecorder
 from pyharness.rollback import Rollback
@@ -48,13 +49,14 @@ class Master:
     """Runs ``system`` (loaded ``fmus``) over ``run`` in the order ``ordering``."""
 
     def __init__(self, system: System, fmus: dict[str, FMUInstance], ordering: Ordering, run: Run,
-                 recorded: list[str], recorded_strings: list[str] | None = None) -> None:
+                 recorded: list[str], recorded_strings: list[str] | None = None,
+                 inputs: InputTable | None = None) -> None:
         self.system = system
         self.fmus = fmus
         self.ordering = ordering
         self.run = run
         self.jacobi = run.algorithm == "jacobi"
-        self.bus = Bus(system, fmus, ordering.order, recorded, recorded_strings, run.nonfinite)
+        self.bus = Bus(system, fmus, ordering.order, recorded, recorded_strings, run.nonfinite, inputs)
         #: one warning per signal that was not finite where that did not stop the run
         self.warnings: list[str] = []
         self.strings = StringRecorder(self.bus.recorded_strings)
@@ -103,6 +105,7 @@ class Master:
                 fmu.set_value(variable, value, where)
         for fmu in self.fmus.values():
             fmu.enter_initialization_mode()
+        self.bus.apply_inputs(start)  # an input file's values at the start feed the exchange below
         self.python.initial_outputs()
         # propagate the initial outputs through the connections until they settle
         values = self.bus.values

@@ -39,6 +39,9 @@ class _HeldInputs:
     def apply(self, time: float) -> None:
         pass
 
+    def event(self, start: float, end: float) -> bool:
+        return False
+
 
 class ModelExchangeStepper:
     """The macro step of one Model Exchange instance (``fmu`` is fmpy's ``FMU2Model``)."""
@@ -57,6 +60,15 @@ class ModelExchangeStepper:
         #: the time of every event after initialization (state, time and step events alike)
         self.event_times: list[float] = []
         self.in_event_mode = False
+        #: the inputs set inside the macro step: none (held), or an input file's
+        #: (:class:`~pyharness.inputs.InputHook`, :meth:`drive`)
+        self.inputs = _HeldInputs()
+
+    def drive(self, hook) -> None:
+        """Inputs from a file (``hook``, an :class:`~pyharness.inputs.InputHook`): continuous ones
+        interpolated inside the step, held ones set at an input event, as fmpy's Model Exchange
+        loop does; set before :meth:`initialized`."""
+        self.inputs = hook
 
     # -- FMI 2.0 ME state machine ----------------------------------------------------
 
@@ -83,7 +95,7 @@ class ModelExchangeStepper:
             get_x=self.fmu.getContinuousStates, set_x=self.fmu.setContinuousStates,
             get_dx=self.fmu.getDerivatives, get_z=self.fmu.getEventIndicators,
             get_nominals=self.fmu.getNominalsOfContinuousStates, set_time=self.fmu.setTime,
-            input=_HeldInputs(), startTime=time, relativeTolerance=self.tolerance,
+            input=self.inputs, startTime=time, relativeTolerance=self.tolerance,
             maxNumSteps=100000)
 
     def before_inputs(self) -> None:
@@ -101,6 +113,20 @@ class ModelExchangeStepper:
         self.fmu.enterContinuousTimeMode()
         self.in_event_mode = False
         self.solver.reset(self.time)
+
+    def _end_inputs(self, start: float) -> int:
+        """At the end of the step from ``start``, an input file's values at that time, as fmpy sets
+        them before it records: the continuous ones, then an input event for the held ones that
+        change."""
+        self.inputs.apply(self.time)
+        if self.inputs.event(start, self.time):
+            self.fmu.enterEventMode()
+            self.in_event_mode = True
+            self.inputs.apply_held(self.time)
+            self._event()
+            if self.terminated:
+                return _DISCARD
+        return _OK
 
     def do_step(self, time: float, step: float) -> int:
         """Integrate from ``time`` to ``time + step``: fmi2OK, or fmi2Discard when the FMU asks to
@@ -132,4 +158,4 @@ class ModelExchangeStepper:
                 if self.terminated:
                     return _DISCARD
             if self.time >= end:
-                return _OK
+                return self._end_inputs(time)

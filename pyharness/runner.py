@@ -37,14 +37,15 @@ from pyharness.errors import (
 )
 from pyharness.experiment import resolve_experiment
 from pyharness.fmu import FMUInstance
+from pyharness.inputs import InputTable, read_inputs
 from pyharness.master import Master
 from pyharness.ordering import Ordering, order_components
 from pyharness.results import Recorder, RunResult, RunWriter, SharedRecording, write_strings
 from pyharness.scenario import Scenario
 from sspsystem.ssp import read_system
-from sspsystem.system import System, check_against_fmus
+from sspsystem.system import Component, System, check_against_fmus
 
-__all__ = ["Prepared", "prepare", "recording_rows", "run_scenario", "simulate"]
+__all__ = ["Prepared", "load_system", "prepare", "recording_rows", "run_scenario", "simulate"]
 
 
 @dataclass
@@ -60,12 +61,26 @@ class Prepared:
     recorded_strings: list[str] = field(default_factory=list)
     #: every key of the experiment and where it came from (pyharness.experiment)
     experiment: dict = field(default_factory=dict)
+    #: the input file's table ([inputs] file, --inputs), None without one
+    inputs: InputTable | None = None
 
     def close(self) -> None:
         temporary = self.system.directory is not None  # an extracted .ssp: its FMU files go too
         for fmu in self.fmus.values():
             fmu.free(reuse=not temporary)
         self.system.close()
+
+
+def load_system(path: Path) -> System:
+    """The system of an ``.ssd``, an ``.ssp``, or an ``.fmu`` alone: a system of one component
+    named after the file (``Feedthrough.fmu``: ``Feedthrough``), its experiment the FMU's."""
+    path = Path(path)
+    if path.suffix != ".fmu":
+        return read_system(path)
+    if not path.exists():
+        raise InputError(f"{path}: no such FMU")
+    name = "".join(ch if ch.isalnum() or ch in "_-" else "_" for ch in path.stem) or "fmu"
+    return System(name, {name: Component(name, path.resolve())}, [], origin=path)
 
 
 def _recorded(scenario: Scenario, system: System, fmus: dict[str, FMUInstance]) -> list[str]:
@@ -87,7 +102,7 @@ def _recorded(scenario: Scenario, system: System, fmus: dict[str, FMUInstance]) 
 
 def prepare(scenario: Scenario) -> Prepared:
     """Load and check everything a run needs; raise :class:`InputError` on the first problem."""
-    system = read_system(scenario.system)
+    system = load_system(scenario.system)
     slot = scenario.controller
     fmus: dict[str, FMUInstance] = {}
     try:
@@ -101,6 +116,16 @@ def prepare(scenario: Scenario) -> Prepared:
         warnings += check_against_fmus(system, fmus)
         scenario, experiment, more = resolve_experiment(scenario, system, fmus)
         warnings += more
+        inputs = None
+        if scenario.inputs is not None:
+            inputs = read_inputs(scenario.inputs, fmus, {c.end for c in system.connections})
+            warnings = _fed_by_file(warnings, inputs)
+            run = scenario.run
+            for t in inputs.events_between_steps(run.start_time, run.step, run.stop_time):
+                warnings.append(f"{scenario.inputs}: an input changes at t = {t:.16g}, inside a macro step of "
+                                f"{run.step:g} s: it is applied at the next communication point")
+            for fmu in fmus.values():
+                fmu.drive_inputs(inputs)
         parameters: dict[str, dict[str, object]] = {n: dict(c.parameters)
                                                     for n, c in system.components.items()}
         where = str(system.origin or scenario.system)
@@ -158,7 +183,22 @@ def prepare(scenario: Scenario) -> Prepared:
         system.close()
         raise
     return Prepared(scenario, system, fmus, ordering, recorded, parameters, warnings, recorded_strings,
-                    experiment)
+                    experiment, inputs)
+
+
+def _fed_by_file(warnings: list[str], inputs: InputTable) -> list[str]:
+    """The system check's warnings of unconnected inputs, less the inputs the file feeds."""
+    fed = set(inputs.signals)
+    out = []
+    for w in warnings:
+        head, sep, names = w.partition(": inputs not connected, held at their start values: ")
+        if sep:
+            left = [n for n in names.split(", ") if f"{head}.{n}" not in fed]
+            if not left:
+                continue
+            w = f"{head}{sep}{', '.join(left)}"
+        out.append(w)
+    return out
 
 
 def _validation(scenario: Scenario, fmus: dict[str, FMUInstance]) -> list[str]:
@@ -387,6 +427,8 @@ def _info(prepared: Prepared) -> dict:
                             "maxOutputDerivativeOrder": f.max_output_derivative_order}}
                  for name, f in prepared.fmus.items()},
         "experiment": prepared.experiment,
+        "inputs": None if prepared.inputs is None else {"file": str(prepared.inputs.path),
+                                                        "signals": prepared.inputs.signals},
         "order": prepared.ordering.order,
         "warnings": prepared.warnings,
         # recorded Enumerations are written as their integers: here are their items' names
@@ -411,7 +453,7 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
     else:
         recorder = SharedRecording(shared, rows, len(prepared.recorded)).recorder(prepared.recorded)
     master = Master(prepared.system, prepared.fmus, prepared.ordering, run, prepared.recorded,
-                    prepared.recorded_strings)
+                    prepared.recorded_strings, prepared.inputs)
     watch = _Watch(progress, recorder, writer, run.timeout_s, stop, run)
     info = _info(prepared)
     if prepared.recorded_strings:

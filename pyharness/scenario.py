@@ -40,6 +40,10 @@ controller slot, the signals to record and the errors to measure::
     [parameters]                            # component.variable = value
     "plant.z0" = 0.0
 
+    [inputs]
+    file = "inputs.csv"                     # optional: input values over time (pyharness.inputs):
+                                            # a time column, one per input; relative to this file
+
     [record]
     signals = ["plant.*", "planner.z_d"]    # glob patterns; default: every connection and output
     interval = 1e-3                         # record every k-th step (a multiple of the step)
@@ -215,6 +219,8 @@ class Scenario:
     tune: dict = field(default_factory=dict)  # [tune]: read and checked by pyharness.tune
     #: the files the scenario was read from: its own, then those it extends (``extends``)
     sources: tuple[Path, ...] = ()
+    #: [inputs] file (or --inputs): a CSV of input values over time (pyharness.inputs); None: none
+    inputs: Path | None = None
 
     def variant(self, name: str) -> Scenario:
         """This scenario with the variant ``name`` applied (its controller and parameters)."""
@@ -403,6 +409,8 @@ def _absolute_paths(data: dict, base: Path) -> dict:
     data = dict(data)
     if isinstance(data.get("system"), str):
         data["system"] = str((base / data["system"]).resolve())
+    if isinstance(data.get("inputs"), dict) and isinstance(data["inputs"].get("file"), str):
+        data["inputs"] = {**data["inputs"], "file": str((base / data["inputs"]["file"]).resolve())}
     controller = data.get("controller")
     if isinstance(controller, dict):
         controller = data["controller"] = dict(controller)
@@ -448,7 +456,7 @@ def _read(path: Path, raw: bytes, chain: tuple[Path, ...]) -> tuple[dict, tuple[
     """The scenario's table (merged over what it extends) and the files read, this one first."""
     data = _toml(path, raw)
     _check_keys(data, {"name", "description", "system", "run", "controller", "parameters",
-                       "record", "metrics", "variants", "sweep", "checks", "tune", "extends"}, str(path))
+                       "record", "metrics", "variants", "sweep", "checks", "tune", "extends", "inputs"}, str(path))
     return _extended(data, path, chain)
 
 
@@ -458,9 +466,9 @@ def load_scenario(path: Path | str) -> Scenario:
         raw = path.read_bytes()
     except OSError as error:
         raise InputError(f"{path}: {error.strerror}") from None
-    if raw.startswith(b"PK\x03\x04") or path.suffix in (".ssp", ".ssd"):
-        # a system description or an SSP package runs as it comes: its DefaultExperiment (and the
-        # FMUs') gives the span and step, every connection and output is recorded
+    if raw.startswith(b"PK\x03\x04") or path.suffix in (".ssp", ".ssd", ".fmu"):
+        # a system description, an SSP package or an FMU runs as it comes: its DefaultExperiment
+        # (and the FMUs') gives the span and step, every connection and output is recorded
         return Scenario(name=path.stem, path=path, system=path.resolve(), run_given=frozenset())
     return _scenario(path, *_read(path, raw, (path.resolve(),)))
 
@@ -533,6 +541,11 @@ def _scenario(path: Path, data: dict, sources: tuple[Path, ...]) -> Scenario:
     for key in [*parameters, *(k for v in variants.values() for k in v.parameters)]:
         if "." not in key:
             raise InputError(f"{where}: parameter {key!r} must be written component.variable")
+    inputs = _table(data, "inputs", where)
+    _check_keys(inputs, {"file"}, f"{where}: [inputs]")
+    if inputs and "file" not in inputs:
+        raise InputError(f"{where}: [inputs] needs 'file' (a CSV: time, then one column per input)")
+    input_file = None if "file" not in inputs else (base / _string(inputs["file"], f"{where}: inputs.file")).resolve()
     run_table = _table(data, "run", where)
     tune = _table(data, "tune", where)
     if registry is not None:  # the registry's bounds, unless the scenario gives its own [tune.<label>]
@@ -557,6 +570,7 @@ def _scenario(path: Path, data: dict, sources: tuple[Path, ...]) -> Scenario:
         checks=parse_checks(data.get("checks", {}), where, errors, list(variants)),
         tune=tune,
         sources=sources,
+        inputs=input_file,
     )
     _validate(scenario, where)
     return scenario

@@ -74,6 +74,9 @@ class Plan(ctypes.Structure):
         ("failedSlot", ctypes.c_long),
         ("fmuSeconds", ctypes.c_double),
         ("firstNonfinite", ctypes.c_void_p),
+        ("nInputs", ctypes.c_long),
+        ("inputSlots", ctypes.c_void_p),
+        ("inputTable", ctypes.c_void_p),
         ("where", ctypes.c_void_p),
     ]
 

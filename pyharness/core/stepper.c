@@ -75,6 +75,9 @@ typedef struct {
     double fmuSeconds;
     long *firstNonfinite;            /* in/out, per bus slot: the first step n whose end found it
                                       * not finite, where that does not stop the run; -1: none */
+    long nInputs;                    /* an input file's values: nInputs bus slots, set from */
+    const long *inputSlots;          /* inputTable's row n - firstStep at the start of step n */
+    const double *inputTable;
     /* out, live: {the step, the component being stepped, the rows recorded}, read while the
      * core runs (the watchdog of a hung run) or after its process died (an isolated run) */
     volatile long *where;
@@ -105,7 +108,8 @@ static const Field PLAN_FIELDS[] = {
     FIELD(Plan, recordSlots), FIELD(Plan, recordTime), FIELD(Plan, recordValues),
     FIELD(Plan, recordRows), FIELD(Plan, failedStep), FIELD(Plan, failedComponent),
     FIELD(Plan, failedStatus), FIELD(Plan, failedCall), FIELD(Plan, failedSlot),
-    FIELD(Plan, fmuSeconds), FIELD(Plan, firstNonfinite), FIELD(Plan, where)};
+    FIELD(Plan, fmuSeconds), FIELD(Plan, firstNonfinite), FIELD(Plan, nInputs), FIELD(Plan, inputSlots),
+    FIELD(Plan, inputTable), FIELD(Plan, where)};
 
 /* which: 0 Component, 1 Plan; sets *fields and *size, returns the number of fields (-1: no such) */
 long hexlow_layout(int which, const Field **fields, long *size) {
@@ -135,6 +139,8 @@ int hexlow_run(Plan *p) {
     for (n = p->firstStep; n < p->lastStep; n++) {
         const double time = p->startTime + (double)n * p->step;
         const double *source = p->bus;
+        for (k = 0; k < p->nInputs; k++)
+            p->bus[p->inputSlots[k]] = p->inputTable[(n - p->firstStep) * p->nInputs + k];
         if (p->jacobi) {
             for (k = 0; k < p->nBus; k++) p->previous[k] = p->bus[k];
             source = p->previous;

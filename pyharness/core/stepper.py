@@ -88,6 +88,11 @@ class CompiledEngine(Algorithm):
         #: per bus slot, the first step that found it not finite where that goes on (-1: none)
         self._first = np.full(len(bus.values), -1, dtype=np.int64)
         plan.firstNonfinite = _pointer(self._first)
+        # an input file's slots; its values at each call's steps (_input_rows)
+        self._input_slots = np.asarray(bus.input_slots, dtype=np.int64)
+        plan.nInputs = len(self._input_slots) if bus.inputs is not None else 0
+        plan.inputSlots = _pointer(self._input_slots)
+        self._input_table: np.ndarray | None = None
         self.live = np.zeros(3, np.int64)  # {step, component, rows}: the recorder's when it has some
         self.live[:] = (-1, -1, 0)
         plan.where = _pointer(self.live)
@@ -145,6 +150,7 @@ class CompiledEngine(Algorithm):
         plan = self.plan
         plan.startTime, plan.step, plan.recordEvery = schedule.start, schedule.step, schedule.every
         plan.firstStep, plan.lastStep = first, last
+        self._input_rows(schedule.start + np.arange(first, last) * schedule.step)
         plan.recordRows = observer.rows
         self.live[2] = observer.rows
         status = self.core.hexlow_run(ctypes.byref(plan))
@@ -159,11 +165,19 @@ class CompiledEngine(Algorithm):
         plan = self.plan
         plan.startTime, plan.step, plan.recordEvery = time, step, _NEVER
         plan.firstStep, plan.lastStep = 0, 1
+        self._input_rows(np.array([time]))
         status = self.core.hexlow_run(ctypes.byref(plan))
         self.live[1] = -1
         self._note_nonfinite(time, step)
         if status:
             self._raise(status, time, step)
+
+    def _input_rows(self, times: np.ndarray) -> None:
+        """The input file's values at ``times`` (a call's steps' start times: t_0 + n h, computed as
+        the Python engine computes them) as the table the core reads."""
+        if self.plan.nInputs:
+            self._input_table = np.ascontiguousarray(self.bus.inputs.numbers(times), dtype=np.float64)
+            self.plan.inputTable = _pointer(self._input_table)
 
     def _note_nonfinite(self, start: float, step: float) -> None:
         """The outputs the core found not finite where that goes on, into :attr:`Bus.nonfinite`
