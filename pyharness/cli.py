@@ -6,7 +6,7 @@
                             [--compare REFERENCE_DIR] [--junit FILE]
     python -m pyharness compare RESULTS.csv REFERENCE.csv [--signals S ...] [--out DIR]
                                 [--rtol R] [--atol A] [--time-tol T]
-    python -m pyharness check SCENARIO... --out DIR [--compare REFERENCE_DIR] [--junit FILE]
+    python -m pyharness check SCENARIO|FMU.fmu... --out DIR [--compare REFERENCE_DIR] [--junit FILE]
                               [--set key=value ...] [--jobs N]
     python -m pyharness reference SCENARIO... --out DIR [--signals S ...] [--exclude RUN ...] [--jobs N]
     python -m pyharness list [--scenarios DIR] [--fmus DIR]
@@ -364,8 +364,9 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--rtol", type=float, default=2e-3, help="tube half-height relative to the signal's range")
     c.add_argument("--atol", type=float, default=1e-9, help="tube half-height added [signal's unit]")
     c.add_argument("--time-tol", type=float, help="tube half-width in time [s] (default: 2 recording steps)")
-    h = sub.add_parser("check", help="run scenarios and every variant, judge checks and references (CI)")
-    h.add_argument("scenarios", type=Path, nargs="+")
+    h = sub.add_parser("check", help="run scenarios and every variant, judge checks and references (CI); "
+                                      "an FMU.fmu against its FMU_in.csv and FMU_ref.csv")
+    h.add_argument("scenarios", type=Path, nargs="+", help="scenario files, and FMUs with their cross-check files")
     h.add_argument("--out", type=Path, required=True, help="one directory per run: DIR/<run>/")
     h.add_argument("--compare", type=Path, metavar="REFERENCE_DIR", help="compare each run with its reference")
     h.add_argument("--junit", type=Path, metavar="FILE", help="one JUnit XML file, a test suite per run")

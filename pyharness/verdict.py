@@ -11,7 +11,8 @@ returns the exit code: :data:`~pyharness.errors.EXIT_CHECKS_FAILED` when a check
 or a comparison failed, else :data:`~pyharness.errors.EXIT_OK`.
 
 :func:`check_scenarios` is ``python -m pyharness check``, the CI command: every
-scenario as declared and in each variant, in parallel, judged, one JUnit file.
+scenario as declared and in each variant, in parallel, judged, one JUnit file; an ``.fmu``
+among them is run with its ``_in.csv`` and compared with its ``_ref.csv`` (:mod:`pyharness.crosscheck`).
 """
 
 from __future__ import annotations
@@ -129,10 +130,47 @@ class _RunOutcome:
     suite: Suite
 
 
+def _check_fmu(fmu: Path, out: Path, overrides: list[str], tolerance: Tolerance) -> _RunOutcome:
+    """An FMU against its cross-check files (:mod:`pyharness.crosscheck`): run, compare, one suite."""
+    from pyharness.crosscheck import fmu_check
+    from pyharness.runner import run_scenario
+
+    name = fmu.stem
+    try:
+        check = fmu_check(fmu)
+        scenario = check.scenario.with_overrides(overrides)
+        result = run_scenario(scenario, out / name)
+    except BAD_INPUT as error:
+        return _RunOutcome(name, EXIT_BAD_INPUT, [f"{name}: error: {error}"],
+                           Suite(name, [Case(name, "simulation", "error", 0.0, str(error))]))
+    lines = [f"{name}: {result.status} ({len(result.frame)} rows, {result.metrics['wall_time_s']:.2f} s wall"
+             + (f", inputs from {scenario.inputs.name}" if scenario.inputs else "") + f") -> {out / name}"]
+    if not result.ok:
+        lines.append(f"  error: {result.error}")
+    verdict = None
+    if len(result.frame) > 1:
+        reference = out / name / "reference.csv"  # the reference named as the run's signals
+        write_atomic(reference, lambda p: check.reference.to_csv(p, index=False, float_format="%.17g"))
+        began = time.perf_counter()
+        verdict = compare_files(out / name / "results.csv", reference, out / name / "compare", tolerance=tolerance)
+        for s in verdict.signals:
+            lines.append(f"  {'PASS' if s.passed else 'FAIL':<7} compare {s.signal}: {s.summary()}")
+        lines.append(f"compare: {len(verdict.signals) - len(verdict.failed)} passed, {len(verdict.failed)} failed "
+                     f"against {check.reference_path} ({time.perf_counter() - began:.2f} s) -> "
+                     f"{out / name / 'compare'}")
+    suite = Suite(name, _cases(name, result, [], verdict, None if verdict else "no rows to compare"),
+                  {"fmu": str(fmu), "reference": str(check.reference_path), "results": str(out / name)})
+    code = (EXIT_SIMULATION_FAILED if not result.ok
+            else EXIT_CHECKS_FAILED if verdict is None or not verdict.passed else EXIT_OK)
+    return _RunOutcome(name, code, lines, suite)
+
+
 def _check_one(job: tuple) -> _RunOutcome:
     from pyharness.runner import run_scenario
 
     toml, variant, out, references, overrides, tolerance = job
+    if Path(toml).suffix == ".fmu":
+        return _check_fmu(Path(toml), Path(out), overrides, tolerance)
     lines: list[str] = []
     name = f"{Path(toml).stem}" + (f".{variant}" if variant else "")
     try:
@@ -184,6 +222,12 @@ def check_scenarios(tomls: list[Path], out: Path, references: Path | None = None
 
     jobs = []
     for toml in tomls:
+        if Path(toml).suffix == ".fmu":  # an FMU with its cross-check files
+            from pyharness.crosscheck import fmu_check
+
+            prepare(fmu_check(toml).scenario.with_overrides(list(overrides))).close()
+            jobs.append((Path(toml), None, Path(out), None, list(overrides), tolerance))
+            continue
         scenario = load_scenario(toml)
         if references is not None:
             reference_for(references, scenario)

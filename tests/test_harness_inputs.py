@@ -164,3 +164,42 @@ def test_an_input_a_connection_feeds_cannot_come_from_the_file_too(test_fmus, tm
     toml.write_text('system = "s.ssd"\n[inputs]\nfiles = "u.csv"\n')
     with pytest.raises(InputError, match=r"\[inputs\]: unknown key 'files'"):
         load_scenario(toml)
+
+
+# -- pyharness check FMU.fmu: an FMU against its _in.csv and _ref.csv ----------------------------
+
+
+@pytest.fixture
+def planner(hexlow_dir, tmp_path) -> Path:
+    """CGPlanner.fmu with its cross-check files (fmpy's run with the input file: make references)."""
+    for name in ("CGPlanner.fmu", "CGPlanner_in.csv", "CGPlanner_ref.csv", "CGPlanner_ref.opt"):
+        shutil.copy(hexlow_dir / name, tmp_path / name)
+    return tmp_path / "CGPlanner.fmu"
+
+
+def test_check_runs_an_fmu_from_its_input_file_against_its_reference(planner, tmp_path, capsys):
+    junit = tmp_path / "junit.xml"
+    assert main(["check", str(planner), "--out", str(tmp_path / "ci"), "--junit", str(junit)]) == 0
+    out = capsys.readouterr().out
+    assert "CGPlanner: completed (2001 rows" in out and "inputs from CGPlanner_in.csv" in out
+    verdict = json.loads((tmp_path / "ci" / "CGPlanner" / "compare" / "compare.json").read_text())
+    assert verdict["verdict"] == "pass" and len(verdict["signals"]) == 16
+    # the reference is fmpy's run with the same file, options and tolerance: far inside the tube
+    worst = max(s["max_difference"] / s["tube_height"] for s in verdict["signals"].values())
+    assert worst < 1e-6, worst
+    assert 'testsuite name="CGPlanner"' in junit.read_text()
+
+
+def test_check_fails_an_fmu_off_its_reference_and_refuses_missing_files(planner, tmp_path, capsys):
+    reference = planner.with_name("CGPlanner_ref.csv")
+    frame = pd.read_csv(reference)
+    frame["z_d"] *= 1.02
+    frame.to_csv(reference, index=False)
+    assert main(["check", str(planner), "--out", str(tmp_path / "ci")]) == 4
+    assert "FAIL    compare CGPlanner.z_d" in capsys.readouterr().out
+    planner.with_name("CGPlanner_ref.opt").write_text("StartTime, 0.0\nStopTime, soon\n")
+    assert main(["check", str(planner), "--out", str(tmp_path / "ci")]) == 2
+    assert "CGPlanner_ref.opt: line 2: StopTime 'soon' is not a number" in capsys.readouterr().err
+    reference.unlink()
+    assert main(["check", str(planner), "--out", str(tmp_path / "ci")]) == 2
+    assert "no CGPlanner_ref.csv beside it" in capsys.readouterr().err
