@@ -16,7 +16,7 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup browser cross-tools fmus blocks ssp references check lint test test-slow report bench clean \
+.PHONY: all setup browser libtbb cross-tools fmus blocks ssp references check lint test test-slow report bench clean \
     scenario-checks tune
 
 all: check ssp report
@@ -75,6 +75,14 @@ browser:
 	@command -v chromium >/dev/null || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null \
 	    && apt-get update -qq && apt-get install -y -qq chromium; } \
 	    || echo "note: chromium is not installed (apt-get install chromium, as root): tests/test_report_render.py will skip"
+
+# Intel TBB's libtbb.so.12, which ecospy's library links (tests/test_ssp_tools.py runs our packages
+# in ecos): Debian's libtbb12, installed when missing and we are root (.ci/run calls this); otherwise
+# the ecos tests skip and say why
+libtbb:
+	@ldconfig -p 2>/dev/null | grep -q 'libtbb\.so\.12 ' || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null \
+	    && apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libtbb12 >/dev/null; } \
+	    || echo "note: libtbb12 is not installed (apt-get install libtbb12, as root): the ecos tests will skip"
 
 # Debian's cross-compilers and emulators, for binaries/win64/ (mingw-w64; tests/test_win64.py runs
 # them under wine64) and binaries/aarch64-linux/ (an extension; run under qemu-aarch64): installed

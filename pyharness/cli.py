@@ -207,7 +207,7 @@ def _validate(args) -> int:
               + (f"; variants {', '.join(scenario.variants)} ok" if scenario.variants else ""))
         run = prepared.scenario.run
         sources = ", ".join(f"{key} from {value['from']}" for key, value in prepared.experiment.items()
-                            if value["from"] not in ("scenario", "default"))
+                            if value["from"] not in ("scenario", "default") and value["value"] is not None)
         print(f"  experiment: {run.start_time:g} to {run.stop_time:g} s at {run.step:g} s, {run.algorithm}"
               + (f" ({sources})" if sources else ""))
         for w in prepared.warnings:

@@ -24,7 +24,12 @@ from pyharness.scenario import Scenario
 from sspsystem.ssp import write_parameter_set, write_ssd
 from sspsystem.system import Connector, System
 
-__all__ = ["package_scenario"]
+__all__ = ["PARAMETER_SET", "package_scenario"]
+
+#: the name of every component's parameter set (``ssv:ParameterSet name``): one name, so that the
+#: tools that apply a package's values set by set name apply them all (OSP libcosim's default
+#: takes each component's first set; ecos applies the sets of the one name it is given)
+PARAMETER_SET = "initialValues"
 
 
 def package_scenario(scenario: Scenario, path: Path) -> Path:
@@ -59,7 +64,7 @@ def package_scenario(scenario: Scenario, path: Path) -> Path:
             (root / "resources").mkdir()
             for name, values in prepared.parameters.items():
                 if values:
-                    write_parameter_set(root / "resources" / f"{name}.ssv", name, values)
+                    write_parameter_set(root / "resources" / f"{name}.ssv", PARAMETER_SET, values)
                     sources[name] = f"resources/{name}.ssv"
             write_ssd(packaged, root / "SystemStructure.ssd",
                       source_of=lambda c: f"resources/{c.source.name}",
