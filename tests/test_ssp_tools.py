@@ -24,7 +24,9 @@ amplifies that.  Compared every 1 ms, within 1e-6 of each signal's largest magni
   at another moment (measured: the SMC's U2 in ecos's row n is the harness's of row n + 1).  The
   flows between the FMUs, which is what the flight is made of, are compared through the inputs.
 
-The default tier flies 0.2 s of each package; the slow tier the whole of each scenario.
+The default tier flies 0.2 s of each package; the slow tier the whole of each scenario, where
+libcosim and the harness (Jacobi, the same step) also stay within issue 29's 1 cm and 0.1 degree
+(measured: within 1.2e-9 of each output's magnitude in every scenario).
 """
 
 from __future__ import annotations
@@ -135,8 +137,9 @@ def libcosim(ssp: Path, stop: float, step: float, every: int, reals: list[str], 
     return out, flags, held
 
 
-def agree(a: dict[str, np.ndarray], b: dict[str, np.ndarray], signals: list[str], what: str) -> dict[str, float]:
-    """Every signal of ``a`` and ``b`` within RTOL of its magnitude (+ ATOL); the worst relative gaps."""
+def agree(a: dict[str, np.ndarray], b: dict[str, np.ndarray], signals: list[str], what: str,
+          rtol: float = RTOL) -> dict[str, float]:
+    """Every signal of ``a`` and ``b`` within ``rtol`` of its magnitude (+ ATOL); the worst relative gaps."""
     n = min(len(a["time"]), len(b["time"]))
     assert n >= 2 and np.allclose(a["time"][:n], b["time"][:n], rtol=0, atol=1e-9), what
     worst = {}
@@ -144,7 +147,7 @@ def agree(a: dict[str, np.ndarray], b: dict[str, np.ndarray], signals: list[str]
         x, y = np.asarray(a[s][:n], dtype=float), np.asarray(b[s][:n], dtype=float)
         scale = max(float(np.max(np.abs(x))), float(np.max(np.abs(y))))
         gap = float(np.max(np.abs(x - y)))
-        assert gap <= RTOL * scale + ATOL, f"{what}: {s} apart by {gap:.3g} (largest magnitude {scale:.3g})"
+        assert gap <= rtol * scale + ATOL, f"{what}: {s} apart by {gap:.3g} (largest magnitude {scale:.3g})"
         worst[s] = gap / scale if scale else 0.0
     return worst
 
@@ -161,13 +164,26 @@ def test_every_component_s_parameter_set_has_the_one_name(hexlow_ssps, tmp_path)
         assert read_ssp(ssp, tmp_path / name).components["ctrl"].parameters, name
 
 
-def _check(name: str, stop: float, hexlow_ssps) -> None:
+#: plant position [m] and attitude [rad]: issue 29's bounds over the whole run (1 cm, 0.1 degree)
+PLANT = {"plant.x": 0.01, "plant.y": 0.01, "plant.z": 0.01,
+         "plant.phi": np.radians(0.1), "plant.theta": np.radians(0.1), "plant.psi": np.radians(0.1)}
+#: ecos over a whole run, where its accumulated time (t += h; t_0 + n h in the others) is amplified:
+#: the ablation's tumble after its overturn at 8.2 s, a chaotic motion (docs/integrators.md), puts
+#: its inputs 7.3e-6 apart at 10.1 s (measured 2026-12-24; libcosim, which counts exact
+#: nanoseconds, stays within 1.2e-9 of the harness there)
+ECOS_WHOLE_RUN = {"ablation_misoperation": 2e-5}
+
+
+def _check(name: str, stop: float, hexlow_ssps, ecos_rtol: float = RTOL) -> None:
     ssp = hexlow_ssps[name]
     p = package(ssp)
     ours = harness(ssp, stop, p.reals + p.booleans)
     theirs, flags, held = libcosim(ssp, stop, p.step, p.every, p.reals, p.booleans, p.parameters)
     assert ours["time"][-1] == pytest.approx(stop) and len(p.reals) > 40
     agree(ours, theirs, p.reals, f"{name}: libcosim vs the harness")
+    n = min(len(ours["time"]), len(theirs["time"]))
+    for signal, bound in PLANT.items():
+        assert np.max(np.abs(ours[signal][:n] - theirs[signal][:n])) <= bound, (name, signal)
     for s in p.booleans:
         assert flags[s] == bool(ours[s][-1]), f"{name}: libcosim {s} at the end"
     assert held and all(a == b for a, b in held.values()), {k: v for k, v in held.items() if v[0] != v[1]}
@@ -175,9 +191,9 @@ def _check(name: str, stop: float, hexlow_ssps) -> None:
     flags = [s for s in p.booleans if s not in p.feedthrough]
     ecos = run_ssp_in_ecos(ssp, p.step, stop, states + [end for _, end in p.connections], flags, every=p.every)
     assert len(ecos["time"]) == len(ours["time"])
-    agree(ours, ecos, states, f"{name}: ecos vs the harness")
+    agree(ours, ecos, states, f"{name}: ecos vs the harness", ecos_rtol)
     fed = {end: ours[start] for start, end in p.connections}
-    agree({"time": ours["time"], **fed}, ecos, list(fed), f"{name}: ecos's inputs vs the harness's sources")
+    agree({"time": ours["time"], **fed}, ecos, list(fed), f"{name}: ecos's inputs vs the harness's sources", ecos_rtol)
     for s in flags:
         assert np.array_equal(ours[s], ecos[s]), f"{name}: ecos {s}"
 
@@ -194,4 +210,4 @@ def test_libcosim_ecos_and_the_harness_agree_on_every_output(name, hexlow_ssps):
 def test_libcosim_ecos_and_the_harness_agree_over_the_whole_run(name, hexlow_ssps):
     system = read_ssp(hexlow_ssps[name])
     system.close()
-    _check(name, system.stop_time, hexlow_ssps)
+    _check(name, system.stop_time, hexlow_ssps, ECOS_WHOLE_RUN.get(name, RTOL))
