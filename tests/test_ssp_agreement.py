@@ -102,7 +102,8 @@ def harness(scenario_path: Path, ssp: Path, step: float, stop: float, signals: l
     scenario = replace(scenario, system=ssp,
                        controller=replace(scenario.controller, choice=None),   # the package's controller
                        run=replace(scenario.run, start_time=0.0, stop_time=stop, step=step, algorithm=algorithm),
-                       record=Record(tuple(s.replace("[", "[[]") for s in signals), None), errors={}, checks={})
+                       # every step (a package's own recording interval is kept otherwise: issue 29)
+                       record=Record(tuple(s.replace("[", "[[]") for s in signals), step), errors={}, checks={})
     result = run_scenario(scenario)
     assert result.ok, result.error
     return result.frame
@@ -185,3 +186,49 @@ def test_libcosim_at_the_package_default_flies_the_scenario(name, packages, hexl
              "plant.phi": np.radians(0.1), "plant.theta": np.radians(0.1), "plant.psi": np.radians(0.1)}
     worst = {s: float(np.max(np.abs(theirs[s][on_grid] - ours[s].to_numpy()[rows[on_grid]]))) for s in PLANT}
     assert all(worst[s] <= bound[s] for s in PLANT), worst
+
+
+@pytest.mark.slow
+def test_the_package_default_flies_case2_as_the_scenario_over_the_whole_run_but_the_yaw_snap(
+        packages, hexlow_scenarios):
+    """Issue 29: over the whole 32 s, libcosim at the package's default (Jacobi, 5e-5 s) and the
+    scenario (Gauss-Seidel, 1e-4 s) part by 0.397 degree of yaw for 20 ms at 15.58 s, and stay
+    within 1 cm and 0.1 degree everywhere else.  The cause is a threshold crossed at a shallow
+    slope: ATCGP zeroes the yaw demand when z falls below z_cg = 2 m (c_z, a communication-point
+    event), here at about -0.25 m/s; the two masters' altitudes differ by half a millimetre there
+    (Jacobi vs Gauss-Seidel, within issue 13's bounds), so the snap comes 2 ms later under Jacobi,
+    and the yaw's 140 degree/s response to it, shifted by 2 ms, is the split.  Shifted back by the
+    difference of the two crossings, the yaw agrees within 0.1 degree in the snap too.  (Jacobi at
+    the same step, libcosim and the harness agree over the whole run to 1e-11: test_ssp_tools.)"""
+    paths, _ = packages
+    scenario = load_scenario(hexlow_scenarios / "case2_landing.toml")
+    signals = list(PLANT)
+    theirs, _ = libcosim(paths["case2_landing"], scenario.run.jacobi_step, 32.0, signals, {}, package_default=True)
+    ours = harness(hexlow_scenarios / "case2_landing.toml", paths["case2_landing"], scenario.run.step, 32.0,
+                   signals, algorithm=scenario.run.algorithm)
+    t = theirs["rows"] * scenario.run.jacobi_step
+    on_grid = np.isclose(np.rint(t / scenario.run.step) * scenario.run.step, t, rtol=0, atol=1e-12)
+    t, rows = t[on_grid], np.rint(t[on_grid] / scenario.run.step).astype(int)
+    a = {s: ours[s].to_numpy()[rows] for s in signals}
+    b = {s: theirs[s][on_grid] for s in signals}
+    assert_snap_is_a_time_shift(t, a, b)
+
+
+def assert_snap_is_a_time_shift(t: np.ndarray, a: dict, b: dict, z_cg: float = 2.0) -> None:
+    """``a`` (the scenario) and ``b`` (the package's default) within 1 cm and 0.1 degree but for 50 ms
+    after the last descent through z_cg, where the yaw split is ``b``'s 0-3 ms later crossing."""
+    def crossing(z):   # the last downward crossing of z_cg, interpolated between rows
+        k = np.flatnonzero((z[:-1] >= z_cg) & (z[1:] < z_cg))[-1]
+        return float(t[k] + (z[k] - z_cg) / (z[k] - z[k + 1]) * (t[k + 1] - t[k]))
+
+    t_gs, t_jacobi = crossing(a["plant.z"]), crossing(b["plant.z"])
+    assert 15.5 < t_gs < 15.65 and 0 < t_jacobi - t_gs <= 3e-3, (t_gs, t_jacobi)     # measured 2 ms
+    window = (t >= t_gs - 1e-3) & (t <= t_gs + 0.05)
+    bound = {"plant.x": 0.01, "plant.y": 0.01, "plant.z": 0.01,
+             "plant.phi": np.radians(0.1), "plant.theta": np.radians(0.1), "plant.psi": np.radians(0.1)}
+    worst = {s: float(np.max(np.abs(a[s] - b[s])[~window])) for s in PLANT}
+    assert all(worst[s] <= bound[s] for s in PLANT), worst
+    split = float(np.max(np.abs(a["plant.psi"] - b["plant.psi"])[window]))
+    assert np.radians(0.2) < split < np.radians(1.0), np.degrees(split)          # measured 0.397 degree
+    shifted = np.interp(t[window] + (t_jacobi - t_gs), t, b["plant.psi"])
+    assert np.max(np.abs(a["plant.psi"][window] - shifted)) <= np.radians(0.1)
