@@ -97,13 +97,14 @@ def libcosim(ssp: Path, step: float, stop: float, signals: list[str], parameters
 
 
 def harness(scenario_path: Path, ssp: Path, step: float, stop: float, signals: list[str],
-            algorithm: str = "jacobi"):
+            algorithm: str = "jacobi", interval: float | None = None):
     scenario = load_scenario(scenario_path)
     scenario = replace(scenario, system=ssp,
                        controller=replace(scenario.controller, choice=None),   # the package's controller
                        run=replace(scenario.run, start_time=0.0, stop_time=stop, step=step, algorithm=algorithm),
                        # every step (a package's own recording interval is kept otherwise: issue 29)
-                       record=Record(tuple(s.replace("[", "[[]") for s in signals), step), errors={}, checks={})
+                       record=Record(tuple(s.replace("[", "[[]") for s in signals), interval or step),
+                       errors={}, checks={})
     result = run_scenario(scenario)
     assert result.ok, result.error
     return result.frame
@@ -232,3 +233,18 @@ def assert_snap_is_a_time_shift(t: np.ndarray, a: dict, b: dict, z_cg: float = 2
     assert np.radians(0.2) < split < np.radians(1.0), np.degrees(split)          # measured 0.397 degree
     shifted = np.interp(t[window] + (t_jacobi - t_gs), t, b["plant.psi"])
     assert np.max(np.abs(a["plant.psi"][window] - shifted)) <= np.radians(0.1)
+
+
+@pytest.mark.slow
+def test_the_yaw_snap_split_is_the_later_crossing_of_z_cg(packages, hexlow_scenarios):
+    """The cause above without libcosim: the harness's own Jacobi run at the package's step (which
+    libcosim's equals to 1e-11 over the whole run, test_ssp_tools) against the scenario, to 16 s
+    (about 4 s on an idle core: the slow tier)."""
+    paths, _ = packages
+    scenario = load_scenario(hexlow_scenarios / "case2_landing.toml")
+    signals = list(PLANT)
+    toml, ssp = hexlow_scenarios / "case2_landing.toml", paths["case2_landing"]
+    jacobi = harness(toml, ssp, scenario.run.jacobi_step, 16.0, signals, interval=1e-3)   # a row every 1 ms
+    ours = harness(toml, ssp, scenario.run.step, 16.0, signals, algorithm=scenario.run.algorithm, interval=1e-3)
+    assert_snap_is_a_time_shift(ours["time"].to_numpy(), {s: ours[s].to_numpy() for s in signals},
+                                {s: jacobi[s].to_numpy() for s in signals})
