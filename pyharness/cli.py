@@ -1,11 +1,12 @@
 """Command line of the harness.
 
-    python -m pyharness run SCENARIO --out DIR [--controller smc|pid|flc] [--variant NAME]
-                            [--set key=value ...] [--timeout S] [--step-timeout S] [--isolate] [--quiet]
+    python -m pyharness run SCENARIO|SYSTEM.ssp|FMU.fmu --out DIR [--controller smc|pid|flc] [--variant NAME]
+                            [--set key=value ...] [--inputs FILE.csv] [--timeout S] [--step-timeout S]
+                            [--isolate] [--quiet]
                             [--compare REFERENCE_DIR] [--junit FILE]
     python -m pyharness compare RESULTS.csv REFERENCE.csv [--signals S ...] [--out DIR]
                                 [--rtol R] [--atol A] [--time-tol T]
-    python -m pyharness check SCENARIO... --out DIR [--compare REFERENCE_DIR] [--junit FILE]
+    python -m pyharness check SCENARIO|FMU.fmu... --out DIR [--compare REFERENCE_DIR] [--junit FILE]
                               [--set key=value ...] [--jobs N]
     python -m pyharness reference SCENARIO... --out DIR [--signals S ...] [--exclude RUN ...] [--jobs N]
     python -m pyharness list [--scenarios DIR] [--fmus DIR]
@@ -113,6 +114,8 @@ def _run(args) -> int:
     if getattr(args, "step_timeout", None) is not None:
         overrides.append(f"run.step_timeout_s={args.step_timeout!r}")
     scenario = replace(scenario.with_overrides(overrides), strict=args.strict)
+    if args.inputs is not None:  # --inputs FILE.csv, over the scenario's [inputs] file
+        scenario = replace(scenario, inputs=args.inputs.resolve())
     if args.isolate and not args.isolated_child:
         from pyharness.isolate import run_isolated
 
@@ -193,6 +196,8 @@ def _validate(args) -> int:
     from pyharness.scenario import load_scenario
 
     scenario = replace(load_scenario(args.scenario), strict=args.strict)
+    if args.inputs is not None:
+        scenario = replace(scenario, inputs=args.inputs.resolve())
     prepared = prepare(scenario)
     try:
         for name in scenario.variants:  # each variant as it would run: its controller, its values
@@ -202,7 +207,7 @@ def _validate(args) -> int:
               + (f"; variants {', '.join(scenario.variants)} ok" if scenario.variants else ""))
         run = prepared.scenario.run
         sources = ", ".join(f"{key} from {value['from']}" for key, value in prepared.experiment.items()
-                            if value["from"] not in ("scenario", "default"))
+                            if value["from"] not in ("scenario", "default") and value["value"] is not None)
         print(f"  experiment: {run.start_time:g} to {run.stop_time:g} s at {run.step:g} s, {run.algorithm}"
               + (f" ({sources})" if sources else ""))
         for w in prepared.warnings:
@@ -343,6 +348,9 @@ def main(argv: list[str] | None = None) -> int:
                         "(exit 3) naming it and the time, with the rows before it")
     r.add_argument("--strict", action="store_true",
                    help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
+    r.add_argument("--inputs", type=Path, metavar="FILE.csv",
+                   help="input values over time: a time column, one column per input (the layout of the "
+                        "Reference FMUs' <Name>_in.csv and fmpy's); over the scenario's [inputs] file")
     r.add_argument("--isolated-child", type=Path, help=argparse.SUPPRESS)
     r.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     r.add_argument("--compare", type=Path, metavar="REFERENCE_DIR",
@@ -356,8 +364,9 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--rtol", type=float, default=2e-3, help="tube half-height relative to the signal's range")
     c.add_argument("--atol", type=float, default=1e-9, help="tube half-height added [signal's unit]")
     c.add_argument("--time-tol", type=float, help="tube half-width in time [s] (default: 2 recording steps)")
-    h = sub.add_parser("check", help="run scenarios and every variant, judge checks and references (CI)")
-    h.add_argument("scenarios", type=Path, nargs="+")
+    h = sub.add_parser("check", help="run scenarios and every variant, judge checks and references (CI); "
+                                      "an FMU.fmu against its FMU_in.csv and FMU_ref.csv")
+    h.add_argument("scenarios", type=Path, nargs="+", help="scenario files, and FMUs with their cross-check files")
     h.add_argument("--out", type=Path, required=True, help="one directory per run: DIR/<run>/")
     h.add_argument("--compare", type=Path, metavar="REFERENCE_DIR", help="compare each run with its reference")
     h.add_argument("--junit", type=Path, metavar="FILE", help="one JUnit XML file, a test suite per run")
@@ -375,6 +384,7 @@ def main(argv: list[str] | None = None) -> int:
     v.add_argument("scenario", type=Path)
     v.add_argument("--strict", action="store_true",
                    help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")
+    v.add_argument("--inputs", type=Path, metavar="FILE.csv", help="an input file to check with the scenario")
     ls = sub.add_parser("list", help="list scenarios and FMUs")
     ls.add_argument("--scenarios", default="scenarios")
     ls.add_argument("--fmus", default="fmus")

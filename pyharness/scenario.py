@@ -21,7 +21,11 @@ controller slot, the signals to record and the errors to measure::
     engine = "compiled"                     # the C stepping core, or "python" (same results)
     timeout_s = 600.0                       # optional: wall-clock limit of the run (exit 3 past it)
     step_timeout_s = 10.0                   # optional: wall-clock limit of one FMU's step (a hang)
-    tolerance = 1e-8                        # optional: rtol of the master's integration of ME FMUs
+    nonfinite = "warn"                      # optional: a NaN/Inf output never stops the run ("stop":
+                                            # any does; default: one that feeds an input does)
+    tolerance = 1e-8                        # optional: every FMU's fmi2SetupExperiment tolerance (default:
+                                            # its DefaultExperiment's) and the rtol of the master's
+                                            # integration of ME FMUs
 
     [controller]
     component = "controller"                # the slot in the system
@@ -35,6 +39,10 @@ controller slot, the signals to record and the errors to measure::
 
     [parameters]                            # component.variable = value
     "plant.z0" = 0.0
+
+    [inputs]
+    file = "inputs.csv"                     # optional: input values over time (pyharness.inputs):
+                                            # a time column, one per input; relative to this file
 
     [record]
     signals = ["plant.*", "planner.z_d"]    # glob patterns; default: every connection and output
@@ -80,6 +88,8 @@ __all__ = ["ControllerSlot", "ErrorMetric", "Record", "Run", "Scenario", "Varian
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 ENGINES = ("compiled", "python")
+#: ``run.nonfinite``: what a NaN or infinite output does (pyharness.bus)
+NONFINITE = ("stop", "warn")
 #: how far a communication point may be from the FMUs' own time: the framework's tolerance (relative
 #: to max(1, |t|)) in fmi2DoStep
 STEP_TOLERANCE = 1e-9
@@ -141,8 +151,13 @@ class Run:
     engine: str = "compiled"
     timeout_s: float | None = None  # wall-clock limit of the run; None: none
     step_timeout_s: float | None = None  # wall-clock limit of one FMU's fmi2DoStep; None: none
-    #: relative tolerance of the master's integration of Model Exchange FMUs (None: the FMU's, or 1e-6)
+    #: the relative tolerance given to every FMU's fmi2SetupExperiment (toleranceDefined = true), and
+    #: of the master's integration of Model Exchange FMUs (None: each FMU's DefaultExperiment's)
     tolerance: float | None = None
+    #: a Real output that is NaN or infinite: "stop" ends the run (exit 3), "warn" records it as it
+    #: is and warns once per signal; None (the default): "stop" for an output that feeds an input,
+    #: "warn" for one that goes nowhere
+    nonfinite: str | None = None
     #: the macro step at which a Jacobi master (every FMU from the previous step's values, OSP
     #: libcosim's fixed-step algorithm) flies as the scenario's algorithm does at ``step``; written
     #: into the .ssp as libcosim's default step (None: ``step``)
@@ -204,6 +219,8 @@ class Scenario:
     tune: dict = field(default_factory=dict)  # [tune]: read and checked by pyharness.tune
     #: the files the scenario was read from: its own, then those it extends (``extends``)
     sources: tuple[Path, ...] = ()
+    #: [inputs] file (or --inputs): a CSV of input values over time (pyharness.inputs); None: none
+    inputs: Path | None = None
 
     def variant(self, name: str) -> Scenario:
         """This scenario with the variant ``name`` applied (its controller and parameters)."""
@@ -218,7 +235,8 @@ class Scenario:
 
     def with_overrides(self, assignments: list[str]) -> Scenario:
         """Apply ``--set dotted.key=value``: ``run.step=1e-4``, ``controller.choice=pid``,
-        or ``plant.m=6`` for a parameter (any key not starting with a scenario table)."""
+        ``record.interval=1e-3``, ``record.signals=["plant.*"]``, or ``plant.m=6`` for a parameter
+        (any key not starting with a scenario table)."""
         scenario = self
         for assignment in assignments:
             key, sep, text = assignment.partition("=")
@@ -239,6 +257,8 @@ class Scenario:
                 raise InputError(f"--set {key}: set one key of [run], e.g. run.stop_time=5")
             elif head == "controller" and rest == "choice":
                 scenario = replace(scenario, controller=replace(scenario.controller, choice=str(value)))
+            elif head == "record" and rest in ("interval", "signals"):
+                scenario = replace(scenario, record=_record_override(scenario.record, rest, value, key))
             elif head in ("record", "metrics", "controller", "system", "name", "sweep"):
                 raise InputError(f"--set {key}: this key cannot be overridden")
             else:
@@ -247,6 +267,17 @@ class Scenario:
                 scenario = replace(scenario, parameters=parameters)
         _validate(scenario, "--set")
         return scenario
+
+
+def _record_override(record: Record, key: str, value: object, where: str) -> Record:
+    """``record`` with ``--set record.interval=`` (a number of seconds) or ``record.signals=``
+    (a TOML list of glob patterns) applied."""
+    if key == "interval":
+        return replace(record, interval=_number(value, f"--set {where}", positive=True))
+    if not isinstance(value, list) or not all(isinstance(s, str) for s in value):
+        raise InputError(f"--set {where}: expected a list of glob patterns, e.g. "
+                         f"'{where}=[\"plant.*\"]', got {value!r}")
+    return replace(record, signals=tuple(value))
 
 
 def _literal(text: str) -> object:
@@ -276,7 +307,11 @@ def _run(data: dict, where: str, check_span: bool = True) -> Run:
         else _number(data["tolerance"], f"{where}.tolerance", positive=True),
         jacobi_step=None if data.get("jacobi_step") is None
         else _number(data["jacobi_step"], f"{where}.jacobi_step", positive=True),
+        nonfinite=data.get("nonfinite"),
     )
+    if run.nonfinite is not None and run.nonfinite not in NONFINITE:
+        raise InputError(f"{where}.nonfinite: {run.nonfinite!r} is not one of {', '.join(map(repr, NONFINITE))} "
+                         "(leave it out for the default: stop where the value feeds an input, else warn)")
     if not isinstance(run.engine, str) or run.engine not in ENGINES:
         raise InputError(f"{where}.engine: {run.engine!r} is not one of {', '.join(ENGINES)}")
     if not isinstance(run.algorithm, str) or run.algorithm not in ALGORITHMS:
@@ -326,9 +361,12 @@ def _validate(scenario: Scenario, where: str) -> None:
         raise InputError(f"{where}: controller.choice {slot.choice!r} is not one of "
                          f"{', '.join(slot.fmus)}")
     if scenario.record.interval is not None and (scenario.run_given is None or "step" in scenario.run_given):
-        ratio = scenario.record.interval / scenario.run.step
+        interval, step = scenario.record.interval, scenario.run.step
+        ratio = interval / step
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-            raise InputError(f"{where}: record.interval must be a whole multiple of run.step")
+            raise InputError(f"{where}: record.interval {interval!r} is not a whole multiple of run.step "
+                             f"{step!r} ({ratio:.6g} steps); give a multiple of the step, e.g. --set "
+                             f"record.interval={max(1, round(ratio)) * step!r}")
 
 
 def _controller_variants(controller: dict, fmus: dict[str, Path], where: str) -> dict[str, Variant]:
@@ -371,6 +409,8 @@ def _absolute_paths(data: dict, base: Path) -> dict:
     data = dict(data)
     if isinstance(data.get("system"), str):
         data["system"] = str((base / data["system"]).resolve())
+    if isinstance(data.get("inputs"), dict) and isinstance(data["inputs"].get("file"), str):
+        data["inputs"] = {**data["inputs"], "file": str((base / data["inputs"]["file"]).resolve())}
     controller = data.get("controller")
     if isinstance(controller, dict):
         controller = data["controller"] = dict(controller)
@@ -416,7 +456,7 @@ def _read(path: Path, raw: bytes, chain: tuple[Path, ...]) -> tuple[dict, tuple[
     """The scenario's table (merged over what it extends) and the files read, this one first."""
     data = _toml(path, raw)
     _check_keys(data, {"name", "description", "system", "run", "controller", "parameters",
-                       "record", "metrics", "variants", "sweep", "checks", "tune", "extends"}, str(path))
+                       "record", "metrics", "variants", "sweep", "checks", "tune", "extends", "inputs"}, str(path))
     return _extended(data, path, chain)
 
 
@@ -426,9 +466,9 @@ def load_scenario(path: Path | str) -> Scenario:
         raw = path.read_bytes()
     except OSError as error:
         raise InputError(f"{path}: {error.strerror}") from None
-    if raw.startswith(b"PK\x03\x04") or path.suffix in (".ssp", ".ssd"):
-        # a system description or an SSP package runs as it comes: its DefaultExperiment (and the
-        # FMUs') gives the span and step, every connection and output is recorded
+    if raw.startswith(b"PK\x03\x04") or path.suffix in (".ssp", ".ssd", ".fmu"):
+        # a system description, an SSP package or an FMU runs as it comes: its DefaultExperiment
+        # (and the FMUs') gives the span and step, every connection and output is recorded
         return Scenario(name=path.stem, path=path, system=path.resolve(), run_given=frozenset())
     return _scenario(path, *_read(path, raw, (path.resolve(),)))
 
@@ -501,6 +541,11 @@ def _scenario(path: Path, data: dict, sources: tuple[Path, ...]) -> Scenario:
     for key in [*parameters, *(k for v in variants.values() for k in v.parameters)]:
         if "." not in key:
             raise InputError(f"{where}: parameter {key!r} must be written component.variable")
+    inputs = _table(data, "inputs", where)
+    _check_keys(inputs, {"file"}, f"{where}: [inputs]")
+    if inputs and "file" not in inputs:
+        raise InputError(f"{where}: [inputs] needs 'file' (a CSV: time, then one column per input)")
+    input_file = None if "file" not in inputs else (base / _string(inputs["file"], f"{where}: inputs.file")).resolve()
     run_table = _table(data, "run", where)
     tune = _table(data, "tune", where)
     if registry is not None:  # the registry's bounds, unless the scenario gives its own [tune.<label>]
@@ -525,6 +570,7 @@ def _scenario(path: Path, data: dict, sources: tuple[Path, ...]) -> Scenario:
         checks=parse_checks(data.get("checks", {}), where, errors, list(variants)),
         tune=tune,
         sources=sources,
+        inputs=input_file,
     )
     _validate(scenario, where)
     return scenario

@@ -72,6 +72,9 @@ class CompiledEngine(Algorithm):
                     c.nOut[t], c.outVR[t], c.outSlot[t], work = self._arrays(binding, port.output_slots[type_], t)
                     if t == 0:
                         c.realOut = _pointer(work)
+                        stops = np.ascontiguousarray(port.output_stops, dtype=np.int32)
+                        c.outStop = _pointer(stops)
+                        self._keep.append(stops)
                     else:
                         c.intOut[t] = _pointer(work)
         self._components = components
@@ -82,6 +85,14 @@ class CompiledEngine(Algorithm):
         plan.previous = _pointer(bus.previous)
         plan.nBus = len(bus.values)
         plan.jacobi = 1 if jacobi else 0
+        #: per bus slot, the first step that found it not finite where that goes on (-1: none)
+        self._first = np.full(len(bus.values), -1, dtype=np.int64)
+        plan.firstNonfinite = _pointer(self._first)
+        # an input file's slots; its values at each call's steps (_input_rows)
+        self._input_slots = np.asarray(bus.input_slots, dtype=np.int64)
+        plan.nInputs = len(self._input_slots) if bus.inputs is not None else 0
+        plan.inputSlots = _pointer(self._input_slots)
+        self._input_table: np.ndarray | None = None
         self.live = np.zeros(3, np.int64)  # {step, component, rows}: the recorder's when it has some
         self.live[:] = (-1, -1, 0)
         plan.where = _pointer(self.live)
@@ -139,11 +150,13 @@ class CompiledEngine(Algorithm):
         plan = self.plan
         plan.startTime, plan.step, plan.recordEvery = schedule.start, schedule.step, schedule.every
         plan.firstStep, plan.lastStep = first, last
+        self._input_rows(schedule.start + np.arange(first, last) * schedule.step)
         plan.recordRows = observer.rows
         self.live[2] = observer.rows
         status = self.core.hexlow_run(ctypes.byref(plan))
         self.live[1] = -1  # between calls, no component is being stepped
         observer.commit(plan.recordRows)
+        self._note_nonfinite(schedule.start, schedule.step)
         if status:
             self._raise(status, schedule.start + plan.failedStep * schedule.step, schedule.step)
 
@@ -152,10 +165,29 @@ class CompiledEngine(Algorithm):
         plan = self.plan
         plan.startTime, plan.step, plan.recordEvery = time, step, _NEVER
         plan.firstStep, plan.lastStep = 0, 1
+        self._input_rows(np.array([time]))
         status = self.core.hexlow_run(ctypes.byref(plan))
         self.live[1] = -1
+        self._note_nonfinite(time, step)
         if status:
             self._raise(status, time, step)
+
+    def _input_rows(self, times: np.ndarray) -> None:
+        """The input file's values at ``times`` (a call's steps' start times: t_0 + n h, computed as
+        the Python engine computes them) as the table the core reads."""
+        if self.plan.nInputs:
+            self._input_table = np.ascontiguousarray(self.bus.inputs.numbers(times), dtype=np.float64)
+            self.plan.inputTable = _pointer(self._input_table)
+
+    def _note_nonfinite(self, start: float, step: float) -> None:
+        """The outputs the core found not finite where that goes on, into :attr:`Bus.nonfinite`
+        with the time at the end of the step that found each (step n of this call's ``start``)."""
+        found = np.flatnonzero(self._first >= 0)
+        if found.size:
+            for slot in found:
+                signal = self.bus.signals[int(slot)]
+                self.bus.nonfinite.setdefault(signal, start + (int(self._first[slot]) + 1) * step)
+            self._first[found] = -1
 
     def _raise(self, status: int, time: float, step: float) -> None:
         """The failure the core reports (stepper.c's codes), as the Python engine raises it."""
@@ -164,7 +196,8 @@ class CompiledEngine(Algorithm):
         port = self.bus.ports[index]
         if status == 2:
             signal = self.bus.signals[plan.failedSlot]
-            raise SimulationError(f"{signal} is not finite at t = {time + step:.16g}",
+            feeds = "" if self.bus.nonfinite_policy == "stop" else " (it feeds an input)"
+            raise SimulationError(f"{signal} is not finite at t = {time + step:.16g}{feeds}",
                                   time, port.name, signal.partition(".")[2])
         fmu = port.fmu
         if plan.failedCall == 1 and plan.failedStatus == _DISCARD and fmu.terminate_requested():
