@@ -249,6 +249,21 @@ class Node:
         self.table()
         return self._bases
 
+    def predefined_base(self) -> Builtin | Enumeration | None:
+        """For a type written as a long class that extends a predefined type (``type TypeString
+        extends String; annotation(...); end TypeString``), that type with the modifications."""
+        if self.restriction != "type" or self.definition.kind != "long":
+            return None
+        extends = [e for e in self._composition().elements if isinstance(e, ast.Extends)]
+        others = [e for e in self._composition().elements if isinstance(e, ast.Component)]
+        if len(extends) != 1 or others:
+            return None
+        found = self.lookup_type(extends[0].base, declared_only=True)
+        if isinstance(found, Node):
+            return found.predefined_base()
+        mod = self.mod.merged(from_class_modification(extends[0].modification, self))
+        return found.with_mod(mod)
+
     def _extends_base(self, e: ast.Extends) -> Node:
         found = self.lookup_type(e.base, declared_only=True)
         if not isinstance(found, Node):
@@ -336,6 +351,9 @@ class Node:
         else:
             result = Node(self.ctx, decl, scope, mod=element.mod, entry=element.entry,
                           alias=qualified if element.entry is None else "")
+            predefined = result.predefined_base()
+            if predefined is not None:  # type T extends Real(...) ... end T, written as a long class
+                result = predefined
         if not element.mod and not element.inherited:
             try:
                 result._element_decl = decl  # type: ignore[union-attr]
