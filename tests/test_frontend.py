@@ -486,3 +486,16 @@ def test_inner_outer_is_an_inner_below_and_the_outer_for_itself(tmp_path):
     assert "s.isEnabled = isEnabled and s.enableMe;" in eqs
     assert "der(s.c1.x) = if s.isEnabled then -s.c1.x else 0;" in eqs
     assert balanced(fc)
+
+
+@pytest.mark.skipif(not MSL.is_dir(), reason="../shared/msl (Complex) is not here")
+def test_operator_records_overload_arithmetic_through_their_functions(tmp_path):
+    fc = flat(tmp_path, """
+        model M
+          Complex a = Complex(1, 2);
+          Complex b(re = time, im = 0);
+          Complex c = a * b + 2;
+        end M;""", library=True)
+    assert sorted(equations(fc))[:2] == ["a.im = 2;", "a.re = 1;"]
+    assert "c.re = a.re * b.re - a.im * b.im + 2;" in equations(fc)  # 2 made Complex(2) by the constructor
+    assert "c.im = a.re * b.im + a.im * b.re;" in equations(fc)

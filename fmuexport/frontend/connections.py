@@ -18,7 +18,7 @@ from modelica import ir
 from fmuexport.frontend.errors import FrontEndError, at
 from fmuexport.frontend.expand import ir_span
 from fmuexport.frontend.scope import Node
-from fmuexport.frontend.values import InstanceRef, Val, binary
+from fmuexport.frontend.values import InstanceRef, RecordValue, Val, binary
 
 if TYPE_CHECKING:
     from fmuexport.frontend.equations import Connect
@@ -56,6 +56,15 @@ def _leaves(tr: Translator, item: object, span) -> list[_Leaf]:
         if component.connector_type == "stream":
             raise FrontEndError(f"{at(span)}stream variables ({item.name}) are not supported")
         return [_Leaf(item.name, item, component.connector_type == "flow", _connector_owner(component.owner), "")]
+    if isinstance(item, RecordValue):  # a connector of a record type, connector ComplexInput = input Complex
+        out = []
+        for name, value in item.fields.items():
+            for k, element in enumerate(value.data.flat):
+                for leaf in _leaves(tr, element, span):
+                    suffix = f"[{k + 1}]" if value.shape else ""
+                    out.append(_Leaf(leaf.name, leaf.ref, leaf.flow, leaf.connector_owner,
+                                     f"{name}{suffix}{'.' + leaf.relative if leaf.relative else ''}"))
+        return out
     raise FrontEndError(f"{at(span)}connect() of something that is not a connector")
 
 
@@ -67,21 +76,24 @@ def _connector_owner(owner: Node) -> tuple[str, ...]:
     return owner.path or ()
 
 
-def _collect(tr: Translator, node: Node, prefix: str, owner: tuple[str, ...], out: list[_Leaf], span) -> None:
+def _collect(tr: Translator, node: Node, prefix: str, owner: tuple[str, ...], out: list[_Leaf], span,
+             flow: bool = False) -> None:
+    """The scalars of a connector instance; ``flow`` where it is a record declared flow
+    (``flow Complex i``): each of its fields is a flow variable."""
     for component in tr.components(node):
         if component.connector_type == "stream":
             raise FrontEndError(f"{at(span)}stream variables ({component.qualified_name}) are not supported")
         if component.variability in ("parameter", "constant"):
             continue
+        is_flow = flow or component.connector_type == "flow"
         for index in component.indices():
             relative = f"{prefix}{component.name}{_index(index)}"
             if component.is_builtin:
                 ref = ir.Ref(component.element_parts(index))
                 tr.variable_refs(component)
-                out.append(_Leaf(".".join(component.element_parts(index)), ref, component.connector_type == "flow",
-                                 owner, relative))
+                out.append(_Leaf(".".join(component.element_parts(index)), ref, is_flow, owner, relative))
             else:
-                _collect(tr, component.node(index), relative + ".", owner, out, span)
+                _collect(tr, component.node(index), relative + ".", owner, out, span, is_flow)
 
 
 def _index(index: tuple[int, ...]) -> str:

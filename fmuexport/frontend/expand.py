@@ -19,7 +19,7 @@ import numpy as np
 from modelica import ir
 
 from fmuexport import flat
-from fmuexport.frontend import builtins
+from fmuexport.frontend import builtins, overloading
 from fmuexport.frontend.errors import DisabledComponent, FrontEndError, MissingElement, at
 from fmuexport.frontend.evaluate import EvaluationFailed, NotConstant
 from fmuexport.frontend.instance import Component
@@ -241,7 +241,7 @@ class Expander:
         the instance (for ``connect``, ``cardinality``)."""
         t = component.type
         if isinstance(t, Node) and t.restriction in ("record", "operator record"):
-            return selected.map(lambda node: self.tr.record_of_instance(node), "record:" + t.qualified)
+            return selected.map(lambda node: self.tr.record_of_instance(node), "record:" + t.class_name)
         return selected.map(lambda node: InstanceRef(node=node), "instance")
 
     def fields(self, value: Val, rest: tuple[ast.RefPart, ...], scope: Node, env: Env,
@@ -361,6 +361,10 @@ class Expander:
         return items
 
     def unary(self, op: str, v: Val, span: ast.Span | None) -> Val:
+        if v.type.startswith("record:"):
+            result = overloading.apply(self.tr, {".-": "-", ".+": "+"}.get(op, op), [v], span)
+            if result is not None:
+                return result
         if op in ("-", ".-"):
             if not _numeric(v.type):
                 raise FrontEndError(f"{at(span)}'-' of a {v.type}")
@@ -374,6 +378,11 @@ class Expander:
         raise FrontEndError(f"{at(span)}unknown operator {op!r}")
 
     def binary(self, op: str, a: Val, b: Val, span: ast.Span | None) -> Val:
+        if a.type.startswith("record:") or b.type.startswith("record:"):
+            result = overloading.apply(self.tr, {".+": "+", ".-": "-", ".*": "*", "./": "/"}.get(op, op), [a, b],
+                                       span)
+            if result is not None:
+                return result
         if op in ("and", "or"):
             if a.type != BOOLEAN or b.type != BOOLEAN:
                 raise FrontEndError(f"{at(span)}'{op}' of a {a.type} and a {b.type}")
@@ -519,7 +528,7 @@ class Expander:
                                     f"{list(then.shape)} and {list(result.shape)}")
             out = np.empty(then.shape, dtype=object)
             for index in np.ndindex(*then.shape) if then.shape else [()]:
-                out[index] = if_expr(cond, then.data[index], result.data[index])  # type: ignore[arg-type]
+                out[index] = _if_element(cond, then.data[index], result.data[index], e.span)  # type: ignore[arg-type]
             result = Val(out, then.type)
         return result
 
@@ -668,6 +677,13 @@ class Expander:
     def user_call(self, target: Node | Enumeration, e: ast.Call, scope: Node, env: Env) -> Val:
         if isinstance(target, Enumeration):
             raise FrontEndError(f"{at(e.span)}calling the enumeration type {target.qualified} is not supported")
+        if target.restriction == "operator record" and overloading.candidates(target, "'constructor'"):
+            if e.named:
+                raise FrontEndError(f"{at(e.span)}named arguments of the constructor of {target.qualified}")
+            value = overloading.construct(self.tr, target, [self.expand(a, scope, env) for a in e.args], e.span)
+            if value is None:
+                raise FrontEndError(f"{at(e.span)}no constructor of {target.qualified} takes these arguments")
+            return value
         if target.restriction in ("record", "operator record"):
             return self.tr.record_constructor(target, e, scope, env)
         if target.restriction not in ("function", "operator function"):
@@ -710,6 +726,24 @@ class Expander:
                 given[name] = self.expand(expr, default_scope, dict(given))
             args.append(given[name])
         return flat_arguments(self.tr, function, args, e.span)
+
+
+def _if_element(condition: ir.Expr, a: object, b: object, span) -> object:
+    """``if condition then a else b`` of one element: a record field by field."""
+    if isinstance(a, RecordValue) or isinstance(b, RecordValue):
+        if not (isinstance(a, RecordValue) and isinstance(b, RecordValue)) or a.fields.keys() != b.fields.keys():
+            raise FrontEndError(f"{at(span)}the branches of an if-expression are records of different types")
+        fields = {}
+        for name, va in a.fields.items():
+            vb = b.fields[name]
+            if va.shape != vb.shape:
+                raise FrontEndError(f"{at(span)}the field {name} has different sizes in the two branches")
+            out = np.empty(va.shape, dtype=object)
+            for index in np.ndindex(*va.shape) if va.shape else [()]:
+                out[index] = _if_element(condition, va.data[index], vb.data[index], span)
+            fields[name] = Val(out, va.type)
+        return RecordValue(a.type, fields)
+    return if_expr(condition, a, b)  # type: ignore[arg-type]
 
 
 def _as_scalar(x: object) -> np.ndarray:

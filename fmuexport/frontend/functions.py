@@ -54,9 +54,11 @@ class _Function:
     flat variables its fields are (``r`` -> ``r.a``, ``r.b``)."""
 
     def __init__(self, node: Node, function: flat.Function, defaults: dict[str, tuple[ast.Expr, Node]],
-                 declared: list[tuple[str, str, list[str]]] | None = None) -> None:
+                 declared: list[tuple[str, str, list[str]]] | None = None,
+                 record_types: dict[str, str] | None = None) -> None:
         self.node, self.function, self.defaults = node, function, defaults
         self.declared = declared or [(v.name, v.role, [v.name]) for v in function.variables]
+        self.record_types = record_types or {}  # declared name -> its record class
 
     def declared_inputs(self) -> list[tuple[str, list[str]]]:
         return [(n, fields) for n, role, fields in self.declared if role == "input"]
@@ -139,7 +141,8 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
     tr._function_info = getattr(tr, "_function_info", {})
     order = {"input": 0, "output": 1, "local": 2}
     declared.sort(key=lambda d: order[d[1]])
-    tr._function_info[name] = _Function(node, function, defaults, declared)
+    record_types = {n: r.class_name for n, r in records.items()}
+    tr._function_info[name] = _Function(node, function, defaults, declared, record_types)
     body: list[flat.Statement] = []
     algorithms = [(scope, a) for scope in _sections(node) for a in (scope.definition.composition.algorithms
                                                                     if scope.definition.composition else ())]
@@ -159,12 +162,43 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
     result = flat.Function(name, tuple(variables), tuple(body), external, function.impure,
                            _function_annotations(tr, node), function.span)
     tr.functions[name] = result
-    tr._function_info[name] = _Function(node, result, defaults, declared)
+    tr._function_info[name] = _Function(node, result, defaults, declared, record_types)
     return result
 
 
 def _is_record(t: object) -> bool:
-    return isinstance(t, Node) and t.restriction == "record"
+    return isinstance(t, Node) and t.restriction in ("record", "operator record")
+
+
+def declared_input_types(tr: Translator, node: Node) -> list[tuple[str, bool]]:
+    """Of each declared input of a function: ``record:<class>``, ``array`` or its scalar type,
+    and whether it has a default (what choosing among overloaded operators looks at)."""
+    translate_function(tr, node, None)
+    info = tr._function_info[node.qualified]
+    out = []
+    for name, fields in info.declared_inputs():
+        if name in info.record_types:
+            kind = "record:" + info.record_types[name]
+        else:
+            variable = next(v for v in info.function.inputs if v.name == fields[0])
+            kind = "array" if variable.dims else variable.type
+        out.append((kind, name in info.defaults))
+    return out
+
+
+def default_arguments(tr: Translator, node: Node, args: list[Val], span) -> list[Val]:
+    """``args`` given positionally for the first declared inputs, the others' defaults added."""
+    info = tr._function_info[node.qualified]
+    given = {name: a for (name, _), a in zip(info.declared_inputs(), args)}
+    out = []
+    for name, _ in info.declared_inputs():
+        if name not in given:
+            default = info.defaults.get(name)
+            if default is None:
+                raise FrontEndError(f"{at(span)}the input {name!r} of {node.qualified} is not given and has no default")
+            given[name] = tr.expander.expand(default[0], default[1], dict(given))
+        out.append(given[name])
+    return out
 
 
 def _leaf_fields(tr: Translator, record: Node, where: str, span) -> list[tuple[str, Component]]:
@@ -190,7 +224,7 @@ def _record_variables(tr: Translator, component: Component, role: str, translato
                       where: str) -> list[flat.FunctionVariable]:
     """A record variable of a function as one flat variable per field (``r.a``, ``r.b``), each
     with the field's default where the record has no binding of its own."""
-    if component.dims:
+    if component.decl.subscripts or component.decl.type_subscripts or component.dims:
         raise FrontEndError(f"{at(component.span)}{where}: an array of records ({component.name}) is not supported")
     record = component.type
     assert isinstance(record, Node)
@@ -205,6 +239,14 @@ def _record_variables(tr: Translator, component: Component, role: str, translato
     for field_name, field in _leaf_fields(tr, record, where, component.span):
         dims = tuple(ir.IntLiteral(d) for d in field.dims)
         binding = bound.get(field_name)
+        mod = component.mod
+        for part in field_name.split("."):  # output Complex result(re = re, im = im)
+            mod = mod.get(part)
+        fb = mod.binding
+        if binding is None and isinstance(fb, Binding) and role != "input":
+            inside = fb.scope.definition is translator.scope.definition or fb.scope is translator.scope
+            binding = _Expressions(tr, fb.scope, translator.locals if inside else set(),
+                                   records=translator.records if inside else {}).expr(fb.expr)
         if binding is None and role != "input":
             fb = field.mod.binding
             if isinstance(fb, Binding):
@@ -531,6 +573,28 @@ class _Expressions:
             return [(f, ir.Ref((f"{prefix}.{f}",))) for f, _ in fields]
         if isinstance(e, ast.Call):
             target = self.tr.expander.function_target(e.function, self.scope)
+            if isinstance(target, Node) and target.restriction == "operator record" and not e.named:
+                from fmuexport.frontend.overloading import candidates  # noqa: PLC0415
+
+                for function_node in candidates(target, "'constructor'"):
+                    try:
+                        declared = declared_input_types(self.tr, function_node)
+                    except FrontEndError:
+                        continue
+                    if len(declared) < len(e.args) or not all(d for _, d in declared[len(e.args):]) or any(
+                            k.startswith("record:") or k == "array" for k, _ in declared[:len(e.args)]):
+                        continue
+                    callee = translate_function(self.tr, function_node, e.span)
+                    info = self.tr._function_info[callee.name]
+                    args = {v.name: self.expr(a) for v, a in zip(callee.inputs, e.args)}
+                    for v in callee.inputs:
+                        if v.name not in args and v.binding is not None:
+                            args[v.name] = substitute(v.binding, args)
+                    outputs = _inline(callee, args)
+                    if outputs is None:
+                        break
+                    (out_name, out_fields), = info.declared_outputs()[:1]
+                    return [(f[len(out_name) + 1:], outputs[f]) for f in out_fields]
             if isinstance(target, Node) and _is_record(target):
                 given: dict[str, ast.Expr] = {}
                 top = [n for n, el in target.table().items() if not el.is_class and el.decl.variability != "constant"
@@ -557,6 +621,15 @@ class _Expressions:
             if isinstance(target, Node) and target.restriction == "function":
                 raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: a function returning a record used as a "
                                     "value (assign it to a record variable)")
+        if isinstance(e, ast.IfExpression):
+            result = self.record_value(e.otherwise, record)
+            for condition, branch in reversed(e.branches):
+                c = self.expr(condition)
+                then = dict(self.record_value(branch, record))
+                result = [(f, if_expr(c, then[f], x)) for f, x in result]
+            return result
+        if isinstance(e, (ast.Unary, ast.Binary)):
+            return self._operator(e, record)
         value = self.tr.expander.expand(e, self.scope, {})  # a record constant
         if value.is_scalar and isinstance(value.item(), RecordValue):
             rv = value.item()
@@ -568,6 +641,80 @@ class _Expressions:
                 out.append((f, _literal_ir(v, getattr(e, "span", None), str(e))))  # type: ignore[arg-type]
             return out
         raise FrontEndError(f"{at(getattr(e, 'span', None))}{self.scope.qualified}: not a record value")
+
+    def record_of(self, e: ast.Expr) -> Node | None:
+        """The record class a function-mode expression's value is, or None for a number."""
+        from fmuexport.frontend.overloading import record_class  # noqa: PLC0415
+
+        if isinstance(e, ast.ComponentRef) and not e.fully_qualified and e.parts[0].name in self.records:
+            return self.records[e.parts[0].name] if len(e.parts) == 1 else None
+        if isinstance(e, ast.ComponentRef) and not (e.parts[0].name in self.locals and not e.fully_qualified):
+            try:
+                value = self.tr.expander.expand(e, self.scope, {})
+            except FrontEndError:
+                return None
+            return record_class(self.tr, value.type, e.span)
+        if isinstance(e, ast.Call):
+            target = self.tr.expander.function_target(e.function, self.scope)
+            if isinstance(target, Node) and _is_record(target):
+                return target
+            if isinstance(target, Node) and target.restriction in ("function", "operator function"):
+                callee = translate_function(self.tr, target, e.span)
+                info = self.tr._function_info[callee.name]
+                outputs = info.declared_outputs()
+                if outputs and outputs[0][0] in info.record_types:
+                    return record_class(self.tr, "record:" + info.record_types[outputs[0][0]], e.span)
+            return None
+        if isinstance(e, ast.IfExpression):
+            return self.record_of(e.otherwise)
+        if isinstance(e, ast.Unary):
+            return self.record_of(e.operand)
+        if isinstance(e, ast.Binary):
+            return self.record_of(e.lhs) or self.record_of(e.rhs)
+        return None
+
+    def _operator(self, e: ast.Unary | ast.Binary, record: Node) -> list[tuple[str, ir.Expr]]:
+        """An operator on operator records inside a function: the operator's function, inlined."""
+        from fmuexport.frontend.overloading import _NAMES, candidates  # noqa: PLC0415
+
+        operands = [e.operand] if isinstance(e, ast.Unary) else [e.lhs, e.rhs]
+        op = {".+": "+", ".-": "-", ".*": "*", "./": "/"}.get(e.op, e.op)
+        kinds = [self.record_of(x) for x in operands]
+        owner = next((k for k in kinds if k is not None), None)
+        if owner is None:
+            raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: not a record value")
+        for function_node in candidates(owner, _NAMES.get(op, op)):
+            try:
+                declared = declared_input_types(self.tr, function_node)
+            except FrontEndError:
+                continue  # one this compiler cannot translate (arrays of records) is not the one
+            if len(declared) < len(operands) or not all(d for _, d in declared[len(operands):]):
+                continue
+            wanted = [k for k, _ in declared[:len(operands)]]
+            if any((w.startswith("record:")) != (k is not None) or (k is not None and w != "record:" + k.class_name)
+                   for w, k in zip(wanted, kinds)):
+                continue
+            callee = translate_function(self.tr, function_node, e.span)
+            info = self.tr._function_info[callee.name]
+            args: dict[str, ir.Expr] = {}
+            for (name, fields), operand, kind in zip(info.declared_inputs(), operands, kinds):
+                if kind is None:
+                    args[name] = self.expr(operand)
+                else:
+                    values = dict(self.record_value(operand, kind))
+                    for f in fields:
+                        args[f] = values[f[len(name) + 1:]]
+            for v in callee.inputs:
+                if v.name not in args and v.binding is not None:
+                    args[v.name] = substitute(v.binding, args)
+            outputs = _inline(callee, args)
+            if outputs is None:
+                raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: the operator {op} of {owner.qualified} "
+                                    "inside a function is supported only where its function is a straight line")
+            (out_name, out_fields), = info.declared_outputs()[:1]
+            return [(f[len(out_name) + 1:], outputs[f]) for f in out_fields]
+        raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: no function of the operator {op} of "
+                            f"{owner.qualified} takes these operands")
 
     def _reads_locals(self, subscripts) -> bool:
         from fmuexport.frontend.algorithms import _names  # noqa: PLC0415
@@ -943,11 +1090,13 @@ def output_values(tr: Translator, function: flat.Function, target: Node, args: l
 
     position = {v.name: j for j, v in enumerate(outputs, 1)}
     values = []
-    for declared_name, fields in tr._function_info[function.name].declared_outputs()[:count]:
+    info = tr._function_info[function.name]
+    for declared_name, fields in info.declared_outputs()[:count]:
         if fields == [declared_name]:
             values.append(selected(position[declared_name], outputs[position[declared_name] - 1]))
             continue
-        record = RecordValue(declared_name, {})
+        record_type = info.record_types.get(declared_name, declared_name)
+        record = RecordValue(record_type, {})
         for f in fields:  # r.a, r.s.b: nested records as nested RecordValues
             parts = f.split(".")[1:]
             holder = record
@@ -956,7 +1105,7 @@ def output_values(tr: Translator, function: flat.Function, target: Node, args: l
                     holder.fields[p] = scalar(RecordValue(p, {}), "record:" + p)
                 holder = holder.fields[p].item()  # type: ignore[assignment]
             holder.fields[parts[-1]] = selected(position[f], outputs[position[f] - 1])
-        values.append(scalar(record, "record:" + declared_name))
+        values.append(scalar(record, "record:" + record_type))
     return values
 
 

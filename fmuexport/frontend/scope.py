@@ -118,6 +118,14 @@ class Node:
         return f"{self.parent.qualified}.{self.name}" if self.parent is not None else self.name
 
     @property
+    def class_name(self) -> str:
+        """The full name of the class the definition is, not that of a short class naming it
+        (``Modelica.Units.SI.ComplexCurrent`` is ``Complex``): what record values are typed by."""
+        if self.entry is not None:
+            return self.entry.qualified_name
+        return f"{self.parent.class_name}.{self.name}" if self.parent is not None else self.name
+
+    @property
     def restriction(self) -> str:
         return self.definition.restriction
 

@@ -355,7 +355,7 @@ class Translator:
         for component in self.components(node):
             fields[component.name] = self.expander.component_value(
                 component, (), (), node, {}, ast.ComponentRef((ast.RefPart(component.name),)))
-        return RecordValue(node.qualified, fields)
+        return RecordValue(node.class_name, fields)
 
     def record_constructor(self, target: Node, e: ast.Call, scope: Node, env: Env) -> Val:
         """``R(a = 1, b = x)``: the record's fields, the others from their declarations."""
@@ -381,7 +381,7 @@ class Translator:
                 raise FrontEndError(f"{at(e.span)}the field {name!r} of the record {target.qualified} is not given and "
                                     "has no default")
             fields[name] = value
-        return scalar(RecordValue(target.qualified, fields), "record:" + target.qualified)
+        return scalar(RecordValue(target.class_name, fields), "record:" + target.class_name)
 
     # ---------------------------------------------------------------------------------------
     # functions
