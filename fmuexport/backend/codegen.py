@@ -544,6 +544,18 @@ class _Reuser:
         return holder if holder is not None and holder != target else None
 
 
+def _current_reads(node: ir.Expr):
+    """The variables ``node`` reads the current value of: ``pre(x)`` reads the value ``x`` had
+    when the event pass began (``PRE_R``), so it needs no assignment of ``x`` before it."""
+    if isinstance(node, ir.Call) and node.name == "pre":
+        return
+    if isinstance(node, ir.Ref):
+        yield node.name
+        return
+    for child in (node.elements if isinstance(node, ir.Array) else _children(node)):
+        yield from _current_reads(child)
+
+
 def _evaluate_code(model: Model, writer: "_Writer",
                    options: CodegenOptions) -> tuple[_Hoister, list[str]]:
     """The body of ``modelEvaluate`` (and the hoister that computed its slots).
@@ -561,9 +573,9 @@ def _evaluate_code(model: Model, writer: "_Writer",
     for a in model.equations:
         if isinstance(a, Loop):  # solved in its own function (see _loop_code)
             lines.append(f"    hx_loop_{a.index}(d);  /* {', '.join(a.solved)} */")
-            reads.append({n for n in names(a.expression) if n in targets and n not in a.solved})
+            reads.append({n for n in _current_reads(a.expression) if n in targets and n not in a.solved})
             continue
-        used = {name for name in names(a.expression) if name in targets and name != a.target}
+        used = {name for name in _current_reads(a.expression) if name in targets and name != a.target}
         holder = reuser.holding(a.expression, a.target)
 
         def substitute(n: ir.Expr, root=a.expression, target=a.target, used=used) -> str | None:
@@ -717,6 +729,10 @@ def _when_code(model: Model, w: "_Writer") -> tuple[list[str], int]:
             for kind, target, value in branch.statements:
                 if kind == "assign":
                     lines.append("    " + w.assign(target, value))
+                elif kind == "terminate":
+                    text = value.value if isinstance(value, ir.StringLiteral) else "terminate()"
+                    lines.append(f"        d->terminate = 1;  /* terminate({_c_string(text)}) */")
+                    lines.append(f"        d->terminateMessage = {_c_string(text)};")
                 else:
                     lines.append("    " + w.assign(target, value).replace(
                         f"/* {target} */", f"/* reinit({target}) */"))
@@ -864,7 +880,13 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
         "#define PRE_B(vr) d->pre_b[vr]",
         "#define H(k) d->h[k]  /* a parameter-only subexpression, see modelCalculateParameters */",
         "/* a relation: evaluated in event mode (and initialization), frozen in continuous time */",
-        "#define HX_REL(k, cond) (d->eventMode ? (d->rel[k] = (cond) ? fmi2True : fmi2False) : d->rel[k])",
+        "/* (a function, not a macro: one expression may use a relation twice, and two assignments",
+        " * to d->rel[k] in one expression would be unsequenced) */",
+        "static inline fmi2Boolean hx_rel(ModelData *d, int k, int cond) {",
+        "    if (d->eventMode) d->rel[k] = cond ? fmi2True : fmi2False;",
+        "    return d->rel[k];",
+        "}",
+        "#define HX_REL(k, cond) hx_rel(d, k, (cond))",
         "/* a relation on continuous variables, true when its indicator z > 0 (>= 0 if not strict);",
         " * see hx_crossing in model.h for the event-mode rule */",
         "#define HX_ZREL(k, z, strict) (d->eventMode ? hx_crossing(d, k, (z), strict) : d->rel[k])",

@@ -31,6 +31,8 @@ from modelica.ir.rewrite import names
 from fmuexport.errors import ExportError
 from fmuexport.flat import FlatClass
 from fmuexport.middle import alias_elimination, state_selection
+from fmuexport.middle.expressions import reads as current_reads
+from fmuexport.middle.pipeline import causalize_class
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, SOLVER_PARAMETERS, Assertion, Assignment,
                                     Experiment, Initialization, Loop, Model, Variable, WhenBranch, WhenClause,
                                     expression_nodes, solved_by, variables_in)
@@ -214,8 +216,11 @@ def parameter_values(flat: FlatModel, where: str = "<model>") -> dict[str, float
 
 class _Reader:
     def __init__(self, flat: FlatModel, system: System, info: ClassInfo, where: str,
-                 structural: set[str] = frozenset()) -> None:
+                 structural: set[str] = frozenset(), own_middle: bool = False) -> None:
         self.system = system
+        # the compiler's own middle (fmuexport.middle.pipeline): pre(b) reads the value b had
+        # when the event pass began, so it orders nothing; terminate() in when-clauses
+        self.own_middle = own_middle
         self.structural = structural
         # causalization drops eliminated aliases from its variables; they stay FMU variables
         kept = {v.name for v in system.variables}
@@ -295,9 +300,12 @@ class _Reader:
                                 raise self.refuse(f"reinit({target.name}, ...): {target.name!r} "
                                                   "is not a continuous state")
                             body.append(("reinit", target.name, value))
+                        case ir.CallStatement(call=ir.Call(name="terminate", args=args)) if self.own_middle:
+                            message = args[0] if args else ir.StringLiteral("terminate()")
+                            body.append(("terminate", "", message))
                         case _:
                             raise self.refuse(f"'{type(statement).__name__}' in a when clause is "
-                                              "not supported (only v = expr and reinit(x, expr))")
+                                              "not supported (only v = expr, reinit(x, expr) and terminate(msg))")
                 branches.append(WhenBranch(branch.condition, tuple(body)))
             clauses.append(WhenClause(tuple(branches)))
         return clauses
@@ -430,7 +438,8 @@ class _Reader:
                 equations.append(Assignment(b.unknowns[0], b.assignment, span))
                 continue
             residuals = tuple(ir.Binary("-", e.lhs, e.rhs) for e in b.equations)
-            reads = sorted({n for r in (*residuals, *(x for _, x in b.torn)) for n in names(r)}
+            read = current_reads if self.own_middle else names
+            reads = sorted({n for r in (*residuals, *(x for _, x in b.torn)) for n in read(r)}
                            - set(b.solved) - {"time"})
             equations.append(Loop(b.unknowns[0], ir.Call("hx_loop", tuple(ir.Ref((n,)) for n in reads)),
                                   span, tuple(b.unknowns), residuals, tuple(b.torn),
@@ -445,7 +454,8 @@ class _Reader:
         for v in variables:
             if v.name in self.der_of:
                 v.derivative_of = self.der_of[v.name]
-        equations = _sorted(equations, {v.name for v in variables if v.name not in computed})
+        equations = _sorted(equations, {v.name for v in variables if v.name not in computed},
+                            current_reads if self.own_middle else names)
         discrete = {v.name for v in variables if v.type != "Real" or v.variability == "discrete"
                     or v.causality in ("parameter", "calculatedParameter")
                     or v.variability == "constant"}
@@ -541,7 +551,7 @@ def _message(assertion: ir.Assert, where: str) -> str:
     return f"{text or 'assertion failed'} ({_where(assertion.span, where)})"
 
 
-def _sorted(assignments: list[Assignment], known: set[str]) -> list[Assignment]:
+def _sorted(assignments: list[Assignment], known: set[str], read=names) -> list[Assignment]:
     """Order assignments so each reads only values computed before it.
 
     The front end already sorts its blocks; aliases come after them, and an alias
@@ -555,7 +565,7 @@ def _sorted(assignments: list[Assignment], known: set[str]) -> list[Assignment]:
         progressed = False
         rest = []
         for a in pending:
-            needs = {n for n in names(a.expression) if n in targets}
+            needs = {n for n in read(a.expression) if n in targets}
             if needs <= done:
                 ordered.append(a)
                 done.update(solved_by(a))
@@ -610,18 +620,22 @@ def experiment_from(values: Mapping[str, float], vendor: Mapping[str, object]) -
 
 
 def model_of(flat_class: FlatClass) -> Model:
-    """The causalized :class:`Model` of the front end's :class:`~fmuexport.flat.FlatClass`, its
-    functions and external objects passed on to the back end."""
+    """The causalized :class:`Model` of the front end's :class:`~fmuexport.flat.FlatClass` (by the
+    compiler's own middle, :mod:`fmuexport.middle.pipeline`), its functions and external objects
+    passed on to the back end."""
     where = flat_class.where or flat_class.name
-    flat = discrete_when_targets(flat_class.model, where)
+    flat = flat_class.model
+    by_name = {v.name: v for v in flat.variables}
     try:
-        system = causalize(flat)
-    except (CausalizationError, EvaluationError, DerivativeError) as error:
-        raise ExportError(f"{where}: {flat_class.name}: {error}") from None
+        values = _evaluation_env(by_name, parameter_values(flat, where))
+    except ExportError:
+        values = {}
+    system = causalize_class(flat_class, values)
     info = ClassInfo(flat_class.description, experiment_from(flat_class.experiment, flat_class.vendor),
                      bool(flat_class.vendor.get(FIXED_STEP, False)), flat_class.display_units)
     parameters = {v.name for v in flat.variables if v.is_constant and v.variability != "constant"}
-    model = read_system(flat, system, flat_class.name, info, where, set(flat_class.structural) & parameters)
+    model = _Reader(flat, system, info, where, set(flat_class.structural) & parameters,
+                    own_middle=True).read(flat_class.name)
     model.source_files = sorted(Path(f) for f in flat_class.files)
     model.where = where
     model.flat_functions = dict(flat_class.functions)

@@ -666,7 +666,15 @@ fmi2Status hexlowEventPass(ModelInstance *inst, const char *caller, bool *change
     d->reinitDone = 0;
     memset(d->relSeen, 0, sizeof d->relSeen);
     modelEvaluate(d);
+    d->terminate = 0;
     modelWhen(d);
+    if (d->terminate && !inst->s.terminateRequested) {
+        /* terminate(): the simulation ends at this event (ME: terminateSimulation; CS: the step
+         * ends here with fmi2Discard, fmi2Terminated true) */
+        inst->s.terminateRequested = true;
+        logEvent(inst, "%s: terminate() at t = %.16g: %s", caller, d->time,
+                 d->terminateMessage ? d->terminateMessage : "");
+    }
     if (d->reinitDone) {
         *statesChanged = true;
         modelEvaluate(d);   /* the equations at the new states */
@@ -1249,6 +1257,11 @@ fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
     double *xStart = inst->rkXStart;
 #endif
 
+    if (inst->s.terminateRequested) {
+        logError(inst, "fmi2DoStep: the model called terminate() at t = %.16g; no step after it",
+                 d->time);
+        return fmi2Discard;
+    }
     if (fixed && (!isfinite(step) || step <= 0.0)) {
         logError(inst, "fmi2DoStep: %s = %.16g must be a positive finite step size",
                  modelRealInfo[VR_INTERNAL_STEP].name, step);
@@ -1294,7 +1307,15 @@ fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
         } else {
             break;
         }
-        if (inst->s.terminateRequested) break;
+        if (inst->s.terminateRequested) {
+            /* terminate() at this event: the step ends here (FMI 2.0, 4.2.3: fmi2Discard, and
+             * fmi2GetBooleanStatus(fmi2Terminated) says why) */
+            d->eventMode = 0;
+            status = hexlowEvaluate(inst, "fmi2DoStep");
+            if (status != fmi2OK) return status;
+            inst->s.lastSuccessfulTime = d->time;
+            return fmi2Discard;
+        }
     }
 
     d->time = tEnd;

@@ -253,6 +253,8 @@ typedef struct {
     int startEvent;  /* the event at the start time, right after initialization */
     int reinitDone;  /* a reinit() in the last modelWhen call */
     int loopFailed;  /* 1 + the algebraic loop whose Newton iteration failed in modelEvaluate */
+    int terminate;   /* a terminate() in the last modelWhen call */
+    const char *terminateMessage;  /* its message (static storage) */
 #if N_DELAYS > 0
     /* delay k: its expression's value at d->time (written by modelEvaluate), its delayMax,
      * and the samples recorded at accepted points, oldest at delayFirst, delayCount of them */

@@ -1,0 +1,267 @@
+"""Index reduction: Pantelides' algorithm, then the dummy-derivative choice of states.
+
+**Pantelides.**  With every variable whose derivative the model uses taken as a state (known,
+integrated), each equation is matched to an unknown it can be solved for, only the highest
+derivatives being unknowns.  Where an equation finds no augmenting path, every equation its
+search visited is differentiated (:mod:`fmuexport.middle.differentiation`), every variable it
+visited gets a derivative, and the derivatives take over the matching; again until the path is
+found.  The pendulum's ``x^2 + y^2 = L^2`` is differentiated twice, an ideal gear's
+``phi_a = ratio * phi_b`` twice.  An equation differentiated more than :data:`MAX_INDEX` times
+is structurally singular and refused, naming it.
+
+**Dummy derivatives** (Mattsson and Söderlind).  The differentiated equations make as many of
+the state candidates algebraic ("dummy") as there are equations that were differentiated.  From
+the highest derivatives of the differentiated constraints ``G1`` down: ``|G1|`` of the highest
+derivatives they read, matched to them, are dummy derivatives; one level down, the equations
+``G2`` they were differentiated from choose as many among the integrals of those, and so on:
+every chosen variable below the top is a dummy state.  The choice honours ``stateSelect``:
+each candidate costs the weights (:data:`WEIGHT`) of the variables it would make dummy, and
+the cheapest matching is taken (``always`` and ``prefer`` stay states where a cheaper choice
+exists).  Where one constraint leaves several equally cheap choices whose pivots
+(``d constraint / d candidate``) depend on the state, each is a *mode*: the FMU switches
+between them at run time (:mod:`fmuexport.middle.state_selection`), as the pendulum must.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from modelica import ir
+
+from fmuexport.middle.differentiation import differentiate
+from fmuexport.middle.expressions import reads, solvable_in
+from fmuexport.middle.matching import augment
+from fmuexport.middle.problem import Problem, where
+from fmuexport.middle.solving import pivot
+from fmuexport.middle.solving import _only_parameters as only_parameters
+
+__all__ = ["MAX_INDEX", "WEIGHT", "Reduction", "dummy_sets", "reduce_index"]
+
+#: How often one equation may be differentiated before the model counts as singular.
+MAX_INDEX = 4
+#: The cost of making a variable a dummy (algebraic), by its stateSelect.
+WEIGHT = {"never": 0, "avoid": 1, "default": 3, "prefer": 30, "always": 1000}
+#: Modes are made for at most this many equally cheap choices.
+MAX_MODES = 4
+
+
+@dataclass
+class Reduction:
+    """What index reduction did: ``parent[e]`` the equation ``e`` is the derivative of."""
+
+    parent: dict[int, int] = field(default_factory=dict)
+
+    @property
+    def child(self) -> dict[int, int]:
+        return {p: c for c, p in self.parent.items()}
+
+    def level(self, e: int) -> int:
+        n = 0
+        while e in self.parent:
+            e = self.parent[e]
+            n += 1
+        return n
+
+    def origin(self, e: int) -> int:
+        while e in self.parent:
+            e = self.parent[e]
+        return e
+
+
+def eligible(p: Problem, e: ir.Equal, states=None) -> list[str]:
+    """The unknowns of ``e`` that matching may pair it with, a discrete one only as ``b = ...``;
+    ``states``: the variables integrated (default: every one with a derivative)."""
+    states = p.derivative if states is None else states
+    out = []
+    solvable = solvable_in(e.lhs) | solvable_in(e.rhs)
+    order = list(dict.fromkeys([*reads(e.lhs), *reads(e.rhs)]))
+    for name in order:
+        if name in p.known or name in p.aliases or name not in p.variables or name in states:
+            continue
+        if name in p.discrete or p.variables[name].base_type != "Real":
+            if (isinstance(e.lhs, ir.Ref) and e.lhs.name == name) or (isinstance(e.rhs, ir.Ref)
+                                                                        and e.rhs.name == name):
+                out.append(name)
+            continue
+        if name in solvable:
+            out.append(name)
+    return out
+
+
+class _Live(Sequence):
+    """The candidates of each equation, without the variables that have become states."""
+
+    def __init__(self, p: Problem, base: list[list[str]]) -> None:
+        self.p, self.base = p, base
+
+    def __getitem__(self, i):  # type: ignore[override]
+        return [v for v in self.base[i] if v not in self.p.derivative]
+
+    def __len__(self) -> int:
+        return len(self.base)
+
+
+def _describe(p: Problem, e: ir.Equal) -> str:
+    from modelica.lang.unparse import unparse_expr
+    try:
+        text = f"{unparse_expr(e.lhs)} = {unparse_expr(e.rhs)}"
+    except Exception:  # noqa: BLE001 -- a node the unparser does not know: the location says enough
+        text = "(equation)"
+    return f"{where(e.span, p.where)}: {text[:200]}"
+
+
+def reduce_index(p: Problem) -> Reduction:
+    """Pantelides' algorithm on ``p`` (see the module docstring): the differentiated equations
+    are appended to ``p.equations``."""
+    import sys
+    red = Reduction()
+    base = [eligible(p, e) for e in p.equations]
+    live = _Live(p, base)
+    equation: dict[str, int] = {}
+    variable: list[str | None] = [None] * len(base)
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(limit, 20 * len(base) + 1000))
+    try:
+        for k in range(len(base)):
+            i = k
+            while True:
+                seen_eq: set[int] = set()
+                seen_var: set[str] = set()
+                if augment(i, live, equation, variable, seen_eq, seen_var):
+                    break
+                if red.level(i) >= MAX_INDEX or not any(
+                        n in p.variables and n not in p.parameters for n in reads(p.equations[i].lhs))\
+                        and not any(n in p.variables and n not in p.parameters for n in reads(p.equations[i].rhs)):
+                    involved = sorted({red.origin(j) for j in seen_eq})
+                    raise p.refuse(
+                        "the model is structurally singular: these equations have no unknown left to "
+                        "determine (" + ", ".join(sorted(seen_var)) + " are all taken): "
+                        + "; ".join(_describe(p, p.equations[j]) for j in involved[:8]),
+                        p.equations[red.origin(i)].span)
+                for v in sorted(seen_var):
+                    if v in p.discrete:
+                        raise p.refuse(f"index reduction would differentiate the discrete variable {v}",
+                                       p.equations[i].span)
+                    p.derivative_of(v, p.equations[i].span)
+                new_index: dict[int, int] = {}
+                for j in sorted(seen_eq):
+                    d = differentiate(p, p.equations[j])
+                    new_index[j] = len(p.equations)
+                    red.parent[new_index[j]] = j
+                    p.equations.append(d)
+                    base.append(eligible(p, d))
+                    variable.append(None)
+                for v in sorted(seen_var):
+                    j = equation.pop(v)
+                    variable[j] = None
+                    dv = p.derivative[v]
+                    equation[dv] = new_index[j]
+                    variable[new_index[j]] = dv
+                i = new_index[i]
+    finally:
+        sys.setrecursionlimit(limit)
+    return red
+
+
+def _chain_cost(p: Problem, v: str, depth: int) -> int:
+    """The cost of making ``v``'s integrals, ``depth`` of them, dummies."""
+    integral = p.integral
+    cost = 0
+    for _ in range(depth):
+        v = integral.get(v)  # type: ignore[assignment]
+        if v is None:
+            break
+        cost += WEIGHT.get(p.state_select.get(v, "default"), 3)
+        if p.variables[v].fixed is True:
+            cost += 2
+    return cost
+
+
+def _matching(levels: list[int], candidates: dict[int, list[str]], reads_of) -> dict[int, str] | None:
+    """A matching of every equation of ``levels`` to one of its candidates (tried in order)."""
+    cands = [[v for v in candidates[e] if v in reads_of(e)] for e in levels]
+    equation: dict[str, int] = {}
+    variable: list[str | None] = [None] * len(levels)
+    for i in range(len(levels)):
+        if not augment(i, cands, equation, variable, set(), set()):
+            return None
+    return {levels[i]: v for i, v in enumerate(variable)}  # type: ignore[misc]
+
+
+def dummy_sets(p: Problem, red: Reduction) -> list[tuple[frozenset[str], ir.Expr | None]]:
+    """The dummy states of each mode, with the mode's pivot (None for a single mode)."""
+    child = red.child
+    tops = sorted(e for e in red.parent if e not in child)
+    if not tops:
+        return [(frozenset(), None)]
+    integral = p.integral
+    depth = {e: red.level(e) for e in tops}
+    read_sets = {}
+
+    def reads_of(e: int) -> set[str]:
+        if e not in read_sets:
+            eq = p.equations[e]
+            read_sets[e] = set(reads(eq.lhs)) | set(reads(eq.rhs))
+        return read_sets[e]
+
+    def highest(e: int) -> list[str]:
+        return [v for v in dict.fromkeys([*reads(p.equations[e].lhs), *reads(p.equations[e].rhs)])
+                if v in integral and v not in p.derivative and v not in p.known]
+
+    def cost(e: int, v: str) -> tuple:
+        return (_chain_cost(p, v, depth[e]), not _literal_pivot(p, e, v))
+
+    candidates = {e: sorted(highest(e), key=lambda v, e=e: cost(e, v)) for e in tops}
+
+    def descend(first: dict[int, str]) -> tuple[frozenset[str], list[tuple[int, str]]]:
+        dummies: set[str] = set()
+        pairs = list(first.items())
+        chosen = first
+        while True:
+            level = {red.parent[e]: integral.get(v) for e, v in chosen.items() if e in red.parent}
+            if not level:
+                return frozenset(dummies), pairs
+            nxt = {}
+            for e, v in level.items():
+                if v is None or v not in reads_of(e):
+                    # the integral does not occur one level down: any other integral candidate there
+                    options = [w for w in reads_of(e) if w in p.derivative and w not in dummies
+                               and w not in p.known]
+                    if not options:
+                        raise p.refuse("dummy derivative selection found no state to make algebraic for "
+                                       "this constraint", p.equations[red.origin(e)].span)
+                    v = sorted(options, key=lambda w: WEIGHT.get(p.state_select.get(w, "default"), 3))[0]
+                nxt[e] = v
+                dummies.add(v)
+                pairs.append((e, v))
+            chosen = nxt
+
+    first = _matching(tops, candidates, reads_of)
+    if first is None:
+        e = tops[0]
+        raise p.refuse("dummy derivative selection: the differentiated constraints have no independent "
+                       "highest derivatives to make algebraic", p.equations[red.origin(e)].span)
+    if len(tops) == 1:
+        (e,) = tops
+        best = cost(e, first[e])
+        ties = [v for v in candidates[e] if cost(e, v) == best]
+        pivots = [pivot(p.equations[e], v) for v in ties]
+        if len(ties) > 1 and all(q is not None for q in pivots) and not all(
+                only_parameters(q, p.parameters) for q in pivots):  # type: ignore[arg-type]
+            modes = []
+            for v in ties[:MAX_MODES]:
+                dummies, pairs = descend({e: v})
+                product: ir.Expr | None = None
+                for j, w in pairs:
+                    q = pivot(p.equations[j], w)
+                    assert q is not None
+                    product = q if product is None else ir.Binary("*", product, q)
+                modes.append((dummies, product))
+            return modes
+    return [(descend(first)[0], None)]
+
+
+def _literal_pivot(p: Problem, e: int, v: str) -> bool:
+    q = pivot(p.equations[e], v)
+    return isinstance(q, (ir.RealLiteral, ir.IntLiteral)) and q.value != 0

@@ -1,0 +1,85 @@
+"""The middle's passes in order: a flat class to a causalized ``System``.
+
+1. :func:`~fmuexport.middle.problem.problem_of`: ``der(x)`` named, the knowns collected;
+2. :func:`~fmuexport.middle.aliases.eliminate_aliases`: ``a = ±b``, ``a = constant``;
+3. :func:`~fmuexport.middle.causal.extract_relations`: relations on algebraic unknowns as
+   Booleans of their own, frozen in loops;
+4. :func:`~fmuexport.middle.index_reduction.reduce_index` (Pantelides) and
+   :func:`~fmuexport.middle.index_reduction.dummy_sets` (dummy derivatives, stateSelect);
+5. :func:`~fmuexport.middle.causal.causalize_mode` for each admissible state set: matching,
+   BLT, solving, tearing, mixed blocks.
+
+The result is a ``modelica.ir.system.System`` -- the form :mod:`fmuexport.middle.causalization`
+reads into the back end's :class:`~fmuexport.middle.model.Model`, with
+:mod:`fmuexport.middle.state_selection` choosing among several modes -- its when-clauses,
+assertions and initial equations rewritten over the variables kept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from modelica import ir
+from modelica.ir.system import System
+
+from fmuexport.flat import FlatClass
+from fmuexport.middle.aliases import eliminate_aliases
+from fmuexport.middle.causal import causalize_mode, dummy_starts, extract_relations
+from fmuexport.middle.expressions import substitute
+from fmuexport.middle.index_reduction import dummy_sets, reduce_index
+from fmuexport.middle.problem import Problem, problem_of
+
+__all__ = ["causalize_class"]
+
+
+def _rewrite(p: Problem, node: ir.Expr, span=None) -> ir.Expr:
+    return substitute(p.name_derivatives(node, span), p.aliases)
+
+
+def _statement(p: Problem, s, span):
+    match s:
+        case ir.Assign(target=target, value=value):
+            return ir.Assign(target, _rewrite(p, value, span))
+        case ir.Reinit(target=target, value=value):
+            replaced = p.aliases.get(target.name)
+            if replaced is not None:
+                if not isinstance(replaced, ir.Ref):
+                    raise p.refuse(f"reinit({target.name}, ...): {target.name} is an alias of an expression, "
+                                   "not a state", span)
+                target = replaced
+            return ir.Reinit(target, _rewrite(p, value, span))
+        case ir.CallStatement(call=call):
+            return ir.CallStatement(s.targets, ir.Call(call.name, tuple(_rewrite(p, a, span) for a in call.args),
+                                                       call.named), s.span)
+        case ir.Assert(condition=c, message=m, level=level):
+            return ir.Assert(_rewrite(p, c, s.span), m, level, s.span)
+    raise p.refuse(f"'{type(s).__name__}' in a when-clause is not supported", span)
+
+
+def _when(p: Problem, when: ir.When) -> ir.When:
+    return ir.When(tuple(ir.WhenBranch(_rewrite(p, b.condition),
+                                       tuple(_statement(p, s, getattr(s, "span", None)) for s in b.body))
+                         for b in when.branches))
+
+
+def causalize_class(flat_class: FlatClass, values: Mapping[str, object]) -> System:
+    """``flat_class`` causalized (see the module docstring); ``values``: its parameters' values
+    (Booleans as bools).  Refusals are :class:`~fmuexport.errors.ExportError` s naming the
+    equations and variables, with file and line."""
+    p = problem_of(flat_class, values)
+    eliminate_aliases(p)
+    extract_relations(p)
+    reduction = reduce_index(p)
+    sets = dummy_sets(p, reduction)
+    if len(sets) == 1:
+        p.initial_equations += dummy_starts(p, sets[0][0])
+    modes = tuple(causalize_mode(p, dummies, pivot) for dummies, pivot in sets)
+    index = 1 + max((reduction.level(e) for e in reduction.parent), default=0)
+    return System(
+        name=flat_class.name,
+        variables=tuple(v for n, v in p.variables.items() if n not in p.aliases),
+        modes=modes, index=index, aliases=dict(p.aliases),
+        whens=tuple(_when(p, w) for w in p.whens),
+        initial_equations=tuple(p.initial_equations),
+        asserts=tuple(ir.Assert(_rewrite(p, a.condition, a.span), a.message, a.level, a.span) for a in p.asserts),
+    )
