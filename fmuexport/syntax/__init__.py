@@ -2,11 +2,12 @@
 
 >>> from fmuexport.syntax import parse, parse_expression, unparse
 >>> unparse(parse_expression("-2^2 + x[end].y"))
-'-2 ^ 2 + x[end].y'
+'-2^2 + x[end].y'
 >>> parse("model M Real x; equation der(x) = -x; end M;", "m.mo").classes[0].name
 'M'
 
-* :func:`parse`, :func:`parse_file` -- a file (``stored-definition``) into :class:`ast.StoredDefinition`;
+* :func:`parse`, :func:`parse_file`, :func:`parse_bytes` -- a file (``stored-definition``) into
+  :class:`ast.StoredDefinition`;
 * :func:`parse_expression` -- one expression;
 * :func:`parse_annotation` -- an :class:`ast.Annotation`, kept as text by the parser, into its
   :class:`ast.ClassModification` (once per annotation: the result is remembered);
@@ -19,6 +20,7 @@ The stage imports nothing of the exporter but :mod:`fmuexport.errors`.
 
 from __future__ import annotations
 
+import gc
 import hashlib
 from functools import lru_cache
 from pathlib import Path
@@ -29,13 +31,14 @@ from fmuexport.syntax.lexer import tokenize
 from fmuexport.syntax.parser import Parser
 from fmuexport.syntax.unparse import unparse
 
-__all__ = ["ModelicaSyntaxError", "ast", "parse", "parse_annotation", "parse_expression", "parse_file",
-           "unparse", "version"]
+__all__ = ["ModelicaSyntaxError", "ast", "parse", "parse_annotation", "parse_bytes", "parse_expression",
+           "parse_file", "unparse", "version"]
 
 
 def parse(text: str, file: str) -> ast.StoredDefinition:
     """The classes of a file's ``text``; ``file`` names it in spans and errors."""
-    return Parser(tokenize(text, file)).stored_definition()
+    parser = Parser(tokenize(text, file))
+    return _guarded(parser, parser.stored_definition)
 
 
 def parse_file(path: str | Path) -> ast.StoredDefinition:
@@ -45,6 +48,11 @@ def parse_file(path: str | Path) -> ast.StoredDefinition:
         data = Path(path).read_bytes()
     except OSError as error:
         raise ModelicaSyntaxError(f"cannot read the file: {error.strerror or error}", file, 1, 1) from None
+    return parse_bytes(data, file)
+
+
+def parse_bytes(data: bytes, file: str) -> ast.StoredDefinition:
+    """The classes of a file's bytes, UTF-8 (a byte order mark is tolerated); ``file`` names it."""
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
@@ -58,8 +66,8 @@ def parse_file(path: str | Path) -> ast.StoredDefinition:
 
 def parse_expression(text: str, file: str = "<expr>") -> ast.Expr:
     """One Modelica expression, all of ``text``."""
-    parser = Parser(tokenize(text, file))
-    expression = parser.expression()
+    parser = Parser(tokenize(text, file), "text")
+    expression = _guarded(parser, parser.expression)
     parser.at_end()
     return expression
 
@@ -74,19 +82,36 @@ def parse_annotation(annotation: ast.Annotation) -> ast.ClassModification:
 def _parse_annotation(text: str, span: ast.Span | None) -> ast.ClassModification:
     file, line, column = (span.file, span.line, span.column) if span else ("<annotation>", 1, 1)
     # the text is tokenized with its parentheses, the '(' where the span says it is
-    parser = Parser(tokenize(f"({text})", file, line, column))
-    modification = parser.class_modification()
+    parser = Parser(tokenize(f"({text})", file, line, column), "annotation")
+    modification = _guarded(parser, parser.class_modification)
     if parser.kinds[parser.i] != "EOF":
         raise parser.fail(f"the annotation's ')' is followed by {parser.found()}: its parentheses do not match")
     return modification
 
 
+def _guarded(parser: Parser, production):
+    """``production()``, a nesting deeper than Python's stack (thousands of parentheses) reported as
+    a syntax error where it was reached.
+
+    The cyclic garbage collector is paused meanwhile: a tree is made of many young objects and no
+    cycles, and the collections that their allocation triggers would cost a third of the time."""
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        return production()
+    except RecursionError:
+        raise parser.fail("the text nests too deeply to be parsed (parentheses, arrays or classes "
+                          "hundreds of levels deep)") from None
+    finally:
+        if collecting:
+            gc.enable()
+
+
 @lru_cache(maxsize=1)
 def version() -> str:
     """A digest of this stage's sources: what a cache of parsed files is keyed by, so that any
-    change to the lexer, the parser or the tree invalidates it."""
+    change to the lexer, the parser or the tree (or any other module of the stage) invalidates it."""
     digest = hashlib.sha256()
-    here = Path(__file__).parent
-    for name in ("ast.py", "lexer.py", "parser.py"):
-        digest.update((here / name).read_bytes())
+    for source in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(source.name.encode() + b"\0" + source.read_bytes())
     return digest.hexdigest()[:16]

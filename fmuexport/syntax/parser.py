@@ -15,7 +15,7 @@ from dataclasses import replace
 
 from fmuexport.syntax import ast
 from fmuexport.syntax.errors import ModelicaSyntaxError
-from fmuexport.syntax.lexer import Tokens
+from fmuexport.syntax.lexer import KEYWORDS, Tokens
 
 __all__ = ["Parser"]
 
@@ -32,6 +32,10 @@ _RELATIONS = frozenset(("<", "<=", ">", ">=", "==", "<>"))
 _ADDITIVE = frozenset(("+", "-", ".+", ".-"))
 _MULTIPLICATIVE = frozenset(("*", "/", ".*", "./"))
 _POWER = frozenset(("^", ".^"))
+_OPERATORS = _RELATIONS | _ADDITIVE | _MULTIPLICATIVE | _POWER | {"and", "or"}
+# what a logical expression may start with before its first primary
+_PREFIXES = _ADDITIVE | {"not"}
+_PUNCTUATION = frozenset("= := ( [ { , ; : + - * / ^ .+ .- .* ./ .^ < <= > >= == <>".split())
 _RESTRICTIONS = ("class, model, record, block, connector, type, package, function, operator, "
                  "expandable connector or operator record")
 
@@ -40,15 +44,16 @@ class Parser:
     """Parses one :class:`~.lexer.Tokens`; each public method reads one construct from the current
     token on and leaves the index after it."""
 
-    __slots__ = ("tokens", "kinds", "values", "offsets", "i", "file", "_parts")
+    __slots__ = ("tokens", "kinds", "values", "offsets", "i", "file", "source", "_parts")
 
-    def __init__(self, tokens: Tokens):
+    def __init__(self, tokens: Tokens, source: str = "file"):
         self.tokens = tokens
         self.kinds = tokens.kinds
         self.values = tokens.values
         self.offsets = tokens.offsets
         self.file = tokens.file
         self.i = 0
+        self.source = source  # what the text is, in "found the end of the file"
         # one RefPart per plain name: shared, so a parsed file is smaller and pickles smaller
         self._parts: dict[str, ast.RefPart] = {}
 
@@ -63,7 +68,7 @@ class Parser:
         i = self.i if i is None else i
         kind = self.kinds[i]
         if kind == "EOF":
-            return "the end of the file" if self.tokens._line0 == 1 else "the end of the text"
+            return f"the end of the {self.source}"
         if kind == "STRING":
             return "a string"
         if kind == "ANNOTATION":
@@ -95,9 +100,9 @@ class Parser:
     def ident(self, context: str) -> str:
         i = self.i
         if self.kinds[i] != "IDENT":
-            if self.kinds[i] in ("EOF", "ERROR", "STRING", "INT", "REAL", "ANNOTATION") or not self.values[i].isalpha():
-                raise self.expected("an identifier", context)
-            raise self.fail(f"expected an identifier {context}, found the keyword {self.found()}")
+            if self.kinds[i] in KEYWORDS:
+                raise self.fail(f"expected an identifier {context}, found the keyword {self.found()}")
+            raise self.expected("an identifier", context)
         self.i = i + 1
         return self.values[i]
 
@@ -167,7 +172,7 @@ class Parser:
             modification = self.class_modification() if self.kinds[self.i] == "(" else None
             description = self.description_string()
             composition = self.composition()
-            self.end_of_class(name)
+            self.end_of_class(name, composition)
             return ast.ClassDef(name, kind="extends", description=description, composition=composition,
                                 modification=modification, **common)
         name = self.ident(f"as the name of the {restriction}")
@@ -175,11 +180,17 @@ class Parser:
             return self.short_class_specifier(name, common)
         description = self.description_string()
         composition = self.composition()
-        self.end_of_class(name)
+        self.end_of_class(name, composition)
         return ast.ClassDef(name, description=description, composition=composition, **common)
 
-    def end_of_class(self, name: str) -> None:
+    def end_of_class(self, name: str, composition: ast.Composition) -> None:
         if self.kinds[self.i] != "end":
+            if composition.annotation is not None:
+                raise self.expected(f"'end {name}'", f"after the annotation of the class {name!r} (the class "
+                                    "annotation comes last)")
+            if composition.external is not None:
+                raise self.expected(f"'end {name}'", f"or the annotation of the function {name!r} after its "
+                                    "external clause")
             raise self.expected(f"'end {name}'", f"or an element, a section or the annotation of the class {name!r}")
         self.i += 1
         at = self.i
@@ -259,6 +270,7 @@ class Parser:
                 self.i += 1 if kind == "algorithm" else 2
                 algorithms.append(ast.Algorithm(self.statement_list(), kind == "initial", span))
             elif kind == "annotation":
+                self.i += 1
                 raise self.expected("'('", "after 'annotation'")
             else:
                 break
@@ -750,14 +762,29 @@ class Parser:
         return ast.Range(start, self.logical_expression(), second, start.span)
 
     def logical_expression(self) -> ast.Expr:
-        lhs = self.logical_term()
+        kinds = self.kinds
+        if kinds[self.i] in _PREFIXES:
+            lhs = self.logical_term()
+        else:
+            # most expressions are one primary, or start with one: read it first and climb the
+            # levels of the grammar only as far as the operators that follow it ask
+            lhs = self.primary()
+            if kinds[self.i] not in _OPERATORS:
+                return lhs
+            lhs = self.logical_term_rest(self.relation_rest(self.arithmetic_rest(self.term_rest(
+                self.factor_rest(lhs)))))
+        return self.logical_expression_rest(lhs)
+
+    def logical_expression_rest(self, lhs: ast.Expr) -> ast.Expr:
         while self.kinds[self.i] == "or":
             self.i += 1
             lhs = ast.Binary("or", lhs, self.logical_term(), lhs.span)
         return lhs
 
     def logical_term(self) -> ast.Expr:
-        lhs = self.logical_factor()
+        return self.logical_term_rest(self.logical_factor())
+
+    def logical_term_rest(self, lhs: ast.Expr) -> ast.Expr:
         while self.kinds[self.i] == "and":
             self.i += 1
             lhs = ast.Binary("and", lhs, self.logical_factor(), lhs.span)
@@ -773,7 +800,9 @@ class Parser:
         return ast.Unary("not", self.relation(), span)
 
     def relation(self) -> ast.Expr:
-        lhs = self.arithmetic_expression()
+        return self.relation_rest(self.arithmetic_expression())
+
+    def relation_rest(self, lhs: ast.Expr) -> ast.Expr:
         op = self.kinds[self.i]
         if op not in _RELATIONS:
             return lhs
@@ -793,6 +822,10 @@ class Parser:
             lhs = ast.Unary(op, self.term(), span)
         else:
             lhs = self.term()
+        return self.arithmetic_rest(lhs)
+
+    def arithmetic_rest(self, lhs: ast.Expr) -> ast.Expr:
+        kinds = self.kinds
         while kinds[self.i] in _ADDITIVE:
             op = kinds[self.i]
             self.i += 1
@@ -800,8 +833,10 @@ class Parser:
         return lhs
 
     def term(self) -> ast.Expr:
+        return self.term_rest(self.factor())
+
+    def term_rest(self, lhs: ast.Expr) -> ast.Expr:
         kinds = self.kinds
-        lhs = self.factor()
         while kinds[self.i] in _MULTIPLICATIVE:
             op = kinds[self.i]
             self.i += 1
@@ -809,7 +844,9 @@ class Parser:
         return lhs
 
     def factor(self) -> ast.Expr:
-        base = self.primary()
+        return self.factor_rest(self.primary())
+
+    def factor_rest(self, base: ast.Expr) -> ast.Expr:
         op = self.kinds[self.i]
         if op not in _POWER:
             return base
@@ -857,7 +894,9 @@ class Parser:
             return ast.End(self.span(i))
         if kind in _ADDITIVE:
             raise self.fail(f"a sign starts an expression, it cannot follow an operator: write '({kind}x)'")
-        raise self.expected("an expression", "here")
+        previous = self.kinds[i - 1] if i else None
+        raise self.expected("an expression", f"after '{self.values[i - 1]}'" if previous in _PUNCTUATION
+                            or previous in KEYWORDS else "here")
 
     def part(self, name: str, subscripts: tuple = ()) -> ast.RefPart:
         if subscripts:
@@ -1060,6 +1099,7 @@ class Parser:
         if self.kinds[self.i] == "ANNOTATION":
             return text, self.annotation()
         if self.kinds[self.i] == "annotation":
+            self.i += 1
             raise self.expected("'('", "after 'annotation'")
         return text, None
 
