@@ -207,6 +207,8 @@ class _Eliminator:
                 refs.append((sign, node.name))
             else:
                 rest.append((sign, node))
+        if len(refs) == 1 and not rest and self._type(refs[0][1]) == "Real":
+            return self.constant(refs[0][1], 1, ir.RealLiteral(0.0))
         if len(refs) == 2 and not rest:
             (s1, a), (s2, b) = refs
             return a != b and self.union(a, b, -s1 * s2)

@@ -214,13 +214,16 @@ def causalize_mode(p: Problem, dummies: frozenset[str], pivot_: ir.Expr | None =
     return Mode(states=tuple(states), derivative={x: p.derivative[x] for x in states}, blocks=blocks, pivot=pivot_)
 
 
-def dummy_starts(p: Problem, dummies: frozenset[str]) -> list[ir.Equal]:
-    """``x = start`` for each dummy state declared ``fixed = true``: its start value is kept as
-    an initial equation (a state that is not fixed becomes free for it)."""
+def fixed_starts(p: Problem, states: set[str], candidates: set[str]) -> list[ir.Equal]:
+    """``v = start`` for each continuous unknown that is not a state and is declared ``fixed =
+    true`` (a dummy state, an acceleration ``a(fixed = true)``): Modelica makes its start value an
+    initial equation, and a state that is not fixed becomes free for it.  ``candidates``: the
+    variables no mode integrates (only those are changed)."""
     out = []
-    for x in sorted(dummies, key=list(p.variables).index):
-        v = p.variables[x]
-        if v.fixed is True and v.start is not None:
-            out.append(ir.Equal(ir.Ref((x,)), v.start, None))
-            p.variables[x] = dataclasses.replace(v, fixed=None)
+    for x, v in list(p.variables.items()):
+        if (x in states or x not in candidates or x in p.known or x in p.aliases or x in p.discrete
+                or v.base_type != "Real" or v.fixed is not True or v.start is None):
+            continue
+        out.append(ir.Equal(ir.Ref((x,)), v.start, None))
+        p.variables[x] = dataclasses.replace(v, fixed=None)
     return out

@@ -24,7 +24,7 @@ from modelica.ir.system import System
 
 from fmuexport.flat import FlatClass
 from fmuexport.middle.aliases import eliminate_aliases
-from fmuexport.middle.causal import causalize_mode, dummy_starts, extract_relations
+from fmuexport.middle.causal import causalize_mode, extract_relations, fixed_starts
 from fmuexport.middle.expressions import substitute
 from fmuexport.middle.index_reduction import dummy_sets, reduce_index
 from fmuexport.middle.problem import Problem, problem_of
@@ -71,8 +71,10 @@ def causalize_class(flat_class: FlatClass, values: Mapping[str, object]) -> Syst
     extract_relations(p)
     reduction = reduce_index(p)
     sets = dummy_sets(p, reduction)
-    if len(sets) == 1:
-        p.initial_equations += dummy_starts(p, sets[0][0])
+    states = {x for x in p.derivative if x not in p.known}
+    every_mode = set.intersection(*(states - dummies for dummies, _ in sets))
+    not_in_any = set(p.variables) - (states - set.intersection(*(set(d) for d, _ in sets)))
+    p.initial_equations += fixed_starts(p, every_mode, not_in_any if len(sets) > 1 else set(p.variables))
     modes = tuple(causalize_mode(p, dummies, pivot) for dummies, pivot in sets)
     index = 1 + max((reduction.level(e) for e in reduction.parent), default=0)
     return System(
