@@ -729,6 +729,8 @@ def _when_code(model: Model, w: "_Writer") -> tuple[list[str], int]:
             for kind, target, value in branch.statements:
                 if kind == "assign":
                     lines.append("    " + w.assign(target, value))
+                elif kind == "assert":  # target: the message; checked when the branch runs
+                    lines.append(f"        if (!({w.expr(value)})) d->whenAssertion = {_c_string(target)};")
                 elif kind == "terminate":
                     text = value.value if isinstance(value, ir.StringLiteral) else "terminate()"
                     lines.append(f"        d->terminate = 1;  /* terminate({_c_string(text)}) */")

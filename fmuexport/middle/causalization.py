@@ -185,8 +185,11 @@ def _evaluation_env(by_name, values: dict[str, float]) -> dict[str, object]:
     return {n: (x != 0.0) if by_name[n].base_type == "Boolean" else x for n, x in values.items()}
 
 
-def _default_values(by_name, independent: list[str], calculated: list[str], where: str) -> dict[str, float]:
-    """Every parameter's default value, for start values and bounds."""
+def _default_values(by_name, independent: list[str], calculated: list[str], where: str,
+                    lenient: bool = False) -> dict[str, float]:
+    """Every parameter's default value, for start values and bounds; ``lenient``: a calculated
+    parameter that cannot be evaluated here (a function call, an external object) is left out,
+    for the FMU to compute."""
     env: dict[str, object] = {}
     for n in independent:
         v = by_name[n]
@@ -198,16 +201,21 @@ def _default_values(by_name, independent: list[str], calculated: list[str], wher
     for n in calculated:
         try:
             env[n] = evaluate(by_name[n].binding, env)
-        except EvaluationError as error:
+        except (EvaluationError, ArithmeticError, ValueError, TypeError) as error:
+            if lenient:
+                continue
             raise ExportError(f"{where}: cannot evaluate parameter {n!r}: {error}") from None
+    if lenient:
+        return {k: _number(x, k) for k, x in env.items() if isinstance(x, (bool, int, float))}
     return {k: _number(x, k) for k, x in env.items()}
 
 
 
-def parameter_values(flat: FlatModel, where: str = "<model>") -> dict[str, float]:
-    """Every parameter's value in a flattened model, calculated ones included."""
+def parameter_values(flat: FlatModel, where: str = "<model>", lenient: bool = False) -> dict[str, float]:
+    """Every parameter's value in a flattened model, calculated ones included (``lenient``: those
+    that can be evaluated here)."""
     independent, calculated = _parameter_order(flat.variables, where)
-    return _default_values({v.name: v for v in flat.variables}, independent, calculated, where)
+    return _default_values({v.name: v for v in flat.variables}, independent, calculated, where, lenient)
 
 
 # --------------------------------------------------------------------------------------
@@ -300,6 +308,9 @@ class _Reader:
                                 raise self.refuse(f"reinit({target.name}, ...): {target.name!r} "
                                                   "is not a continuous state")
                             body.append(("reinit", target.name, value))
+                        case ir.Assert(condition=condition, message=message, span=span) if self.own_middle:
+                            text = message.value if isinstance(message, ir.StringLiteral) else "assertion failed"
+                            body.append(("assert", f"{text} ({_where(span, self.where)})", condition))
                         case ir.CallStatement(call=ir.Call(name="terminate", args=args)) if self.own_middle:
                             message = args[0] if args else ir.StringLiteral("terminate()")
                             body.append(("terminate", "", message))
@@ -321,7 +332,7 @@ class _Reader:
 
     def read(self, class_name: str) -> Model:
         independent, calculated = _parameter_order(self.all_variables, self.where)
-        env = _default_values(self.flat, independent, calculated, self.where)
+        env = _default_values(self.flat, independent, calculated, self.where, lenient=self.own_middle)
         typed = _evaluation_env(self.flat, env)
         # an index-reduced model: the state set, switched at run time where it can be
         self.use(state_selection.select(self.system, self.flat, typed, self.where))
@@ -627,7 +638,7 @@ def model_of(flat_class: FlatClass) -> Model:
     flat = flat_class.model
     by_name = {v.name: v for v in flat.variables}
     try:
-        values = _evaluation_env(by_name, parameter_values(flat, where))
+        values = _evaluation_env(by_name, parameter_values(flat, where, lenient=True))
     except ExportError:
         values = {}
     system = causalize_class(flat_class, values)

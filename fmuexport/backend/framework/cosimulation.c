@@ -667,7 +667,13 @@ fmi2Status hexlowEventPass(ModelInstance *inst, const char *caller, bool *change
     memset(d->relSeen, 0, sizeof d->relSeen);
     modelEvaluate(d);
     d->terminate = 0;
+    d->whenAssertion = NULL;
     modelWhen(d);
+    if (d->whenAssertion) {
+        logError(inst, "%s: at t = %.16g: %s", caller, d->time, d->whenAssertion);
+        inst->s.state = Error;
+        return fmi2Error;
+    }
     if (d->terminate && !inst->s.terminateRequested) {
         /* terminate(): the simulation ends at this event (ME: terminateSimulation; CS: the step
          * ends here with fmi2Discard, fmi2Terminated true) */

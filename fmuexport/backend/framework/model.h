@@ -255,6 +255,7 @@ typedef struct {
     int loopFailed;  /* 1 + the algebraic loop whose Newton iteration failed in modelEvaluate */
     int terminate;   /* a terminate() in the last modelWhen call */
     const char *terminateMessage;  /* its message (static storage) */
+    const char *whenAssertion;  /* the message of an assert() in a when-clause that failed, or NULL */
 #if N_DELAYS > 0
     /* delay k: its expression's value at d->time (written by modelEvaluate), its delayMax,
      * and the samples recorded at accepted points, oldest at delayFirst, delayCount of them */
