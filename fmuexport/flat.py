@@ -226,6 +226,9 @@ class FlatClass:
     external_objects: tuple[ExternalObject, ...] = ()
     structural: frozenset[str] = frozenset()
     display_units: dict[str, str] = field(default_factory=dict)
+    #: the ``stateSelect`` of each variable that declares one other than ``default``, by flat name:
+    #: ``"never"``, ``"avoid"``, ``"prefer"`` or ``"always"`` (the middle's state selection)
+    state_select: dict[str, str] = field(default_factory=dict)
     description: str = ""
     experiment: dict[str, float] = field(default_factory=dict)
     vendor: dict[str, object] = field(default_factory=dict)

@@ -103,8 +103,10 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
         variableNamingConvention="structured",
         numberOfEventIndicators=str(event_counts(model, options)["indicators"]),
     )
-    # a delay() samples its history at fmi2CompletedIntegratorStep
-    needs_steps = event_counts(model, options)["delays"] > 0
+    # a delay() samples its history at fmi2CompletedIntegratorStep, where the FMU also asks for
+    # an event if a relation's indicator has left zero unseen (hexlowRelationsCrossed)
+    counts = event_counts(model, options)
+    needs_steps = counts["delays"] > 0 or counts["indicators"] > 0
     for kind, extra in (
         ("ModelExchange", {"completedIntegratorStepNotNeeded": "false" if needs_steps else "true"}),
         ("CoSimulation", {"canHandleVariableCommunicationStepSize": "true"}),

@@ -413,6 +413,7 @@ class Translator:
             name=class_name, model=model, functions=dict(self.functions),
             external_objects=tuple(flattener.external_objects),
             structural=frozenset(self.ctx.structural), display_units=dict(self._display_units),
+            state_select=dict(self._state_select),
             description=top.definition.description, experiment=annotations_.experiment(annotation),
             vendor=annotations_.vendor(annotation), files=tuple(self.ctx.loader.files_read()),
             where=top.file)
@@ -440,6 +441,7 @@ class Translator:
 
     def _variables(self, instances: list[Node]) -> list[FlatVariable]:
         self._display_units: dict[str, str] = {}
+        self._state_select: dict[str, str] = {}
         out: list[FlatVariable] = []
         builtin_components = []
         for node in instances:
@@ -482,6 +484,15 @@ class Translator:
         display = _string_attribute(attr("displayUnit"), component, "displayUnit")
         if display:
             self._display_units[name] = display
+        state_select = attr("stateSelect") if base == "Real" else None
+        if state_select is not None:
+            try:  # StateSelect.never ... always are 1 ... 5
+                choice = ("never", "avoid", "default", "prefer", "always")[int(self.evaluate_ir(state_select)) - 1]
+            except (NotConstant, EvaluationFailed, TypeError, ValueError, IndexError):
+                raise FrontEndError(f"{at(component.span)}the stateSelect of {name} must be known at "
+                                    "translation") from None
+            if choice != "default":
+                self._state_select[name] = choice
         fixed = attr("fixed")
         fixed_value = None
         if fixed is not None:

@@ -4,8 +4,8 @@ An equation that says two unknowns are equal (or opposite), or that an unknown h
 known before anything is solved (a literal or a parameter expression), is dropped with one of
 its variables: the variables it joins form a class, every member ``±representative`` (or
 ``±value``), substituted into every other equation once.  Nothing else is eliminated: an
-equation with an offset (``T = T_C + 273.15``), a factor or a variable coefficient stays an
-equation, so no expression is ever copied into another (the sorting and the solver decide how
+equation with a variable offset (``T = T_C + 273.15``, ``T_C`` a variable), a factor or a
+variable coefficient stays an equation, so no expression is ever copied into another (the sorting and the solver decide how
 it is computed, once).
 
 **The representative** of a class is, in this order of preference: a known variable
@@ -137,7 +137,8 @@ class _Eliminator:
     def _rank(self, name: str) -> tuple:
         v = self.p.variables[name]
         state = name in self.p.derivative
-        return (name in self.p.known, state, v.fixed is True, v.causality in ("input", "output") and "." not in name,
+        select = ("never", "avoid", "default", "prefer", "always").index(self.p.state_select.get(name, "default"))
+        return (name in self.p.known, state, select, v.fixed is True, v.causality in ("input", "output") and "." not in name,
                 v.start is not None, name.startswith("der(") is False, -name.count("."), -len(name),
                 -self.order.get(name, 0))
 
@@ -161,6 +162,10 @@ class _Eliminator:
             return False  # a derivative is not a known's alias: its equation determines it
         if (ra in self.p.derivative) != (rb in self.p.derivative) and (known_a or known_b):
             return False
+        states_a = {self.classes.find(self.integral[m])[1] for m in self._members(ra) if m in self.integral}
+        states_b = {self.classes.find(self.integral[m])[1] for m in self._members(rb) if m in self.integral}
+        if states_a and states_b and not states_a & states_b:
+            return False  # der(x) = u, der(y) = -u: the derivatives of two states stay apart
         if ra in self.p.derivative and rb in self.p.derivative:
             # two states: their derivatives must be joinable with the same sign
             da, db = self.p.derivative[ra], self.p.derivative[rb]
@@ -216,8 +221,15 @@ class _Eliminator:
             (s1, a), (s2, x) = refs[0], rest[0]
             if isinstance(x, ir.Ref) and x.name in self.p.known and x.name != "time":
                 return self.union(a, x.name, -s1 * s2) if x.name in self.p.variables else False
-            if self._type(a) == "Real" and self.known_value(x):
-                return self.constant(a, -s1 * s2, x)
+        if len(refs) == 1 and rest and self._type(refs[0][1]) == "Real" and all(
+                self.known_value(x) for _, x in rest):
+            # s1 a + sum(s x) = 0: a = -s1 * sum(s x), known before any equation is solved
+            (s1, a) = refs[0]
+            total: ir.Expr | None = None
+            for s, x in rest:
+                term = x if s * -s1 > 0 else ir.Unary("-", x)
+                total = term if total is None else ir.Binary("+", total, term)
+            return self.constant(a, 1, simplify(total))
         return False
 
     def _roots(self) -> dict[str, list[tuple[int, str]]]:
@@ -286,6 +298,14 @@ class _Eliminator:
             rank = (v.fixed is True, -name.count("."))
             if root not in best or rank > best[root][0]:
                 best[root] = (rank, sign, v)
+        select = dict(self.p.state_select)
+        for name, target in mapping.items():  # the representative takes the strongest stateSelect
+            ref = _signed_ref(target)
+            if ref is not None and name in select:
+                order = ("never", "avoid", "default", "prefer", "always")
+                if order.index(select[name]) > order.index(select.get(ref[1], "default")):
+                    select[ref[1]] = select[name]
+        self.p.state_select = select
         for root, (_, sign, v) in best.items():
             r = self.p.variables.get(root)
             if r is None or root in self.p.known:

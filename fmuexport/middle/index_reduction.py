@@ -164,18 +164,19 @@ def reduce_index(p: Problem) -> Reduction:
     return red
 
 
-def _chain_cost(p: Problem, v: str, depth: int) -> int:
-    """The cost of making ``v``'s integrals, ``depth`` of them, dummies."""
+def _chain_cost(p: Problem, v: str, depth: int) -> tuple[int, int]:
+    """The cost of making ``v``'s integrals, ``depth`` of them, dummies: their stateSelect
+    weights, then how many are ``fixed = true`` (a dummy's start value becomes an initial
+    equation, a state's is simply kept)."""
     integral = p.integral
-    cost = 0
+    cost = fixed = 0
     for _ in range(depth):
         v = integral.get(v)  # type: ignore[assignment]
         if v is None:
             break
         cost += WEIGHT.get(p.state_select.get(v, "default"), 3)
-        if p.variables[v].fixed is True:
-            cost += 2
-    return cost
+        fixed += p.variables[v].fixed is True
+    return cost, fixed
 
 
 def _matching(levels: list[int], candidates: dict[int, list[str]], reads_of) -> dict[int, str] | None:
@@ -210,7 +211,7 @@ def dummy_sets(p: Problem, red: Reduction) -> list[tuple[frozenset[str], ir.Expr
                 if v in integral and v not in p.derivative and v not in p.known]
 
     def cost(e: int, v: str) -> tuple:
-        return (_chain_cost(p, v, depth[e]), not _literal_pivot(p, e, v))
+        return (*_chain_cost(p, v, depth[e]), not _literal_pivot(p, e, v))
 
     candidates = {e: sorted(highest(e), key=lambda v, e=e: cost(e, v)) for e in tops}
 
@@ -244,8 +245,8 @@ def dummy_sets(p: Problem, red: Reduction) -> list[tuple[frozenset[str], ir.Expr
                        "highest derivatives to make algebraic", p.equations[red.origin(e)].span)
     if len(tops) == 1:
         (e,) = tops
-        best = cost(e, first[e])
-        ties = [v for v in candidates[e] if cost(e, v) == best]
+        best = cost(e, first[e])[0]  # equal stateSelect weights: the FMU chooses at run time
+        ties = [v for v in candidates[e] if cost(e, v)[0] == best]
         pivots = [pivot(p.equations[e], v) for v in ties]
         if len(ties) > 1 and all(q is not None for q in pivots) and not all(
                 only_parameters(q, p.parameters) for q in pivots):  # type: ignore[arg-type]

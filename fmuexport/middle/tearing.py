@@ -7,9 +7,10 @@ and OpenModelica's greedy scheme):
 1. while an equation has exactly one unknown left that it can be solved for safely (the rule
    of :mod:`fmuexport.middle.solving`: never a division by a variable), it is that unknown's
    assignment;
-2. otherwise one more unknown becomes a tearing variable: the one that makes the most
-   equations assignable at once (an equation with it and one safely solvable unknown left),
-   then the one in the most equations, then the first declared; go to 1.
+2. otherwise one more unknown becomes a tearing variable: the one from which step 1 assigns
+   the most unknowns (a look-ahead, in loops up to :data:`LOOKAHEAD` unknowns), then the one
+   that makes the most equations assignable at once, then the one in the most equations, then
+   the first declared; go to 1.
 
 The equations left over are the residuals, as many as there are tearing variables.  The
 heated resistor (``v = R_actual * i``, ``LossPower = v * i``, ``T = T0 + LossPower / G``,
@@ -26,7 +27,10 @@ from dataclasses import dataclass
 
 from modelica import ir
 
-__all__ = ["Torn", "tear"]
+__all__ = ["LOOKAHEAD", "Torn", "tear"]
+
+#: Loops up to this size choose each tearing variable by how far it propagates (step 2).
+LOOKAHEAD = 300
 
 
 @dataclass(frozen=True)
@@ -79,13 +83,34 @@ def tear(equations: Sequence[int], unknowns: Sequence[str], occurs: Mapping[int,
         if not unknown:
             break
 
+        def propagated(v: str) -> int:
+            """How many unknowns become assignable, in a chain, once ``v`` is known."""
+            if len(unknown) > LOOKAHEAD:
+                return 0
+            now = {e: set(left[e]) - {v} for e in remaining}
+            todo = list(remaining)
+            count = 0
+            progress = True
+            while progress:
+                progress = False
+                for e in list(todo):
+                    if len(now[e]) == 1:
+                        (w,) = now[e]
+                        if solved(e, w) is not None:
+                            todo.remove(e)
+                            count += 1
+                            for f in todo:
+                                now[f].discard(w)
+                            progress = True
+            return count
+
         def score(v: str) -> tuple:
             ready = 0
             for e in remaining:
                 if v in left[e] and len(left[e]) == 2:
                     (w,) = left[e] - {v}
                     ready += solved(e, w) is not None
-            return (ready, sum(v in left[e] for e in remaining), -order.get(v, 0))
+            return (propagated(v), ready, sum(v in left[e] for e in remaining), -order.get(v, 0))
 
         best = max(sorted(unknown, key=lambda v: order.get(v, 0)), key=score)
         tears.append(best)

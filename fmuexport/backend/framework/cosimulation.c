@@ -727,6 +727,14 @@ void hexlowEndEvent(ModelInstance *inst) {
 #endif
     d->eventMode = 0;
     d->startEvent = 0;
+#if MODEL_HAS_EVENTS && N_EVENT_INDICATORS > 0
+    {   /* where each indicator starts this continuous phase (see hx_crossing) */
+        size_t k;
+        modelEventIndicators(d, inst->zNew);
+        for (k = 0; k < N_EVENT_INDICATORS; k++) d->relZ[modelIndicatorRelation[k]] = inst->zNew[k];
+        d->relRested = 1;
+    }
+#endif
 #if MODEL_HAS_EVENTS && N_WHEN_CONDITIONS > 0
     /* the conditions as continuous time sees them (a sample() is false again), so that the
      * next event finds the rising edge */
@@ -793,6 +801,17 @@ fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double
     if (hexlowEnsureEvaluated(inst, caller) != fmi2OK) return fmi2Error;
 #if MODEL_HAS_EVENTS && N_EVENT_INDICATORS > 0
     modelEventIndicators(&inst->s.d, z);
+    {   /* an indicator resting at exactly zero since the last event (a stuck friction element's
+         * velocity) is reported on the side of its frozen relation, so that the importer's root
+         * finder sees a sign change when it moves off zero the other way */
+        const ModelData *d = &inst->s.d;
+        size_t k;
+        for (k = 0; k < N_EVENT_INDICATORS; k++) {
+            const int r = modelIndicatorRelation[k];
+            if (d->relRested && z[k] == 0.0 && d->relZ[r] == 0.0 && !d->eventMode)
+                z[k] = d->rel[r] ? 1e-300 : -1e-300;
+        }
+    }
 #else
     (void)z;
 #endif
@@ -837,6 +856,16 @@ static bool anyCrossed(const ModelData *d, const double z[]) {
     return false;
 }
 #endif
+
+bool hexlowRelationsCrossed(ModelInstance *inst) {
+#if N_EVENT_INDICATORS > 0
+    modelEventIndicators(&inst->s.d, inst->zNew);
+    return anyCrossed(&inst->s.d, inst->zNew);
+#else
+    (void)inst;
+    return false;
+#endif
+}
 
 #if N_STATES > 0
 static void putStates(ModelData *d, const double x[]) {
@@ -1142,6 +1171,9 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
     rhs(d, t, x, f0);
     fresh = !inst->s.jacValid;
     if (fresh) jacobian(inst, t, x, f0);   /* d is left perturbed: every stage evaluates first */
+    /* a step that ended at an event an instant after another (a friction element that starts to
+     * slide, then changes its mode as its velocity leaves zero) says nothing of the next one */
+    if (h < 1e-10 * fmax(1.0, fabs(t))) h = 0.0;
     if (!(h > 0.0)) {   /* a first step from the size of x and f (Hairer, Norsett, Wanner) */
         double d0 = 0.0, d1 = 0.0;
         for (i = 0; i < n; i++) {
@@ -1150,7 +1182,9 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
             d1 = fmax(d1, fabs(f0[i]) / sc);
         }
         h = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
-        h = fmin(h, 1e-3);
+        /* states near zero with a large derivative (a velocity leaving zero) would give a step
+         * near the floor below; the error control shrinks one that is too large */
+        h = fmin(fmax(h, 1e-9 * fmax(1.0, fabs(t))), 1e-3);
     }
     while (t < t1) {
         bool last;

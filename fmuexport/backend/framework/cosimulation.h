@@ -167,6 +167,11 @@ fmi2Status hexlowEventPass(ModelInstance *inst, const char *caller, bool *change
 fmi2Status hexlowEventIteration(ModelInstance *inst, const char *caller, bool *statesChanged);
 void hexlowEndEvent(ModelInstance *inst);
 double hexlowNextEventTime(const ModelInstance *inst);
+/* Whether a frozen relation differs from its indicator at the current (evaluated) point: an
+ * indicator that left exactly zero without changing sign (a stuck friction element's velocity
+ * starting to move) is no zero crossing an importer's root finder sees; ME asks for an event at
+ * the next completed step instead. */
+bool hexlowRelationsCrossed(ModelInstance *inst);
 /* Initialization: the equations and the when clauses with initial() true,
  * iterated to a fixed point; then the samples are set to their first instant. */
 fmi2Status hexlowInitialize(ModelInstance *inst, const char *caller);

@@ -549,13 +549,13 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
     *terminateSimulation = fmi2False;
     /* An accepted step is where model assertions are checked in ME, and where each delay()
      * takes a sample. */
-#if N_DELAYS > 0
     if (hexlowEnsureEvaluated(inst, "fmi2CompletedIntegratorStep") != fmi2OK) return fmi2Error;
+#if N_DELAYS > 0
     HX_DELAY_RECORD(&inst->s.d);
-    return fmi2OK;
-#else
-    return hexlowEnsureEvaluated(inst, "fmi2CompletedIntegratorStep");
 #endif
+    /* a relation whose indicator left zero without a sign change: an event now (a step event) */
+    if (hexlowRelationsCrossed(inst)) *enterEventMode = fmi2True;
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {

@@ -50,6 +50,7 @@
 #define hexlowLog                         fmi2FullName(hexlowLog)
 #define hexlowLogCategoryNames            fmi2FullName(hexlowLogCategoryNames)
 #define hexlowNextEventTime               fmi2FullName(hexlowNextEventTime)
+#define hexlowRelationsCrossed            fmi2FullName(hexlowRelationsCrossed)
 #define hexlowResetInstance               fmi2FullName(hexlowResetInstance)
 #define hexlowRunModelCheck               fmi2FullName(hexlowRunModelCheck)
 #define hexlowSerializeFMUstate           fmi2FullName(hexlowSerializeFMUstate)
@@ -242,6 +243,8 @@ typedef struct {
     fmi2Boolean rel[MODEL_DIM(N_RELATIONS)];       /* relation values, frozen outside events */
     fmi2Boolean relSeen[MODEL_DIM(N_RELATIONS)];   /* evaluated in the current event pass */
     fmi2Boolean relLeft[MODEL_DIM(N_RELATIONS)];   /* their values when the event began */
+    double relZ[MODEL_DIM(N_RELATIONS)];           /* their indicators when the last event ended */
+    int relRested;                                 /* relZ holds them (after the first event) */
     fmi2Boolean wc[MODEL_DIM(N_WHEN_CONDITIONS)];  /* when conditions, and their pre values */
     fmi2Boolean pre_wc[MODEL_DIM(N_WHEN_CONDITIONS)];
     double sampleStart[MODEL_DIM(N_SAMPLES)];      /* set by modelCalculateParameters */
@@ -311,9 +314,12 @@ const char *modelCheck(const ModelData *d);
 #define HX_ZERO_CROSSING 1e-9
 #endif
 static inline fmi2Boolean hx_crossing(ModelData *d, int k, double z, int strict) {
-    /* the side is the one before the event, the same in every pass of it (an indicator at
-     * exactly zero counts as crossed too: a root located exactly); at the start, as it is */
-    const double eps = (d->isInitial || d->startEvent) ? 0.0
+    /* the side is the one before the event, the same in every pass of it; at the start, and
+     * where the indicator has not moved toward zero since the last event (relZ), as it is: a
+     * variable that rests near zero (the velocity of a stuck friction element) crossed nothing,
+     * and counting it as crossed would make both v > 0 and v < 0 true when it starts to slide */
+    const int toward = !d->relRested || (d->relLeft[k] ? z < d->relZ[k] : z > d->relZ[k]);
+    const double eps = (d->isInitial || d->startEvent || !toward) ? 0.0
                        : (d->relLeft[k] ? -HX_ZERO_CROSSING : HX_ZERO_CROSSING);
     const double zz = z + eps;
     d->relSeen[k] = fmi2True;
