@@ -401,8 +401,8 @@ def test_initialization_from_initial_equations_and_a_fixed_false_parameter(tmp_p
 
 
 def test_terminate_in_a_when_clause_ends_the_simulation_at_its_event(tmp_path):
-    when = ir.When((ir.WhenBranch(parse_expression("x > 1.5"),
-                                  (ir.CallStatement((), ir.Call("terminate", (ir.StringLiteral("x reached 1.5"),))),)),))
+    stop = ir.CallStatement((), ir.Call("terminate", (ir.StringLiteral("x reached 1.5"),)))
+    when = ir.When((ir.WhenBranch(parse_expression("x > 1.5"), (stop,)),))
     fc = flat_class("Stop", [var("x", start=0.0, fixed=True)], ["der(x) = 1"], whens=(when,))
     _, fmu = build(fc, tmp_path, "Stop")
     for fmi_type in ("ModelExchange", "CoSimulation"):

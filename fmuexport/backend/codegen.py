@@ -12,7 +12,6 @@ import re
 from dataclasses import dataclass
 
 from modelica import ir
-from modelica.ir.rewrite import names
 
 # the public tables under this module's old private names
 from fmuexport.backend.cexpr import C_FUNCTIONS as _FUNCTIONS
@@ -273,6 +272,7 @@ class _Writer:
         self.ids = c_identifier_map(model)
         self.events = events if events is not None else _Events(model)
         self.plain = False  # True: relations as plain C (assert conditions: no events)
+        self.in_when = False  # True: a when-clause's body, evaluated at its event only
 
     def _variable(self, node: ir.Expr, what: str) -> Variable:
         match node:
@@ -326,7 +326,7 @@ class _Writer:
                 return self.events.sample(n, go)
             case ir.Call(name="delay"):
                 return self.events.delay(n, go)
-            case ir.Call(name=name, args=args) if name in _EVENT_FUNCTIONS and not plain:
+            case ir.Call(name=name, args=args) if name in _EVENT_FUNCTIONS and not plain and not self.in_when:
                 if not all(self.events.is_discrete(a) for a in args):
                     raise ExportError(
                         f"{self.model.origin}: {name}() of a continuous-time expression "
@@ -628,6 +628,28 @@ class _Generated:
     delays: int = 0
 
 
+def _backtracking(n: int, residuals: str) -> list[str]:
+    """After 10 plain Newton steps (where every loop that converges at all has), each step is
+    halved while it does not decrease the largest residual: Newton's method on a piecewise
+    linear loop (an operational amplifier's saturation) otherwise jumps between the pieces."""
+    return [
+        "        if (it >= 10) {",
+        "            double f0n = 0.0, lam = 1.0;",
+        "            int m;",
+        f"            for (i = 0; i < {n}; i++) f0n = fmax(f0n, fabs(f[i]));",
+        "            for (m = 0; m < 30; m++) {",
+        "                double fn = 0.0;",
+        f"                for (i = 0; i < {n}; i++) g[i] = x[i] + lam * dx[i];",
+        f"                {residuals}(d, g, f);",
+        f"                for (i = 0; i < {n}; i++) fn = fmax(fn, fabs(f[i]));",
+        "                if (fn < f0n) break;",
+        "                lam *= 0.5;",
+        "            }",
+        f"            for (i = 0; i < {n}; i++) dx[i] *= lam;",
+        "        }",
+    ]
+
+
 def _loop_code(model: Model, w: "_Writer") -> list[str]:
     """One C function per algebraic loop: Newton's method with a finite-difference Jacobian
     on its residuals, from the unknowns' current values (the last solution, or the starts).
@@ -666,6 +688,7 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             "        }",
             f"        for (i = 0; i < {n}; i++) dx[i] = -f[i];",
             f"        if (!hx_solve_linear({n}, J, dx)) break;",
+            *_backtracking(n, f"hx_loop_{k}_residuals"),
             "        for (i = 0, r = 1; i < " + str(n) + "; i++) {",
             "            x[i] += dx[i];",
             "            if (!(fabs(dx[i]) <= 1e-12 * (1.0 + fabs(x[i])))) r = 0;",
@@ -726,6 +749,7 @@ def _when_code(model: Model, w: "_Writer") -> tuple[list[str], int]:
             fires.append(f"({rising})" if at_initial else f"(!d->isInitial && ({rising}))")
         for b, (branch, fire) in enumerate(zip(clause.branches, fires)):
             lines.append(f"    {'if' if b == 0 else 'else if'} {fire} {{")
+            w.in_when = True  # integer(time / T) in a body is evaluated at the event: no crossing
             for kind, target, value in branch.statements:
                 if kind == "assign":
                     lines.append("    " + w.assign(target, value))
@@ -739,6 +763,7 @@ def _when_code(model: Model, w: "_Writer") -> tuple[list[str], int]:
                     lines.append("    " + w.assign(target, value).replace(
                         f"/* {target} */", f"/* reinit({target}) */"))
                     lines.append("        d->reinitDone = 1;")
+            w.in_when = False
             lines.append("    }")
     return lines, slot
 

@@ -5,8 +5,8 @@ known before anything is solved (a literal or a parameter expression), is droppe
 its variables: the variables it joins form a class, every member ``±representative`` (or
 ``±value``), substituted into every other equation once.  Nothing else is eliminated: an
 equation with a variable offset (``T = T_C + 273.15``, ``T_C`` a variable), a factor or a
-variable coefficient stays an equation, so no expression is ever copied into another (the sorting and the solver decide how
-it is computed, once).
+variable coefficient stays an equation, so no expression is ever copied into another (the
+sorting and the solver decide how it is computed, once).
 
 **The representative** of a class is, in this order of preference: a known variable
 (parameter, input, when-assigned; two knowns are never joined); a state (a variable whose
@@ -27,10 +27,13 @@ expression, computed after the equations.
 
 from __future__ import annotations
 
+import dataclasses
+
 from modelica import ir
 from modelica.ir.derive import simplify
+from modelica.ir.evaluate import evaluate
 
-from fmuexport.middle.expressions import reads, substitute
+from fmuexport.middle.expressions import children, reads, substitute
 from fmuexport.middle.problem import Problem
 
 __all__ = ["eliminate_aliases"]
@@ -114,7 +117,6 @@ class _Eliminator:
         if v is None or v.fixed is not True or v.start is None:
             return None
         try:
-            from modelica.ir.evaluate import evaluate
             value = evaluate(v.start, self.p.values)
         except Exception:  # noqa: BLE001 -- a start the defaults do not give: no conflict decided here
             return None
@@ -138,9 +140,9 @@ class _Eliminator:
         v = self.p.variables[name]
         state = name in self.p.derivative
         select = ("never", "avoid", "default", "prefer", "always").index(self.p.state_select.get(name, "default"))
-        return (name in self.p.known, state, select, v.fixed is True, v.causality in ("input", "output") and "." not in name,
-                v.start is not None, name.startswith("der(") is False, -name.count("."), -len(name),
-                -self.order.get(name, 0))
+        top_level = v.causality in ("input", "output") and "." not in name
+        return (name in self.p.known, state, select, v.fixed is True, top_level, v.start is not None,
+                not name.startswith("der("), -name.count("."), -len(name), -self.order.get(name, 0))
 
     def union(self, a: str, b: str, sign: int) -> bool:
         """``a = sign * b``; False where it is not permitted (the equation then stays)."""
@@ -285,7 +287,6 @@ class _Eliminator:
 
     def _transfer_starts(self, mapping: dict[str, ir.Expr]) -> None:
         """A representative without a start value takes the best member's (sign applied)."""
-        import dataclasses
         best: dict[str, tuple] = {}
         for name, target in mapping.items():
             ref = _signed_ref(target)
@@ -334,7 +335,6 @@ class _Eliminator:
 
 
 def _calls(node: ir.Expr):
-    from fmuexport.middle.expressions import children
     stack = [node]
     while stack:
         n = stack.pop()

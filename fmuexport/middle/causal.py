@@ -23,8 +23,10 @@ from __future__ import annotations
 import dataclasses
 
 from modelica import ir
+from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatVariable
 from modelica.ir.system import Block, Mode
+from modelica.lang.unparse import unparse_expr
 
 from fmuexport.middle.expressions import map_expr, reads, relations
 from fmuexport.middle.index_reduction import _describe, eligible
@@ -69,7 +71,6 @@ def extract_relations(p: Problem) -> None:
             if r not in made:
                 name = f"{RELATION}{len(made) + 1}"
                 made[r] = name
-                from modelica.lang.unparse import unparse_expr
                 try:
                     text = unparse_expr(r)
                 except Exception:  # noqa: BLE001 -- only a description
@@ -102,6 +103,8 @@ class _Causalizer:
         self.equations = p.equations
         self.reads = [set(reads(e.lhs)) | set(reads(e.rhs)) for e in self.equations]
         self._solutions: dict[tuple[int, str], object] = {}
+        self.fixed = set(p.parameters)  # parameters, and variables computed from parameters only
+        self.fixed_values = dict(p.values)
 
     def discrete(self, v: str) -> bool:
         return v in self.p.discrete or self.p.variables[v].base_type != "Real"
@@ -142,8 +145,27 @@ class _Causalizer:
         needs = {i: sorted({self.of[v] for v in self.reads[i] if v in self.of and self.of[v] != i}) for i in nodes}
         out: list[Block] = []
         for comp in components(nodes, needs):
-            out += self.component(comp, {i: self.equations[i] for i in comp})
+            blocks = self.component(comp, {i: self.equations[i] for i in comp})
+            for b in blocks:
+                self._note_fixed(b)
+            out += blocks
         return tuple(out)
+
+    def _note_fixed(self, b: Block) -> None:
+        """A variable assigned from parameters only (``R_actual = R * (1 + alpha * (T - T_ref))``
+        with a parameter ``T``) is fixed after initialization: a coefficient over it is as safe as
+        one over parameters (its value at the defaults decides, as for parameters)."""
+        if b.assignment is None or self.discrete(b.unknowns[0]):
+            return
+        if not set(reads(b.assignment)) <= self.fixed:
+            return
+        try:
+            value = evaluate(b.assignment, self.fixed_values)
+        except (EvaluationError, ArithmeticError, ValueError, TypeError):
+            return
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            self.fixed.add(b.unknowns[0])
+            self.fixed_values[b.unknowns[0]] = value
 
     def component(self, comp: list[int], eqs: dict[int, ir.Equal]) -> list[Block]:
         if len(comp) == 1:
@@ -184,6 +206,8 @@ class _Causalizer:
             s = self.solution(e, i, v)
         else:
             s = solve(e, v, self.p.parameters, self.p.values, real=not self.discrete(v))
+        if s is None and not self.discrete(v) and len(self.fixed) > len(self.p.parameters):
+            s = solve(e, v, self.fixed, self.fixed_values)
         if s is not None:
             return Block((v,), (e,), s.value, s.coefficient if s.coefficient is not None else ir.RealLiteral(1.0))
         if self.discrete(v):
@@ -199,6 +223,8 @@ class _Causalizer:
         def solve_safely(i: int, v: str):
             e = eqs[i]
             s = self.solution(e, i, v) if e is self.equations[i] else solve(e, v, self.p.parameters, self.p.values)
+            if s is None and len(self.fixed) > len(self.p.parameters):
+                s = solve(e, v, self.fixed, self.fixed_values)
             return None if s is None else s.value
 
         torn = tear(comp, sorted(unknowns, key=self.order.__getitem__), occurs, solve_safely, self.order)

@@ -22,7 +22,6 @@ from pathlib import Path
 from modelica import ir
 from modelica.ir import causalize as _causalize_module
 from modelica.ir.causalize import CausalizationError, causalize
-from modelica.ir.derive import DerivativeError
 from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatModel
 from modelica.ir.system import System
@@ -321,6 +320,14 @@ class _Reader:
             clauses.append(WhenClause(tuple(branches)))
         return clauses
 
+    def known_value(self, env: dict[str, float], v) -> float:
+        """The value of a parameter or constant the FMU exports as a number."""
+        if v.name not in env:
+            raise self.refuse(f"the value of {v.name} (a constant, a structural parameter or a parameter "
+                              "exported with its value) cannot be computed at export: its binding calls a function "
+                              "or an external object", getattr(v.binding, "span", None))
+        return env[v.name]
+
     def bound(self, node: ir.Expr | None, env: dict[str, object], what: str) -> float | None:
         """``node``'s value; ``env`` as :func:`_evaluation_env` gives it (Booleans as bools)."""
         if node is None:
@@ -363,7 +370,7 @@ class _Reader:
             if v.variability == "constant":
                 variables.append(
                     Variable(causality="local", variability="constant", initial="exact",
-                             start=env[v.name], **common)
+                             start=self.known_value(env, v), **common)
                 )
             elif v.name in free:
                 # found by the initialization system (see initial_unknowns)
@@ -379,7 +386,7 @@ class _Reader:
                 common["description"] = ("structural: fixed at export. " + v.comment).strip()
                 variables.append(
                     Variable(causality="local", variability="constant", initial="exact",
-                             start=env[v.name], **common)
+                             start=self.known_value(env, v), **common)
                 )
             elif v.is_constant and v.name in calculated_set:
                 variables.append(
@@ -390,7 +397,7 @@ class _Reader:
             elif v.is_constant:
                 variables.append(
                     Variable(causality="parameter", variability="fixed", initial="exact",
-                             start=env[v.name], **common)
+                             start=self.known_value(env, v), **common)
                 )
             elif v.causality == "input":
                 start = self.bound(v.start, typed, f"start of {v.name}") if v.start else 0.0

@@ -24,10 +24,12 @@ between them at run time (:mod:`fmuexport.middle.state_selection`), as the pendu
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from modelica import ir
+from modelica.lang.unparse import unparse_expr
 
 from fmuexport.middle.differentiation import differentiate
 from fmuexport.middle.expressions import reads, solvable_in
@@ -103,7 +105,7 @@ class _Live(Sequence):
 
 
 def _describe(p: Problem, e: ir.Equal) -> str:
-    from modelica.lang.unparse import unparse_expr
+    """``file:line: lhs = rhs`` of an equation, for a refusal."""
     try:
         text = f"{unparse_expr(e.lhs)} = {unparse_expr(e.rhs)}"
     except Exception:  # noqa: BLE001 -- a node the unparser does not know: the location says enough
@@ -114,7 +116,6 @@ def _describe(p: Problem, e: ir.Equal) -> str:
 def reduce_index(p: Problem) -> Reduction:
     """Pantelides' algorithm on ``p`` (see the module docstring): the differentiated equations
     are appended to ``p.equations``."""
-    import sys
     red = Reduction()
     base = [eligible(p, e) for e in p.equations]
     live = _Live(p, base)

@@ -17,6 +17,7 @@ assertions and initial equations rewritten over the variables kept.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 
 from modelica import ir
@@ -25,7 +26,7 @@ from modelica.ir.system import System
 from fmuexport.flat import FlatClass
 from fmuexport.middle.aliases import eliminate_aliases
 from fmuexport.middle.causal import causalize_mode, extract_relations, fixed_starts
-from fmuexport.middle.expressions import substitute
+from fmuexport.middle.expressions import reads, substitute
 from fmuexport.middle.index_reduction import dummy_sets, reduce_index
 from fmuexport.middle.problem import Problem, problem_of
 
@@ -62,11 +63,57 @@ def _when(p: Problem, when: ir.When) -> ir.When:
                          for b in when.branches))
 
 
+def _initial_assignments(p: Problem) -> None:
+    """``v = e`` (or ``pre(v) = e``) in the initial equations for a variable when-clauses assign,
+    ``e`` over parameters, ``time`` and discrete variables (a Trapezoid's ``initial algorithm
+    count := integer((time - startTime)/period)``): executed at initialization, in order, as
+    the branch of a ``when initial()`` clause is."""
+    assigned = p.known & p.discrete
+    body: list[ir.Statement] = []
+    kept = []
+    for e in p.initial_equations:
+        one = e.lhs
+        if isinstance(one, ir.Call) and one.name == "pre" and isinstance(one.args[0], ir.Ref):
+            one = one.args[0]
+        if (isinstance(one, ir.Ref) and one.name in assigned
+                and all(n in p.known for n in reads(e.rhs))):
+            body.append(ir.Assign(one, e.rhs))
+        else:
+            kept.append(e)
+    if body:
+        p.whens = (*p.whens, ir.When((ir.WhenBranch(ir.Call("initial", ()), tuple(body)),)))
+    p.initial_equations = kept
+
+
+def _discrete_starts(p: Problem) -> None:
+    """``pre(v) = e`` or ``v = e`` for a discrete ``v`` and a parameter expression ``e`` (a
+    ``Logical.Pre``'s ``pre(y) = pre_u_start``) is the start value of ``v``, with ``fixed =
+    true``: the value before the first event, which is what a discrete variable starts from."""
+    kept = []
+    for e in p.initial_equations:
+        target = None
+        for one, other in ((e.lhs, e.rhs), (e.rhs, e.lhs)):
+            if isinstance(one, ir.Call) and one.name == "pre" and isinstance(one.args[0], ir.Ref):
+                one = one.args[0]
+            if (isinstance(one, ir.Ref) and one.name in p.discrete and one.name in p.variables
+                    and all(n in p.parameters for n in reads(other))):
+                target = (one.name, other)
+                break
+        if target is None:
+            kept.append(e)
+            continue
+        name, value = target
+        p.variables[name] = dataclasses.replace(p.variables[name], start=value, fixed=True)
+    p.initial_equations = kept
+
+
 def causalize_class(flat_class: FlatClass, values: Mapping[str, object]) -> System:
     """``flat_class`` causalized (see the module docstring); ``values``: its parameters' values
     (Booleans as bools).  Refusals are :class:`~fmuexport.errors.ExportError` s naming the
     equations and variables, with file and line."""
     p = problem_of(flat_class, values)
+    _initial_assignments(p)
+    _discrete_starts(p)
     eliminate_aliases(p)
     extract_relations(p)
     reduction = reduce_index(p)
