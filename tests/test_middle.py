@@ -408,3 +408,16 @@ def test_terminate_in_a_when_clause_ends_the_simulation_at_its_event(tmp_path):
     for fmi_type in ("ModelExchange", "CoSimulation"):
         result = simulate_fmu(str(fmu), fmi_type=fmi_type, stop_time=5.0, output_interval=0.1, output=["x"])
         assert result["time"][-1] == pytest.approx(1.5, abs=0.11)
+
+
+def test_index_reduction_differentiates_a_function_through_its_derivative_annotation():
+    from fmuexport.flat import Function, FunctionVariable
+    f = Function("f", (FunctionVariable("u", "Real", "input"), FunctionVariable("y", "Real", "output")),
+                 annotations={"derivative": "f_der"})
+    fc = flat_class("F", [var("x"), var("y", start=1.0, fixed=True), var("u")],
+                    ["der(x) = u", "der(y) = -u", "x = f(y)"], functions={"f": f})
+    s = system_of(fc)
+    assert s.index == 2 and s.states == ("y",)
+    calls = [n for b in s.blocks for e in b.equations for n in (e.lhs, e.rhs)] + [
+        x for b in s.blocks for x in ([b.assignment] if b.assignment is not None else [])]
+    assert any("f_der" in repr(c) and "der(y)" in repr(c) for c in calls)
