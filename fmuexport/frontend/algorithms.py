@@ -50,7 +50,7 @@ class _Run:
         for a, b in equal_values(target, value, span, "assignment"):
             if not isinstance(a, ir.Ref):
                 raise FrontEndError(f"{at(span)}the target of an assignment must be a variable")
-            if a.name not in self.values:
+            if a.name not in self.refs:
                 self.order.append(a.name)
             self.values[a.name] = b
             self.refs[a.name] = a
@@ -80,7 +80,7 @@ class _Run:
             if not isinstance(element, ir.Ref):
                 raise FrontEndError(f"{at(span)}the target of an assignment must be a variable")
             current = self.values.get(element.name, ir.Call("pre", (element,)))
-            if element.name not in self.values:
+            if element.name not in self.refs:
                 self.order.append(element.name)
             self.values[element.name] = if_expr(binary("==", k, ir.IntLiteral(i)), v.item(), current)
             self.refs[element.name] = element
@@ -149,8 +149,10 @@ class _Run:
         assigned = [n for n in self.order if any(n in r for r in results)]
         for name in assigned:
             default = before.get(name)
-            if default is None:
+            if default is None and not all(name in r for r in results):
                 default = self._unassigned(name, s.span)
+            if all(r.get(name, default) is before.get(name) for r in results) and before.get(name) is not None:
+                continue  # no branch changed it
             value = results[-1].get(name, default)
             for (condition, _), r in zip(reversed(branches[:-1]), reversed(results[:-1])):
                 value = if_expr(condition, r.get(name, default), value)  # type: ignore[arg-type]
@@ -190,6 +192,9 @@ class _Run:
 
 def flatten_algorithm(fl: Flattener, section: ast.Algorithm, scope: Node) -> None:
     """The equations (or initial equations) and when-clauses of one algorithm section."""
+    if _needs_function(section.statements):
+        _as_function(fl, section, scope)
+        return
     run = _Run(fl, scope, section.initial)
     run.run(section.statements, {})
     out = fl.initial_equations if section.initial else fl.equations
@@ -219,3 +224,106 @@ def _assigned(statements) -> list[ast.Expr]:
             case ast.ForStatement(body=body) | ast.WhileStatement(body=body):
                 out += _assigned(body)
     return out
+
+
+def _needs_function(statements) -> bool:
+    """Whether a section has what symbolic execution cannot follow: a ``while`` loop, ``break``,
+    ``return`` (outside when-statements, which it has none of then)."""
+    found = False
+    for s in statements:
+        match s:
+            case ast.WhileStatement() | ast.Break() | ast.Return():
+                found = True
+            case ast.IfStatement(branches=branches, otherwise=otherwise):
+                found = found or any(_needs_function(b) for _, b in branches) or _needs_function(otherwise)
+            case ast.ForStatement(body=body):
+                found = found or _needs_function(body)
+            case ast.WhenStatement():
+                return False
+    return found
+
+
+def _names(node, out: list[str]) -> None:
+    """The first parts of the component references in an AST subtree, in order."""
+    if isinstance(node, ast.ComponentRef):
+        if not node.fully_qualified and node.parts[0].name not in out:
+            out.append(node.parts[0].name)
+        for part in node.parts:
+            for sub in part.subscripts:
+                _names(sub, out)
+        return
+    if isinstance(node, (tuple, list)):
+        for x in node:
+            _names(x, out)
+        return
+    fields = getattr(node, "__dataclass_fields__", None)
+    if fields:
+        for name in fields:
+            if name != "span":
+                _names(getattr(node, name), out)
+
+
+def _as_function(fl: Flattener, section: ast.Algorithm, scope: Node) -> None:
+    """An algorithm section with loops that only running it can follow, as a function of the
+    instance's variables it reads, computing those it assigns: one equation per element
+    assigned, each a call of the function (Modelica 3.6, 11.1.2: the section is one unit that
+    computes the variables it assigns from the others)."""
+    from fmuexport import flat
+    from fmuexport.frontend.functions import function_of_algorithm
+
+    names: list[str] = []
+    _names(section.statements, names)
+    assigned: list[str] = []
+    for target in _assigned(section.statements):
+        if isinstance(target, ast.ComponentRef) and target.parts[0].name not in assigned:
+            assigned.append(target.parts[0].name)
+    tr = fl.tr
+    components = {}
+    for name in names:
+        element = scope.root.table().get(name)
+        if element is not None and not element.is_class:
+            components[name] = tr.component(scope.root, name)
+    for name in assigned:
+        if name not in components:
+            raise FrontEndError(f"{at(section.span)}the algorithm assigns {name}, which is not a component of "
+                                f"{scope.qualified}")
+    reads_time = "time" in names and scope.lookup_simple("time") is None
+    function, arguments = function_of_algorithm(tr, scope, section, components, assigned, reads_time)
+    args = []
+    for argument in arguments:
+        value = fl.ex.expand(argument, scope, {})
+        if isinstance(argument, ast.ComponentRef) and argument.parts[0].name in assigned:
+            value = _before(tr, value, section)  # read before it is assigned: its value before the section runs
+        args.append(value)
+    flat_args = tuple(_nested(a) for a in args)
+    out = fl.initial_equations if section.initial else fl.equations
+    for j, name in enumerate(assigned, 1):
+        target = fl.ex.expand(ast.ComponentRef((ast.RefPart(name),)), scope, {})
+        for k, element in enumerate(target.data.flat, 1):
+            selector = ((flat.OUTPUT, ir.IntLiteral(j)), (flat.ELEMENT, ir.IntLiteral(k)))
+            call = ir.Call(function.name, flat_args, selector)
+            out.append(ir.Equal(element, call, ir_span(section.span)))
+
+
+def _before(tr, value: Val, section: ast.Algorithm) -> Val:
+    """What a variable assigned in an algorithm holds when the section starts: ``pre(v)`` for a
+    discrete-time one, the start value for a continuous one (Modelica 3.6, 11.1.2)."""
+    def one(x: ir.Expr) -> ir.Expr:
+        component, index = tr._refs[x.name]
+        if component.type.type_name != "Real" or component.variability == "discrete":
+            return ir.Call("pre", (x,))
+        start = tr.attribute(component, index, "start")
+        return start if start is not None else ir.RealLiteral(0.0)
+
+    return value.map(one)
+
+
+def _nested(v: Val) -> ir.Expr:
+    def nest(data):
+        import numpy as np
+
+        if not isinstance(data, np.ndarray) or data.ndim == 0:
+            return data[()] if isinstance(data, np.ndarray) else data
+        return ir.Array(tuple(nest(data[k]) for k in range(data.shape[0])))
+
+    return nest(v.data)

@@ -20,7 +20,7 @@ from modelica import ir
 
 from fmuexport import flat
 from fmuexport.frontend import builtins
-from fmuexport.frontend.errors import DisabledComponent, FrontEndError, at
+from fmuexport.frontend.errors import DisabledComponent, FrontEndError, MissingElement, at
 from fmuexport.frontend.evaluate import EvaluationFailed, NotConstant
 from fmuexport.frontend.instance import Component
 from fmuexport.frontend.scope import Found, Node
@@ -192,10 +192,10 @@ class Expander:
     def component_value(self, component: Component, subscripts: tuple[ast.Expr, ...],
                         rest: tuple[ast.RefPart, ...], scope: Node, env: Env, cref: ast.ComponentRef) -> Val:
         """The value of ``component[subscripts].rest...`` in the instance."""
-        if component.decl.outer:
+        if component.decl.outer:  # local references of an `inner outer` one are to the outer too (5.5)
             inner = component.inner
             if inner is not None:
-                component = inner
+                component = inner  # the inner it stands for, as that inner (no second redirection)
         if not component.enabled:
             raise DisabledComponent(f"{at(cref.span)}{cref}: the conditional component {component.qualified_name} is "
                                 "disabled (its condition is false) and cannot be used")
@@ -209,6 +209,10 @@ class Expander:
                 raise FrontEndError(f"{at(cref.span)}{cref}: {component.qualified_name} is a "
                                     f"{component.type.type_name} and has no element {rest[0].name!r}")
             return value
+        t = component.type
+        if isinstance(t, Node) and t.is_external_object:
+            value = self.tr.external_object_refs(component)
+            return self.subscripted(value, subscripts, scope, env, cref.span)
         nodes = np.empty(component.dims, dtype=object)
         for index in component.indices():
             nodes[tuple(i - 1 for i in index)] = component.node(index)
@@ -219,6 +223,9 @@ class Expander:
         parts_values = []
         for node in selected.data.flat:
             element = node.root.table().get(head.name)
+            if element is None and node.restriction == "expandable connector":
+                raise MissingElement(f"{at(cref.span)}{cref}: the expandable connector {'.'.join(node.path)} has no "
+                                     f"element {head.name!r} (only a connect() can add one)", node, head.name)
             if element is None or element.is_class:
                 raise FrontEndError(f"{at(cref.span)}{cref}: {node.qualified} has no component {head.name!r}")
             child = self.tr.component(node.root, head.name)
@@ -268,7 +275,7 @@ class Expander:
             raise FrontEndError(f"{at(span)}{len(subscripts)} subscripts on a value of {len(value.shape)} "
                                 "dimension(s)")
         selectors: list[object] = []
-        dynamic: tuple[int, ir.Expr] | None = None
+        dynamic: list[tuple[int, ir.Expr]] = []  # subscripts known only at run time
         for k, s in enumerate(subscripts):
             size = value.shape[k]
             if isinstance(s, ast.Colon):
@@ -282,9 +289,7 @@ class Expander:
             if v.is_scalar:
                 index = self._index_value(v.item())
                 if index is None:
-                    if dynamic is not None:
-                        raise FrontEndError(f"{at(span)}two subscripts that vary at run time are not supported")
-                    dynamic = (k, v.item())  # type: ignore[assignment]
+                    dynamic.append((k, v.item()))  # type: ignore[arg-type]
                     selectors.append(slice(None))
                     continue
                 if not 1 <= index <= size:
@@ -312,14 +317,16 @@ class Expander:
             else:
                 axis += 1
         result = Val(data if isinstance(data, np.ndarray) and data.shape else _as_scalar(data), value.type)
-        if dynamic is not None:
-            result = self._dynamic_subscript(result, dynamic[0] - sum(isinstance(s, int) for s in selectors[:dynamic[0]]),
-                                             dynamic[1])
+        for k, index_expr in reversed(dynamic):  # the last first: the axes before it keep their place
+            dropped = sum(isinstance(s, int) for s in selectors[:k])
+            result = self._dynamic_subscript(result, k - dropped, index_expr)
         return result
 
     def _index_value(self, x: object) -> int | None:
         if isinstance(x, ir.IntLiteral):
             return x.value
+        if isinstance(x, ir.BoolLiteral):  # an array indexed by Boolean: false is 1, true is 2
+            return 2 if x.value else 1
         if isinstance(x, ir.RealLiteral) and float(x.value).is_integer():
             return int(x.value)
         if is_literal(x):
@@ -473,16 +480,32 @@ class Expander:
         return result
 
     def if_expression(self, e: ast.IfExpression, scope: Node, env: Env) -> Val:
-        result = self.expand(e.otherwise, scope, env)
-        for condition, value in reversed(e.branches):
+        # a condition known at translation chooses its branch before the others are looked at:
+        # they may name what does not exist there (``if i == 1 then a else b[i - 1]``)
+        pending = []
+        for condition, value in e.branches:
             c = self.expand(condition, scope, env)
             if c.type != BOOLEAN or not c.is_scalar:
                 raise FrontEndError(f"{at(e.span)}the condition of an if-expression must be a Boolean scalar")
+            cond = c.item()
+            if is_literal(cond):
+                if literal_value(cond):
+                    if not pending:
+                        return self.expand(value, scope, env)
+                    pending.append((None, value))
+                    break
+                continue
+            pending.append((cond, value))
+        else:
+            pending.append((None, e.otherwise))
+        if len(pending) == 1:
+            return self.expand(pending[0][1], scope, env)
+        result = self.expand(pending[-1][1], scope, env)
+        for cond, value in reversed(pending[:-1]):
             then = self.expand(value, scope, env)
             items = self._promote([then, result])
             then, result = items[0], items[1]
-            cond = c.item()
-            if not is_literal(cond) and (then.shape != result.shape or then.type != result.type):
+            if then.shape != result.shape or then.type != result.type:
                 # branches of different sizes: only a condition known at translation can choose
                 try:
                     cond = from_python(bool(self.tr.evaluate_ir(cond, structural=True)))  # type: ignore[arg-type]
@@ -531,6 +554,9 @@ class Expander:
         if it.range is None:
             raise FrontEndError(f"{at(it.span)}a 'for {it.name}' without 'in' (the range deduced from its use) "
                                 "is not supported")
+        enum = self._type_range(it.range, scope)
+        if enum is not None:
+            return enum
         values = self.expand(it.range, scope, env)
         if len(values.shape) != 1:
             if values.is_scalar and values.type.startswith("enum:"):
@@ -545,6 +571,28 @@ class Expander:
                     raise FrontEndError(f"{at(it.span)}the range of {it.name} must be known at translation") from None
             result.append(scalar(x, values.type))
         return result
+
+    def _type_range(self, e: ast.Expr, scope: Node) -> list[Val] | None:
+        """``for e in E`` (an enumeration type) or ``for b in Boolean``: every value of the type."""
+        if not isinstance(e, ast.ComponentRef) or any(p.subscripts for p in e.parts):
+            return None
+        t = self.class_named(e, scope)
+        if isinstance(t, Enumeration):
+            return [scalar(ir.IntLiteral(k), t.type_name) for k in range(1, len(t.literals) + 1)]
+        if isinstance(t, Builtin) and t.name == "Boolean":
+            return [scalar(ir.BoolLiteral(False), BOOLEAN), scalar(ir.BoolLiteral(True), BOOLEAN)]
+        return None
+
+    def class_named(self, e: ast.ComponentRef, scope: Node):
+        """The class a component reference names, where it names one (else None)."""
+        try:
+            found = (self.ctx.resolve_global((e.parts[0].name,), e.span) if e.fully_qualified
+                     else scope.lookup_simple(e.parts[0].name))
+            if found is None or found.kind == "literal" or (found.kind == "element" and not found.element.is_class):
+                return None
+            return scope.lookup_type(ast.Name(tuple(p.name for p in e.parts), e.fully_qualified, e.span))
+        except FrontEndError:
+            return None
 
     def matrix(self, rows, scope: Node, env: Env, span) -> Val:
         """``[a, b; c, d]``: each row concatenated along dimension 2, the rows along 1."""
@@ -566,6 +614,9 @@ class Expander:
 
     def call(self, e: ast.Call, scope: Node, env: Env) -> Val:
         name = e.function
+        if len(name.parts) == 2 and name.parts[0].name == "Connections":
+            raise FrontEndError(f"{at(e.span)}overdetermined connectors ({name}(), Modelica 3.6, 9.4) are not "
+                                "supported")
         simple = name.parts[0].name if len(name.parts) == 1 else None
         if simple in ("der", "initial", "terminal", "pure", "sample", "pre", "edge", "change") or simple in \
                 builtins.OPERATORS:
@@ -626,18 +677,22 @@ class Expander:
         return self.tr.call_value(function, target, args, e.span)
 
     def arguments(self, function: flat.Function, target: Node, e: ast.Call, scope: Node, env: Env) -> list[Val]:
-        """The call's arguments in the order of the function's inputs, defaults filled in."""
+        """The values of the function's flat inputs for the call ``e``: the arguments in the order
+        of the declared inputs, defaults filled in, a record argument field by field."""
         if e.iterators:
             raise FrontEndError(f"{at(e.span)}a reduction over the user function {function.name} is not supported")
-        inputs = function.inputs
+        from fmuexport.frontend.functions import flat_arguments  # noqa: PLC0415 -- the two modules call each other
+
+        self.tr.function(target, e.span)
+        declared = self.tr._function_info[function.name].declared_inputs()
+        names = [n for n, _ in declared]
         given: dict[str, Val] = {}
-        if len(e.args) > len(inputs):
-            raise FrontEndError(f"{at(e.span)}{function.name} takes {len(inputs)} input(s), {len(e.args)} given")
-        for value, variable in zip(e.args, inputs):
+        if len(e.args) > len(names):
+            raise FrontEndError(f"{at(e.span)}{function.name} takes {len(names)} input(s), {len(e.args)} given")
+        for value, name in zip(e.args, names):
             if isinstance(value, ast.FunctionArgument):
                 raise FrontEndError(f"{at(e.span)}a function as an argument ({function.name}) is not supported")
-            given[variable.name] = self.expand(value, scope, env)
-        names = {v.name for v in inputs}
+            given[name] = self.expand(value, scope, env)
         for key, value in e.named:
             if key not in names:
                 raise FrontEndError(f"{at(e.span)}{function.name} has no input {key!r}")
@@ -645,16 +700,16 @@ class Expander:
                 raise FrontEndError(f"{at(e.span)}the input {key!r} of {function.name} is given twice")
             given[key] = self.expand(value, scope, env)
         args = []
-        for variable in inputs:
-            if variable.name not in given:
-                default = self.tr.input_default(target, variable.name)
+        for name in names:
+            if name not in given:
+                default = self.tr.input_default(target, name)
                 if default is None:
-                    raise FrontEndError(f"{at(e.span)}the input {variable.name!r} of {function.name} is not given "
+                    raise FrontEndError(f"{at(e.span)}the input {name!r} of {function.name} is not given "
                                         "and has no default")
                 expr, default_scope = default
-                given[variable.name] = self.expand(expr, default_scope, dict(given))
-            args.append(given[variable.name])
-        return args
+                given[name] = self.expand(expr, default_scope, dict(given))
+            args.append(given[name])
+        return flat_arguments(self.tr, function, args, e.span)
 
 
 def _as_scalar(x: object) -> np.ndarray:

@@ -40,7 +40,8 @@ from fmuexport.syntax import ast
 if TYPE_CHECKING:
     from fmuexport.frontend.translate import Translator
 
-__all__ = ["call_value", "input_default", "output_values", "translate_function"]
+__all__ = ["call_value", "called", "flat_argument", "function_of_algorithm", "input_default", "output_values",
+           "flat_arguments", "translate_function"]
 
 #: Built-ins that functions may call and the back end compiles (besides the math functions).
 _FUNCTION_BUILTINS = BUILTIN_FUNCTIONS | {"size", "ndims", "String", "Integer", "noEvent", "smooth", "homotopy",
@@ -48,10 +49,20 @@ _FUNCTION_BUILTINS = BUILTIN_FUNCTIONS | {"size", "ndims", "String", "Integer", 
 
 
 class _Function:
-    """What the translation of one function class keeps besides the flat function."""
+    """What the translation of one function class keeps besides the flat function: the defaults
+    of its inputs, and its inputs and outputs as declared, a record one with the names of the
+    flat variables its fields are (``r`` -> ``r.a``, ``r.b``)."""
 
-    def __init__(self, node: Node, function: flat.Function, defaults: dict[str, tuple[ast.Expr, Node]]) -> None:
+    def __init__(self, node: Node, function: flat.Function, defaults: dict[str, tuple[ast.Expr, Node]],
+                 declared: list[tuple[str, str, list[str]]] | None = None) -> None:
         self.node, self.function, self.defaults = node, function, defaults
+        self.declared = declared or [(v.name, v.role, [v.name]) for v in function.variables]
+
+    def declared_inputs(self) -> list[tuple[str, list[str]]]:
+        return [(n, fields) for n, role, fields in self.declared if role == "input"]
+
+    def declared_outputs(self) -> list[tuple[str, list[str]]]:
+        return [(n, fields) for n, role, fields in self.declared if role == "output"]
 
 
 def _types(tr: Translator, component: Component, where: str) -> str:
@@ -78,7 +89,9 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
         raise FrontEndError(f"{at(span)}the function {name} is partial and cannot be called")
     variables: list[flat.FunctionVariable] = []
     defaults: dict[str, tuple[ast.Expr, Node]] = {}
+    declared: list[tuple[str, str, list[str]]] = []
     local_names: set[str] = set()
+    records: dict[str, Node] = {}
     components = []
     for element_name, element in node.table().items():
         if element.is_class:
@@ -86,12 +99,23 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
         component = Component(tr, node, element)
         components.append(component)
         local_names.add(element_name)
-    translator = _Expressions(tr, node, local_names)
+        if _is_record(component.type):
+            records[element_name] = component.type  # type: ignore[assignment]
+    translator = _Expressions(tr, node, local_names, records=records)
     for component in components:
         decl = component.decl
         role = "input" if component.causality == "input" else "output" if component.causality == "output" else "local"
         if role != "local" and decl.visibility == "protected":
             raise FrontEndError(f"{at(decl.span)}{name}: a protected {role} {component.name}")
+        if component.name in records:
+            fields = _record_variables(tr, component, role, translator, name)
+            variables += fields
+            declared.append((component.name, role, [f.name for f in fields]))
+            b = component.mod.binding
+            if isinstance(b, Binding) and role == "input":
+                defaults[component.name] = (b.expr, b.scope)
+            continue
+        declared.append((component.name, role, [component.name]))
         type_ = _types(tr, component, name)
         dims: list[ir.Expr | None] = []
         for s in tuple(decl.subscripts) + tuple(decl.type_subscripts):
@@ -113,25 +137,81 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
     tr.functions[name] = function
     tr.function_nodes[name] = node
     tr._function_info = getattr(tr, "_function_info", {})
-    tr._function_info[name] = _Function(node, function, defaults)
+    order = {"input": 0, "output": 1, "local": 2}
+    declared.sort(key=lambda d: order[d[1]])
+    tr._function_info[name] = _Function(node, function, defaults, declared)
     body: list[flat.Statement] = []
     algorithms = [(scope, a) for scope in _sections(node) for a in (scope.definition.composition.algorithms
                                                                     if scope.definition.composition else ())]
     for scope, algorithm in algorithms:
         if algorithm.initial:
             raise FrontEndError(f"{at(algorithm.span)}{name}: an initial algorithm in a function")
-        body += _Expressions(tr, scope, local_names).statements(algorithm.statements)
+        statements = _Expressions(tr, scope, local_names, records=records)
+        statements.constants = translator.constants  # one set of constant arrays for the function
+        body += statements.statements(algorithm.statements)
     external = _external(tr, node, translator, variables)
     if external is not None and body:
         raise FrontEndError(f"{at(node.span)}{name} has both an algorithm and an external declaration")
     for scope in _sections(node):
         if scope.definition.composition is not None and scope.definition.composition.equations:
             raise FrontEndError(f"{at(node.span)}{name}: a function cannot have equations")
+    variables += translator.constant_variables()
     result = flat.Function(name, tuple(variables), tuple(body), external, function.impure,
                            _function_annotations(tr, node), function.span)
     tr.functions[name] = result
-    tr._function_info[name] = _Function(node, result, defaults)
+    tr._function_info[name] = _Function(node, result, defaults, declared)
     return result
+
+
+def _is_record(t: object) -> bool:
+    return isinstance(t, Node) and t.restriction == "record"
+
+
+def _leaf_fields(tr: Translator, record: Node, where: str, span) -> list[tuple[str, Component]]:
+    """The fields of a record, nested records' fields by their dotted names, in order."""
+    out: list[tuple[str, Component]] = []
+    for name, element in record.table().items():
+        if element.is_class:
+            continue
+        field = Component(tr, record, element)
+        if _is_record(field.type):
+            if field.dims:
+                raise FrontEndError(f"{at(span)}{where}: an array of records ({name}) in a function is not supported")
+            out += [(f"{name}.{sub}", c) for sub, c in _leaf_fields(tr, field.type, where, span)]  # type: ignore[arg-type]
+        elif isinstance(field.type, (Builtin, Enumeration)):
+            out.append((name, field))
+        else:
+            raise FrontEndError(f"{at(span)}{where}: the record field {name} of {record.qualified} is a "
+                                f"{field.type.restriction}")  # type: ignore[union-attr]
+    return out
+
+
+def _record_variables(tr: Translator, component: Component, role: str, translator: _Expressions,
+                      where: str) -> list[flat.FunctionVariable]:
+    """A record variable of a function as one flat variable per field (``r.a``, ``r.b``), each
+    with the field's default where the record has no binding of its own."""
+    if component.dims:
+        raise FrontEndError(f"{at(component.span)}{where}: an array of records ({component.name}) is not supported")
+    record = component.type
+    assert isinstance(record, Node)
+    bound: dict[str, ir.Expr] = {}
+    b = component.mod.binding
+    if isinstance(b, Binding) and role != "input":
+        inside = b.scope.definition is translator.scope.definition or b.scope is translator.scope
+        values = _Expressions(tr, b.scope, translator.locals if inside else set(), records=translator.records
+                              if inside else {}).record_value(b.expr, record)
+        bound = dict(values)
+    out = []
+    for field_name, field in _leaf_fields(tr, record, where, component.span):
+        dims = tuple(ir.IntLiteral(d) for d in field.dims)
+        binding = bound.get(field_name)
+        if binding is None and role != "input":
+            fb = field.mod.binding
+            if isinstance(fb, Binding):
+                binding = _Expressions(tr, fb.scope, set()).expr(fb.expr)
+        out.append(flat.FunctionVariable(f"{component.name}.{field_name}", _types(tr, field, where), role, dims,
+                                         binding))
+    return out
 
 
 def _sections(node: Node):
@@ -225,6 +305,102 @@ def resolve_uri(tr: Translator, uri: str, span, must_exist: bool = True) -> str:
     return str(directory / path)
 
 
+def function_of_algorithm(tr: Translator, scope: Node, section: ast.Algorithm, components: dict,
+                          assigned: list[str], reads_time: bool = False) -> tuple[flat.Function, list[ast.Expr]]:
+    """A function whose body is a model's algorithm section: an input per component it reads
+    (those it assigns are inputs too where they are read, with their values before the section),
+    one per event operator it applies (``change(clock)``, ``pre(x)``, ``initial()``: the model
+    computes them and passes them in), an output per component it assigns.  Returns the function
+    and the expressions, in the model's scope, its inputs are given."""
+    prefix = f"{scope.qualified}$algorithm"
+    name = f"{prefix}{sum(f.startswith(prefix) for f in tr.functions) + 1}"
+    variables: list[flat.FunctionVariable] = []
+    inputs = [n for n in components if n not in assigned] + [n for n in assigned if _reads(section, n)]
+    if reads_time:
+        variables.append(flat.FunctionVariable("time", "Real", "input"))
+    for role, group in (("input", inputs), ("output", assigned)):
+        for n in group:
+            component = components[n]
+            if not component.is_builtin:
+                raise FrontEndError(f"{at(section.span)}{scope.qualified}: the algorithm uses {n}, a component of a "
+                                    "class type; only variables of predefined types are supported here")
+            dims = tuple(ir.IntLiteral(d) for d in component.dims)
+            variables.append(flat.FunctionVariable(n if role == "output" or n not in assigned else f"{n}$pre",
+                                                   _types(tr, component, name), role, dims))
+    renames = {n: f"{n}$pre" for n in assigned if n in inputs}
+    events: list[tuple[str, ast.Call]] = []
+    translator = _Expressions(tr, scope, set(components) | ({"time"} if reads_time else set()), events)
+    body = translator.statements(section.statements)
+    if renames:  # the outputs start from the inputs that carry their values before the section
+        body = [flat.Assign((ir.Ref((n,)),), ir.Ref((pre,)), None) for n, pre in renames.items()] + body
+    arguments: list[ast.Expr] = [ast.ComponentRef((ast.RefPart(n),), span=section.span)
+                                 for n in (["time"] if reads_time else []) + inputs]
+    for event_name, call in events:  # pre(x), change(x), edge(b), initial(): evaluated by the model
+        value = tr.expander.expand(call, scope, {})
+        type_ = value.type if value.type in ("Real", "Integer", "Boolean") else "Integer"
+        inputs_at = next(k for k, v in enumerate(variables) if v.role == "output") if any(
+            v.role == "output" for v in variables) else len(variables)
+        variables.insert(inputs_at, flat.FunctionVariable(event_name, type_, "input",
+                                                          tuple(ir.IntLiteral(n) for n in value.shape)))
+        arguments.append(call)
+    variables += translator.constant_variables()
+    function = flat.Function(name, tuple(variables), tuple(body), span=ir_span(section.span))
+    tr.functions[name] = function
+    return function, arguments
+
+
+def _reads(section: ast.Algorithm, name: str) -> bool:
+    """Whether the section may read ``name`` before assigning it (on some path)."""
+    from fmuexport.frontend.algorithms import _names  # noqa: PLC0415
+
+    def target_name(t) -> str | None:
+        if isinstance(t, ast.ComponentRef) and not t.parts[0].subscripts and len(t.parts) == 1:
+            return t.parts[0].name
+        return None
+
+    def walk(statements, definite: set[str]) -> tuple[bool, set[str]]:
+        definite = set(definite)
+        for s in statements:
+            reads: list[str] = []
+            match s:
+                case ast.Assignment(target=ast.OutputList(items=items), value=value):
+                    _names(value, reads)
+                    assigned = [target_name(t) for t in items if t is not None]
+                    for t in items:
+                        if t is not None and target_name(t) is None:
+                            _names(t, reads)
+                case ast.Assignment(target=target, value=value):
+                    _names(value, reads)
+                    assigned = [target_name(target)]
+                    if assigned[0] is None:
+                        _names(target, reads)
+                case ast.IfStatement(branches=branches, otherwise=otherwise):
+                    _names(tuple(c for c, _ in branches), reads)
+                    if name in reads and name not in definite:
+                        return True, definite
+                    results = [walk(b, definite) for _, b in branches] + [walk(otherwise, definite)]
+                    if any(r for r, _ in results):
+                        return True, definite
+                    definite = set.intersection(*(d for _, d in results))
+                    continue
+                case ast.ForStatement(iterators=its, body=body) | ast.WhileStatement(body=body, condition=its):
+                    _names(its, reads)
+                    if name in reads and name not in definite:
+                        return True, definite
+                    if walk(body, definite)[0]:
+                        return True, definite
+                    continue
+                case _:
+                    _names(s, reads)
+                    assigned = []
+            if name in reads and name not in definite:
+                return True, definite
+            definite |= {a for a in assigned if a}
+        return False, definite
+
+    return walk(section.statements, set())[0]
+
+
 def input_default(tr: Translator, target: Node, name: str) -> tuple[ast.Expr, Node] | None:
     translate_function(tr, target, None)
     return tr._function_info[target.qualified].defaults.get(name)
@@ -237,9 +413,13 @@ def input_default(tr: Translator, target: Node, name: str) -> tuple[ast.Expr, No
 class _Expressions:
     """AST expressions and statements inside a function, as ``modelica`` IR (not scalarized)."""
 
-    def __init__(self, tr: Translator, scope: Node, local_names: set[str]) -> None:
+    def __init__(self, tr: Translator, scope: Node, local_names: set[str],
+                 events: list[tuple[str, ast.Call]] | None = None, records: dict[str, Node] | None = None) -> None:
         self.tr, self.scope, self.locals = tr, scope, set(local_names)
+        self.records = records or {}  # record variables of the function, flattened into their fields
         self._end: list[tuple[ir.Expr, int]] = []
+        self.events = events  # for a model's algorithm: event operators become inputs
+        self.constants: dict[str, tuple[Val, ir.Expr]] = {}  # constant arrays subscripted at run time
 
     def expr(self, e: ast.Expr) -> ir.Expr:
         match e:
@@ -299,10 +479,20 @@ class _Expressions:
 
     def reference(self, cref: ast.ComponentRef) -> ir.Expr:
         head = cref.parts[0]
+        if not cref.fully_qualified and head.name in self.records:
+            if head.subscripts or any(p.subscripts for p in cref.parts[1:-1]):
+                raise FrontEndError(f"{at(cref.span)}{self.scope.qualified}: {cref}: arrays of records in functions "
+                                    "are not supported")
+            if len(cref.parts) == 1:
+                raise FrontEndError(f"{at(cref.span)}{self.scope.qualified}: the record {head.name} used whole where "
+                                    "a value is expected (only in assignments and as a function's argument)")
+            name = ".".join(p.name for p in cref.parts)
+            last = cref.parts[-1]
+            base = ir.Ref((name,))
+            return base if not last.subscripts else ir.Subscript(base, tuple(self.expr(s) for s in last.subscripts))
         if not cref.fully_qualified and head.name in self.locals:
             if len(cref.parts) > 1:
-                raise FrontEndError(f"{at(cref.span)}{self.scope.qualified}: {cref}: record fields in functions are "
-                                    "not supported")
+                raise FrontEndError(f"{at(cref.span)}{self.scope.qualified}: {cref}: {head.name} is not a record")
             base = ir.Ref((head.name,))
             if not head.subscripts:
                 return base
@@ -314,9 +504,96 @@ class _Expressions:
                 finally:
                     self._end.pop()
             return ir.Subscript(base, tuple(indices))
-        # a constant of a package, an enumeration literal: its value
+        # a constant of a package, an enumeration literal: its value; a constant array
+        # subscripted by the function's variables becomes a constant of the function
+        last = cref.parts[-1]
+        if last.subscripts and self._reads_locals(last.subscripts):
+            whole = ast.ComponentRef(cref.parts[:-1] + (ast.RefPart(last.name),), cref.fully_qualified, cref.span)
+            value = self.tr.expander.expand(whole, self.scope, {})
+            base = self.constant(value, cref)
+            indices = []
+            for k, s in enumerate(last.subscripts, 1):
+                self._end.append((base, k))
+                try:
+                    indices.append(self.expr(s))
+                finally:
+                    self._end.pop()
+            return ir.Subscript(base, tuple(indices))
         value = self.tr.expander.expand(cref, self.scope, {})
         return _literal_ir(value, cref.span, str(cref))
+
+    def record_value(self, e: ast.Expr, record: Node) -> list[tuple[str, ir.Expr]]:
+        """A record-valued expression as its fields' expressions, in the order of the fields: a
+        record variable of the function, a constructor call ``R(a = 1)``, a record constant."""
+        fields = _leaf_fields(self.tr, record, self.scope.qualified, getattr(e, "span", None))
+        if isinstance(e, ast.ComponentRef) and not e.fully_qualified and e.parts[0].name in self.records:
+            prefix = ".".join(p.name for p in e.parts)
+            return [(f, ir.Ref((f"{prefix}.{f}",))) for f, _ in fields]
+        if isinstance(e, ast.Call):
+            target = self.tr.expander.function_target(e.function, self.scope)
+            if isinstance(target, Node) and _is_record(target):
+                given: dict[str, ast.Expr] = {}
+                top = [n for n, el in target.table().items() if not el.is_class and el.decl.variability != "constant"
+                       and el.decl.visibility == "public"]
+                for value, n in zip(e.args, top):
+                    given[n] = value
+                given.update(dict(e.named))
+                out = []
+                for f, component in fields:
+                    head = f.split(".")[0]
+                    if head in given:
+                        if "." in f:
+                            sub = self.record_value(given[head], component.owner)  # type: ignore[arg-type]
+                            out += [(f"{head}.{k}", x) for k, x in sub if f"{head}.{k}" == f]
+                        else:
+                            out.append((f, self.expr(given[head])))
+                    else:
+                        fb = component.mod.binding
+                        if not isinstance(fb, Binding):
+                            raise FrontEndError(f"{at(e.span)}the field {f} of {target.qualified} is not given and has "
+                                                "no default")
+                        out.append((f, _Expressions(self.tr, fb.scope, set()).expr(fb.expr)))
+                return out
+            if isinstance(target, Node) and target.restriction == "function":
+                raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: a function returning a record used as a "
+                                    "value (assign it to a record variable)")
+        value = self.tr.expander.expand(e, self.scope, {})  # a record constant
+        if value.is_scalar and isinstance(value.item(), RecordValue):
+            rv = value.item()
+            out = []
+            for f, _ in fields:
+                v = rv
+                for part in f.split("."):
+                    v = v.fields[part] if isinstance(v, RecordValue) else v.item().fields[part]  # type: ignore[union-attr]
+                out.append((f, _literal_ir(v, getattr(e, "span", None), str(e))))  # type: ignore[arg-type]
+            return out
+        raise FrontEndError(f"{at(getattr(e, 'span', None))}{self.scope.qualified}: not a record value")
+
+    def _reads_locals(self, subscripts) -> bool:
+        from fmuexport.frontend.algorithms import _names  # noqa: PLC0415
+
+        found: list[str] = []
+        _names(subscripts, found)
+        return any(n in self.locals for n in found)
+
+    def constant(self, value: Val, cref: ast.ComponentRef) -> ir.Ref:
+        """A constant array as a protected variable of the function (once per array)."""
+        literal = _literal_ir(value, cref.span, str(cref))
+        for name, (_, known) in self.constants.items():
+            if known == literal:
+                return ir.Ref((name,))
+        name = f"$constant{len(self.constants) + 1}"
+        self.constants[name] = (value, literal)
+        self.locals.add(name)
+        return ir.Ref((name,))
+
+    def constant_variables(self) -> list[flat.FunctionVariable]:
+        out = []
+        for name, (value, literal) in self.constants.items():
+            type_ = value.type if value.type in ("Real", "Integer", "Boolean", "String") else "Integer"
+            out.append(flat.FunctionVariable(name, type_, "local", tuple(ir.IntLiteral(n) for n in value.shape),
+                                             literal))
+        return out
 
     def call(self, e: ast.Call) -> ir.Expr:
         name = ".".join(p.name for p in e.function.parts)
@@ -326,6 +603,15 @@ class _Expressions:
         if target is None or isinstance(target, Enumeration):
             if name not in _FUNCTION_BUILTINS and name not in BUILTIN_MATH and name not in OPERATORS:
                 raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: function {name} not found")
+            if self.events is not None and name in ("pre", "edge", "change", "initial", "sample"):
+                from fmuexport.syntax import unparse  # noqa: PLC0415
+
+                text = unparse(e)
+                for known, call in self.events:
+                    if unparse(call) == text:
+                        return ir.Ref((known,))
+                self.events.append((f"$event{len(self.events) + 1}", e))
+                return ir.Ref((self.events[-1][0],))
             if name in ("der", "pre", "edge", "change", "sample", "initial", "terminal", "reinit", "delay",
                         "cardinality", "inStream", "actualStream"):
                 raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: {name}() inside a function")
@@ -344,18 +630,31 @@ class _Expressions:
         return ir.Call(callee.name, tuple(args))
 
     def _arguments(self, callee: flat.Function, target: Node, e: ast.Call) -> list[ir.Expr]:
-        inputs = callee.inputs
-        given: dict[str, ir.Expr] = {}
-        if len(e.args) > len(inputs):
-            raise FrontEndError(f"{at(e.span)}{callee.name} takes {len(inputs)} input(s), {len(e.args)} given")
-        for a, v in zip(e.args, inputs):
+        info = self.tr._function_info[callee.name]
+        declared = info.declared_inputs()
+        if len(e.args) > len(declared):
+            raise FrontEndError(f"{at(e.span)}{callee.name} takes {len(declared)} input(s), {len(e.args)} given")
+        written: dict[str, ast.Expr] = {}
+        for a, (n, _) in zip(e.args, declared):
             if isinstance(a, ast.FunctionArgument):
                 raise FrontEndError(f"{at(e.span)}a function as an argument of {callee.name} is not supported")
-            given[v.name] = self.expr(a)
+            written[n] = a
         for k, a in e.named:
-            if k not in {v.name for v in inputs}:
+            if k not in {n for n, _ in declared}:
                 raise FrontEndError(f"{at(e.span)}{callee.name} has no input {k!r}")
-            given[k] = self.expr(a)
+            written[k] = a
+        given: dict[str, ir.Expr] = {}
+        callee_node = info.node
+        for n, fields in declared:
+            if n not in written:
+                continue
+            if fields == [n]:
+                given[n] = self.expr(written[n])
+            else:
+                record = Component(self.tr, callee_node, callee_node.table()[n]).type
+                for f, x in self.record_value(written[n], record):  # type: ignore[arg-type]
+                    given[f"{n}.{f}"] = x
+        inputs = callee.inputs
         out = []
         for v in inputs:
             if v.name not in given:
@@ -372,7 +671,8 @@ class _Expressions:
     def statements(self, statements: tuple[ast.Statement, ...]) -> list[flat.Statement]:
         out: list[flat.Statement] = []
         for s in statements:
-            out.append(self.statement(s))
+            result = self.statement(s)
+            out += result if isinstance(result, list) else [result]
         return out
 
     def target(self, e: ast.Expr | None) -> ir.Expr | None:
@@ -388,6 +688,9 @@ class _Expressions:
         match s:
             case ast.Assignment(target=ast.OutputList(items=items), value=value):
                 return flat.Assign(tuple(self.target(t) for t in items), self.expr(value), span)
+            case ast.Assignment(target=ast.ComponentRef() as target, value=value) if (
+                    not target.fully_qualified and target.parts[0].name in self.records and len(target.parts) == 1):
+                return self._record_assignment(target.parts[0].name, value, span)
             case ast.Assignment(target=target, value=value):
                 return flat.Assign((self.target(target),), self.expr(value), span)
             case ast.CallStatement(call=call) if str(call.function) == "terminate":
@@ -418,6 +721,23 @@ class _Expressions:
                 raise FrontEndError(f"{at(s.span)}{self.scope.qualified}: a when-statement inside a function")
         raise FrontEndError(f"{at(getattr(s, 'span', None))}{self.scope.qualified}: the statement "
                             f"{type(s).__name__} is not supported")
+
+    def _record_assignment(self, name: str, value: ast.Expr, span) -> flat.Statement | list[flat.Statement]:
+        """``r := R(...)``, ``r := s``, ``r := f(x)``: field by field (a function returning a
+        record assigns all of its fields' outputs at once)."""
+        record = self.records[name]
+        if isinstance(value, ast.Call):
+            target = self.tr.expander.function_target(value.function, self.scope)
+            if isinstance(target, Node) and target.restriction == "function":
+                callee = translate_function(self.tr, target, value.span)
+                outputs = self.tr._function_info[callee.name].declared_outputs()
+                if not outputs or outputs[0][1] == [outputs[0][0]]:
+                    raise FrontEndError(f"{at(span)}{callee.name} does not return a record")
+                fields = outputs[0][1]
+                targets = tuple(ir.Ref((f"{name}.{f[len(outputs[0][0]) + 1:]}",)) for f in fields)
+                return flat.Assign(targets, ir.Call(callee.name, tuple(self._arguments(callee, target, value))),
+                                   span)
+        return [flat.Assign((ir.Ref((f"{name}.{f}",)),), x, span) for f, x in self.record_value(value, record)]
 
     def _for(self, iterators: list[ast.Iterator], body, span) -> flat.For:
         it = iterators[0]
@@ -463,7 +783,7 @@ def _builtin_of(function: flat.Function) -> str | None:
 # calls in the model
 
 
-def _flat_arg(v: Val, span, function: str) -> ir.Expr:
+def flat_argument(v: Val, span, function: str) -> ir.Expr:
     def nest(data: object) -> ir.Expr:
         if not isinstance(data, np.ndarray) or data.ndim == 0:
             x = data[()] if isinstance(data, np.ndarray) else data
@@ -478,10 +798,10 @@ def _flat_arg(v: Val, span, function: str) -> ir.Expr:
 def _output_shape(tr: Translator, function: flat.Function, variable: flat.FunctionVariable,
                   args: dict[str, Val], span) -> tuple[int, ...]:
     shape = []
-    for k, d in enumerate(variable.dims):
+    for d in variable.dims:
         if d is None:
-            raise FrontEndError(f"{at(span)}the size of the output {variable.name} of {function.name} is ':' (known only "
-                                "when it runs), which is not supported in a call from the model")
+            raise FrontEndError(f"{at(span)}the size of the output {variable.name} of {function.name} is ':' (known "
+                                "only when it runs), which is not supported in a call from the model")
         shape.append(_dim_value(tr, d, args, function, span))
     return tuple(shape)
 
@@ -595,21 +915,22 @@ def output_values(tr: Translator, function: flat.Function, target: Node, args: l
                   count: int | None = None) -> list[Val]:
     """The value of each output of the call ``function(args)`` (the first ``count`` of them)."""
     outputs = function.outputs
-    count = len(outputs) if count is None else count
-    if count > len(outputs):
-        raise FrontEndError(f"{at(span)}{function.name} has {len(outputs)} output(s), {count} wanted")
+    declared_outputs = tr._function_info[function.name].declared_outputs()
+    count = len(declared_outputs) if count is None else count
+    if count > len(declared_outputs):
+        raise FrontEndError(f"{at(span)}{function.name} has {len(declared_outputs)} output(s), {count} wanted")
     by_name = {v.name: a for v, a in zip(function.inputs, args)}
     builtin = _builtin_of(function)
-    flat_args = tuple(_flat_arg(a, span, function.name) for a in args)
+    flat_args = tuple(flat_argument(a, span, function.name) for a in args)
     if builtin is not None and all(a.is_scalar for a in args):
         return [scalar(ir.Call(builtin, flat_args), REAL)]
-    scalar_args = all(a.is_scalar for a in args)
-    if scalar_args:
+    inlined = None
+    if all(a.is_scalar for a in args):
         inlined = _inline(function, {v.name: x for v, x in zip(function.inputs, flat_args)})
+
+    def selected(j: int, variable: flat.FunctionVariable) -> Val:
         if inlined is not None:
-            return [scalar(inlined[v.name], _value_type(v)) for v in outputs[:count]]
-    values = []
-    for j, variable in enumerate(outputs[:count], 1):
+            return scalar(inlined[variable.name], _value_type(variable))
         shape = _output_shape(tr, function, variable, by_name, span)
         data = np.empty(shape, dtype=object)
         for k, index in enumerate(np.ndindex(*shape) if shape else [()], 1):
@@ -618,7 +939,24 @@ def output_values(tr: Translator, function: flat.Function, target: Node, args: l
             else:
                 data[index] = ir.Call(function.name, flat_args,
                                       ((flat.OUTPUT, ir.IntLiteral(j)), (flat.ELEMENT, ir.IntLiteral(k))))
-        values.append(Val(data, _value_type(variable)))
+        return Val(data, _value_type(variable))
+
+    position = {v.name: j for j, v in enumerate(outputs, 1)}
+    values = []
+    for declared_name, fields in tr._function_info[function.name].declared_outputs()[:count]:
+        if fields == [declared_name]:
+            values.append(selected(position[declared_name], outputs[position[declared_name] - 1]))
+            continue
+        record = RecordValue(declared_name, {})
+        for f in fields:  # r.a, r.s.b: nested records as nested RecordValues
+            parts = f.split(".")[1:]
+            holder = record
+            for p in parts[:-1]:
+                if p not in holder.fields:
+                    holder.fields[p] = scalar(RecordValue(p, {}), "record:" + p)
+                holder = holder.fields[p].item()  # type: ignore[assignment]
+            holder.fields[parts[-1]] = selected(position[f], outputs[position[f] - 1])
+        values.append(scalar(record, "record:" + declared_name))
     return values
 
 
@@ -628,8 +966,107 @@ def _value_type(v: flat.FunctionVariable) -> str:
     return "extobj:" + v.type
 
 
+def called(model, objects, functions: dict[str, flat.Function]) -> dict[str, flat.Function]:
+    """The functions the flat model calls, and those they call, in the order translated (an
+    inlined or built-in one that nothing calls any more is left out)."""
+    from fmuexport.middle.model import expression_nodes  # noqa: PLC0415 -- a walker over the IR, no model
+
+    roots: list[ir.Expr] = []
+    for e in model.equations + model.initial_equations:
+        roots += [e.lhs, e.rhs]
+    for v in model.variables:
+        roots += [x for x in (v.binding, v.start, v.nominal, v.minimum, v.maximum) if x is not None]
+    for a in model.asserts:
+        roots += [a.condition]
+    for w in model.whens:
+        for b in w.branches:
+            roots.append(b.condition)
+            roots += [s.value for s in b.body if hasattr(s, "value")]
+            roots += [s.condition for s in b.body if isinstance(s, ir.Assert)]
+            roots += [s.call for s in b.body if isinstance(s, ir.CallStatement)]
+    wanted: set[str] = set()
+    pending = [o.constructor for o in objects] + [ir.Call(o.destructor, ()) for o in objects] + roots
+
+    def visit(node: ir.Expr) -> None:
+        for n in expression_nodes(node):
+            if isinstance(n, ir.Call) and n.name in functions and n.name not in wanted:
+                wanted.add(n.name)
+                for s in _statements(functions[n.name]):
+                    pending.append(s)
+
+    while pending:
+        item = pending.pop()
+        visit(item)
+    return {name: f for name, f in functions.items() if name in wanted}
+
+
+def _statements(function: flat.Function):
+    """Every expression in a function's declarations and body."""
+    out: list[ir.Expr] = []
+    for v in function.variables:
+        out += [d for d in v.dims if d is not None] + ([v.binding] if v.binding is not None else [])
+    if function.external is not None:
+        out += list(function.external.args)
+
+    def walk(statements) -> None:
+        for s in statements:
+            if isinstance(s, flat.Assign):
+                out.append(s.value)
+                out.extend(t for t in s.targets if t is not None)
+            elif isinstance(s, flat.If):
+                for c, body in s.branches:
+                    out.append(c)
+                    walk(body)
+                walk(s.otherwise)
+            elif isinstance(s, flat.For):
+                out.append(s.range)
+                walk(s.body)
+            elif isinstance(s, flat.While):
+                out.append(s.condition)
+                walk(s.body)
+            elif isinstance(s, flat.CallStatement):
+                out.append(s.call)
+            elif isinstance(s, flat.Terminate):
+                out.append(s.message)
+
+    walk(function.body)
+    return out
+
+
+def flat_arguments(tr: Translator, function: flat.Function, args: list[Val], span) -> list[Val]:
+    """The values of a call's declared inputs as those of the function's flat inputs: a record
+    argument field by field."""
+    out: list[Val] = []
+    for (name, fields), value in zip(tr._function_info[function.name].declared_inputs(), args):
+        if fields == [name]:
+            out.append(value)
+            continue
+        if not value.is_scalar or not isinstance(value.item(), RecordValue):
+            raise FrontEndError(f"{at(span)}the input {name} of {function.name} is a record; a {value.type} is given")
+        for f in fields:
+            v: object = value.item()
+            for part in f.split(".")[1:]:
+                v = v.fields[part] if isinstance(v, RecordValue) else v.item().fields[part]  # type: ignore[union-attr]
+            out.append(v)  # type: ignore[arg-type]
+    return out
+
+
 def call_value(tr: Translator, function: flat.Function, target: Node, args: list[Val], span) -> Val:
-    """The value of a call of ``function`` in an expression: its first output."""
+    """The value of a call of ``function`` in an expression: its first output; a function of
+    scalars called with arrays is applied element by element (Modelica 3.6, 12.4.6)."""
     if not function.outputs:
         raise FrontEndError(f"{at(span)}{function.name} has no output and cannot be used in an expression")
+    vectorized = [k for k, (v, a) in enumerate(zip(function.inputs, args)) if not v.dims and a.shape
+                  and a.type != "instance" and not a.type.startswith("record:")]
+    if vectorized and len(function.outputs) == 1 and not function.outputs[0].dims:
+        shape = args[vectorized[0]].shape
+        if any(args[k].shape != shape for k in vectorized):
+            raise FrontEndError(f"{at(span)}{function.name}() applied element-wise to arrays of different sizes")
+        out = np.empty(shape, dtype=object)
+        type_ = REAL
+        for index in np.ndindex(*shape):
+            element_args = [scalar(a.data[index], a.type) if k in vectorized else a for k, a in enumerate(args)]
+            value = output_values(tr, function, target, element_args, span, 1)[0]
+            out[index], type_ = value.item(), value.type
+        return Val(out, type_)
     return output_values(tr, function, target, args, span, 1)[0]

@@ -11,10 +11,11 @@ element (``lag[2]``), each with its element's modification (Modelica 3.6, 7.2.5)
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from fmuexport.frontend.errors import FrontEndError, at
-from fmuexport.frontend.mods import Mod
+from fmuexport.frontend.mods import Binding, Mod
 from fmuexport.frontend.scope import Element, Node, declared_mod
 from fmuexport.frontend.types import Builtin, Enumeration
 from fmuexport.syntax import ast
@@ -23,6 +24,21 @@ if TYPE_CHECKING:
     from fmuexport.frontend.translate import Translator
 
 __all__ = ["Component", "index_text"]
+
+
+def _fields_of(mod: Mod, record: Node) -> Mod:
+    """A record bound as a whole (``R r = R(a = 1)``): each field bound to its field of the
+    value, over the field's own modification."""
+    binding = mod.binding
+    assert isinstance(binding, Binding)
+    sub = dict(mod.sub)
+    for name, element in record.table().items():
+        if element.is_class or element.decl.variability == "constant" or element.decl.final or (
+                name in sub and sub[name].final):
+            continue  # a final field keeps its own binding: the same value, from the other fields
+        field = Mod(binding=replace(binding, fields=binding.fields + (name,)), span=mod.span)
+        sub[name] = field.merged(sub[name]) if name in sub else field
+    return Mod(sub=sub, redeclare=mod.redeclare, final=mod.final, each=mod.each, span=mod.span)
 
 
 def index_text(index: tuple[int, ...]) -> str:
@@ -105,7 +121,10 @@ class Component:
 
     @property
     def causality(self) -> str | None:
-        """``input``/``output`` as declared or by the type (``RealInput``), else None."""
+        """``input``/``output`` as declared or by the type (``RealInput``), else None (and None for
+        an element a connection added to an expandable connector)."""
+        if not getattr(self.element, "causal", True):
+            return None
         return self.decl.causality or self._prefix(("input", "output"))
 
     @property
@@ -116,6 +135,8 @@ class Component:
         owner_component = getattr(self.owner, "component_of", None)
         if owner_component is None:
             return self.causality
+        if owner_component.protected:
+            return None
         if owner_component.owner.path == () and isinstance(owner_component.type, Node) \
                 and owner_component.type.restriction in ("connector", "expandable connector", "record"):
             return self.causality or owner_component.top_causality
@@ -167,6 +188,9 @@ class Component:
     def _evaluate_dims(self) -> tuple[int, ...]:
         subscripts: list[tuple[ast.Expr, Node]] = [(s, self.scope) for s in self.decl.subscripts]
         subscripts += [(s, self.scope) for s in self.decl.type_subscripts]
+        if self.element.kept_dims is not None:  # redeclared without subscripts: the original's
+            kept, scope = self.element.kept_dims
+            subscripts = [(s, scope) for s in kept]
         for td in self.type.dims:
             subscripts += [(s, td.scope) for s in td.subscripts]
         if not subscripts:
@@ -175,6 +199,10 @@ class Component:
         for expr, scope in subscripts:
             if isinstance(expr, ast.Colon):
                 dims.append(None)
+                continue
+            sized = self._type_size(expr, scope)
+            if sized is not None:  # Real x[E]: as many as the enumeration E has literals
+                dims.append(sized)
                 continue
             value = self.tr.evaluate_structural(expr, scope, f"the size of {self.qualified_name}")
             if isinstance(value, bool) or not isinstance(value, int):
@@ -193,6 +221,16 @@ class Component:
             dims = [shape[k] if d is None else d for k, d in enumerate(dims)]
         return tuple(dims)  # type: ignore[arg-type]
 
+    def _type_size(self, expr: ast.Expr, scope: Node) -> int | None:
+        if not isinstance(expr, ast.ComponentRef):
+            return None
+        t = self.tr.expander.class_named(expr, scope)
+        if isinstance(t, Enumeration):
+            return len(t.literals)
+        if isinstance(t, Builtin) and t.name == "Boolean":
+            return 2
+        return None
+
     def indices(self) -> list[tuple[int, ...]]:
         """Every element's subscripts (1-based), row-major; ``[()]`` for a scalar."""
         return list(itertools.product(*(range(1, n + 1) for n in self.dims)))
@@ -208,6 +246,8 @@ class Component:
             if not isinstance(t, Node):
                 raise FrontEndError(f"{at(self.span)}{self.qualified_name} is of the predefined type {t.type_name}")
             mod = self.mod.picked(index) if index else self.mod
+            if t.restriction in ("record", "operator record") and isinstance(mod.binding, Binding):
+                mod = _fields_of(mod, t)
             node = t.instantiate(self.element_parts(index), mod)
             node.component_of = self  # type: ignore[attr-defined]
             node.up = self.owner  # type: ignore[attr-defined]

@@ -17,7 +17,7 @@ from modelica.ir.flat import FlatModel, FlatVariable
 
 from fmuexport import flat
 from fmuexport.frontend import annotations as annotations_
-from fmuexport.frontend import connections, equations, functions
+from fmuexport.frontend import connections, equations, expandable, functions
 from fmuexport.frontend.context import Context
 from fmuexport.frontend.errors import FrontEndError, at
 from fmuexport.frontend.evaluate import EvaluationFailed, NotConstant, evaluate
@@ -121,6 +121,49 @@ class Translator:
 
         return value.map(literal)
 
+    def external_object_refs(self, component: Component) -> Val:
+        """An external object (``tableID``), as the reference the functions taking it are passed."""
+        value = self._ref_values.get(id(component))
+        if value is None:
+            data = np.empty(component.dims, dtype=object)
+            for index in component.indices():
+                parts = component.element_parts(index)
+                self._refs[".".join(parts)] = (component, index)
+                data[tuple(i - 1 for i in index)] = ir.Ref(parts)
+            value = Val(data, "extobj:" + component.type.qualified)  # type: ignore[union-attr]
+            self._ref_values[id(component)] = value
+            if component not in self._external_objects:
+                self._external_objects.append(component)
+        return value
+
+    def external_objects(self) -> list[flat.ExternalObject]:
+        """Each external object with the call of its class's constructor that makes it."""
+        out = []
+        for component in self._external_objects:
+            t = component.type
+            assert isinstance(t, Node)
+            constructor, destructor = t.find("constructor"), t.find("destructor")
+            if constructor is None or destructor is None or not constructor.is_class or not destructor.is_class:
+                raise FrontEndError(f"{at(t.span)}the external object class {t.qualified} needs a constructor and a "
+                                    "destructor function")
+            make = t.class_node(constructor)
+            free = t.class_node(destructor)
+            assert isinstance(make, Node) and isinstance(free, Node)
+            make_function = self.function(make, component.span)
+            self.function(free, component.span)
+            binding = component.mod.binding
+            if component.dims:
+                raise FrontEndError(f"{at(component.span)}arrays of external objects are not supported")
+            if not isinstance(binding, Binding) or not isinstance(binding.expr, ast.Call):
+                raise FrontEndError(f"{at(component.span)}the external object {component.qualified_name} must be "
+                                    f"bound to a call of {t.qualified}(...)")
+            args = self.expander.arguments(make_function, make, binding.expr, binding.scope, {})
+            call = ir.Call(make_function.name, tuple(functions.flat_argument(a, binding.span, make_function.name)
+                                                     for a in args))
+            out.append(flat.ExternalObject(component.qualified_name, t.qualified, call, free.qualified,
+                                           ir_span(component.span)))
+        return out
+
     def inner_of(self, component: Component) -> Component | None:
         """The ``inner`` component an ``outer`` one stands for: the nearest instance up the tree
         that declares an inner element of that name; else one made at the top, with a warning."""
@@ -216,7 +259,14 @@ class Translator:
         function = self.functions.get(name)
         if function is None:
             raise NotConstant(name)
-        from fmuexport.frontend.interpreter import InterpreterError, call_function
+        from fmuexport.frontend.interpreter import NATIVE, InterpreterError, call_function
+
+        # what the tool's ModelicaServices does: a modelica:// URI as the file it names
+        def load_resource(uri: str) -> str:
+            return functions.resolve_uri(self, uri, None, must_exist=False) or uri
+
+        NATIVE["ModelicaServices.ExternalReferences.loadResource"] = load_resource
+        NATIVE["Modelica.Utilities.Files.loadResource"] = load_resource
 
         try:
             return call_function(function, args, self.functions, named or {})
@@ -228,6 +278,9 @@ class Translator:
 
     def _binding_value(self, binding: Binding, span) -> Val:
         value = self.expander.expand(binding.expr, binding.scope)
+        for name in binding.fields:  # a field of a record's binding
+            value = self.expander.fields(value, (ast.RefPart(name),), binding.scope, {},
+                                         ast.ComponentRef((ast.RefPart(name),), span=binding.span))
         if binding.pick:
             pick = binding.pick[:len(value.shape)]
             if len(pick) < len(binding.pick) and not value.is_scalar:
@@ -288,7 +341,7 @@ class Translator:
         rest = index[len(pick):] if pick else index
         data = value.data
         if pick and len(data.shape) >= len(pick) + len(rest) and len(pick) + len(rest) <= len(data.shape):
-            data = data[tuple(i - 1 for i in pick)]
+            data = _as_array(data[tuple(i - 1 for i in pick)])
         if len(data.shape) != len(rest) or (rest and data.shape != dims[len(dims) - len(rest):]):
             raise FrontEndError(f"{at(b.span)}the {name} of {component.qualified_name} has size "
                                 f"{list(value.shape)}, the component {list(dims)}")
@@ -395,11 +448,14 @@ class Translator:
         root.component_of = None  # type: ignore[attr-defined]
         self.root = root
         self._auto_inner: list[Component] = []
+        self._external_objects: list[Component] = []
         instances = self._instances(root)
-        variables = self._variables(instances)
         flattener = equations.Flattener(self)
         for node in instances:
             flattener.instance(node)
+        expandable.resolve(self, flattener)
+        instances = self._instances(root)  # with what the connects added to expandable connectors
+        variables = self._variables(instances)
         flattener.connections(connections.generate(self, instances, flattener.connects))
         for variable, equation in self.aux:
             variables.append(variable)
@@ -409,13 +465,14 @@ class Translator:
         model = FlatModel(class_name, tuple(variables), tuple(equations_), tuple(flattener.whens),
                           tuple(flattener.asserts), tuple(flattener.initial_equations))
         annotation = annotations_.class_annotation(top)
+        objects = tuple(self.external_objects())
         return flat.FlatClass(
-            name=class_name, model=model, functions=dict(self.functions),
-            external_objects=tuple(flattener.external_objects),
+            name=class_name, model=model, functions=functions.called(model, objects, self.functions),
+            external_objects=objects,
             structural=frozenset(self.ctx.structural), display_units=dict(self._display_units),
             state_select=dict(self._state_select),
             description=top.definition.description, experiment=annotations_.experiment(annotation),
-            vendor=annotations_.vendor(annotation), files=tuple(self.ctx.loader.files_read()),
+            vendor=annotations_.vendor(annotation), files=tuple(self.ctx.loader.files_read),
             where=top.file)
 
     def _instances(self, root: Node) -> list[Node]:
@@ -427,13 +484,24 @@ class Translator:
         def walk(node: Node) -> None:
             out.append(node)
             for component in self.components(node):
-                if component.decl.outer or component.is_builtin:
+                if component.decl.outer:
+                    _ = component.inner  # an inner made at the top, where none is declared, joins the walk
+                    if not component.decl.inner:
+                        continue  # `inner outer`: its inner part is an instance of its own, for those below
+                if component.is_builtin:
+                    continue
+                t = component.type
+                if isinstance(t, Node) and t.is_external_object:
+                    self.external_object_refs(component)
                     continue
                 for index in component.indices():
                     walk(component.node(index))
 
         walk(root)
-        for component in self._auto_inner:
+        walked = 0
+        while walked < len(self._auto_inner):  # an inner made may hold outer components itself
+            component = self._auto_inner[walked]
+            walked += 1
             if not component.is_builtin:
                 for index in component.indices():
                     walk(component.node(index))
@@ -446,7 +514,7 @@ class Translator:
         builtin_components = []
         for node in instances:
             for component in self.components(node):
-                if component.is_builtin and not component.decl.outer:
+                if component.is_builtin and (not component.decl.outer or component.decl.inner):
                     builtin_components.append(component)
         builtin_components += [c for c in self._auto_inner if c.is_builtin]
         for component in builtin_components:
@@ -464,9 +532,10 @@ class Translator:
         else:
             assert isinstance(t, Builtin)
             base = _BASE_TYPES[t.name]
+        # as declared: an Integer or Boolean without a prefix is "continuous" here, as the
+        # modelica package's flat model has it (an unknown of its equation; the middle knows
+        # that its value changes only at events); what a when-clause assigns is made discrete there
         variability = component.variability
-        if variability == "continuous" and base != "Real":
-            variability = "discrete"
         causality = component.top_causality or "none"
         binding = self.element_binding(component, index) if variability in ("parameter", "constant") else None
         if base == "String":
