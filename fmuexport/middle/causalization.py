@@ -148,7 +148,7 @@ def _number(value: object, what: str) -> float:
 
 
 
-def _parameter_order(variables, where: str) -> tuple[list[str], list[str]]:
+def _parameter_order(variables, where: str, objects: frozenset[str] = frozenset()) -> tuple[list[str], list[str]]:
     """Independent parameters and, in dependency order, the calculated ones."""
     params = [v for v in variables if v.is_constant]
     names_ = {v.name for v in params}
@@ -159,7 +159,7 @@ def _parameter_order(variables, where: str) -> tuple[list[str], list[str]]:
             independent.append(v.name)
             continue
         used = set(names(v.binding))
-        bad = used - names_ - {"time"}
+        bad = used - names_ - {"time"} - objects  # an external object is a parameter the FMU makes
         if bad:
             raise ExportError(
                 f"{_where(getattr(v.binding, 'span', None), where)}: parameter {v.name!r} "
@@ -228,6 +228,7 @@ class _Reader:
         # the compiler's own middle (fmuexport.middle.pipeline): pre(b) reads the value b had
         # when the event pass began, so it orders nothing; terminate() in when-clauses
         self.own_middle = own_middle
+        self.objects: frozenset[str] = frozenset()  # the external objects' names (model_of sets them)
         self.structural = structural
         # causalization drops eliminated aliases from its variables; they stay FMU variables
         kept = {v.name for v in system.variables}
@@ -338,7 +339,7 @@ class _Reader:
             raise self.refuse(f"{what} must be a parameter expression: {error}") from None
 
     def read(self, class_name: str) -> Model:
-        independent, calculated = _parameter_order(self.all_variables, self.where)
+        independent, calculated = _parameter_order(self.all_variables, self.where, self.objects)
         env = _default_values(self.flat, independent, calculated, self.where, lenient=self.own_middle)
         typed = _evaluation_env(self.flat, env)
         # an index-reduced model: the state set, switched at run time where it can be
@@ -652,8 +653,9 @@ def model_of(flat_class: FlatClass) -> Model:
     info = ClassInfo(flat_class.description, experiment_from(flat_class.experiment, flat_class.vendor),
                      bool(flat_class.vendor.get(FIXED_STEP, False)), flat_class.display_units)
     parameters = {v.name for v in flat.variables if v.is_constant and v.variability != "constant"}
-    model = _Reader(flat, system, info, where, set(flat_class.structural) & parameters,
-                    own_middle=True).read(flat_class.name)
+    reader = _Reader(flat, system, info, where, set(flat_class.structural) & parameters, own_middle=True)
+    reader.objects = frozenset(o.name for o in flat_class.external_objects)
+    model = reader.read(flat_class.name)
     model.source_files = sorted(Path(f) for f in flat_class.files)
     model.where = where
     model.flat_functions = dict(flat_class.functions)
