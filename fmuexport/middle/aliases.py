@@ -71,6 +71,7 @@ class _Classes:
     def __init__(self) -> None:
         self.parent: dict[str, str] = {}
         self.sign: dict[str, int] = {}
+        self.members: dict[str, list[str]] = {}  # root -> every name of its class
 
     def find(self, x: str) -> tuple[int, str]:
         sign = 1
@@ -90,6 +91,10 @@ class _Classes:
     def join(self, a: str, b: str, sign: int) -> None:
         """``a = sign * b``, both roots."""
         self.parent[a], self.sign[a] = b, sign
+        self.members.setdefault(b, [b]).extend(self.members.pop(a, [a]))
+
+    def of(self, root: str) -> list[str]:
+        return self.members.get(root, [root])
 
 
 class _Eliminator:
@@ -110,7 +115,7 @@ class _Eliminator:
         return self.p.variables[name].base_type if name in self.p.variables else "Real"
 
     def _members(self, root: str) -> list[str]:
-        return [n for n in self.classes.parent if self.classes.find(n)[1] == root] + [root]
+        return self.classes.of(root)
 
     def _fixed_start(self, name: str) -> float | None:
         v = self.p.variables.get(name)
@@ -264,6 +269,7 @@ class _Eliminator:
                     self.classes.parent[m], self.classes.sign[m] = new, s_m * sign
             del self.classes.parent[new]
             del self.classes.sign[new]
+            self.classes.members[new] = self.classes.members.pop(root, [m for _, m in members])
 
     def run(self) -> None:
         kept = []
