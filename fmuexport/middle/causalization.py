@@ -22,7 +22,6 @@ from pathlib import Path
 from modelica import ir
 from modelica.ir import causalize as _causalize_module
 from modelica.ir.causalize import CausalizationError, causalize
-from modelica.ir.derive import DerivativeError
 from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatModel
 from modelica.ir.system import System
@@ -31,6 +30,8 @@ from modelica.ir.rewrite import names
 from fmuexport.errors import ExportError
 from fmuexport.flat import FlatClass
 from fmuexport.middle import alias_elimination, state_selection
+from fmuexport.middle.expressions import reads as current_reads
+from fmuexport.middle.pipeline import causalize_class
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, SOLVER_PARAMETERS, Assertion, Assignment,
                                     Experiment, Initialization, Loop, Model, Variable, WhenBranch, WhenClause,
                                     expression_nodes, solved_by, variables_in)
@@ -147,7 +148,7 @@ def _number(value: object, what: str) -> float:
 
 
 
-def _parameter_order(variables, where: str) -> tuple[list[str], list[str]]:
+def _parameter_order(variables, where: str, objects: frozenset[str] = frozenset()) -> tuple[list[str], list[str]]:
     """Independent parameters and, in dependency order, the calculated ones."""
     params = [v for v in variables if v.is_constant]
     names_ = {v.name for v in params}
@@ -158,7 +159,7 @@ def _parameter_order(variables, where: str) -> tuple[list[str], list[str]]:
             independent.append(v.name)
             continue
         used = set(names(v.binding))
-        bad = used - names_ - {"time"}
+        bad = used - names_ - {"time"} - objects  # an external object is a parameter the FMU makes
         if bad:
             raise ExportError(
                 f"{_where(getattr(v.binding, 'span', None), where)}: parameter {v.name!r} "
@@ -183,8 +184,11 @@ def _evaluation_env(by_name, values: dict[str, float]) -> dict[str, object]:
     return {n: (x != 0.0) if by_name[n].base_type == "Boolean" else x for n, x in values.items()}
 
 
-def _default_values(by_name, independent: list[str], calculated: list[str], where: str) -> dict[str, float]:
-    """Every parameter's default value, for start values and bounds."""
+def _default_values(by_name, independent: list[str], calculated: list[str], where: str,
+                    lenient: bool = False) -> dict[str, float]:
+    """Every parameter's default value, for start values and bounds; ``lenient``: a calculated
+    parameter that cannot be evaluated here (a function call, an external object) is left out,
+    for the FMU to compute."""
     env: dict[str, object] = {}
     for n in independent:
         v = by_name[n]
@@ -196,16 +200,21 @@ def _default_values(by_name, independent: list[str], calculated: list[str], wher
     for n in calculated:
         try:
             env[n] = evaluate(by_name[n].binding, env)
-        except EvaluationError as error:
+        except (EvaluationError, ArithmeticError, ValueError, TypeError) as error:
+            if lenient:
+                continue
             raise ExportError(f"{where}: cannot evaluate parameter {n!r}: {error}") from None
+    if lenient:
+        return {k: _number(x, k) for k, x in env.items() if isinstance(x, (bool, int, float))}
     return {k: _number(x, k) for k, x in env.items()}
 
 
 
-def parameter_values(flat: FlatModel, where: str = "<model>") -> dict[str, float]:
-    """Every parameter's value in a flattened model, calculated ones included."""
+def parameter_values(flat: FlatModel, where: str = "<model>", lenient: bool = False) -> dict[str, float]:
+    """Every parameter's value in a flattened model, calculated ones included (``lenient``: those
+    that can be evaluated here)."""
     independent, calculated = _parameter_order(flat.variables, where)
-    return _default_values({v.name: v for v in flat.variables}, independent, calculated, where)
+    return _default_values({v.name: v for v in flat.variables}, independent, calculated, where, lenient)
 
 
 # --------------------------------------------------------------------------------------
@@ -214,8 +223,12 @@ def parameter_values(flat: FlatModel, where: str = "<model>") -> dict[str, float
 
 class _Reader:
     def __init__(self, flat: FlatModel, system: System, info: ClassInfo, where: str,
-                 structural: set[str] = frozenset()) -> None:
+                 structural: set[str] = frozenset(), own_middle: bool = False) -> None:
         self.system = system
+        # the compiler's own middle (fmuexport.middle.pipeline): pre(b) reads the value b had
+        # when the event pass began, so it orders nothing; terminate() in when-clauses
+        self.own_middle = own_middle
+        self.objects: frozenset[str] = frozenset()  # the external objects' names (model_of sets them)
         self.structural = structural
         # causalization drops eliminated aliases from its variables; they stay FMU variables
         kept = {v.name for v in system.variables}
@@ -295,12 +308,26 @@ class _Reader:
                                 raise self.refuse(f"reinit({target.name}, ...): {target.name!r} "
                                                   "is not a continuous state")
                             body.append(("reinit", target.name, value))
+                        case ir.Assert(condition=condition, message=message, span=span) if self.own_middle:
+                            text = message.value if isinstance(message, ir.StringLiteral) else "assertion failed"
+                            body.append(("assert", f"{text} ({_where(span, self.where)})", condition))
+                        case ir.CallStatement(call=ir.Call(name="terminate", args=args)) if self.own_middle:
+                            message = args[0] if args else ir.StringLiteral("terminate()")
+                            body.append(("terminate", "", message))
                         case _:
                             raise self.refuse(f"'{type(statement).__name__}' in a when clause is "
-                                              "not supported (only v = expr and reinit(x, expr))")
+                                              "not supported (only v = expr, reinit(x, expr) and terminate(msg))")
                 branches.append(WhenBranch(branch.condition, tuple(body)))
             clauses.append(WhenClause(tuple(branches)))
         return clauses
+
+    def known_value(self, env: dict[str, float], v) -> float:
+        """The value of a parameter or constant the FMU exports as a number."""
+        if v.name not in env:
+            raise self.refuse(f"the value of {v.name} (a constant, a structural parameter or a parameter "
+                              "exported with its value) cannot be computed at export: its binding calls a function "
+                              "or an external object", getattr(v.binding, "span", None))
+        return env[v.name]
 
     def bound(self, node: ir.Expr | None, env: dict[str, object], what: str) -> float | None:
         """``node``'s value; ``env`` as :func:`_evaluation_env` gives it (Booleans as bools)."""
@@ -312,8 +339,8 @@ class _Reader:
             raise self.refuse(f"{what} must be a parameter expression: {error}") from None
 
     def read(self, class_name: str) -> Model:
-        independent, calculated = _parameter_order(self.all_variables, self.where)
-        env = _default_values(self.flat, independent, calculated, self.where)
+        independent, calculated = _parameter_order(self.all_variables, self.where, self.objects)
+        env = _default_values(self.flat, independent, calculated, self.where, lenient=self.own_middle)
         typed = _evaluation_env(self.flat, env)
         # an index-reduced model: the state set, switched at run time where it can be
         self.use(state_selection.select(self.system, self.flat, typed, self.where))
@@ -344,7 +371,7 @@ class _Reader:
             if v.variability == "constant":
                 variables.append(
                     Variable(causality="local", variability="constant", initial="exact",
-                             start=env[v.name], **common)
+                             start=self.known_value(env, v), **common)
                 )
             elif v.name in free:
                 # found by the initialization system (see initial_unknowns)
@@ -360,7 +387,7 @@ class _Reader:
                 common["description"] = ("structural: fixed at export. " + v.comment).strip()
                 variables.append(
                     Variable(causality="local", variability="constant", initial="exact",
-                             start=env[v.name], **common)
+                             start=self.known_value(env, v), **common)
                 )
             elif v.is_constant and v.name in calculated_set:
                 variables.append(
@@ -371,7 +398,7 @@ class _Reader:
             elif v.is_constant:
                 variables.append(
                     Variable(causality="parameter", variability="fixed", initial="exact",
-                             start=env[v.name], **common)
+                             start=self.known_value(env, v), **common)
                 )
             elif v.causality == "input":
                 start = self.bound(v.start, typed, f"start of {v.name}") if v.start else 0.0
@@ -430,7 +457,8 @@ class _Reader:
                 equations.append(Assignment(b.unknowns[0], b.assignment, span))
                 continue
             residuals = tuple(ir.Binary("-", e.lhs, e.rhs) for e in b.equations)
-            reads = sorted({n for r in (*residuals, *(x for _, x in b.torn)) for n in names(r)}
+            read = current_reads if self.own_middle else names
+            reads = sorted({n for r in (*residuals, *(x for _, x in b.torn)) for n in read(r)}
                            - set(b.solved) - {"time"})
             equations.append(Loop(b.unknowns[0], ir.Call("hx_loop", tuple(ir.Ref((n,)) for n in reads)),
                                   span, tuple(b.unknowns), residuals, tuple(b.torn),
@@ -445,7 +473,8 @@ class _Reader:
         for v in variables:
             if v.name in self.der_of:
                 v.derivative_of = self.der_of[v.name]
-        equations = _sorted(equations, {v.name for v in variables if v.name not in computed})
+        equations = _sorted(equations, {v.name for v in variables if v.name not in computed},
+                            current_reads if self.own_middle else names)
         discrete = {v.name for v in variables if v.type != "Real" or v.variability == "discrete"
                     or v.causality in ("parameter", "calculatedParameter")
                     or v.variability == "constant"}
@@ -541,7 +570,7 @@ def _message(assertion: ir.Assert, where: str) -> str:
     return f"{text or 'assertion failed'} ({_where(assertion.span, where)})"
 
 
-def _sorted(assignments: list[Assignment], known: set[str]) -> list[Assignment]:
+def _sorted(assignments: list[Assignment], known: set[str], read=names) -> list[Assignment]:
     """Order assignments so each reads only values computed before it.
 
     The front end already sorts its blocks; aliases come after them, and an alias
@@ -555,7 +584,7 @@ def _sorted(assignments: list[Assignment], known: set[str]) -> list[Assignment]:
         progressed = False
         rest = []
         for a in pending:
-            needs = {n for n in names(a.expression) if n in targets}
+            needs = {n for n in read(a.expression) if n in targets}
             if needs <= done:
                 ordered.append(a)
                 done.update(solved_by(a))
@@ -610,18 +639,23 @@ def experiment_from(values: Mapping[str, float], vendor: Mapping[str, object]) -
 
 
 def model_of(flat_class: FlatClass) -> Model:
-    """The causalized :class:`Model` of the front end's :class:`~fmuexport.flat.FlatClass`, its
-    functions and external objects passed on to the back end."""
+    """The causalized :class:`Model` of the front end's :class:`~fmuexport.flat.FlatClass` (by the
+    compiler's own middle, :mod:`fmuexport.middle.pipeline`), its functions and external objects
+    passed on to the back end."""
     where = flat_class.where or flat_class.name
-    flat = discrete_when_targets(flat_class.model, where)
+    flat = flat_class.model
+    by_name = {v.name: v for v in flat.variables}
     try:
-        system = causalize(flat)
-    except (CausalizationError, EvaluationError, DerivativeError) as error:
-        raise ExportError(f"{where}: {flat_class.name}: {error}") from None
+        values = _evaluation_env(by_name, parameter_values(flat, where, lenient=True))
+    except ExportError:
+        values = {}
+    system = causalize_class(flat_class, values)
     info = ClassInfo(flat_class.description, experiment_from(flat_class.experiment, flat_class.vendor),
                      bool(flat_class.vendor.get(FIXED_STEP, False)), flat_class.display_units)
     parameters = {v.name for v in flat.variables if v.is_constant and v.variability != "constant"}
-    model = read_system(flat, system, flat_class.name, info, where, set(flat_class.structural) & parameters)
+    reader = _Reader(flat, system, info, where, set(flat_class.structural) & parameters, own_middle=True)
+    reader.objects = frozenset(o.name for o in flat_class.external_objects)
+    model = reader.read(flat_class.name)
     model.source_files = sorted(Path(f) for f in flat_class.files)
     model.where = where
     model.flat_functions = dict(flat_class.functions)
