@@ -499,3 +499,20 @@ def test_operator_records_overload_arithmetic_through_their_functions(tmp_path):
     assert sorted(equations(fc))[:2] == ["a.im = 2;", "a.re = 1;"]
     assert "c.re = a.re * b.re - a.im * b.im + 2;" in equations(fc)  # 2 made Complex(2) by the constructor
     assert "c.im = a.re * b.im + a.im * b.re;" in equations(fc)
+
+
+def test_redeclared_component_keeps_the_replaced_declarations_modifiers(tmp_path):
+    # the pattern of the MSL's sources (VoltageSource's signalSource(final offset = offset), which
+    # SineVoltage redeclares a Sine): the redeclaration's modifiers over the original's
+    fc = flat(tmp_path, """
+        package P
+          partial block Source parameter Real offset = 0; output Real y; end Source;
+          block Sine extends Source; parameter Real amplitude = 1; equation y = offset + amplitude * sin(time); end Sine;
+          partial model VSource parameter Real offset = 0;
+            replaceable Source signalSource(final offset = offset); end VSource;
+          model SineV parameter Real V = 1;
+            extends VSource(redeclare Sine signalSource(amplitude = V)); end SineV;
+          model M SineV s(V = 2, offset = 3); end M;
+        end P;""", "P.M")
+    assert variable(fc, "s.signalSource.offset").binding == ir.Ref(("s", "offset"))
+    assert variable(fc, "s.signalSource.amplitude").binding == ir.Ref(("s", "V"))

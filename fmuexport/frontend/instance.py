@@ -58,7 +58,7 @@ class Component:
         assert isinstance(decl, ast.Component)
         self.decl = decl
         self.scope = element.scope
-        self.mod: Mod = element.mod.merged(declared_mod(element))
+        self.mod: Mod = element.mod.merged(declared_mod(element).merged(element.base_mod))
         self._type: Node | Builtin | Enumeration | None = None
         self._dims: tuple[int, ...] | None = None
         self._enabled: bool | None = None

@@ -51,6 +51,7 @@ class Element:
     entry: ClassEntry | None = None
     constraining: ast.ConstrainingClause | None = None
     kept_dims: tuple | None = None  # a redeclaration without subscripts keeps the original's: (subscripts, scope)
+    base_mod: Mod = EMPTY  # a redeclared component keeps the modifiers of the declaration it replaces
 
     @property
     def is_class(self) -> bool:
@@ -208,8 +209,13 @@ class Node:
                 kept = (tuple(old.subscripts) + tuple(old.type_subscripts), element.scope)
             elif element.kept_dims is not None:
                 kept = element.kept_dims
+        base = EMPTY
+        if isinstance(old, ast.Component) and isinstance(new, ast.Component):
+            # the replaced declaration's own modifiers stay, under the redeclaration's (VoltageSource's
+            # signalSource(final offset = offset) keeps its offset when SineVoltage redeclares it a Sine)
+            base = declared_mod(element).merged(element.base_mod)
         return Element(element.name, r.element, r.scope, outer, element.inherited, constraining=constraining,
-                       kept_dims=kept)
+                       kept_dims=kept, base_mod=base)
 
     def table(self) -> dict[str, Element]:
         """Every element of the class by name: declared and inherited, redeclarations applied,
@@ -238,7 +244,8 @@ class Node:
                                                 f"inherited from {base.qualified} ({at(inherited.span, '')})")
                         if local is None:
                             table[name] = Element(name, inherited.decl, inherited.scope, inherited.mod, True,
-                                                  inherited.entry, inherited.constraining, inherited.kept_dims)
+                                                  inherited.entry, inherited.constraining, inherited.kept_dims,
+                                                  inherited.base_mod)
                 elif isinstance(e, (ast.Component, ast.ClassDef)):
                     table[e.name] = declared[e.name]
             self._table = {name: self._redeclared(e) for name, e in table.items()}

@@ -11,6 +11,8 @@ decide structure are evaluated at translation and recorded as structural.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from modelica import ir
 from modelica.ir.flat import FlatModel, FlatVariable
@@ -26,7 +28,7 @@ from fmuexport.frontend.instance import Component
 from fmuexport.frontend.mods import EMPTY, Binding
 from fmuexport.frontend.scope import Node
 from fmuexport.frontend.types import Builtin, Enumeration
-from fmuexport.frontend.values import REAL, RecordValue, Val, is_literal, literal_value, scalar
+from fmuexport.frontend.values import REAL, RecordValue, Val, from_python, is_literal, literal_value, scalar
 from fmuexport.syntax import ast
 
 __all__ = ["Translator", "translate"]
@@ -460,7 +462,7 @@ class Translator:
         for variable, equation in self.aux:
             variables.append(variable)
             flattener.equations.append(equation)
-        variables = [v for v in variables if v is not None]
+        variables = [self._structural_value(v) for v in variables if v is not None]
         equations_ = flattener.binding_equations(variables) + flattener.equations
         model = FlatModel(class_name, tuple(variables), tuple(equations_), tuple(flattener.whens),
                           tuple(flattener.asserts), tuple(flattener.initial_equations))
@@ -474,6 +476,23 @@ class Translator:
             description=top.definition.description, experiment=annotations_.experiment(annotation),
             vendor=annotations_.vendor(annotation), files=tuple(self.ctx.loader.files_read),
             where=top.file)
+
+    def _structural_value(self, v: FlatVariable) -> FlatVariable:
+        """A parameter that decided structure is bound to the value it decided it with (a function
+        call's result, ``ns = realFFTsamplePoints(...)``, becomes that number): the FMU keeps it
+        constant, and what it computes from it agrees with the structure."""
+        if v.name not in self.ctx.structural or v.binding is None or is_literal(v.binding):
+            return v
+        value = self._values.get(v.name)
+        if value is None:
+            try:
+                value = self.evaluate_ir(v.binding)
+            except (NotConstant, EvaluationFailed):
+                return v
+        try:
+            return replace(v, binding=from_python(value))
+        except TypeError:
+            return v
 
     def _instances(self, root: Node) -> list[Node]:
         """Every instance of the tree that has equations: the root and, depth first, each
