@@ -507,7 +507,8 @@ def test_redeclared_component_keeps_the_replaced_declarations_modifiers(tmp_path
     fc = flat(tmp_path, """
         package P
           partial block Source parameter Real offset = 0; output Real y; end Source;
-          block Sine extends Source; parameter Real amplitude = 1; equation y = offset + amplitude * sin(time); end Sine;
+          block Sine extends Source; parameter Real amplitude = 1;
+            equation y = offset + amplitude * sin(time); end Sine;
           partial model VSource parameter Real offset = 0;
             replaceable Source signalSource(final offset = offset); end VSource;
           model SineV parameter Real V = 1;
