@@ -19,7 +19,7 @@ from modelica.ir.flat import FlatModel, FlatVariable
 
 from fmuexport import flat
 from fmuexport.frontend import annotations as annotations_
-from fmuexport.frontend import connections, equations, expandable, functions
+from fmuexport.frontend import connections, equations, events, expandable, functions
 from fmuexport.frontend.context import Context
 from fmuexport.frontend.errors import FrontEndError, at
 from fmuexport.frontend.evaluate import EvaluationFailed, NotConstant, evaluate
@@ -466,6 +466,15 @@ class Translator:
         equations_ = flattener.binding_equations(variables) + flattener.equations
         model = FlatModel(class_name, tuple(variables), tuple(equations_), tuple(flattener.whens),
                           tuple(flattener.asserts), tuple(flattener.initial_equations))
+        assigned = {s.target.name for w in model.whens for b in w.branches for s in b.body
+                    if isinstance(s, ir.Assign) and isinstance(s.target, ir.Ref)}
+        by_name = {v.name: v for v in model.variables}
+
+        def continuous(name: str) -> bool:
+            v = by_name.get(name)
+            return v is None or (v.base_type == "Real" and v.variability == "continuous" and name not in assigned)
+
+        model = events.event_functions(model, continuous)
         annotation = annotations_.class_annotation(top)
         objects = tuple(self.external_objects())
         return flat.FlatClass(
