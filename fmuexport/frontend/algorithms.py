@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from fmuexport.frontend.equations import Flattener
     from fmuexport.frontend.scope import Node
 
-__all__ = ["flatten_algorithm"]
+__all__ = ["flatten_algorithm", "reference_names"]
 
 
 class _Run:
@@ -243,24 +243,24 @@ def _needs_function(statements) -> bool:
     return found
 
 
-def _names(node, out: list[str]) -> None:
+def reference_names(node, out: list[str]) -> None:
     """The first parts of the component references in an AST subtree, in order."""
     if isinstance(node, ast.ComponentRef):
         if not node.fully_qualified and node.parts[0].name not in out:
             out.append(node.parts[0].name)
         for part in node.parts:
             for sub in part.subscripts:
-                _names(sub, out)
+                reference_names(sub, out)
         return
     if isinstance(node, (tuple, list)):
         for x in node:
-            _names(x, out)
+            reference_names(x, out)
         return
     fields = getattr(node, "__dataclass_fields__", None)
     if fields:
         for name in fields:
             if name != "span":
-                _names(getattr(node, name), out)
+                reference_names(getattr(node, name), out)
 
 
 def _as_function(fl: Flattener, section: ast.Algorithm, scope: Node) -> None:
@@ -272,7 +272,7 @@ def _as_function(fl: Flattener, section: ast.Algorithm, scope: Node) -> None:
     from fmuexport.frontend.functions import function_of_algorithm
 
     names: list[str] = []
-    _names(section.statements, names)
+    reference_names(section.statements, names)
     assigned: list[str] = []
     for target in _assigned(section.statements):
         if isinstance(target, ast.ComponentRef) and target.parts[0].name not in assigned:

@@ -393,7 +393,7 @@ def function_of_algorithm(tr: Translator, scope: Node, section: ast.Algorithm, c
 
 def _reads(section: ast.Algorithm, name: str) -> bool:
     """Whether the section may read ``name`` before assigning it (on some path)."""
-    from fmuexport.frontend.algorithms import _names  # noqa: PLC0415
+    from fmuexport.frontend.algorithms import reference_names  # noqa: PLC0415
 
     def target_name(t) -> str | None:
         if isinstance(t, ast.ComponentRef) and not t.parts[0].subscripts and len(t.parts) == 1:
@@ -406,18 +406,18 @@ def _reads(section: ast.Algorithm, name: str) -> bool:
             reads: list[str] = []
             match s:
                 case ast.Assignment(target=ast.OutputList(items=items), value=value):
-                    _names(value, reads)
+                    reference_names(value, reads)
                     assigned = [target_name(t) for t in items if t is not None]
                     for t in items:
                         if t is not None and target_name(t) is None:
-                            _names(t, reads)
+                            reference_names(t, reads)
                 case ast.Assignment(target=target, value=value):
-                    _names(value, reads)
+                    reference_names(value, reads)
                     assigned = [target_name(target)]
                     if assigned[0] is None:
-                        _names(target, reads)
+                        reference_names(target, reads)
                 case ast.IfStatement(branches=branches, otherwise=otherwise):
-                    _names(tuple(c for c, _ in branches), reads)
+                    reference_names(tuple(c for c, _ in branches), reads)
                     if name in reads and name not in definite:
                         return True, definite
                     results = [walk(b, definite) for _, b in branches] + [walk(otherwise, definite)]
@@ -426,14 +426,14 @@ def _reads(section: ast.Algorithm, name: str) -> bool:
                     definite = set.intersection(*(d for _, d in results))
                     continue
                 case ast.ForStatement(iterators=its, body=body) | ast.WhileStatement(body=body, condition=its):
-                    _names(its, reads)
+                    reference_names(its, reads)
                     if name in reads and name not in definite:
                         return True, definite
                     if walk(body, definite)[0]:
                         return True, definite
                     continue
                 case _:
-                    _names(s, reads)
+                    reference_names(s, reads)
                     assigned = []
             if name in reads and name not in definite:
                 return True, definite
@@ -675,7 +675,7 @@ class _Expressions:
 
     def _operator(self, e: ast.Unary | ast.Binary, record: Node) -> list[tuple[str, ir.Expr]]:
         """An operator on operator records inside a function: the operator's function, inlined."""
-        from fmuexport.frontend.overloading import _NAMES, candidates  # noqa: PLC0415
+        from fmuexport.frontend.overloading import OPERATOR_NAMES, candidates  # noqa: PLC0415
 
         operands = [e.operand] if isinstance(e, ast.Unary) else [e.lhs, e.rhs]
         op = {".+": "+", ".-": "-", ".*": "*", "./": "/"}.get(e.op, e.op)
@@ -683,7 +683,7 @@ class _Expressions:
         owner = next((k for k in kinds if k is not None), None)
         if owner is None:
             raise FrontEndError(f"{at(e.span)}{self.scope.qualified}: not a record value")
-        for function_node in candidates(owner, _NAMES.get(op, op)):
+        for function_node in candidates(owner, OPERATOR_NAMES.get(op, op)):
             try:
                 declared = declared_input_types(self.tr, function_node)
             except FrontEndError:
@@ -717,10 +717,10 @@ class _Expressions:
                             f"{owner.qualified} takes these operands")
 
     def _reads_locals(self, subscripts) -> bool:
-        from fmuexport.frontend.algorithms import _names  # noqa: PLC0415
+        from fmuexport.frontend.algorithms import reference_names  # noqa: PLC0415
 
         found: list[str] = []
-        _names(subscripts, found)
+        reference_names(subscripts, found)
         return any(n in self.locals for n in found)
 
     def constant(self, value: Val, cref: ast.ComponentRef) -> ir.Ref:

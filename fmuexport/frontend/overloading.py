@@ -20,9 +20,9 @@ from fmuexport.frontend.values import Val
 if TYPE_CHECKING:
     from fmuexport.frontend.translate import Translator
 
-__all__ = ["apply", "candidates", "is_operator_record", "record_class"]
+__all__ = ["OPERATOR_NAMES", "apply", "candidates", "is_operator_record", "record_class"]
 
-_NAMES = {"+": "'+'", "-": "'-'", "*": "'*'", "/": "'/'", "^": "'^'", "==": "'=='", "<>": "'<>'",
+OPERATOR_NAMES = {"+": "'+'", "-": "'-'", "*": "'*'", "/": "'/'", "^": "'^'", "==": "'=='", "<>": "'<>'",
           "<": "'<'", "<=": "'<='", ">": "'>'", ">=": "'>='", "and": "'and'", "or": "'or'", "not": "'not'"}
 
 
@@ -88,7 +88,7 @@ def apply(tr: Translator, op: str, args: list[Val], span) -> Val | None:
         return None
     if any(not a.is_scalar for a in args):
         return _elementwise(tr, op, args, span)
-    name = _NAMES.get(op)
+    name = OPERATOR_NAMES.get(op)
     if name is None:
         raise FrontEndError(f"{at(span)}the operator {op} on operator records")
     for owner in dict.fromkeys(owners):

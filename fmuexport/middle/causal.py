@@ -29,7 +29,7 @@ from modelica.ir.system import Block, Mode
 from modelica.lang.unparse import unparse_expr
 
 from fmuexport.middle.expressions import map_expr, reads, relations
-from fmuexport.middle.index_reduction import _describe, eligible
+from fmuexport.middle.index_reduction import describe, eligible
 from fmuexport.middle.matching import match
 from fmuexport.middle.problem import Problem
 from fmuexport.middle.solving import pivot, solve
@@ -126,7 +126,7 @@ class _Causalizer:
             eqs, names = m.singular
             raise self.p.refuse(
                 f"the model is structurally singular: {len(eqs)} equation(s) for {len(names)} unknown(s) "
-                f"({', '.join(names) or 'none'}): " + "; ".join(_describe(self.p, self.equations[j]) for j in eqs[:8]),
+                f"({', '.join(names) or 'none'}): " + "; ".join(describe(self.p, self.equations[j]) for j in eqs[:8]),
                 self.equations[eqs[0]].span)
         free = [v for v in self.unknowns if v not in m.equation]
         if free:
@@ -177,7 +177,7 @@ class _Causalizer:
         if not continuous:
             raise self.p.refuse("an algebraic loop of discrete variables ("
                                 + ", ".join(self.matched[i] for i in comp) + "): "
-                                + "; ".join(_describe(self.p, eqs[i]) for i in comp[:6]), eqs[comp[0]].span)
+                                + "; ".join(describe(self.p, eqs[i]) for i in comp[:6]), eqs[comp[0]].span)
         # the continuous equations read the loop's discrete values of the previous pass
         held = {self.matched[i] for i in discrete}
 
@@ -212,7 +212,7 @@ class _Causalizer:
             return Block((v,), (e,), s.value, s.coefficient if s.coefficient is not None else ir.RealLiteral(1.0))
         if self.discrete(v):
             raise self.p.refuse(f"the {self.p.variables[v].base_type} variable {v} must be given as "
-                                f"'{v} = expression' (it cannot be solved for here): {_describe(self.p, e)}",
+                                f"'{v} = expression' (it cannot be solved for here): {describe(self.p, e)}",
                                 e.span)
         return Block((v,), (e,), None, pivot(e, v))
 

@@ -36,9 +36,9 @@ from fmuexport.middle.expressions import reads, solvable_in
 from fmuexport.middle.matching import augment
 from fmuexport.middle.problem import Problem, where
 from fmuexport.middle.solving import pivot
-from fmuexport.middle.solving import _only_parameters as only_parameters
+from fmuexport.middle.solving import only_parameters
 
-__all__ = ["MAX_INDEX", "WEIGHT", "Reduction", "dummy_sets", "reduce_index"]
+__all__ = ["MAX_INDEX", "WEIGHT", "Reduction", "describe", "dummy_sets", "reduce_index"]
 
 #: How often one equation may be differentiated before the model counts as singular.
 MAX_INDEX = 4
@@ -104,7 +104,7 @@ class _Live(Sequence):
         return len(self.base)
 
 
-def _describe(p: Problem, e: ir.Equal) -> str:
+def describe(p: Problem, e: ir.Equal) -> str:
     """``file:line: lhs = rhs`` of an equation, for a refusal."""
     try:
         text = f"{unparse_expr(e.lhs)} = {unparse_expr(e.rhs)}"
@@ -138,7 +138,7 @@ def reduce_index(p: Problem) -> Reduction:
                     raise p.refuse(
                         "the model is structurally singular: these equations have no unknown left to "
                         "determine (" + ", ".join(sorted(seen_var)) + " are all taken): "
-                        + "; ".join(_describe(p, p.equations[j]) for j in involved[:8]),
+                        + "; ".join(describe(p, p.equations[j]) for j in involved[:8]),
                         p.equations[red.origin(i)].span)
                 for v in sorted(seen_var):
                     if v in p.discrete:

@@ -27,7 +27,7 @@ from modelica.ir.evaluate import EvaluationError, evaluate
 
 from fmuexport.middle.expressions import children, reads, solvable_in, substitute
 
-__all__ = ["Solution", "pivot", "residual", "solve"]
+__all__ = ["Solution", "only_parameters", "pivot", "residual", "solve"]
 
 _ZERO = ir.RealLiteral(0.0)
 
@@ -45,7 +45,7 @@ class Solution:
     coefficient: ir.Expr | None = None
 
 
-def _only_parameters(node: ir.Expr, parameters: Container[str]) -> bool:
+def only_parameters(node: ir.Expr, parameters: Container[str]) -> bool:
     stack = [node]
     while stack:
         n = stack.pop()
@@ -63,7 +63,7 @@ def _only_parameters(node: ir.Expr, parameters: Container[str]) -> bool:
 
 def safe_coefficient(c: ir.Expr, parameters: Container[str], values: Mapping[str, object]) -> bool:
     """Whether dividing by ``c`` is safe (see the module docstring)."""
-    if not _only_parameters(c, parameters):
+    if not only_parameters(c, parameters):
         return False
     try:
         value = evaluate(c, values)
