@@ -208,8 +208,8 @@ class PythonEngine(Algorithm):
                     if status == _DISCARD:
                         if fmu.terminate_requested():
                             raise TerminateRequest(name, index, time, step, fmu.last_successful_time(time))
-                        raise StepFailed(FMUCallError(name, "fmi2DoStep", status, time, list(fmu.messages)))
-                    fmu.check("fmi2DoStep", status, time)
+                        raise StepFailed(FMUCallError(name, fmu.step_name, status, time, list(fmu.messages)))
+                    fmu.check(fmu.step_name, status, time)
             for function, function_name, handle, vr, count, buffer in gets:
                 status = function(handle, vr, count, buffer)
                 if status > _WARNING:
@@ -252,7 +252,10 @@ class PythonEngine(Algorithm):
                 for variable, value in zip(port.string_outputs, port.fmu.get_strings(port.string_outputs)):
                     bus.strings[f"{port.name}.{variable}"] = value
             for t, b in port.outputs.items():
-                bus.values[port.output_slots[t]] = np.where(np.isfinite(b.values), b.values, 0.0)
+                # a Wide group (FMI 3.0 Int64/UInt64) holds integers' bits, which no test of finiteness
+                # applies to
+                bus.values[port.output_slots[t]] = (np.where(np.isfinite(b.values), b.values, 0.0)
+                                                    if t == "Real" else b.values)
 
     def exchange(self, time: float) -> None:
         """One pass without ``fmi2DoStep`` (initialization): each component's inputs from the bus as

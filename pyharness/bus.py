@@ -23,7 +23,7 @@ from pyharness.fmu import FMUInstance, IOBinding
 from pyharness.inputs import InputTable
 from sspsystem.system import Connection, System
 
-__all__ = ["INPUTS", "Bus", "Port"]
+__all__ = ["INPUTS", "TEXT_TYPES", "Bus", "Port"]
 
 #: the element name of an input file's slots on the bus (no component has it: SSP names have no '<')
 INPUTS = "<inputs>"
@@ -54,6 +54,23 @@ class Port:
         return bool(self.string_inputs or self.string_outputs)
 
 
+#: the types that travel beside the numeric bus, as text (a Binary as hexadecimal)
+TEXT_TYPES = ("String", "Binary")
+_BITS = {"f": 0, "i": 1, "u": 2}
+
+
+def _kind(fmus: dict[str, FMUInstance], signal: str, inputs: InputTable | None) -> str:
+    """A bus slot's representation: "i"/"u" for an FMI 3.0 Int64/UInt64 (and an input file's column
+    that feeds one), else "f"."""
+    if signal.startswith(INPUTS + "."):
+        signal = signal[len(INPUTS) + 1:]
+    instance, _, variable = signal.partition(".")
+    info = fmus[instance].variables.get(variable)
+    if info is None or not info.wide:
+        return "f"
+    return "u" if info.fmi_type == "UInt64" else "i"
+
+
 class Bus:
     """The bus of ``system`` run with ``fmus``, ports in the stepping ``order``, holding the
     ``recorded`` signals (and the ``recorded_strings`` beside it).
@@ -75,8 +92,9 @@ class Bus:
                                             for c in inputs.columns]
         string_connections = [c for c in system.connections
                               if fmus[c.start_element].variables.get(c.start_connector) is not None
-                              and fmus[c.start_element].variables[c.start_connector].type == "String"]
-        string_connections += [c for c in driven if fmus[c.end_element].variables[c.end_connector].type == "String"]
+                              and fmus[c.start_element].variables[c.start_connector].type in TEXT_TYPES]
+        string_connections += [c for c in driven
+                               if fmus[c.end_element].variables[c.end_connector].type in TEXT_TYPES]
         self.recorded_strings = list(recorded_strings or [])
         #: the String signals' current values, by name
         self.strings: dict[str, str] = {}
@@ -104,6 +122,9 @@ class Bus:
         self.signals = [f"{i}.{v}" for i, names in needed.items() for v in names]
         self.signals += [c.start for c in driven if c not in string_connections]
         slot = {s: k for k, s in enumerate(self.signals)}
+        #: per slot: "f" a double, "i" an Int64's bits, "u" a UInt64's bits (FMI 3.0's 64-bit integers
+        #: travel exactly; the recorder writes them as integers)
+        self.kinds = [_kind(fmus, s, inputs) for s in self.signals]
         #: the input file's numeric columns' slots, in its order (InputTable.numbers)
         self.input_slots = np.array([slot[c.start] for c in driven if c not in string_connections], dtype=np.intp)
         self._string_inputs = [c.start for c in driven if c in string_connections]
@@ -128,6 +149,8 @@ class Bus:
             for t, b in inputs.items():
                 cs = [by_input[n] for n in b.names]
                 sources[t] = np.array([slot[c.start] for c in cs], dtype=np.intp)
+                if t == "Wide":  # where each input's integer comes from: a number, or 64 bits
+                    b.source_bits[:] = [_BITS[self.kinds[slot[c.start]]] for c in cs]
                 converts = any(c.converts for c in cs)
                 factors[t] = np.array([c.factor for c in cs]) if converts else None
                 offsets[t] = np.array([c.offset for c in cs]) if converts else None

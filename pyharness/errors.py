@@ -102,6 +102,8 @@ class FMUCallError(SimulationError):
         self.status = status
         self.log = log or []
         name = self.STATUS[status] if 0 <= status < len(self.STATUS) else f"status {status}"
+        if function.startswith("fmi3"):
+            name = name.replace("fmi2", "fmi3")
         detail = f": {self.log[-1]}" if self.log else ""
         if status == 5:  # fmi2Pending: an asynchronous fmi2DoStep, which FMI 2.0 lets an FMU choose
             detail += " (an asynchronous step; the harness steps FMUs synchronously and does not wait)"

@@ -38,7 +38,8 @@ from fmpy.logging import addLoggerProxy
 from pyharness import unpacked
 from pyharness.errors import FMUCallError, InputError
 
-__all__ = ["CALL_TYPE", "FMUInstance", "IOBinding", "RawCalls", "VariableInfo"]
+__all__ = ["CALL_TYPE", "FMUInstance", "IOBinding", "RawCalls", "VariableInfo", "bound", "declared_tolerance",
+           "is_ours"]
 
 log = logging.getLogger(__name__)
 
@@ -66,7 +67,7 @@ CALL_TYPE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Bo
              "String": "String"}
 
 
-def _is_ours(path: Path) -> bool:
+def is_ours(path: Path) -> bool:
     """Whether ``path`` is one of the FMUs ``make fmus`` builds (an FMU of exports.toml in fmus/)."""
     exports = Path(__file__).resolve().parents[1] / "exports.toml"
     try:
@@ -94,24 +95,36 @@ class VariableInfo:
     #: an Enumeration's items, value -> name (its declared type's)
     items: dict[int, str] | None = None
     declared_type: str | None = None
+    #: the FMI type as the modelDescription names it (FMI 3.0: Float32, Int8, ...; FMI 2.0: as ``type``);
+    #: ``type`` is its SSP 1.0 kind (Real, Integer, Boolean, Enumeration, String, Binary)
+    fmi_type: str | None = None
+    #: an element of an FMI 3.0 array variable: (the array's name, its flat index, row-major)
+    element: tuple[str, int] | None = None
+    #: an FMI 3.0 Int64 or UInt64: its bus slot holds the integer's 64 bits, not a double
+    wide: bool = False
 
     @property
     def settable(self) -> bool:
-        """Whether FMI 2.0 lets the master set it before initialization (where the harness sets
+        """Whether FMI lets the master set it before initialization (where the harness sets
         every value): parameters and inputs, and any variable with ``initial`` exact or approx
-        (a state's start value, say), unless constant."""
-        if self.variability == "constant" or self.causality in ("independent", "calculatedParameter"):
+        (a state's start value, say), unless constant.  An FMI 3.0 structural parameter is not:
+        the harness keeps the shapes of the modelDescription (no Configuration Mode)."""
+        if self.variability == "constant" or self.causality in ("independent", "calculatedParameter",
+                                                                 "structuralParameter"):
             return False
         return self.causality in ("parameter", "input") or self.initial in ("exact", "approx")
 
     def why_not_settable(self) -> str:
         initial = f" with initial={self.initial!r}" if self.initial else ""
+        if self.causality == "structuralParameter":
+            return ("an FMI 3.0 structural parameter: the harness runs the FMU with the array sizes of its "
+                    "modelDescription (it does not use Configuration Mode)")
         return (f"a{'n' if self.causality[0] in 'aeiou' else ''} {self.causality} {self.variability} "
-                f"variable{initial}: FMI 2.0 sets only parameters, inputs and variables with initial "
+                f"variable{initial}: FMI sets only parameters, inputs and variables with initial "
                 "\"exact\" or \"approx\" before initialization")
 
 
-def _declared_tolerance(md, path: Path) -> float | None:
+def declared_tolerance(md, path: Path) -> float | None:
     """The ``DefaultExperiment`` tolerance of a model description (None: it declares none)."""
     text = None if md.defaultExperiment is None else md.defaultExperiment.tolerance
     if text is None:
@@ -131,7 +144,7 @@ def _items(variable) -> dict[int, str] | None:
     return {int(i.value): i.name for i in variable.declaredType.items}
 
 
-def _bound(variable, name: str) -> float | None:
+def bound(variable, name: str) -> float | None:
     """The variable's ``min`` or ``max``, or its declared type's, as a number (None: unbounded)."""
     value = getattr(variable, name, None)
     if value is None and variable.declaredType is not None:
@@ -198,7 +211,16 @@ class RawCalls:
 
 
 class FMUInstance:
-    """An FMU loaded and instantiated for Co-Simulation under the name ``instance``."""
+    """An FMI 2.0 FMU loaded and instantiated for Co-Simulation (or Model Exchange, integrated by the
+    master) under the name ``instance``; :func:`pyharness.loading.open_fmu` opens any FMI version."""
+
+    fmi_version = "2.0"
+    #: the FMI function of the step, as errors name it
+    step_name = "fmi2DoStep"
+    #: FMI 3.0 only: array variables, Event Mode and early return in Co-Simulation
+    arrays: dict[str, dict] = {}
+    event_mode = False
+    early_return = False
 
     def __init__(self, path: Path | str, instance: str, implementation: str = "any",
                  tolerance: float | None = None) -> None:
@@ -212,7 +234,7 @@ class FMUInstance:
         self.instance = instance
         if not self.path.exists():
             raise InputError(f"{self.path}: no such FMU (for component {instance!r}"
-                             + ("; run make fmus)" if _is_ours(self.path) else ")"))
+                             + ("; run make fmus)" if is_ours(self.path) else ")"))
         self._file = unpacked.key(self.path)
         try:
             self.model_description, problems = unpacked.describe(self.path, self._file)
@@ -222,9 +244,10 @@ class FMUInstance:
         #: refuses with --strict)
         self.problems: list[str] = problems
         md = self.model_description
-        if md.fmiVersion != "2.0":
-            raise InputError(f"{self.path}: FMI {md.fmiVersion}; the harness runs FMI 2.0")
-        declared = _declared_tolerance(md, self.path)
+        if md.fmiVersion != "2.0":  # pyharness.loading.open_fmu opens the others
+            raise InputError(f"{self.path}: FMI {md.fmiVersion}; FMUInstance runs FMI 2.0 "
+                             "(pyharness.loading.open_fmu opens FMI 3.0 too)")
+        declared = declared_tolerance(md, self.path)
         #: the tolerance given to fmi2SetupExperiment (None: toleranceDefined = false), and where it
         #: came from ("run.tolerance", "DefaultExperiment", or None)
         self.tolerance = tolerance if tolerance is not None else declared
@@ -245,8 +268,8 @@ class FMUInstance:
         self.variables: dict[str, VariableInfo] = {
             v.name: VariableInfo(v.name, v.type, v.valueReference, v.causality, v.variability,
                                  v.unit or (v.declaredType.unit if v.declaredType else "") or "",
-                                 v.start, _bound(v, "min"), _bound(v, "max"), v.initial, _items(v),
-                                 v.declaredType.name if v.declaredType is not None else None)
+                                 v.start, bound(v, "min"), bound(v, "max"), v.initial, _items(v),
+                                 v.declaredType.name if v.declaredType is not None else None, v.type)
             for v in md.modelVariables
         }
         cs = md.coSimulation
@@ -420,6 +443,17 @@ class FMUInstance:
         _by_key.pop(getattr(self, "_log_key", None), None)
 
     # -- variables -----------------------------------------------------------------
+
+    def feedthrough(self) -> dict[str, set[str]]:
+        """``{output: inputs it depends on}`` from ``ModelStructure/Outputs`` (an output without
+        ``dependencies`` depends on every input, as FMI 2.0 says)."""
+        md = self.model_description
+        inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+        result = {v.name: set(inputs) for v in md.modelVariables if v.causality == "output"}
+        for unknown in md.outputs:
+            if unknown.dependencies is not None:
+                result[unknown.variable.name] = {d.name for d in unknown.dependencies if d.name in inputs}
+        return result
 
     def variable(self, name: str, where: str) -> VariableInfo:
         try:

@@ -37,6 +37,8 @@ __all__ = ["InputColumn", "InputHook", "InputTable", "read_inputs"]
 
 #: how close a time must be to a row's to count as that row's (math.isclose's default, fmpy's)
 _REL = 1e-9
+#: the types read as text (a Binary as hexadecimal, as the Reference FMUs write it)
+_TEXT = ("String", "Binary")
 
 
 @dataclass(frozen=True)
@@ -57,8 +59,8 @@ class InputTable:
         self.path = path
         self.times = times
         self.columns = columns
-        self.numeric = [c for c in columns if c.type != "String"]
-        self.strings = [c for c in columns if c.type == "String"]
+        self.numeric = [c for c in columns if c.type not in _TEXT]
+        self.strings = [c for c in columns if c.type in _TEXT]
         self._matrix = (np.vstack([np.asarray(c.values, dtype=np.float64) for c in self.numeric])
                         if self.numeric else np.zeros((0, len(times))))
         self._continuous = np.array([c.continuous for c in self.numeric], dtype=bool)
@@ -95,7 +97,8 @@ class InputTable:
             # fmpy's weights: w0 * v0 + w1 * v1, w0 = (t1 - t) / (t1 - t0), w1 = 1 - w0
             w0 = np.where(span > 0, (t1 - t) / np.where(span > 0, span, 1.0), 1.0)
         inside = (span > 0) & ~before & (t > t0)
-        interpolated = w0 * held + (1 - w0) * m[:, following]
+        with np.errstate(all="ignore"):  # an FMI 3.0 Int64 column holds bits: never interpolated
+            interpolated = w0 * held + (1 - w0) * m[:, following]
         out = np.where(self._continuous[:, None] & inside[None, :], interpolated, held)
         out[:, before] = m[:, :1]
         return out[:, 0] if scalar else out.T
@@ -183,8 +186,13 @@ def _boolean(text: str) -> float:
 def _convert(text: str, info, where: str) -> float | str:
     """A cell as the input's type takes it (Strings as text, the others as a float)."""
     kind = info.type
+    if kind == "Integer" and getattr(info, "fmi_type", None) not in (None, "Integer"):
+        return _fmi3_integer(text, info, where)
     try:
         if kind == "String":
+            return text
+        if kind == "Binary":
+            bytes.fromhex(text)
             return text
         if kind == "Boolean":
             return _boolean(text)
@@ -200,6 +208,29 @@ def _convert(text: str, info, where: str) -> float | str:
             raise InputError(f"{where}: {int(value)} is none of the values of {info.declared_type or 'its type'} "
                              f"({', '.join(f'{k} {n!r}' for k, n in info.items.items())})")
     return value
+
+
+def _fmi3_integer(text: str, info, where: str) -> float:
+    """An FMI 3.0 integer cell, exactly, within its type's range: an Int64/UInt64 as its 64 bits (the
+    bus's representation of them, :data:`pyharness.bus.Bus.kinds`), the others as a float."""
+    from pyharness.fmi3 import FMI3_TYPES
+
+    try:
+        value = int(text)
+    except ValueError:
+        try:
+            number = float(text)
+        except ValueError:
+            number = math.nan
+        if not (math.isfinite(number) and number.is_integer()):
+            raise InputError(f"{where}: {text!r} is not an {info.fmi_type} (a whole number)") from None
+        value = int(number)
+    low, high = FMI3_TYPES[info.fmi_type][4]
+    if not low <= value <= high:
+        raise InputError(f"{where}: {value} is outside the range of {info.fmi_type} [{low}, {high}]")
+    if info.wide:
+        return float(np.array([value], dtype=FMI3_TYPES[info.fmi_type][3]).view(np.float64)[0])
+    return float(value)
 
 
 def _variable(column: str, fmus: dict, where: str) -> tuple[str, object]:
@@ -267,9 +298,9 @@ def read_inputs(path: Path | str, fmus: dict, connected: set[str]) -> InputTable
                              "times must not decrease (a time twice is a discontinuity)")
         times.append(t)
         for k, ((signal, info), text) in enumerate(zip(infos, row[1:])):
-            cells[k].append(_convert(text.strip() if info.type != "String" else text, info,
+            cells[k].append(_convert(text.strip() if info.type not in _TEXT else text, info,
                                      f"{path}: line {line}, column {header[k + 1]!r} ({signal})"))
     columns = [InputColumn(signal, info.type, info.type == "Real" and info.variability == "continuous",
-                           cells[k] if info.type == "String" else np.array(cells[k], dtype=np.float64))
+                           cells[k] if info.type in _TEXT else np.array(cells[k], dtype=np.float64))
                for k, (signal, info) in enumerate(infos)]
     return InputTable(path, np.array(times, dtype=np.float64), columns)

@@ -65,6 +65,8 @@ class Master:
         self.python = PythonEngine(self.bus, self.jacobi)
         #: the algorithm stepping the run (:meth:`simulate` picks it)
         self.algorithm: Algorithm = Rollback(self.python, run.max_retries) if self.rollback else self.python
+        #: the engine asked for and used, and why another was used (run.json ``engine``)
+        self.engine = {"requested": run.engine, "used": "python", "reason": None}
 
     # -- what the runner reads -------------------------------------------------------
 
@@ -112,7 +114,7 @@ class Master:
         for _ in range(len(self.fmus) + 1):
             before = values.copy()
             self.python.exchange(start)
-            if np.array_equal(before, values):
+            if np.array_equal(before.view(np.int64), values.view(np.int64)):  # bits: a Wide slot holds an integer
                 break
         for fmu in self.fmus.values():
             fmu.exit_initialization_mode()
@@ -132,17 +134,31 @@ class Master:
     def _compiled(self) -> Algorithm | None:
         """The compiled engine, where it can step this run (numbers only, Co-Simulation FMUs, no
         rollback); None otherwise or without a compiler (then a warning)."""
-        if (self.rollback or self.run.engine != "compiled" or self.bus.has_strings
-                or not all(f.compiled_ok for f in self.fmus.values())):
+        if self.run.engine != "compiled":
+            return None
+        newer = [n for n, f in self.fmus.items() if f.fmi_version != "2.0"]
+        integrated = [n for n, f in self.fmus.items() if f.interface == "ModelExchange"]
+        reason = ("rollback" if self.rollback else "String signals" if self.bus.has_strings
+                  else f"FMI {self.fmus[newer[0]].fmi_version} FMUs ({', '.join(newer)}): the compiled core calls "
+                  "FMI 2.0 functions only" if newer
+                  else f"Model Exchange FMUs ({', '.join(integrated)}): integrated by the master in Python"
+                  if integrated else None)
+        if reason is None and not all(f.compiled_ok for f in self.fmus.values()):
+            reason = "an FMU the compiled core cannot step"
+        if reason is not None:
+            self.engine["reason"] = reason
             return None
         from pyharness.core import CoreUnavailable
         from pyharness.core.stepper import CompiledEngine
 
         try:
-            return CompiledEngine(self.bus, self.jacobi)
-        except CoreUnavailable as reason:
-            log.warning("compiled core unavailable, stepping in Python: %s", reason)
+            engine = CompiledEngine(self.bus, self.jacobi)
+        except CoreUnavailable as unavailable:
+            log.warning("compiled core unavailable, stepping in Python: %s", unavailable)
+            self.engine["reason"] = f"the compiled core is unavailable: {unavailable}"
             return None
+        self.engine["used"] = "compiled"
+        return engine
 
     def simulate(self, recorder: Recorder, every: int,
                  progress: Callable[[int, int], None] | None = None) -> None:
@@ -151,7 +167,7 @@ class Master:
         The recorder holds every recorded row up to the last good step either way.
         """
         run = self.run
-        recorder.attach(self.bus.signals)
+        recorder.attach(self.bus.signals, self.bus.kinds)
         observer = Observers([recorder, self.strings]) if self.strings.signals else recorder
         schedule = Schedule(run.start_time, run.step, every)
         observer.observe(run.start_time, self.bus)

@@ -42,14 +42,9 @@ class Ordering:
 
 
 def feedthrough(fmu) -> dict[str, set[str]]:
-    """``{output: inputs it depends on}`` from the FMU's model structure."""
-    md = fmu.model_description
-    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
-    result = {v.name: set(inputs) for v in md.modelVariables if v.causality == "output"}
-    for unknown in md.outputs:
-        if unknown.dependencies is not None:
-            result[unknown.variable.name] = {d.name for d in unknown.dependencies if d.name in inputs}
-    return result
+    """``{output: inputs it depends on}`` from the FMU's model structure (an FMI 3.0 array: per
+    element, :meth:`~pyharness.fmi3.FMU3Instance.feedthrough`)."""
+    return fmu.feedthrough()
 
 
 def _strongly_connected(nodes: list[str], edges: dict[str, set[str]]) -> list[list[str]]:

@@ -61,14 +61,19 @@ class Recorder:
         self.rows = 0
         #: the bus slot of each column (:meth:`attach`)
         self.slots = np.zeros(0, dtype=np.intp)
+        #: per column: "f" a double, "i"/"u" the bits of an FMI 3.0 Int64/UInt64 (written as integers)
+        self.kinds = ["f"] * len(self.columns)
 
-    def attach(self, signals: list[str]) -> None:
-        """Record from a bus of ``signals`` (each column is one of them)."""
+    def attach(self, signals: list[str], kinds: list[str] | None = None) -> None:
+        """Record from a bus of ``signals`` (each column is one of them), whose slots hold ``kinds``
+        (:attr:`pyharness.bus.Bus.kinds`; default: doubles)."""
         index = {s: k for k, s in enumerate(signals)}
         missing = [c for c in self.columns if c not in index]
         if missing:
             raise ValueError(f"recorded signals not on the bus: {', '.join(missing)}")
         self.slots = np.array([index[c] for c in self.columns], dtype=np.intp)
+        if kinds is not None:
+            self.kinds = [kinds[index[c]] for c in self.columns]
 
     def observe(self, time: float, bus) -> None:
         """The row of ``bus`` (a :class:`~pyharness.bus.Bus`) at ``time``, straight into the buffer."""
@@ -87,7 +92,12 @@ class Recorder:
         return float(self.time[self.rows - 1]) if self.rows else None
 
     def frame(self) -> pd.DataFrame:
-        df = pd.DataFrame(self.values[: self.rows], columns=self.columns)
+        values = self.values[: self.rows]
+        if all(k == "f" for k in self.kinds):
+            df = pd.DataFrame(values, columns=self.columns)
+        else:  # FMI 3.0 Int64/UInt64 columns as the integers their bits are
+            df = pd.DataFrame({c: _column(values[:, k], self.kinds[k]) for k, c in enumerate(self.columns)},
+                              columns=self.columns)
         df.insert(0, "time", self.time[: self.rows])
         return df
 
@@ -182,7 +192,19 @@ def write_csv(frame: pd.DataFrame, path: Path, chunk: int = 4096) -> None:
             f.write(_rows(np.column_stack([c[start:start + chunk] for c in columns])))
 
 
-def _rows(block: np.ndarray) -> bytes:
+def _column(values: np.ndarray, kind: str) -> np.ndarray:
+    """A recorded column as its values: doubles, or the Int64/UInt64 integers whose bits a slot holds."""
+    if kind == "f":
+        return values
+    return np.ascontiguousarray(values).view(np.int64 if kind == "i" else np.uint64)
+
+
+def _rows(block: np.ndarray, kinds: list[str] | None = None) -> bytes:
+    if kinds is not None and any(k != "f" for k in kinds):  # integers exactly, doubles as always
+        columns = [_column(block[:, k], kind).tolist() for k, kind in enumerate(kinds)]
+        return "".join(",".join(str(v) if kinds[k] != "f" else ("" if v != v else "%.17g" % v)
+                                for k, v in enumerate(row)) + os.linesep
+                       for row in zip(*columns)).encode()
     if np.isnan(block).any():  # pandas writes NaN as an empty field
         return "".join(",".join("" if v != v else "%.17g" % v for v in values) + os.linesep
                        for values in block.tolist()).encode()
@@ -290,7 +312,7 @@ class RunWriter:
         for start in range(self.written, recorder.rows, 4096):
             stop = min(start + 4096, recorder.rows)
             block = np.column_stack([recorder.time[start:stop], recorder.values[start:stop]])
-            self._file.write(_rows(block))
+            self._file.write(_rows(block, ["f", *recorder.kinds]))
         self._file.flush()
         self.written = recorder.rows
         self._last = now

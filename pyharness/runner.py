@@ -36,7 +36,10 @@ from pyharness.errors import (
     SimulationError,
 )
 from pyharness.experiment import resolve_experiment
+from pyharness.arrays import check_wide_connections, expand_array_connections, expand_array_pattern
+from pyharness.bus import TEXT_TYPES
 from pyharness.fmu import FMUInstance
+from pyharness.loading import open_fmu
 from pyharness.inputs import InputTable, read_inputs
 from pyharness.master import Master
 from pyharness.ordering import Ordering, order_components
@@ -93,7 +96,7 @@ def _recorded(scenario: Scenario, system: System, fmus: dict[str, FMUInstance]) 
         return [s for s in everything if s in chosen]
     result: list[str] = []
     for pattern in patterns:
-        matched = [s for s in everything if fnmatch.fnmatchcase(s, pattern)]
+        matched = expand_array_pattern(pattern, fmus) or [s for s in everything if fnmatch.fnmatchcase(s, pattern)]
         if not matched:
             raise InputError(f"{scenario.path}: record.signals: {pattern!r} matches no variable")
         result += [s for s in matched if s not in result]
@@ -111,9 +114,11 @@ def prepare(scenario: Scenario) -> Prepared:
             if slot.fmus:
                 system.components[component.name] = replace(component, source=slot.fmus[slot.choice])
         for name, component in system.components.items():
-            fmus[name] = FMUInstance(component.source, name, component.implementation, scenario.run.tolerance)
+            fmus[name] = open_fmu(component.source, name, component.implementation, scenario.run.tolerance)
+        system = expand_array_connections(system, fmus)  # a whole FMI 3.0 array joined element by element
         warnings = _validation(scenario, fmus)
         warnings += check_against_fmus(system, fmus)
+        check_wide_connections(system, fmus)
         scenario, experiment, more = resolve_experiment(scenario, system, fmus)
         warnings += more
         inputs = None
@@ -161,7 +166,7 @@ def prepare(scenario: Scenario) -> Prepared:
         for loop in ordering.algebraic_loops:
             warnings.append("algebraic loop through " + " -> ".join(loop))
         recorded = _recorded(scenario, system, fmus)
-        recorded_strings = [r for r in recorded if _type_of(fmus, r) == "String"]
+        recorded_strings = [r for r in recorded if _type_of(fmus, r) in TEXT_TYPES]
         recorded = [r for r in recorded if r not in recorded_strings]
         integrated = [name for name, fmu in fmus.items() if fmu.interface == "ModelExchange"]
         if integrated:
@@ -169,8 +174,13 @@ def prepare(scenario: Scenario) -> Prepared:
                             "rtol " + ", ".join(f"{fmus[n].model_exchange.tolerance:g}" for n in integrated) + ")"
                             + ("; the compiled core steps Co-Simulation FMUs only, so this run steps in "
                                "the Python engine" if scenario.run.engine == "compiled" else ""))
+        newer = [name for name, fmu in fmus.items() if fmu.fmi_version != "2.0"]
+        if newer and scenario.run.engine == "compiled":
+            warnings.append(f"FMI {fmus[newer[0]].fmi_version}: {', '.join(newer)}: the compiled core calls FMI 2.0 "
+                            "functions only, so this run steps in the Python engine (the same arithmetic; "
+                            "run.json engine says so)")
         if scenario.run.engine == "compiled" and (recorded_strings or any(
-                _type_of(fmus, c.start) == "String" for c in system.connections)):
+                _type_of(fmus, c.start) in TEXT_TYPES for c in system.connections)):
             warnings.append("String signals: the compiled core carries numbers only, so this run "
                             "steps in the Python engine (the same results)")
         warnings += _check_metrics(scenario, recorded)
@@ -417,6 +427,7 @@ def _info(prepared: Prepared) -> dict:
         "fmus": {name: {"path": str(f.path), "guid": f.guid,
                         "generationTool": f.model_description.generationTool,
                         "modelName": f.model_description.modelName,
+                        "fmiVersion": f.fmi_version,
                         "interface": f.interface,
                         # what fmi2SetupExperiment got (None: toleranceDefined = false) and from where
                         "tolerance": {"value": f.tolerance, "from": f.tolerance_source},
@@ -424,7 +435,12 @@ def _info(prepared: Prepared) -> dict:
                             "canGetAndSetFMUstate": f.can_get_set_state,
                             "canHandleVariableCommunicationStepSize": f.can_vary_step,
                             # not used: inputs are held over the macro step (zero-order hold)
-                            "maxOutputDerivativeOrder": f.max_output_derivative_order}}
+                            "maxOutputDerivativeOrder": f.max_output_derivative_order,
+                            # FMI 3.0 Co-Simulation: what fmi3InstantiateCoSimulation was given
+                            **({"eventModeUsed": f.event_mode, "earlyReturnAllowed": f.early_return}
+                               if f.fmi_version != "2.0" else {})},
+                        **({"arrays": {a: {"shape": d["shape"], "type": d["type"], "columns": d["elements"]}
+                                       for a, d in f.arrays.items()}} if f.arrays else {})}
                  for name, f in prepared.fmus.items()},
         "experiment": prepared.experiment,
         "inputs": None if prepared.inputs is None else {"file": str(prepared.inputs.path),
@@ -498,8 +514,12 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
     elif error is not None:
         result.error, result.error_time = str(error), error.time
         result.error_instance, result.error_variable = error.instance, error.variable
+    info["engine"] = master.engine
     integrated = {name: {"rtol": fmu.model_exchange.tolerance, "event_times": fmu.model_exchange.event_times}
                   for name, fmu in prepared.fmus.items() if fmu.model_exchange is not None}
+    events = {name: fmu.event_times for name, fmu in prepared.fmus.items() if getattr(fmu, "event_times", None)}
+    if events:  # FMI 3.0 Co-Simulation: the events handled in Event Mode (and early returns)
+        info["cosimulation_events"] = events
     if integrated:
         info["model_exchange"] = integrated
     if master.bus.nonfinite:  # non-finite values that did not stop the run: warned once each

@@ -36,6 +36,8 @@ for _prefix, _uri in NS.items():
     ET.register_namespace(_prefix, _uri)
 
 _TYPES = ("Real", "Integer", "Boolean", "Enumeration", "String")
+#: a connector's types: also ssc:Binary (an FMI 3.0 Binary variable)
+_CONNECTOR_TYPES = (*_TYPES, "Binary")
 #: the most an .ssp package may hold, uncompressed (a zip bomb is refused, not extracted)
 MAX_PACKAGE_BYTES = 1 << 30
 
@@ -221,7 +223,7 @@ def _connectors(element: ET.Element, where: str) -> dict[str, Connector]:
     holder = element.find("ssd:Connectors", NS)
     for k in [] if holder is None else holder.findall("ssd:Connector", NS):
         cname = _require(k, "name", where)
-        typed = next((t for t in k if t.tag.split("}")[-1] in _TYPES), None)
+        typed = next((t for t in k if t.tag.split("}")[-1] in _CONNECTOR_TYPES), None)
         connectors[cname] = Connector(
             name=cname,
             kind=_require(k, "kind", f"{where}: connector {cname}"),

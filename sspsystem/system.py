@@ -23,7 +23,7 @@ __all__ = ["Component", "Connection", "Connector", "System", "check_against_fmus
 class Connector:
     name: str
     kind: str  # input, output, parameter, calculatedParameter
-    type: str = "Real"  # Real, Integer, Boolean, Enumeration or String (ssc:<type>)
+    type: str = "Real"  # Real, Integer, Boolean, Enumeration, String or Binary (ssc:<type>)
     unit: str = ""
     declared_type: str | None = None  # an Enumeration's type name (ssc:Enumeration name=)
 
