@@ -424,7 +424,7 @@ class FMU3Instance:
             low, high = bound(v, "min"), bound(v, "max")
             common = dict(unit=unit, min=low, max=high, initial=v.initial, items=items,
                           declared_type=v.declaredType.name if v.declaredType is not None else None,
-                          fmi_type=v.type, wide=group == "Wide")
+                          fmi_type=v.type, wide=group == "Wide", fmi_version="3.0")
             variability = v.variability or "continuous"
             whole = VariableInfo(v.name, kind, v.valueReference, v.causality, variability, start=v.start, **common)
             self._scalars[v.name] = whole

@@ -102,6 +102,8 @@ class VariableInfo:
     element: tuple[str, int] | None = None
     #: an FMI 3.0 Int64 or UInt64: its bus slot holds the integer's 64 bits, not a double
     wide: bool = False
+    #: the FMI version of the FMU it belongs to (the messages say which standard's rule applies)
+    fmi_version: str = "2.0"
 
     @property
     def settable(self) -> bool:
@@ -120,7 +122,7 @@ class VariableInfo:
             return ("an FMI 3.0 structural parameter: the harness runs the FMU with the array sizes of its "
                     "modelDescription (it does not use Configuration Mode)")
         return (f"a{'n' if self.causality[0] in 'aeiou' else ''} {self.causality} {self.variability} "
-                f"variable{initial}: FMI sets only parameters, inputs and variables with initial "
+                f"variable{initial}: FMI {self.fmi_version} sets only parameters, inputs and variables with initial "
                 "\"exact\" or \"approx\" before initialization")
 
 

@@ -138,9 +138,9 @@ class Master:
             return None
         newer = [n for n, f in self.fmus.items() if f.fmi_version != "2.0"]
         integrated = [n for n, f in self.fmus.items() if f.interface == "ModelExchange"]
-        reason = ("rollback" if self.rollback else "String signals" if self.bus.has_strings
-                  else f"FMI {self.fmus[newer[0]].fmi_version} FMUs ({', '.join(newer)}): the compiled core calls "
+        reason = (f"FMI {self.fmus[newer[0]].fmi_version} FMUs ({', '.join(newer)}): the compiled core calls "
                   "FMI 2.0 functions only" if newer
+                  else "rollback" if self.rollback else "String signals" if self.bus.has_strings
                   else f"Model Exchange FMUs ({', '.join(integrated)}): integrated by the master in Python"
                   if integrated else None)
         if reason is None and not all(f.compiled_ok for f in self.fmus.values()):
