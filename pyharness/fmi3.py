@@ -343,6 +343,8 @@ class FMU3Instance:
         self._time = 0.0
         self._stop: float | None = None
         self._terminated = False
+        self._stepping = False  # after fmi3ExitInitializationMode
+        self._now = 0.0  # the communication point reached (the end of the last step)
         self._last = 0.0
         #: the times of the events handled in Co-Simulation (eventHandlingNeeded, early returns)
         self.event_times: list[float] = []
@@ -568,8 +570,40 @@ class FMU3Instance:
             function = side.set if direction == "Set" else side.get
             if self._me is not None and direction == "Set":
                 function = self._me_setter(function)
+            elif self.event_mode and direction == "Set":
+                discrete = np.array([self.variables[n].variability != "continuous" for n in side.names])
+                if discrete.any():
+                    function = self._event_setter(function, side, discrete)
             result.append((function, side.function_name, self.handle, None, None, None))
         return result
+
+    def _event_setter(self, function, side: Binding3, discrete: np.ndarray):
+        """An Event-Mode FMU's discrete inputs: a change after initialization is set in Event Mode
+        (``fmi3EnterEventMode``, the set, ``fmi3UpdateDiscreteStates``, ``fmi3EnterStepMode``), as
+        FMI 3.0 asks of an importer that uses Event Mode; a continuous one in Step Mode."""
+        last = np.full(int(discrete.sum()), np.nan)
+
+        def set_inputs(*args):
+            now = side.values[discrete]
+            if not self._stepping or now.view(np.int64).tolist() == last.view(np.int64).tolist():
+                last[:] = now
+                return function(*args)
+            last[:] = now
+            try:
+                self._call("fmi3EnterEventMode")
+                status = function(*args)
+                if status > _WARNING:
+                    return status
+                if not self.event_times or self.event_times[-1] != self._now:
+                    self.event_times.append(self._now)
+                if self._update_discrete_states():
+                    self._terminated, self._last = True, self._now
+                self._call("fmi3EnterStepMode")
+            except FMUCallError as error:
+                return error.status
+            return status
+
+        return set_inputs
 
     def _me_setter(self, function):
         def set_inputs(*args):
@@ -680,7 +714,7 @@ class FMU3Instance:
 
     def setup_experiment(self, start_time: float, stop_time: float | None = None) -> None:
         """FMI 3.0 has no fmi2SetupExperiment: the span goes to ``fmi3EnterInitializationMode``."""
-        self._time, self._stop = start_time, stop_time
+        self._time, self._stop, self._now = start_time, stop_time, start_time
 
     def enter_initialization_mode(self) -> None:
         tolerance = self.tolerance
@@ -700,6 +734,7 @@ class FMU3Instance:
             if self._update_discrete_states():
                 self._terminated, self._last = True, self._time
             self._call("fmi3EnterStepMode")
+        self._stepping = True
 
     def _update_discrete_states(self) -> bool:
         """``fmi3UpdateDiscreteStates`` until the discrete states settle; True: the FMU asks to end the run."""
@@ -782,6 +817,7 @@ class FMU3Instance:
                 except FMUCallError as error:
                     return error.status
             if not flags[2] or reached >= end or math.isclose(reached, end, rel_tol=1e-12, abs_tol=0.0):
+                self._now = end
                 return _OK
             if reached <= current:
                 self.messages.append(f"fmi3DoStep returned early at lastSuccessfulTime = {reached:.16g}, "

@@ -115,8 +115,8 @@ class InputTable:
         times = self.times
         changes = set()
         for k in range(1, len(times)):
-            if times[k] == times[k - 1] or any(c.values[k] != c.values[k - 1] for c in self.columns
-                                               if not c.continuous):
+            # bits, not values: an FMI 3.0 Int64 column holds its integers' bits (a NaN as a double)
+            if times[k] == times[k - 1] or any(_differ(c.values, k) for c in self.columns if not c.continuous):
                 changes.add(float(times[k]))
         off = []
         for t in sorted(changes):
@@ -134,6 +134,13 @@ class InputTable:
         if not mine:
             return None
         return InputHook(self, fmu, [(k, variables[c.signal.partition(".")[2]]) for k, c in mine])
+
+
+def _differ(values, k: int) -> bool:
+    """Whether row ``k`` of a column differs from row ``k - 1`` (numbers compared by their bits)."""
+    if isinstance(values, np.ndarray):
+        return values[k:k + 1].view(np.int64)[0] != values[k - 1:k].view(np.int64)[0]
+    return values[k] != values[k - 1]
 
 
 class InputHook:

@@ -153,6 +153,9 @@ def test_feedthrough_from_its_input_file_gives_fmpy_s_outputs_64_bit_integers_ex
     assert ours["Feedthrough.Int64_output"].iloc[-1] == 2**63 - 1
     assert ours["Feedthrough.UInt64_output"].iloc[-1] == 2**64 - 1
     assert ours["Feedthrough.Int64_output"].iloc[0] == -2**63
+    # Feedthrough has Event Mode: its discrete inputs' change at t = 1 went through Event Mode
+    info = json.loads((out / "run.json").read_text())
+    assert info["cosimulation_events"]["Feedthrough"] == [1.0]
 
 
 @needs_reference3
