@@ -55,6 +55,10 @@ def run_isolated(argv: list[str], scenario: Scenario, out: Path) -> int:
     prepared = prepare(scenario)  # bad input is found here, before any process is started
     try:
         order, recorded = list(prepared.ordering.order), list(prepared.recorded)
+        # an FMI 3.0 Int64/UInt64 column holds its integers' bits (pyharness.bus.Bus.kinds)
+        kinds = [_kind(prepared.fmus, signal_) for signal_ in recorded]
+        # the experiment as the child resolves it (an FMU's or a package's DefaultExperiment included)
+        scenario = prepared.scenario
     finally:
         prepared.close()
     out = check_out(out)
@@ -79,7 +83,7 @@ def run_isolated(argv: list[str], scenario: Scenario, out: Path) -> int:
                 signal.signal(s, h)
         if code in _OWN_CODES:
             return code
-        return _report(scenario, out, shared, order, recorded, code)
+        return _report(scenario, out, shared, order, recorded, code, kinds)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
@@ -94,8 +98,14 @@ def _end_with_parent() -> None:
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
 
 
+def _kind(fmus: dict, signal_: str) -> str:
+    instance, _, variable = signal_.partition(".")
+    info = fmus[instance].variables[variable]
+    return ("u" if info.fmi_type == "UInt64" else "i") if info.wide else "f"
+
+
 def _report(scenario: Scenario, out: Path, shared: SharedRecording, order: list[str],
-            recorded: list[str], code: int) -> int:
+            recorded: list[str], code: int, kinds: list[str] | None = None) -> int:
     step, component, rows = (int(v) for v in shared.live)
     run = scenario.run
     death = _describe_death(code)
@@ -108,6 +118,8 @@ def _report(scenario: Scenario, out: Path, shared: SharedRecording, order: list[
         instance, time = None, run.start_time
         message = f"the run's process {death} before its first step or after its last (run --isolate)"
     recorder = shared.recorder(recorded)
+    if kinds is not None:
+        recorder.kinds = list(kinds)
     recorder.commit(max(0, min(rows, shared.rows)))
     frame = recorder.frame()
     write_atomic(out / "results.csv", lambda p: write_csv(frame, p))

@@ -341,3 +341,13 @@ def test_a_package_of_fmi_3_and_fmi_2_fmus_runs_back_bit_for_bit(our_pass, tmp_p
     assert run([tmp_path / "mixed.ssp", "--out", tmp_path / "b"]) == 0
     pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "a" / "results.csv"),
                                   pd.read_csv(tmp_path / "b" / "results.csv"), check_exact=True)
+
+
+@needs_reference3
+def test_an_isolated_run_of_an_fmi_3_fmu_is_the_run_in_process(tmp_path):
+    """--isolate sizes its shared recording from the FMU's own DefaultExperiment (stop 2 s) and
+    keeps the 64-bit integers' bits."""
+    args = [REFERENCE3 / "Feedthrough.fmu", "--inputs", REFERENCE3 / "Feedthrough_in.csv", "--set", "run.step=0.1"]
+    assert run([*args, "--out", tmp_path / "a"]) == 0
+    assert run([*args, "--out", tmp_path / "b", "--isolate"]) == 0
+    assert (tmp_path / "a" / "results.csv").read_bytes() == (tmp_path / "b" / "results.csv").read_bytes()
