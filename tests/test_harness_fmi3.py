@@ -107,9 +107,15 @@ def test_each_reference_fmu_matches_its_recorded_output_in_cosimulation(name, tm
 
 
 @needs_reference3
-def test_stair_asks_to_end_the_run_and_it_ends_completed_at_9_s(tmp_path):
+@pytest.mark.parametrize("implementation", ["CoSimulation", "ModelExchange"])
+def test_stair_asks_to_end_the_run_and_it_ends_completed_at_9_s(implementation, tmp_path):
+    """terminateSimulation from fmi3DoStep (with rollback on: never retried), and from
+    fmi3UpdateDiscreteStates in Model Exchange."""
+    ssd = tmp_path / "stair.ssd"
+    ssd.write_text(SSD.format(elements=f'<ssd:Component name="Stair" source="{REFERENCE3 / "Stair.fmu"}" '
+                              f'implementation="{implementation}"/>', connections="", stop=10))
     out = tmp_path / "o"
-    assert run([REFERENCE3 / "Stair.fmu", "--out", out, "--set", "run.step=0.2", "--set", "run.rollback=true"]) == 0
+    assert run([ssd, "--out", out, "--set", "run.step=0.2", "--set", "run.rollback=true"]) == 0
     info = json.loads((out / "run.json").read_text())
     assert info["status"] == "completed" and info["terminated"]["time"] == pytest.approx(9.0)
     assert pd.read_csv(out / "results.csv")["Stair.counter"].iloc[-1] == 10
