@@ -244,8 +244,9 @@ def _list(args) -> int:
         except Exception as error:  # noqa: BLE001 - an unreadable FMU is listed as such
             print(f"  {path.name:<28} (unreadable: {error})")
             continue
-        interfaces = "/".join(n for n, i in (("CS", md.coSimulation), ("ME", md.modelExchange)) if i)
-        print(f"  {path.name:<28} {md.modelName} ({md.description}) [{interfaces}]")
+        interfaces = "/".join(n for n, i in (("CS", md.coSimulation), ("ME", md.modelExchange),
+                                             ("SE", md.scheduledExecution)) if i)
+        print(f"  {path.name:<28} {md.modelName} ({md.description}) [FMI {md.fmiVersion} {interfaces}]")
         # Enumerations are recorded as their integers: their items, so a column can be read
         enumerations: dict[str, list[str]] = {}
         for v in md.modelVariables:
