@@ -193,12 +193,12 @@ class Binding3:
     In the Wide group the doubles are the 64 bits of Int64/UInt64 values; an Integer input fed from
     a Wide output reads those bits (:attr:`source_bits`, set by the bus)."""
 
-    def __init__(self, fmu: FMU3Instance, group: str, names: list[str], direction: str) -> None:
+    def __init__(self, fmu: FMU3Instance, group: str, names: list[str], direction: str, buffer=None) -> None:
         self.fmu = fmu
         self.type = group
         self.names = list(names)
         self.n = n = len(names)
-        self.buffer = (ctypes.c_double * max(n, 1))()
+        self.buffer = (ctypes.c_double * max(n, 1))() if buffer is None else buffer
         self.values = np.ctypeslib.as_array(self.buffer)[:n]
         self.count = _size_t(n)
         self.vr = None
@@ -221,7 +221,11 @@ class Binding3:
             vrs = (ctypes.c_uint * len(arrays))(*[fmu.vr_of(a) for a in arrays])
             positions = np.array([offsets[fmu.array_of(infos[k])] + (infos[k].element or ("", 0))[1]
                                   for k in picked], dtype=np.intp)
-            function = fmu.calls3[f"fmi3{direction}{_CALL[fmi_type]}"]
+            name = f"fmi3{direction}{_CALL[fmi_type]}"
+            function = fmu.calls3.functions.get(name)
+            if function is None:
+                raise InputError(f"{fmu.path} (component {fmu.instance!r}): the binary lacks {name}, which "
+                                 f"{', '.join(self.names[k] for k in picked)} need")
             self.calls.append((fmi_type, function, vrs, _size_t(len(arrays)), full, _size_t(total),
                                positions, np.array(picked, dtype=np.intp)))
         self.function_name = f"fmi3{direction}" + "/".join(c[0] for c in self.calls)
@@ -860,15 +864,18 @@ class _Both:
     def __init__(self, fmu: FMU3Instance, group: str, names: list[str]) -> None:
         self.fmu, self.type, self.names = fmu, group, list(names)
         self._sides: dict[str, Binding3] = {}
-        first = self.side("Get" if all(fmu.variables[n].causality != "input" for n in names) else "Set")
-        self.buffer, self.values, self.n, self.count, self.vr = first.buffer, first.values, first.n, first.count, None
+        self.n = len(names)
+        self.buffer = (ctypes.c_double * max(self.n, 1))()
+        self.values = np.ctypeslib.as_array(self.buffer)[: self.n]
+        self.count, self.vr = _size_t(self.n), None
+        self._bits = np.zeros(self.n, dtype=np.int8)
 
     def side(self, direction: str) -> Binding3:
+        """The calls of one direction, made when first asked for (both share :attr:`values`)."""
         side = self._sides.get(direction)
         if side is None:
-            side = self._sides[direction] = Binding3(self.fmu, self.type, self.names, direction)
-            if self._sides and hasattr(self, "buffer"):  # both sides share the values
-                side.buffer, side.values = self.buffer, self.values
+            side = self._sides[direction] = Binding3(self.fmu, self.type, self.names, direction, self.buffer)
+            side.source_bits = self._bits
         return side
 
     @property
@@ -877,7 +884,7 @@ class _Both:
 
     @property
     def source_bits(self) -> np.ndarray:
-        return self.side("Set").source_bits
+        return self._bits
 
 
 class _ModelExchangeCalls:
