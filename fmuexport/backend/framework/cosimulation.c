@@ -18,6 +18,9 @@
 #include <string.h>
 
 #include "cosimulation.h"
+#if MODEL_HAS_FUNCTIONS
+#include "functions.h"
+#endif
 
 const char *const hexlowLogCategoryNames[N_LOG_CATEGORIES] = {
     "logEvents", "logStatusWarning", "logStatusError", "logAll"
@@ -135,12 +138,54 @@ fmi2Status hexlowSetDebugLogging(ModelInstance *inst, fmi2Boolean loggingOn,
 }
 
 /* ------------------------------------------------------------------------- */
+/* Compiled functions: the run-time of each instance (functions.h)           */
+/* ------------------------------------------------------------------------- */
+
+#if MODEL_HAS_FUNCTIONS
+/* Messages of functions and external code: ModelicaMessage under logAll, warnings and errors
+ * under their categories. */
+static void runtimeLog(void *instance, HxSeverity severity, const char *message) {
+    const ModelInstance *inst = (const ModelInstance *)instance;
+    if (severity == HxSeverityError) hexlowLog(inst, fmi2Error, LogStatusError, "%s", message);
+    else if (severity == HxSeverityWarning) hexlowLog(inst, fmi2Warning, LogStatusWarning, "%s", message);
+    else hexlowLog(inst, fmi2OK, LogAll, "%s", message);
+}
+
+static bool createRuntime(ModelInstance *inst) {
+    HxHost host;
+    host.instance = inst;
+    host.log = runtimeLog;
+    host.allocate = inst->cb.allocateMemory;
+    host.release = inst->cb.freeMemory;
+    inst->s.d.runtime = hxRuntimeCreate(&host, N_EXTERNAL_OBJECTS, N_MEMOIZED_CALLS);
+    return inst->s.d.runtime != NULL;
+}
+
+/* A function called terminate() in the evaluation just done: the simulation stops. */
+static void takeTerminate(ModelInstance *inst) {
+    HxRuntime *rt = (HxRuntime *)inst->s.d.runtime;
+    if (rt->terminate) {
+        rt->terminate = 0;
+        inst->s.terminateRequested = true;
+    }
+}
+#define TAKE_TERMINATE(inst) takeTerminate(inst)
+#else
+#define TAKE_TERMINATE(inst) ((void)0)
+#endif
+
+/* ------------------------------------------------------------------------- */
 /* Instance lifecycle                                                         */
 /* ------------------------------------------------------------------------- */
 
 void hexlowResetInstance(ModelInstance *inst) {
     InstanceData *s = &inst->s;
+    void *runtime = s->d.runtime;   /* the instance's own, not a value (model.h) */
     memset(&s->d, 0, sizeof s->d);
+    s->d.runtime = runtime;
+#if MODEL_HAS_FUNCTIONS
+    hxRuntimeReset((HxRuntime *)runtime);   /* external objects destroyed */
+#endif
     modelSetStartValues(&s->d);
     s->d.time = 0.0;
     s->state = Instantiated;
@@ -216,6 +261,14 @@ ModelInstance *hexlowCreateInstance(fmi2String instanceName, fmi2Type fmuType, f
     inst->logOn[LogStatusError] = true;
     inst->logOn[LogStatusWarning] = true;
 
+#if MODEL_HAS_FUNCTIONS
+    if (!createRuntime(inst)) {
+        functions->freeMemory(inst->instanceName);
+        functions->freeMemory(inst);
+        logInstantiate(functions, instanceName, "fmi2Instantiate: out of memory");
+        return NULL;
+    }
+#endif
     hexlowResetInstance(inst);
     logDebug(inst, "fmi2Instantiate: %s instance of %s",
              fmuType == fmi2ModelExchange ? "ModelExchange" : "CoSimulation", INSTANTIATION_TOKEN);
@@ -224,6 +277,9 @@ ModelInstance *hexlowCreateInstance(fmi2String instanceName, fmi2Type fmuType, f
 
 void hexlowFreeInstance(ModelInstance *inst) {
     fmi2CallbackFreeMemory freeMemory = inst->cb.freeMemory;
+#if MODEL_HAS_FUNCTIONS
+    hxRuntimeFree((HxRuntime *)inst->s.d.runtime);   /* destroys the external objects */
+#endif
     freeMemory(inst->instanceName);
     freeMemory(inst);
 }
@@ -279,8 +335,9 @@ fmi2Status hexlowEvaluate(ModelInstance *inst, const char *caller) {
     if (inst->s.state == InitializationMode) modelCalculateParameters(&inst->s.d);
     modelEvaluate(&inst->s.d);
     inst->s.isDirtyValues = false;
-    /* a failed algebraic loop leaves NaN behind: say which loop before which variable */
-    if ((inst->s.d.loopFailed && hexlowRunModelCheck(inst, caller) != fmi2OK)
+    TAKE_TERMINATE(inst);
+    /* a failed algebraic loop (or function) leaves NaN behind: say which before which variable */
+    if (((inst->s.d.loopFailed || inst->s.d.functionFailed) && hexlowRunModelCheck(inst, caller) != fmi2OK)
         || hexlowCheckFinite(inst, caller) != fmi2OK || hexlowRunModelCheck(inst, caller) != fmi2OK) {
         inst->s.state = Error;
         return fmi2Error;
@@ -461,8 +518,13 @@ fmi2Status hexlowGetFMUstate(ModelInstance *inst, fmi2FMUstate *FMUstate) {
 
 fmi2Status hexlowSetFMUstate(ModelInstance *inst, fmi2FMUstate FMUstate) {
     FMUStateBlob *blob = checkedBlob(inst, FMUstate, "fmi2SetFMUstate");
+    void *runtime = inst->s.d.runtime;   /* the instance's own, not the state's (model.h) */
     if (!blob) return fmi2Error;
     memcpy(&inst->s, &blob->s, sizeof inst->s);
+    inst->s.d.runtime = runtime;
+#if MODEL_HAS_FUNCTIONS
+    hxRuntimeRestored((HxRuntime *)runtime);   /* objects compared with the state's parameters */
+#endif
     return fmi2OK;
 }
 
@@ -632,8 +694,9 @@ static void syncRelations(ModelInstance *inst) {
 #endif
 
 static fmi2Status checkResults(ModelInstance *inst, const char *caller) {
-    /* a failed algebraic loop leaves NaN behind: say which loop before which variable */
-    if ((inst->s.d.loopFailed && hexlowRunModelCheck(inst, caller) != fmi2OK)
+    TAKE_TERMINATE(inst);
+    /* a failed algebraic loop (or function) leaves NaN behind: say which before which variable */
+    if (((inst->s.d.loopFailed || inst->s.d.functionFailed) && hexlowRunModelCheck(inst, caller) != fmi2OK)
         || hexlowCheckFinite(inst, caller) != fmi2OK || hexlowRunModelCheck(inst, caller) != fmi2OK) {
         inst->s.state = Error;
         return fmi2Error;
@@ -779,6 +842,11 @@ fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double
     if (hexlowEnsureEvaluated(inst, caller) != fmi2OK) return fmi2Error;
 #if MODEL_HAS_EVENTS && N_EVENT_INDICATORS > 0
     modelEventIndicators(&inst->s.d, z);
+    if (inst->s.d.functionFailed) {   /* a function in an indicator raised an error */
+        hexlowRunModelCheck(inst, caller);
+        inst->s.state = Error;
+        return fmi2Error;
+    }
 #else
     (void)z;
 #endif
@@ -1305,6 +1373,11 @@ fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
     HX_DELAY_RECORD(d);
     inst->s.nSteps++;
     inst->s.lastSuccessfulTime = tEnd;
+    if (inst->s.terminateRequested) {   /* terminate(): the master stops here (fmi2Terminated) */
+        logEvent(inst, "fmi2DoStep: terminate() at t = %.16g", tEnd);
+        inst->s.state = StepFailed;
+        return fmi2Discard;
+    }
     return fmi2OK;
 
 failed:

@@ -549,13 +549,10 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
     *terminateSimulation = fmi2False;
     /* An accepted step is where model assertions are checked in ME, and where each delay()
      * takes a sample. */
-#if N_DELAYS > 0
     if (hexlowEnsureEvaluated(inst, "fmi2CompletedIntegratorStep") != fmi2OK) return fmi2Error;
     HX_DELAY_RECORD(&inst->s.d);
+    *terminateSimulation = inst->s.terminateRequested ? fmi2True : fmi2False;   /* terminate() */
     return fmi2OK;
-#else
-    return hexlowEnsureEvaluated(inst, "fmi2CompletedIntegratorStep");
-#endif
 }
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {

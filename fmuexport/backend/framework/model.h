@@ -217,6 +217,20 @@ typedef struct {
 /* Array length that stays legal C when a count is 0. */
 #define MODEL_DIM(n) ((n) > 0 ? (n) : 1)
 
+/* Compiled Modelica functions: config.h defines MODEL_HAS_FUNCTIONS 1 when model.c calls any
+ * (or has external objects), N_EXTERNAL_OBJECTS and N_MEMOIZED_CALLS (the calls of modelEvaluate
+ * whose outputs it computes once per evaluation); the framework then makes an HxRuntime
+ * (functions.h) for each instance and frees it (with the external objects) with the instance. */
+#ifndef MODEL_HAS_FUNCTIONS
+#define MODEL_HAS_FUNCTIONS 0
+#endif
+#ifndef N_EXTERNAL_OBJECTS
+#define N_EXTERNAL_OBJECTS 0
+#endif
+#ifndef N_MEMOIZED_CALLS
+#define N_MEMOIZED_CALLS 0
+#endif
+
 /* delay(expr, delayTime[, delayMax]): config.h defines N_DELAYS (> 0) when the model has
  * any; each keeps a history of (time, expr) in a ring of DELAY_BUFFER samples (below).
  * Without delays nothing of it is compiled. */
@@ -253,6 +267,13 @@ typedef struct {
     int startEvent;  /* the event at the start time, right after initialization */
     int reinitDone;  /* a reinit() in the last modelWhen call */
     int loopFailed;  /* 1 + the algebraic loop whose Newton iteration failed in modelEvaluate */
+    /* Compiled functions (MODEL_HAS_FUNCTIONS, functions.h): the instance's HxRuntime, which the
+     * framework points back at the instance's own after every copy into ModelData (an FMU state
+     * set, a reset), so that it is the one thing here that is not the state's; and whether a
+     * function raised an error (kept until the instance is reset or an FMU state is set: the
+     * model callbacks do nothing meanwhile, and modelCheck returns the error's message). */
+    void *runtime;
+    int functionFailed;
 #if N_DELAYS > 0
     /* delay k: its expression's value at d->time (written by modelEvaluate), its delayMax,
      * and the samples recorded at accepted points, oldest at delayFirst, delayCount of them */
