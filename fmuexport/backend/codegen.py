@@ -18,6 +18,7 @@ from modelica.ir.rewrite import names
 from fmuexport.backend.cexpr import C_FUNCTIONS as _FUNCTIONS
 from fmuexport.backend.cexpr import TRANSPARENT_CALLS as _TRANSPARENT
 from fmuexport.backend.cexpr import CExpressionError, to_c
+from fmuexport.backend.functions.modelcalls import model_functions, protect
 from fmuexport.errors import ExportError
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, solved_by,
                                     variables_in)
@@ -124,6 +125,7 @@ def generate_config(model: Model, identifier: str, guid: str,
         f"#define N_SAMPLES {counts_ev['samples']}",
         f"#define N_DISCRETE_REALS {counts_ev['discrete_reals']}",
         *([f"#define N_DELAYS {counts_ev['delays']}"] if counts_ev["delays"] else []),
+        *_functions_config(model, options),
         "",
         f"#define DEFAULT_INTERNAL_STEP {_double(step.start)}",
         f"#define VR_INTERNAL_STEP {step.vr}",
@@ -142,6 +144,16 @@ def generate_config(model: Model, identifier: str, guid: str,
         lines.append("")
     lines.append("#endif /* HEXLOW_CONFIG_H */")
     return "\n".join(lines) + "\n"
+
+
+def _functions_config(model: Model, options: CodegenOptions) -> list[str]:
+    """config.h's lines for compiled functions (fmuexport.backend.functions), once model.c is written."""
+    generate_model(model, options)
+    functions = model_functions(model, options)
+    if not functions.active:
+        return []
+    return ["", "#define MODEL_HAS_FUNCTIONS 1", f"#define N_EXTERNAL_OBJECTS {len(model.external_objects)}",
+            f"#define N_MEMOIZED_CALLS {len(functions.memos)}"]
 
 
 def _info_row(v: Variable) -> str:
@@ -178,6 +190,10 @@ class _Events:
                                                                     "tunable")}
         self.parameters = {v.name for v in model.variables
                            if v.variability in ("constant", "fixed", "tunable")}
+        # external objects are parameters (made once the parameters are known)
+        objects = {o.name for o in model.external_objects}
+        self.discrete |= objects
+        self.parameters |= objects
         self.keys: dict[str, int] = {}
         self.relations: list[dict] = []
         self.samples: dict[tuple[str, str], int] = {}
@@ -268,11 +284,14 @@ def _at(node: object) -> str:
 
 
 class _Writer:
-    def __init__(self, model: Model, events: _Events | None = None) -> None:
+    def __init__(self, model: Model, events: _Events | None = None,
+                 options: CodegenOptions = DEFAULT_OPTIONS) -> None:
         self.model = model
         self.ids = c_identifier_map(model)
         self.events = events if events is not None else _Events(model)
         self.plain = False  # True: relations as plain C (assert conditions: no events)
+        self.options = options
+        self.memoize = False  # True in modelEvaluate: calls with several outputs computed once
 
     def _variable(self, node: ir.Expr, what: str) -> Variable:
         match node:
@@ -320,6 +339,9 @@ class _Writer:
                     else:
                         texts.append(go(arg))
                 return f"{function.c_name}({', '.join(texts)})"
+            case ir.Call(name=name) if name in self.model.flat_functions:
+                # the new front end's functions (fmuexport.backend.functions)
+                return model_functions(self.model, self.options).call(n, go, self.memoize)
             case ir.Call(name="terminal", args=()):
                 return "0"
             case ir.Call(name="sample"):
@@ -736,8 +758,10 @@ def _generated(model: Model, options: CodegenOptions) -> _Generated:
     if options in cache:
         return cache[options]
     events = _Events(model)
-    w = _Writer(model, events)
+    w = _Writer(model, events, options)
+    w.memoize = True
     hoister, evaluate_body = _evaluate_code(model, w, options)
+    w.memoize = False
     when_body, n_conditions = _when_code(model, w)
     loop_body = _loop_code(model, w)
     n_eval, n_when = len(evaluate_body), len(when_body)
@@ -843,7 +867,14 @@ def _initial_code(model: Model, w: "_Writer", out: list[str]) -> list[str]:
 
 
 def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> str:
-    w = _Writer(model)
+    cache = model.__dict__.setdefault("_model_c", {})
+    if options not in cache:
+        cache[options] = _generate_model(model, options)
+    return cache[options]
+
+
+def _generate_model(model: Model, options: CodegenOptions) -> str:
+    w = _Writer(model, options=options)
     g = _generated(model, options)
     evaluate_body = g.evaluate
     hoister_slots = {text: k for k, text in enumerate(g.hoisted)}
@@ -883,6 +914,7 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
         "",
     ]
     out += _function_code(model)
+    compiled_functions_at = len(out)  # where the new front end's functions go, once all code is written
     for type_ in _ARRAY:
         variables = model.of_type(type_)
         out.append(f"const VariableInfo model{type_}Info[N_{type_.upper()}S] = {{")
@@ -917,7 +949,9 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
         "",
         "void modelCalculateParameters(ModelData *d) {",
     ]
-    calculate = [w.assign(a.target, a.expression) for a in model.parameter_code]
+    calculate = [w.assign(a.target, a.expression) if not isinstance(a, int) else
+                 f"    (void)HX_OBJECT({a});  /* {model.external_objects[a].name} */"
+                 for a in model_functions(model, options).parameter_order(model.parameter_code)]
     if hoister_slots:
         calculate.append("    /* parameter-only subexpressions of modelEvaluate, computed once here */")
         calculate += [f"    H({k}) = {text};" for text, k in hoister_slots.items()]
@@ -946,7 +980,7 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
             out.append(f"    if ({r['threshold']} > d->time && {r['threshold']} < next) "
                        f"next = {r['threshold']};  /* {r['text']} */")
     out += ["    return next;", "}", "", "const char *modelCheck(const ModelData *d) {"]
-    plain = _Writer(model)
+    plain = _Writer(model, options=options)
     plain.plain = True
     if model.initial.unknowns:
         span = model.initial.span
@@ -966,4 +1000,8 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
     if not model.assertions:
         out.append("    (void)d;")
     out += ["    return NULL;", "}", ""]
+    functions = model_functions(model, options)
+    if functions.active:
+        out[compiled_functions_at:compiled_functions_at] = functions.definitions(w.expr)
+        out = protect(out, len(model.external_objects))
     return "\n".join(out)

@@ -112,8 +112,9 @@ def resolve_platforms(names: list[str] | tuple[str, ...] | None = None) -> tuple
 
 
 def compile_binary(sources: Path, c_files: tuple[str, ...], output: Path,
-                   platform: Platform = LINUX64) -> None:
-    """``sources/*.c`` -> ``output`` (a .so or .dll), linking only the C library and libm."""
+                   platform: Platform = LINUX64, extra: tuple[str, ...] = ()) -> None:
+    """``sources/*.c`` -> ``output`` (a .so or .dll), linking only the C library and libm (and
+    ``extra``: the objects, archives and include directories of external functions)."""
     output.parent.mkdir(parents=True, exist_ok=True)
     cc = platform.command()
     if shutil.which(cc) is None:
@@ -121,7 +122,7 @@ def compile_binary(sources: Path, c_files: tuple[str, ...], output: Path,
         raise CompileError(f"C compiler {cc!r} for {platform.name} not found (set {variable})")
     command = [
         cc, *platform.flags, f"-I{fmi_headers()}", f"-I{sources}",
-        *(str(sources / f) for f in c_files), "-o", str(output), *platform.libraries,
+        *(str(sources / f) for f in c_files), *extra, "-o", str(output), *platform.libraries,
     ]
     result = subprocess.run(command, capture_output=True, text=True, check=False)
     if result.returncode != 0:

@@ -13,6 +13,7 @@ import xml.etree.ElementTree as ET
 from modelica.ir.rewrite import names
 
 from fmuexport.backend.codegen import DEFAULT_OPTIONS, CodegenOptions, event_counts
+from fmuexport.backend.functions.native import model_native_build
 from fmuexport.middle.model import Model, Variable, solved_by
 from sspsystem.units import base_units
 
@@ -115,7 +116,8 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
             providesDirectionalDerivative="false", **extra,
         )
         files = ET.SubElement(element, "SourceFiles")
-        for name in SOURCE_FILES:
+        native = model_native_build(model, options)   # compiled functions and their libraries
+        for name in (*SOURCE_FILES, *(native.source_files if native else ())):
             ET.SubElement(files, "File", name=name)
 
     units = sorted({v.unit for v in model.variables if v.unit})

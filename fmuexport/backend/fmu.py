@@ -19,6 +19,8 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from fmuexport.backend.functions.native import NativeBuild, link_arguments, model_native_build
+
 from fmuexport import __version__
 from fmuexport.backend.codegen import DEFAULT_OPTIONS, CodegenOptions, generate_config, generate_model
 from fmuexport.backend.compiler import CFLAGS, LINUX64, Platform, compile_binary, resolve_platforms
@@ -39,6 +41,7 @@ class Generated:
     identifier: str
     guid: str
     files: dict[str, bytes]  # path inside the FMU -> content (sources and XML)
+    native: NativeBuild | None = None  # compiled functions: the run-time, external code, libraries
 
     def fingerprint(self, platforms: tuple[Platform, ...] = (LINUX64,)) -> str:
         """Of the files and of how they are compiled: the same exactly when the FMU would be."""
@@ -65,9 +68,10 @@ def _documentation(model: Model, identifier: str) -> bytes:
     ).encode()
 
 
-def _cmakelists(identifier: str) -> bytes:
+def _cmakelists(identifier: str, native: NativeBuild | None = None) -> bytes:
     """``sources/CMakeLists.txt``: the binary rebuilt from the sources, without this exporter."""
     options = " ".join(f for f in CFLAGS if f not in ("-fPIC", "-shared", "-Werror") and not f.startswith("-std"))
+    sources = " ".join((*SOURCE_FILES, *(native.source_files if native else ())))
     return f"""# Builds binaries/<platform>/{identifier} from these sources, without HexLow's exporter:
 #   cmake -S sources -B build -DFMI_HEADERS=<directory with fmi2Functions.h>
 #   cmake --build build --target install
@@ -80,7 +84,7 @@ find_path(FMI2_HEADER_DIR fmi2Functions.h HINTS "${{FMI_HEADERS}}" NO_DEFAULT_PA
 if(NOT FMI2_HEADER_DIR)
   message(FATAL_ERROR "fmi2Functions.h not found: pass -DFMI_HEADERS=<directory with the FMI 2.0 headers>")
 endif()
-add_library({identifier} SHARED {" ".join(SOURCE_FILES)})
+add_library({identifier} SHARED {sources})
 target_include_directories({identifier} PRIVATE "${{CMAKE_CURRENT_SOURCE_DIR}}" "${{FMI2_HEADER_DIR}}")
 set_target_properties({identifier} PROPERTIES PREFIX "" C_STANDARD 99 C_STANDARD_REQUIRED ON
                       C_EXTENSIONS OFF C_VISIBILITY_PRESET hidden)
@@ -105,13 +109,40 @@ else()
 endif()
 install(TARGETS {identifier} LIBRARY DESTINATION "${{CMAKE_CURRENT_SOURCE_DIR}}/../binaries/${{FMI_PLATFORM}}"
         RUNTIME DESTINATION "${{CMAKE_CURRENT_SOURCE_DIR}}/../binaries/${{FMI_PLATFORM}}")
-""".encode()
+{_cmake_native(identifier, native) if native else ""}""".encode()
+
+
+def _cmake_native(identifier: str, native: NativeBuild) -> str:
+    """The CMake lines of external code: its include directories, the third-party files' own
+    defines and relaxed warnings, the prebuilt archives of the platform."""
+    lines = ["# external functions: their code and libraries (fmuexport.backend.functions.native)"]
+    if native.include_dirs:
+        dirs = " ".join(f'"${{CMAKE_CURRENT_SOURCE_DIR}}/{d}"' for d in native.include_dirs)
+        lines.append(f"target_include_directories({identifier} SYSTEM PRIVATE {dirs})")
+    for f in native.third_party:
+        defines = ";".join(f.defines)
+        lines.append(f'set_source_files_properties({f.path} PROPERTIES COMPILE_DEFINITIONS "{defines}" '
+                     'COMPILE_OPTIONS "-w" C_STANDARD 11 C_EXTENSIONS ON)')
+    if native.third_party:
+        lines.append("if(NOT MSVC)")
+        lines.append(f'  set_property(SOURCE {" ".join(f.path for f in native.third_party)} APPEND PROPERTY '
+                     'COMPILE_DEFINITIONS HAVE_UNISTD_H)')
+        lines.append("endif()")
+    for platform, archives in sorted(native.archives.items()):
+        paths = " ".join(f'"${{CMAKE_CURRENT_SOURCE_DIR}}/{a}"' for a in archives)
+        lines.append(f'if(FMI_PLATFORM STREQUAL "{platform}")')
+        lines.append(f"  target_link_libraries({identifier} PRIVATE {paths})")
+        lines.append("endif()")
+    return "\n".join(lines) + "\n"
 
 
 def generate(model: Model, identifier: str, options: CodegenOptions = DEFAULT_OPTIONS) -> Generated:
     """Every file of the FMU but its binaries; the code is generated once (see codegen._generated)."""
     framework = {f"sources/{name}": (FRAMEWORK / name).read_bytes() for name in _FRAMEWORK_FILES}
     model_c = generate_model(model, options).encode()
+    native = model_native_build(model, options)
+    if native is not None:
+        framework.update(native.files)
     # the GUID hashes everything generated, written with a placeholder GUID
     draft = model_description(model, identifier, "", GENERATION_TOOL, options)
     digest = hashlib.sha256(draft + model_c + generate_config(model, identifier, "", options).encode())
@@ -123,8 +154,8 @@ def generate(model: Model, identifier: str, options: CodegenOptions = DEFAULT_OP
     files["sources/config.h"] = generate_config(model, identifier, guid, options).encode()
     files["modelDescription.xml"] = model_description(model, identifier, guid, GENERATION_TOOL, options)
     files["documentation/index.html"] = _documentation(model, identifier)
-    files["sources/CMakeLists.txt"] = _cmakelists(identifier)
-    return Generated(identifier, guid, files)
+    files["sources/CMakeLists.txt"] = _cmakelists(identifier, native)
+    return Generated(identifier, guid, files, native)
 
 
 def write_fmu(generated: Generated, path: Path, platforms: tuple[Platform, ...] | None = None) -> Path:
@@ -132,14 +163,21 @@ def write_fmu(generated: Generated, path: Path, platforms: tuple[Platform, ...] 
     and zip it into ``path``, atomically (no half-written FMU)."""
     platforms = resolve_platforms() if platforms is None else platforms
     path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="fmuexport-") as work:
+    with tempfile.TemporaryDirectory(prefix="fmuexport-") as work, \
+            tempfile.TemporaryDirectory(prefix="fmuexport-objects-") as objects_work:
         root = Path(work)
         for name, content in generated.files.items():
             (root / name).parent.mkdir(parents=True, exist_ok=True)
             (root / name).write_bytes(content)
+        native = generated.native
         for platform in platforms:
             binary = root / "binaries" / platform.name / f"{generated.identifier}{platform.suffix}"
-            compile_binary(root / "sources", SOURCE_FILES, binary, platform)
+            extra = ()
+            if native is not None:
+                objects = Path(objects_work) / platform.name
+                extra = tuple(link_arguments(root / "sources", native, platform, objects))
+            compile_binary(root / "sources", (*SOURCE_FILES, *(native.c_files if native else ())), binary,
+                           platform, extra)
         fd, temporary = tempfile.mkstemp(dir=path.parent, suffix=".fmu.part")
         os.close(fd)
         try:

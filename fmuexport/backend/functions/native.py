@@ -1,0 +1,221 @@
+"""What an FMU with compiled functions adds to its sources and its build.
+
+* the run-time (``functions.h``, ``functions.c``) and ModelicaUtilities (``ModelicaUtilities.h``,
+  ``ModelicaUtilities.c``), compiled like the rest of the framework (``-Werror``);
+* the code external functions need, copied into ``sources/extern/``: the files their Include
+  code includes, and the sources of the libraries built from sources
+  (:mod:`~fmuexport.backend.functions.libraries`), compiled as third-party code: their own
+  defines, ``-w`` (warnings are not ours to fix), never ``-Werror``; each object file is kept in
+  a cache by the hash of its compiler, flags and the text it reads, so an FMU that uses the MSL's
+  tables compiles them once per machine (``HEXLOW_OBJECT_CACHE`` names the directory, ``off``
+  disables it; default ``$XDG_CACHE_HOME/hexlow/objects``);
+* prebuilt archives (``lib<name>.a``) per platform, copied to ``sources/libraries/<platform>/``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from fmuexport.backend.functions.libraries import (RECIPES, SYSTEM_LIBRARIES, CopiedTree, find_archive,
+                                                   find_sources, refusal, source_candidates)
+from fmuexport.errors import ExportError
+
+__all__ = ["RUNTIME_FILES", "NativeBuild", "ThirdPartyFile", "compile_third_party", "link_arguments",
+           "model_native_build", "native_build"]
+
+FRAMEWORK = Path(__file__).resolve().parents[1] / "framework"
+#: the framework files of the run-time: headers, and the C files compiled with the framework's flags
+RUNTIME_FILES = ("functions.h", "functions.c", "ModelicaUtilities.h", "ModelicaUtilities.c")
+RUNTIME_C_FILES = ("functions.c", "ModelicaUtilities.c")
+
+
+@dataclass(frozen=True)
+class ThirdPartyFile:
+    path: str                     # relative to sources/
+    defines: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class NativeBuild:
+    """The additions to an FMU's sources and build (paths relative to ``sources/``)."""
+
+    files: dict[str, bytes] = field(default_factory=dict)       # path in the FMU -> content
+    c_files: tuple[str, ...] = ()                                # compiled with the framework's flags
+    third_party: tuple[ThirdPartyFile, ...] = ()                 # compiled with relaxed flags
+    include_dirs: tuple[str, ...] = ()                           # -isystem, for model.c and third party
+    archives: dict[str, tuple[str, ...]] = field(default_factory=dict)   # platform -> archives
+    libraries: tuple[str, ...] = ()                              # how each library was found, for docs
+    missing: dict[str, str] = field(default_factory=dict)        # platform -> why it cannot be built
+
+    @property
+    def source_files(self) -> tuple[str, ...]:
+        """Every C file compiled, for modelDescription.xml's SourceFiles."""
+        return (*self.c_files, *(f.path for f in self.third_party))
+
+
+def native_build(needs, platforms: tuple[str, ...]) -> NativeBuild:
+    """The build additions for the external needs (:class:`~.program.ExternalNeeds`) of a model
+    whose code uses compiled functions, for these platform names."""
+    files = {f"sources/{name}": (FRAMEWORK / name).read_bytes() for name in RUNTIME_FILES}
+    tree = CopiedTree()
+    search = [Path(d) for d in needs.include_directories]
+    for text in needs.includes:
+        tree.include_text(text, search)
+    third_party: list[ThirdPartyFile] = []
+    include_dirs: list[str] = []
+    archives: dict[str, list[str]] = {}
+    described: list[str] = []
+    missing: dict[str, str] = {}
+    done: set[str] = set()
+    queue = list(needs.libraries)
+    while queue:
+        name, library_dirs, include_dirs_of, function = queue.pop(0)
+        if name in done or name in SYSTEM_LIBRARIES:
+            continue
+        done.add(name)
+        candidates = source_candidates(library_dirs, include_dirs_of)
+        directory = find_sources(name, candidates)
+        if directory is not None:
+            recipe = RECIPES[name]
+            prefix = tree.destination(directory)
+            per_file = dict(recipe.file_defines)
+            for f in recipe.files:
+                tree.copy(directory, f, [directory, *[directory / i for i in recipe.include]])
+                third_party.append(ThirdPartyFile(f"{prefix}/{f}", (*recipe.defines, *per_file.get(f, ()))))
+            for d in (prefix, *(f"{prefix}/{i}" for i in recipe.include)):
+                if d not in include_dirs:
+                    include_dirs.append(d)
+            described.append(f"{name}: from sources in {directory}")
+            queue += [(n, library_dirs, (str(directory),), f"{function} (through {name})") for n in recipe.needs]
+            continue
+        found_any = False
+        for platform in platforms:
+            archive, looked = find_archive(name, library_dirs, platform)
+            if archive is None:
+                missing.setdefault(platform, str(refusal(name, function, candidates, looked, platform)))
+                continue
+            found_any = True
+            target = f"libraries/{platform}/lib{name}.a"
+            files[f"sources/{target}"] = archive.read_bytes()
+            archives.setdefault(platform, []).append(target)
+        if not found_any:   # nowhere, for no platform: refused now
+            raise ExportError(missing[platforms[0]] if platforms else f"library {name!r} not found")
+        described.append(f"{name}: prebuilt (lib{name}.a) from {', '.join(library_dirs)}")
+    for d in tree.destinations.values():
+        if d not in include_dirs:
+            include_dirs.append(d)
+    files.update(tree.files)
+    return NativeBuild(files, RUNTIME_C_FILES, tuple(third_party), tuple(include_dirs),
+                       {p: tuple(a) for p, a in archives.items()}, tuple(described), missing)
+
+
+def model_native_build(model, options) -> NativeBuild | None:
+    """The build additions of ``model`` (None when it calls no compiled function), computed once
+    per model and code generation options, after its code is generated."""
+    from fmuexport.backend.codegen import generate_model
+    from fmuexport.backend.compiler import PLATFORMS
+    from fmuexport.backend.functions.modelcalls import model_functions
+
+    cache = model.__dict__.setdefault("_native_build", {})
+    if options not in cache:
+        if not (model.flat_functions or model.external_objects):
+            cache[options] = None
+        else:
+            generate_model(model, options)
+            functions = model_functions(model, options)
+            cache[options] = (native_build(functions.program.needs(), tuple(p.name for p in PLATFORMS))
+                              if functions.active else None)
+    return cache[options]
+
+
+# -- compiling third-party code --------------------------------------------------------------
+
+
+def _cache_directory() -> Path | None:
+    configured = os.environ.get("HEXLOW_OBJECT_CACHE")
+    if configured == "off":
+        return None
+    if configured:
+        return Path(configured)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "hexlow" / "objects"
+
+
+_VERSIONS: dict[str, str] = {}
+
+
+def _compiler_version(cc: str) -> str:
+    if cc not in _VERSIONS:
+        result = subprocess.run([cc, "--version"], capture_output=True, text=True, check=False)
+        _VERSIONS[cc] = result.stdout + result.stderr
+    return _VERSIONS[cc]
+
+
+def third_party_flags(platform) -> list[str]:
+    """The platform's flags without what makes warnings errors or demands strict C99 (the
+    MSL's code is written for the compilers' defaults, POSIX functions included)."""
+    dropped = {"-Werror", "-Wpedantic", "-Wall", "-Wextra", "-shared", "-fno-math-errno"}
+    flags = [f for f in platform.flags if f not in dropped and not f.startswith("-std=")]
+    flags.append("-w")
+    if platform.name != "win64":
+        flags.append("-DHAVE_UNISTD_H")
+    return flags
+
+
+def compile_third_party(sources: Path, native: NativeBuild, platform, work: Path) -> list[Path]:
+    """Object files of ``native``'s third-party code for ``platform`` (from the cache where the
+    same compiler, flags and text made them before)."""
+    cc = platform.command()
+    flags = third_party_flags(platform)
+    includes = [f"-I{sources / d}" for d in native.include_dirs]
+    cache = _cache_directory()
+    headers = hashlib.sha256()
+    for d in native.include_dirs:
+        for h in sorted((sources / d).glob("*.h")):
+            headers.update(h.name.encode() + b"\0" + h.read_bytes())
+    objects = []
+    work.mkdir(parents=True, exist_ok=True)
+    for k, f in enumerate(native.third_party):
+        source = sources / f.path
+        command = [cc, *flags, *(f"-D{x}" for x in f.defines), *includes, "-c", str(source)]
+        key = hashlib.sha256("\0".join([platform.name, _compiler_version(cc), *command[1:-1]]).encode())
+        key.update(headers.digest())
+        key.update(source.read_bytes())
+        target = work / f"{k:03d}-{source.stem}.o"
+        cached = cache / platform.name / f"{key.hexdigest()}.o" if cache else None
+        if cached is not None and cached.is_file():
+            shutil.copyfile(cached, target)
+        else:
+            result = subprocess.run([*command, "-o", str(target)], capture_output=True, text=True, check=False)
+            if result.returncode != 0:
+                raise ExportError(f"{platform.name}: compiling {f.path} failed:\n{' '.join(command)}\n"
+                                  f"{result.stdout}{result.stderr}")
+            if cached is not None:
+                cached.parent.mkdir(parents=True, exist_ok=True)
+                fd, partial = tempfile.mkstemp(dir=cached.parent, suffix=".part")
+                os.close(fd)
+                shutil.copyfile(target, partial)
+                os.replace(partial, cached)   # atomic: concurrent builds never read half a file
+        objects.append(target)
+    return objects
+
+
+def link_arguments(sources: Path, native: NativeBuild, platform, work: Path) -> list[str]:
+    """What the compile command of ``platform``'s binary adds for ``native``: the include
+    directories (as system headers: their warnings are not ours), the third-party objects, the
+    archives; on Linux ``--no-undefined``, so that a missing symbol fails the build, not the
+    importer's dlopen.  A platform a library was not found for is refused here."""
+    if platform.name in native.missing:
+        raise ExportError(native.missing[platform.name])
+    args = [f"-isystem{sources / d}" for d in native.include_dirs]
+    args += [str(o) for o in compile_third_party(sources, native, platform, work)]
+    args += [str(sources / a) for a in native.archives.get(platform.name, ())]
+    if platform.name != "win64":
+        args.append("-Wl,--no-undefined")
+    return args

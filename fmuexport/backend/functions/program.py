@@ -1,0 +1,126 @@
+"""Every function a model calls, compiled once: C names, prototypes, definitions, and what
+their external declarations need (Include code, include and library directories, libraries).
+
+Only the functions the generated code reaches are compiled (a function of
+``Model.flat_functions`` that no equation calls any more costs nothing, and cannot be refused).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+from fmuexport import flat
+from fmuexport.backend.functions.cfunction import CompiledFunction, FunctionCompiler, signature_of
+from fmuexport.backend.functions.expressions import FunctionError, Signature
+
+__all__ = ["ExternalNeeds", "FunctionProgram"]
+
+
+@dataclass
+class ExternalNeeds:
+    """What the compiled external functions need, in the order first met: the Include code
+    (each text once), the include directories, the libraries with the directories they may be
+    found in, and which function asked for each (for messages)."""
+
+    includes: list[str] = field(default_factory=list)
+    include_directories: list[str] = field(default_factory=list)
+    libraries: list[tuple[str, tuple[str, ...], tuple[str, ...], str]] = field(default_factory=list)
+    # (library, library directories, include directories, the function that names it)
+
+
+class FunctionProgram:
+    """The compiled functions of one model (``functions`` is ``Model.flat_functions``)."""
+
+    def __init__(self, functions: dict[str, flat.Function]) -> None:
+        self.functions = functions
+        self.c_names: dict[str, str] = {}
+        taken: set[str] = set()
+        for name in functions:
+            base = "hx_f_" + re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9]", "_", name)).strip("_")
+            c, n = base, 1
+            while c in taken:
+                n += 1
+                c = f"{base}_{n}"
+            taken.add(c)
+            self.c_names[name] = c
+        self.signatures: dict[str, Signature] = {}
+        self.used: set[str] = set()          # called from the model's code
+        self.compiled: dict[str, CompiledFunction] = {}
+
+    def signature(self, name: str) -> Signature | None:
+        """The signature of function ``name``, None if it names none."""
+        fn = self.functions.get(name)
+        if fn is None:
+            return None
+        if name not in self.signatures:
+            self.signatures[name] = signature_of(fn, self.c_names[name])
+        return self.signatures[name]
+
+    def use(self, name: str) -> Signature:
+        """``name`` is called from the model: its signature (compiled with what it calls later)."""
+        sig = self.signature(name)
+        if sig is None:
+            raise FunctionError(f"no function {name}")
+        self.used.add(name)
+        return sig
+
+    def compile(self) -> list[CompiledFunction]:
+        """The used functions and everything they call, compiled (callers of each other in any
+        order: every prototype comes first)."""
+        pending = sorted(self.used)
+        while pending:
+            name = pending.pop()
+            if name in self.compiled:
+                continue
+            fn = self.functions[name]
+            compiled = FunctionCompiler(fn, self.c_names[name], self.signature).compile()
+            self.compiled[name] = compiled
+            pending.extend(sorted(compiled.calls - set(self.compiled)))
+        return [self.compiled[n] for n in sorted(self.compiled)]
+
+    def needs(self) -> ExternalNeeds:
+        """What the compiled external functions need (after :meth:`compile`)."""
+        needs = ExternalNeeds()
+        for name in sorted(self.compiled):
+            ext = self.functions[name].external
+            if ext is None or ext.language != "C":
+                continue
+            for text in ext.include:
+                if text not in needs.includes:
+                    needs.includes.append(text)
+            for d in ext.include_directories:
+                if d not in needs.include_directories:
+                    needs.include_directories.append(d)
+            for library in ext.libraries:
+                if library not in [entry[0] for entry in needs.libraries]:
+                    needs.libraries.append((library, tuple(ext.library_directories),
+                                            tuple(ext.include_directories), name))
+        return needs
+
+    def c_code(self) -> list[str]:
+        """The Include code, prototypes of external C functions no Include declares, the
+        prototypes and the definitions of the compiled functions."""
+        compiled = self.compile()
+        if not compiled:
+            return []
+        needs = self.needs()
+        lines = ["/* ---- compiled Modelica functions (fmuexport.backend.functions) ---- */"]
+        if needs.includes:
+            lines.append("/* the Include annotations of external functions */")
+            for text in needs.includes:
+                lines += text.splitlines()
+        declared: set[str] = set()
+        for c in compiled:
+            fn = self.functions[c.signature.name]
+            if fn.external is not None and fn.external.language == "C" and not fn.external.include:
+                proto = FunctionCompiler(fn, c.signature.c_name, self.signature).external_prototype()
+                if proto and fn.external.function not in declared:
+                    declared.add(fn.external.function)
+                    lines.append(f"/* {fn.name}: external \"C\" without an Include (MLS 12.9.1 types) */")
+                    lines.append(proto)
+        lines += [c.prototype for c in compiled]
+        lines.append("")
+        for c in compiled:
+            lines += c.definition
+        return lines
