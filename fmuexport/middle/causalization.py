@@ -31,6 +31,7 @@ from modelica.ir.rewrite import names
 from fmuexport.errors import ExportError
 from fmuexport.flat import FlatClass
 from fmuexport.middle import alias_elimination, state_selection
+from fmuexport.middle.function_calls import hide_arrays, opaque_names, restore_arrays
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, SOLVER_PARAMETERS, Assertion, Assignment,
                                     Experiment, Initialization, Loop, Model, Variable, WhenBranch, WhenClause,
                                     expression_nodes, solved_by, variables_in)
@@ -147,8 +148,9 @@ def _number(value: object, what: str) -> float:
 
 
 
-def _parameter_order(variables, where: str) -> tuple[list[str], list[str]]:
-    """Independent parameters and, in dependency order, the calculated ones."""
+def _parameter_order(variables, where: str, known: frozenset[str] = frozenset()) -> tuple[list[str], list[str]]:
+    """Independent parameters and, in dependency order, the calculated ones; ``known`` names
+    parameters that are not variables (external objects)."""
     params = [v for v in variables if v.is_constant]
     names_ = {v.name for v in params}
     independent: list[str] = []
@@ -158,7 +160,7 @@ def _parameter_order(variables, where: str) -> tuple[list[str], list[str]]:
             independent.append(v.name)
             continue
         used = set(names(v.binding))
-        bad = used - names_ - {"time"}
+        bad = used - names_ - {"time"} - known
         if bad:
             raise ExportError(
                 f"{_where(getattr(v.binding, 'span', None), where)}: parameter {v.name!r} "
@@ -183,8 +185,10 @@ def _evaluation_env(by_name, values: dict[str, float]) -> dict[str, object]:
     return {n: (x != 0.0) if by_name[n].base_type == "Boolean" else x for n, x in values.items()}
 
 
-def _default_values(by_name, independent: list[str], calculated: list[str], where: str) -> dict[str, float]:
-    """Every parameter's default value, for start values and bounds."""
+def _default_values(by_name, independent: list[str], calculated: list[str], where: str,
+                    opaque: frozenset[str] = frozenset()) -> dict[str, float]:
+    """Every parameter's default value, for start values and bounds; NaN for one computed by a
+    compiled function or from an external object (``opaque``): known only to the generated code."""
     env: dict[str, object] = {}
     for n in independent:
         v = by_name[n]
@@ -197,9 +201,24 @@ def _default_values(by_name, independent: list[str], calculated: list[str], wher
         try:
             env[n] = evaluate(by_name[n].binding, env)
         except EvaluationError as error:
+            if _reads_opaque(by_name[n].binding, opaque, env):
+                env[n] = math.nan
+                continue
             raise ExportError(f"{where}: cannot evaluate parameter {n!r}: {error}") from None
     return {k: _number(x, k) for k, x in env.items()}
 
+
+
+def _reads_opaque(node: ir.Expr, opaque: frozenset[str], env: Mapping[str, object]) -> bool:
+    """Whether ``node`` calls a compiled function, reads an external object, or reads a
+    parameter whose default is unknown (NaN) for that reason."""
+    for n in expression_nodes(node):
+        if isinstance(n, ir.Call) and n.name in opaque:
+            return True
+        if isinstance(n, ir.Ref) and (n.name in opaque or (isinstance(env.get(n.name), float)
+                                                           and math.isnan(env[n.name]))):
+            return True
+    return False
 
 
 def parameter_values(flat: FlatModel, where: str = "<model>") -> dict[str, float]:
@@ -214,9 +233,12 @@ def parameter_values(flat: FlatModel, where: str = "<model>") -> dict[str, float
 
 class _Reader:
     def __init__(self, flat: FlatModel, system: System, info: ClassInfo, where: str,
-                 structural: set[str] = frozenset()) -> None:
+                 structural: set[str] = frozenset(), known: frozenset[str] = frozenset(),
+                 opaque: frozenset[str] = frozenset()) -> None:
         self.system = system
         self.structural = structural
+        self.known = known    # parameters that are not variables (external objects)
+        self.opaque = opaque  # compiled functions and external objects
         # causalization drops eliminated aliases from its variables; they stay FMU variables
         kept = {v.name for v in system.variables}
         self.all_variables = list(system.variables) + [
@@ -307,13 +329,16 @@ class _Reader:
         if node is None:
             return None
         try:
-            return _number(evaluate(node, env), what)
+            value = _number(evaluate(node, env), what)
         except EvaluationError as error:
+            if _reads_opaque(node, self.opaque, env):
+                return None   # computed by a compiled function: no value at export time
             raise self.refuse(f"{what} must be a parameter expression: {error}") from None
+        return None if math.isnan(value) and _reads_opaque(node, self.opaque, env) else value
 
     def read(self, class_name: str) -> Model:
-        independent, calculated = _parameter_order(self.all_variables, self.where)
-        env = _default_values(self.flat, independent, calculated, self.where)
+        independent, calculated = _parameter_order(self.all_variables, self.where, self.known)
+        env = _default_values(self.flat, independent, calculated, self.where, self.opaque)
         typed = _evaluation_env(self.flat, env)
         # an index-reduced model: the state set, switched at run time where it can be
         self.use(state_selection.select(self.system, self.flat, typed, self.where))
@@ -591,11 +616,14 @@ def discrete_when_targets(flat: FlatModel, where: str) -> FlatModel:
 
 
 def read_system(flat: FlatModel, system: System, class_name: str, info: ClassInfo, where: str,
-                structural: set[str] = frozenset()) -> Model:
+                structural: set[str] = frozenset(), known: frozenset[str] = frozenset(),
+                opaque: frozenset[str] = frozenset()) -> Model:
     """Read ``system``, the causalization of ``flat``, into a :class:`Model`; ``structural`` are
     the parameters the front end evaluated at translation (exported as constants); ``where``
-    the class's file, for messages."""
-    return _Reader(flat, system, info, where, structural).read(class_name)
+    the class's file, for messages; ``known`` the external objects (parameters that are no
+    variables), ``opaque`` them and the compiled functions (whose values only the generated
+    code knows)."""
+    return _Reader(flat, system, info, where, structural, known, opaque).read(class_name)
 
 
 def experiment_from(values: Mapping[str, float], vendor: Mapping[str, object]) -> Experiment:
@@ -614,6 +642,8 @@ def model_of(flat_class: FlatClass) -> Model:
     functions and external objects passed on to the back end."""
     where = flat_class.where or flat_class.name
     flat = discrete_when_targets(flat_class.model, where)
+    functions, objects = opaque_names(flat_class.functions, flat_class.external_objects)
+    flat = hide_arrays(flat)   # array arguments: seen by causalization's names() as $array(...) calls
     try:
         system = causalize(flat)
     except (CausalizationError, EvaluationError, DerivativeError) as error:
@@ -621,7 +651,9 @@ def model_of(flat_class: FlatClass) -> Model:
     info = ClassInfo(flat_class.description, experiment_from(flat_class.experiment, flat_class.vendor),
                      bool(flat_class.vendor.get(FIXED_STEP, False)), flat_class.display_units)
     parameters = {v.name for v in flat.variables if v.is_constant and v.variability != "constant"}
-    model = read_system(flat, system, flat_class.name, info, where, set(flat_class.structural) & parameters)
+    model = read_system(flat, system, flat_class.name, info, where, set(flat_class.structural) & parameters,
+                        objects, functions | objects)
+    restore_arrays(model)
     model.source_files = sorted(Path(f) for f in flat_class.files)
     model.where = where
     model.flat_functions = dict(flat_class.functions)
