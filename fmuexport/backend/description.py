@@ -13,6 +13,7 @@ import xml.etree.ElementTree as ET
 from modelica.ir.rewrite import names
 
 from fmuexport.backend.codegen import DEFAULT_OPTIONS, CodegenOptions, event_counts
+from fmuexport.backend.functions.modelcalls import function_may_terminate
 from fmuexport.backend.functions.native import model_native_build
 from fmuexport.middle.model import Model, Variable, solved_by
 from sspsystem.units import base_units
@@ -104,8 +105,9 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
         variableNamingConvention="structured",
         numberOfEventIndicators=str(event_counts(model, options)["indicators"]),
     )
-    # a delay() samples its history at fmi2CompletedIntegratorStep
-    needs_steps = event_counts(model, options)["delays"] > 0
+    # a delay() samples its history at fmi2CompletedIntegratorStep, which also reports a
+    # terminate() of a function
+    needs_steps = event_counts(model, options)["delays"] > 0 or function_may_terminate(model, options)
     for kind, extra in (
         ("ModelExchange", {"completedIntegratorStepNotNeeded": "false" if needs_steps else "true"}),
         ("CoSimulation", {"canHandleVariableCommunicationStepSize": "true"}),

@@ -6,6 +6,10 @@ get wrong about them.
   ``y = f({z, w})`` would be sorted before the equations of ``z`` and ``w``.  So every array
   is written as a call ``$array(...)`` (whose arguments every pass reads) before causalization,
   and back after (:func:`hide_arrays`, :func:`restore_arrays`).
+* Named arguments (``$output``/``$element``, which select a scalar of a call's outputs) are
+  dropped by passes of ``modelica`` 0.0.205 that rebuild calls (``derive.simplify``): ``y[1] =
+  f(x)`` and ``y[2] = f(x)`` would both take the first element.  So a call with named arguments
+  is written ``$named(f(...), "name1", value1, ...)`` meanwhile.
 * External objects are parameters that are not variables: their names are known to the
   parameter order (:func:`opaque_names`), and a calculated parameter computed by a function (or
   from an object) has no value at export time: its default is NaN, its value computed by the
@@ -22,10 +26,12 @@ from modelica.ir.flat import FlatModel
 
 from fmuexport.middle.model import Loop, Model, WhenBranch, WhenClause
 
-__all__ = ["ARRAY", "hide_arrays", "map_expression", "opaque_names", "restore_arrays"]
+__all__ = ["ARRAY", "NAMED", "hide_arrays", "map_expression", "opaque_names", "restore_arrays"]
 
 #: the call that stands for an array literal during causalization
 ARRAY = "$array"
+#: the call that carries another call's named arguments during causalization
+NAMED = "$named"
 
 
 def map_expression(node: ir.Expr, fn: Callable[[ir.Expr], ir.Expr | None]) -> ir.Expr:
@@ -50,21 +56,41 @@ def map_expression(node: ir.Expr, fn: Callable[[ir.Expr], ir.Expr | None]) -> ir
     return node if replaced is None else replaced
 
 
-def _has_array(node: ir.Expr | None) -> bool:
+def _has_hidden(node: ir.Expr | None) -> bool:
     from fmuexport.middle.model import expression_nodes
-    return node is not None and any(isinstance(n, (ir.Array, ir.Matrix)) for n in expression_nodes(node))
+    return node is not None and any(isinstance(n, (ir.Array, ir.Matrix)) or (isinstance(n, ir.Call) and n.named)
+                                    for n in expression_nodes(node))
+
+
+def _hidden(n: ir.Expr) -> ir.Expr | None:
+    if isinstance(n, ir.Array):
+        return ir.Call(ARRAY, n.elements)
+    if isinstance(n, ir.Call) and n.named:
+        named = tuple(x for k, value in n.named for x in (ir.StringLiteral(k), value))
+        return ir.Call(NAMED, (ir.Call(n.name, n.args), *named))
+    return None
+
+
+def _shown(n: ir.Expr) -> ir.Expr | None:
+    if isinstance(n, ir.Call) and n.name == ARRAY:
+        return ir.Array(n.args)
+    if isinstance(n, ir.Call) and n.name == NAMED:
+        inner, rest = n.args[0], n.args[1:]
+        named = tuple((rest[k].value, rest[k + 1]) for k in range(0, len(rest), 2))  # type: ignore[union-attr]
+        return ir.Call(inner.name, inner.args, named)  # type: ignore[union-attr]
+    return None
 
 
 def _hide(node: ir.Expr | None) -> ir.Expr | None:
-    if not _has_array(node):
+    if not _has_hidden(node):
         return node
-    return map_expression(node, lambda n: ir.Call(ARRAY, n.elements) if isinstance(n, ir.Array) else None)
+    return map_expression(node, _hidden)
 
 
 def _restore(node: ir.Expr | None) -> ir.Expr | None:
     if node is None:
         return None
-    return map_expression(node, lambda n: ir.Array(n.args) if isinstance(n, ir.Call) and n.name == ARRAY else None)
+    return map_expression(node, _shown)
 
 
 def hide_arrays(flat: FlatModel) -> FlatModel:

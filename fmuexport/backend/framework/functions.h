@@ -241,6 +241,13 @@ HxSlot *hxSlot(HxRuntime *rt);
 /* At least `bytes` of the slot's buffer (its contents kept). */
 void *hxSlotReserve(HxRuntime *rt, HxSlot *slot, size_t bytes);
 
+/* The number of elements of an array with these (valid) sizes. */
+static inline int hxNumel(const int *dims, int n) {
+    int k, p = 1;
+    for (k = 0; k < n; k++) p *= dims[k];
+    return p;
+}
+
 /* The number of elements of an array with these sizes: each checked not to be negative, the
  * product to fit an int (an error naming `what` otherwise). */
 int hxCount(HxRuntime *rt, const int *dims, int n, const char *what);

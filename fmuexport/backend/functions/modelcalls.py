@@ -36,7 +36,7 @@ from fmuexport.backend.functions.values import ARRAY_TYPES, C_TYPES, ELEMENT_TYP
 from fmuexport.errors import ExportError
 from fmuexport.middle.model import Assignment, Model
 
-__all__ = ["CALLBACKS", "ModelFunctions", "model_functions"]
+__all__ = ["CALLBACKS", "ModelFunctions", "function_may_terminate", "model_functions"]
 
 
 def model_functions(model: Model, options: object = None) -> ModelFunctions:
@@ -46,6 +46,15 @@ def model_functions(model: Model, options: object = None) -> ModelFunctions:
     if options not in cache:
         cache[options] = ModelFunctions(model)
     return cache[options]
+
+
+def function_may_terminate(model: Model, options: object = None) -> bool:
+    """Whether a compiled function the model calls may call terminate() (once its code is generated)."""
+    if not (model.flat_functions or model.external_objects):
+        return False
+    from fmuexport.backend.codegen import generate_model
+    generate_model(model, options) if options is not None else generate_model(model)
+    return model_functions(model, options).program.terminates
 
 
 def _at(node: object) -> str:

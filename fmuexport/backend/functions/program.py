@@ -79,6 +79,21 @@ class FunctionProgram:
             pending.extend(sorted(compiled.calls - set(self.compiled)))
         return [self.compiled[n] for n in sorted(self.compiled)]
 
+    @property
+    def terminates(self) -> bool:
+        """Whether a compiled function may call terminate() (after :meth:`compile`)."""
+        def found(statements) -> bool:
+            for st in statements:
+                if isinstance(st, flat.Terminate) or (isinstance(st, flat.CallStatement)
+                                                      and st.call.name == "terminate"):
+                    return True
+                if isinstance(st, flat.If) and (any(found(b) for _, b in st.branches) or found(st.otherwise)):
+                    return True
+                if isinstance(st, (flat.For, flat.While)) and found(st.body):
+                    return True
+            return False
+        return any(found(self.functions[n].body) for n in self.compiled)
+
     def needs(self) -> ExternalNeeds:
         """What the compiled external functions need (after :meth:`compile`)."""
         needs = ExternalNeeds()
