@@ -71,7 +71,7 @@ void hxError(HxRuntime *rt, const char *format, ...) {
     va_end(args);
     n = strlen(rt->message);
     if (n > 0 && rt->message[n - 1] == '\n') rt->message[n - 1] = '\0';
-    if (rt->host.log) rt->host.log(rt->host.instance, HxSeverityError, rt->message);
+    if (rt->host.log && !rt->quiet) rt->host.log(rt->host.instance, HxSeverityError, rt->message);
     if (rt->guard) longjmp(rt->guard->jump, 1);
     /* not reached: every call into model code is protected (hxProtect) */
     fprintf(stderr, "HexLow FMU: error outside a protected call: %s\n", rt->message);

@@ -169,6 +169,7 @@ typedef struct HxRuntime {
     const char *context;      /* the external function being called, for ModelicaError */
     unsigned long stamp;      /* evaluation count: memoized calls of modelEvaluate compare it */
     int terminate;            /* a function called terminate() (the framework reads and clears it) */
+    int quiet;                /* errors are not logged (one was already, the instance failed) */
     int nObjects;
     HxObject *objects;
     int nMemos;               /* memoized calls of modelEvaluate: their outputs and when computed */

@@ -270,8 +270,9 @@ typedef struct {
     /* Compiled functions (MODEL_HAS_FUNCTIONS, functions.h): the instance's HxRuntime, which the
      * framework points back at the instance's own after every copy into ModelData (an FMU state
      * set, a reset), so that it is the one thing here that is not the state's; and whether a
-     * function raised an error (kept until the instance is reset or an FMU state is set: the
-     * model callbacks do nothing meanwhile, and modelCheck returns the error's message). */
+     * function raised an error (kept until the instance is reset or an FMU state is set:
+     * modelCheck returns the error's message meanwhile; the other callbacks go on computing,
+     * without logging further errors). */
     void *runtime;
     int functionFailed;
 #if N_DELAYS > 0

@@ -334,6 +334,7 @@ class FunctionCompiler:
                 inner[index] = Value("Integer", c_index)
                 with out.block(f"for (int {k} = 0; {k} < {n}; {k}++) {{"):
                     out.line(f"const int {c_index} = {first.c} + {k} * {step.c};")
+                    out.line(f"(void){c_index};")
                     self.block(out, body, inner)
                 return
         values = ex.array(over)
@@ -344,6 +345,7 @@ class FunctionCompiler:
         inner[index] = Value(values.type, c_index)
         with out.block(f"for (int {k} = 0; {k} < {values.dims[0]}; {k}++) {{"):
             out.line(f"const {ELEMENT_TYPES[values.type]} {c_index} = {values.data(k)};")
+            out.line(f"(void){c_index};")
             self.block(out, body, inner)
 
     def call_statement(self, ex: Expressions, call: ir.Call, span) -> None:

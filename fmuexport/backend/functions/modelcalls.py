@@ -17,9 +17,10 @@ was made with and it is made again if they differ; destroyed with the instance a
 ``fmi2Reset``.
 
 Every model callback runs in ``hxProtect``: an error in a function (a subscript out of range,
-an assertion, ``ModelicaError``) is logged, sets ``ModelData.functionFailed`` and returns; the
-callbacks then do nothing until the instance is reset or a state is set, and ``modelCheck``
-returns the message, so that the FMI function returns fmi2Error.
+an assertion, ``ModelicaError``) is logged, sets ``ModelData.functionFailed`` and returns; until
+the instance is reset or a state is set, ``modelCheck`` returns the message, so that the FMI
+function returns fmi2Error, and the other callbacks go on computing without logging errors
+again (so that the framework can leave the values of the last communication point readable).
 """
 
 from __future__ import annotations
@@ -399,8 +400,8 @@ def _wrapper(name: str, ret: str, params: str, args: str, failed: str | None, ob
              "    cb.message = NULL;"]
     if name == "modelCheck":
         body.append("    if (d->functionFailed) return hxErrorMessage(RT);")
-    else:
-        body.append(f"    if (d->functionFailed) return{'' if failed is None else ' ' + failed};")
+    else:   # after an error the callbacks still compute (the last good values stay readable), quietly
+        body.append("    RT->quiet = d->functionFailed;")
     if name == "modelEvaluate":
         body.append("    RT->stamp++;   /* the memoized calls of this evaluation start afresh */")
     if name == "modelCalculateParameters" and objects:

@@ -39,6 +39,7 @@ RUNTIME_C_FILES = ("functions.c", "ModelicaUtilities.c")
 class ThirdPartyFile:
     path: str                     # relative to sources/
     defines: tuple[str, ...]
+    optimize: bool = True         # False: -O0 (cold code, see libraries.Recipe.unoptimized)
 
 
 @dataclass(frozen=True)
@@ -87,7 +88,8 @@ def native_build(needs, platforms: tuple[str, ...]) -> NativeBuild:
             per_file = dict(recipe.file_defines)
             for f in recipe.files:
                 tree.copy(directory, f, [directory, *[directory / i for i in recipe.include]])
-                third_party.append(ThirdPartyFile(f"{prefix}/{f}", (*recipe.defines, *per_file.get(f, ()))))
+                third_party.append(ThirdPartyFile(f"{prefix}/{f}", (*recipe.defines, *per_file.get(f, ())),
+                                                  f not in recipe.unoptimized))
             for d in (prefix, *(f"{prefix}/{i}" for i in recipe.include)):
                 if d not in include_dirs:
                     include_dirs.append(d)
@@ -173,7 +175,7 @@ def compile_third_party(sources: Path, native: NativeBuild, platform, work: Path
     same compiler, flags and text made them before)."""
     cc = platform.command()
     flags = third_party_flags(platform)
-    includes = [f"-I{sources / d}" for d in native.include_dirs]
+    includes = [f"-I{d}" for d in native.include_dirs]   # relative to sources/, where the compiler runs
     cache = _cache_directory()
     headers = hashlib.sha256()
     for d in native.include_dirs:
@@ -183,8 +185,10 @@ def compile_third_party(sources: Path, native: NativeBuild, platform, work: Path
     work.mkdir(parents=True, exist_ok=True)
     for k, f in enumerate(native.third_party):
         source = sources / f.path
-        command = [cc, *flags, *(f"-D{x}" for x in f.defines), *includes, "-c", str(source)]
-        key = hashlib.sha256("\0".join([platform.name, _compiler_version(cc), *command[1:-1]]).encode())
+        level = [] if f.optimize else ["-O0"]
+        command = [cc, *flags, *level, *(f"-D{x}" for x in f.defines), *includes, "-c", f.path]
+        # the key holds no path of this build (the include directories are relative)
+        key = hashlib.sha256("\0".join([platform.name, _compiler_version(cc), *command[1:]]).encode())
         key.update(headers.digest())
         key.update(source.read_bytes())
         target = work / f"{k:03d}-{source.stem}.o"
@@ -192,7 +196,8 @@ def compile_third_party(sources: Path, native: NativeBuild, platform, work: Path
         if cached is not None and cached.is_file():
             shutil.copyfile(cached, target)
         else:
-            result = subprocess.run([*command, "-o", str(target)], capture_output=True, text=True, check=False)
+            result = subprocess.run([*command, "-o", str(target)], capture_output=True, text=True, check=False,
+                                    cwd=sources)
             if result.returncode != 0:
                 raise ExportError(f"{platform.name}: compiling {f.path} failed:\n{' '.join(command)}\n"
                                   f"{result.stdout}{result.stderr}")
