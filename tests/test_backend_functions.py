@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
+from fmuexport.errors import ExportError
 from tests.fmu_calls import cs_instance, me_instance, remove
 from tests.flat_builders import (arr, assign, break_, build_fmu, call, call_statement, equal, flat_class, for_,
                                  function, gen, if_, if_expr, integer, mat, parameter, real, return_, rng, size,
-                                 string, terminate, unknown, v, while_)
+                                 string, terminate, unknown, v, variable, while_)
 
 A = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, -6.0]])
 X0 = np.array([1.0, -2.0])   # x = {1, -2, time}
@@ -280,3 +281,79 @@ def test_terminate_in_a_function_stops_the_simulation(scalar_fmu):
     me = simulate_fmu(str(scalar_fmu), fmi_type="ModelExchange", stop_time=1.0, output_interval=0.1,
                       start_values={"stop": 1})
     assert me["time"][-1] <= 0.5 + 0.1 + 1e-9
+
+
+# -- sizes that differ, and what is refused ------------------------------------------------------
+
+def test_a_size_mismatch_is_an_error_naming_the_function_and_the_sizes(tmp_path):
+    # sizes only the run knows: ones(n) + ones(2), and an input declared a[2] given 3 elements
+    grow = function("F.grow", [integer("n")], [real("y")], line=130,
+                    body=[assign(v("y"), call("sum", call("ones", v("n")) + call("ones", 2)))])
+    pair = function("F.pair", [real("a", 2)], [real("s")], line=140, body=[assign(v("s"), call("sum", v("a")))])
+    fc = flat_class("Mismatch", [parameter("n", 2, "Integer"), parameter("three", 0, "Integer"), unknown("y"),
+                                 unknown("s")],
+                    [equal(v("y"), call("F.grow", v("n"))),
+                     equal(v("s"), if_expr(v("three") > 0, call("F.pair", arr(1.0, 2.0, 3.0)),
+                                           call("F.pair", arr(1.0, 2.0))))], [grow, pair])
+    fmu = build_fmu(fc, tmp_path)
+    result = simulate_fmu(str(fmu), stop_time=0.1)
+    assert result["y"][-1] == 4.0 and result["s"][-1] == 3.0
+    for start, message in (({"n": 3}, "function F.grow (Funcs.mo:130): the operands of +: size 3 of dimension 1 "
+                                      "differs from 2"),
+                           ({"three": 1}, "function F.pair (Funcs.mo:140): input a: size 3 of dimension 1 "
+                                          "differs from 2")):
+        slave, error = _run_to(fmu, "cs", 0.1, start=start)
+        try:
+            assert error is not None
+            assert message in slave.messages, slave.messages
+        finally:
+            remove(slave)
+
+
+def test_elementwise_sizes_known_when_compiling_are_checked_then(tmp_path):
+    add = function("F.bad", [], [real("y", 2)], line=150, body=[assign(v("y"), arr(1.0, 2.0) + arr(1.0, 2.0, 3.0))])
+    fc = flat_class("Bad", [unknown("y")], [equal(v("y"), call("F.bad", **{"$element": 1}))], [add])
+    with pytest.raises(ExportError, match=r"function F\.bad \(Funcs\.mo:150\): the operands of \+: size 2 of "
+                                          r"dimension 1 differs from 3"):
+        build_fmu(fc, tmp_path)
+
+
+def _external_builtin(name, output, args):
+    from fmuexport import flat
+    return flat.External("builtin", name, output, tuple(a.node for a in args))
+
+
+def _refused(fn, call_):
+    fc = flat_class("Refused", [unknown("y")], [equal(v("y"), call_)], [fn])
+    from fmuexport.backend.fmu import generate
+    from fmuexport.middle.causalization import model_of
+    with pytest.raises(ExportError) as error:
+        generate(model_of(fc), "Refused")
+    return str(error.value)
+
+
+@pytest.mark.parametrize("fn, call_, message", [
+    (function("F.rec", [variable("c", "Complex")], [real("y")], line=200, body=[assign(v("y"), 1.0)]),
+     call("F.rec", 1.0), "function F.rec (Funcs.mo:200): input c of type Complex (a record, or a class that is "
+                         "no external object) is not supported by the exporter"),
+    (function("F.name", [real("x")], [real("y")], line=210, body=[assign(v("y"), call("getInstanceName"))]),
+     call("F.name", 1.0), "function F.name (Funcs.mo:210): the function getInstanceName() is not supported"),
+    (function("F.cube", [real("x", None, None, None)], [real("y")], line=220,
+              body=[assign(v("y"), call("sum", call("transpose", v("x"))))]),
+     call("F.cube", arr(arr(arr(1.0)))), "function F.cube (Funcs.mo:220): transpose() of an array of 3 dimension(s) "
+                                         "is not supported by the exporter"),
+    (function("F.libm", [real("x")], [real("y")], line=230,
+              external=_external_builtin("besselJ", "y", (v("x"),))),
+     call("F.libm", 1.0), 'function F.libm (Funcs.mo:230): external "builtin" function besselJ() (not a C99 libm '
+                         'function) is not supported'),
+    (function("F.assignInput", [real("x")], [real("y")], line=240, body=[assign(v("x"), 1.0), assign(v("y"), 1.0)]),
+     call("F.assignInput", 1.0), "function F.assignInput (Funcs.mo:240): an assignment to the input x"),
+    (function("F.vec", [real("x", None)], [real("y")], line=250, body=[assign(v("y"), call("sum", v("x")))]),
+     call("F.vec", v("time")), "argument x of F.vec() must be an array {...} of 1 dimension(s)"),
+    (function("F.text", [string("s")], [real("y")], line=260, body=[assign(v("y"), 1.0)]),
+     call("F.text", v("time")), "argument s of F.text(): a String that is not a literal"),
+], ids=["record", "builtin", "3-D transpose", "not libm", "input assigned", "array argument", "String argument"])
+def test_what_is_not_supported_is_refused_naming_construct_function_and_line(fn, call_, message):
+    text = _refused(fn, call_)
+    assert message in text, text
+

@@ -2,7 +2,9 @@
 
 The C calling convention (``framework/functions.h`` has the types)::
 
-    static <first output or void> hx_f_<name>(HxRuntime *rt, <inputs>, <other outputs>)
+    HX_FUNCTION <first output or void> hx_f_<name>(HxRuntime *rt, <inputs>, <other outputs>)
+
+(``HX_FUNCTION`` is ``static``, marked unused for GCC.)
 
 * ``rt`` first: the instance's run-time (arena, errors, objects).
 * inputs in declaration order: a Real as ``double``, an Integer or Boolean as ``int``, a String
@@ -56,9 +58,14 @@ def _where(fn: flat.Function, span: ir.Span | None = None) -> str:
     return f"function {fn.name} ({span.file}:{span.line})" if span else f"function {fn.name}"
 
 
-def signature_of(fn: flat.Function, c_name: str) -> Signature:
+def signature_of(fn: flat.Function, c_name: str, object_classes: frozenset[str] | None = None) -> Signature:
+    """The signature of ``fn``; ``object_classes`` the external object classes (a variable of any
+    other type that is not Real, Integer, Boolean or String is a record: refused)."""
     for v in fn.variables:
         t = value_type(v)
+        if t == "Object" and object_classes is not None and v.type not in object_classes:
+            raise FunctionError(f"{_where(fn)}: {v.role} {v.name} of type {v.type} (a record, or a class that "
+                                "is no external object) is not supported by the exporter")
         if v.dims and t in ("String", "Object"):
             raise FunctionError(f"{_where(fn)}: {v.role} {v.name}, an array of {v.type}, is not supported by "
                                 "the exporter")
@@ -96,7 +103,8 @@ class _Variable:
 class FunctionCompiler:
     """Compiles one function; ``signature`` finds the signature of a function it calls."""
 
-    def __init__(self, fn: flat.Function, c_name: str, signature: Callable[[str], Signature | None]) -> None:
+    def __init__(self, fn: flat.Function, c_name: str, signature: Callable[[str], Signature | None],
+                 object_classes: frozenset[str] | None = None) -> None:
         self.fn = fn
         self.c_name = c_name
         self.find = signature
@@ -110,7 +118,7 @@ class FunctionCompiler:
                 n += 1
                 var.c = f"{base}_{n}"
             taken.add(var.c)
-        self.sig = signature_of(fn, c_name)
+        self.sig = signature_of(fn, c_name, object_classes)
         self.returns_used = False
 
     # -- helpers -------------------------------------------------------------------------
@@ -157,7 +165,7 @@ class FunctionCompiler:
             kind = ARRAY_TYPES[var.type] if var.ndims else C_TYPES[var.type]
             params.append(f"{kind}{'' if kind.endswith('*') else ' '}*hx_out_{var.c[2:]}")
         ret = self.sig.c_return
-        return f"static {ret}{'' if ret.endswith('*') else ' '}{self.c_name}({', '.join(params)})"
+        return f"{ret}{'' if ret.endswith('*') else ' '}{self.c_name}({', '.join(params)})"
 
     def compile(self) -> CompiledFunction:
         if self.fn.external is not None and self.fn.body:
@@ -168,13 +176,15 @@ class FunctionCompiler:
             self.external_call(out)
         else:
             self.block(out, self.fn.body, self.scope())
-        lines = [f"/* {self.fn.name}{' (impure)' if self.fn.impure else ''} */", self.prototype() + " {"]
+        lines = [f"/* {self.fn.name}{' (impure)' if self.fn.impure else ''} */",
+                 "HX_FUNCTION " + self.prototype() + " {"]
         lines += out.lines
         if self.returns_used:
             lines.append("hx_exit:")
         lines += self.epilogue()
         lines += ["}", ""]
-        return CompiledFunction(self.sig, self.prototype() + ";", lines, set(self.calls), self.fn.external)
+        return CompiledFunction(self.sig, "HX_FUNCTION " + self.prototype() + ";", lines, set(self.calls),
+                                self.fn.external)
 
     def prologue(self, out: Emitter) -> None:
         out.line("(void)rt;")

@@ -66,7 +66,8 @@ def _at(node: object) -> str:
 class ModelFunctions:
     def __init__(self, model: Model) -> None:
         self.model = model
-        self.program = FunctionProgram(dict(model.flat_functions))  # type: ignore[arg-type]
+        self.program = FunctionProgram(dict(model.flat_functions),  # type: ignore[arg-type]
+                                       tuple(o.type for o in model.external_objects))  # type: ignore[attr-defined]
         self.objects: list[flat.ExternalObject] = list(model.external_objects)  # type: ignore[arg-type]
         self.object_index = {o.name: k for k, o in enumerate(self.objects)}
         self.memos: dict[str, int] = {}      # C key of a call -> its helper's number

@@ -32,8 +32,11 @@ class ExternalNeeds:
 class FunctionProgram:
     """The compiled functions of one model (``functions`` is ``Model.flat_functions``)."""
 
-    def __init__(self, functions: dict[str, flat.Function]) -> None:
+    def __init__(self, functions: dict[str, flat.Function], object_types: tuple[str, ...] = ()) -> None:
         self.functions = functions
+        # the external object classes: of the model's objects, and each class with a constructor
+        self.object_classes = frozenset(object_types) | frozenset(
+            n.rsplit(".", 1)[0] for n in functions if n.endswith(".constructor"))
         self.c_names: dict[str, str] = {}
         taken: set[str] = set()
         for name in functions:
@@ -54,7 +57,7 @@ class FunctionProgram:
         if fn is None:
             return None
         if name not in self.signatures:
-            self.signatures[name] = signature_of(fn, self.c_names[name])
+            self.signatures[name] = signature_of(fn, self.c_names[name], self.object_classes)
         return self.signatures[name]
 
     def use(self, name: str) -> Signature:
@@ -74,7 +77,7 @@ class FunctionProgram:
             if name in self.compiled:
                 continue
             fn = self.functions[name]
-            compiled = FunctionCompiler(fn, self.c_names[name], self.signature).compile()
+            compiled = FunctionCompiler(fn, self.c_names[name], self.signature, self.object_classes).compile()
             self.compiled[name] = compiled
             pending.extend(sorted(compiled.calls - set(self.compiled)))
         return [self.compiled[n] for n in sorted(self.compiled)]
@@ -120,7 +123,12 @@ class FunctionProgram:
         if not compiled:
             return []
         needs = self.needs()
-        lines = ["/* ---- compiled Modelica functions (fmuexport.backend.functions) ---- */"]
+        lines = ["/* ---- compiled Modelica functions (fmuexport.backend.functions) ---- */",
+                 "#if defined(__GNUC__)   /* a function no equation reaches any more costs a warning, not an error */",
+                 "#define HX_FUNCTION static __attribute__((unused))",
+                 "#else",
+                 "#define HX_FUNCTION static",
+                 "#endif"]
         if needs.includes:
             lines.append("/* the Include annotations of external functions */")
             for text in needs.includes:
@@ -129,7 +137,8 @@ class FunctionProgram:
         for c in compiled:
             fn = self.functions[c.signature.name]
             if fn.external is not None and fn.external.language == "C" and not fn.external.include:
-                proto = FunctionCompiler(fn, c.signature.c_name, self.signature).external_prototype()
+                proto = FunctionCompiler(fn, c.signature.c_name, self.signature,
+                                         self.object_classes).external_prototype()
                 if proto and fn.external.function not in declared:
                     declared.add(fn.external.function)
                     lines.append(f"/* {fn.name}: external \"C\" without an Include (MLS 12.9.1 types) */")
