@@ -32,6 +32,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#if defined(__MINGW32__)
+#include <stdio.h>   /* __MINGW_PRINTF_FORMAT: gnu_printf with __USE_MINGW_ANSI_STDIO (%zu) */
+#endif
 #if defined(__GNUC__)
 #define HX_NORETURN __attribute__((noreturn))
 #if defined(__MINGW32__)

@@ -3,8 +3,8 @@ assertions), the model's external objects, and the protection of the model callb
 
 A call in a flat expression names a :class:`~fmuexport.flat.Function` with positional, complete
 arguments, arrays as nested ``ir.Array`` (packed here into C arrays); ``$output``/``$element``
-select one scalar of its outputs.  A call whose value is the first output, a scalar, is a C
-call in the expression.  Any other is made by a helper that computes every output; in
+select one scalar of its outputs.  A call of a function with one scalar output is a C call in the
+expression.  Any other is made by a helper that computes every output; in
 ``modelEvaluate`` the helper keeps them for the rest of the evaluation, so the scalars that
 several equations select from one call (same function, same arguments) cost one call
 (impure functions included: one call per evaluation).
@@ -102,7 +102,7 @@ class ModelFunctions:
         _, out_type, out_nd = sig.outputs[j - 1]
         if out_type in ("String", "Object"):
             raise self.refuse(f"the {out_type} output {j} of {node.name}() in the model's equations", node)
-        if j == 1 and sig.returns:
+        if j == 1 and sig.returns and len(sig.outputs) == 1:   # a plain C call
             if k != 1:
                 raise self.refuse(f"element {k} of the scalar output of {node.name}()", node)
             texts = [a[0] for a in args]
