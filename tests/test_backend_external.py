@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import math
 import subprocess
+import threading
 import zipfile
 
+import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
@@ -24,6 +26,7 @@ REPORTING = r"""
 #include "ModelicaUtilities.h"
 static double checked_log(double x) {
     if (x <= 0.0) ModelicaFormatError("checked_log: x = %.16g is not positive", x);
+    if (x > 100.0) ModelicaFormatError("checked_log: x = %.16g is above 100", x);
     if (x < 0.5) ModelicaFormatWarning("checked_log: x = %.16g is small", x);
     ModelicaFormatMessage("checked_log(%.16g)", x);
     return log(x);
@@ -35,6 +38,8 @@ static const char *greeting(const char *name) {
     return s;
 }
 static int text_length(const char *s) { return (int)strlen(s); }
+static int hx_counter = 0;
+static double next_count(void) { return ++hx_counter; }
 """
 
 
@@ -60,11 +65,17 @@ def reporting_fmu(tmp_path_factory):
         assign(v("g"), call("F.greeting", v("name"))), assign(v("g"), v("g") + "!"),
         assign(v("n"), call("F.length", v("g")))])
     cube_root = function("F.cbrt", [real("x")], [real("y")], line=25, external=_builtin("cbrt", "y", (v("x"),)))
-    variables = [parameter("p", 2.0), unknown("y"), unknown("n", "Integer"), unknown("r")]
+    count = function("F.count", [], [real("n")], line=30, impure=True,
+                     external=_ext("next_count", "n", (), REPORTING))
+    twice = function("F.twice", [], [real("a"), real("b")], line=35, impure=True,
+                     body=[assign(v("a"), call("F.count")), assign(v("b"), v("a"))])
+    variables = [parameter("p", 2.0), unknown("y"), unknown("n", "Integer"), unknown("r"), unknown("a"),
+                 unknown("b")]
     equations = [equal(v("y"), call("F.checkedLog", v("p") + v("time"))),
                  equal(v("n"), call("F.greetedLength", "Modelica")),
-                 equal(v("r"), call("F.cbrt", 27 * v("time") + 8))]
-    fc = flat_class("Reporting", variables, equations, [checked, greet, length, greeted, cube_root])
+                 equal(v("r"), call("F.cbrt", 27 * v("time") + 8)),
+                 equal(v("a"), call("F.twice", **{"$output": 1})), equal(v("b"), call("F.twice", **{"$output": 2}))]
+    fc = flat_class("Reporting", variables, equations, [checked, greet, length, greeted, cube_root, count, twice])
     return build_fmu(fc, tmp_path_factory.mktemp("reporting"))
 
 
@@ -126,6 +137,46 @@ def test_two_instances_keep_their_messages_apart(reporting_fmu):
     finally:
         remove(good)
         remove(bad)
+
+
+def test_an_impure_function_is_called_once_per_evaluation_for_all_its_outputs(reporting_fmu):
+    result = simulate_fmu(str(reporting_fmu), fmi_type="CoSimulation", stop_time=1.0, output_interval=0.1)
+    assert all(row["a"] == row["b"] for row in result)   # one call gave both outputs
+    assert all(np.diff(result["a"]) > 0)                  # and it is called again at each evaluation
+
+
+def test_two_instances_on_two_threads_report_each_its_own_error(reporting_fmu):
+    """ModelicaError finds the run-time of its own instance (the thread's), never another's."""
+    instances = {"good": (cs_instance(reporting_fmu, "good"), 3.0), "bad": (cs_instance(reporting_fmu, "bad"), 99.5)}
+    outcome: dict[str, object] = {}
+
+    def run(name):
+        fmu, p = instances[name]
+        try:
+            fmu.setupExperiment(startTime=0.0)
+            fmu.setReal([fmu.vr["p"]], [p])
+            fmu.enterInitializationMode()
+            fmu.exitInitializationMode()
+            for k in range(400):
+                fmu.doStep(k * 0.0025, 0.0025)
+            outcome[name] = fmu.getReal([fmu.vr["y"]])[0]
+        except Exception as error:   # noqa: BLE001 -- kept and looked at below
+            outcome[name] = error
+
+    threads = [threading.Thread(target=run, args=(name,)) for name in instances]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    try:
+        good, bad = instances["good"][0], instances["bad"][0]
+        assert outcome["good"] == pytest.approx(math.log(4.0), rel=1e-12)
+        assert isinstance(outcome["bad"], Exception)
+        assert any("is above 100" in m for m in bad.messages)
+        assert not any("is above 100" in m for m in good.messages)
+    finally:
+        for fmu, _ in instances.values():
+            remove(fmu)
 
 
 # -- a library prebuilt in a LibraryDirectory ---------------------------------------------------

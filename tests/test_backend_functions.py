@@ -76,13 +76,25 @@ def _kitchen():
         ("y21", (3,), lambda A, x: [1, 0, 4], [assign(k, 0), while_(k < 10, assign(k, k + 1),
                                                                      if_((k.eq(4), break_()))),
                                                  assign(v("y21"), arr(1, call("integer", 0.5), k))]),
+        ("y22", (3,), lambda A, x: np.sin(x) + np.abs(x) * np.sign(x) + np.exp(-x ** 2),
+         assign(v("y22"), call("sin", x) + call("abs", x).ew(".*", call("sign", x)) + call("exp", -(x.ew(".^", 2))))),
+        ("y23", (3,), lambda A, x: np.array([x.sum(), *x[1:]]),
+         [assign(v("z"), call("vector", mat([call("sum", x)], [x[2]], [x[3]]))), assign(v("y23"), v("z"))]),
+        ("y24", (3,), lambda A, x: np.cumsum(x), [assign(v("c"), x[rng(1, 1)]),
+                                                  for_("i", rng(2, 3), assign(v("c"), call("cat", 1, v("c"), arr(
+                                                      v("c")[v("i") - 1] + x[v("i")])))),
+                                                  assign(v("y24"), v("c"))]),
+        ("y25", (2,), lambda A, x: [2 * x.sum() + 1, 3], [assign(v("y25"), arr(v("bound"), size(v("u"), 1)))]),
     ]
     variables_out = [real(name, *dims) for name, dims, _, _ in outputs]
     body = []
     for *_, statements in outputs:
         body += statements if isinstance(statements, list) else [statements]
+    # locals: sized by their declaration, by their binding (u[:] = {...}), by each assignment (c[:])
     fn = function("F.kitchen", inputs=[real("A", None, None), real("x", None)], outputs=variables_out,
-                  locals=[real("w", 4), real("B", 2, 3), real("s"), integer("k")], body=body, line=10)
+                  locals=[real("w", 4), real("B", 2, 3), real("s"), integer("k"), real("z", None),
+                          real("c", None), real("bound", binding=2 * call("sum", x) + 1),
+                          real("u", None, binding=arr(1, 2, 3))], body=body, line=10)
     return fn, [(name, np.shape(expected(A, _x(0.0))), expected) for name, _, expected, _ in outputs]
 
 
