@@ -11,7 +11,8 @@ from fmuexport import flat
 from tests.flat_builders import (arr, assign, call, equal, flat_class, for_, function, if_, integer, lit, parameter,
                                  real, rng, size, string, unknown, v, variable, when)
 
-__all__ = ["C_SOURCES", "MSL", "RANDOM", "TABLES", "Smoothness", "table_class", "time_table_functions",
+__all__ = ["C_SOURCES", "MSL", "RANDOM", "TABLES", "Extrapolation", "Smoothness", "matrix_table_functions",
+           "matrix_tables_class", "table_class", "time_table_functions",
            "xorshift64star_functions"]
 
 MSL = Path(__file__).resolve().parents[2] / "shared" / "msl" / "Modelica"
@@ -123,3 +124,67 @@ def xorshift64star_functions() -> list[flat.Function]:
                          assign(state, call(f"{package}.initialState", v("localSeed"), v("globalSeed"))),
                          for_("i", rng(1, v("n")), assign((v("r")[v("i")], state), call(f"{package}.random", state)))])
     return [random, initial, draws]
+
+
+TABLE_1D = "Modelica.Blocks.Types.ExternalCombiTable1D"
+TABLE_2D = "Modelica.Blocks.Types.ExternalCombiTable2D"
+
+
+def matrix_table_functions() -> list[flat.Function]:
+    """ExternalCombiTable1D and ExternalCombiTable2D (constructors, destructors) and the
+    Internal functions CombiTable1Ds and CombiTable2Ds call."""
+    table = v("table")
+    h = "ModelicaStandardTables.h"
+    c1 = function(f"{TABLE_1D}.constructor", line=151, inputs=[
+        string("tableName"), string("fileName"), real("table", None, None), integer("columns", None),
+        integer("smoothness"), integer("extrapolation"), variable("verboseRead", "Boolean"), string("delimiter"),
+        integer("nHeaderLines")], outputs=[variable("externalCombiTable1D", TABLE_1D)],
+        external=_external("ModelicaStandardTables_CombiTable1D_init3", "externalCombiTable1D", (
+            v("fileName"), v("tableName"), table, size(table, 1), size(table, 2), v("columns"),
+            size(v("columns"), 1), v("smoothness"), v("extrapolation"), v("verboseRead"), v("delimiter"),
+            v("nHeaderLines")), h, TABLES))
+    d1 = function(f"{TABLE_1D}.destructor", line=178, inputs=[variable("externalCombiTable1D", TABLE_1D)],
+                  external=_external("ModelicaStandardTables_CombiTable1D_close", None,
+                                     (v("externalCombiTable1D"),), h, TABLES))
+    c2 = function(f"{TABLE_2D}.constructor", line=191, inputs=[
+        string("tableName"), string("fileName"), real("table", None, None), integer("smoothness"),
+        integer("extrapolation"), variable("verboseRead", "Boolean"), string("delimiter"), integer("nHeaderLines")],
+        outputs=[variable("externalCombiTable2D", TABLE_2D)],
+        external=_external("ModelicaStandardTables_CombiTable2D_init3", "externalCombiTable2D", (
+            v("fileName"), v("tableName"), table, size(table, 1), size(table, 2), v("smoothness"),
+            v("extrapolation"), v("verboseRead"), v("delimiter"), v("nHeaderLines")), h, TABLES))
+    d2 = function(f"{TABLE_2D}.destructor", line=215, inputs=[variable("externalCombiTable2D", TABLE_2D)],
+                  external=_external("ModelicaStandardTables_CombiTable2D_close", None,
+                                     (v("externalCombiTable2D"),), h, TABLES))
+    value1 = function(f"{INTERNAL}.getTable1DValueNoDer2", line=1170, inputs=[
+        variable("tableID", TABLE_1D), integer("icol"), real("u")], outputs=[real("y")],
+        external=_external("ModelicaStandardTables_CombiTable1D_getValue", "y", (v("tableID"), v("icol"), v("u")),
+                           h, TABLES))
+    value2 = function(f"{INTERNAL}.getTable2DValueNoDer2", line=1260, inputs=[
+        variable("tableID", TABLE_2D), real("u1"), real("u2")], outputs=[real("y")],
+        external=_external("ModelicaStandardTables_CombiTable2D_getValue", "y", (v("tableID"), v("u1"), v("u2")),
+                           h, TABLES))
+    return [c1, d1, c2, d2, value1, value2]
+
+
+def matrix_tables_class(name: str, rows1, grid2):
+    """A CombiTable1Ds (u = time, two columns) and a CombiTable2Ds (u1 = time/2, u2 = 2 - time/2),
+    LinearSegments, extrapolation LastTwoPoints."""
+    variables, objects = [], []
+    for label, rows, kind in (("t1", rows1, TABLE_1D), ("t2", grid2, TABLE_2D)):
+        names = [[f"{label}[{i}, {j}]" for j in range(1, len(rows[0]) + 1)] for i in range(1, len(rows) + 1)]
+        variables += [parameter(names[i][j], float(rows[i][j])) for i in range(len(rows)) for j in range(len(rows[0]))]
+        table = arr(*[arr(*[v(x) for x in row]) for row in names])
+        if kind == TABLE_1D:
+            ctor = call(f"{kind}.constructor", "NoName", "NoName", table, arr(2, 3), Smoothness.LinearSegments,
+                        Extrapolation.LastTwoPoints, False, ",", 0)
+        else:
+            ctor = call(f"{kind}.constructor", "NoName", "NoName", table, Smoothness.LinearSegments,
+                        Extrapolation.LastTwoPoints, False, ",", 0)
+        objects.append(flat.ExternalObject(f"{label}.tableID", kind, ctor.node, f"{kind}.destructor"))
+    t = v("time")
+    variables += [unknown("y1[1]"), unknown("y1[2]"), unknown("y2")]
+    equations = [equal(v("y1[1]"), call(f"{INTERNAL}.getTable1DValueNoDer2", v("t1.tableID"), 1, t)),
+                 equal(v("y1[2]"), call(f"{INTERNAL}.getTable1DValueNoDer2", v("t1.tableID"), 2, t)),
+                 equal(v("y2"), call(f"{INTERNAL}.getTable2DValueNoDer2", v("t2.tableID"), t / 2, 2 - t / 2))]
+    return flat_class(name, variables, equations, matrix_table_functions(), objects, experiment={"StopTime": 4.0})

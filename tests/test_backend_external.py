@@ -227,8 +227,9 @@ def test_a_library_from_a_library_directory_is_linked_and_shipped(userlib, tmp_p
         assert "sources/extern/Include/userlib.h" in names   # the header the Include code reads
         assert "sources/libraries/linux64/libuserlib.a" in names
         cmake = z.read("sources/CMakeLists.txt").decode()
-        assert "libraries/linux64/libuserlib.a" in cmake and "extern/Include" in cmake
+        assert "libraries/linux64/libuserlib.a" in cmake
         model_c = z.read("sources/model.c").decode()
+    assert '#include "extern/Include/userlib.h"' in model_c   # the Include code reads the copy
     # without an Include, the prototype is the MLS's: arrays as const pointers, sizes as size_t
     assert "double userSum(const double *, size_t);" in model_c
     sources = read_model_description(str(fmu)).buildConfigurations[0].sourceFileSets[0].sourceFiles

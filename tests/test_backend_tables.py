@@ -9,7 +9,10 @@ Needs ``../shared/msl`` (MSL 4.1.0); skips, saying so, where it is absent."""
 from __future__ import annotations
 
 import ctypes
+import shutil
+import subprocess
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -128,13 +131,49 @@ def test_the_msl_sources_are_shipped_and_listed(table_fmus):
         names = set(z.namelist())
         description = z.read("modelDescription.xml").decode()
         cmake = z.read("sources/CMakeLists.txt").decode()
+        wrapper = z.read("sources/extern/build/ModelicaStandardTables-ModelicaStandardTables.c").decode()
+        model_c = z.read("sources/model.c").decode()
     for f in ("ModelicaStandardTables.c", "ModelicaStandardTablesUsertab.c", "ModelicaIO.c", "ModelicaMatIO.c",
               "snprintf.c", "zlib/inflate.c", "ModelicaStandardTables.h", "ModelicaUtilities.h", "zlib/zlib.h"):
         assert f"sources/extern/C-Sources/{f}" in names, f
-        if f.endswith(".c"):
-            assert f'name="extern/C-Sources/{f}"' in description, f
-            assert f"extern/C-Sources/{f}" in cmake
-    assert "TABLE_SHARE=1" in cmake and "HAVE_ZLIB=1" in cmake
+    # ModelicaMatIO.c includes <zlib.h>: it is on the include path of every build, sources/
+    assert {"sources/zlib.h", "sources/zconf.h"} <= names
+    for library, f in (("ModelicaStandardTables", "ModelicaStandardTables.c"), ("ModelicaMatIO", "ModelicaMatIO.c"),
+                       ("zlib", "inflate.c")):
+        wrapped = f"extern/build/{library}-{f}"
+        assert f'name="{wrapped}"' in description and wrapped in cmake, wrapped
+    assert "#define TABLE_SHARE 1" in wrapper and '#include "../C-Sources/ModelicaStandardTables.c"' in wrapper
+    assert '#include "extern/C-Sources/ModelicaStandardTables.h"' in model_c
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake is not installed")
+@pytest.mark.parametrize("how", ["fmpy", "cmakelists"])
+def test_the_source_fmu_rebuilds_without_the_exporter(table_fmus, how, tmp_path):
+    """The FMU's sources rebuild it, by fmpy (its SourceFiles, sources/ the only include
+    directory) and by its CMakeLists.txt, into a binary that simulates to the bit the same."""
+    from fmpy import extract
+    from fmpy.util import create_zip_archive
+
+    from fmuexport.backend.compiler import fmi_headers
+
+    fmu = table_fmus[(Smoothness.ContinuousDerivative, Extrapolation.LastTwoPoints)]
+    unzipped = Path(extract(str(fmu), unzipdir=str(tmp_path / "fmu")))
+    shutil.rmtree(unzipped / "binaries")
+    (tmp_path / "build").mkdir()
+    if how == "fmpy":
+        from fmpy.build import build_platform_binary
+        build_platform_binary(unzipped, build_dir=tmp_path / "build")
+    else:
+        for command in (["cmake", "-S", str(unzipped / "sources"), "-B", str(tmp_path / "build"),
+                         f"-DFMI_HEADERS={fmi_headers()}"], ["cmake", "--build", str(tmp_path / "build"),
+                                                             "--target", "install"]):
+            done = subprocess.run(command, capture_output=True, text=True, check=False)
+            assert done.returncode == 0, done.stdout + done.stderr
+    rebuilt = tmp_path / fmu.name
+    create_zip_archive(rebuilt, str(unzipped))
+    a = simulate_fmu(str(fmu), fmi_type="CoSimulation", stop_time=4.0, output_interval=0.1, output=["y[1]"])
+    b = simulate_fmu(str(rebuilt), fmi_type="CoSimulation", stop_time=4.0, output_interval=0.1, output=["y[1]"])
+    assert np.allclose(a["y[1]"], b["y[1]"], rtol=1e-13, atol=0)
 
 
 # -- FMU states, reset and two instances, with external objects --------------------------------
@@ -327,3 +366,38 @@ def test_xorshift64star_draws_what_the_algorithm_gives(tmp_path):
         got = [result[f"r{s}[{k}]"][-1] for k in range(1, 6)]
         assert got == want, (local, global_)   # to the bit
         assert all(0.0 < r <= 1.0 for r in got)
+
+
+# -- CombiTable1Ds and CombiTable2Ds -----------------------------------------------------------
+
+ROWS_1D = [(0.0, 0.0, 1.0), (1.0, 2.0, -1.0), (2.0, 1.0, 0.0), (3.0, 5.0, 2.0)]
+GRID_2D = [(0.0, 0.0, 1.0, 2.0), (0.0, 0.0, 1.0, 4.0), (1.0, 2.0, 3.0, 1.0), (2.0, 0.0, 5.0, 2.0)]
+
+
+def linear_1d(u, rows, column):
+    x = np.array([r[0] for r in rows])
+    y = np.array([r[column] for r in rows])
+    i = 0 if u < x[0] else len(x) - 2 if u >= x[-1] else np.searchsorted(x, u, side="right") - 1
+    return y[i] + (y[i + 1] - y[i]) * (u - x[i]) / (x[i + 1] - x[i])
+
+
+def bilinear(u1, u2, grid):
+    g = np.array(grid)
+    x1, x2, z = g[1:, 0], g[0, 1:], g[1:, 1:]
+    i = int(np.clip(np.searchsorted(x1, u1, side="right") - 1, 0, len(x1) - 2))
+    j = int(np.clip(np.searchsorted(x2, u2, side="right") - 1, 0, len(x2) - 2))
+    s, t = (u1 - x1[i]) / (x1[i + 1] - x1[i]), (u2 - x2[j]) / (x2[j + 1] - x2[j])
+    return ((1 - s) * (1 - t) * z[i, j] + s * (1 - t) * z[i + 1, j] + (1 - s) * t * z[i, j + 1]
+            + s * t * z[i + 1, j + 1])
+
+
+def test_combi_table_1d_and_2d_interpolate_as_computed_here(tmp_path):
+    from tests.msl_functions import matrix_tables_class
+    fmu = build_fmu(matrix_tables_class("MatrixTables", ROWS_1D, GRID_2D), tmp_path)
+    for fmi_type in ("ModelExchange", "CoSimulation"):
+        result = simulate_fmu(str(fmu), fmi_type=fmi_type, stop_time=4.0, output_interval=0.125)
+        for row in result:
+            t = row["time"]
+            assert row["y1[1]"] == pytest.approx(linear_1d(t, ROWS_1D, 1), rel=1e-13, abs=1e-13), t
+            assert row["y1[2]"] == pytest.approx(linear_1d(t, ROWS_1D, 2), rel=1e-13, abs=1e-13), t
+            assert row["y2"] == pytest.approx(bilinear(t / 2, 2 - t / 2, GRID_2D), rel=1e-13, abs=1e-13), t

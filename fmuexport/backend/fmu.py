@@ -115,19 +115,15 @@ install(TARGETS {identifier} LIBRARY DESTINATION "${{CMAKE_CURRENT_SOURCE_DIR}}/
 def _cmake_native(identifier: str, native: NativeBuild) -> str:
     """The CMake lines of external code: its include directories, the third-party files' own
     defines and relaxed warnings, the prebuilt archives of the platform."""
-    lines = ["# external functions: their code and libraries (fmuexport.backend.functions.native)"]
-    if native.include_dirs:
-        dirs = " ".join(f'"${{CMAKE_CURRENT_SOURCE_DIR}}/{d}"' for d in native.include_dirs)
-        lines.append(f"target_include_directories({identifier} SYSTEM PRIVATE {dirs})")
-    for f in native.third_party:
-        defines = ";".join(f.defines)
-        lines.append(f'set_source_files_properties({f.path} PROPERTIES COMPILE_DEFINITIONS "{defines}" '
-                     'COMPILE_OPTIONS "-w" C_STANDARD 11 C_EXTENSIONS ON)')
-    if native.third_party:
-        lines.append("if(NOT MSVC)")
-        lines.append(f'  set_property(SOURCE {" ".join(f.path for f in native.third_party)} APPEND PROPERTY '
-                     'COMPILE_DEFINITIONS HAVE_UNISTD_H)')
-        lines.append("endif()")
+    lines = ["# external functions: their code and libraries (fmuexport.backend.functions.native); the",
+             "# third-party files (extern/build/*.c set their own defines) without warnings"]
+    if native.third_party:   # written for the compilers' defaults (POSIX functions), not strict C99
+        files = " ".join(f.path for f in native.third_party)
+        lines += ['if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")',
+                  f'  set_source_files_properties({files} PROPERTIES COMPILE_OPTIONS "-w;-std=gnu11")',
+                  "else()",
+                  f'  set_source_files_properties({files} PROPERTIES COMPILE_OPTIONS "-w")',
+                  "endif()"]
     for platform, archives in sorted(native.archives.items()):
         paths = " ".join(f'"${{CMAKE_CURRENT_SOURCE_DIR}}/{a}"' for a in archives)
         lines.append(f'if(FMI_PLATFORM STREQUAL "{platform}")')

@@ -20,13 +20,15 @@ A library is found, for each platform, in this order:
 
 from __future__ import annotations
 
+import posixpath
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from fmuexport.errors import ExportError
 
-__all__ = ["RECIPES", "CopiedTree", "Recipe", "ResolvedLibrary", "find_archive", "find_sources", "included_files"]
+__all__ = ["RECIPES", "CopiedTree", "Recipe", "find_archive", "find_sources", "included_files",
+           "resolve_includes"]
 
 
 @dataclass(frozen=True)
@@ -71,17 +73,6 @@ RECIPES: dict[str, Recipe] = {
 SYSTEM_LIBRARIES = {"m"}
 
 
-@dataclass(frozen=True)
-class ResolvedLibrary:
-    """A library found: from sources (``directory``, ``recipe``) or prebuilt (``archives``,
-    per platform name)."""
-
-    name: str
-    directory: Path | None = None
-    recipe: Recipe | None = None
-    archives: dict[str, Path] = field(default_factory=dict)
-
-
 def source_candidates(library_directories: tuple[str, ...], include_directories: tuple[str, ...]) -> list[Path]:
     """Where a library's sources may be: the include directories, then each library directory's
     sibling ``C-Sources`` and the library directory itself."""
@@ -117,6 +108,7 @@ def find_archive(name: str, library_directories: tuple[str, ...], platform: str)
 
 
 _QUOTED = re.compile(r'^\s*#\s*include\s*"([^"]+)"', re.MULTILINE)
+_ANGLED = re.compile(r"^\s*#\s*include\s*<([^>]+)>", re.MULTILINE)
 
 
 def included_files(text: str) -> list[str]:
@@ -126,10 +118,14 @@ def included_files(text: str) -> list[str]:
 
 @dataclass
 class CopiedTree:
-    """Files copied from source directories into ``sources/extern/<name>/``, one destination per
-    source directory, keeping their relative paths."""
+    """External code copied into ``sources/extern/<directory name>/``, each source directory to its
+    own destination, so that every ``#include "..."`` of a copied file finds its file beside it
+    (a header found on the include path is copied beside the file that includes it), and every
+    ``#include <...>`` of a library's own include directory (``<zlib.h>``) finds it in
+    ``sources/``: the FMU compiles with nothing but ``sources/`` on its include path, as FMI 2.0
+    importers build it."""
 
-    destinations: dict[Path, str] = field(default_factory=dict)   # source directory -> sources/... prefix
+    destinations: dict[Path, str] = field(default_factory=dict)   # source directory -> extern/... prefix
     files: dict[str, bytes] = field(default_factory=dict)         # path in the FMU -> content
 
     def destination(self, directory: Path) -> str:
@@ -144,37 +140,50 @@ class CopiedTree:
             self.destinations[directory] = name
         return self.destinations[directory]
 
-    def copy(self, directory: Path, relative: str, search: list[Path]) -> str:
-        """``directory/relative`` and, transitively, the files it includes with quotes (looked up
-        beside it, then in ``search``); returns its path in the FMU."""
-        directory = directory.resolve()
-        target = f"{self.destination(directory)}/{relative}"
+    def place(self, source: Path, target: str, search: list[Path]) -> str:
+        """``source`` at ``target`` (relative to sources/), and what it includes beside it."""
+        target = posixpath.normpath(target)
         key = f"sources/{target}"
         if key in self.files:
             return target
-        path = directory / relative
-        content = path.read_bytes()
+        content = source.read_bytes()
         self.files[key] = content
-        here = path.parent
-        for name in included_files(content.decode("utf-8", "replace")):
-            for d in [here, *search]:
+        text = content.decode("utf-8", "replace")
+        for name in included_files(text):
+            for d in [source.parent, *search]:
                 if (d / name).is_file():
-                    if d.resolve() == here.resolve():
-                        rel = (Path(relative).parent / name).as_posix()
-                        self.copy(directory, rel, search)
-                    else:
-                        self.copy(d, name, search)
+                    self.place(d / name, posixpath.join(posixpath.dirname(target), name), search)
+                    break
+        for name in _ANGLED.findall(text):   # <zlib.h> of a library's own include directory: on the
+            for d in search:                  # include path every importer uses, sources/ itself
+                if (d / name).is_file():
+                    self.place(d / name, name, search)
                     break
         return target
 
-    def include_text(self, text: str, search: list[Path]) -> None:
-        """The files the Include code ``text`` includes with quotes, copied (the ones found
-        nowhere are left to the compiler, which reports them)."""
-        for name in included_files(text):
+    def copy(self, directory: Path, relative: str, search: list[Path]) -> str:
+        """``directory/relative`` into the destination of ``directory``; its path in the FMU."""
+        return self.place(directory / relative, f"{self.destination(directory)}/{relative}", search)
+
+    def include_text(self, text: str, search: list[Path]) -> str:
+        """The Include code ``text`` with each quoted include that the include directories hold
+        copied and written as its path in the FMU (the ones found nowhere are left to the
+        compiler, which reports them)."""
+        def rewritten(match: re.Match) -> str:
+            name = match.group(1)
             for d in search:
                 if (d / name).is_file():
-                    self.copy(d, name, search)
-                    break
+                    return match.group(0).replace(f'"{name}"', f'"{self.copy(d, name, search)}"')
+            return match.group(0)
+        return _QUOTED.sub(rewritten, text)
+
+
+def resolve_includes(texts: list[str], directories: list[str]) -> tuple[list[str], CopiedTree]:
+    """The Include code of external functions as model.c holds it (its quoted includes leading to
+    the copies in ``sources/extern/``), and the copies."""
+    tree = CopiedTree()
+    search = [Path(d) for d in directories]
+    return [tree.include_text(t, search) for t in texts], tree
 
 
 def refusal(name: str, function: str, candidates: list[Path], looked: list[Path], platform: str) -> ExportError:

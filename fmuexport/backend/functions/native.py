@@ -2,13 +2,16 @@
 
 * the run-time (``functions.h``, ``functions.c``) and ModelicaUtilities (``ModelicaUtilities.h``,
   ``ModelicaUtilities.c``), compiled like the rest of the framework (``-Werror``);
-* the code external functions need, copied into ``sources/extern/``: the files their Include
-  code includes, and the sources of the libraries built from sources
-  (:mod:`~fmuexport.backend.functions.libraries`), compiled as third-party code: their own
-  defines, ``-w`` (warnings are not ours to fix), never ``-Werror``; each object file is kept in
-  a cache by the hash of its compiler, flags and the text it reads, so an FMU that uses the MSL's
-  tables compiles them once per machine (``HEXLOW_OBJECT_CACHE`` names the directory, ``off``
-  disables it; default ``$XDG_CACHE_HOME/hexlow/objects``);
+* the code external functions need, copied into ``sources/extern/`` so that it compiles with
+  ``sources/`` alone on the include path (:class:`~.libraries.CopiedTree`): the files their
+  Include code includes, and the sources of the libraries built from sources
+  (:mod:`~fmuexport.backend.functions.libraries`), each compiled through a wrapper
+  ``extern/build/<library>-<file>.c`` that sets its defines (FMI 2.0's SourceFiles have no
+  per-file options), as third-party code: ``-w`` (warnings are not ours to fix), never
+  ``-Werror``; each object file is kept in a cache by the hash of its compiler, flags and the
+  text it reads, so an FMU that uses the MSL's tables compiles them once per machine
+  (``HEXLOW_OBJECT_CACHE`` names the directory, ``off`` disables it; default
+  ``$XDG_CACHE_HOME/hexlow/objects``);
 * prebuilt archives (``lib<name>.a``) per platform, copied to ``sources/libraries/<platform>/``.
 """
 
@@ -16,14 +19,15 @@ from __future__ import annotations
 
 import hashlib
 import os
+import posixpath
 import shutil
 import subprocess
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fmuexport.backend.functions.libraries import (RECIPES, SYSTEM_LIBRARIES, CopiedTree, find_archive,
-                                                   find_sources, refusal, source_candidates)
+from fmuexport.backend.functions.libraries import (RECIPES, SYSTEM_LIBRARIES, find_archive, find_sources, refusal,
+                                                   resolve_includes, source_candidates)
 from fmuexport.errors import ExportError
 
 __all__ = ["RUNTIME_FILES", "NativeBuild", "ThirdPartyFile", "compile_third_party", "link_arguments",
@@ -64,12 +68,8 @@ def native_build(needs, platforms: tuple[str, ...]) -> NativeBuild:
     """The build additions for the external needs (:class:`~.program.ExternalNeeds`) of a model
     whose code uses compiled functions, for these platform names."""
     files = {f"sources/{name}": (FRAMEWORK / name).read_bytes() for name in RUNTIME_FILES}
-    tree = CopiedTree()
-    search = [Path(d) for d in needs.include_directories]
-    for text in needs.includes:
-        tree.include_text(text, search)
+    _, tree = resolve_includes(needs.includes, needs.include_directories)
     third_party: list[ThirdPartyFile] = []
-    include_dirs: list[str] = []
     archives: dict[str, list[str]] = {}
     described: list[str] = []
     missing: dict[str, str] = {}
@@ -84,15 +84,12 @@ def native_build(needs, platforms: tuple[str, ...]) -> NativeBuild:
         directory = find_sources(name, candidates)
         if directory is not None:
             recipe = RECIPES[name]
-            prefix = tree.destination(directory)
             per_file = dict(recipe.file_defines)
+            search = [directory / i for i in recipe.include]
             for f in recipe.files:
-                tree.copy(directory, f, [directory, *[directory / i for i in recipe.include]])
-                third_party.append(ThirdPartyFile(f"{prefix}/{f}", (*recipe.defines, *per_file.get(f, ())),
-                                                  f not in recipe.unoptimized))
-            for d in (prefix, *(f"{prefix}/{i}" for i in recipe.include)):
-                if d not in include_dirs:
-                    include_dirs.append(d)
+                path = tree.copy(directory, f, search)
+                third_party.append(_wrapped(files, name, path, (*recipe.defines, *per_file.get(f, ())),
+                                            f not in recipe.unoptimized))
             described.append(f"{name}: from sources in {directory}")
             queue += [(n, library_dirs, (str(directory),), f"{function} (through {name})") for n in recipe.needs]
             continue
@@ -109,12 +106,26 @@ def native_build(needs, platforms: tuple[str, ...]) -> NativeBuild:
         if not found_any:   # nowhere, for no platform: refused now
             raise ExportError(missing[platforms[0]] if platforms else f"library {name!r} not found")
         described.append(f"{name}: prebuilt (lib{name}.a) from {', '.join(library_dirs)}")
-    for d in tree.destinations.values():
-        if d not in include_dirs:
-            include_dirs.append(d)
     files.update(tree.files)
-    return NativeBuild(files, RUNTIME_C_FILES, tuple(third_party), tuple(include_dirs),
+    return NativeBuild(files, RUNTIME_C_FILES, tuple(third_party), (),
                        {p: tuple(a) for p, a in archives.items()}, tuple(described), missing)
+
+
+def _wrapped(files: dict[str, bytes], library: str, path: str, defines: tuple[str, ...],
+             optimize: bool) -> ThirdPartyFile:
+    """``extern/build/<library>-<file>.c``: ``path`` with the defines its library is built with
+    (Modelica/Resources/BuildProjects), so that compiling the FMU's SourceFiles needs no
+    per-file option (FMI 2.0 has none)."""
+    stem = posixpath.basename(path)
+    wrapper = f"extern/build/{library}-{stem}"
+    lines = [f"/* {path} of {library}, as its build project compiles it (fmuexport) */"]
+    for d in defines:
+        name, _, value = d.partition("=")
+        lines += [f"#ifndef {name}", f"#define {name} {value or 1}", "#endif"]
+    lines += ["#if !defined(_MSC_VER) && !defined(HAVE_UNISTD_H)", "#define HAVE_UNISTD_H 1", "#endif",
+              f'#include "{posixpath.relpath(path, "extern/build")}"', ""]
+    files[f"sources/{wrapper}"] = "\n".join(lines).encode()
+    return ThirdPartyFile(wrapper, defines, optimize)
 
 
 def model_native_build(model, options) -> NativeBuild | None:
@@ -165,8 +176,6 @@ def third_party_flags(platform) -> list[str]:
     dropped = {"-Werror", "-Wpedantic", "-Wall", "-Wextra", "-shared", "-fno-math-errno"}
     flags = [f for f in platform.flags if f not in dropped and not f.startswith("-std=")]
     flags.append("-w")
-    if platform.name != "win64":
-        flags.append("-DHAVE_UNISTD_H")
     return flags
 
 
@@ -175,23 +184,21 @@ def compile_third_party(sources: Path, native: NativeBuild, platform, work: Path
     same compiler, flags and text made them before)."""
     cc = platform.command()
     flags = third_party_flags(platform)
-    includes = [f"-I{d}" for d in native.include_dirs]   # relative to sources/, where the compiler runs
     cache = _cache_directory()
-    headers = hashlib.sha256()
-    for d in native.include_dirs:
-        for h in sorted((sources / d).glob("*.h")):
-            headers.update(h.name.encode() + b"\0" + h.read_bytes())
+    # what the objects may read: every copied file (a change in any of them makes every object again)
+    texts = hashlib.sha256()
+    for name in sorted(native.files):
+        if name.startswith("sources/extern/"):
+            texts.update(name.encode() + b"\0" + native.files[name] + b"\0")
     objects = []
     work.mkdir(parents=True, exist_ok=True)
     for k, f in enumerate(native.third_party):
-        source = sources / f.path
         level = [] if f.optimize else ["-O0"]
-        command = [cc, *flags, *level, *(f"-D{x}" for x in f.defines), *includes, "-c", f.path]
-        # the key holds no path of this build (the include directories are relative)
+        # in sources/, which is on the include path as for any FMI build (<zlib.h> is there)
+        command = [cc, *flags, *level, "-I.", "-c", f.path]
         key = hashlib.sha256("\0".join([platform.name, _compiler_version(cc), *command[1:]]).encode())
-        key.update(headers.digest())
-        key.update(source.read_bytes())
-        target = work / f"{k:03d}-{source.stem}.o"
+        key.update(texts.digest())
+        target = work / f"{k:03d}-{posixpath.basename(f.path)[:-2]}.o"
         cached = cache / platform.name / f"{key.hexdigest()}.o" if cache else None
         if cached is not None and cached.is_file():
             shutil.copyfile(cached, target)
@@ -212,14 +219,12 @@ def compile_third_party(sources: Path, native: NativeBuild, platform, work: Path
 
 
 def link_arguments(sources: Path, native: NativeBuild, platform, work: Path) -> list[str]:
-    """What the compile command of ``platform``'s binary adds for ``native``: the include
-    directories (as system headers: their warnings are not ours), the third-party objects, the
-    archives; on Linux ``--no-undefined``, so that a missing symbol fails the build, not the
-    importer's dlopen.  A platform a library was not found for is refused here."""
+    """What the compile command of ``platform``'s binary adds for ``native``: the third-party
+    objects, the archives; on Linux ``--no-undefined``, so that a missing symbol fails the build,
+    not the importer's dlopen.  A platform a library was not found for is refused here."""
     if platform.name in native.missing:
         raise ExportError(native.missing[platform.name])
-    args = [f"-isystem{sources / d}" for d in native.include_dirs]
-    args += [str(o) for o in compile_third_party(sources, native, platform, work)]
+    args = [str(o) for o in compile_third_party(sources, native, platform, work)]
     args += [str(sources / a) for a in native.archives.get(platform.name, ())]
     if platform.name != "win64":
         args.append("-Wl,--no-undefined")

@@ -13,8 +13,13 @@ from dataclasses import dataclass, field
 from fmuexport import flat
 from fmuexport.backend.functions.cfunction import CompiledFunction, FunctionCompiler, signature_of
 from fmuexport.backend.functions.expressions import FunctionError, Signature
+from fmuexport.backend.functions.libraries import resolve_includes
 
 __all__ = ["ExternalNeeds", "FunctionProgram"]
+
+#: the warnings a user's Include code may give without failing the build (-Werror is for generated code)
+_LENIENT = ("pedantic", "unused-function", "unused-parameter", "unused-variable", "unused-but-set-variable",
+            "sign-compare", "missing-field-initializers", "implicit-fallthrough", "unused-value")
 
 
 @dataclass
@@ -130,9 +135,15 @@ class FunctionProgram:
                  "#define HX_FUNCTION static",
                  "#endif"]
         if needs.includes:
-            lines.append("/* the Include annotations of external functions */")
-            for text in needs.includes:
+            # their quoted includes lead to the copies in sources/extern/ (libraries.CopiedTree); a
+            # user's code is not held to this file's warnings
+            texts, _ = resolve_includes(needs.includes, needs.include_directories)
+            lines += ["/* the Include annotations of external functions */", "#if defined(__GNUC__)",
+                      "#pragma GCC diagnostic push",
+                      *(f'#pragma GCC diagnostic ignored "-W{w}"' for w in _LENIENT), "#endif"]
+            for text in texts:
                 lines += text.splitlines()
+            lines += ["#if defined(__GNUC__)", "#pragma GCC diagnostic pop", "#endif"]
         declared: set[str] = set()
         for c in compiled:
             fn = self.functions[c.signature.name]
