@@ -148,6 +148,7 @@ def test_the_msl_sources_are_shipped_and_listed(table_fmus):
 
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake is not installed")
 @pytest.mark.parametrize("how", ["fmpy", "cmakelists"])
+@pytest.mark.slow   # compiles the MSL's libraries afresh, with the importer's flags (about a minute each)
 def test_the_source_fmu_rebuilds_without_the_exporter(table_fmus, how, tmp_path):
     """The FMU's sources rebuild it, by fmpy (its SourceFiles, sources/ the only include
     directory) and by its CMakeLists.txt, into a binary that simulates to the bit the same."""

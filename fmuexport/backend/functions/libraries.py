@@ -42,7 +42,7 @@ class Recipe:
     file_defines: tuple[tuple[str, tuple[str, ...]], ...] = ()
     include: tuple[str, ...] = ()
     needs: tuple[str, ...] = ()
-    unoptimized: tuple[str, ...] = ()   # files compiled with -O0 (cold code that -O2 takes long over)
+    unoptimized: tuple[str, ...] = ()   # files not optimized (cold code that -O2 takes long over)
 
 
 #: the defines Modelica/Resources/BuildProjects/gcc/Makefile compiles every file with
@@ -63,7 +63,7 @@ RECIPES: dict[str, Recipe] = {
                                      ("zlib",), ("ModelicaIO",)),
     "ModelicaIO": Recipe(("ModelicaIO.c",), MSL_DEFINES, (), ("zlib",), ("ModelicaMatIO",)),
     # ModelicaMatIO.c reads and writes MAT files, once per table file: -O2 takes it 30 s on two
-    # busy cores, -O0 3 s
+    # busy cores, -O0 3 s (its wrapper says so with a pragma, for every build of the FMU)
     "ModelicaMatIO": Recipe(("ModelicaMatIO.c", "snprintf.c"), MSL_DEFINES,
                             (("ModelicaMatIO.c", ("HAVE_ZLIB=1",)),), ("zlib",), ("zlib",), ("ModelicaMatIO.c",)),
     "zlib": Recipe(tuple(f"zlib/{f}.c" for f in _ZLIB), MSL_DEFINES, (), ("zlib",)),

@@ -43,7 +43,7 @@ RUNTIME_C_FILES = ("functions.c", "ModelicaUtilities.c")
 class ThirdPartyFile:
     path: str                     # relative to sources/
     defines: tuple[str, ...]
-    optimize: bool = True         # False: -O0 (cold code, see libraries.Recipe.unoptimized)
+    optimize: bool = True         # False: not optimized (cold code, see libraries.Recipe.unoptimized)
 
 
 @dataclass(frozen=True)
@@ -119,6 +119,9 @@ def _wrapped(files: dict[str, bytes], library: str, path: str, defines: tuple[st
     stem = posixpath.basename(path)
     wrapper = f"extern/build/{library}-{stem}"
     lines = [f"/* {path} of {library}, as its build project compiles it (fmuexport) */"]
+    if not optimize:   # cold code that optimizing takes long over, whoever builds it
+        lines += ["#if defined(__GNUC__) && !defined(__clang__)", '#pragma GCC optimize ("O0")',
+                  "#elif defined(_MSC_VER)", '#pragma optimize("", off)', "#endif"]
     for d in defines:
         name, _, value = d.partition("=")
         lines += [f"#ifndef {name}", f"#define {name} {value or 1}", "#endif"]
@@ -193,9 +196,8 @@ def compile_third_party(sources: Path, native: NativeBuild, platform, work: Path
     objects = []
     work.mkdir(parents=True, exist_ok=True)
     for k, f in enumerate(native.third_party):
-        level = [] if f.optimize else ["-O0"]
         # in sources/, which is on the include path as for any FMI build (<zlib.h> is there)
-        command = [cc, *flags, *level, "-I.", "-c", f.path]
+        command = [cc, *flags, "-I.", "-c", f.path]
         key = hashlib.sha256("\0".join([platform.name, _compiler_version(cc), *command[1:]]).encode())
         key.update(texts.digest())
         target = work / f"{k:03d}-{posixpath.basename(f.path)[:-2]}.o"
