@@ -402,3 +402,19 @@ def test_combi_table_1d_and_2d_interpolate_as_computed_here(tmp_path):
             assert row["y1[1]"] == pytest.approx(linear_1d(t, ROWS_1D, 1), rel=1e-13, abs=1e-13), t
             assert row["y1[2]"] == pytest.approx(linear_1d(t, ROWS_1D, 2), rel=1e-13, abs=1e-13), t
             assert row["y2"] == pytest.approx(bilinear(t / 2, 2 - t / 2, GRID_2D), rel=1e-13, abs=1e-13), t
+
+
+def test_a_failing_constructor_fails_fmi2_enter_initialization_mode(tmp_path):
+    # a table whose abscissa decreases: ModelicaStandardTables refuses it when the object is made
+    rows = [(0.0, 0.0), (2.0, 1.0), (1.0, 2.0)]
+    fmu = build_fmu(table_class("TableBad", rows, Smoothness.LinearSegments, Extrapolation.HoldLastPoint), tmp_path)
+    slave = cs_instance(fmu)
+    try:
+        slave.setupExperiment(startTime=0.0)
+        with pytest.raises(Exception, match="status 3"):
+            slave.enterInitializationMode()
+        text = "\n".join(slave.messages)
+        assert "Modelica.Blocks.Types.ExternalCombiTimeTable.constructor: " in text, text
+        assert "fmi2EnterInitializationMode: model check failed" in text
+    finally:
+        remove(slave)

@@ -230,6 +230,11 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     BEGIN(fmi2EnterInitializationMode, FOR_BOTH);
     modelCalculateParameters(&inst->s.d);
+    if (inst->s.d.functionFailed) {   /* a function (an external object's constructor) failed */
+        hexlowRunModelCheck(inst, "fmi2EnterInitializationMode");
+        inst->s.state = Error;
+        return fmi2Error;
+    }
     /* relations are evaluated during initialization, and initial() is true */
     inst->s.d.eventMode = 1;
     inst->s.d.isInitial = 1;
