@@ -369,3 +369,38 @@ def test_what_is_not_supported_is_refused_naming_construct_function_and_line(fn,
     text = _refused(fn, call_)
     assert message in text, text
 
+
+
+def test_the_arena_is_reused_and_every_allocation_given_back(tmp_path):
+    """Temporaries of loops that break early, strings in slots: after the first steps no step
+    asks the environment for memory, and freeing the instance gives every allocation back."""
+    from tests.counting_allocator import counted_slave
+
+    s, k, w = v("s"), v("k"), v("w")
+    churn = function("F.churn", [integer("n"), real("t")], [real("s")], [integer("k"), real("w", None),
+                                                                       string("label")], line=300, body=[
+        assign(s, 0.0),
+        for_("i", rng(1, v("n")),
+             assign(k, 0),
+             while_(True, assign(w, call("fill", 1.0, 100) * v("i") * v("t")), assign(k, k + 1),
+                    assign(v("label"), v("label") + "."), if_((k > 3, break_()))),
+             assign(s, s + call("sum", w)))])
+    fc = flat_class("Churn", [unknown("y")], [equal(v("y"), call("F.churn", 5, v("time")))], [churn])
+    fmu = build_fmu(fc, tmp_path)
+    slave, live, made = counted_slave(fmu)
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    for j in range(10):
+        slave.doStep(0.1 * j, 0.1)
+    assert slave.getReal([0])[0] == pytest.approx(100 * 15 * 1.0, rel=1e-12)   # sum over i of 100 i t, t = 1
+    counts = []
+    for window in (range(10, 35), range(35, 60)):
+        before = made[0]
+        for j in window:
+            slave.doStep(0.1 * j, 0.1)
+        counts.append(made[0] - before)
+    # per step only the String's slot, once per evaluation (two per step here): no arena growth
+    assert counts[0] == counts[1] <= 2 * 25, counts
+    slave.freeInstance()
+    assert not live, f"{len(live)} allocations not freed"

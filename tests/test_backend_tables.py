@@ -8,7 +8,6 @@ Needs ``../shared/msl`` (MSL 4.1.0); skips, saying so, where it is absent."""
 
 from __future__ import annotations
 
-import ctypes
 import shutil
 import subprocess
 import zipfile
@@ -282,36 +281,9 @@ def test_two_instances_with_different_tables_at_once(table_fmus):
 def test_freeing_instances_returns_every_allocation_of_the_environment(table_fmus):
     """Allocations through the environment's allocateMemory are all freed by fmi2FreeInstance
     (the arena, slots, object table; a reset between)."""
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+    from tests.counting_allocator import counted_slave
 
-    fmu = table_fmus[(Smoothness.ContinuousDerivative, Extrapolation.LastTwoPoints)]
-    md = read_model_description(str(fmu))
-    directory = extract(str(fmu))
-    libc = ctypes.CDLL(None)
-    libc.calloc.restype = ctypes.c_void_p
-    libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
-    libc.free.argtypes = [ctypes.c_void_p]
-    live: set[int] = set()
-
-    def allocate(n, size):
-        p = libc.calloc(n, size)
-        live.add(p)
-        return p
-
-    def release(p):
-        if p:
-            live.discard(p)
-            libc.free(p)
-
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(lambda *args: None)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(allocate)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(release)
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="leaks")
-    slave.instantiate(callbacks=callbacks)
+    slave, live, _ = counted_slave(table_fmus[(Smoothness.ContinuousDerivative, Extrapolation.LastTwoPoints)])
     for _ in range(2):
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()

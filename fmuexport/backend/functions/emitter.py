@@ -60,7 +60,10 @@ class Emitter:
 
     def scoped(self, body: Emitter, rt: str) -> None:
         """``body`` (made with :meth:`child`) as a block; if it allocates, the block gives the
-        arena back to where it was when it began."""
+        arena back to where it was when it began.  The enclosing statement then allocates too: a
+        ``break`` or ``return`` that leaves ``body`` early skips its release, and the enclosing
+        release (taken before it) frees what it left."""
+        self.allocates = self.allocates or body.allocates
         if not body.allocates:
             if body.lines:
                 self.line("{")
