@@ -404,3 +404,37 @@ def test_the_arena_is_reused_and_every_allocation_given_back(tmp_path):
     assert counts[0] == counts[1] <= 2 * 25, counts
     slave.freeInstance()
     assert not live, f"{len(live)} allocations not freed"
+
+
+def test_modelica_math_vectors_interpolate_as_written_in_the_msl(tmp_path):
+    """Modelica.Math.Vectors.interpolate (MSL 4.1.0, Math/package.mo:497) in its flat form: while
+    loops whose condition reads x[i] only while i < nx, a local and an output bound."""
+    x, y, xi, i, nx = v("x"), v("y"), v("xi"), v("i"), v("nx")
+    interpolate = function(
+        "Modelica.Math.Vectors.interpolate", line=497,
+        inputs=[real("x", None), real("y", size(x, 1)), real("xi"), integer("iLast", binding=1)],
+        outputs=[real("yi"), integer("iNew", binding=1)],
+        locals=[integer("i"), integer("nx", binding=size(x, 1)), real("x1"), real("x2"), real("y1"), real("y2")],
+        body=[call_statement("assert", nx > 0, "The table vectors must have at least 1 entry."),
+              if_((nx.eq(1), assign(v("yi"), y[1])), otherwise=[
+                  assign(i, call("min", call("max", v("iLast"), 1), nx - 1)),
+                  if_((xi >= x[i], while_((i < nx).and_(xi >= x[i]), assign(i, i + 1)), assign(i, i - 1)),
+                      otherwise=[while_((i > 1).and_(xi < x[i]), assign(i, i - 1))]),
+                  assign(v("x1"), x[i]), assign(v("x2"), x[i + 1]), assign(v("y1"), y[i]), assign(v("y2"), y[i + 1]),
+                  call_statement("assert", v("x2") > v("x1"), "Abscissa table vector values must be increasing"),
+                  assign(v("yi"), v("y1") + (v("y2") - v("y1")) * (xi - v("x1")) / (v("x2") - v("x1"))),
+                  assign(v("iNew"), i)])])
+    xs, ys = [0.0, 1.0, 2.5, 4.0], [1.0, -1.0, 2.0, 0.0]
+    t = v("time")
+    fc = flat_class("Interpolate", [unknown("yi"), unknown("iNew", "Integer")],
+                    [equal(v("yi"), call("Modelica.Math.Vectors.interpolate", arr(*xs), arr(*ys), 4 * t, 2,
+                                         **{"$output": 1})),
+                     equal(v("iNew"), call("Modelica.Math.Vectors.interpolate", arr(*xs), arr(*ys), 4 * t, 2,
+                                           **{"$output": 2}))], [interpolate])
+    fmu = build_fmu(fc, tmp_path)
+    for fmi_type in ("ModelExchange", "CoSimulation"):
+        result = simulate_fmu(str(fmu), fmi_type=fmi_type, stop_time=0.99, output_interval=0.03)
+        for row in result:
+            u = 4 * row["time"]
+            assert row["yi"] == pytest.approx(np.interp(u, xs, ys), rel=1e-14, abs=1e-14), u
+            assert row["iNew"] == np.searchsorted(xs, u, side="right")
