@@ -85,6 +85,9 @@ def _kitchen():
                                                       v("c")[v("i") - 1] + x[v("i")])))),
                                                   assign(v("y24"), v("c"))]),
         ("y25", (2,), lambda A, x: [2 * x.sum() + 1, 3], [assign(v("y25"), arr(v("bound"), size(v("u"), 1)))]),
+        ("y26", (3, 2), lambda A, x: [[i - j for i in (1, 2)] for j in (1, 2, 3)],   # the last iterator first
+         assign(v("y26"), gen(v("i") - v("j"), ("i", rng(1, 2)), ("j", rng(1, 3))))),
+        ("y27", (3,), lambda A, x: [7.0, 7.0, 7.0], assign(v("y27"), gen(7.0, ("unused", rng(1, 3))))),
     ]
     variables_out = [real(name, *dims) for name, dims, _, _ in outputs]
     body = []

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from modelica import ir
 
-from fmuexport.backend.functions.expressions import MATH, TRANSPARENT, Expressions, Signature
+from fmuexport.backend.functions.expressions import MATH, TRANSPARENT, Expressions, Signature, iterator_name
 from fmuexport.backend.functions.values import (ARRAY_TYPES, C_TYPES, ELEMENT_TYPES, Value, common_type,
                                                 is_literal_int, numeric)
 from fmuexport.flat import ELEMENT, OUTPUT
@@ -166,7 +166,7 @@ def reduction(ex: Expressions, name: str, node: ir.Comprehension) -> Value:
     ranges = ex.iterations(node.iterators)
     scope = dict(ex.cx.variables)
     for it, v in ranges:
-        scope[it] = Value(v.type, f"hx_it_{it}")
+        scope[it] = Value(v.type, iterator_name(it))
     body_out = ex.out.child()
     for _ in ranges:
         body_out = body_out.child()
@@ -180,7 +180,8 @@ def reduction(ex: Expressions, name: str, node: ir.Comprehension) -> Value:
         j = ex.out.fresh("j")
         ex.out.line(f"for (int {j} = 0; {j} < {v.dims[0]}; {j}++) {{")
         ex.out.indent += 1
-        ex.out.line(f"const {ELEMENT_TYPES[v.type]} hx_it_{it} = {v.data(j)};")
+        ex.out.line(f"const {ELEMENT_TYPES[v.type]} {iterator_name(it)} = {v.data(j)};")
+        ex.out.line(f"(void){iterator_name(it)};")
     ex.out.lines.extend(body_out.lines)
     ex.out.allocates = ex.out.allocates or body_out.allocates
     ex.out.line(_accumulate(name, body.type, acc, body.c))

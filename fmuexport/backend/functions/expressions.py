@@ -25,7 +25,7 @@ from fmuexport.backend.functions.values import (ARRAY_TYPES, C_TYPES, ELEMENT_TY
                                                 is_literal_int, numeric)
 from fmuexport.errors import ExportError
 
-__all__ = ["Context", "Expressions", "FunctionError", "Signature"]
+__all__ = ["Context", "Expressions", "FunctionError", "Signature", "iterator_name"]
 
 
 class FunctionError(ExportError):
@@ -56,8 +56,8 @@ class Signature:
 @dataclass
 class Context:
     """Where expressions are compiled: the variables in scope (name -> Value), how to find the
-    signature of a called function, the C expression of the run-time, and the place for
-    messages (``function F.f (F.mo:12)``)."""
+    signature of a called function, the C expression of the run-time, the place for messages
+    (``function F.f (F.mo:12)``), and external objects by name (their C expressions)."""
 
     variables: dict[str, Value]
     signature: Callable[[str], Signature | None]
@@ -79,24 +79,6 @@ MATH = {"sin": "sin", "cos": "cos", "tan": "tan", "asin": "asin", "acos": "acos"
 #: calls that carry information for events or initialization only: their value is this argument
 TRANSPARENT = {"noEvent": 0, "smooth": 1, "homotopy": 0}
 _RELATIONS = {"<": "<", "<=": "<=", ">": ">", ">=": ">=", "==": "==", "<>": "!="}
-
-
-def _calls_in(node: ir.Expr) -> bool:
-    """Whether evaluating ``node`` may have effects (a call of a function other than libm's)."""
-    match node:
-        case ir.Call(name=name, args=args):
-            return name not in MATH or any(_calls_in(a) for a in args)
-        case ir.Binary(lhs=a, rhs=b):
-            return _calls_in(a) or _calls_in(b)
-        case ir.Unary(operand=a):
-            return _calls_in(a)
-        case ir.IfExpr(condition=c, then=t, otherwise=o):
-            return _calls_in(c) or _calls_in(t) or _calls_in(o)
-        case ir.Subscript(indices=indices):
-            return any(_calls_in(i) for i in indices)
-        case ir.Array(elements=elements):
-            return any(_calls_in(e) for e in elements)
-    return False
 
 
 class Expressions:
@@ -678,7 +660,7 @@ class Expressions:
         # the body's type, from a trial compilation in a scope with the iterators
         scope = dict(self.cx.variables)
         for name, v in ranges:
-            scope[name] = Value(v.type, f"hx_it_{name}")
+            scope[name] = Value(v.type, iterator_name(name))
         trial = Expressions(Context(scope, self.cx.signature, self.cx.rt, self.cx.where, self.cx.objects),
                             body_out)
         body = trial.value(node.body)
@@ -689,12 +671,12 @@ class Expressions:
         result = self.new_array(body.type, dims)
         counter = self.out.fresh("c")
         self.out.line(f"int {counter} = 0;")
-        for depth, (name, v) in enumerate(reversed(ranges)):
+        for name, v in reversed(ranges):
             j = self.out.fresh("j")
             self.out.line(f"for (int {j} = 0; {j} < {v.dims[0]}; {j}++) {{")
             self.out.indent += 1
-            self.out.line(f"const {ELEMENT_TYPES[v.type]} hx_it_{name} = {v.data(j)};")
-            del depth
+            self.out.line(f"const {ELEMENT_TYPES[v.type]} {iterator_name(name)} = {v.data(j)};")
+            self.out.line(f"(void){iterator_name(name)};")
         self.out.lines.extend(body_out.lines)
         self.out.allocates = self.out.allocates or body_out.allocates
         self.out.line(f"{result.data(counter)} = {body.c};")
@@ -712,6 +694,11 @@ _SIMPLE = re.compile(r"[A-Za-z_][A-Za-z_0-9]*(\.[A-Za-z_][A-Za-z_0-9]*)*(\.dims\
 def _simple(c: str) -> bool:
     """A C expression cheap and safe to write twice: a name, a member, a literal."""
     return _SIMPLE.fullmatch(c) is not None
+
+
+def iterator_name(name: str) -> str:
+    """The C name of an iterator of a comprehension or reduction."""
+    return "hx_it_" + re.sub(r"[^A-Za-z0-9_]", "_", name)
 
 
 def _flat(base: Value, indices: list[str]) -> str:
