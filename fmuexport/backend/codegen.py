@@ -148,6 +148,8 @@ def generate_config(model: Model, identifier: str, guid: str,
 
 def _functions_config(model: Model, options: CodegenOptions) -> list[str]:
     """config.h's lines for compiled functions (fmuexport.backend.functions), once model.c is written."""
+    if not (model.flat_functions or model.external_objects):
+        return []
     generate_model(model, options)
     functions = model_functions(model, options)
     if not functions.active:
