@@ -68,9 +68,12 @@ void ModelicaVFormatError(const char *format, va_list args) {
 }
 
 void ModelicaFormatError(const char *format, ...) {
+    char buffer[2048];
     va_list args;
     va_start(args, format);
-    ModelicaVFormatError(format, args);
+    vsnprintf(buffer, sizeof buffer, format, args);
+    va_end(args);
+    ModelicaError(buffer);
 }
 
 char *ModelicaAllocateStringWithErrorReturn(size_t len) {
