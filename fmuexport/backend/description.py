@@ -13,6 +13,8 @@ import xml.etree.ElementTree as ET
 from modelica.ir.rewrite import names
 
 from fmuexport.backend.codegen import DEFAULT_OPTIONS, CodegenOptions, event_counts
+from fmuexport.backend.functions.modelcalls import function_may_terminate
+from fmuexport.backend.functions.native import model_native_build
 from fmuexport.middle.model import Model, Variable, solved_by
 from sspsystem.units import base_units
 
@@ -104,9 +106,10 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
         numberOfEventIndicators=str(event_counts(model, options)["indicators"]),
     )
     # a delay() samples its history at fmi2CompletedIntegratorStep, where the FMU also asks for
-    # an event if a relation's indicator has left zero unseen (hexlowRelationsCrossed)
+    # an event if a relation's indicator has left zero unseen (hexlowRelationsCrossed), and
+    # reports a terminate() of a function
     counts = event_counts(model, options)
-    needs_steps = counts["delays"] > 0 or counts["indicators"] > 0
+    needs_steps = counts["delays"] > 0 or counts["indicators"] > 0 or function_may_terminate(model, options)
     for kind, extra in (
         ("ModelExchange", {"completedIntegratorStepNotNeeded": "false" if needs_steps else "true"}),
         ("CoSimulation", {"canHandleVariableCommunicationStepSize": "true"}),
@@ -117,7 +120,8 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
             providesDirectionalDerivative="false", **extra,
         )
         files = ET.SubElement(element, "SourceFiles")
-        for name in SOURCE_FILES:
+        native = model_native_build(model, options)   # compiled functions and their libraries
+        for name in (*SOURCE_FILES, *(native.source_files if native else ())):
             ET.SubElement(files, "File", name=name)
 
     units = sorted({v.unit for v in model.variables if v.unit})

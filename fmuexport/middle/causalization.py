@@ -31,6 +31,7 @@ from fmuexport.errors import ExportError
 from fmuexport.flat import FlatClass
 from fmuexport.middle import alias_elimination, state_selection
 from fmuexport.middle.expressions import reads as current_reads
+from fmuexport.middle.function_calls import hide_arrays, opaque_names, restore_arrays
 from fmuexport.middle.pipeline import causalize_class
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, SOLVER_PARAMETERS, Assertion, Assignment,
                                     Experiment, Initialization, Loop, Model, Variable, WhenBranch, WhenClause,
@@ -148,8 +149,9 @@ def _number(value: object, what: str) -> float:
 
 
 
-def _parameter_order(variables, where: str, objects: frozenset[str] = frozenset()) -> tuple[list[str], list[str]]:
-    """Independent parameters and, in dependency order, the calculated ones."""
+def _parameter_order(variables, where: str, known: frozenset[str] = frozenset()) -> tuple[list[str], list[str]]:
+    """Independent parameters and, in dependency order, the calculated ones; ``known`` names
+    parameters that are not variables (external objects)."""
     params = [v for v in variables if v.is_constant]
     names_ = {v.name for v in params}
     independent: list[str] = []
@@ -159,7 +161,7 @@ def _parameter_order(variables, where: str, objects: frozenset[str] = frozenset(
             independent.append(v.name)
             continue
         used = set(names(v.binding))
-        bad = used - names_ - {"time"} - objects  # an external object is a parameter the FMU makes
+        bad = used - names_ - {"time"} - known  # an external object is a parameter the FMU makes
         if bad:
             raise ExportError(
                 f"{_where(getattr(v.binding, 'span', None), where)}: parameter {v.name!r} "
@@ -185,10 +187,11 @@ def _evaluation_env(by_name, values: dict[str, float]) -> dict[str, object]:
 
 
 def _default_values(by_name, independent: list[str], calculated: list[str], where: str,
-                    lenient: bool = False) -> dict[str, float]:
-    """Every parameter's default value, for start values and bounds; ``lenient``: a calculated
-    parameter that cannot be evaluated here (a function call, an external object) is left out,
-    for the FMU to compute."""
+                    lenient: bool = False, opaque: frozenset[str] = frozenset()) -> dict[str, float]:
+    """Every parameter's default value, for start values and bounds: NaN for one computed by a
+    compiled function or from an external object (``opaque``), known only to the generated code;
+    ``lenient``: one that cannot be evaluated here for another reason is left out, for the FMU to
+    compute."""
     env: dict[str, object] = {}
     for n in independent:
         v = by_name[n]
@@ -201,6 +204,9 @@ def _default_values(by_name, independent: list[str], calculated: list[str], wher
         try:
             env[n] = evaluate(by_name[n].binding, env)
         except (EvaluationError, ArithmeticError, ValueError, TypeError) as error:
+            if _reads_opaque(by_name[n].binding, opaque, env):
+                env[n] = math.nan
+                continue
             if lenient:
                 continue
             raise ExportError(f"{where}: cannot evaluate parameter {n!r}: {error}") from None
@@ -208,6 +214,18 @@ def _default_values(by_name, independent: list[str], calculated: list[str], wher
         return {k: _number(x, k) for k, x in env.items() if isinstance(x, (bool, int, float))}
     return {k: _number(x, k) for k, x in env.items()}
 
+
+
+def _reads_opaque(node: ir.Expr, opaque: frozenset[str], env: Mapping[str, object]) -> bool:
+    """Whether ``node`` calls a compiled function, reads an external object, or reads a
+    parameter whose default is unknown (NaN) for that reason."""
+    for n in expression_nodes(node):
+        if isinstance(n, ir.Call) and n.name in opaque:
+            return True
+        if isinstance(n, ir.Ref) and (n.name in opaque or (isinstance(env.get(n.name), float)
+                                                           and math.isnan(env[n.name]))):
+            return True
+    return False
 
 
 def parameter_values(flat: FlatModel, where: str = "<model>", lenient: bool = False) -> dict[str, float]:
@@ -223,13 +241,16 @@ def parameter_values(flat: FlatModel, where: str = "<model>", lenient: bool = Fa
 
 class _Reader:
     def __init__(self, flat: FlatModel, system: System, info: ClassInfo, where: str,
-                 structural: set[str] = frozenset(), own_middle: bool = False) -> None:
+                 structural: set[str] = frozenset(), own_middle: bool = False, known: frozenset[str] = frozenset(),
+                 opaque: frozenset[str] = frozenset()) -> None:
         self.system = system
         # the compiler's own middle (fmuexport.middle.pipeline): pre(b) reads the value b had
         # when the event pass began, so it orders nothing; terminate() in when-clauses
         self.own_middle = own_middle
         self.objects: frozenset[str] = frozenset()  # the external objects' names (model_of sets them)
         self.structural = structural
+        self.known = known    # parameters that are not variables (external objects)
+        self.opaque = opaque  # compiled functions and external objects
         # causalization drops eliminated aliases from its variables; they stay FMU variables
         kept = {v.name for v in system.variables}
         self.all_variables = list(system.variables) + [
@@ -334,13 +355,17 @@ class _Reader:
         if node is None:
             return None
         try:
-            return _number(evaluate(node, env), what)
+            value = _number(evaluate(node, env), what)
         except EvaluationError as error:
+            if _reads_opaque(node, self.opaque, env):
+                return None   # computed by a compiled function: no value at export time
             raise self.refuse(f"{what} must be a parameter expression: {error}") from None
+        return None if math.isnan(value) and _reads_opaque(node, self.opaque, env) else value
 
     def read(self, class_name: str) -> Model:
-        independent, calculated = _parameter_order(self.all_variables, self.where, self.objects)
-        env = _default_values(self.flat, independent, calculated, self.where, lenient=self.own_middle)
+        independent, calculated = _parameter_order(self.all_variables, self.where, self.known | self.objects)
+        env = _default_values(self.flat, independent, calculated, self.where, lenient=self.own_middle,
+                              opaque=self.opaque)
         typed = _evaluation_env(self.flat, env)
         # an index-reduced model: the state set, switched at run time where it can be
         self.use(state_selection.select(self.system, self.flat, typed, self.where))
@@ -620,11 +645,14 @@ def discrete_when_targets(flat: FlatModel, where: str) -> FlatModel:
 
 
 def read_system(flat: FlatModel, system: System, class_name: str, info: ClassInfo, where: str,
-                structural: set[str] = frozenset()) -> Model:
+                structural: set[str] = frozenset(), known: frozenset[str] = frozenset(),
+                opaque: frozenset[str] = frozenset()) -> Model:
     """Read ``system``, the causalization of ``flat``, into a :class:`Model`; ``structural`` are
     the parameters the front end evaluated at translation (exported as constants); ``where``
-    the class's file, for messages."""
-    return _Reader(flat, system, info, where, structural).read(class_name)
+    the class's file, for messages; ``known`` the external objects (parameters that are no
+    variables), ``opaque`` them and the compiled functions (whose values only the generated
+    code knows)."""
+    return _Reader(flat, system, info, where, structural, known, opaque).read(class_name)
 
 
 def experiment_from(values: Mapping[str, float], vendor: Mapping[str, object]) -> Experiment:
@@ -643,19 +671,24 @@ def model_of(flat_class: FlatClass) -> Model:
     compiler's own middle, :mod:`fmuexport.middle.pipeline`), its functions and external objects
     passed on to the back end."""
     where = flat_class.where or flat_class.name
-    flat = flat_class.model
+    functions, objects = opaque_names(flat_class.functions, flat_class.external_objects)
+    # array arguments seen as $array(...) calls and $output/$element as $named(...): the IR's
+    # names() and simplify() pass over the one and drop the other
+    flat = hide_arrays(flat_class.model)
     by_name = {v.name: v for v in flat.variables}
     try:
         values = _evaluation_env(by_name, parameter_values(flat, where, lenient=True))
     except ExportError:
         values = {}
-    system = causalize_class(flat_class, values)
+    system = causalize_class(dataclasses.replace(flat_class, model=flat), values)
     info = ClassInfo(flat_class.description, experiment_from(flat_class.experiment, flat_class.vendor),
                      bool(flat_class.vendor.get(FIXED_STEP, False)), flat_class.display_units)
     parameters = {v.name for v in flat.variables if v.is_constant and v.variability != "constant"}
-    reader = _Reader(flat, system, info, where, set(flat_class.structural) & parameters, own_middle=True)
+    reader = _Reader(flat, system, info, where, set(flat_class.structural) & parameters, own_middle=True,
+                     known=objects, opaque=functions | objects)
     reader.objects = frozenset(o.name for o in flat_class.external_objects)
     model = reader.read(flat_class.name)
+    restore_arrays(model)
     model.source_files = sorted(Path(f) for f in flat_class.files)
     model.where = where
     model.flat_functions = dict(flat_class.functions)
