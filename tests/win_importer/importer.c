@@ -7,7 +7,8 @@
  *   Co-Simulation:  t_n = start + n h; set the inputs at t_n; record; fmi2DoStep(t_n, h).
  *   Model Exchange: forward Euler at the fixed step h: record at t_n;
  *                   x_{n+1} = x_n + h f(t_n, x_n, u(t_n)); fmi2SetTime(t_{n+1}); inputs at t_{n+1};
- *                   fmi2SetContinuousStates; fmi2CompletedIntegratorStep.
+ *                   fmi2SetContinuousStates; fmi2CompletedIntegratorStep.  An event it asks for, or
+ *                   a time event it announced, is handled at the first grid point at or after it.
  *
  * Inputs are interpolated linearly in a table (held before its first and after its last row).
  *
@@ -34,6 +35,7 @@
  * Prints "ok NAME" or "FAILED NAME: why" per job; the exit status is the number of failures.
  */
 
+#include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -84,6 +86,7 @@ typedef struct {
     fmi2GetBooleanTYPE *getBoolean;
     fmi2SetRealTYPE *setReal;
     fmi2DoStepTYPE *doStep;
+    fmi2EnterEventModeTYPE *enterEventMode;
     fmi2NewDiscreteStatesTYPE *newDiscreteStates;
     fmi2EnterContinuousTimeModeTYPE *enterContinuousTimeMode;
     fmi2CompletedIntegratorStepTYPE *completedIntegratorStep;
@@ -161,6 +164,7 @@ static int loadApi(Library library, const Job *job, Api *api) {
     LOAD(getBoolean, "fmi2GetBoolean");
     LOAD(setReal, "fmi2SetReal");
     LOAD(doStep, "fmi2DoStep");
+    LOAD(enterEventMode, "fmi2EnterEventMode");
     LOAD(newDiscreteStates, "fmi2NewDiscreteStates");
     LOAD(enterContinuousTimeMode, "fmi2EnterContinuousTimeMode");
     LOAD(completedIntegratorStep, "fmi2CompletedIntegratorStep");
@@ -326,11 +330,28 @@ static int record(const Api *api, fmi2Component c, const Job *job, FILE *out, do
     return 1;
 }
 
+/* The event iteration of ME: new discrete states until none are needed, then back to continuous
+ * time with the states the event left (a reinit() changes them). */
+static int eventIteration(const Api *api, fmi2Component c, const Job *job, double t, double *x, double *nextEvent) {
+    fmi2EventInfo info;
+    memset(&info, 0, sizeof info);
+    info.newDiscreteStatesNeeded = fmi2True;
+    while (info.newDiscreteStatesNeeded) {
+        if (api->newDiscreteStates(c, &info) > fmi2Warning) return fail("%s: fmi2NewDiscreteStates at t = %.17g", job->name, t);
+        if (info.terminateSimulation) return fail("%s: the FMU asks to terminate at t = %.17g", job->name, t);
+    }
+    *nextEvent = info.nextEventTimeDefined ? info.nextEventTime : HUGE_VAL;
+    if (api->enterContinuousTimeMode(c) > fmi2Warning) return fail("%s: fmi2EnterContinuousTimeMode at t = %.17g", job->name, t);
+    if (api->getContinuousStates(c, x, job->nStates) > fmi2Warning) return fail("%s: fmi2GetContinuousStates at t = %.17g", job->name, t);
+    return 1;
+}
+
 static int simulate(const Api *api, fmi2Component c, const Job *job, const double *table, FILE *out) {
     double *u = malloc((job->cols + 1) * sizeof *u);
     double *x = malloc((job->nStates + 1) * sizeof *x), *dx = malloc((job->nStates + 1) * sizeof *dx);
     size_t n, i;
     int ok = 0;
+    double nextEvent = HUGE_VAL;   /* the next time event the FMU announced */
     if (!u || !x || !dx) { fail("out of memory"); goto done; }
     if (api->setupExperiment(c, fmi2False, 0.0, job->start, fmi2False, 0.0) > fmi2Warning) {
         fail("%s: fmi2SetupExperiment", job->name); goto done;
@@ -342,15 +363,7 @@ static int simulate(const Api *api, fmi2Component c, const Job *job, const doubl
     if (!setInputs(api, c, job, table, job->start, u)) goto done;
     if (api->exitInitializationMode(c) > fmi2Warning) { fail("%s: fmi2ExitInitializationMode", job->name); goto done; }
     if (!job->coSimulation) {
-        fmi2EventInfo info;
-        memset(&info, 0, sizeof info);
-        info.newDiscreteStatesNeeded = fmi2True;
-        while (info.newDiscreteStatesNeeded) {
-            if (api->newDiscreteStates(c, &info) > fmi2Warning) { fail("%s: fmi2NewDiscreteStates", job->name); goto done; }
-            if (info.terminateSimulation) { fail("%s: the FMU asks to terminate at initialisation", job->name); goto done; }
-        }
-        if (api->enterContinuousTimeMode(c) > fmi2Warning) { fail("%s: fmi2EnterContinuousTimeMode", job->name); goto done; }
-        if (api->getContinuousStates(c, x, job->nStates) > fmi2Warning) { fail("%s: fmi2GetContinuousStates", job->name); goto done; }
+        if (!eventIteration(api, c, job, job->start, x, &nextEvent)) goto done;
     }
     for (n = 0;; n++) {
         double t = job->start + (double)n * job->step, next = job->start + (double)(n + 1) * job->step;
@@ -375,7 +388,12 @@ static int simulate(const Api *api, fmi2Component c, const Job *job, const doubl
             if (api->completedIntegratorStep(c, fmi2True, &enterEventMode, &terminate) > fmi2Warning) {
                 fail("%s: fmi2CompletedIntegratorStep at t = %.17g", job->name, next); goto done;
             }
-            if (enterEventMode || terminate) { fail("%s: an event at t = %.17g (not handled)", job->name, next); goto done; }
+            if (terminate) { fail("%s: the FMU asks to terminate at t = %.17g", job->name, next); goto done; }
+            /* a time event is taken at the first grid point at or after it: the same on every platform */
+            if (enterEventMode || next >= nextEvent) {
+                if (api->enterEventMode(c) > fmi2Warning) { fail("%s: fmi2EnterEventMode at t = %.17g", job->name, next); goto done; }
+                if (!eventIteration(api, c, job, next, x, &nextEvent)) goto done;
+            }
         }
     }
     ok = api->terminate(c) <= fmi2Warning || fail("%s: fmi2Terminate", job->name);
