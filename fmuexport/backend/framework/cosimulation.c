@@ -19,6 +19,16 @@
 
 #include "cosimulation.h"
 
+/* The FMI functions that messages name: FMI 2.0's, or FMI 3.0's in the FMI 3.0 build (cosimulation.h). */
+#define FN_SET_DEBUG_LOGGING     HEXLOW_FMI("fmi2SetDebugLogging", "fmi3SetDebugLogging")
+#define FN_INSTANTIATE           HEXLOW_FMI("fmi2Instantiate", "fmi3Instantiate")
+#define FN_GET_FMU_STATE         HEXLOW_FMI("fmi2GetFMUstate", "fmi3GetFMUState")
+#define FN_SET_FMU_STATE         HEXLOW_FMI("fmi2SetFMUstate", "fmi3SetFMUState")
+#define FN_FREE_FMU_STATE        HEXLOW_FMI("fmi2FreeFMUstate", "fmi3FreeFMUState")
+#define FN_SERIALIZE_FMU_STATE   HEXLOW_FMI("fmi2SerializeFMUstate", "fmi3SerializeFMUState")
+#define FN_DESERIALIZE_FMU_STATE HEXLOW_FMI("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState")
+#define FN_DO_STEP               HEXLOW_FMI("fmi2DoStep", "fmi3DoStep")
+
 const char *const hexlowLogCategoryNames[N_LOG_CATEGORIES] = {
     "logEvents", "logStatusWarning", "logStatusError", "logAll"
 };
@@ -112,7 +122,7 @@ fmi2Status hexlowSetDebugLogging(ModelInstance *inst, fmi2Boolean loggingOn,
         return fmi2OK;
     }
     if (!categories) {
-        logError(inst, "fmi2SetDebugLogging: categories[] is NULL but nCategories = %zu",
+        logError(inst, FN_SET_DEBUG_LOGGING ": categories[] is NULL but nCategories = %zu",
                  nCategories);
         return fmi2Error;
     }
@@ -122,7 +132,7 @@ fmi2Status hexlowSetDebugLogging(ModelInstance *inst, fmi2Boolean loggingOn,
         for (j = 0; j < N_LOG_CATEGORIES && categories[i]; j++)
             if (strcmp(categories[i], hexlowLogCategoryNames[j]) == 0) known = true;
         if (!known) {
-            logError(inst, "fmi2SetDebugLogging: unknown log category \"%s\" (known: logEvents, "
+            logError(inst, FN_SET_DEBUG_LOGGING ": unknown log category \"%s\" (known: logEvents, "
                      "logStatusWarning, logStatusError, logAll)",
                      categories[i] ? categories[i] : "(NULL)");
             return fmi2Error;
@@ -170,22 +180,22 @@ ModelInstance *hexlowCreateInstance(fmi2String instanceName, fmi2Type fmuType, f
 
     if (!functions || !functions->allocateMemory || !functions->freeMemory) {
         logInstantiate(functions, instanceName,
-                       "fmi2Instantiate: allocateMemory and freeMemory callbacks are required");
+                       FN_INSTANTIATE ": allocateMemory and freeMemory callbacks are required");
         return NULL;
     }
     if (!instanceName || !instanceName[0]) {
-        logInstantiate(functions, instanceName, "fmi2Instantiate: instanceName must be non-empty");
+        logInstantiate(functions, instanceName, FN_INSTANTIATE ": instanceName must be non-empty");
         return NULL;
     }
     if (!fmuGUID || strcmp(fmuGUID, INSTANTIATION_TOKEN) != 0) {
         logInstantiate(functions, instanceName,
-                       "fmi2Instantiate: wrong GUID \"%s\", this FMU has \"%s\"",
+                       FN_INSTANTIATE ": wrong GUID \"%s\", this FMU has \"%s\"",
                        fmuGUID ? fmuGUID : "(NULL)", INSTANTIATION_TOKEN);
         return NULL;
     }
     if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
         logInstantiate(functions, instanceName,
-                       "fmi2Instantiate: unknown fmuType %d (expected fmi2ModelExchange = %d "
+                       FN_INSTANTIATE ": unknown fmuType %d (expected fmi2ModelExchange = %d "
                        "or fmi2CoSimulation = %d)", (int)fmuType, (int)fmi2ModelExchange,
                        (int)fmi2CoSimulation);
         return NULL;
@@ -193,7 +203,7 @@ ModelInstance *hexlowCreateInstance(fmi2String instanceName, fmi2Type fmuType, f
 
     inst = (ModelInstance *)functions->allocateMemory(1, sizeof *inst);
     if (!inst) {
-        logInstantiate(functions, instanceName, "fmi2Instantiate: out of memory");
+        logInstantiate(functions, instanceName, FN_INSTANTIATE ": out of memory");
         return NULL;
     }
     /* allocateMemory is calloc-like, but do not rely on the environment for
@@ -203,7 +213,7 @@ ModelInstance *hexlowCreateInstance(fmi2String instanceName, fmi2Type fmuType, f
     inst->instanceName = (char *)functions->allocateMemory(len + 1, 1);
     if (!inst->instanceName) {
         functions->freeMemory(inst);
-        logInstantiate(functions, instanceName, "fmi2Instantiate: out of memory");
+        logInstantiate(functions, instanceName, FN_INSTANTIATE ": out of memory");
         return NULL;
     }
     memcpy(inst->instanceName, instanceName, len + 1);
@@ -217,7 +227,7 @@ ModelInstance *hexlowCreateInstance(fmi2String instanceName, fmi2Type fmuType, f
     inst->logOn[LogStatusWarning] = true;
 
     hexlowResetInstance(inst);
-    logDebug(inst, "fmi2Instantiate: %s instance of %s",
+    logDebug(inst, FN_INSTANTIATE ": %s instance of %s",
              fmuType == fmi2ModelExchange ? "ModelExchange" : "CoSimulation", INSTANTIATION_TOKEN);
     return inst;
 }
@@ -448,10 +458,10 @@ void hexlowFreeAllFMUstates(ModelInstance *inst) {
 fmi2Status hexlowGetFMUstate(ModelInstance *inst, fmi2FMUstate *FMUstate) {
     FMUStateBlob *blob;
     if (*FMUstate) {            /* spec: reuse a state obtained earlier */
-        blob = checkedBlob(inst, *FMUstate, "fmi2GetFMUstate");
+        blob = checkedBlob(inst, *FMUstate, FN_GET_FMU_STATE);
         if (!blob) return fmi2Error;
     } else {
-        blob = allocBlob(inst, "fmi2GetFMUstate");
+        blob = allocBlob(inst, FN_GET_FMU_STATE);
         if (!blob) return fmi2Error;
         *FMUstate = blob;
     }
@@ -460,7 +470,7 @@ fmi2Status hexlowGetFMUstate(ModelInstance *inst, fmi2FMUstate *FMUstate) {
 }
 
 fmi2Status hexlowSetFMUstate(ModelInstance *inst, fmi2FMUstate FMUstate) {
-    FMUStateBlob *blob = checkedBlob(inst, FMUstate, "fmi2SetFMUstate");
+    FMUStateBlob *blob = checkedBlob(inst, FMUstate, FN_SET_FMU_STATE);
     if (!blob) return fmi2Error;
     memcpy(&inst->s, &blob->s, sizeof inst->s);
     return fmi2OK;
@@ -469,7 +479,7 @@ fmi2Status hexlowSetFMUstate(ModelInstance *inst, fmi2FMUstate FMUstate) {
 fmi2Status hexlowFreeFMUstate(ModelInstance *inst, fmi2FMUstate *FMUstate) {
     FMUStateBlob *blob;
     if (!*FMUstate) return fmi2OK;   /* freeing nothing is fine */
-    blob = checkedBlob(inst, *FMUstate, "fmi2FreeFMUstate");
+    blob = checkedBlob(inst, *FMUstate, FN_FREE_FMU_STATE);
     if (!blob) return fmi2Error;
     releaseBlob(blob);
     *FMUstate = NULL;
@@ -483,10 +493,10 @@ size_t hexlowSerializedSize(void) {
 fmi2Status hexlowSerializeFMUstate(ModelInstance *inst, fmi2FMUstate FMUstate,
                                    fmi2Byte serializedState[], size_t size) {
     SerializedHeader h;
-    FMUStateBlob *blob = checkedBlob(inst, FMUstate, "fmi2SerializeFMUstate");
+    FMUStateBlob *blob = checkedBlob(inst, FMUstate, FN_SERIALIZE_FMU_STATE);
     if (!blob) return fmi2Error;
     if (size != hexlowSerializedSize()) {
-        logError(inst, "fmi2SerializeFMUstate: size = %zu, expected %zu "
+        logError(inst, FN_SERIALIZE_FMU_STATE ": size = %zu, expected %zu "
                  "(from fmi2SerializedFMUstateSize)", size, hexlowSerializedSize());
         return fmi2Error;
     }
@@ -508,7 +518,7 @@ fmi2Status hexlowDeSerializeFMUstate(ModelInstance *inst, const fmi2Byte seriali
     SerializedHeader h;
     InstanceData s;
     FMUStateBlob *blob;
-    const char *caller = "fmi2DeSerializeFMUstate";
+    const char *caller = FN_DESERIALIZE_FMU_STATE;
 
     if (size != hexlowSerializedSize()) {
         logError(inst, "%s: size = %zu, expected %zu", caller, size, hexlowSerializedSize());
@@ -646,10 +656,12 @@ void hexlowBeginEvent(ModelInstance *inst) {
     memcpy(d->relLeft, d->rel, sizeof d->rel);
 #if N_SAMPLES > 0
     size_t j;
-    for (j = 0; j < N_SAMPLES; j++) {
-        double next = sampleNext(d, j);
-        d->sampleActive[j] = d->time >= next - sameInstant(next);
-    }
+    /* with clocks (FMI 3.0), the importer activates the sample()s (fmi3SetClock), not the time */
+    if (!inst->clocked)
+        for (j = 0; j < N_SAMPLES; j++) {
+            double next = sampleNext(d, j);
+            d->sampleActive[j] = d->time >= next - sameInstant(next);
+        }
 #endif
     d->eventMode = 1;
 }
@@ -983,7 +995,7 @@ static double locate(const Segment *g) {
 static fmi2Status handleEvent(ModelInstance *inst, bool restart) {
     bool moved;
     hexlowBeginEvent(inst);
-    if (hexlowEventIteration(inst, "fmi2DoStep", &moved) != fmi2OK) return fmi2Error;
+    if (hexlowEventIteration(inst, FN_DO_STEP, &moved) != fmi2OK) return fmi2Error;
     hexlowEndEvent(inst);
     inst->s.inputsChanged = false;
     if (restart || moved) {
@@ -1008,7 +1020,7 @@ static fmi2Status integrateFixed(ModelInstance *inst, double t1, double span, bo
     *stateEvent = false;
     if (n_ < 1.0) n_ = 1.0;
     if (n_ > 1e12) {
-        logError(inst, "fmi2DoStep: the span %.16g needs %.16g substeps of %s = %.16g; refusing "
+        logError(inst, FN_DO_STEP ": the span %.16g needs %.16g substeps of %s = %.16g; refusing "
                  "(increase %s)", span, n_, modelRealInfo[VR_INTERNAL_STEP].name, step,
                  modelRealInfo[VR_INTERNAL_STEP].name);
         return fmi2Error;
@@ -1036,7 +1048,7 @@ static fmi2Status integrateFixed(ModelInstance *inst, double t1, double span, bo
             inst->wsX[i] = x0[i] + dt / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
         if (!allFinite(inst->wsX, N_STATES)) {
             for (i = 0; i < N_STATES && isfinite(inst->wsX[i]); i++) {}
-            logError(inst, "fmi2DoStep: %s = %.16g is not finite at t = %.16g (fixed-step RK4, "
+            logError(inst, FN_DO_STEP ": %s = %.16g is not finite at t = %.16g (fixed-step RK4, "
                      "substep of %.16g s)", modelRealInfo[modelStateVR[i]].name,
                      inst->wsX[i], tb, dt);
             return fmi2Error;
@@ -1148,7 +1160,7 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
             if (last) h = remaining;
             else if (h > 0.5 * remaining && h < remaining) h = 0.5 * remaining;  /* no sliver */
             if (h < 1e-14 * fmax(1.0, fabs(t))) {
-                logError(inst, "fmi2DoStep: the adaptive integrator's step fell to %.3g s at "
+                logError(inst, FN_DO_STEP ": the adaptive integrator's step fell to %.3g s at "
                          "t = %.16g (the model may be discontinuous without an event there, or "
                          "stiffer than it can follow)", h, t);
                 return fmi2Error;
@@ -1212,7 +1224,7 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
                 g.inst = inst; g.t0 = t; g.t1 = tNew;
                 g.x = x; g.f0 = f0; g.x1 = z2; g.f1 = f2; g.h = tNew - t; g.buf = inst->wsF1;
                 (void)locate(&g);
-                logDebug(inst, "fmi2DoStep: state event located at t = %.16g", d->time);
+                logDebug(inst, FN_DO_STEP ": state event located at t = %.16g", d->time);
                 *stateEvent = true;
                 inst->s.hNext = h;
                 return fmi2OK;
@@ -1239,22 +1251,44 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
 }
 #endif
 
+#if N_SAMPLES > 0
+/* With clocks: the sample() whose tick is due now (its next instant is the current time), or -1. */
+static int dueClock(const ModelInstance *inst) {
+    const ModelData *d = &inst->s.d;
+    int j;
+    for (j = 0; j < N_SAMPLES; j++)
+        if (sampleNext(d, (size_t)j) <= d->time + sameInstant(d->time)) return j;
+    return -1;
+}
+#endif
+
 fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
+    bool pending;
+    double reached;
+    return hexlowStep(inst, tc, h, StepThroughEvents, &pending, &reached);
+}
+
+fmi2Status hexlowStep(ModelInstance *inst, double tc, double h, StepEvents mode,
+                      bool *eventPending, double *reached) {
     ModelData *d = &inst->s.d;
     const double tEnd = tc + h;
     const bool fixed = fixedStep(inst);
     double step = d->r[VR_INTERNAL_STEP];
+    double tFinal = tEnd;   /* where the step ends: tEnd, or the event it returns at */
     fmi2Status status;
 #if N_STATES > 0
     double *xStart = inst->rkXStart;
 #endif
 
+    *eventPending = false;
+    *reached = tc;
+
     if (fixed && (!isfinite(step) || step <= 0.0)) {
-        logError(inst, "fmi2DoStep: %s = %.16g must be a positive finite step size",
+        logError(inst, FN_DO_STEP ": %s = %.16g must be a positive finite step size",
                  modelRealInfo[VR_INTERNAL_STEP].name, step);
         return fmi2Error;
     }
-    logDebug(inst, "fmi2DoStep: t = %.16g, h = %.16g (%s)", tc, h,
+    logDebug(inst, FN_DO_STEP ": t = %.16g, h = %.16g (%s)", tc, h,
              fixed ? "fixed-step RK4" : "adaptive TR-BDF2");
 #if N_STATES > 0
     getStates(d, xStart);
@@ -1264,7 +1298,7 @@ fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
 #if MODEL_HAS_EVENTS && (N_RELATIONS > 0 || N_WHEN_CONDITIONS > 0)
     if (inst->s.inputsChanged) {
         bool moved;
-        if (inputsChangedEvent(inst, "fmi2DoStep", &moved) != fmi2OK) goto failed;
+        if (inputsChangedEvent(inst, FN_DO_STEP, &moved) != fmi2OK) goto failed;
     }
 #endif
     inst->s.inputsChanged = false;
@@ -1290,21 +1324,44 @@ fmi2Status hexlowDoStep(ModelInstance *inst, double tc, double h) {
         }
         if (!stateEvent) d->time = tStop;
         if (stateEvent || (timeEvent && d->time >= tStop)) {
+#if N_SAMPLES > 0
+            /* with clocks, a tick is the importer's to handle, in its Event Mode (fmi3SetClock) */
+            const int tick = inst->clocked && !stateEvent ? dueClock(inst) : -1;
+#else
+            const int tick = -1;
+#endif
+            if (tick >= 0 && mode != ReturnAtEvent && d->time < tEnd - sameInstant(tEnd)) {
+                logError(inst, FN_DO_STEP ": the clock of sample(%.16g, %.16g) ticks at t = %.16g, "
+                         "inside the step from %.16g to %.16g: with clocks, the communication "
+                         "points must include their ticks (or early return be allowed)",
+                         d->sampleStart[tick], d->sampleInterval[tick], d->time, tc, tEnd);
+                goto failed;
+            }
+            if (mode == ReturnAtEvent || tick >= 0) {   /* left for the importer's Event Mode */
+                *eventPending = true;
+                tFinal = d->time;
+                break;
+            }
             if (handleEvent(inst, true) != fmi2OK) goto failed;
+            if (mode == ReturnAfterEvent || (inst->s.terminateRequested && mode != StepThroughEvents)) {
+                tFinal = d->time;
+                break;
+            }
         } else {
             break;
         }
         if (inst->s.terminateRequested) break;
     }
 
-    d->time = tEnd;
+    d->time = tFinal;
     d->eventMode = 0;
     /* Outputs must belong to the new time, and are checked there. */
-    status = hexlowEvaluate(inst, "fmi2DoStep");
+    status = hexlowEvaluate(inst, FN_DO_STEP);
     if (status != fmi2OK) return status;
     HX_DELAY_RECORD(d);
     inst->s.nSteps++;
-    inst->s.lastSuccessfulTime = tEnd;
+    inst->s.lastSuccessfulTime = tFinal;
+    *reached = tFinal;
     return fmi2OK;
 
 failed:

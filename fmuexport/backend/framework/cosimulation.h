@@ -16,6 +16,13 @@
 /* Array length that stays legal C when a count is 0. */
 #define HEXLOW_DIM(n) ((n) > 0 ? (n) : 1)
 
+/* The FMI function a message names: FMI 2.0's, or FMI 3.0's in the FMI 3.0 build. */
+#if defined(FMI_VERSION) && FMI_VERSION == 3
+#define HEXLOW_FMI(name2, name3) name3
+#else
+#define HEXLOW_FMI(name2, name3) name2
+#endif
+
 /* FMI 2.0 states (union of the ME and CS state machines).  Bit flags so that
  * each FMI function can declare the set of states it may be called in.
  * StepInProgress exists in the spec only for asynchronous fmi2DoStep, which
@@ -96,6 +103,9 @@ typedef struct {
     double wsW[HEXLOW_DIM(N_STATES) * HEXLOW_DIM(N_STATES)];  /* LU of I - h*d*J */
     int wsPivot[HEXLOW_DIM(N_STATES)];
     double zNew[HEXLOW_DIM(N_EVENT_INDICATORS)];  /* event indicators at a trial point */
+    /* FMI 3.0 (fmi3Functions.c): each sample() is an input clock that the importer activates
+     * (fmi3SetClock) in Event Mode, not a time event of the FMU's own */
+    bool clocked;
 } ModelInstance;
 
 /* Names of states and base-type attributes, for messages. */
@@ -177,5 +187,21 @@ fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double
  * integrator (default) or the fixed-step RK4, events handled inside. */
 fmi2Status hexlowDoStep(ModelInstance *inst, double currentCommunicationPoint,
                         double communicationStepSize);
+
+/* FMI 3.0 Co-Simulation: what a step does at an event in (tc, tc + h]. */
+typedef enum {
+    StepThroughEvents,  /* handle each event and step on to tc + h (hexlowDoStep, FMI 2.0) */
+    ReturnAfterEvent,   /* handle the first event, then return at its time (early return) */
+    ReturnAtEvent       /* return at the first event before handling it: the importer's Event Mode
+                         * handles it (early return with Event Mode) */
+} StepEvents;
+
+/* hexlowDoStep with a choice at events.  *reached: the time the step ended at (tc + h, or the
+ * event it returned at); *eventPending: an event there is left for the importer's Event Mode
+ * (mode ReturnAtEvent, or, with clocks, a clock's tick at the step's end).  With clocks, a tick
+ * inside the step is an error unless mode is ReturnAtEvent. */
+fmi2Status hexlowStep(ModelInstance *inst, double currentCommunicationPoint,
+                      double communicationStepSize, StepEvents mode, bool *eventPending,
+                      double *reached);
 
 #endif /* HEXLOW_COSIMULATION_H */

@@ -15,7 +15,14 @@
 
 #include <stddef.h>
 
+/* One set of sources serves both FMI versions, written in FMI 2.0's types: FMI_VERSION 2 (the
+ * default) takes them from the standard's fmi2Functions.h, FMI_VERSION 3 (fmi3Functions.c,
+ * compiled against an importer's FMI 3.0 headers only) from fmiTypes.h. */
+#if defined(FMI_VERSION) && FMI_VERSION == 3
+#include "fmiTypes.h"
+#else
 #include "fmi2Functions.h"
+#endif
 #include "config.h"
 
 /* FMI2_FUNCTION_PREFIX (FMI 2.0, section 2.1.1): defined when the sources are compiled, e.g. as
@@ -36,6 +43,7 @@
 #define hexlowCreateInstance              fmi2FullName(hexlowCreateInstance)
 #define hexlowDeSerializeFMUstate         fmi2FullName(hexlowDeSerializeFMUstate)
 #define hexlowDoStep                      fmi2FullName(hexlowDoStep)
+#define hexlowStep                        fmi2FullName(hexlowStep)
 #define hexlowEndEvent                    fmi2FullName(hexlowEndEvent)
 #define hexlowEnsureEvaluated             fmi2FullName(hexlowEnsureEvaluated)
 #define hexlowEvaluate                    fmi2FullName(hexlowEvaluate)
@@ -75,6 +83,7 @@
 #define modelWhen                         fmi2FullName(modelWhen)
 #define modelWhenConditions               fmi2FullName(modelWhenConditions)
 
+#if !defined(FMI_VERSION) || FMI_VERSION != 3   /* the FMI 2.0 API, declared again prefixed */
 FMI2_Export fmi2GetTypesPlatformTYPE fmi2GetTypesPlatform;
 FMI2_Export fmi2GetVersionTYPE fmi2GetVersion;
 FMI2_Export fmi2SetDebugLoggingTYPE fmi2SetDebugLogging;
@@ -119,6 +128,7 @@ FMI2_Export fmi2GetRealStatusTYPE fmi2GetRealStatus;
 FMI2_Export fmi2GetIntegerStatusTYPE fmi2GetIntegerStatus;
 FMI2_Export fmi2GetBooleanStatusTYPE fmi2GetBooleanStatus;
 FMI2_Export fmi2GetStringStatusTYPE fmi2GetStringStatus;
+#endif /* FMI 2.0 */
 #endif /* FMI2_FUNCTION_PREFIX */
 
 /* config.h defines:
