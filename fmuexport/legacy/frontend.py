@@ -227,6 +227,10 @@ def read_model(paths: list[Path], class_name: str) -> Model:
     info = ClassInfo(cls.comment, experiment_of(cls), bool(_vendor(cls, FIXED_STEP)),
                      dict(frontend_fixes.DISPLAY_UNITS))
     model = read_system(flat, system, class_name, info, where, structural & parameters)
+    enumerations = {v.name: e for v in flat.variables if (e := frontend_fixes.enumeration_of(v)) is not None}
+    for v in model.variables:
+        if v.type == "Integer" and v.name in enumerations:
+            v.enumeration = enumerations[v.name]
     model.source_files = sorted({f.path for f in files})
     model.where = where
     functions = Functions(program, chain, frontend_fixes.KEPT_FUNCTIONS, [Path(f.path) for f in files])

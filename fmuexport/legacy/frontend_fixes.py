@@ -16,10 +16,12 @@ from modelica.ir import flatten as _flatten
 from modelica.ir.rewrite import names
 from modelica.lang.lexer import Kind
 
+from fmuexport.middle.model import Enumeration
+
 _parse = importlib.import_module("modelica.lang.parse")  # the package exports a function `parse`
 
-__all__ = ["DISPLAY_UNITS", "KEPT_FUNCTIONS", "forget_flattening", "install", "is_final", "qualified_name",
-           "structural_names"]
+__all__ = ["DISPLAY_UNITS", "KEPT_FUNCTIONS", "enumeration_of", "forget_flattening", "install", "is_final",
+           "qualified_name", "structural_names"]
 
 _front_end_rebind = _flatten._rebind
 
@@ -543,10 +545,45 @@ _FINAL: set[tuple[str, int, int]] = set()
 DISPLAY_UNITS: dict[str, str] = {}
 
 
+#: id of the ``max`` literal the front end gives an enumeration's variables -> (that literal, kept
+#: alive so that the id stays its own, and the enumeration), for the flattening under way
+_ENUMERATION_BOUNDS: dict[int, tuple[ir.IntLiteral, Enumeration]] = {}
+
+
 def forget_flattening() -> None:
     """Before a flattening: what the last one recorded is not this one's."""
     DISPLAY_UNITS.clear()
     _FROM_RECORD.clear()
+    _ENUMERATION_BOUNDS.clear()
+
+
+_front_end_base_of = _flatten._base_of
+
+
+def _base_of_remembering_enumerations(found, scope):
+    """The front end lays a variable of an enumeration type down as an Integer with ``min = 1``,
+    ``max = n``, the type forgotten.  The type (through ``type`` aliases) is kept aside, keyed by
+    the ``max`` literal that this call makes for the variable (FMI 3.0 ``Enumeration``)."""
+    base, attributes = _front_end_base_of(found, scope)
+    current = found
+    while isinstance(current, _flatten.Found):
+        if current.cls.literals:
+            bound = attributes.entries.get("max")
+            if bound is not None and isinstance(bound.value, ir.IntLiteral):
+                _ENUMERATION_BOUNDS[id(bound.value)] = (
+                    bound.value, Enumeration(qualified_name(current), tuple(current.cls.literals)))
+            break
+        if current.cls.restriction != "type" or len(current.cls.extends) != 1:
+            break
+        current = scope.inside(current).resolve(current.cls.extends[0].type_name)
+    return base, attributes
+
+
+def enumeration_of(variable) -> Enumeration | None:
+    """The enumeration type of a flat variable of the last flattening (None: not one, or its
+    ``max`` was modified, so that it is exported as a plain Integer)."""
+    entry = _ENUMERATION_BOUNDS.get(id(variable.maximum))
+    return entry[1] if entry is not None and entry[0] is variable.maximum else None
 
 _front_end_component_clause = _parse._Parser._component_clause
 _front_end_parser_init = _parse._Parser.__init__
@@ -650,6 +687,7 @@ def install() -> None:
     _parse._Parser._endpoint = _endpoint_of_element
     _flatten._Flattener._component = _component_indexing_outer
     _flatten._Flattener._leaf = _leaf_keeping_display_unit
+    _flatten._base_of = _base_of_remembering_enumerations
     _parse._Parser._component_clause = _component_clause_final
     _parse._Parser.__init__ = _parser_init_forgetting
     _flatten._Flattener._record_binding = _record_binding_split

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from modelica import ir
 
-__all__ = ["FIXED_STEP", "INTERNAL_STEP", "SOLVER_PARAMETERS", "Assertion", "Assignment", "Experiment",
+__all__ = ["FIXED_STEP", "INTERNAL_STEP", "SOLVER_PARAMETERS", "Assertion", "Assignment", "Enumeration", "Experiment",
            "Initialization", "Loop", "Model", "Variable", "WhenBranch", "WhenClause", "expression_nodes",
            "solved_by", "variables_in"]
 
@@ -61,6 +61,15 @@ def variables_in(node: ir.Expr):
 
 
 
+@dataclass(frozen=True)
+class Enumeration:
+    """A Modelica enumeration type: its qualified name and its literals in order (a variable of it
+    holds the literal's position, 1..n, as an Integer)."""
+
+    name: str
+    literals: tuple[str, ...]
+
+
 @dataclass
 class Variable:
     """One scalar of the FMU, with the attributes modelDescription.xml needs."""
@@ -78,6 +87,7 @@ class Variable:
     description: str = ""
     derivative_of: str | None = None  # for a derivative: the state's name
     vr: int = -1  # value reference, unique per type
+    enumeration: Enumeration | None = None  # an Integer declared of an enumeration type
 
     @property
     def fmi_name(self) -> str:
