@@ -2,8 +2,9 @@
 
     python -m fmuexport build [--exports exports.toml] [--out fmus] [--exporter hexlow|omc]
                               [--only NAME ... | --systems-only] [--force] [--jobs N]
-                              [--platforms linux64 win64 aarch64-linux]
+                              [--platforms linux64 win64 aarch64-linux] [--fmi-version 2|3]
     python -m fmuexport export PATH... --class CLASS [--out DIR] [--name ID] [--platforms ...]
+                               [--fmi-version 2|3]
     python -m fmuexport check FMU... [--jobs N]
 
 Exit codes: 0 success, 1 an FMU of ``build`` failed (each failure is reported, the others are
@@ -39,12 +40,16 @@ def main(argv: list[str] | None = None) -> int:
     platforms_help = ("binaries to compile (default: $HEXLOW_PLATFORMS, else linux64 and every cross "
                       "platform whose compiler is installed)")
     b.add_argument("--platforms", nargs="+", help=platforms_help)
+    version_help = ("2 (default): FMI 2.0 FMUs; 3: FMI 3.0 FMUs (Model Exchange and Co-Simulation "
+                    "of the same model code; build: the FMUs only, no systems)")
+    b.add_argument("--fmi-version", type=int, choices=(2, 3), default=2, help=version_help)
     e = sub.add_parser("export", help="export one class")
     e.add_argument("paths", nargs="+", type=Path, help=".mo files or library directories")
     e.add_argument("--class", dest="class_name", required=True)
     e.add_argument("--out", type=Path, default=Path("."))
     e.add_argument("--name", help="modelIdentifier (default: the class's last name)")
     e.add_argument("--platforms", nargs="+", help=platforms_help)
+    e.add_argument("--fmi-version", type=int, choices=(2, 3), default=2, help=version_help)
     c = sub.add_parser("check", help="validate FMUs and run them in ME and CS")
     c.add_argument("fmus", nargs="+", type=Path)
     c.add_argument("--jobs", type=int, help="FMUs checked at once, each in its own process (default: one per core)")
@@ -53,12 +58,16 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "build":
             if args.exporter == "omc":
+                if args.fmi_version != 2:
+                    print("error: --exporter omc builds FMI 2.0 FMUs only", file=sys.stderr)
+                    return 2
                 from fmuexport.omc import build_all_omc
 
                 results = build_all_omc(args.exports, args.out)
             else:
                 results = build_all(args.exports, args.out, args.only, args.force, jobs=args.jobs,
-                                    systems_only=args.systems_only, platforms=args.platforms)
+                                    systems_only=args.systems_only, platforms=args.platforms,
+                                    fmi_version=args.fmi_version)
             return 1 if any(r.action == "failed" for r in results) else 0
         if args.command == "check":
             from fmuexport.check import check_fmus
@@ -85,7 +94,8 @@ def main(argv: list[str] | None = None) -> int:
         from fmuexport.backend.compiler import resolve_platforms
         from fmuexport.export import export_fmu
 
-        path = export_fmu(args.paths, args.class_name, args.out, args.name, resolve_platforms(args.platforms))
+        path = export_fmu(args.paths, args.class_name, args.out, args.name, resolve_platforms(args.platforms),
+                          fmi_version=args.fmi_version)
         print(path)
         return 0
     except ExportError as error:  # CompileError too: in export, or a build's missing cross-compiler

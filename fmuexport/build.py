@@ -129,8 +129,11 @@ def _hash_files(files: list[Path], root: Path) -> str:
     return digest.hexdigest()
 
 
-def _input_key(library_paths: list[Path], declaration: Declaration, platforms: tuple[Platform, ...]) -> str:
+def _input_key(library_paths: list[Path], declaration: Declaration, platforms: tuple[Platform, ...],
+               fmi_version: int = 2) -> str:
     digest = hashlib.sha256(f"{declaration.class_name}\0{declaration.name}\0".encode())
+    if fmi_version != 2:
+        digest.update(f"FMI {fmi_version}\0".encode())
     digest.update("\n".join(p.key for p in platforms).encode() + b"\0")
     for root in library_paths:
         files = [p for p in (root.rglob("*") if root.is_dir() else [root])
@@ -142,17 +145,18 @@ def _input_key(library_paths: list[Path], declaration: Declaration, platforms: t
 
 
 def build_one(library_paths: list[Path], declaration: Declaration, out: Path,
-              force: bool = False, platforms: tuple[Platform, ...] | None = None) -> BuildResult:
+              force: bool = False, platforms: tuple[Platform, ...] | None = None,
+              fmi_version: int = 2) -> BuildResult:
     platforms = resolve_platforms() if platforms is None else platforms
     fmu = out / f"{declaration.name}.fmu"
     state_file = out / ".build" / f"{declaration.name}.json"
     state = json.loads(state_file.read_text()) if state_file.exists() else {}
-    key = _input_key(library_paths, declaration, platforms)
+    key = _input_key(library_paths, declaration, platforms, fmi_version)
     if not force and fmu.exists() and state.get("input") == key:
         return BuildResult(declaration.name, fmu, "unchanged")
     began = time.perf_counter()
     model = read_model(library_paths, declaration.class_name)
-    generated: Generated = generate(model, declaration.name)
+    generated: Generated = generate(model, declaration.name, fmi_version=fmi_version)
     output = generated.fingerprint(platforms)
     if not force and fmu.exists() and state.get("output") == output:
         action = "unchanged"
@@ -186,10 +190,10 @@ def build_system(library_paths: list[Path], system: SystemDeclaration, fmus: dic
 
 
 def _build_reporting(library_paths: list[Path], declaration: Declaration, out: Path,
-                     force: bool, platforms: tuple[Platform, ...]) -> BuildResult:
+                     force: bool, platforms: tuple[Platform, ...], fmi_version: int = 2) -> BuildResult:
     """build_one, with every failure turned into a result (it runs in a worker process)."""
     try:
-        return build_one(library_paths, declaration, out, force, platforms)
+        return build_one(library_paths, declaration, out, force, platforms, fmi_version)
     except ExportError as error:
         return BuildResult(declaration.name, out / f"{declaration.name}.fmu", "failed", str(error))
     except Exception as error:  # noqa: BLE001 - a compiler failure is reported per FMU
@@ -215,13 +219,14 @@ def _last_seconds(out: Path, declaration: Declaration) -> float:
 
 def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bool = False,
               log=print, jobs: int | None = None, systems_only: bool = False,
-              platforms: list[str] | None = None) -> list[BuildResult]:
+              platforms: list[str] | None = None, fmi_version: int = 2) -> list[BuildResult]:
     """Build the declared FMUs (``jobs`` at a time, default: one per core), then the systems.
 
     ``only``: these FMUs, and no systems; ``systems_only``: the FMUs the systems are made of
     (:func:`system_blocks`, not the monolithic examples), and the systems; ``platforms``: the
     binaries' platform names (default: :func:`~fmuexport.backend.compiler.resolve_platforms`, every one
-    whose compiler is installed; a named one that is missing raises CompileError)."""
+    whose compiler is installed; a named one that is missing raises CompileError); ``fmi_version``
+    3: FMI 3.0 FMUs, and no systems (the systems and SSP packages are of the FMI 2.0 FMUs)."""
     library_paths, declarations, systems = read_exports_all(exports)
     chosen = resolve_platforms(platforms)
     if WIN64 not in chosen and not WIN64.available():
@@ -240,7 +245,8 @@ def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bo
     queue = sorted(declarations, key=lambda d: -_last_seconds(out, d))
     # spawn, not fork: the caller may have threads (pytest, libcosim)
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = {pool.submit(_build_reporting, library_paths, d, out, force, chosen): d for d in queue}
+        futures = {pool.submit(_build_reporting, library_paths, d, out, force, chosen, fmi_version): d
+                   for d in queue}
         for future in as_completed(futures):
             declaration = futures[future]
             result = future.result()
@@ -249,7 +255,7 @@ def build_all(exports: Path, out: Path, only: list[str] | None = None, force: bo
             results.append(result)
         order = {d.name: k for k, d in enumerate(declarations)}
         results.sort(key=lambda r: order[r.name])
-        if only:
+        if only or fmi_version != 2:
             return results
         fmus = {r.name: r.path for r in results if r.action != "failed"}
         # each system flattens its example: independent of the others, so in the pool too

@@ -20,9 +20,10 @@ __all__ = ["Model", "export_fmu", "read_model"]
 
 def export_fmu(paths: list[Path | str], class_name: str, output_dir: Path | str,
                identifier: str | None = None, platforms: tuple[Platform, ...] | None = None,
-               options: CodegenOptions = DEFAULT_OPTIONS) -> Path:
-    """Export ``class_name`` found in ``paths`` to ``output_dir/<identifier>.fmu``."""
+               options: CodegenOptions = DEFAULT_OPTIONS, fmi_version: int = 2) -> Path:
+    """Export ``class_name`` found in ``paths`` to ``output_dir/<identifier>.fmu``, as FMI 2.0
+    (``fmi_version`` 2, the default) or FMI 3.0 (3) Model Exchange and Co-Simulation."""
     model = read_model([Path(p) for p in paths], class_name)
     identifier = identifier or class_name.rsplit(".", 1)[-1]
-    generated = generate(model, identifier, options)
+    generated = generate(model, identifier, options, fmi_version)
     return write_fmu(generated, Path(output_dir) / f"{identifier}.fmu", platforms)

@@ -22,7 +22,7 @@ from fmuexport.errors import ExportError
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, solved_by,
                                     variables_in)
 
-__all__ = ["DEFAULT_OPTIONS", "CodegenOptions", "c_identifier_map", "event_counts", "generate_config",
+__all__ = ["DEFAULT_OPTIONS", "CodegenOptions", "c_identifier_map", "event_counts", "event_texts", "generate_config",
            "generate_model", "hoisted_expressions"]
 
 
@@ -766,6 +766,15 @@ def event_counts(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> dic
         "discrete_reals": sum(v.type == "Real" and v.variability == "discrete"
                               for v in model.variables),
     }
+
+
+def event_texts(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> dict[str, list]:
+    """What the event slots are, for a model description: ``indicators``, the relation of each
+    event indicator (its C text, in indicator order); ``samples``, the C texts of each
+    ``sample()``'s start and interval (in sample order)."""
+    g = _generated(model, options)
+    return {"indicators": [r["text"] for r in g.relations if r["kind"] == "state"],
+            "samples": list(g.samples)}
 
 
 def _function_code(model: Model) -> list[str]:

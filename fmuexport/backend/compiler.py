@@ -112,15 +112,16 @@ def resolve_platforms(names: list[str] | tuple[str, ...] | None = None) -> tuple
 
 
 def compile_binary(sources: Path, c_files: tuple[str, ...], output: Path,
-                   platform: Platform = LINUX64) -> None:
-    """``sources/*.c`` -> ``output`` (a .so or .dll), linking only the C library and libm."""
+                   platform: Platform = LINUX64, defines: tuple[str, ...] = ()) -> None:
+    """``sources/*.c`` -> ``output`` (a .so or .dll), linking only the C library and libm;
+    ``defines``: further ``-D`` options (``-DFMI_VERSION=3`` for an FMI 3.0 FMU)."""
     output.parent.mkdir(parents=True, exist_ok=True)
     cc = platform.command()
     if shutil.which(cc) is None:
         variable = platform.compiler_variable
         raise CompileError(f"C compiler {cc!r} for {platform.name} not found (set {variable})")
     command = [
-        cc, *platform.flags, f"-I{fmi_headers()}", f"-I{sources}",
+        cc, *platform.flags, *defines, f"-I{fmi_headers()}", f"-I{sources}",
         *(str(sources / f) for f in c_files), "-o", str(output), *platform.libraries,
     ]
     result = subprocess.run(command, capture_output=True, text=True, check=False)

@@ -16,7 +16,7 @@ from fmuexport.backend.codegen import DEFAULT_OPTIONS, CodegenOptions, event_cou
 from fmuexport.middle.model import Model, Variable, solved_by
 from sspsystem.units import base_units
 
-__all__ = ["LOG_CATEGORIES", "SOURCE_FILES", "dependencies", "model_description", "ordered_variables"]
+__all__ = ["LOG_CATEGORIES", "SOURCE_FILES", "dependencies", "display_units", "model_description", "ordered_variables"]
 
 #: In the order fmi2SetDebugLogging and the framework know them.
 LOG_CATEGORIES = (
@@ -33,7 +33,7 @@ _TYPE_ORDER = {"Real": 0, "Integer": 1, "Boolean": 2}
 
 
 
-def _display_units(model) -> dict[str, dict[str, float]]:
+def display_units(model) -> dict[str, dict[str, float]]:
     """unit -> {display unit: factor} for the display units the model's variables ask for, where
     the two convert by a factor alone (``deg`` for ``rad``: 180/pi): FMI 2.0's DisplayUnit is
     ``factor*value + offset``, and a display unit it cannot be written for (one with an offset,
@@ -119,7 +119,7 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
             ET.SubElement(files, "File", name=name)
 
     units = sorted({v.unit for v in model.variables if v.unit})
-    displayed = _display_units(model)
+    displayed = display_units(model)
     if units:
         definitions = ET.SubElement(root, "UnitDefinitions")
         for unit in units:

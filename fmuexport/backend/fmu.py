@@ -23,6 +23,7 @@ from fmuexport import __version__
 from fmuexport.backend.codegen import DEFAULT_OPTIONS, CodegenOptions, generate_config, generate_model
 from fmuexport.backend.compiler import CFLAGS, LINUX64, Platform, compile_binary, resolve_platforms
 from fmuexport.backend.description import SOURCE_FILES, model_description
+from fmuexport.errors import ExportError
 from fmuexport.middle.model import Model
 
 __all__ = ["FRAMEWORK", "GENERATION_TOOL", "Generated", "generate", "write_fmu"]
@@ -39,6 +40,7 @@ class Generated:
     identifier: str
     guid: str
     files: dict[str, bytes]  # path inside the FMU -> content (sources and XML)
+    fmi_version: int = 2     # 3: an FMI 3.0 FMU (fmuexport.backend.fmi3); guid is its instantiationToken
 
     def fingerprint(self, platforms: tuple[Platform, ...] = (LINUX64,)) -> str:
         """Of the files and of how they are compiled: the same exactly when the FMU would be."""
@@ -108,8 +110,18 @@ install(TARGETS {identifier} LIBRARY DESTINATION "${{CMAKE_CURRENT_SOURCE_DIR}}/
 """.encode()
 
 
-def generate(model: Model, identifier: str, options: CodegenOptions = DEFAULT_OPTIONS) -> Generated:
-    """Every file of the FMU but its binaries; the code is generated once (see codegen._generated)."""
+def generate(model: Model, identifier: str, options: CodegenOptions = DEFAULT_OPTIONS,
+             fmi_version: int = 2) -> Generated:
+    """Every file of the FMU but its binaries; the code is generated once (see codegen._generated).
+    ``fmi_version`` 3: an FMI 3.0 FMU of the same model code (:mod:`fmuexport.backend.fmi3`)."""
+    if fmi_version == 3:
+        from fmuexport.backend import fmi3
+
+        framework3 = {name: (FRAMEWORK / name).read_bytes() for name in fmi3.fmu.FRAMEWORK_FILES}
+        token, files = fmi3.generate(model, identifier, framework3, GENERATION_TOOL, options)
+        return Generated(identifier, token, files, fmi_version=3)
+    if fmi_version != 2:
+        raise ExportError(f"FMI version {fmi_version!r}: the exporter writes FMI 2.0 and 3.0 (2 or 3)")
     framework = {f"sources/{name}": (FRAMEWORK / name).read_bytes() for name in _FRAMEWORK_FILES}
     model_c = generate_model(model, options).encode()
     # the GUID hashes everything generated, written with a placeholder GUID
@@ -137,9 +149,15 @@ def write_fmu(generated: Generated, path: Path, platforms: tuple[Platform, ...] 
         for name, content in generated.files.items():
             (root / name).parent.mkdir(parents=True, exist_ok=True)
             (root / name).write_bytes(content)
+        c_files, defines, directory = SOURCE_FILES, (), lambda p: p.name
+        if generated.fmi_version == 3:
+            from fmuexport.backend import fmi3
+
+            c_files, defines, directory = fmi3.fmu.SOURCE_FILES, fmi3.fmu.DEFINES, \
+                lambda p: fmi3.platform_directory(p.name)
         for platform in platforms:
-            binary = root / "binaries" / platform.name / f"{generated.identifier}{platform.suffix}"
-            compile_binary(root / "sources", SOURCE_FILES, binary, platform)
+            binary = root / "binaries" / directory(platform) / f"{generated.identifier}{platform.suffix}"
+            compile_binary(root / "sources", c_files, binary, platform, defines)
         fd, temporary = tempfile.mkstemp(dir=path.parent, suffix=".fmu.part")
         os.close(fd)
         try:
