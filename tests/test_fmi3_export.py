@@ -442,6 +442,26 @@ def test_source_fmus_link_into_one_binary_with_fmi3_function_prefix(fmus, tmp_pa
     assert subprocess.run([str(tmp_path / "both")], capture_output=True, text=True).stdout == "3.0 3.0\n"
 
 
+@pytest.mark.slow   # cmake: about 5 s
+def test_fmpy_rebuilds_the_binary_from_the_build_description(fmus, tmp_path):
+    """``fmpy.build.build_platform_binary`` (``python -m fmpy compile``) reads
+    ``sources/buildDescription.xml`` (the C files, ``FMI_VERSION=3``) and builds with cmake; the
+    rebuilt FMU runs as the exported one."""
+    if shutil.which("cmake") is None:
+        pytest.skip("cmake is not installed (fmpy's builder needs it)")
+    from fmpy.build import build_platform_binary
+
+    unzipped = Path(extract(str(fmus["BouncingBall", 3]), unzipdir=str(tmp_path / "u")))
+    shutil.rmtree(unzipped / "binaries")
+    (tmp_path / "build").mkdir()
+    build_platform_binary(unzipped, build_dir=tmp_path / "build")
+    assert (unzipped / "binaries" / "x86_64-linux" / "BouncingBall.so").is_file()
+    rebuilt = Path(shutil.make_archive(str(tmp_path / "rebuilt"), "zip", unzipped)).rename(tmp_path / "r.fmu")
+    a = simulate_fmu(str(fmus["BouncingBall", 3]), fmi_type="CoSimulation", output=["h", "v"])
+    b = simulate_fmu(str(rebuilt), fmi_type="CoSimulation", output=["h", "v"])
+    np.testing.assert_allclose(b["h"], a["h"], rtol=1e-12, atol=1e-12)
+
+
 def test_command_line_exports_fmi3(tmp_path):
     from fmuexport.__main__ import main
 
