@@ -4,6 +4,7 @@
 #                of the system's: .ci/run calls make cross-tools browser first)
 #   make lint    ruff, with the rules of pyproject.toml (CI runs it)
 #   make ssp     one SSP 1.0 package per scenario: fmus/<scenario>.ssp
+#   make fmus3   the FMUs of exports.toml as FMI 3.0 FMUs, in fmus/fmi3/
 #   make report  build the block FMUs and the systems, run every scenario, write report/ (no monolithic FMUs)
 #   make scenario-checks  every scenario and variant: its [checks] and its reference (the CI recipe, JUnit XML)
 # Everything installs itself: make setup creates .venv from requirements.txt.
@@ -16,7 +17,7 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup browser cross-tools fmus blocks ssp references check lint test test-slow report bench clean \
+.PHONY: all setup browser cross-tools fmus fmus3 blocks ssp references check lint test test-slow report bench clean \
     scenario-checks tune
 
 all: check ssp report
@@ -37,6 +38,11 @@ SCENARIOS = $(basename $(notdir $(wildcard scenarios/*.toml)))
 fmus: setup
 	$(PY) -m fmuexport build --exports exports.toml --out fmus --exporter $(EXPORTER)
 	$(if $(REFERENCE_FILES),cp $(REFERENCE_FILES) fmus/)
+
+# the same classes as FMI 3.0 FMUs (Model Exchange and Co-Simulation of the same model code) in
+# fmus/fmi3/, incremental like make fmus; no systems (issue 30, docs/exporter.md "FMI 3.0")
+fmus3: setup
+	$(PY) -m fmuexport build --exports exports.toml --out fmus/fmi3 --fmi-version 3
 
 # the block FMUs and the generated systems, not the monolithic examples: what the scenarios run
 blocks: setup
@@ -101,7 +107,7 @@ test: fmus ssp
 lint: setup
 	$(PY) -m ruff check .
 
-test-slow: fmus ssp
+test-slow: fmus fmus3 ssp
 	$(PY) -m pytest -m slow $(PYTEST_ARGS)
 
 # every scenario and variant, fresh, then the claims and figures: report/index.html;
@@ -135,5 +141,5 @@ bench: fmus
 	$(PY) -m bench $(BENCH_ARGS)
 
 clean:
-	rm -rf fmus/*.fmu fmus/*.ssd fmus/*.ssp fmus/*_ref.csv fmus/*_ref.opt fmus/*_in.csv fmus/.build \
+	rm -rf fmus/*.fmu fmus/*.ssd fmus/*.ssp fmus/*_ref.csv fmus/*_ref.opt fmus/*_in.csv fmus/.build fmus/fmi3 \
 	    results report build *.egg-info
