@@ -50,26 +50,35 @@ CASES = {
     "SampledIntegrator": ["y", "hold", "ticks"],
 }
 CLOCKED = {"SampledIntegrator"}
+#: the cases also exported as FMI 2.0 (FirstOrder, as FMI 3.0 only, serves the C API's tests)
+TWINS = ["BouncingBall", "ArrayModel", "Thermostat", "SampledIntegrator"]
 
 
 @pytest.fixture(scope="module")
 def fmus(tmp_path_factory) -> dict[tuple[str, int], Path]:
-    """(model, FMI version) -> the FMU: every case in both versions from one reading of the
-    model (the back end's generate and write_fmu, as export_fmu runs them), and an enumeration
-    model in FMI 3.0; compiled two at a time."""
+    """(model, FMI version) -> the FMU: every case as FMI 3.0, the twins also as FMI 2.0, from one
+    reading of the model (the back end's generate and write_fmu, as export_fmu runs them; one
+    FMU by the command line), and an enumeration model; compiled two at a time."""
+    from fmuexport.__main__ import main
+
     out = tmp_path_factory.mktemp("fmi3")
-    jobs = [(MODELS, f"ExporterTests.{name}", (2, 3)) for name in CASES]
+    jobs = [(MODELS, f"ExporterTests.{name}", (2, 3) if name in TWINS else (3,)) for name in CASES]
     jobs.append((USER_MODELS, "UserModels.BooleanEnumParameter", (3,)))
     work = []
     for library, class_name, versions in jobs:
         model = read_model([library], class_name)
         name = class_name.rsplit(".", 1)[-1]
         for version in versions:
-            work.append(((name, version), generate(model, name, fmi_version=version),
-                         out / f"v{version}" / f"{name}.fmu"))
+            if (name, version) != ("SampledIntegrator", 3):   # that one by the command line, below
+                work.append(((name, version), generate(model, name, fmi_version=version),
+                             out / f"v{version}" / f"{name}.fmu"))
     with ThreadPoolExecutor(max_workers=2) as pool:   # each compile is a child process
         paths = list(pool.map(lambda job: write_fmu(job[1], job[2]), work))
-    return {key: path for (key, _, _), path in zip(work, paths)}
+    built = {key: path for (key, _, _), path in zip(work, paths)}
+    assert main(["export", str(MODELS), "--class", "ExporterTests.SampledIntegrator", "--out",
+                 str(out / "v3"), "--fmi-version", "3"]) == 0
+    built["SampledIntegrator", 3] = out / "v3" / "SampledIntegrator.fmu"
+    return built
 
 
 @cache
@@ -105,10 +114,10 @@ def test_model_and_build_descriptions_pass_the_fmi3_schema(fmus, name):
 
 
 def test_the_fmu_holds_binaries_sources_and_the_same_model_code(fmus):
-    fmu3, fmu2 = fmus["FirstOrder", 3], fmus["FirstOrder", 2]
+    fmu3, fmu2 = fmus["Thermostat", 3], fmus["Thermostat", 2]
     with zipfile.ZipFile(fmu3) as z3, zipfile.ZipFile(fmu2) as z2:
         names = set(z3.namelist())
-        assert {"modelDescription.xml", "binaries/x86_64-linux/FirstOrder.so", "documentation/index.html",
+        assert {"modelDescription.xml", "binaries/x86_64-linux/Thermostat.so", "documentation/index.html",
                 "sources/buildDescription.xml", "sources/fmi3Functions.c", "sources/cosimulation.c",
                 "sources/model.c", "sources/fmi3Variables.c", "sources/config.h", "sources/model.h",
                 "sources/fmiTypes.h", "sources/fmi3Variables.h"} <= names
@@ -189,7 +198,7 @@ def test_types_enumerations_event_indicators_and_clocks(fmus):
 # Runs against the FMI 2.0 twin
 
 
-@pytest.mark.parametrize("name", [n for n in CASES if n not in CLOCKED])
+@pytest.mark.parametrize("name", [n for n in TWINS if n not in CLOCKED])
 def test_fmpy_runs_give_the_fmi2_twins_trajectories(fmus, name):
     names = CASES[name]
     md = read_model_description(str(fmus[name, 2]))
@@ -212,15 +221,19 @@ def test_fmpy_runs_give_the_fmi2_twins_trajectories(fmus, name):
         np.testing.assert_allclose(b[n], r2[n], rtol=tolerance, atol=tolerance, err_msg=f"event mode {n}")
 
 
-def test_early_return_stops_at_each_event(fmus):
-    """BouncingBall bounces at known times: with early return the steps end there."""
+@pytest.mark.parametrize("event_mode", [True, False])
+def test_early_return_stops_at_each_event(fmus, event_mode):
+    """BouncingBall bounces at known times: with early return the steps end there, before the
+    event with Event Mode (the importer handles it), after it without (the FMU did)."""
     r = simulate_fmu(str(fmus["BouncingBall", 3]), fmi_type="CoSimulation", output=["h", "bounces"],
-                     use_event_mode=True, early_return_allowed=True, output_interval=0.01)
+                     use_event_mode=event_mode, early_return_allowed=True, output_interval=0.01)
     bounce_rows = np.nonzero(np.diff(r["bounces"]) > 0)[0] + 1
     off_grid = [t for t in r["time"][bounce_rows] if abs(t / 0.01 - round(t / 0.01)) > 1e-6]
     assert len(bounce_rows) >= 3 and len(off_grid) == len(bounce_rows)   # at the bounce, not at 0.01 s
     first = r["time"][bounce_rows[0]]
     assert abs(first - np.sqrt(2 / 9.81)) < 1e-8   # h(t) = 1 - g t^2 / 2 reaches 0
+    twin = simulate_fmu(str(fmus["BouncingBall", 2]), fmi_type="CoSimulation", output=["h"], output_interval=0.01)
+    np.testing.assert_allclose(_on_grid(r, ["h"], twin["time"])["h"], twin["h"], rtol=1e-8, atol=1e-8)
 
 
 def _fmusim(fmu: Path, out: Path, *options: str) -> np.ndarray:
@@ -234,7 +247,7 @@ def _fmusim(fmu: Path, out: Path, *options: str) -> np.ndarray:
     return np.genfromtxt(out, delimiter=",", names=True, dtype=float)
 
 
-@pytest.mark.parametrize("name", ["BouncingBall", "Thermostat", "FirstOrder"])
+@pytest.mark.parametrize("name", ["BouncingBall", "Thermostat"])
 def test_fmusim_runs_give_the_fmi2_twins_results(fmus, name, tmp_path):
     for options in (("--interface-type", "me", "--solver", "cvode"), ("--interface-type", "cs")):
         a = _fmusim(fmus[name, 2], tmp_path / "2.csv", *options)
@@ -327,12 +340,13 @@ def test_illegal_call_sequences_and_bad_arguments_are_errors_with_a_message(fmus
     assert "value reference 99 is out of range" in cs.fails(f.getFloat64, [99])
     assert "is a Float64 variable, not Int32" in cs.fails(f.getInt32, [cs.vr["x"]])
     assert "nValues = 2, but the 1 value reference(s) have 1 value(s)" in cs.fails(f.getFloat64, [cs.vr["x"]], 2)
-    assert "cannot set y (causality output" in cs.fails(f.setFloat64, [cs.vr["y"]], [1.0])
-    assert "cannot set T (causality parameter, variability fixed) in state StepMode" in cs.fails(
-        f.setFloat64, [cs.vr["T"]], [1.0])
+    y, u, T = cs.vr["y"], cs.vr["u"], cs.vr["T"]
+    assert f"cannot set y (value reference {y}, causality output" in cs.fails(f.setFloat64, [y], [1.0])
+    assert f"cannot set T (value reference {T}, causality parameter, variability fixed) in state StepMode" in cs.fails(
+        f.setFloat64, [T], [1.0])
     assert "cannot set time (value reference 0): it is the independent variable" in cs.fails(
         f.setFloat64, [0], [1.0])
-    assert "u = inf is not finite" in cs.fails(f.setFloat64, [cs.vr["u"]], [float("inf")])
+    assert f"u (value reference {u}) = inf is not finite" in cs.fails(f.setFloat64, [u], [float("inf")])
     assert "communicationStepSize = -0.1 must be positive" in cs.fails(f.doStep, 0.0, -0.1)
     assert "currentCommunicationPoint = 0.5 differs from the FMU's time t = 0" in cs.fails(f.doStep, 0.5, 0.1)
     assert "goes beyond stopTime = 1" in cs.fails(f.doStep, 0.0, 2.0)
@@ -383,7 +397,7 @@ def test_arrays_and_enumerations_are_got_and_set_as_fmi3_types(fmus, tmp_path):
     assert g.getInt64([mode]) == [2]
     assert "is an Enumeration variable, not Int32 (an Enumeration is got and set as Int64)" in enum.fails(
         g.getInt32, [mode])
-    assert "mode = 3 is outside [1, 2]" in enum.fails(g.setInt64, [mode], [3])
+    assert f"mode (value reference {mode}) = 3 is outside [1, 2]" in enum.fails(g.setInt64, [mode], [3])
     g.setInt64([mode], [1])   # Slow: der(x) = -x
     g.enterInitializationMode(tolerance=1e-10, startTime=0.0, stopTime=1.0)
     g.exitInitializationMode()
@@ -462,11 +476,11 @@ def test_fmpy_rebuilds_the_binary_from_the_build_description(fmus, tmp_path):
     np.testing.assert_allclose(b["h"], a["h"], rtol=1e-12, atol=1e-12)
 
 
-def test_command_line_exports_fmi3(tmp_path):
+def test_command_line_exports_fmi3(fmus, tmp_path, capsys):
+    """The fixture exported SampledIntegrator with ``export --fmi-version 3``; omc writes FMI 2.0
+    only."""
     from fmuexport.__main__ import main
 
-    assert main(["export", str(MODELS), "--class", "ExporterTests.Integrator", "--out", str(tmp_path),
-                 "--fmi-version", "3"]) == 0
-    assert read_model_description(str(tmp_path / "Integrator.fmu")).fmiVersion == "3.0"
+    assert read_model_description(str(fmus["SampledIntegrator", 3])).fmiVersion == "3.0"
     assert main(["build", "--exporter", "omc", "--fmi-version", "3", "--out", str(tmp_path)]) == 2
-    shutil.rmtree(tmp_path)
+    assert "--exporter omc builds FMI 2.0 FMUs only" in capsys.readouterr().err

@@ -684,8 +684,8 @@ static bool isState(fmi2ValueReference vr) {
 
 /* May this element be set in the current state?  (FMI 3.0, 2.3: Instantiated, Initialization
  * Mode and Event Mode; 3.2.1 Continuous-Time Mode; 4.2.1 Step Mode.) */
-static bool settable(ModelInstance *inst, const char *fn, const Fmi3Variable *var,
-                     const VariableInfo *v, bool state) {
+static bool settable(ModelInstance *inst, const char *fn, fmi3ValueReference vr,
+                     const Fmi3Variable *var, const VariableInfo *v, bool state) {
     int allowed = 0;
     const char *never = NULL;
     if (v->variability == VariabilityConstant) never = "it is a constant";
@@ -704,28 +704,31 @@ static bool settable(ModelInstance *inst, const char *fn, const Fmi3Variable *va
     else
         never = "it is computed by the model";
     if (never) {
-        logError(inst, "%s: cannot set %s (causality %s, variability %s): %s", fn, v->name,
-                 hexlowCausalityName(v->causality), hexlowVariabilityName(v->variability), never);
+        logError(inst, "%s: cannot set %s (value reference %u, causality %s, variability %s): %s", fn,
+                 v->name, (unsigned)vr, hexlowCausalityName(v->causality),
+                 hexlowVariabilityName(v->variability), never);
         return false;
     }
     if (!(inst->s.state & allowed)) {
-        logError(inst, "%s: cannot set %s (causality %s, variability %s) in state %s", fn, v->name,
-                 hexlowCausalityName(v->causality), hexlowVariabilityName(v->variability),
-                 stateName3(inst->s.state));
+        logError(inst, "%s: cannot set %s (value reference %u, causality %s, variability %s) in "
+                 "state %s", fn, v->name, (unsigned)vr, hexlowCausalityName(v->causality),
+                 hexlowVariabilityName(v->variability), stateName3(inst->s.state));
         return false;
     }
     return true;
 }
 
 /* Finite and within [min, max]; otherwise logged and refused. */
-static bool acceptable(ModelInstance *inst, const char *fn, const VariableInfo *v, double x) {
+static bool acceptable(ModelInstance *inst, const char *fn, fmi3ValueReference vr,
+                       const VariableInfo *v, double x) {
     if (!isfinite(x)) {
-        logError(inst, "%s: %s = %.16g is not finite; value not set", fn, v->name, x);
+        logError(inst, "%s: %s (value reference %u) = %.16g is not finite; value not set", fn,
+                 v->name, (unsigned)vr, x);
         return false;
     }
     if (x < v->min || x > v->max) {
-        logError(inst, "%s: %s = %.16g is outside [%.16g, %.16g]; value not set", fn, v->name, x,
-                 v->min, v->max);
+        logError(inst, "%s: %s (value reference %u) = %.16g is outside [%.16g, %.16g]; value not "
+                 "set", fn, v->name, (unsigned)vr, x, v->min, v->max);
         return false;
     }
     return true;
@@ -751,8 +754,8 @@ static bool acceptable(ModelInstance *inst, const char *fn, const VariableInfo *
                          : "it is an event indicator, computed by the model");                    \
                 return fmi3Error;                                                                 \
             }                                                                                     \
-            if (!settable(inst, "fmi3Set" #T, var, v, stateCheck)                                 \
-                || !acceptable(inst, "fmi3Set" #T, v, (double)values[n]))                         \
+            if (!settable(inst, "fmi3Set" #T, vr[k], var, v, stateCheck)                          \
+                || !acceptable(inst, "fmi3Set" #T, vr[k], v, (double)values[n]))                  \
                 return fmi3Error;                                                                 \
         }                                                                                         \
     }                                                                                             \
