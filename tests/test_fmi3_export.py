@@ -30,6 +30,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 from fmpy.validation import validate_fmu
 
+from fmuexport.backend.compiler import LINUX64
 from fmuexport.backend.fmu import generate, write_fmu
 from fmuexport.errors import ExportError
 from fmuexport.export import export_fmu, read_model
@@ -72,11 +73,12 @@ def fmus(tmp_path_factory) -> dict[tuple[str, int], Path]:
             if (name, version) != ("SampledIntegrator", 3):   # that one by the command line, below
                 work.append(((name, version), generate(model, name, fmi_version=version),
                              out / f"v{version}" / f"{name}.fmu"))
+    # linux64 only, whatever HEXLOW_PLATFORMS asks for: the tests run the x86_64-linux binaries
     with ThreadPoolExecutor(max_workers=2) as pool:   # each compile is a child process
-        paths = list(pool.map(lambda job: write_fmu(job[1], job[2]), work))
+        paths = list(pool.map(lambda job: write_fmu(job[1], job[2], (LINUX64,)), work))
     built = {key: path for (key, _, _), path in zip(work, paths)}
     assert main(["export", str(MODELS), "--class", "ExporterTests.SampledIntegrator", "--out",
-                 str(out / "v3"), "--fmi-version", "3"]) == 0
+                 str(out / "v3"), "--fmi-version", "3", "--platforms", "linux64"]) == 0
     built["SampledIntegrator", 3] = out / "v3" / "SampledIntegrator.fmu"
     return built
 

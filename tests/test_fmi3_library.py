@@ -142,3 +142,34 @@ def test_closed_loops_run_in_fmusim_with_the_fmi2_twins_results(fmus3, hexlow_fm
         assert set(a) == set(b) and len(a["time"]) == len(b["time"]) > 100
         for n in a:
             np.testing.assert_allclose(b[n], a[n], rtol=rtol, atol=rtol * 1e-3, err_msg=f"{name} {options} {n}")
+
+
+def test_cross_compiled_binaries_export_the_fmi3_api_and_need_only_the_c_library(fmus3, tmp_path):
+    """The win64 and aarch64-linux binaries that make fmus3 compiles where the cross-compilers
+    are (FMI 3.0's x86_64-windows and aarch64-linux): the 75 FMI 3.0 functions, and no
+    dependency but the C library (and libm).  They are compiled, not run, here."""
+    from fmuexport.backend.compiler import AARCH64_LINUX, WIN64
+
+    header = (Path(fmpy.__file__).parent / "c-code" / "fmi3Functions.h").read_text()
+    api = sorted({line.split()[2].rstrip(";") for line in header.splitlines() if line.startswith("FMI3_Export")})
+    with zipfile.ZipFile(fmus3["Hexacopter"]) as z:
+        z.extractall(tmp_path)
+    checked = 0
+    if WIN64.available() and shutil.which("x86_64-w64-mingw32-objdump"):
+        dump = subprocess.run(["x86_64-w64-mingw32-objdump", "-p",
+                               str(tmp_path / "binaries" / "x86_64-windows" / "Hexacopter.dll")],
+                              capture_output=True, text=True, check=True).stdout
+        assert sorted(set(re.findall(r"\] (fmi3\w+)", dump))) == api
+        assert sorted(re.findall(r"DLL Name: (\S+)", dump)) == ["KERNEL32.dll", "msvcrt.dll"]
+        checked += 1
+    if AARCH64_LINUX.available() and shutil.which("aarch64-linux-gnu-readelf"):
+        elf = str(tmp_path / "binaries" / "aarch64-linux" / "Hexacopter.so")
+        needed = subprocess.run(["aarch64-linux-gnu-readelf", "-d", elf], capture_output=True, text=True,
+                                check=True).stdout
+        assert sorted(re.findall(r"Shared library: \[(\S+)\]", needed)) == ["libc.so.6", "libm.so.6"]
+        symbols = subprocess.run(["aarch64-linux-gnu-readelf", "--dyn-syms", "-W", elf], capture_output=True,
+                                 text=True, check=True).stdout
+        assert sorted({s for s in re.findall(r" (fmi3\w+)$", symbols, re.M)}) == api
+        checked += 1
+    if not checked:
+        pytest.skip("no cross-compiler here (make cross-tools as root)")
