@@ -61,9 +61,10 @@ def read_model(paths: list[Path | str], class_name: str, *, library_path: list[s
 def export_fmu(paths: list[Path | str], class_name: str, output_dir: Path | str,
                identifier: str | None = None, platforms: tuple[Platform, ...] | None = None,
                options: CodegenOptions = DEFAULT_OPTIONS, *, library_path: list[str | Path] | None = None,
-               frontend: str = "legacy") -> Path:
-    """Export ``class_name`` (see :func:`read_model`) to ``output_dir/<identifier>.fmu``."""
+               frontend: str = "legacy", fmi_version: int = 2) -> Path:
+    """Export ``class_name`` (see :func:`read_model`) to ``output_dir/<identifier>.fmu``, as FMI 2.0
+    (``fmi_version`` 2, the default) or FMI 3.0 (3) Model Exchange and Co-Simulation."""
     model = read_model(paths, class_name, library_path=library_path, frontend=frontend)
     identifier = identifier or class_name.rsplit(".", 1)[-1]
-    generated = generate(model, identifier, options)
+    generated = generate(model, identifier, options, fmi_version)
     return write_fmu(generated, Path(output_dir) / f"{identifier}.fmu", platforms)

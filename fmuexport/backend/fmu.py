@@ -19,12 +19,13 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from fmuexport.backend.functions.native import NativeBuild, link_arguments, model_native_build
+from fmuexport.backend.functions.native import NativeBuild, cmake_native, link_arguments, model_native_build
 
 from fmuexport import __version__
 from fmuexport.backend.codegen import DEFAULT_OPTIONS, CodegenOptions, generate_config, generate_model
 from fmuexport.backend.compiler import CFLAGS, LINUX64, Platform, compile_binary, resolve_platforms
 from fmuexport.backend.description import SOURCE_FILES, model_description
+from fmuexport.errors import ExportError
 from fmuexport.middle.model import Model
 
 __all__ = ["FRAMEWORK", "GENERATION_TOOL", "Generated", "generate", "write_fmu"]
@@ -42,6 +43,7 @@ class Generated:
     guid: str
     files: dict[str, bytes]  # path inside the FMU -> content (sources and XML)
     native: NativeBuild | None = None  # compiled functions: the run-time, external code, libraries
+    fmi_version: int = 2     # 3: an FMI 3.0 FMU (fmuexport.backend.fmi3); guid is its instantiationToken
 
     def fingerprint(self, platforms: tuple[Platform, ...] = (LINUX64,)) -> str:
         """Of the files and of how they are compiled: the same exactly when the FMU would be."""
@@ -109,31 +111,22 @@ else()
 endif()
 install(TARGETS {identifier} LIBRARY DESTINATION "${{CMAKE_CURRENT_SOURCE_DIR}}/../binaries/${{FMI_PLATFORM}}"
         RUNTIME DESTINATION "${{CMAKE_CURRENT_SOURCE_DIR}}/../binaries/${{FMI_PLATFORM}}")
-{_cmake_native(identifier, native) if native else ""}""".encode()
+{cmake_native(identifier, native) if native else ""}""".encode()
 
 
-def _cmake_native(identifier: str, native: NativeBuild) -> str:
-    """The CMake lines of external code: its include directories, the third-party files' own
-    defines and relaxed warnings, the prebuilt archives of the platform."""
-    lines = ["# external functions: their code and libraries (fmuexport.backend.functions.native); the",
-             "# third-party files (extern/build/*.c set their own defines) without warnings"]
-    if native.third_party:   # written for the compilers' defaults (POSIX functions), not strict C99
-        files = " ".join(f.path for f in native.third_party)
-        lines += ['if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")',
-                  f'  set_source_files_properties({files} PROPERTIES COMPILE_OPTIONS "-w;-std=gnu11")',
-                  "else()",
-                  f'  set_source_files_properties({files} PROPERTIES COMPILE_OPTIONS "-w")',
-                  "endif()"]
-    for platform, archives in sorted(native.archives.items()):
-        paths = " ".join(f'"${{CMAKE_CURRENT_SOURCE_DIR}}/{a}"' for a in archives)
-        lines.append(f'if(FMI_PLATFORM STREQUAL "{platform}")')
-        lines.append(f"  target_link_libraries({identifier} PRIVATE {paths})")
-        lines.append("endif()")
-    return "\n".join(lines) + "\n"
+def generate(model: Model, identifier: str, options: CodegenOptions = DEFAULT_OPTIONS,
+             fmi_version: int = 2) -> Generated:
+    """Every file of the FMU but its binaries; the code is generated once (see codegen._generated).
+    ``fmi_version`` 3: an FMI 3.0 FMU of the same model code (:mod:`fmuexport.backend.fmi3`)."""
+    if fmi_version == 3:
+        from fmuexport.backend import fmi3
 
-
-def generate(model: Model, identifier: str, options: CodegenOptions = DEFAULT_OPTIONS) -> Generated:
-    """Every file of the FMU but its binaries; the code is generated once (see codegen._generated)."""
+        framework3 = {name: (FRAMEWORK / name).read_bytes() for name in fmi3.fmu.FRAMEWORK_FILES}
+        native = model_native_build(model, options)
+        token, files = fmi3.generate(model, identifier, framework3, GENERATION_TOOL, options, native)
+        return Generated(identifier, token, files, native, fmi_version=3)
+    if fmi_version != 2:
+        raise ExportError(f"FMI version {fmi_version!r}: the exporter writes FMI 2.0 and 3.0 (2 or 3)")
     framework = {f"sources/{name}": (FRAMEWORK / name).read_bytes() for name in _FRAMEWORK_FILES}
     model_c = generate_model(model, options).encode()
     native = model_native_build(model, options)
@@ -166,14 +159,20 @@ def write_fmu(generated: Generated, path: Path, platforms: tuple[Platform, ...] 
             (root / name).parent.mkdir(parents=True, exist_ok=True)
             (root / name).write_bytes(content)
         native = generated.native
+        c_files, defines, directory = SOURCE_FILES, (), lambda p: p.name
+        if generated.fmi_version == 3:
+            from fmuexport.backend import fmi3
+
+            c_files, defines, directory = fmi3.fmu.SOURCE_FILES, fmi3.fmu.DEFINES, \
+                lambda p: fmi3.platform_directory(p.name)
         for platform in platforms:
-            binary = root / "binaries" / platform.name / f"{generated.identifier}{platform.suffix}"
+            binary = root / "binaries" / directory(platform) / f"{generated.identifier}{platform.suffix}"
             extra = ()
             if native is not None:
                 objects = Path(objects_work) / platform.name
                 extra = tuple(link_arguments(root / "sources", native, platform, objects))
-            compile_binary(root / "sources", (*SOURCE_FILES, *(native.c_files if native else ())), binary,
-                           platform, extra)
+            compile_binary(root / "sources", (*c_files, *(native.c_files if native else ())), binary,
+                           platform, extra, defines)
         fd, temporary = tempfile.mkstemp(dir=path.parent, suffix=".fmu.part")
         os.close(fd)
         try:

@@ -231,3 +231,24 @@ def link_arguments(sources: Path, native: NativeBuild, platform, work: Path) -> 
     if platform.name != "win64":
         args.append("-Wl,--no-undefined")
     return args
+
+
+def cmake_native(identifier: str, native: NativeBuild, platform_name=lambda name: name) -> str:
+    """The CMake lines of external code: the third-party files' relaxed warnings, the prebuilt
+    archives of the platform (``platform_name``: the compiler's platform name -> the FMI_PLATFORM
+    the CMakeLists sets, FMI 3.0's names in an FMI 3.0 FMU)."""
+    lines = ["# external functions: their code and libraries (fmuexport.backend.functions.native); the",
+             "# third-party files (extern/build/*.c set their own defines) without warnings"]
+    if native.third_party:   # written for the compilers' defaults (POSIX functions), not strict C99
+        files = " ".join(f.path for f in native.third_party)
+        lines += ['if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")',
+                  f'  set_source_files_properties({files} PROPERTIES COMPILE_OPTIONS "-w;-std=gnu11")',
+                  "else()",
+                  f'  set_source_files_properties({files} PROPERTIES COMPILE_OPTIONS "-w")',
+                  "endif()"]
+    for platform, archives in sorted(native.archives.items()):
+        paths = " ".join(f'"${{CMAKE_CURRENT_SOURCE_DIR}}/{a}"' for a in archives)
+        lines.append(f'if(FMI_PLATFORM STREQUAL "{platform_name(platform)}")')
+        lines.append(f"  target_link_libraries({identifier} PRIVATE {paths})")
+        lines.append("endif()")
+    return "\n".join(lines) + "\n"
