@@ -939,8 +939,15 @@ static bool anyCrossed(const ModelData *d, const double z[]) {
 
 bool hexlowRelationsCrossed(ModelInstance *inst) {
 #if N_EVENT_INDICATORS > 0
+    /* only relations whose indicator rested at exactly zero at the last event: a sign change
+     * elsewhere is the importer's to locate (its root finder), not a step event */
+    const ModelData *d = &inst->s.d;
+    size_t k;
+    if (!d->relRested) return false;
     modelEventIndicators(&inst->s.d, inst->zNew);
-    return anyCrossed(&inst->s.d, inst->zNew);
+    for (k = 0; k < N_EVENT_INDICATORS; k++)
+        if (d->relZ[modelIndicatorRelation[k]] == 0.0 && crossed(d, inst->zNew, k)) return true;
+    return false;
 #else
     (void)inst;
     return false;
