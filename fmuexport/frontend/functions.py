@@ -292,14 +292,19 @@ def _external(tr: Translator, node: Node, translator: _Expressions,
         raise FrontEndError(f"{at(decl.span)}{node.qualified}: external \"{language}\" functions are not supported "
                             "(only \"C\" and \"builtin\")")
     if decl.function is None:
+        # the default call (Modelica 3.6, 12.9.1.1): the function's own name, a single scalar
+        # output as its value, every other formal parameter in declaration order, an array
+        # followed by its sizes (12.9.1.3)
         function = node.name
-        args = tuple(ir.Ref((v.name,)) for v in variables if v.role == "input")
         outputs = [v for v in variables if v.role == "output"]
-        output = None
-        if len(outputs) == 1 and not outputs[0].dims:
-            output = outputs[0].name
-        else:
-            args += tuple(ir.Ref((v.name,)) for v in outputs)
+        output = outputs[0].name if len(outputs) == 1 and not outputs[0].dims else None
+        passed = []
+        for v in variables:
+            if v.role not in ("input", "output") or v.name == output:
+                continue
+            passed.append(ir.Ref((v.name,)))
+            passed += [ir.Call("size", (ir.Ref((v.name,)), ir.IntLiteral(k + 1))) for k in range(len(v.dims))]
+        args = tuple(passed)
     else:
         function = decl.function
         output = str(decl.output) if decl.output is not None else None

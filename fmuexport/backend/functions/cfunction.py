@@ -580,9 +580,9 @@ class FunctionCompiler:
 
 
 def _is_warning(level: ir.Expr | None) -> bool:
-    """``AssertionLevel.warning``: the enumeration's first literal (1), or its name."""
+    """``AssertionLevel.warning``: ``enumeration(error, warning)``'s second literal (2), or its name."""
     match level:
-        case ir.IntLiteral(value=1):
+        case ir.IntLiteral(value=2):
             return True
         case ir.Ref(name=name):
             return name.endswith("warning")
