@@ -509,6 +509,7 @@ class _Reuser:
         self._text: dict[int, str] = {}
         self._double: dict[int, bool] = {}
         self.holder: dict[str, str] = {}  # C text -> the variable that holds its value
+        self.objects = {o.name for o in model.external_objects}  # passed as pointers, not values
         if not enabled:
             return
         for a in model.equations:
@@ -524,8 +525,11 @@ class _Reuser:
         found = self._text.get(key)
         if found is None:
             for child in _children(n):
-                if not isinstance(child, ir.Array):  # a vector argument of a user function
-                    self.text(child)
+                if isinstance(child, ir.Array):  # a vector argument of a user function
+                    continue
+                if isinstance(child, ir.Ref) and child.name in self.objects:  # an external object
+                    continue
+                self.text(child)
             found = self.writer.expr(n, lambda m: None if m is n else self._text.get(id(m)))
             self._text[key] = found
         return found

@@ -160,8 +160,18 @@ class Translator:
                 raise FrontEndError(f"{at(component.span)}the external object {component.qualified_name} must be "
                                     f"bound to a call of {t.qualified}(...)")
             args = self.expander.arguments(make_function, make, binding.expr, binding.scope, {})
-            call = ir.Call(make_function.name, tuple(functions.flat_argument(a, binding.span, make_function.name)
-                                                     for a in args))
+            passed = [functions.flat_argument(a, binding.span, make_function.name) for a in args]
+            # a String argument (a table's name, a file name) reaches the back end as its value,
+            # made once at translation: it may only depend on parameters
+            formals = [v for v in make_function.variables if v.role == "input"]
+            for k, (formal, arg) in enumerate(zip(formals, passed)):
+                if formal.type == "String" and not formal.dims and not isinstance(arg, ir.StringLiteral):
+                    value = self.evaluate_ir(arg, structural=True)
+                    if not isinstance(value, str):
+                        raise FrontEndError(f"{at(component.span)}argument {formal.name} of {make_function.name}() "
+                                            f"for {component.qualified_name} is not a String known at translation")
+                    passed[k] = ir.StringLiteral(value)
+            call = ir.Call(make_function.name, tuple(passed))
             out.append(flat.ExternalObject(component.qualified_name, t.qualified, call, free.qualified,
                                            ir_span(component.span)))
         return out

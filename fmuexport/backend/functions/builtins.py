@@ -146,6 +146,8 @@ def _accumulate(name: str, type_: str, acc: str, x: str) -> str:
         return f"{acc} *= {x};"
     if type_ == "Real":
         return f"{acc} = hx{'Min' if name == 'min' else 'Max'}({acc}, {x});"
+    if type_ == "Boolean":  # false < true: min is "and", max is "or"
+        return f"{acc} = {acc} {'&&' if name == 'min' else '||'} ({x});"
     return f"if ({x} {'<' if name == 'min' else '>'} {acc}) {acc} = {x};"
 
 
@@ -156,6 +158,8 @@ def _start(ex: Expressions, name: str, type_: str) -> str:
         return "1"
     if type_ == "Real":
         return "INFINITY" if name == "min" else "(-INFINITY)"
+    if type_ == "Boolean":  # the identities of "and" and "or", as for an empty array
+        return "1" if name == "min" else "0"
     return "INT_MAX" if name == "min" else "INT_MIN"
 
 
@@ -198,7 +202,7 @@ def _nonempty(ex: Expressions, name: str, count: str) -> None:
 
 
 def _array_reduction(ex: Expressions, name: str, v: Value) -> Value:
-    if not numeric(v.type):
+    if not (numeric(v.type) or (v.type == "Boolean" and name in ("min", "max"))):
         raise ex.cx.error(f"{name}() of a {v.type} array")
     acc = ex.out.fresh("acc")
     ex.out.line(f"{C_TYPES[v.type]} {acc} = {_start(ex, name, v.type)};")
