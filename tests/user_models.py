@@ -200,6 +200,9 @@ CASES: list[Case] = [
          {"y": _at(T3, lambda t: math.exp(-3 * t))}, start_values={"useOffset": False}),
     Case("InitialSteadyState", "initial equation der(x) = 0 (steady start)",
          {"x": _at((0.0, 0.5, 1.0), lambda t: t + 1 + math.exp(-t))}),
+    Case("HomotopyInitialization", "homotopy(actual, simplified) in an implicit equation with several "
+         "solutions: the initialization continues from the simplified one (MLS 3.7.4.4)",
+         {"y": _at(T3, lambda t: -15.0), "x": _at(T3, lambda t: -15.0 * t)}),
     Case("FixedFalseParameter", "parameter Real k(fixed = false) from an initial equation",
          {"x": _at(T3, lambda t: 2 * math.exp(-3 * t))}),
     Case("LinearLoop", "linear algebraic loop of two unknowns",

@@ -331,6 +331,10 @@ class _Writer:
                 return f"({now} != {pre})"
             case ir.Call(name="initial", args=()):
                 return "d->isInitial"
+            case ir.Call(name="homotopy", args=(actual, simplified)):
+                # the actual expression, except during the initialization's homotopy
+                # continuation (see _homotopy_code), which blends in the simplified one
+                return f"hx_homotopy(d, {go(actual)}, {go(simplified)})"
             case ir.Call(name=name, args=args) if name in self.model.functions:
                 function = self.model.functions[name]
                 texts = []
@@ -435,6 +439,8 @@ class _Hoister:
                 return self._only_parameters(o)
             case ir.Binary(op=op, lhs=lhs, rhs=rhs) if op in _ARITHMETIC:
                 return self._only_parameters(lhs) and self._only_parameters(rhs)
+            case ir.Call(name="homotopy", args=args):  # both: the initialization blends them
+                return len(args) == 2 and all(self._only_parameters(a) for a in args)
             case ir.Call(name=name, args=args) if name in _TRANSPARENT:
                 return len(args) > _TRANSPARENT[name] and self._only_parameters(args[_TRANSPARENT[name]])
             case ir.Call(name=name, args=args) if name in _FUNCTIONS:
@@ -674,6 +680,63 @@ def _backtracking(n: int, residuals: str) -> list[str]:
     ]
 
 
+def _linear(n: ir.Expr) -> bool:
+    """Whether ``n`` is piecewise linear (literals, variables, + - *, if-expressions on
+    relations of such, noEvent/smooth of such)."""
+    match n:
+        case ir.RealLiteral() | ir.IntLiteral() | ir.BoolLiteral() | ir.Ref() | ir.Subscript():
+            return True
+        case ir.Unary(op="-" | "+", operand=o):
+            return _linear(o)
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs) if op in ("+", "-", "*") or op in _RELATIONS:
+            return _linear(lhs) and _linear(rhs)
+        case ir.Binary(op="/", lhs=lhs, rhs=ir.RealLiteral() | ir.IntLiteral()):
+            return _linear(lhs)
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            return _linear(c) and _linear(t) and _linear(o)
+        case ir.Call(name="noEvent", args=(arg,)):
+            return _linear(arg)
+        case ir.Call(name="smooth", args=(_, arg)):
+            return _linear(arg)
+    return False
+
+
+def _switch_without_events(loop: Loop) -> ir.IfExpr | None:
+    """A piecewise-linear if-expression of an algebraic loop whose relations stand in noEvent()
+    or smooth() (a limiter: an idealized operational amplifier's saturation), or None."""
+    def visit(n: ir.Expr, plain: bool) -> ir.IfExpr | None:
+        if plain and isinstance(n, ir.IfExpr) and _linear(n):
+            return n
+        if isinstance(n, ir.Call) and n.name in ("noEvent", "smooth"):
+            plain = True
+        return next((f for child in _children(n) if (f := visit(child, plain)) is not None), None)
+
+    roots = [value for _, value in loop.torn] + list(loop.residuals)
+    return next((f for root in roots if (f := visit(root, False)) is not None), None)
+
+
+def loop_warnings(model: Model) -> list[str]:
+    """A warning for each algebraic loop that switches between the pieces of a limiter without
+    an event (see _switch_without_events).  With feedback that makes the limit hold itself
+    (a Schmitt trigger, a multivibrator) such a loop has several solutions in a band of its
+    inputs (both limits and the linear piece between), and the FMU follows the one Newton's
+    method finds from the loop's last evaluation, which an integrator's trial evaluation
+    past the switching point (a predictor, a rejected step) may already have moved: the
+    switch comes early, or the loop stays on the linear piece, depending on the importer."""
+    out = []
+    for loop in (a for a in model.equations if isinstance(a, Loop)):
+        switch = _switch_without_events(loop)
+        if switch is not None:
+            where = f" ({loop.span.file}:{loop.span.line})" if loop.span else ""
+            out.append(f"{model.class_name}: the algebraic loop for {', '.join(loop.solved)}{where} switches "
+                       f"between the pieces of a noEvent()/smooth() if-expression{_at(switch)} without an "
+                       "event; where it "
+                       "has several solutions (a limiter in positive feedback: a Schmitt trigger), the one "
+                       "the FMU follows depends on the importer's trial evaluations, and the result may be "
+                       "wrong (check it against another solver, or write the switch with events)")
+    return out
+
+
 def _loop_code(model: Model, w: "_Writer") -> list[str]:
     """One C function per algebraic loop: Newton's method with a finite-difference Jacobian
     on its residuals, from the unknowns' current values (the last solution, or the starts).
@@ -696,7 +759,7 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
                   "    int i, j, r, it, ok = 0;"]
         # from the start values during initialization (Modelica's iteration start), else
         # from the last solution
-        lines += [f"    x[{i}] = (d->isInitial || !isfinite({r})) ? {_double(g)} : {r};"
+        lines += [f"    x[{i}] = ((d->isInitial && !d->homotopyWarm) || !isfinite({r})) ? {_double(g)} : {r};"
                   for i, (r, g) in enumerate(zip(refs, loop.guesses))]
         lines += [
             "    for (it = 0; it < 100 && !ok; it++) {",
@@ -892,6 +955,8 @@ def _initial_code(model: Model, w: "_Writer", out: list[str]) -> list[str]:
         "    int i, j, r, it, ok = 0;",
         "    hx_calculate(d);",
         "    if (!d->isInitial) return;  /* solved while initializing only */",
+        "    /* a homotopy continuation step: from the last step's solution */",
+        *[f"    if (d->homotopyWarm && isfinite({r})) x[{i}] = {r};" for i, r in enumerate(refs)],
         "    d->loopFailed = 0;",
         "    for (it = 0; it < 100 && !ok; it++) {",
         "        hx_initial_residuals(d, x, f);",
@@ -920,6 +985,69 @@ def _initial_code(model: Model, w: "_Writer", out: list[str]) -> list[str]:
     ]
 
 
+def _homotopy_code(out: list[str]) -> list[str]:
+    """For a model with ``homotopy(actual, simplified)`` (MLS 3.7.4.4): the initialization
+    continues from the simplified equations (lambda = 0) to the actual ones (lambda = 1), each
+    step solving the initialization system and the algebraic loops from the last step's
+    solution, so that it ends on the solution the model's author chose with the simplified
+    expression (an operational amplifier at its limit rather than on its linear piece) rather
+    than on whichever one Newton's method finds from the start values.  The body written so
+    far becomes ``hx_parameters``; the steps grow to 0.25 and shrink where a step fails; if the
+    simplified system itself fails, the actual one is solved from the start values, as
+    without homotopy; if the continuation stalls, ``loopFailed`` is -2 (``modelCheck``)."""
+    if not any("hx_homotopy(d," in line for line in out if not line.startswith("static inline")):
+        return []
+    start = max(k for k, line in enumerate(out) if line == "void modelCalculateParameters(ModelData *d) {")
+    out[start] = "static void hx_parameters(ModelData *d) {"
+    return [
+        "void modelEvaluate(ModelData *d);",
+        "/* the homotopy continuation of the initialization (see hx_homotopy) */",
+        "static int hx_homotopy_step(ModelData *d, double lambda) {",
+        "    size_t k;",
+        "    d->homotopySimplified = 1.0 - lambda;",
+        "    d->loopFailed = 0;",
+        "    hx_parameters(d);",
+        "    if (d->loopFailed == 0) modelEvaluate(d);",
+        "    if (d->loopFailed != 0) return 0;",
+        "    for (k = 0; k < N_REALS; k++) if (!isfinite(d->r[k])) return 0;",
+        "    return 1;",
+        "}",
+        "",
+        "void modelCalculateParameters(ModelData *d) {",
+        "    double lambda = 0.0, h = 0.125;",
+        "    double *saved;",
+        "    if (!d->isInitial) { hx_parameters(d); return; }",
+        "    d->homotopyWarm = 0;",
+        "    if (!hx_homotopy_step(d, 0.0)) {  /* no simplified solution: the actual equations */",
+        "        d->homotopySimplified = 0.0;",
+        "        d->loopFailed = 0;",
+        "        hx_parameters(d);",
+        "        return;",
+        "    }",
+        "    saved = (double *)malloc(sizeof d->r);",
+        "    d->homotopyWarm = 1;",
+        "    while (lambda < 1.0 && saved) {",
+        "        const double next = lambda + h < 1.0 ? lambda + h : 1.0;",
+        "        memcpy(saved, d->r, sizeof d->r);",
+        "        if (hx_homotopy_step(d, next)) {",
+        "            lambda = next;",
+        "            h = 2.0 * h < 0.25 ? 2.0 * h : 0.25;",
+        "        } else {",
+        "            memcpy(d->r, saved, sizeof d->r);",
+        "            h *= 0.25;",
+        "            if (h < 1e-6) break;",
+        "        }",
+        "    }",
+        "    free(saved);",
+        "    d->homotopySimplified = 0.0;",
+        "    d->loopFailed = 0;",
+        "    hx_parameters(d);  /* lambda = 1, from the continuation's solution (modelEvaluate next) */",
+        "    if (lambda < 1.0) { d->homotopyWarm = 0; d->loopFailed = -2; }",
+        "}",
+        "",
+    ]
+
+
 def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> str:
     cache = model.__dict__.setdefault("_model_c", {})
     if options not in cache:
@@ -938,6 +1066,8 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         " * variables computed before it rather than recomputing their expressions. */",
         "#include <math.h>",
         "#include <stddef.h>",
+        "#include <stdlib.h>",
+        "#include <string.h>",
         "",
         '#include "model.h"',
         "",
@@ -971,6 +1101,11 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         "static inline double hx_sq(double x) { return x * x; }",
         "static inline double hx_div(double a, double b) { return trunc(a / b); }",
         "static inline double hx_mod(double a, double b) { return a - floor(a / b) * b; }",
+        "/* homotopy(actual, simplified): lambda * actual + (1 - lambda) * simplified */",
+        "static inline double hx_homotopy(const ModelData *d, double actual, double simplified) {",
+        "    const double s = d->homotopySimplified;",
+        "    return s > 0.0 ? (1.0 - s) * actual + s * simplified : actual;",
+        "}",
         "",
     ]
     out += _function_code(model)
@@ -1022,6 +1157,7 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
     out += ["}", ""]
     out += g.loops
     out += _initial_code(model, w, out)
+    out += _homotopy_code(out)
     out += ["void modelEvaluate(ModelData *d) {"]
     if any(isinstance(a, Loop) for a in model.equations):
         out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
@@ -1049,6 +1185,8 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         message = (f"the initialization system for {unknowns}{where} has no solution: Newton did not "
                    "converge from the start values")
         out.append(f"    if (d->loopFailed == -1) return {_c_string(message)};")
+    if any("hx_homotopy(d," in line for line in out if not line.startswith("static inline")):
+        out.append(f"    if (d->loopFailed == -2) return {_c_string(model.class_name + ': the homotopy continuation of the initialization stalled: no solution of the initial equations between their simplified and their actual form')};")
     for loop in (a for a in model.equations if isinstance(a, Loop)):
         where = f" ({loop.span.file}:{loop.span.line})" if loop.span else ""
         solved = ", ".join(loop.solved)

@@ -280,6 +280,13 @@ typedef struct {
     int startEvent;  /* the event at the start time, right after initialization */
     int reinitDone;  /* a reinit() in the last modelWhen call */
     int loopFailed;  /* 1 + the algebraic loop whose Newton iteration failed in modelEvaluate */
+    /* homotopy(actual, simplified) during initialization (a model with any: model.c's
+     * modelCalculateParameters continues from the simplified to the actual equations):
+     * 1 - lambda, 0 (the actual expressions) outside the continuation; and whether the
+     * algebraic loops and the initialization system start from the current values (the last
+     * continuation step's) rather than the start values */
+    double homotopySimplified;
+    int homotopyWarm;
     int terminate;   /* a terminate() in the last modelWhen call */
     const char *terminateMessage;  /* its message (static storage) */
     const char *whenAssertion;  /* the message of an assert() in a when-clause that failed, or NULL */
