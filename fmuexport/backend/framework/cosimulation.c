@@ -1242,7 +1242,10 @@ static bool newton(ModelInstance *inst, double tz, double hd, const double c[], 
 static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateEvent) {
     ModelData *d = &inst->s.d;
     const size_t n = N_STATES;
-    const double rtol = relativeTolerance(inst), atol = rtol;
+    /* the error control holds each step's local error to a tenth of the tolerance: the global
+     * error of an order-2 method over a run is then of the order of the tolerance itself, as
+     * an importer's own variable-order solver (CVode) gives it in Model Exchange */
+    const double rtol = 0.1 * relativeTolerance(inst), atol = rtol;
     /* the BDF2 stage: z2 - hd*f(z2) = a*z1 + b*x */
     const double a = 1.0 / (TRBDF_GAMMA * (2.0 - TRBDF_GAMMA));
     const double b = -(1.0 - TRBDF_GAMMA) * (1.0 - TRBDF_GAMMA) / (TRBDF_GAMMA * (2.0 - TRBDF_GAMMA));
