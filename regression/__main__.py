@@ -85,8 +85,11 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     verdicts = [r["verdict"] for r in outcome.records.values()]
     wrong = verdicts.count("wrong answer")
+    warned = sum(r["verdict"] == "wrong answer" and bool(r["export"].get("warnings"))
+                 for r in outcome.records.values())
     print(f"{verdicts.count('pass')} of {len(verdicts)} passed"
           + (f"; {wrong} WRONG ANSWER{'S' * (wrong > 1)}" if wrong else "")
+          + (f" ({warned} warned of at export)" if warned else "")
           + f"; results in {args.out / 'results.json'}")
     return outcome.exit_code
 

@@ -55,6 +55,7 @@ class Export:
     fmu: Path | None = None
     command: list[str] = field(default_factory=list)
     log: str = ""  # the tail of the exporter's standard error
+    warnings: list[str] = field(default_factory=list)  # what it warned of on an export (a possibly wrong result)
 
     @property
     def exported(self) -> bool:
@@ -119,6 +120,7 @@ def interpret(done: Completed, library: Path, out: Path, timeout: float) -> Expo
         fmus = [p for p in printed if p.is_file()] or sorted(out.glob("*.fmu"))
         if len(fmus) >= 1:
             result.status, result.fmu = "exported", fmus[-1]
+            result.warnings = [line.removeprefix("warning:").strip() for line in lines if line.startswith("warning:")]
         else:
             result.message = f"exit 0 but no FMU in {out}"
     return result

@@ -84,6 +84,8 @@ def _verdict(verdict: str | None) -> str:
 
 def _export(export: dict) -> str:
     if export["status"] == "exported":
+        if export.get("warnings"):  # said at export that its result may be wrong
+            return _cell("exported, with a warning: " + export["warnings"][0])
         return "exported"
     return _cell(f"{export['status']}: {export['message']}")
 

@@ -126,6 +126,8 @@ def _line(done: int, total: int, record: dict) -> str:
     export = record["export"]
     verdict = record["verdict"]
     shown = "WRONG ANSWER" if verdict == "wrong answer" else verdict
+    if export.get("warnings") and verdict == "wrong answer":
+        shown = "WRONG (warned)"  # the exporter said at export that the result may be wrong
     if export["status"] != "exported":
         detail = export["message"] if export["status"] == verdict else f"{export['status']}: {export['message']}"
     else:

@@ -337,6 +337,18 @@ def test_a_refusal_is_recorded_with_its_first_line_and_its_place(tmp_path):
     assert "more detail" in export.log
 
 
+def test_the_warnings_of_an_export_are_kept_with_it(tmp_path):
+    fmu = tmp_path / "M.fmu"
+    fmu.write_bytes(b"")
+    stderr = ("warning: M: the algebraic loop for y (/lib/msl/Modelica/M.mo:3) switches a limiter "
+              "without an event: the result may be wrong\n")
+    export = interpret(_done(0, stderr, stdout=f"{fmu}\n"), LIBRARY, tmp_path, 60)
+    assert export.exported
+    assert export.warnings == ["M: the algebraic loop for y (Modelica/M.mo:3) switches a limiter without an "
+                               "event: the result may be wrong"]
+    assert interpret(_done(0, "", stdout=f"{fmu}\n"), LIBRARY, tmp_path, 60).warnings == []
+
+
 @pytest.mark.parametrize("done, status, message", [
     (_done(1, 'Traceback (most recent call last):\n  File "/r/fmuexport/codegen.py", line 42, in emit\n'
               "KeyError: 'x'\n"), "crashed", "traceback: KeyError: 'x'"),
