@@ -620,9 +620,11 @@ def test_the_table_shows_an_empty_run_and_a_row_without_simulation():
 # the Modelica Standard Library
 
 #: one example per package: small, yet each what its package is made of (the Analog one is the
-#: example issue 28 found exported with a wrong answer)
+#: example issue 28 found exported with a wrong answer), and two with the MSL's tables inside
+#: components (a brake's friction table, a Boolean table: external objects and C sources)
 SAMPLE = ("Modelica.Blocks.Examples.PID_Controller", "Modelica.Mechanics.Rotational.Examples.First",
-          "Modelica.Mechanics.Translational.Examples.Oscillator",
+          "Modelica.Mechanics.Translational.Examples.Oscillator", "Modelica.Mechanics.Translational.Examples.Brake",
+          "Modelica.Blocks.Examples.BooleanNetwork1",
           "Modelica.Electrical.Analog.Examples.CauerLowPassAnalog", "Modelica.Thermal.HeatTransfer.Examples.TwoMasses")
 
 
@@ -667,7 +669,6 @@ def test_the_sample_says_why_when_it_is_not_exported(sample):
 
 
 @needs_msl
-@pytest.mark.xfail(strict=False, reason="issue 28: the exporter does not yet take the MSL's examples")
 @pytest.mark.parametrize("name", SAMPLE)
 def test_the_sample_exports_and_lies_in_the_tube(sample, name):
     record = sample[name]
