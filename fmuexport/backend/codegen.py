@@ -116,6 +116,7 @@ def generate_config(model: Model, identifier: str, guid: str,
         f"#define N_BOOLEAN_VARIABLES {counts['Boolean']}",
         f"#define N_STATES {len(model.states)}",
         f"#define N_HOISTED {max(len(hoisted_expressions(model, options)), 1)}",
+        f"#define N_INITIAL_CACHE {max(initial_cache_slots(model)[-1], 1)}",
         "",
         "#define MODEL_HAS_EVENTS 1",
         f"#define N_RELATIONS {counts_ev['relations']}",
@@ -789,7 +790,7 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             f"    if (!ok) {{ d->loopFailed = {k + 1}; for (i = 0; i < {n}; i++) x[i] = NAN; }}",
             f"    hx_loop_{k}_residuals(d, x, f);  /* the unknowns and the torn variables, at the solution */",
             "}", ""]
-    if lines or model.initial.unknowns:
+    if lines or model.initial.iterated:
         lines = [
             "/* J x = b by Gaussian elimination with partial pivoting (J is n x n, row-major,",
             " * overwritten; b becomes x); 0 if J is singular */",
@@ -931,59 +932,48 @@ def _function_code(model: Model) -> list[str]:
     return out
 
 
-def _initial_code(model: Model, w: "_Writer", out: list[str]) -> list[str]:
-    """The initialization system (frontend.Initialization), solved at the end of
-    ``modelCalculateParameters`` while initializing: the body written so far as
-    ``hx_calculate``, then Newton's method (finite-difference Jacobian) on the initial
-    equations' residuals, each evaluated after ``hx_calculate`` and ``modelEvaluate``."""
-    init = model.initial
-    if not init.unknowns:
-        return []
-    start = out.index("void modelCalculateParameters(ModelData *d) {")
-    out[start] = "static void hx_calculate(ModelData *d) {"
-    n = len(init.unknowns)
-    refs = [w.ref(u, None) for u in init.unknowns]
+def initial_cache_slots(model: Model) -> list[int | None]:
+    """For each block of the initialization system, where its entries of ``initialCache`` begin
+    (an assignment that calls an impure function: whether it was evaluated, then the values it
+    read), else None; the last entry is the number of slots used."""
+    slots: list[int | None] = []
+    used = 0
+    for b in model.initial.ordered():
+        if b.assignment is not None and b.impure:
+            slots.append(used)
+            used += 1 + len(b.cache)
+        else:
+            slots.append(None)
+    return [*slots, used]
+
+
+def _initial_newton() -> list[str]:
     return [
-        "void modelEvaluate(ModelData *d);",
-        f"/* the initialization system: {', '.join(init.unknowns)} from the initial equations */",
-        "static void hx_initial_residuals(ModelData *d, const double *x, double *f) {",
-        *[f"    {r} = x[{i}];" for i, r in enumerate(refs)],
-        "    hx_calculate(d);",
-        "    modelEvaluate(d);",
-        *[f"    f[{i}] = {w.expr(r)};" for i, r in enumerate(init.residuals)],
-        "}",
-        "",
-        "void modelCalculateParameters(ModelData *d) {",
-        f"    double x[{n}] = {{{', '.join(_double(g) for g in init.guesses)}}};",
-        f"    double f[{n}], g[{n}], J[{n * n}], dx[{n}];",
-        "    int i, j, r, it, ok = 0;",
-        "    hx_calculate(d);",
-        "    if (!d->isInitial) return;  /* solved while initializing only */",
-        "    /* a homotopy continuation step: from the last step's solution */",
-        *[f"    if (d->homotopyWarm && isfinite({r})) x[{i}] = {r};" for i, r in enumerate(refs)],
-        "    d->loopFailed = 0;",
-        "    for (it = 0; it < 100 && !ok; it++) {",
-        "        hx_initial_residuals(d, x, f);",
-        f"        for (i = 0, r = 1; i < {n}; i++) if (f[i] != 0.0) r = 0;",
-        "        if (r) { ok = 1; break; }",
-        f"        for (j = 0; j < {n}; j++) {{",
+        "/* Newton's method (finite-difference Jacobian) on one block of the initialization system,",
+        " * from x; 1 when converged (the step below 1e-12 relative, or every residual exactly zero) */",
+        "static int hx_initial_newton(ModelData *d, int n, double *x, double *f, double *g, double *J,",
+        "                             double *dx, void (*residuals)(ModelData *, const double *, double *)) {",
+        "    int i, j, r, it;",
+        "    for (it = 0; it < 100; it++) {",
+        "        residuals(d, x, f);",
+        "        for (i = 0, r = 1; i < n; i++) if (f[i] != 0.0) r = 0;",
+        "        if (r) return 1;",
+        "        for (j = 0; j < n; j++) {",
         "            const double xj = x[j], h = 1.4901161193847656e-08 * (fabs(xj) > 1.0 ? fabs(xj) : 1.0);",
         "            x[j] = xj + h;",
-        "            hx_initial_residuals(d, x, g);",
-        f"            for (i = 0; i < {n}; i++) J[i * {n} + j] = (g[i] - f[i]) / h;",
+        "            residuals(d, x, g);",
+        "            for (i = 0; i < n; i++) J[i * n + j] = (g[i] - f[i]) / h;",
         "            x[j] = xj;",
         "        }",
-        f"        for (i = 0; i < {n}; i++) dx[i] = -f[i];",
-        f"        if (!hx_solve_linear({n}, J, dx)) break;",
-        f"        for (i = 0, r = 1; i < {n}; i++) {{",
+        "        for (i = 0; i < n; i++) dx[i] = -f[i];",
+        "        if (!hx_solve_linear(n, J, dx)) return 0;",
+        "        for (i = 0, r = 1; i < n; i++) {",
         "            x[i] += dx[i];",
         "            if (!(fabs(dx[i]) <= 1e-12 * (1.0 + fabs(x[i])))) r = 0;",
         "        }",
-        "        if (r) ok = 1;",
+        "        if (r) return 1;",
         "    }",
-        f"    if (!ok) for (i = 0; i < {n}; i++) x[i] = NAN;",
-        "    hx_initial_residuals(d, x, f);",
-        "    if (!ok) d->loopFailed = -1;",
+        "    return 0;",
         "}",
         "",
     ]
@@ -1050,6 +1040,73 @@ def _homotopy_code(out: list[str]) -> list[str]:
         "}",
         "",
     ]
+
+
+def _initial_code(model: Model, w: "_Writer", out: list[str]) -> list[str]:
+    """The initialization system (fmuexport.middle.initialization), solved at the end of
+    ``modelCalculateParameters`` while initializing: the body written so far as
+    ``hx_calculate``, then each block in order -- an assignment, or Newton's method on the
+    block's residuals, each evaluated after ``hx_calculate`` and ``modelEvaluate`` where the
+    block reads what they compute.  An assignment that calls an impure function is evaluated
+    again only where what it reads changed since (``initialCache``)."""
+    init = model.initial
+    if not init.unknowns:
+        return []
+    blocks = init.ordered()
+    slots = initial_cache_slots(model)
+    start = out.index("void modelCalculateParameters(ModelData *d) {")
+    out[start] = "static void hx_calculate(ModelData *d) {"
+    lines = ["void modelEvaluate(ModelData *d);",
+             f"/* the initialization system: {', '.join(init.unknowns)} from the initial equations */"]
+    if init.iterated:
+        lines += _initial_newton()
+    body = ["void modelCalculateParameters(ModelData *d) {",
+            "    hx_calculate(d);",
+            "    if (!d->isInitial) return;  /* solved while initializing only */",
+            "    d->loopFailed = 0;"]
+    for k, b in enumerate(blocks):
+        where = f" ({b.span.file}:{b.span.line})" if b.span else ""
+        prepare = (["    hx_calculate(d);"] if b.calculate else []) + (["    modelEvaluate(d);"] if b.evaluate else [])
+        if b.assignment is not None:
+            target = b.unknowns[0]
+            body += prepare
+            if not b.impure:
+                body.append(w.assign(target, b.assignment))
+                continue
+            base = slots[k]
+            reads = [w.expr(ir.Ref((name,))) for name in b.cache]
+            body.append(f"    {{  /* {target}: calls {', '.join(b.impure)} (impure){where}: evaluated once, "
+                        "again only where what it reads changed */")
+            condition = f"d->initialCache[{base}] == 0.0"
+            condition += "".join(f" || d->initialCache[{base + 1 + i}] != (double)({r})" for i, r in enumerate(reads))
+            body.append(f"        if ({condition}) {{")
+            body.append("    " + w.assign(target, b.assignment))
+            body.append(f"            d->initialCache[{base}] = 1.0;")
+            body += [f"            d->initialCache[{base + 1 + i}] = (double)({r});" for i, r in enumerate(reads)]
+            body += ["        }", "    }"]
+            continue
+        n = len(b.unknowns)
+        refs = [w.ref(u, None) for u in b.unknowns]
+        lines += [f"/* block {k} of the initialization system: {', '.join(b.unknowns)}{where} */",
+                  f"static void hx_initial_residuals_{k}(ModelData *d, const double *x, double *f) {{",
+                  *[f"    {r} = x[{i}];" for i, r in enumerate(refs)],
+                  *prepare,
+                  *[f"    f[{i}] = {w.expr(r)};" for i, r in enumerate(b.residuals)],
+                  "}", ""]
+        body += [f"    {{  /* {', '.join(b.unknowns)}: Newton's method{where} */",
+                 f"        double x[{n}] = {{{', '.join(_double(g) for g in b.guesses)}}};",
+                 f"        double f[{n}], g[{n}], J[{n * n}], dx[{n}];",
+                 "        /* a homotopy continuation step: from the last step's solution */",
+                 *[f"        if (d->homotopyWarm && isfinite({r})) x[{i}] = {r};" for i, r in enumerate(refs)],
+                 f"        if (!hx_initial_newton(d, {n}, x, f, g, J, dx, hx_initial_residuals_{k})) {{",
+                 "            int i;",
+                 f"            for (i = 0; i < {n}; i++) x[i] = NAN;",
+                 f"            if (d->loopFailed >= 0) d->loopFailed = {-(k + 3)};  /* -2: the homotopy's */",
+                 "        }",
+                 f"        hx_initial_residuals_{k}(d, x, f);  /* the unknowns at the solution */",
+                 "    }"]
+    body += ["    hx_calculate(d);  /* the calculated parameters of the solution */", "}", ""]
+    return lines + body
 
 
 def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> str:
@@ -1182,13 +1239,15 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
     out += ["    return next;", "}", "", "const char *modelCheck(const ModelData *d) {"]
     plain = _Writer(model, options=options)
     plain.plain = True
-    if model.initial.unknowns:
-        span = model.initial.span
+    for k, block in enumerate(model.initial.ordered()):
+        if block.assignment is not None:
+            continue
+        span = block.span
         where = f" ({span.file}:{span.line})" if span else ""
-        unknowns = ", ".join(model.initial.unknowns)
+        unknowns = ", ".join(block.unknowns)
         message = (f"the initialization system for {unknowns}{where} has no solution: Newton did not "
                    "converge from the start values")
-        out.append(f"    if (d->loopFailed == -1) return {_c_string(message)};")
+        out.append(f"    if (d->loopFailed == {-(k + 3)}) return {_c_string(message)};")
     if any("hx_homotopy(d," in line for line in out if not line.startswith("static inline")):
         out.append(f"    if (d->loopFailed == -2) return {_c_string(model.class_name + ': the homotopy continuation of the initialization stalled: no solution of the initial equations between their simplified and their actual form')};")
     for loop in (a for a in model.equations if isinstance(a, Loop)):
@@ -1199,8 +1258,7 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         out.append(f"    if (d->loopFailed == {loop.index + 1}) return {_c_string(message)};")
     for a in model.assertions:
         out.append(f"    if (!({plain.expr(a.condition)})) return {_c_string(a.message)};")
-    if not model.assertions:
-        out.append("    (void)d;")
+    out.append("    (void)d;")
     out += ["    return NULL;", "}", ""]
     functions = model_functions(model, options)
     if functions.active:

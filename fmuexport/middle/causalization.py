@@ -32,9 +32,10 @@ from fmuexport.flat import FlatClass
 from fmuexport.middle import alias_elimination, state_selection
 from fmuexport.middle.expressions import reads as current_reads
 from fmuexport.middle.function_calls import hide_arrays, opaque_names, restore_arrays
+from fmuexport.middle.initialization import causal_initialization, computed_reads, impure_calls, impure_functions
 from fmuexport.middle.pipeline import causalize_class
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, SOLVER_PARAMETERS, Assertion, Assignment,
-                                    Experiment, Initialization, Loop, Model, Variable, WhenBranch, WhenClause,
+                                    Experiment, InitialBlock, Initialization, Loop, Model, Variable, WhenBranch, WhenClause,
                                     expression_nodes, solved_by, variables_in)
 
 __all__ = ["CausalizationError", "ClassInfo", "causalize", "discrete_when_targets", "experiment_from", "literal_value",
@@ -248,6 +249,7 @@ class _Reader:
         # when the event pass began, so it orders nothing; terminate() in when-clauses
         self.own_middle = own_middle
         self.objects: frozenset[str] = frozenset()  # the external objects' names (model_of sets them)
+        self.impure: frozenset[str] = frozenset()   # the impure functions' names (model_of sets them)
         self.structural = structural
         self.known = known    # parameters that are not variables (external objects)
         self.opaque = opaque  # compiled functions and external objects
@@ -313,6 +315,21 @@ class _Reader:
                 f"{len(free)} unknown(s) ({', '.join(free) or 'none'}) and {len(maybe)} state(s) "
                 "without fixed = true: it is not square", span)
         return free + maybe[:need]
+
+    def initial_blocks(self, free: list[str], guesses: dict[str, float], code: list[Assignment],
+                       equations: list[Assignment], variables: list[Variable]) -> tuple[InitialBlock, ...]:
+        """The initialization system in blocks, solved in order (see
+        :mod:`fmuexport.middle.initialization`)."""
+        entries, impure_computed = [], {}
+        for a in (*code, *equations):
+            parts = (*a.residuals, *(x for _, x in a.torn)) if isinstance(a, Loop) else (a.expression,)
+            entries.append((solved_by(a), a.expression))
+            called = [f for x in parts for f in impure_calls(x, self.impure)]
+            if called:
+                impure_computed.update((n, called) for n in solved_by(a))
+        return causal_initialization(free, self.system.initial_equations, guesses, computed_reads(entries),
+                                     {a.target for a in code}, self.impure, impure_computed,
+                                     {v.name: v.type for v in variables}, self.where)
 
     def when_clauses(self, when_assigned: set[str]) -> list[WhenClause]:
         clauses = []
@@ -533,22 +550,24 @@ class _Reader:
                                  "at the experiment's tolerance")
         )
         _number_value_references(variables)
+        guesses = tuple(self.bound(self.flat[n].start, typed, f"start of {n}") or env.get(n, 0.0)
+                        if self.flat[n].start is not None else env.get(n, 0.0) for n in free)
+        code = parameter_code + declared_state_starts
         return Model(
             class_name=class_name,
             description=self.info.description,
             variables=variables,
             states=list(self.states),
             derivatives=[self.derivative[s] for s in self.states],
-            parameter_code=parameter_code + declared_state_starts,
+            parameter_code=code,
             equations=equations,
             assertions=assertions,
             experiment=experiment,
             whens=self.when_clauses(when_assigned),
             initial=Initialization(
                 tuple(free), tuple(ir.Binary("-", e.lhs, e.rhs) for e in self.system.initial_equations),
-                tuple(self.bound(self.flat[n].start, typed, f"start of {n}") or env.get(n, 0.0)
-                      if self.flat[n].start is not None else env.get(n, 0.0) for n in free),
-                self.system.initial_equations[0].span if self.system.initial_equations else None),
+                guesses, self.system.initial_equations[0].span if self.system.initial_equations else None,
+                self.initial_blocks(free, dict(zip(free, guesses)), code, equations, variables)),
             parameter_values=env,
         )
 
@@ -687,6 +706,7 @@ def model_of(flat_class: FlatClass) -> Model:
     reader = _Reader(flat, system, info, where, set(flat_class.structural) & parameters, own_middle=True,
                      known=objects, opaque=functions | objects)
     reader.objects = frozenset(o.name for o in flat_class.external_objects)
+    reader.impure = impure_functions(flat_class.functions)
     model = reader.read(flat_class.name)
     restore_arrays(model)
     model.source_files = sorted(Path(f) for f in flat_class.files)

@@ -128,7 +128,10 @@ def restore_arrays(model: Model) -> None:
         (kind, target, _restore(value)) for kind, target, value in b.statements)) for b in w.branches), w.span)
         for w in model.whens]
     model.assertions = [dataclasses.replace(a, condition=_restore(a.condition)) for a in model.assertions]
-    model.initial = dataclasses.replace(model.initial, residuals=tuple(_restore(r) for r in model.initial.residuals))
+    model.initial = dataclasses.replace(
+        model.initial, residuals=tuple(_restore(r) for r in model.initial.residuals),
+        blocks=tuple(dataclasses.replace(b, residuals=tuple(_restore(r) for r in b.residuals),
+                                         assignment=_restore(b.assignment)) for b in model.initial.blocks))
 
 
 def opaque_names(functions: dict[str, object], objects: tuple[object, ...]) -> tuple[frozenset[str], frozenset[str]]:

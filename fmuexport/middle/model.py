@@ -14,7 +14,7 @@ from pathlib import Path
 from modelica import ir
 
 __all__ = ["FIXED_STEP", "INTERNAL_STEP", "SOLVER_PARAMETERS", "Assertion", "Assignment", "Enumeration", "Experiment",
-           "Initialization", "Loop", "Model", "Variable", "WhenBranch", "WhenClause", "expression_nodes",
+           "InitialBlock", "Initialization", "Loop", "Model", "Variable", "WhenBranch", "WhenClause", "expression_nodes",
            "solved_by", "variables_in"]
 
 #: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
@@ -128,16 +128,51 @@ def solved_by(a: Assignment) -> tuple[str, ...]:
 
 
 @dataclass(frozen=True)
+class InitialBlock:
+    """One step of the causalized initialization system (see
+    :mod:`fmuexport.middle.initialization`): ``unknowns[0] := assignment`` where the equation is
+    explicit in its unknown, else Newton's method on ``residuals`` (each ``lhs - rhs``) for
+    ``unknowns`` from ``guesses`` (a true loop, or an implicit equation).  ``calculate``: it reads
+    a calculated parameter computed from an unknown found before it, so the parameter code runs
+    first; ``evaluate``: it reads what ``modelEvaluate`` computes, which runs first (after the
+    parameter code).  ``impure``: the impure functions an assignment calls; it is then evaluated
+    once, and again only where one of the variables in ``cache`` (all it reads) has changed."""
+
+    unknowns: tuple[str, ...]
+    residuals: tuple[ir.Expr, ...]
+    assignment: ir.Expr | None = None
+    guesses: tuple[float, ...] = ()
+    calculate: bool = False
+    evaluate: bool = False
+    impure: tuple[str, ...] = ()
+    cache: tuple[str, ...] = ()
+    span: ir.Span | None = None
+
+
+@dataclass(frozen=True)
 class Initialization:
     """The initialization system: ``unknowns`` (free states, ``fixed = false`` parameters) such
-    that every residual of the initial equations is zero; solved by Newton's method from
-    ``guesses`` whenever the calculated parameters are (at entering and leaving
-    initialization), after them and the equations."""
+    that every residual of the initial equations is zero; solved whenever the calculated
+    parameters are while initializing (at entering and leaving initialization), after them,
+    in the order of ``blocks`` (each an assignment or a Newton iteration, see
+    :class:`InitialBlock`); without blocks, by Newton's method on all of it from ``guesses``."""
 
     unknowns: tuple[str, ...] = ()
     residuals: tuple[ir.Expr, ...] = ()
     guesses: tuple[float, ...] = ()
     span: ir.Span | None = None
+    blocks: tuple[InitialBlock, ...] = ()
+
+    def ordered(self) -> tuple[InitialBlock, ...]:
+        """The blocks, or one Newton block of the whole system where there are none."""
+        if self.blocks or not self.unknowns:
+            return self.blocks
+        return (InitialBlock(self.unknowns, self.residuals, None, self.guesses, True, True, span=self.span),)
+
+    @property
+    def iterated(self) -> bool:
+        """Whether any block is solved by Newton's method."""
+        return any(b.assignment is None for b in self.ordered())
 
 
 @dataclass(frozen=True)

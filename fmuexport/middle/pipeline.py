@@ -26,7 +26,7 @@ from modelica.ir.system import System
 from fmuexport.flat import FlatClass
 from fmuexport.middle.aliases import eliminate_aliases
 from fmuexport.middle.causal import causalize_mode, extract_relations, fixed_starts
-from fmuexport.middle.expressions import reads, substitute
+from fmuexport.middle.expressions import map_expr, reads, substitute
 from fmuexport.middle.index_reduction import dummy_sets, reduce_index
 from fmuexport.middle.problem import Problem, problem_of
 
@@ -66,20 +66,48 @@ def _when(p: Problem, when: ir.When) -> ir.When:
 def _initial_assignments(p: Problem) -> None:
     """``v = e`` (or ``pre(v) = e``) in the initial equations for a variable when-clauses assign,
     ``e`` over parameters, ``time`` and discrete variables (a Trapezoid's ``initial algorithm
-    count := integer((time - startTime)/period)``): executed at initialization, in order, as
-    the branch of a ``when initial()`` clause is."""
+    count := integer((time - startTime)/period)``): executed at initialization, as the branch of
+    a ``when initial()`` clause is, each after the ones whose variables it reads.  There,
+    ``pre(v)`` of a variable assigned so is the value assigned (the initial equations determine
+    ``pre(v)``: a noise block's ``pre(state) = initialState(...)``, then ``r_raw =
+    random(pre(state))``)."""
     assigned = p.known & p.discrete
-    body: list[ir.Statement] = []
+    found: list[tuple[ir.Ref, ir.Expr]] = []
     kept = []
+    of_pre = set()  # the variables assigned by pre(v) = e
     for e in p.initial_equations:
         one = e.lhs
-        if isinstance(one, ir.Call) and one.name == "pre" and isinstance(one.args[0], ir.Ref):
+        pre = isinstance(one, ir.Call) and one.name == "pre" and isinstance(one.args[0], ir.Ref)
+        if pre:
             one = one.args[0]
         if (isinstance(one, ir.Ref) and one.name in assigned
                 and all(n in p.known for n in reads(e.rhs))):
-            body.append(ir.Assign(one, e.rhs))
+            found.append((one, e.rhs))
+            if pre:
+                of_pre.add(one.name)
         else:
             kept.append(e)
+    targets = {ref.name for ref, _ in found}
+
+    def current(own: str):
+        def replace(n: ir.Expr) -> ir.Expr | None:
+            if (isinstance(n, ir.Call) and n.name == "pre" and len(n.args) == 1 and isinstance(n.args[0], ir.Ref)
+                    and n.args[0].name in of_pre and n.args[0].name != own):
+                return n.args[0]
+            return None
+        return replace
+
+    pending = [(ref, map_expr(value, current(ref.name))) for ref, value in found]
+    body: list[ir.Statement] = []
+    done: set[str] = set()
+    while pending:
+        # in order, each once what it reads of the others is assigned (a cycle: as written)
+        ready = [k for k, (ref, value) in enumerate(pending)
+                 if not {n for n in reads(value) if n in targets} - done - {ref.name}] or [0]
+        for k in ready:
+            body.append(ir.Assign(*pending[k]))
+            done.add(pending[k][0].name)
+        pending = [a for k, a in enumerate(pending) if k not in ready]
     if body:
         p.whens = (*p.whens, ir.When((ir.WhenBranch(ir.Call("initial", ()), tuple(body)),)))
     p.initial_equations = kept

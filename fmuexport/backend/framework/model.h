@@ -198,6 +198,13 @@ typedef struct {
 #define N_HOISTED 1
 #endif
 
+/* config.h may define N_INITIAL_CACHE (>= 1): for each assignment of the initialization system
+ * that calls an impure function, whether it was evaluated and the values of what it read then
+ * (modelCalculateParameters evaluates it again only where one of them changed). */
+#ifndef N_INITIAL_CACHE
+#define N_INITIAL_CACHE 1
+#endif
+
 /* Events (Modelica semantics, FMI 2.0 event mode).  config.h defines
  * MODEL_HAS_EVENTS 1 when the model provides the event callbacks below, with
  *   N_RELATIONS         relations whose value is frozen in continuous time
@@ -258,6 +265,7 @@ typedef struct {
     fmi2Integer i[N_INTEGERS];
     fmi2Boolean b[N_BOOLEANS];
     double h[N_HOISTED];
+    double initialCache[N_INITIAL_CACHE];   /* see N_INITIAL_CACHE */
     /* Event handling.  pre_* hold the values at the start of the current
      * event-iteration pass (Modelica's pre()); outside event mode they equal
      * the current values of every discrete variable. */
