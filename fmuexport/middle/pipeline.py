@@ -63,6 +63,36 @@ def _when(p: Problem, when: ir.When) -> ir.When:
                          for b in when.branches))
 
 
+def _when_order(whens: tuple[ir.When, ...]) -> tuple[ir.When, ...]:
+    """The when-clauses, each after those that assign what it reads (not through ``pre``): at an
+    event they are solved together with the equations, so ``r = distribution(r_raw)`` in one
+    clause reads the ``r_raw`` that another clause, on the same ``sample``, assigns at that
+    event (a noise block's); otherwise (and among clauses in a cycle) as declared."""
+    assigned, read = [], []
+    for when in whens:
+        targets, used = set(), set()
+        for branch in when.branches:
+            used.update(reads(branch.condition))
+            for statement in branch.body:
+                if isinstance(statement, ir.Assign):
+                    if isinstance(statement.target, ir.Ref):
+                        targets.add(statement.target.name)
+                    used.update(reads(statement.value))
+                elif isinstance(statement, ir.Reinit):
+                    used.update(reads(statement.value))
+        assigned.append(targets)
+        read.append(used)
+    needs = [{j for j in range(len(whens)) if j != i and read[i] & assigned[j]} for i in range(len(whens))]
+    order: list[int] = []
+    placed: set[int] = set()
+    while len(order) < len(whens):
+        ready = next((i for i in range(len(whens)) if i not in placed and needs[i] <= placed),
+                     next(i for i in range(len(whens)) if i not in placed))
+        order.append(ready)
+        placed.add(ready)
+    return tuple(whens[i] for i in order)
+
+
 def _initial_assignments(p: Problem) -> None:
     """``v = e`` (or ``pre(v) = e``) in the initial equations for a variable when-clauses assign,
     ``e`` over parameters, ``time`` and discrete variables (a Trapezoid's ``initial algorithm
@@ -156,7 +186,7 @@ def causalize_class(flat_class: FlatClass, values: Mapping[str, object]) -> Syst
         name=flat_class.name,
         variables=tuple(v for n, v in p.variables.items() if n not in p.aliases),
         modes=modes, index=index, aliases=dict(p.aliases),
-        whens=tuple(_when(p, w) for w in p.whens),
+        whens=_when_order(tuple(_when(p, w) for w in p.whens)),
         initial_equations=tuple(p.initial_equations),
         asserts=tuple(ir.Assert(_rewrite(p, a.condition, a.span), a.message, a.level, a.span) for a in p.asserts),
     )
