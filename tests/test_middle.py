@@ -421,3 +421,91 @@ def test_index_reduction_differentiates_a_function_through_its_derivative_annota
     calls = [n for b in s.blocks for e in b.equations for n in (e.lhs, e.rhs)] + [
         x for b in s.blocks for x in ([b.assignment] if b.assignment is not None else [])]
     assert any("f_der" in repr(c) and "der(y)" in repr(c) for c in calls)
+
+
+# ---------------------------------------------------------------------------------------------
+# the initialization system, causalized (fmuexport.middle.initialization)
+
+def _impure(name: str, n_inputs: int = 1):
+    from fmuexport.flat import Function, FunctionVariable
+    inputs = tuple(FunctionVariable(f"u{k}", "Real", "input") for k in range(n_inputs))
+    return Function(name, (*inputs, FunctionVariable("y", "Real", "output")), impure=True)
+
+
+def _free(name: str, base_type: str = "Real") -> FlatVariable:
+    return FlatVariable(name, variability="parameter", fixed=False, base_type=base_type)
+
+
+def test_initial_equations_explicit_in_their_unknowns_are_assignments_in_dependency_order():
+    variables = [var("x"), par("u", 2.0), par("tau", 0.5), _free("p"), _free("q")]
+    fc = flat_class("Init", variables, ["tau * der(x) = q * u - x"],
+                    initial=("q = p + 1", "der(x) = 0", "p = 3 * u"))
+    blocks = model_of(fc).initial.blocks
+    assert [(b.unknowns, b.assignment is not None) for b in blocks] == [
+        (("p",), True), (("q",), True), (("x",), False)]  # only der(x) = 0 is iterated, once p, q are known
+    assert blocks[2].evaluate and not blocks[0].evaluate
+
+
+def test_the_fixed_false_parameters_are_assigned_and_the_steady_state_iterated_in_the_fmu(tmp_path):
+    variables = [var("x"), par("u", 2.0), _free("p"), _free("q")]
+    fc = flat_class("InitChain", variables, ["der(x) = p * (u - x)"],
+                    initial=("der(x) = 0", "q = 2 * p", "p = q - 3"))  # a true loop: p = 3, q = 6
+    model, fmu = build(fc, tmp_path, "InitChain")
+    assert [set(b.unknowns) for b in model.initial.blocks] == [{"p", "q"}, {"x"}]
+    result = simulate_fmu(str(fmu), stop_time=1.0, output_interval=0.1, output=["x", "p", "q"])
+    assert np.allclose(result["p"], 3.0) and np.allclose(result["q"], 6.0)
+    assert np.allclose(result["x"], 2.0, rtol=1e-9)
+
+
+def test_an_impure_call_is_assigned_once_after_what_it_reads():
+    variables = [var("x", start=0.0, fixed=True), par("seed", 5.0), _free("id", "Integer"), _free("v")]
+    fc = flat_class("Impure", variables, ["der(x) = v"], initial=("v = draw(id)", "id = start(seed)"),
+                    functions={"start": _impure("start"), "draw": _impure("draw")})
+    blocks = model_of(fc).initial.blocks
+    assert [b.unknowns for b in blocks] == [("id",), ("v",)]
+    assert blocks[0].impure == ("start",) and blocks[0].cache == ("seed",)
+    assert blocks[1].impure == ("draw",) and blocks[1].cache == ("id",)
+
+
+def test_a_function_calling_an_impure_function_is_impure():
+    from fmuexport.flat import CallStatement, Function, FunctionVariable
+    from fmuexport.middle.initialization import impure_functions
+    store = _impure("store")
+    init = Function("init", (FunctionVariable("seed", "Real", "input"), FunctionVariable("id", "Real", "output")),
+                    body=(CallStatement(ir.Call("store", (ir.Ref(("seed",)),))),))
+    pure = Function("pure", (FunctionVariable("a", "Real", "input"), FunctionVariable("b", "Real", "output")))
+    assert impure_functions({"store": store, "init": init, "pure": pure}) == {"store", "init"}
+
+
+def test_an_impure_call_in_an_initial_loop_is_refused_naming_it():
+    variables = [var("x", start=0.0, fixed=True), _free("a"), _free("b")]
+    fc = flat_class("ImpureLoop", variables, ["der(x) = a"], initial=("a = draw(b)", "b = 2 * a - 1"),
+                    functions={"draw": _impure("draw")})
+    with pytest.raises(ExportError, match=r"Test.mo:10[01]: .*impure function draw in an algebraic loop of the "
+                                          r"initialization system \(for a, b\)"):
+        model_of(fc)
+
+
+def test_an_integer_unknown_of_an_implicit_initial_equation_is_refused():
+    fc = flat_class("IntImplicit", [var("x", start=0.0, fixed=True), _free("n", "Integer")], ["der(x) = n"],
+                    initial=("2 * n = 4",))
+    with pytest.raises(ExportError, match="Test.mo:100: the Integer n is determined by an equation implicit"):
+        model_of(fc)
+
+
+def test_a_structurally_singular_initialization_is_refused_at_export():
+    fc = flat_class("InitSingular", [var("x", start=0.0, fixed=True), par("u", 1.0), _free("p"), _free("q")],
+                    ["der(x) = p + q"], initial=("p = 2 * u", "p + 1 = 3 * u"))
+    with pytest.raises(ExportError, match="the initialization system is structurally singular.*determines q"):
+        model_of(fc)
+
+
+def test_a_when_clause_comes_after_the_one_assigning_what_it_reads():
+    sample = parse_expression("sample(0, 0.1)")
+    reads_raw = ir.When((ir.WhenBranch(sample, (ir.Assign(ir.Ref(("r",)), parse_expression("2 * raw")),)),))
+    draws = ir.When((ir.WhenBranch(sample, (ir.Assign(ir.Ref(("raw",)), parse_expression("pre(raw) + 1")),)),))
+    fc = flat_class("WhenOrder", [var("x", start=0.0, fixed=True), var("r", 0.0, variability="discrete"),
+                                  var("raw", 0.0, variability="discrete")],
+                    ["der(x) = r"], whens=(reads_raw, draws))
+    s = system_of(fc)
+    assert [w.branches[0].body[0].target.name for w in s.whens] == ["raw", "r"]
