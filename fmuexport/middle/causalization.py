@@ -35,8 +35,8 @@ from fmuexport.middle.function_calls import hide_arrays, opaque_names, restore_a
 from fmuexport.middle.initialization import causal_initialization, computed_reads, impure_calls, impure_functions
 from fmuexport.middle.pipeline import causalize_class
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, SOLVER_PARAMETERS, Assertion, Assignment,
-                                    Experiment, InitialBlock, Initialization, Loop, Model, Variable, WhenBranch, WhenClause,
-                                    expression_nodes, solved_by, variables_in)
+                                    Experiment, InitialBlock, Initialization, Loop, Model, Variable, WhenBranch,
+                                    WhenClause, expression_nodes, solved_by, variables_in)
 
 __all__ = ["CausalizationError", "ClassInfo", "causalize", "discrete_when_targets", "experiment_from", "literal_value",
            "model_of", "parameter_values", "read_system"]

@@ -165,7 +165,7 @@ def causal_initialization(unknowns: Sequence[str], equations: Sequence[ir.Equal]
 
     solutions = [explicit(e) for e in equations]
     candidates = []
-    for e, d, s in zip(equations, depends, solutions):
+    for d, s in zip(depends, solutions):
         first = [s[0]] if s is not None else []
         candidates.append(first + sorted(d - set(first), key=order.__getitem__))
     m = match(candidates)

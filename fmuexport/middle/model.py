@@ -14,8 +14,8 @@ from pathlib import Path
 from modelica import ir
 
 __all__ = ["FIXED_STEP", "INTERNAL_STEP", "SOLVER_PARAMETERS", "Assertion", "Assignment", "Enumeration", "Experiment",
-           "InitialBlock", "Initialization", "Loop", "Model", "Variable", "WhenBranch", "WhenClause", "expression_nodes",
-           "solved_by", "variables_in"]
+           "InitialBlock", "Initialization", "Loop", "Model", "Variable", "WhenBranch", "WhenClause",
+           "expression_nodes", "solved_by", "variables_in"]
 
 #: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
 INTERNAL_STEP = "internalStepSize"
