@@ -157,7 +157,8 @@ def _scalar_functions():
     get = function("F.get", [real("x", None), integer("i")], [real("y")], line=70, body=[assign(y, x[v("i")])])
     check = function("F.check", [real("x")], [real("y")], line=80, body=[
         call_statement("assert", x < 2, "x = " + call("String", x, 3) + " is not below 2"),
-        call_statement("assert", x < 1.5, "x = " + call("String", x) + " exceeds 1.5", 2),  # AssertionLevel.warning: enumeration(error, warning)
+        # level 2: AssertionLevel.warning, enumeration(error, warning)'s second literal
+        call_statement("assert", x < 1.5, "x = " + call("String", x) + " exceeds 1.5", 2),
         assign(y, 2 * x)])
     idiv = function("F.idiv", [integer("a"), integer("b")], [integer("q")], line=90,
                     body=[assign(v("q"), call("div", v("a"), v("b")))])
