@@ -1249,7 +1249,9 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
                    "converge from the start values")
         out.append(f"    if (d->loopFailed == {-(k + 3)}) return {_c_string(message)};")
     if any("hx_homotopy(d," in line for line in out if not line.startswith("static inline")):
-        out.append(f"    if (d->loopFailed == -2) return {_c_string(model.class_name + ': the homotopy continuation of the initialization stalled: no solution of the initial equations between their simplified and their actual form')};")
+        stalled = (f"{model.class_name}: the homotopy continuation of the initialization stalled: no "
+                   "solution of the initial equations between their simplified and their actual form")
+        out.append(f"    if (d->loopFailed == -2) return {_c_string(stalled)};")
     for loop in (a for a in model.equations if isinstance(a, Loop)):
         where = f" ({loop.span.file}:{loop.span.line})" if loop.span else ""
         solved = ", ".join(loop.solved)
