@@ -141,6 +141,11 @@ tune: blocks
 	@for s in $(TUNE_SCENARIOS); do for c in $(TUNE_CONTROLLERS); do \
 	    $(PY) -m pyharness tune scenarios/$$s.toml --controller $$c --out results/tune/$$s/$$c || exit 1; \
 	done; done
+	@# the held-out check: a tuning that a one-knob change beats by more than 5 % is not shipped
+	@for s in $(TUNE_SCENARIOS); do \
+	    $(PY) -m reproduction.one_knob --scenario scenarios/$$s.toml --tuned results/tune/$$s \
+	        --controllers $(TUNE_CONTROLLERS) --out results/tune/$$s/one_knob.json --require || exit 1; \
+	done
 	$(PY) -m reproduction.shipped_gains --tuned results/tune
 
 # timings against OSP libcosim and the monolithic FMUs, the issue's targets: bench/results.json

@@ -2,6 +2,7 @@
 
     python -m reproduction.one_knob [--scenario scenarios/case2_landing.toml] [--samples N] [--seed S]
                                     [--controllers smc pid ...] [--tuned DIR] [--jobs K] [--out FILE]
+                                    [--require]
 
 For every controller of the registry and every knob of its tuning bounds (``controllers.toml``),
 the cost of :mod:`pyharness.tune` (what ``tune --evaluate`` prints) is measured on held-out samples
@@ -16,7 +17,9 @@ sampling error are reported side by side.  ``--tuned DIR`` checks the parameters
 (what ``pyharness tune --out DIR/<controller>`` wrote) instead of the shipped ones: a tuning is checked
 on held-out samples before its values are shipped.  A change that leaves a knob's bounds is measured
 and flagged (``beyond_bounds``): it counts like any other.  This module reports, it does not judge the project: it prints one
-line per controller and writes the table as JSON; exit 0 either way (2 on bad input).
+line per controller and writes the table as JSON; exit 0 either way (2 on bad input), unless
+``--require``: then exit 1 when a controller is not tuned by the 5 % criterion, the refusal to ship
+its gains that ``make tune`` applies to a tuning before it is shipped.
 """
 
 from __future__ import annotations
@@ -108,6 +111,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, help="workers of the local dask cluster (default: one per core)")
     parser.add_argument("--scheduler", help="address of a running dask scheduler")
     parser.add_argument("--out", type=Path, help="write the table as JSON")
+    parser.add_argument("--require", action="store_true",
+                        help="exit 1 when a controller is not tuned by the 5 %% criterion (do not ship its gains)")
     args = parser.parse_args(argv)
     from pyharness.sweep import dask_client
 
@@ -129,7 +134,11 @@ def main(argv: list[str] | None = None) -> int:
             cluster.close()
     if args.out:
         args.out.write_text(json.dumps(result, indent=2) + "\n")
-    return 0
+    untuned = [c for c, r in result["controllers"].items() if not r["tuned"]]
+    print(f"held-out check ({result['samples']} samples, seed {result['seed']}): "
+          + (f"NOT TUNED: {', '.join(untuned)} (a one-knob change beats the gains by more than 5 %)" if untuned
+             else "every controller tuned (no one-knob change beats its gains by more than 5 %)"))
+    return 1 if untuned and args.require else 0
 
 
 if __name__ == "__main__":

@@ -52,3 +52,4 @@ def test_the_check_refuses_the_tuning_samples(hexlow_scenarios):
     with pytest.raises(InputError, match="held-out"):
         one_knob_check(scenario, ["pid"], samples=1, seed=scenario.tune["seed"])
 
+

@@ -52,3 +52,18 @@ def test_a_shipped_value_that_is_not_the_tuners_is_found(hexlow_scenarios, tmp_p
 
 def test_values_are_shipped_to_four_significant_digits():
     assert rounded(111.69407575466477) == 111.7 and rounded(0.017226765907) == 0.01723
+
+
+@pytest.mark.parametrize("tuned, require, code", [(True, True, 0), (False, False, 0), (False, True, 1)])
+def test_require_refuses_gains_a_one_knob_change_beats(monkeypatch, capsys, tuned, require, code):
+    """make tune's held-out check: --require exits 1 (ship nothing) when a controller is not tuned."""
+    import reproduction.one_knob as one_knob
+
+    monkeypatch.setattr(one_knob, "load_scenario", lambda path: None)
+    monkeypatch.setattr(one_knob, "one_knob_check", lambda *a, **k: {
+        "samples": 12, "seed": 1, "controllers": {"smc": {"tuned": tuned}, "pid": {"tuned": True}}})
+    argv = ["--scheduler", "tcp://nowhere:1"] + (["--require"] if require else [])
+    assert one_knob.main(argv) == code
+    verdict = capsys.readouterr().out.splitlines()[-1]
+    assert verdict.startswith("held-out check (12 samples, seed 1): ")
+    assert ("NOT TUNED: smc" in verdict) == (not tuned)
