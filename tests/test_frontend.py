@@ -372,6 +372,22 @@ def test_straight_line_function_is_inlined_and_a_loop_is_called(tmp_path):
                          fc.functions) == 17.0
 
 
+def test_a_protected_constant_of_a_function_is_its_value_in_the_sizes_of_its_inputs(tmp_path):
+    # as Modelica.Electrical.Machines.SpacePhasors.Functions.activePower: input Real v[m], m a
+    # protected constant declared after it; the C function checks the input's size against m
+    fc = flat(tmp_path, """
+        package P
+          function f input Real v[m]; output Real y; protected constant Integer m = 3;
+            constant Real w[m] = {1, 2, 3};
+          algorithm y := 0; for k in 1:m loop y := y + w[k] * v[k]; end for; end f;
+          model M Real y = f({1, 2, time}); end M;
+        end P;""", "P.M")
+    function = fc.functions["P.f"]
+    assert function.inputs[0].dims == (ir.IntLiteral(3),)
+    assert "m" not in [v.name for v in function.variables]
+    assert call_function(function, [__import__("numpy").array([1.0, 2.0, 3.0])], fc.functions) == 14.0
+
+
 def test_structural_parameter_computed_by_a_function(tmp_path):
     fc = flat(tmp_path, """
         package P

@@ -161,6 +161,8 @@ CASES: list[Case] = [
     Case("ArrayFunction", "function with an unsized array input and an array output sized by size()",
          {f"u[{i}]": _at(T3, lambda t, i=i: [1, 2, 2 + t][i - 1] / math.sqrt(5 + (2 + t) ** 2))
           for i in (1, 2, 3)}),
+    Case("FunctionConstantSize", "a function's input sized by a protected constant of the function",
+         {"y": _at(T3, lambda t: 2 / 3 * (1 + 4 + 3 * t))}),
     Case("AlgorithmSection", "algorithm section in a model with a for loop",
          {"s": _at(T3, lambda t: 15 * t), "x": _at(T3, lambda t: 7.5 * t * t)}),
     Case("ExternalCFunction", "external \"C\" function with an Include annotation",

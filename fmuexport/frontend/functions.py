@@ -99,6 +99,8 @@ def translate_function(tr: Translator, node: Node, span) -> flat.Function:
         if element.is_class:
             continue
         component = Component(tr, node, element)
+        if component.variability == "constant" and component.causality is None and not _is_record(component.type):
+            continue  # a constant of the function: its value where it is used (a size ``v[m]`` too)
         components.append(component)
         local_names.add(element_name)
         if _is_record(component.type):
