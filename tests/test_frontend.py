@@ -372,6 +372,20 @@ def test_straight_line_function_is_inlined_and_a_loop_is_called(tmp_path):
                          fc.functions) == 17.0
 
 
+def test_an_if_expression_on_evaluate_true_parameters_is_decided_at_translation(tmp_path):
+    # Blocks.Interfaces.Adaptors: y1 = if use_pder then der(y) else 0 -- the der(y) not taken must
+    # not make y a state candidate for index reduction; a parameter without Evaluate stays tunable
+    fc = flat(tmp_path, """
+        model M
+          parameter Boolean b = false annotation(Evaluate = true);
+          parameter Boolean c = false;
+          Real y = time; Real y1 = if b then der(y) else 0; Real y2 = if c then 1 else 2;
+        end M;""")
+    assert "y1 = 0;" in equations(fc) or "y1 = 0.0;" in equations(fc)
+    assert any(e.startswith("y2 = if c") for e in equations(fc))
+    assert "b" in fc.structural and "c" not in fc.structural
+
+
 def test_a_protected_constant_of_a_function_is_its_value_in_the_sizes_of_its_inputs(tmp_path):
     # as Modelica.Electrical.Machines.SpacePhasors.Functions.activePower: input Real v[m], m a
     # protected constant declared after it; the C function checks the input's size against m

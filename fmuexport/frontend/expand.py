@@ -496,7 +496,7 @@ class Expander:
             c = self.expand(condition, scope, env)
             if c.type != BOOLEAN or not c.is_scalar:
                 raise FrontEndError(f"{at(e.span)}the condition of an if-expression must be a Boolean scalar")
-            cond = c.item()
+            cond = self._evaluated_condition(c.item())
             if is_literal(cond):
                 if literal_value(cond):
                     if not pending:
@@ -531,6 +531,33 @@ class Expander:
                 out[index] = _if_element(cond, then.data[index], result.data[index], e.span)  # type: ignore[arg-type]
             result = Val(out, then.type)
         return result
+
+    def _evaluated_condition(self, cond: object) -> object:
+        """An if-expression's condition as its value where it reads only parameters declared
+        ``annotation(Evaluate = true)`` or already structural (and constants): those are fixed at
+        translation (MLS 18.3), and the branch not taken must not count for the structure of the
+        equations (an adaptor's ``y1 = if use_pder then der(y) else 0``).  Else as it is."""
+        if is_literal(cond) or isinstance(cond, (RecordValue, InstanceRef)):
+            return cond
+        from fmuexport.frontend.annotations import flag  # noqa: PLC0415
+        from fmuexport.middle.model import expression_nodes  # noqa: PLC0415 -- a walker over the IR, no model
+
+        names = {n.name for n in expression_nodes(cond) if isinstance(n, ir.Ref)}
+        if not names:
+            return cond
+        for name in names:
+            info = self.tr._refs.get(name)
+            if info is None:
+                return cond
+            component = info[0]
+            if component.variability == "constant" or name in self.ctx.structural:
+                continue
+            if component.variability != "parameter" or not flag(component.decl.annotation, "Evaluate"):
+                return cond
+        try:
+            return from_python(bool(self.tr.evaluate_ir(cond, structural=True)))  # type: ignore[arg-type]
+        except (NotConstant, EvaluationFailed, TypeError):
+            return cond
 
     def range(self, e: ast.Range, scope: Node, env: Env) -> Val:
         start = self.tr.evaluate_structural(e.start, scope, "the start of a range", env)
