@@ -161,9 +161,11 @@ class Function:
     (empty for an external function), ``external`` the external declaration.  Calls inside
     name other :class:`Function` s of the same :class:`FlatClass` or built-ins; references to
     package constants are replaced by their values.  ``annotations``: the ones that matter for
-    compilation, resolved (``derivative``: the qualified name of the derivative function and its
-    ``order``/``noDerivative``/``zeroDerivative``; ``inverse``; ``smoothOrder``; ``Inline``,
-    ``LateInline``), as plain values."""
+    compilation, resolved (``derivative``: a list, one dict per annotation, of the qualified
+    ``name`` of the derivative function (translated too), its ``order`` and ``noDerivative``/
+    ``zeroDerivative`` input names, and ``error`` where the derivative function could not be
+    translated; ``inverse``; ``smoothOrder``; ``Inline``, ``LateInline``,
+    ``InlineAfterIndexReduction``), as plain values."""
 
     name: str
     variables: tuple[FunctionVariable, ...]

@@ -509,3 +509,22 @@ def test_a_when_clause_comes_after_the_one_assigning_what_it_reads():
                     ["der(x) = r"], whens=(reads_raw, draws))
     s = system_of(fc)
     assert [w.branches[0].body[0].target.name for w in s.whens] == ["raw", "r"]
+def test_index_reduction_through_adaptor_functions_with_order_2_derivatives_inlined_after_it():
+    # Modelica.Blocks.Interfaces.Adaptors: s = state2({y, dy, ddy}, time), derivative(noDerivative = u)
+    # = state2der1, whose derivative(order = 2) = state2der2; each InlineAfterIndexReduction.  The
+    # array argument must not be differentiated, the order-2 call take (u, dummy, dummy_der,
+    # dummy_der2), and matching must not pair s = state2(...) with dy, which it does not read
+    # (tests/models/UserModels/AdaptorFunctions.mo; simulated in tests/test_user_models.py)
+    from pathlib import Path
+
+    from fmuexport.frontend.translate import translate
+    from fmuexport.loading import Loader
+
+    users = Path(__file__).resolve().parent / "models" / "UserModels"
+    fc = translate(Loader([users], [], cache_dir=False), "UserModels.AdaptorFunctions")
+    assert fc.functions["UserModels.AdaptorFunctions.state2der1"].annotations["derivative"][0]["order"] == 2
+    model = model_of(fc)
+    assert sorted(model.states) == ["y"]
+    text = " ".join(repr(a.expression) for a in model.equations)
+    assert "AdaptorFunctions.state" not in text  # all written out after index reduction
+    assert "use_der" not in text  # the branch the Evaluate = true parameter rules out is gone

@@ -247,6 +247,11 @@ CASES: list[Case] = [
     Case("TimeIfEquation", "if-equation on time (a time event at 0.5)",
          {"x": _at((0.25, 0.75, 1.0), lambda t: t if t <= 0.5 else 0.5 - 2 * (t - 0.5))},
          tol=EVENT, events=True),
+    Case("AdaptorFunctions", "index reduction through derivative annotations (order 2, noDerivative) of functions "
+         "inlined after it, as Blocks.Interfaces.Adaptors; a branch an Evaluate=true parameter rules out",
+         {"z": _at(T3, lambda t: math.exp(-t / 2)), "q": _at(T3, lambda t: -math.exp(-t / 2)),
+          "s": _at(T3, lambda t: math.exp(-t / 2)), "v": _at(T3, lambda t: -0.5 * math.exp(-t / 2)),
+          "F": _at(T3, lambda t: 0.75 * math.exp(-t / 2)), "w": _at(T3, lambda t: 0.0)}),
     Case("Pendulum", "index-3 pendulum (index reduction, dummy derivatives: the states (x, vx) for the swing)",
          {"x": _at((0.5, 1.0), lambda t: _pendulum(t)[0]), "y": _at((0.5, 1.0), lambda t: _pendulum(t)[1])},
          tol=1e-4),

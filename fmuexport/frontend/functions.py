@@ -267,15 +267,60 @@ def _sections(node: Node):
 def _function_annotations(tr: Translator, node: Node) -> dict[str, object]:
     out: dict[str, object] = {}
     found = annotations.entries(node.annotation())
-    for key in ("Inline", "LateInline", "smoothOrder"):
+    for key in ("Inline", "LateInline", "InlineAfterIndexReduction", "smoothOrder"):
         if key in found and found[key] is not None:
             out[key] = annotations.value(found[key].binding)
-    derivative = found.get("derivative")
-    if derivative is not None and derivative.binding is not None:
-        target = node.lookup_type(ast.Name(tuple(str(derivative.binding).split(".")), span=node.span))
-        if isinstance(target, Node):
-            out["derivative"] = target.qualified
+    derivatives = [_derivative(tr, node, m) for m in _derivative_annotations(node)]
+    if derivatives:
+        out["derivative"] = derivatives
     return out
+
+
+def _derivative_annotations(node: Node) -> list[ast.Modification]:
+    """Every ``derivative(...) = f_der`` annotation of a function (there may be several)."""
+    annotation = node.annotation()
+    if annotation is None:
+        return []
+    annotations.entries(annotation)  # a syntax error as a FrontEndError
+    from fmuexport.syntax import parse_annotation  # noqa: PLC0415
+
+    return [arg.modification for arg in parse_annotation(annotation).arguments
+            if isinstance(arg, ast.ElementModification) and ".".join(arg.name.parts) == "derivative"
+            and arg.modification is not None and arg.modification.binding is not None]
+
+
+def _derivative(tr: Translator, node: Node, modification: ast.Modification) -> dict[str, object]:
+    """One ``derivative`` annotation (MLS 12.7.1): the derivative function, translated here (index
+    reduction may call it), its ``order`` and the inputs it takes no derivatives of.  A derivative
+    function that cannot be translated is kept as ``error``: index reduction refuses with it only
+    where it needs this derivative."""
+    entry: dict[str, object] = {"name": str(modification.binding), "order": 1, "noDerivative": [],
+                                "zeroDerivative": []}
+    for arg in modification.arguments.arguments if modification.arguments is not None else ():
+        if not isinstance(arg, ast.ElementModification) or arg.modification is None:
+            continue
+        key = ".".join(arg.name.parts)
+        value = annotations.value(arg.modification.binding)
+        if key == "order" and isinstance(value, int) and not isinstance(value, bool):
+            entry["order"] = value
+        elif key in ("noDerivative", "zeroDerivative") and isinstance(value, str):
+            entry[key].append(value)  # type: ignore[attr-defined]
+        else:
+            entry.setdefault("unknown", []).append(key)  # type: ignore[attr-defined]
+    target = node.lookup_type(ast.Name(tuple(str(modification.binding).split(".")), span=node.span))
+    if not isinstance(target, Node) or target.restriction != "function":
+        entry["error"] = f"{modification.binding} is not a function"
+        return entry
+    entry["name"] = target.qualified
+    keys = (set(tr.functions), set(tr.function_nodes), set(getattr(tr, "_function_info", {})))
+    try:
+        translate_function(tr, target, node.span)
+    except FrontEndError as error:  # forget what the failed translation left half done
+        for table, before in zip((tr.functions, tr.function_nodes, tr._function_info), keys):
+            for k in set(table) - before:
+                del table[k]
+        entry["error"] = str(error)
+    return entry
 
 
 def _external(tr: Translator, node: Node, translator: _Expressions,
@@ -1149,6 +1194,10 @@ def called(model, objects, functions: dict[str, flat.Function]) -> dict[str, fla
                 wanted.add(n.name)
                 for s in _statements(functions[n.name]):
                     pending.append(s)
+                # index reduction may call its derivative functions (compiled only if it does)
+                for d in functions[n.name].annotations.get("derivative", ()):
+                    if isinstance(d, dict) and "error" not in d:
+                        pending.append(ir.Call(str(d["name"]), ()))
 
     while pending:
         item = pending.pop()

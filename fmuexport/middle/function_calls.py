@@ -10,6 +10,10 @@ get wrong about them.
   dropped by passes of ``modelica`` 0.0.205 that rebuild calls (``derive.simplify``): ``y[1] =
   f(x)`` and ``y[2] = f(x)`` would both take the first element.  So a call with named arguments
   is written ``$named(f(...), "name1", value1, ...)`` meanwhile.
+* A function annotated ``InlineAfterIndexReduction = true`` (the adaptors' ``state1({f, df},
+  time)``, ``s := u[1]``) is written out in the equations once index reduction has used its
+  derivative annotation (:func:`inline_after_index_reduction`): matching must not pair the
+  equation with an element the function does not read (``df``).
 * External objects are parameters that are not variables: their names are known to the
   parameter order (:func:`opaque_names`), and a calculated parameter computed by a function (or
   from an object) has no value at export time: its default is NaN, its value computed by the
@@ -19,14 +23,16 @@ get wrong about them.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 from modelica import ir
 from modelica.ir.flat import FlatModel
 
+from fmuexport import flat as flat_
 from fmuexport.middle.model import Loop, Model, WhenBranch, WhenClause
 
-__all__ = ["ARRAY", "NAMED", "hide_arrays", "map_expression", "opaque_names", "restore_arrays"]
+__all__ = ["ARRAY", "NAMED", "hide_arrays", "inline_after_index_reduction", "inline_call", "map_expression",
+           "opaque_names", "restore_arrays"]
 
 #: the call that stands for an array literal during causalization
 ARRAY = "$array"
@@ -137,3 +143,90 @@ def restore_arrays(model: Model) -> None:
 def opaque_names(functions: dict[str, object], objects: tuple[object, ...]) -> tuple[frozenset[str], frozenset[str]]:
     """The names of the compiled functions and of the external objects."""
     return frozenset(functions), frozenset(o.name for o in objects)  # type: ignore[attr-defined]
+
+
+def inline_call(function: flat_.Function, args: tuple[ir.Expr, ...]) -> ir.Expr | None:
+    """The value of ``function(args)`` as an expression of ``args``, for a function whose body is
+    a straight line of assignments of scalars (its single output's value), reading its array
+    inputs (``$array(...)`` arguments) only at literal subscripts; None for anything else."""
+    if function.external is not None or function.impure or len(function.outputs) != 1:
+        return None
+    inputs = function.inputs
+    if len(args) != len(inputs) or any(v.dims and not (isinstance(a, ir.Call) and a.name == ARRAY)
+                                       for v, a in zip(inputs, args)):
+        return None
+    own = {v.name for v in function.variables if v.role != "input"}
+    if any(v.dims or v.binding is not None for v in function.variables if v.role != "input"):
+        return None
+    env: dict[str, ir.Expr] = {v.name: a for v, a in zip(inputs, args)}
+    arrays = {v.name for v in inputs if v.dims}
+    failed = False
+
+    def value(n: ir.Expr) -> ir.Expr | None:
+        nonlocal failed
+        if isinstance(n, ir.Subscript) and n.base.name in arrays:
+            elements = env[n.base.name].args  # type: ignore[union-attr]
+            if len(n.indices) == 1 and isinstance(n.indices[0], ir.IntLiteral) \
+                    and 1 <= n.indices[0].value <= len(elements):
+                return elements[n.indices[0].value - 1]
+            failed = True
+            return n
+        if isinstance(n, ir.Ref):
+            if n.name in arrays or n.name in own and n.name not in env:
+                failed = True  # a whole array, or a variable not assigned yet
+                return n
+            return env.get(n.name)
+        if isinstance(n, ir.Call) and n.name in ("size", "ndims"):
+            failed = True
+            return n
+        return None
+
+    for statement in function.body:
+        if not (isinstance(statement, flat_.Assign) and len(statement.targets) == 1
+                and isinstance(statement.targets[0], ir.Ref) and statement.targets[0].name in own):
+            return None
+        result = _replace_top_down(statement.value, value)
+        if failed:
+            return None
+        env[statement.targets[0].name] = result
+    return env.get(function.outputs[0].name)
+
+
+def _replace_top_down(node: ir.Expr, fn: Callable[[ir.Expr], ir.Expr | None]) -> ir.Expr:
+    replaced = fn(node)
+    if replaced is not None:
+        return replaced
+    match node:
+        case ir.Call(name=name, args=args, named=named):
+            return ir.Call(name, tuple(_replace_top_down(a, fn) for a in args),
+                           tuple((k, _replace_top_down(v, fn)) for k, v in named))
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
+            return ir.Binary(op, _replace_top_down(lhs, fn), _replace_top_down(rhs, fn))
+        case ir.Unary(op=op, operand=o):
+            return ir.Unary(op, _replace_top_down(o, fn))
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            return ir.IfExpr(_replace_top_down(c, fn), _replace_top_down(t, fn), _replace_top_down(o, fn))
+        case ir.Array(elements=elements):
+            return ir.Array(tuple(_replace_top_down(e, fn) for e in elements))
+    return node
+
+
+def inline_after_index_reduction(functions: Mapping[str, object]) -> Callable[[ir.Equal], ir.Equal]:
+    """An equation with each call of a function annotated ``InlineAfterIndexReduction = true``
+    that :func:`inline_call` can write out replaced by its value: what index reduction reads
+    the structure from (the unknowns an equation can determine) and the equations after it."""
+    late = {name: f for name, f in functions.items()
+            if (getattr(f, "annotations", None) or {}).get("InlineAfterIndexReduction") is True}
+
+    def inline(n: ir.Expr) -> ir.Expr | None:
+        if isinstance(n, ir.Call) and n.name in late and not n.named:
+            return inline_call(late[n.name], n.args)  # type: ignore[arg-type]
+        return None
+
+    def equation(e: ir.Equal) -> ir.Equal:
+        if not late:
+            return e
+        lhs, rhs = map_expression(e.lhs, inline), map_expression(e.rhs, inline)
+        return e if lhs == e.lhs and rhs == e.rhs else dataclasses.replace(e, lhs=lhs, rhs=rhs)
+
+    return equation

@@ -33,6 +33,7 @@ from modelica.lang.unparse import unparse_expr
 
 from fmuexport.middle.differentiation import differentiate
 from fmuexport.middle.expressions import reads, solvable_in
+from fmuexport.middle.function_calls import inline_after_index_reduction
 from fmuexport.middle.matching import augment
 from fmuexport.middle.problem import Problem, where
 from fmuexport.middle.solving import pivot
@@ -117,7 +118,8 @@ def reduce_index(p: Problem) -> Reduction:
     """Pantelides' algorithm on ``p`` (see the module docstring): the differentiated equations
     are appended to ``p.equations``."""
     red = Reduction()
-    base = [eligible(p, e) for e in p.equations]
+    late = inline_after_index_reduction(p.functions)  # the structure without what they do not read
+    base = [eligible(p, late(e)) for e in p.equations]
     live = _Live(p, base)
     equation: dict[str, int] = {}
     variable: list[str | None] = [None] * len(base)
@@ -131,9 +133,10 @@ def reduce_index(p: Problem) -> Reduction:
                 seen_var: set[str] = set()
                 if augment(i, live, equation, variable, seen_eq, seen_var):
                     break
+                here = late(p.equations[i])
                 if red.level(i) >= MAX_INDEX or not any(
-                        n in p.variables and n not in p.parameters for n in reads(p.equations[i].lhs))\
-                        and not any(n in p.variables and n not in p.parameters for n in reads(p.equations[i].rhs)):
+                        n in p.variables and n not in p.parameters for n in reads(here.lhs))\
+                        and not any(n in p.variables and n not in p.parameters for n in reads(here.rhs)):
                     involved = sorted({red.origin(j) for j in seen_eq})
                     raise p.refuse(
                         "the model is structurally singular: these equations have no unknown left to "
@@ -151,7 +154,7 @@ def reduce_index(p: Problem) -> Reduction:
                     new_index[j] = len(p.equations)
                     red.parent[new_index[j]] = j
                     p.equations.append(d)
-                    base.append(eligible(p, d))
+                    base.append(eligible(p, late(d)))
                     variable.append(None)
                 for v in sorted(seen_var):
                     j = equation.pop(v)

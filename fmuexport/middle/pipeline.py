@@ -4,7 +4,9 @@
 2. :func:`~fmuexport.middle.aliases.eliminate_aliases`: ``a = ±b``, ``a = constant``;
 3. :func:`~fmuexport.middle.causal.extract_relations`: relations on algebraic unknowns as
    Booleans of their own, frozen in loops;
-4. :func:`~fmuexport.middle.index_reduction.reduce_index` (Pantelides) and
+4. :func:`~fmuexport.middle.index_reduction.reduce_index` (Pantelides), the calls of functions
+   annotated ``InlineAfterIndexReduction`` written out
+   (:func:`~fmuexport.middle.function_calls.inline_after_index_reduction`), and
    :func:`~fmuexport.middle.index_reduction.dummy_sets` (dummy derivatives, stateSelect);
 5. :func:`~fmuexport.middle.causal.causalize_mode` for each admissible state set: matching,
    BLT, solving, tearing, mixed blocks.
@@ -27,6 +29,7 @@ from fmuexport.flat import FlatClass
 from fmuexport.middle.aliases import eliminate_aliases
 from fmuexport.middle.causal import causalize_mode, extract_relations, fixed_starts
 from fmuexport.middle.expressions import map_expr, reads, substitute
+from fmuexport.middle.function_calls import inline_after_index_reduction
 from fmuexport.middle.index_reduction import dummy_sets, reduce_index
 from fmuexport.middle.problem import Problem, problem_of
 
@@ -175,6 +178,8 @@ def causalize_class(flat_class: FlatClass, values: Mapping[str, object]) -> Syst
     eliminate_aliases(p)
     extract_relations(p)
     reduction = reduce_index(p)
+    late = inline_after_index_reduction(p.functions)
+    p.equations = [late(e) for e in p.equations]
     sets = dummy_sets(p, reduction)
     states = {x for x in p.derivative if x not in p.known}
     every_mode = set.intersection(*(states - dummies for dummies, _ in sets))
