@@ -32,6 +32,7 @@ from fmuexport.middle.expressions import map_expr, reads, substitute
 from fmuexport.middle.function_calls import inline_after_index_reduction
 from fmuexport.middle.index_reduction import dummy_sets, reduce_index
 from fmuexport.middle.problem import Problem, problem_of
+from fmuexport.middle.samples import sampled_conditions
 
 __all__ = ["causalize_class"]
 
@@ -173,6 +174,7 @@ def causalize_class(flat_class: FlatClass, values: Mapping[str, object]) -> Syst
     (Booleans as bools).  Refusals are :class:`~fmuexport.errors.ExportError` s naming the
     equations and variables, with file and line."""
     p = problem_of(flat_class, values)
+    sampled_conditions(p)
     _initial_assignments(p)
     _discrete_starts(p)
     eliminate_aliases(p)
