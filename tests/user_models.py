@@ -169,6 +169,8 @@ CASES: list[Case] = [
          {"y": _at(T3, lambda t: 2 * t ** 3 + t)}),
     Case("ExternalCNoInclude", "external \"C\" functions of the C library without an Include annotation",
          {"y": _at(T3, math.sin), "h": _at(T3, lambda t: 5 * t)}),
+    Case("StateDerivativeAlias", "a variable both minus a state and its derivative: no alias of its own derivative",
+         {"y": _at(T3, lambda t: math.exp(-t)), "w": _at(T3, lambda t: -math.exp(-t))}),
     Case("ExternalDefaultCall", "external \"C\" functions without an explicit call: arrays with their sizes",
          {"s": _at(T3, lambda t: 14 * t), "z[1]": _at(T3, lambda t: 3 * t), "z[2]": _at(T3, lambda t: 3.0)}),
     Case("FunctionAssertLevel", "assert(..., AssertionLevel.warning) in a function: a warning, the run goes on",

@@ -173,6 +173,8 @@ class _Eliminator:
         states_b = {self.classes.find(self.integral[m])[1] for m in self._members(rb) if m in self.integral}
         if states_a and states_b and not states_a & states_b:
             return False  # der(x) = u, der(y) = -u: the derivatives of two states stay apart
+        if rb in states_a or ra in states_b:
+            return False  # w = -y, der(y) = w: a state is never an alias of its own derivative
         if ra in self.p.derivative and rb in self.p.derivative:
             # two states: their derivatives must be joinable with the same sign
             da, db = self.p.derivative[ra], self.p.derivative[rb]
