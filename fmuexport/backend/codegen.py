@@ -19,7 +19,8 @@ from fmuexport.backend.cexpr import TRANSPARENT_CALLS as _TRANSPARENT
 from fmuexport.backend.cexpr import CExpressionError, to_c
 from fmuexport.backend.functions.modelcalls import model_functions, protect
 from fmuexport.errors import ExportError
-from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, solved_by,
+from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, is_held_pre,
+                                    solved_by,
                                     variables_in)
 
 __all__ = ["DEFAULT_OPTIONS", "CodegenOptions", "c_identifier_map", "event_counts", "event_texts", "generate_config",
@@ -325,7 +326,8 @@ class _Writer:
                 now = f"{_MACRO[v.type]}({self.ids[v.name]})"
                 pre = f"PRE_{_MACRO[v.type]}({self.ids[v.name]})"
                 if name == "pre":
-                    return pre
+                    # a mixed loop's discrete value: its guess, as the last evaluation left it
+                    return now if is_held_pre(n) else pre
                 if name == "edge":
                     return f"({now} && !{pre})"
                 return f"({now} != {pre})"
@@ -931,6 +933,50 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
     return cache[options]
 
 
+#: How often ``modelEvaluate`` repeats its equations for the guesses of the mixed loops' discrete
+#: values (a friction element's ``locked``, ``startForward``: one per mode it tries).
+MIXED_ITERATIONS = 20
+
+
+def _held_variables(model: Model, w: "_Writer") -> list[Variable]:
+    """The discrete variables that the continuous equations of a mixed loop read as their guess
+    (:func:`fmuexport.middle.model.held_pre`), in the order met."""
+    found: dict[str, Variable] = {}
+    for a in model.equations:
+        roots = [a.expression] if a.expression is not None else []
+        if isinstance(a, Loop):
+            roots += [*a.residuals, *(value for _, value in a.torn)]
+        for root in roots:
+            for n in expression_nodes(root):
+                if is_held_pre(n):
+                    v = w._variable(n.args[0], "pre")
+                    found.setdefault(v.name, v)
+    return list(found.values())
+
+
+def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops: bool) -> list[str]:
+    """``modelEvaluate``'s body for a model with mixed continuous/discrete loops: the equations
+    repeated until the discrete values that the loops' continuous equations read (their guesses,
+    the values the last evaluation left) come out as they went in -- the loops' solution for
+    the values of ``pre()``, which stay fixed (MLS 8.6: a mixed system is solved within one
+    pass of the event iteration).  Outside events the relations are frozen and one evaluation
+    is the solution.  A pass whose guesses do not settle keeps the last values (the event
+    iteration goes on from them)."""
+    ctype = {"Real": "double", "Integer": "fmi2Integer", "Boolean": "fmi2Boolean"}
+    names = [f"hx_g{k}" for k in range(len(held))]
+    now = [f"{_MACRO[v.type]}({w.ids[v.name]})" for v in held]
+    out = [f"    /* the guesses of the mixed loops' discrete values: {', '.join(v.name for v in held)} */",
+           "    int hx_guess;",
+           f"    for (hx_guess = 0; hx_guess < {MIXED_ITERATIONS}; hx_guess++) {{"]
+    out += [f"        const {ctype[v.type]} {g} = {x};" for v, g, x in zip(held, names, now)]
+    if loops:
+        out.append("        if (d->loopFailed > 0) d->loopFailed = 0;")
+    out += ["    " + line if line else line for line in body]
+    same = " && ".join(f"{x} == {g}" for g, x in zip(names, now))
+    out += [f"        if (({same}) || d->loopFailed) break;", "    }"]
+    return out
+
+
 def _generate_model(model: Model, options: CodegenOptions) -> str:
     w = _Writer(model, options=options)
     g = _generated(model, options)
@@ -1027,9 +1073,13 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
     out += g.loops
     out += _initial_code(model, w, out)
     out += ["void modelEvaluate(ModelData *d) {"]
-    if any(isinstance(a, Loop) for a in model.equations):
-        out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
-    out += evaluate_body or ["    (void)d;"]
+    held = _held_variables(model, w)
+    if held:
+        out += _mixed_iteration(held, w, evaluate_body, any(isinstance(a, Loop) for a in model.equations))
+    else:
+        if any(isinstance(a, Loop) for a in model.equations):
+            out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
+        out += evaluate_body or ["    (void)d;"]
     out += ["}", "", "void modelWhen(ModelData *d) {"]
     out += g.when or ["    (void)d;"]
     out += ["}", "", "void modelWhenConditions(ModelData *d) {"]

@@ -31,6 +31,7 @@ from modelica.lang.unparse import unparse_expr
 from fmuexport.middle.expressions import map_expr, reads, relations
 from fmuexport.middle.index_reduction import describe, eligible
 from fmuexport.middle.matching import match
+from fmuexport.middle.model import held_pre
 from fmuexport.middle.problem import Problem
 from fmuexport.middle.solving import pivot, solve
 from fmuexport.middle.sorting import components
@@ -185,7 +186,7 @@ class _Causalizer:
             if isinstance(n, ir.Call) and n.name == "pre":
                 return n
             if isinstance(n, ir.Ref) and n.name in held:
-                return ir.Call("pre", (n,))
+                return held_pre(n)
             return None
 
         new = dict(eqs)

@@ -15,7 +15,7 @@ from modelica import ir
 
 __all__ = ["FIXED_STEP", "INTERNAL_STEP", "SOLVER_PARAMETERS", "Assertion", "Assignment", "Enumeration", "Experiment",
            "Initialization", "Loop", "Model", "Variable", "WhenBranch", "WhenClause", "expression_nodes",
-           "solved_by", "variables_in"]
+           "held_pre", "is_held_pre", "solved_by", "variables_in"]
 
 #: The Real parameter every FMU carries for the step of its fixed-step Co-Simulation RK4.
 INTERNAL_STEP = "internalStepSize"
@@ -23,6 +23,23 @@ INTERNAL_STEP = "internalStepSize"
 FIXED_STEP = "fixedStepSolver"
 #: The parameters every FMU adds for its Co-Simulation solver (no Modelica variable has them).
 SOLVER_PARAMETERS = (INTERNAL_STEP, FIXED_STEP)
+
+#: The named argument that marks ``pre(b)`` as the guess of a mixed loop's discrete ``b``.
+_HELD = "$held"
+
+
+def held_pre(ref: ir.Expr) -> ir.Call:
+    """The value of a discrete variable ``ref`` of a mixed continuous/discrete loop as its
+    continuous equations read it: the loop's current guess, ``b`` as the last evaluation
+    left it (see :mod:`fmuexport.middle.causal`).  For sorting, solving and differentiation
+    it is ``pre(b)`` (not an unknown of the loop); the back end reads ``b``'s storage and
+    repeats the evaluation until no guess changes, the values of ``pre()`` fixed."""
+    return ir.Call("pre", (ref,), ((_HELD, ir.BoolLiteral(True)),))
+
+
+def is_held_pre(node: ir.Expr) -> bool:
+    """``node`` is a :func:`held_pre`."""
+    return isinstance(node, ir.Call) and node.name == "pre" and any(k == _HELD for k, _ in node.named)
 
 
 def expression_nodes(node: ir.Expr):
