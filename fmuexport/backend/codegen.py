@@ -934,8 +934,10 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
 
 
 #: How often ``modelEvaluate`` repeats its equations for the guesses of the mixed loops' discrete
-#: values (a friction element's ``locked``, ``startForward``: one per mode it tries).
-MIXED_ITERATIONS = 20
+#: values (a friction element's ``locked``, ``startForward``) before it searches for them.
+MIXED_ITERATIONS = 10
+#: The most Boolean guesses whose combinations that search tries (2**n evaluations at most).
+MIXED_SEARCH = 12
 
 
 def _held_variables(model: Model, w: "_Writer") -> list[Variable]:
@@ -955,26 +957,71 @@ def _held_variables(model: Model, w: "_Writer") -> list[Variable]:
 
 
 def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops: bool) -> list[str]:
-    """``modelEvaluate``'s body for a model with mixed continuous/discrete loops: the equations
-    repeated until the discrete values that the loops' continuous equations read (their guesses,
-    the values the last evaluation left) come out as they went in -- the loops' solution for
-    the values of ``pre()``, which stay fixed (MLS 8.6: a mixed system is solved within one
-    pass of the event iteration).  Outside events the relations are frozen and one evaluation
-    is the solution.  A pass whose guesses do not settle keeps the last values (the event
-    iteration goes on from them)."""
+    """``modelEvaluate`` for a model with mixed continuous/discrete loops: the equations
+    (``hx_evaluate``) repeated until the discrete values that the loops' continuous equations
+    read (their guesses: the values the last evaluation left) come out as they went in -- the
+    loops' solution for the values of ``pre()``, which stay fixed (a mixed system is solved
+    within one pass of the event iteration, as in MLS 8.6).  Outside events the relations are
+    frozen and one evaluation is the solution.
+
+    Where that iteration cycles (a friction element's guesses ``startForward`` and
+    ``startBackward`` give each other, ``locked`` never comes out true), in event mode the
+    combinations of the Boolean guesses are tried, those nearest the pass's own first (one
+    value changed, then two, ...), and the first that comes out as it went in is the solution.
+    (Outside events the last iteration's values stand.)  Where none does, the last iteration's values stand: the event iteration goes on from them
+    (and says so if it never settles)."""
     ctype = {"Real": "double", "Integer": "fmi2Integer", "Boolean": "fmi2Boolean"}
-    names = [f"hx_g{k}" for k in range(len(held))]
     now = [f"{_MACRO[v.type]}({w.ids[v.name]})" for v in held]
-    out = [f"    /* the guesses of the mixed loops' discrete values: {', '.join(v.name for v in held)} */",
-           "    int hx_guess;",
-           f"    for (hx_guess = 0; hx_guess < {MIXED_ITERATIONS}; hx_guess++) {{"]
-    out += [f"        const {ctype[v.type]} {g} = {x};" for v, g, x in zip(held, names, now)]
+    booleans = [x for v, x in zip(held, now) if v.type == "Boolean"][:MIXED_SEARCH]
+    out = ["static void hx_evaluate(ModelData *d) {",
+           "#if defined(MODEL_HAS_FUNCTIONS) && MODEL_HAS_FUNCTIONS",
+           "    RT->stamp++;   /* memoized calls: each evaluation afresh (the guesses differ) */",
+           "#endif"]
     if loops:
-        out.append("        if (d->loopFailed > 0) d->loopFailed = 0;")
-    out += ["    " + line if line else line for line in body]
-    same = " && ".join(f"{x} == {g}" for g, x in zip(names, now))
-    out += [f"        if (({same}) || d->loopFailed) break;", "    }"]
-    return out
+        out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
+    out += body or ["    (void)d;"]
+    out += ["}", "",
+            f"/* the guesses of the mixed loops' discrete values: {', '.join(v.name for v in held)} */",
+            "typedef struct {"]
+    out += [f"    {ctype[v.type]} g{k};" for k, v in enumerate(held)]
+    out += ["} HxGuess;", "",
+            "static void hx_guess_get(const ModelData *d, HxGuess *g) {"]
+    out += [f"    g->g{k} = {x};" for k, x in enumerate(now)]
+    out += ["}", "", "static void hx_guess_set(ModelData *d, const HxGuess *g) {"]
+    out += [f"    {x} = g->g{k};" for k, x in enumerate(now)]
+    out += ["}", "", "static int hx_guess_same(const ModelData *d, const HxGuess *g) {",
+            "    return " + " && ".join(f"{x} == g->g{k}" for k, x in enumerate(now)) + ";", "}", "",
+            "void modelEvaluate(ModelData *d) {",
+            "    HxGuess start, g;",
+            "    int k;",
+            "    hx_guess_get(d, &start);",
+            f"    for (k = 0; k < {MIXED_ITERATIONS}; k++) {{",
+            "        hx_guess_get(d, &g);",
+            "        hx_evaluate(d);",
+            "        if (hx_guess_same(d, &g) || d->loopFailed) return;",
+            "    }"]
+    if booleans:
+        n = len(booleans)
+        out += ["    if (d->eventMode || d->isInitial) {",
+                "        /* no fixed point: the Boolean guesses' combinations, fewest changes first */",
+                "        HxGuess last = g, trial;",
+                "        unsigned flips, mask;",
+                f"        for (flips = 1; flips <= {n}u; flips++)",
+                f"            for (mask = 1; mask < (1u << {n}); mask++) {{",
+                "                unsigned m = mask, bits = 0;",
+                "                for (; m; m >>= 1) bits += m & 1u;",
+                "                if (bits != flips) continue;",
+                "                trial = start;"]
+        slots = [k for k, v in enumerate(held) if v.type == "Boolean"][:MIXED_SEARCH]
+        out += [f"                if (mask & {1 << j}u) trial.g{k} = !trial.g{k};" for j, k in enumerate(slots)]
+        out += ["                hx_guess_set(d, &trial);",
+                "                hx_evaluate(d);",
+                "                if (!d->loopFailed && hx_guess_same(d, &trial)) return;",
+                "            }",
+                "        hx_guess_set(d, &last);   /* none: the iteration's last values */",
+                "        hx_evaluate(d);",
+                "    }"]
+    return out   # modelEvaluate's closing brace follows
 
 
 def _generate_model(model: Model, options: CodegenOptions) -> str:
@@ -1072,11 +1119,11 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
     out += ["}", ""]
     out += g.loops
     out += _initial_code(model, w, out)
-    out += ["void modelEvaluate(ModelData *d) {"]
     held = _held_variables(model, w)
     if held:
         out += _mixed_iteration(held, w, evaluate_body, any(isinstance(a, Loop) for a in model.equations))
     else:
+        out += ["void modelEvaluate(ModelData *d) {"]
         if any(isinstance(a, Loop) for a in model.equations):
             out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
         out += evaluate_body or ["    (void)d;"]
