@@ -248,3 +248,57 @@ def test_event_function_of_a_continuous_argument_is_refused(tmp_path):
               y = floor(x);
             end Floor;
             """, "Floor")
+
+
+_STICK_SLIP = """
+    model StickSlip "a mass on the MSL's PartialFriction mode logic, pushed by F = 0.5 + time"
+      parameter Real m = 0.1, f0 = 1, peak = 1.5;
+      Real v(start = -1, fixed = true);
+      Real a, f, sa, F;
+      Boolean startForward(start = false, fixed = true), startBackward(start = false, fixed = true);
+      Boolean locked(start = false);
+      Integer mode(start = 3, fixed = true) "-1 backward, 0 stuck, 1 forward, 3 unknown";
+    equation
+      F = 0.5 + time;
+      der(v) = a;
+      m*a = F - f;
+      startForward = pre(mode) == 0 and (sa > peak*f0 or pre(startForward) and sa > f0)
+        or pre(mode) == -1 and v > 1e10 or initial() and v > 0;
+      startBackward = pre(mode) == 0 and (sa < -peak*f0 or pre(startBackward) and sa < -f0)
+        or pre(mode) == 1 and v < -1e10 or initial() and v < 0;
+      locked = not (pre(mode) == 1 or startForward or pre(mode) == -1 or startBackward);
+      a = if locked then 0 else if startForward then sa - peak*f0 else if startBackward then sa + peak*f0
+          else if pre(mode) == 1 then sa - peak*f0 else if pre(mode) == -1 then sa + peak*f0
+          else sa - sign(v)*peak*f0;
+      f = if locked then sa else if startForward then f0 else if startBackward then -f0
+          else if pre(mode) == 1 then f0 else -f0;
+      mode = if (pre(mode) == 1 or startForward) and v > 0 then 1
+             else if (pre(mode) == -1 or startBackward) and v < 0 then -1 else 0;
+    end StickSlip;
+    """
+
+
+def test_friction_mode_logic_sticks_where_the_mixed_loop_says_so(tmp_path):
+    # Backward sliding until v = 0 at t1 (m dv/dt = F + f0), then stuck while F < peak*f0 (t < 1),
+    # then forward sliding (m dv/dt = F - f0).  At t1 the mixed loop {sa, locked, startForward,
+    # startBackward} must be solved within each event pass: read with the previous pass's values
+    # (pre()), the continuous part cycled between startForward and startBackward (guesses that give
+    # each other; m = 0.1 makes the inertia term dominate) and the element slid off in the wrong
+    # direction or the event iteration never ended.
+    path = tmp_path / "StickSlip.mo"
+    path.write_text(textwrap.dedent(_STICK_SLIP))
+    fmu = str(export_fmu([path], "StickSlip", tmp_path / "out", frontend="new"))
+    t1 = (-15 + math.sqrt(245)) / 10
+
+    def v(t):
+        return -1 + 15 * t + 5 * t * t if t < t1 else (0.0 if t < 1 else 5 * (t * t - t))
+
+    me = simulate_fmu(fmu, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-8,
+                      output=["v", "mode"], stop_time=2.0, output_interval=0.01, timeout=60)
+    co = simulate_fmu(fmu, fmi_type="CoSimulation", output=["v", "mode"], stop_time=2.0, output_interval=0.01,
+                      timeout=60)
+    for name, r in (("ME", me), ("CS", co)):
+        for t, mode in ((0.03, -1), (0.5, 0), (0.99, 0), (1.5, 1), (2.0, 1)):
+            k = int(np.abs(r["time"] - t).argmin())
+            assert abs(r["v"][k] - v(t)) <= 1e-5 * (1 + abs(v(t))), (name, t, r["v"][k], v(t))
+            assert r["mode"][k] == mode, (name, t, r["mode"][k])
