@@ -998,7 +998,11 @@ def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops:
             f"    for (k = 0; k < {MIXED_ITERATIONS}; k++) {{",
             "        hx_guess_get(d, &g);",
             "        hx_evaluate(d);",
-            "        if (hx_guess_same(d, &g) || d->loopFailed) return;",
+            "        if (d->loopFailed) {   /* no solution for these guesses: in event mode, others */",
+            "            if (d->eventMode || d->isInitial) break;",
+            "            return;",
+            "        }",
+            "        if (hx_guess_same(d, &g)) return;",
             "    }"]
     if booleans:
         n = len(booleans)
