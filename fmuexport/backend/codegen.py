@@ -19,7 +19,8 @@ from fmuexport.backend.cexpr import TRANSPARENT_CALLS as _TRANSPARENT
 from fmuexport.backend.cexpr import CExpressionError, to_c
 from fmuexport.backend.functions.modelcalls import model_functions, protect
 from fmuexport.errors import ExportError
-from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, solved_by,
+from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, is_held_pre,
+                                    solved_by,
                                     variables_in)
 
 __all__ = ["DEFAULT_OPTIONS", "CodegenOptions", "c_identifier_map", "event_counts", "event_texts", "generate_config",
@@ -326,7 +327,8 @@ class _Writer:
                 now = f"{_MACRO[v.type]}({self.ids[v.name]})"
                 pre = f"PRE_{_MACRO[v.type]}({self.ids[v.name]})"
                 if name == "pre":
-                    return pre
+                    # a mixed loop's discrete value: its guess, as the last evaluation left it
+                    return now if is_held_pre(n) else pre
                 if name == "edge":
                     return f"({now} && !{pre})"
                 return f"({now} != {pre})"
@@ -1116,6 +1118,101 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
     return cache[options]
 
 
+#: How often ``modelEvaluate`` repeats its equations for the guesses of the mixed loops' discrete
+#: values (a friction element's ``locked``, ``startForward``) before it searches for them.
+MIXED_ITERATIONS = 10
+#: The most Boolean guesses whose combinations that search tries (2**n evaluations at most).
+MIXED_SEARCH = 12
+
+
+def _held_variables(model: Model, w: "_Writer") -> list[Variable]:
+    """The discrete variables that the continuous equations of a mixed loop read as their guess
+    (:func:`fmuexport.middle.model.held_pre`), in the order met."""
+    found: dict[str, Variable] = {}
+    for a in model.equations:
+        roots = [a.expression] if a.expression is not None else []
+        if isinstance(a, Loop):
+            roots += [*a.residuals, *(value for _, value in a.torn)]
+        for root in roots:
+            for n in expression_nodes(root):
+                if is_held_pre(n):
+                    v = w._variable(n.args[0], "pre")
+                    found.setdefault(v.name, v)
+    return list(found.values())
+
+
+def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops: bool) -> list[str]:
+    """``modelEvaluate`` for a model with mixed continuous/discrete loops: the equations
+    (``hx_evaluate``) repeated until the discrete values that the loops' continuous equations
+    read (their guesses: the values the last evaluation left) come out as they went in -- the
+    loops' solution for the values of ``pre()``, which stay fixed (a mixed system is solved
+    within one pass of the event iteration, as in MLS 8.6).  Outside events the relations are
+    frozen and one evaluation is the solution.
+
+    Where that iteration cycles (a friction element's guesses ``startForward`` and
+    ``startBackward`` give each other, ``locked`` never comes out true), in event mode the
+    combinations of the Boolean guesses are tried, those nearest the pass's own first (one
+    value changed, then two, ...), and the first that comes out as it went in is the solution.
+    (Outside events the last iteration's values stand.)  Where none does, the last iteration's values stand: the event iteration goes on from them
+    (and says so if it never settles)."""
+    ctype = {"Real": "double", "Integer": "fmi2Integer", "Boolean": "fmi2Boolean"}
+    now = [f"{_MACRO[v.type]}({w.ids[v.name]})" for v in held]
+    booleans = [x for v, x in zip(held, now) if v.type == "Boolean"][:MIXED_SEARCH]
+    out = ["static void hx_evaluate(ModelData *d) {",
+           "#if defined(MODEL_HAS_FUNCTIONS) && MODEL_HAS_FUNCTIONS",
+           "    RT->stamp++;   /* memoized calls: each evaluation afresh (the guesses differ) */",
+           "#endif"]
+    if loops:
+        out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
+    out += body or ["    (void)d;"]
+    out += ["}", "",
+            f"/* the guesses of the mixed loops' discrete values: {', '.join(v.name for v in held)} */",
+            "typedef struct {"]
+    out += [f"    {ctype[v.type]} g{k};" for k, v in enumerate(held)]
+    out += ["} HxGuess;", "",
+            "static void hx_guess_get(const ModelData *d, HxGuess *g) {"]
+    out += [f"    g->g{k} = {x};" for k, x in enumerate(now)]
+    out += ["}", "", "static void hx_guess_set(ModelData *d, const HxGuess *g) {"]
+    out += [f"    {x} = g->g{k};" for k, x in enumerate(now)]
+    out += ["}", "", "static int hx_guess_same(const ModelData *d, const HxGuess *g) {",
+            "    return " + " && ".join(f"{x} == g->g{k}" for k, x in enumerate(now)) + ";", "}", "",
+            "void modelEvaluate(ModelData *d) {",
+            "    HxGuess start, g;",
+            "    int k;",
+            "    hx_guess_get(d, &start);",
+            f"    for (k = 0; k < {MIXED_ITERATIONS}; k++) {{",
+            "        hx_guess_get(d, &g);",
+            "        hx_evaluate(d);",
+            "        if (d->loopFailed) {   /* no solution for these guesses: in event mode, others */",
+            "            if (d->eventMode || d->isInitial) break;",
+            "            return;",
+            "        }",
+            "        if (hx_guess_same(d, &g)) return;",
+            "    }"]
+    if booleans:
+        n = len(booleans)
+        out += ["    if (d->eventMode || d->isInitial) {",
+                "        /* no fixed point: the Boolean guesses' combinations, fewest changes first */",
+                "        HxGuess last = g, trial;",
+                "        unsigned flips, mask;",
+                f"        for (flips = 1; flips <= {n}u; flips++)",
+                f"            for (mask = 1; mask < (1u << {n}); mask++) {{",
+                "                unsigned m = mask, bits = 0;",
+                "                for (; m; m >>= 1) bits += m & 1u;",
+                "                if (bits != flips) continue;",
+                "                trial = start;"]
+        slots = [k for k, v in enumerate(held) if v.type == "Boolean"][:MIXED_SEARCH]
+        out += [f"                if (mask & {1 << j}u) trial.g{k} = !trial.g{k};" for j, k in enumerate(slots)]
+        out += ["                hx_guess_set(d, &trial);",
+                "                hx_evaluate(d);",
+                "                if (!d->loopFailed && hx_guess_same(d, &trial)) return;",
+                "            }",
+                "        hx_guess_set(d, &last);   /* none: the iteration's last values */",
+                "        hx_evaluate(d);",
+                "    }"]
+    return out   # modelEvaluate's closing brace follows
+
+
 def _generate_model(model: Model, options: CodegenOptions) -> str:
     w = _Writer(model, options=options)
     g = _generated(model, options)
@@ -1219,10 +1316,14 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
     out += g.loops
     out += _initial_code(model, w, out)
     out += _homotopy_code(out)
-    out += ["void modelEvaluate(ModelData *d) {"]
-    if any(isinstance(a, Loop) for a in model.equations):
-        out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
-    out += evaluate_body or ["    (void)d;"]
+    held = _held_variables(model, w)
+    if held:
+        out += _mixed_iteration(held, w, evaluate_body, any(isinstance(a, Loop) for a in model.equations))
+    else:
+        out += ["void modelEvaluate(ModelData *d) {"]
+        if any(isinstance(a, Loop) for a in model.equations):
+            out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
+        out += evaluate_body or ["    (void)d;"]
     out += ["}", "", "void modelWhen(ModelData *d) {"]
     out += g.when or ["    (void)d;"]
     out += ["}", "", "void modelWhenConditions(ModelData *d) {"]
