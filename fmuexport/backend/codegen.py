@@ -1153,8 +1153,8 @@ def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops:
     ``startBackward`` give each other, ``locked`` never comes out true), in event mode the
     combinations of the Boolean guesses are tried, those nearest the pass's own first (one
     value changed, then two, ...), and the first that comes out as it went in is the solution.
-    (Outside events the last iteration's values stand.)  Where none does, the last iteration's values stand: the event iteration goes on from them
-    (and says so if it never settles)."""
+    (Outside events the last iteration's values stand.)  Where none does, the last iteration's
+    values stand: the event iteration goes on from them (and says so if it never settles)."""
     ctype = {"Real": "double", "Integer": "fmi2Integer", "Boolean": "fmi2Boolean"}
     now = [f"{_MACRO[v.type]}({w.ids[v.name]})" for v in held]
     booleans = [x for v, x in zip(held, now) if v.type == "Boolean"][:MIXED_SEARCH]
