@@ -236,3 +236,6 @@ class FlatClass:
     vendor: dict[str, object] = field(default_factory=dict)
     files: tuple[str, ...] = ()
     where: str = ""
+    #: the variables declared of an enumeration type, by flat name: the type's qualified name and
+    #: its literals in order (the variable holds the literal's position, 1..n, as an Integer)
+    enumerations: dict[str, tuple[str, tuple[str, ...]]] = field(default_factory=dict)

@@ -290,6 +290,16 @@ def test_an_importer_that_ignores_clocks_is_refused_not_answered_wrongly(fmus, o
     assert message in capfd.readouterr().out
 
 
+def test_the_new_front_end_gives_enumerations_their_fmi3_type(tmp_path):
+    from fmuexport.backend.fmi3.variables import layout
+    from fmuexport.export import read_model
+
+    model = read_model([USER_MODELS], "UserModels.BooleanEnumParameter", frontend="new")
+    mode = next(v for v in model.variables if v.name == "mode")
+    assert (mode.enumeration.name, mode.enumeration.literals) == ("UserModels.Blocks.Mode", ("Slow", "Fast"))
+    assert next(v for v in layout(model).variables if v.name == "mode").type == "Enumeration"
+
+
 def test_sample_outside_a_when_condition_is_refused_for_fmi3(tmp_path):
     model = tmp_path / "SampleValue.mo"
     model.write_text("model SampleValue\n  Boolean b;\n  Real x(start = 0, fixed = true);\n"

@@ -491,6 +491,7 @@ class Translator:
             name=class_name, model=model, functions=functions.called(model, objects, self.functions),
             external_objects=objects,
             structural=frozenset(self.ctx.structural), display_units=dict(self._display_units),
+            enumerations=dict(self._enumerations),
             state_select=dict(self._state_select),
             description=top.definition.description, experiment=annotations_.experiment(annotation),
             vendor=annotations_.vendor(annotation), files=tuple(self.ctx.loader.files_read),
@@ -547,6 +548,7 @@ class Translator:
 
     def _variables(self, instances: list[Node]) -> list[FlatVariable]:
         self._display_units: dict[str, str] = {}
+        self._enumerations: dict[str, tuple[str, tuple[str, ...]]] = {}
         self._state_select: dict[str, str] = {}
         out: list[FlatVariable] = []
         builtin_components = []
@@ -591,6 +593,8 @@ class Translator:
         display = _string_attribute(attr("displayUnit"), component, "displayUnit")
         if display:
             self._display_units[name] = display
+        if isinstance(t, Enumeration):
+            self._enumerations[name] = (t.qualified, t.literals)
         state_select = attr("stateSelect") if base == "Real" else None
         if state_select is not None:
             try:  # StateSelect.never ... always are 1 ... 5

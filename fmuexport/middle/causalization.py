@@ -34,7 +34,7 @@ from fmuexport.middle.expressions import reads as current_reads
 from fmuexport.middle.function_calls import hide_arrays, opaque_names, restore_arrays
 from fmuexport.middle.initialization import causal_initialization, computed_reads, impure_calls, impure_functions
 from fmuexport.middle.pipeline import causalize_class
-from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, SOLVER_PARAMETERS, Assertion, Assignment,
+from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, SOLVER_PARAMETERS, Assertion, Assignment, Enumeration,
                                     Experiment, InitialBlock, Initialization, Loop, Model, Variable, WhenBranch,
                                     WhenClause, expression_nodes, solved_by, variables_in)
 
@@ -714,6 +714,9 @@ def model_of(flat_class: FlatClass) -> Model:
     model.flat_functions = dict(flat_class.functions)
     model.external_objects = tuple(flat_class.external_objects)
     for v in model.variables:
+        declared = flat_class.enumerations.get(v.name)
+        if declared is not None and v.type == "Integer":
+            v.enumeration = Enumeration(*declared)
         if v.start is not None and not math.isfinite(v.start):
             raise ExportError(f"{where}: start value of {v.name!r} is not finite")
     return model
