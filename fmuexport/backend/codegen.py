@@ -652,12 +652,15 @@ class _Generated:
     delays: int = 0
 
 
-def _backtracking(n: int, residuals: str) -> list[str]:
-    """After 10 plain Newton steps (where every loop that converges at all has), each step is
-    halved while it does not decrease the largest residual: Newton's method on a piecewise
-    linear loop (an operational amplifier's saturation) otherwise jumps between the pieces."""
+def _damping(n: int, residuals: str) -> list[str]:
+    """The step ``dx`` shortened (halved, at most 30 times) while the residuals at ``x + dx`` are
+    not finite (an exponential overflowing beyond the solution: a diode's current from a start
+    far off) and, after 10 plain Newton steps (where every loop that converges at all has), while
+    it does not decrease the largest residual: Newton's method on a piecewise linear loop (an
+    operational amplifier's saturation) otherwise jumps between the pieces.  ``f`` holds the
+    residuals at ``x`` on entry and at the point taken on exit (``fresh``)."""
     return [
-        "        if (it >= 10) {",
+        "        {",
         "            double f0n = 0.0, lam = 1.0;",
         "            int m;",
         f"            for (i = 0; i < {n}; i++) f0n = fmax(f0n, fabs(f[i]));",
@@ -666,18 +669,30 @@ def _backtracking(n: int, residuals: str) -> list[str]:
         f"                for (i = 0; i < {n}; i++) g[i] = x[i] + lam * dx[i];",
         f"                {residuals}(d, g, f);",
         f"                for (i = 0; i < {n}; i++) fn = fmax(fn, fabs(f[i]));",
-        "                if (fn < f0n) break;",
+        "                if (isfinite(fn) && (it < 10 || fn < f0n)) break;",
         "                lam *= 0.5;",
         "            }",
         f"            for (i = 0; i < {n}; i++) dx[i] *= lam;",
+        "            fresh = m < 30;",
         "        }",
     ]
 
 
+#: The relative size of the finite-difference steps of a loop's Jacobian, and the smallest
+#: magnitude an unknown's step is relative to: a current of a milliampere steps by 1.5e-11 A,
+#: not 1.5e-8 A, which behind a gain of 1e4 and 100 kOhm (an operational amplifier's) is 15 V,
+#: across its saturation.
+_FD_STEP = "1.4901161193847656e-08"
+_FD_FLOOR = "1e-3"
+
+
 def _loop_code(model: Model, w: "_Writer") -> list[str]:
     """One C function per algebraic loop: Newton's method with a finite-difference Jacobian
-    on its residuals, from the unknowns' current values (the last solution, or the starts).
-    Converged when the Newton step is below 1e-12 relative (or a residual is exactly zero);
+    on its residuals, from the unknowns' current values (the last solution, or the starts),
+    damped (:func:`_damping`).  Converged when the full Newton step is below 1e-12 relative, or
+    every residual is at the rounding level of its terms (below 1e-13 of the sum over the
+    unknowns of its Jacobian entry times the unknown's size: a finite-difference Jacobian's
+    step may never get below 1e-12 on an ill-conditioned loop), or a residual is exactly zero;
     otherwise, after 100 iterations or at a singular Jacobian, the unknowns become NaN and
     ``d->loopFailed`` names the loop, which ``modelCheck`` reports."""
     lines: list[str] = []
@@ -693,30 +708,37 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
         lines += ["}", "",
                   f"static void hx_loop_{k}(ModelData *d) {{",
                   f"    double x[{n}], f[{n}], g[{n}], J[{n * n}], dx[{n}];",
-                  "    int i, j, r, it, ok = 0;"]
+                  "    int i, j, r, it, ok = 0, fresh = 0;"]
         # from the start values during initialization (Modelica's iteration start), else
         # from the last solution
         lines += [f"    x[{i}] = (d->isInitial || !isfinite({r})) ? {_double(g)} : {r};"
                   for i, (r, g) in enumerate(zip(refs, loop.guesses))]
         lines += [
             "    for (it = 0; it < 100 && !ok; it++) {",
-            f"        hx_loop_{k}_residuals(d, x, f);",
+            f"        if (!fresh) hx_loop_{k}_residuals(d, x, f);",
             f"        for (i = 0, r = 1; i < {n}; i++) if (f[i] != 0.0) r = 0;",
             "        if (r) { ok = 1; break; }",
+            f"        for (i = 0; i < {n}; i++) if (!isfinite(f[i])) break;",
+            f"        if (i < {n}) break;",
             f"        for (j = 0; j < {n}; j++) {{  /* the Jacobian, by forward differences */",
-            "            const double xj = x[j], h = 1.4901161193847656e-08 * (fabs(xj) > 1.0 ? fabs(xj) : 1.0);",
+            f"            const double xj = x[j], h = {_FD_STEP} * fmax(fabs(xj), {_FD_FLOOR});",
             "            x[j] = xj + h;",
             f"            hx_loop_{k}_residuals(d, x, g);",
-            f"            for (i = 0; i < {n}; i++) J[i * {n} + j] = (g[i] - f[i]) / h;",
+            f"            for (i = 0; i < {n}; i++) J[i * {n} + j] = (g[i] - f[i]) / (x[j] - xj);",
             "            x[j] = xj;",
             "        }",
+            f"        for (i = 0, r = 1; i < {n} && r; i++) {{  /* the residuals at rounding level */",
+            "            double scale = 0.0;",
+            f"            for (j = 0; j < {n}; j++) scale += fabs(J[i * {n} + j]) * fmax(fabs(x[j]), {_FD_FLOOR});",
+            "            if (!(fabs(f[i]) <= 1e-13 * scale)) r = 0;",
+            "        }",
+            "        if (r) { ok = 1; break; }",
             f"        for (i = 0; i < {n}; i++) dx[i] = -f[i];",
             f"        if (!hx_solve_linear({n}, J, dx)) break;",
-            *_backtracking(n, f"hx_loop_{k}_residuals"),
-            "        for (i = 0, r = 1; i < " + str(n) + "; i++) {",
-            "            x[i] += dx[i];",
+            "        for (i = 0, r = 1; i < " + str(n) + "; i++)  /* converged: the full step is small */",
             "            if (!(fabs(dx[i]) <= 1e-12 * (1.0 + fabs(x[i])))) r = 0;",
-            "        }",
+            *_damping(n, f"hx_loop_{k}_residuals"),
+            f"        for (i = 0; i < {n}; i++) x[i] += dx[i];",
             "        if (r) ok = 1;",
             "    }",
             f"    if (!ok) {{ d->loopFailed = {k + 1}; for (i = 0; i < {n}; i++) x[i] = NAN; }}",
