@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import ctypes
+import math
+
 import pytest
 from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
 
 from fmuexport.export import export_fmu
+from tests.fmu_calls import me_instance, remove
 
 NO_SOLUTION = """package Loops
   model NoSolution "x^2 + 1 + time = 0 has no real solution"
@@ -18,6 +23,22 @@ NO_SOLUTION = """package Loops
   equation
     x ^ 3 + x = 2 + time;
   end Cubic;
+  model Kink "an amplifier (gain 1e4, saturating at 15 V) drives 10 kOhm, its input fed back by
+    100 kOhm: a Jacobian column by a step of 1.5e-8 A is 15 V, across the saturation"
+    Real i(start = 0) "the output current, about -1 mA";
+    Real vout;
+    Real s = -100.001 - 1e-4 * time;
+  equation
+    vout = min(max(1e4 * (s - 1e5 * i), -15), 15);
+    vout = 1e4 * i;
+  end Kink;
+  model Runaway "y^2 = 1 - x: the loop for y has no solution where x > 1"
+    Real x(start = 0, fixed = true);
+    Real y(start = 1);
+  equation
+    der(x) = y - 2;
+    y * y = 1 - x;
+  end Runaway;
 end Loops;
 """
 
@@ -27,7 +48,7 @@ def loops(tmp_path_factory):
     root = tmp_path_factory.mktemp("loops")
     (root / "Loops.mo").write_text(NO_SOLUTION)
     return {name: export_fmu([root / "Loops.mo"], f"Loops.{name}", root / "out")
-            for name in ("NoSolution", "Cubic")}
+            for name in ("NoSolution", "Cubic", "Kink", "Runaway")}
 
 
 def test_a_loop_without_solution_is_an_error_naming_the_loop(loops):
@@ -46,3 +67,44 @@ def test_newton_finds_the_root_from_a_poor_start(loops, fmi_type):
     result = simulate_fmu(str(loops["Cubic"]), fmi_type=fmi_type, stop_time=1.0, output=["x"])
     for t, x in zip(result["time"], result["x"]):
         assert abs(x ** 3 + x - 2 - t) < 1e-10, (t, x)
+
+
+@pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
+def test_newton_solves_a_saturating_amplifier_to_its_precision(loops, fmi_type):
+    # a Jacobian by steps relative to the unknowns (not 1.5e-8 A for a milliampere), and
+    # convergence on the full Newton step, not on a step the line search shortened
+    result = simulate_fmu(str(loops["Kink"]), fmi_type=fmi_type, stop_time=1.0, output=["i", "vout"])
+    for t, i, vout in zip(result["time"], result["i"], result["vout"]):
+        s = -100.001 - 1e-4 * t
+        assert abs(vout - 1e4 * i) < 1e-7 and abs(vout - 1e4 * (s - 1e5 * i)) < 1e-6, (t, i, vout)
+
+
+def test_a_loop_failing_at_a_trial_point_of_me_is_a_warning_with_nan_derivatives(loops):
+    """An integrator's trial point where a loop has no solution: NaN derivatives and a warning
+    (the integrator shortens its step), the instance usable; at a completed step, an error."""
+    fmu = me_instance(loops["Runaway"])
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        assert not fmu.newDiscreteStates()[0]
+        fmu.enterContinuousTimeMode()
+        fmu.setContinuousStates((ctypes.c_double * 1)(2.0), 1)   # y * y = -1
+        dx = (ctypes.c_double * 1)()
+        fmu.getDerivatives(dx, 1)
+        assert math.isnan(dx[0])
+        assert any("the algebraic loop for" in m and "NaN" in m for m in fmu.messages), fmu.messages
+        fmu.setContinuousStates((ctypes.c_double * 1)(float("nan")), 1)  # the integrator's next iterate
+        fmu.getDerivatives(dx, 1)
+        assert math.isnan(dx[0])
+        fmu.setContinuousStates((ctypes.c_double * 1)(0.75), 1)  # the shorter step
+        fmu.getDerivatives(dx, 1)
+        assert abs(dx[0] - (0.5 - 2)) < 1e-12
+        assert fmu.completedIntegratorStep() == (False, False)
+        fmu.setContinuousStates((ctypes.c_double * 1)(2.0), 1)
+        with pytest.raises(FMICallException):   # never an accepted step with NaN
+            fmu.completedIntegratorStep()
+        assert "has no solution" in fmu.messages[-1], fmu.messages
+    finally:
+        fmu.freeInstance()
+        remove(fmu)

@@ -449,8 +449,14 @@ def test_me_wrong_sizes_and_api(fmu, md):
     expect_error(me.setContinuousStates, x, 2, log=me.log, match="called in state EventMode")
     me.enterContinuousTimeMode()
     expect_error(me.setContinuousStates, x, 3, log=me.log, match="nx = 3, expected 2")
-    expect_error(me.setContinuousStates, (c_double * 2)(1.0, float("nan")), 2, log=me.log,
-                 match="x1 = nan is not finite")
+    # NaN states (an integrator's iterate after NaN derivatives, see test_exporter_loops): a
+    # warning, and NaN derivatives, so that the integrator shortens its step
+    me.log.clear()
+    me.setContinuousStates((c_double * 2)(1.0, float("nan")), 2)
+    assert (1, "logStatusWarning") in {m[:2] for m in me.log.messages}, me.log.messages
+    assert "x1 = nan is not finite" in me.log.text()
+    me.getDerivatives(x, 2)
+    assert any(math.isnan(v) for v in x[:2])
     me.getNominalsOfContinuousStates(x, 2)
     assert list(x[:2]) == [1.0, 1.0]
     me.setTime(0.5)

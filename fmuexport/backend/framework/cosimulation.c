@@ -200,6 +200,7 @@ void hexlowResetInstance(ModelInstance *inst) {
     s->d.time = 0.0;
     s->state = Instantiated;
     s->isDirtyValues = true;
+    s->nonfiniteStates = false;
     s->startTime = 0.0;
     s->stopTimeDefined = false;
     s->stopTime = 0.0;
@@ -346,6 +347,29 @@ fmi2Status hexlowEvaluate(ModelInstance *inst, const char *caller) {
     modelEvaluate(&inst->s.d);
     inst->s.isDirtyValues = false;
     TAKE_TERMINATE(inst);
+    /* ME in continuous time: an algebraic loop without a solution at a point an importer's
+     * integrator tried (a predicted step too long: a diode's heating that no temperature
+     * balances) is a warning, and its unknowns, and whatever derivative they reach, are NaN:
+     * the integrator rejects the step and tries a shorter one (FMI 2.0 names fmi2Discard for
+     * this, which importers such as fmpy's CVODE cannot take).  The instance stays usable and
+     * is evaluated again at the next point (the integrator's Newton iterate after NaN
+     * derivatives has NaN states: fmi2SetContinuousStates takes them with a warning, and
+     * they give NaN too); a completed step there is an error (fmi2CompletedIntegratorStep),
+     * so a NaN never becomes an accepted state. */
+    if ((inst->s.d.loopFailed > 0 || inst->s.nonfiniteStates) && !inst->s.d.functionFailed
+        && inst->type == fmi2ModelExchange && inst->s.state == ContinuousTimeMode) {
+        if (inst->s.nonfiniteStates) {   /* the integrator's next iterate after NaN derivatives */
+            hexlowLog(inst, fmi2Warning, LogStatusWarning, "%s: at t = %.16g: a state is NaN: so "
+                      "are the values it reaches", caller, inst->s.d.time);
+        } else {
+            const char *msg = modelCheck(&inst->s.d);
+            hexlowLog(inst, fmi2Warning, LogStatusWarning, "%s: at t = %.16g: %s; the values it "
+                      "reaches are NaN, for the integrator to retry with a shorter step", caller,
+                      inst->s.d.time, msg ? msg : "an algebraic loop failed");
+        }
+        inst->s.isDirtyValues = true;
+        return fmi2Warning;
+    }
     /* a failed algebraic loop (or function) leaves NaN behind: say which before which variable */
     if (((inst->s.d.loopFailed || inst->s.d.functionFailed) && hexlowRunModelCheck(inst, caller) != fmi2OK)
         || hexlowCheckFinite(inst, caller) != fmi2OK || hexlowRunModelCheck(inst, caller) != fmi2OK) {
@@ -389,6 +413,15 @@ static fmi2Status inputsChangedEvent(ModelInstance *inst, const char *caller, bo
     return fmi2OK;
 }
 #endif
+
+fmi2Status hexlowFailedStep(ModelInstance *inst, const char *caller) {
+    if (inst->s.state != Error) {   /* the warning of a failed loop (hexlowEvaluate): an error now */
+        if (hexlowRunModelCheck(inst, caller) == fmi2OK)
+            logError(inst, "%s: the model's equations failed at t = %.16g", caller, inst->s.d.time);
+        inst->s.state = Error;
+    }
+    return fmi2Error;
+}
 
 fmi2Status hexlowEnsureEvaluated(ModelInstance *inst, const char *caller) {
     if (!inst->s.isDirtyValues || inst->s.state == Error) return fmi2OK;
@@ -873,7 +906,8 @@ fmi2Status hexlowInitialize(ModelInstance *inst, const char *caller) {
 }
 
 fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double z[]) {
-    if (hexlowEnsureEvaluated(inst, caller) != fmi2OK) return fmi2Error;
+    const fmi2Status evaluated = hexlowEnsureEvaluated(inst, caller);
+    if (evaluated > fmi2Warning) return fmi2Error;
 #if MODEL_HAS_EVENTS && N_EVENT_INDICATORS > 0
     modelEventIndicators(&inst->s.d, z);
     if (inst->s.d.functionFailed) {   /* a function in an indicator raised an error */
@@ -895,7 +929,7 @@ fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double
 #else
     (void)z;
 #endif
-    return fmi2OK;
+    return evaluated;
 }
 
 /* ------------------------------------------------------------------------- */

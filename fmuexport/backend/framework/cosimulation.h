@@ -60,6 +60,7 @@ typedef struct {
     ModelData d;
     ModelState state;
     bool isDirtyValues;        /* inputs/parameters/time/states changed since the last evaluation */
+    bool nonfiniteStates;      /* ME: the importer set a NaN state (after NaN derivatives) */
     double startTime;
     bool stopTimeDefined;
     double stopTime;
@@ -171,6 +172,9 @@ void hexlowFreeAllFMUstates(ModelInstance *inst);
  * repeats passes until nothing changes; hexlowEndEvent advances the samples
  * and freezes the relations for continuous time.  hexlowNextEventTime is the
  * next time event after the current time, INFINITY if none. */
+/* ME: the error at a completed integrator step whose evaluation failed (hexlowEnsureEvaluated
+ * not fmi2OK: an algebraic loop's warning, in continuous time, is an error there). */
+fmi2Status hexlowFailedStep(ModelInstance *inst, const char *caller);
 void hexlowBeginEvent(ModelInstance *inst);
 fmi2Status hexlowEventPass(ModelInstance *inst, const char *caller, bool *changed,
                            bool *statesChanged);

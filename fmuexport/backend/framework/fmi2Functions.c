@@ -298,13 +298,15 @@ fmi2Status fmi2Reset(fmi2Component c) {
     fmi2Status fmi2Get##T(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,    \
                           fmi2##T value[]) {                                             \
         size_t k;                                                                        \
+        fmi2Status status = fmi2OK;                                                      \
         BEGIN(fmi2Get##T, FOR_BOTH);                                                     \
         CHECK_ARRAYS(fmi2Get##T);                                                        \
         for (k = 0; k < nvr; k++)                                                        \
             if (vrOutOfRange(inst, "fmi2Get" #T, #T, vr[k], N)) return fmi2Error;        \
-        if (nvr > 0 && hexlowEnsureEvaluated(inst, "fmi2Get" #T) != fmi2OK) return fmi2Error; \
+        if (nvr > 0) status = hexlowEnsureEvaluated(inst, "fmi2Get" #T);                \
+        if (status > fmi2Warning) return fmi2Error;                                      \
         for (k = 0; k < nvr; k++) value[k] = convert(inst->s.d.array[vr[k]]);            \
-        return fmi2OK;                                                                   \
+        return status;                                                                   \
     }
 
 DEFINE_GETTER(Real, N_REAL_VARIABLES, r, AS_IS)
@@ -554,7 +556,8 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
     *terminateSimulation = fmi2False;
     /* An accepted step is where model assertions are checked in ME, and where each delay()
      * takes a sample. */
-    if (hexlowEnsureEvaluated(inst, "fmi2CompletedIntegratorStep") != fmi2OK) return fmi2Error;
+    if (hexlowEnsureEvaluated(inst, "fmi2CompletedIntegratorStep") != fmi2OK)
+        return hexlowFailedStep(inst, "fmi2CompletedIntegratorStep");
 #if N_DELAYS > 0
     HX_DELAY_RECORD(&inst->s.d);
 #endif
@@ -580,26 +583,33 @@ fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n
     BEGIN(fmi2SetContinuousStates, FOR_ME);
     if (wrongSize(inst, "fmi2SetContinuousStates", "nx", nx, N_STATES)) return fmi2Error;
     if (nx > 0 && nullArg(inst, "fmi2SetContinuousStates", "x[]", x)) return fmi2Error;
+    inst->s.nonfiniteStates = false;
     for (k = 0; k < nx; k++)
         if (!isfinite(x[k])) {
-            logError(inst, "fmi2SetContinuousStates: %s = %.16g is not finite at t = %.16g; "
-                     "states not set", modelRealInfo[modelStateVR[k]].name, x[k], inst->s.d.time);
-            return fmi2Error;
+            /* an integrator's iterate after the NaN derivatives of a failed algebraic loop
+             * (hexlowEvaluate): a warning, and NaN derivatives again, so that it shortens the
+             * step; a completed step at such states is an error */
+            hexlowLog(inst, fmi2Warning, LogStatusWarning, "fmi2SetContinuousStates: %s = %.16g "
+                      "is not finite at t = %.16g", modelRealInfo[modelStateVR[k]].name, x[k],
+                      inst->s.d.time);
+            inst->s.nonfiniteStates = true;
         }
     for (k = 0; k < nx; k++) inst->s.d.r[modelStateVR[k]] = x[k];
     if (nx > 0) inst->s.isDirtyValues = true;
-    return fmi2OK;
+    return inst->s.nonfiniteStates ? fmi2Warning : fmi2OK;
 }
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
     size_t k;
+    fmi2Status status;
     BEGIN(fmi2GetDerivatives, FOR_ME);
     if (wrongSize(inst, "fmi2GetDerivatives", "nx", nx, N_STATES)) return fmi2Error;
     if (nx > 0 && nullArg(inst, "fmi2GetDerivatives", "derivatives[]", derivatives))
         return fmi2Error;
-    if (hexlowEnsureEvaluated(inst, "fmi2GetDerivatives") != fmi2OK) return fmi2Error;
+    status = hexlowEnsureEvaluated(inst, "fmi2GetDerivatives");
+    if (status > fmi2Warning) return fmi2Error;
     for (k = 0; k < nx; k++) derivatives[k] = inst->s.d.r[modelDerivativeVR[k]];
-    return fmi2OK;
+    return status;   /* fmi2Warning: a loop failed, some derivatives are NaN (hexlowEvaluate) */
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
@@ -617,7 +627,7 @@ fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
     if (nx > 0 && nullArg(inst, "fmi2GetContinuousStates", "x[]", x)) return fmi2Error;
     /* In initialisation mode states with calculated start values depend on
      * parameters that may just have been set. */
-    if (hexlowEnsureEvaluated(inst, "fmi2GetContinuousStates") != fmi2OK) return fmi2Error;
+    if (hexlowEnsureEvaluated(inst, "fmi2GetContinuousStates") > fmi2Warning) return fmi2Error;
     for (k = 0; k < nx; k++) x[k] = inst->s.d.r[modelStateVR[k]];
     return fmi2OK;
 }

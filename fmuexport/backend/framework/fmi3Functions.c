@@ -572,7 +572,7 @@ static bool checkReferences(ModelInstance *inst, const char *fn, const char *fun
  * are read as they are). */
 static bool readyToRead(ModelInstance *inst, const char *fn, size_t nvr) {
     if (nvr == 0 || inst->s.state == Instantiated) return true;
-    return hexlowEnsureEvaluated(inst, fn) == fmi2OK;
+    return hexlowEnsureEvaluated(inst, fn) <= fmi2Warning;   /* a warning: a loop failed (NaN) */
 }
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
@@ -1174,7 +1174,8 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetF
         if (tickMissed(w, "fmi3CompletedIntegratorStep", inst->s.d.time)) return fmi3Error;
         /* an accepted step is where model assertions are checked in ME, and where each delay()
          * takes a sample */
-        if (hexlowEnsureEvaluated(inst, "fmi3CompletedIntegratorStep") != fmi2OK) return fmi3Error;
+        if (hexlowEnsureEvaluated(inst, "fmi3CompletedIntegratorStep") != fmi2OK)
+            return (fmi3Status)hexlowFailedStep(inst, "fmi3CompletedIntegratorStep");
         HX_DELAY_RECORD(&inst->s.d);
         return fmi3OK;
     }
@@ -1198,28 +1199,32 @@ fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 x[],
     BEGIN(fmi3SetContinuousStates, MASK_fmi3SetContinuousStates, FOR_ME);
     if (wrongSize(inst, "fmi3SetContinuousStates", "nContinuousStates", nx, N_STATES)) return fmi3Error;
     if (nx > 0 && nullArg(inst, "fmi3SetContinuousStates", "continuousStates[]", x)) return fmi3Error;
+    inst->s.nonfiniteStates = false;
     for (k = 0; k < nx; k++)
-        if (!isfinite(x[k])) {
-            logError(inst, "fmi3SetContinuousStates: %s = %.16g is not finite at t = %.16g; "
-                     "states not set", modelRealInfo[modelStateVR[k]].name, x[k], inst->s.d.time);
-            return fmi3Error;
+        if (!isfinite(x[k])) {   /* after NaN derivatives (see fmi2SetContinuousStates) */
+            hexlowLog(inst, fmi2Warning, LogStatusWarning, "fmi3SetContinuousStates: %s = %.16g "
+                      "is not finite at t = %.16g", modelRealInfo[modelStateVR[k]].name, x[k],
+                      inst->s.d.time);
+            inst->s.nonfiniteStates = true;
         }
     for (k = 0; k < nx; k++) inst->s.d.r[modelStateVR[k]] = x[k];
     if (nx > 0) inst->s.isDirtyValues = true;
-    return fmi3OK;
+    return inst->s.nonfiniteStates ? fmi3Warning : fmi3OK;
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
                                              size_t nx) {
     size_t k;
+    fmi2Status status;
     BEGIN(fmi3GetContinuousStateDerivatives, MASK_fmi3GetContinuousStateDerivatives, FOR_ME);
     if (wrongSize(inst, "fmi3GetContinuousStateDerivatives", "nContinuousStates", nx, N_STATES))
         return fmi3Error;
     if (nx > 0 && nullArg(inst, "fmi3GetContinuousStateDerivatives", "derivatives[]", derivatives))
         return fmi3Error;
-    if (hexlowEnsureEvaluated(inst, "fmi3GetContinuousStateDerivatives") != fmi2OK) return fmi3Error;
+    status = hexlowEnsureEvaluated(inst, "fmi3GetContinuousStateDerivatives");
+    if (status > fmi2Warning) return fmi3Error;
     for (k = 0; k < nx; k++) derivatives[k] = inst->s.d.r[modelDerivativeVR[k]];
-    return fmi3OK;
+    return (fmi3Status)status;   /* fmi3Warning: a loop failed, some derivatives are NaN */
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t ni) {
@@ -1238,7 +1243,7 @@ fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 x[], size_
     if (nx > 0 && nullArg(inst, "fmi3GetContinuousStates", "continuousStates[]", x)) return fmi3Error;
     /* in initialization mode states with calculated start values depend on parameters that
      * may just have been set */
-    if (hexlowEnsureEvaluated(inst, "fmi3GetContinuousStates") != fmi2OK) return fmi3Error;
+    if (hexlowEnsureEvaluated(inst, "fmi3GetContinuousStates") > fmi2Warning) return fmi3Error;
     for (k = 0; k < nx; k++) x[k] = inst->s.d.r[modelStateVR[k]];
     return fmi3OK;
 }
