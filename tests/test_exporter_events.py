@@ -248,3 +248,61 @@ def test_event_function_of_a_continuous_argument_is_refused(tmp_path):
               y = floor(x);
             end Floor;
             """, "Floor")
+
+
+def test_relations_of_nanoseconds_switch_at_their_own_crossings(tmp_path):
+    # the tolerance a crossing counts within is at most 1e-6 of the indicator's size: x < 3.5e-9
+    # is not crossed yet at the event of x < 3e-9 (a logic gate's pulse edges, ns apart)
+    fmu = str(_export_text(tmp_path, """
+        model Nanoseconds
+          Real x(start = 0, fixed = true);
+          Real a;
+          Real b;
+        equation
+          der(x) = 1;
+          a = if x < 3e-9 then 1 else 0;
+          b = if x < 3.5e-9 then 1 else 0;
+        end Nanoseconds;
+        """, "Nanoseconds"))
+    r = simulate_fmu(fmu, fmi_type="ModelExchange", solver="CVode", output=["a", "b"], stop_time=1e-8,
+                     output_interval=1e-10)
+    for t, a, b in zip(r["time"], r["a"], r["b"]):
+        if abs(t - 3e-9) > 2e-11 and abs(t - 3.5e-9) > 2e-11:
+            assert (a, b) == ((t < 3e-9) * 1.0, (t < 3.5e-9) * 1.0), (t, a, b)
+
+
+def test_an_event_within_rounding_of_a_time_event_is_that_time_event(tmp_path):
+    # a state event an importer locates an ulp before a time event (NandGate: a pulse's end at
+    # the end of the supply's ramp): the time event is handled with it, not announced for the
+    # next instant, a step no integrator can take
+    fmu = _export_text(tmp_path, """
+        model NearTimeEvent
+          Real x(start = 0, fixed = true);
+          Real y;
+        equation
+          der(x) = 1;
+          y = if time < 1e-9 then 0 else 1;
+        end NearTimeEvent;
+        """, "NearTimeEvent")
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(str(fmu)),
+                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="near")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    while fmu.newDiscreteStates()[0]:
+        pass
+    fmu.enterContinuousTimeMode()
+    t = math.nextafter(1e-9, 0.0)
+    fmu.setTime(t)
+    fmu.setContinuousStates((c_double * 1)(t), 1)
+    fmu.enterEventMode()
+    info = fmu.newDiscreteStates()
+    while info[0]:
+        info = fmu.newDiscreteStates()
+    assert not info[4], info   # no next time event: the one at 1e-9 is handled
+    assert fmu.getReal([vr["y"]]) == [1.0]
+    fmu.terminate()
+    fmu.freeInstance()

@@ -12,6 +12,7 @@
  *
  * No mutable static data anywhere: two instances in one process share nothing.
  * All memory comes from the environment's allocateMemory/freeMemory. */
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -749,6 +750,20 @@ static fmi2Status checkResults(ModelInstance *inst, const char *caller) {
 
 void hexlowBeginEvent(ModelInstance *inst) {
     ModelData *d = &inst->s.d;
+#if MODEL_HAS_EVENTS
+    /* ME: an event (a state event an importer's root finder located) a few rounding errors
+     * before a time event is that time event too: the time moves to its instant, so that its
+     * relations switch now.  Else the next event time an importer is told would be within
+     * rounding of now, a step no integrator can take (CVODE: "tout too close to t0"). */
+    if (inst->type == fmi2ModelExchange && !inst->clocked) {
+        const double next = modelNextTimeEvent(d);
+        if (isfinite(next) && next - d->time <= 16.0 * DBL_EPSILON * fabs(next)) {
+            logEvent(inst, "event at t = %.16g: the time event at t = %.16g, within rounding, "
+                     "is handled with it", d->time, next);
+            d->time = next;
+        }
+    }
+#endif
     memcpy(d->relLeft, d->rel, sizeof d->rel);
 #if N_SAMPLES > 0
     size_t j;

@@ -13,6 +13,7 @@
 #ifndef HEXLOW_MODEL_H
 #define HEXLOW_MODEL_H
 
+#include <math.h>
 #include <stddef.h>
 
 /* One set of sources serves both FMI versions, written in FMI 2.0's types: FMI_VERSION 2 (the
@@ -341,7 +342,10 @@ const char *modelCheck(const ModelData *d);
  * locate a zero crossing just before it (CVODE's root finding returns either
  * side, within its time tolerance): an indicator within HX_ZERO_CROSSING of
  * zero on the far side of its frozen value counts as crossed, so that the
- * relation changes at the event the crossing caused.  Exact at initialization. */
+ * relation changes at the event the crossing caused.  Exact at initialization.
+ * The tolerance is also at most 1e-6 of the indicator's size (its value now or
+ * when the last event ended): an indicator of nanoseconds (a pulse's edge, 1 ns
+ * ahead in a logic gate) is 1e-9 from zero long before it crosses. */
 #ifndef HX_ZERO_CROSSING
 #define HX_ZERO_CROSSING 1e-9
 #endif
@@ -351,8 +355,9 @@ static inline fmi2Boolean hx_crossing(ModelData *d, int k, double z, int strict)
      * variable that rests near zero (the velocity of a stuck friction element) crossed nothing,
      * and counting it as crossed would make both v > 0 and v < 0 true when it starts to slide */
     const int toward = !d->relRested || (d->relLeft[k] ? z < d->relZ[k] : z > d->relZ[k]);
+    const double tol = fmin(HX_ZERO_CROSSING, 1e-6 * fmax(fabs(z), d->relRested ? fabs(d->relZ[k]) : 0.0));
     const double eps = (d->isInitial || d->startEvent || !toward) ? 0.0
-                       : (d->relLeft[k] ? -HX_ZERO_CROSSING : HX_ZERO_CROSSING);
+                       : (d->relLeft[k] ? -tol : tol);
     const double zz = z + eps;
     d->relSeen[k] = fmi2True;
     d->rel[k] = (strict ? zz > 0.0 : zz >= 0.0) ? fmi2True : fmi2False;
