@@ -4,13 +4,22 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
+from pathlib import Path
 
+import numpy as np
 import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 
+from fmuexport.backend.compiler import LINUX64
 from fmuexport.export import export_fmu
+from regression.run import default_library
 from tests.fmu_calls import me_instance, remove
+
+#: the MSL beside the repository, else the first on the MODELICAPATH
+MSL = next((p for p in (default_library(), *map(Path, filter(None, os.environ.get("MODELICAPATH", "").split(os.pathsep))))
+            if (p / "Modelica" / "package.mo").is_file()), default_library())
 
 NO_SOLUTION = """package Loops
   model NoSolution "x^2 + 1 + time = 0 has no real solution"
@@ -108,3 +117,34 @@ def test_a_loop_failing_at_a_trial_point_of_me_is_a_warning_with_nan_derivatives
     finally:
         fmu.freeInstance()
         remove(fmu)
+
+
+SWITCHED_CAPACITOR = """model SwitchedCapacitorCharging
+  "a switched capacitor (0.1 F, 10 Hz) pumps a 1 V step at t = 1 into 1 F: each cycle moves
+  a tenth-and-a-bit of the difference, vC = 1 - (10/11)^k after k cycles"
+  Modelica.Electrical.Analog.Sources.StepVoltage V(startTime = 1, V = 1);
+  Modelica.Electrical.Analog.Examples.Utilities.SwitchedCapacitor R1(clock = 0.1, R = 1);
+  Modelica.Electrical.Analog.Basic.Capacitor C(C = 1, v(start = 0, fixed = true));
+  Modelica.Electrical.Analog.Basic.Ground G;
+equation
+  connect(V.p, R1.p);
+  connect(R1.n, C.p);
+  connect(C.n, G.p);
+  connect(V.n, G.p);
+end SwitchedCapacitorCharging;
+"""
+
+
+@pytest.mark.skipif(not (MSL / "Modelica" / "package.mo").is_file(), reason=f"the MSL is not at {MSL}")
+@pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
+def test_a_linear_loop_of_ideal_switches_is_solved_at_the_event_that_switches_them(tmp_path, fmi_type):
+    # CauerLowPassSC: at the step, the ideal switches' loop from its last values (currents of
+    # 1e5 A) has a finite-difference Jacobian that lost their 1e-5 Ohm; solved as linear
+    (tmp_path / "SC.mo").write_text(SWITCHED_CAPACITOR)
+    fmu = export_fmu([tmp_path / "SC.mo"], "SwitchedCapacitorCharging", tmp_path / "out", library_path=[MSL],
+                     frontend="new", platforms=(LINUX64,))
+    result = simulate_fmu(str(fmu), fmi_type=fmi_type, stop_time=2.1, output=["C.v"], output_interval=0.025)
+    for k in range(10):
+        t = 1.075 + 0.1 * k
+        v = float(np.interp(t, result["time"], result["C.v"]))
+        assert abs(v - (1 - (10 / 11) ** (k + 1))) < 1e-4, (k, t, v)

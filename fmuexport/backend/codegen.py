@@ -686,13 +686,100 @@ _FD_STEP = "1.4901161193847656e-08"
 _FD_FLOOR = "1e-3"
 
 
+def _degree(n: ir.Expr, unknowns: set[str]) -> int | None:
+    """0 where ``n`` reads none of ``unknowns``, 1 where it is affine in them (with
+    coefficients that read none), None otherwise (or where unsure)."""
+    match n:
+        case ir.Ref():
+            return 1 if n.name in unknowns else 0
+        case ir.RealLiteral() | ir.IntLiteral() | ir.BoolLiteral() | ir.StringLiteral():
+            return 0
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
+            a, b = _degree(lhs, unknowns), _degree(rhs, unknowns)
+            if a is None or b is None:
+                return None
+            if op in ("+", "-"):
+                return max(a, b)
+            if op in ("*", ".*"):
+                return a + b if a + b <= 1 else None
+            if op in ("/", "./"):
+                return a if b == 0 else None
+            return 0 if a == b == 0 else None
+        case ir.Unary(op=op, operand=operand):
+            a = _degree(operand, unknowns)
+            return a if op in ("+", "-") or a == 0 else None
+        case ir.IfExpr(condition=c, then=then, otherwise=otherwise):
+            if _degree(c, unknowns) != 0:
+                return None
+            a, b = _degree(then, unknowns), _degree(otherwise, unknowns)
+            return None if a is None or b is None else max(a, b)
+        case ir.Call(name=name, args=args) if name in _TRANSPARENT and len(args) > _TRANSPARENT[name]:
+            others = [x for i, x in enumerate(args) if i != _TRANSPARENT[name]]
+            if any(_degree(x, unknowns) != 0 for x in others):
+                return None
+            return _degree(args[_TRANSPARENT[name]], unknowns)
+    return 0 if not any(r in unknowns for r in _current_reads(n)) else None
+
+
+def _is_linear(loop: Loop) -> bool:
+    """Whether the loop's residuals are affine in its unknowns, through its torn variables (a
+    circuit's currents and voltages, the switches' states frozen in it)."""
+    names = set(loop.unknowns)
+    for name, value in loop.torn:
+        if _degree(value, names) is None:
+            return False
+        names.add(name)
+    return all(_degree(r, names) is not None for r in loop.residuals)
+
+
+def _linear_code(k: int, n: int) -> list[str]:
+    """A linear loop's solution, exact to rounding: the residuals at zero and at each unit vector
+    give its constant part and its columns (a finite-difference Jacobian about the last values
+    loses the coefficient of an ideal switch's 1e-5 Ohm next to currents of 1e5 A), then one
+    step of iterative refinement.  1 where the refinement's correction is below 1e-9 of the
+    solution (else Newton's method takes over: the loop is not linear after all, or singular)."""
+    return [
+        f"static int hx_loop_{k}_linear(ModelData *d, double *x) {{",
+        f"    double b[{n}], g[{n}], f[{n}], J[{n * n}], A[{n * n}];",
+        "    int i, j;",
+        f"    for (i = 0; i < {n}; i++) x[i] = 0.0;",
+        f"    hx_loop_{k}_residuals(d, x, b);",
+        f"    for (j = 0; j < {n}; j++) {{",
+        "        x[j] = 1.0;",
+        f"        hx_loop_{k}_residuals(d, x, g);",
+        f"        for (i = 0; i < {n}; i++) J[i * {n} + j] = g[i] - b[i];",
+        "        x[j] = 0.0;",
+        "    }",
+        f"    for (i = 0; i < {n * n}; i++) A[i] = J[i];",
+        f"    for (i = 0; i < {n}; i++) x[i] = -b[i];",
+        f"    if (!hx_solve_linear({n}, A, x)) return 0;",
+        f"    hx_loop_{k}_residuals(d, x, f);",
+        f"    for (i = 0; i < {n * n}; i++) A[i] = J[i];",
+        f"    for (i = 0; i < {n}; i++) g[i] = -f[i];",
+        f"    if (!hx_solve_linear({n}, A, g)) return 0;",
+        "    {  /* accepted where the refinement's correction is at rounding level */",
+        "        double xn = 0.0, gn = 0.0;",
+        f"        for (i = 0; i < {n}; i++) x[i] += g[i];",
+        # plain comparisons, not fmax: aarch64-linux-gnu-gcc 12 -O2 fails vectorizing this loop
+        f"        for (i = 0; i < {n}; i++) {{ if (fabs(x[i]) > xn) xn = fabs(x[i]); if (fabs(g[i]) > gn) gn = fabs(g[i]); }}",
+        f"        hx_loop_{k}_residuals(d, x, f);",
+        f"        for (i = 0; i < {n}; i++) if (!isfinite(f[i])) return 0;",
+        "        return gn <= 1e-9 * xn;",
+        "    }",
+        "}",
+        "",
+    ]
+
+
 def _loop_code(model: Model, w: "_Writer") -> list[str]:
     """One C function per algebraic loop: Newton's method with a finite-difference Jacobian
     on its residuals, from the unknowns' current values (the last solution, or the starts),
-    damped (:func:`_damping`).  Converged when the full Newton step is below 1e-12 relative, or
-    every residual is at the rounding level of its terms (below 1e-13 of the sum over the
-    unknowns of its Jacobian entry times the unknown's size: a finite-difference Jacobian's
-    step may never get below 1e-12 on an ill-conditioned loop), or a residual is exactly zero;
+    damped (:func:`_damping`); a linear loop solved directly first (:func:`_linear_code`).
+    Converged when the full Newton step is below 1e-12 relative, or twice in a row below 1e-9
+    of the unknowns' largest size, or every residual is at the rounding level of its terms
+    (below 1e-13 of the sum over the unknowns of its Jacobian entry times the unknown's size: a
+    finite-difference Jacobian's step may never get below 1e-12 on an ill-conditioned loop), or
+    every residual is exactly zero;
     otherwise, after 100 iterations or at a singular Jacobian, the unknowns become NaN and
     ``d->loopFailed`` names the loop, which ``modelCheck`` reports."""
     lines: list[str] = []
@@ -705,14 +792,21 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
         lines += [f"    {r} = x[{i}];" for i, r in enumerate(refs)]
         lines += [w.assign(name, value) for name, value in loop.torn]
         lines += [f"    f[{i}] = {w.expr(r)};" for i, r in enumerate(loop.residuals)]
-        lines += ["}", "",
-                  f"static void hx_loop_{k}(ModelData *d) {{",
+        lines += ["}", ""]
+        linear = _is_linear(loop)
+        if linear:
+            lines += _linear_code(k, n)
+        lines += [f"static void hx_loop_{k}(ModelData *d) {{",
                   f"    double x[{n}], f[{n}], g[{n}], J[{n * n}], dx[{n}];",
-                  "    int i, j, r, it, ok = 0, fresh = 0;"]
+                  "    int i, j, r, it, ok = 0, fresh = 0, small = 0;"]
         # from the start values during initialization (Modelica's iteration start), else
         # from the last solution
         lines += [f"    x[{i}] = (d->isInitial || !isfinite({r})) ? {_double(g)} : {r};"
                   for i, (r, g) in enumerate(zip(refs, loop.guesses))]
+        if linear:  # Newton's method only where the linear solution is not at rounding level
+            lines += [f"    for (i = 0; i < {n}; i++) dx[i] = x[i];",
+                      f"    if (hx_loop_{k}_linear(d, g)) {{ for (i = 0; i < {n}; i++) x[i] = g[i]; ok = 1; }}",
+                      f"    else for (i = 0; i < {n}; i++) x[i] = dx[i];"]
         lines += [
             "    for (it = 0; it < 100 && !ok; it++) {",
             f"        if (!fresh) hx_loop_{k}_residuals(d, x, f);",
@@ -735,8 +829,16 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             "        if (r) { ok = 1; break; }",
             f"        for (i = 0; i < {n}; i++) dx[i] = -f[i];",
             f"        if (!hx_solve_linear({n}, J, dx)) break;",
-            "        for (i = 0, r = 1; i < " + str(n) + "; i++)  /* converged: the full step is small */",
-            "            if (!(fabs(dx[i]) <= 1e-12 * (1.0 + fabs(x[i])))) r = 0;",
+            "        {  /* converged: the full step is below 1e-12, or twice in a row below 1e-9 (at the",
+            "            * rounding level of the residuals, a finite-difference Newton step gets no smaller) */",
+            "            double xn = 0.0, dn = 0.0;",
+            f"            for (i = 0, r = 1; i < {n}; i++) {{",
+            "                if (!(fabs(dx[i]) <= 1e-12 * (1.0 + fabs(x[i])))) r = 0;",
+            "                if (fabs(x[i]) > xn) xn = fabs(x[i]);",
+            "                if (fabs(dx[i]) > dn) dn = fabs(dx[i]);",
+            "            }",
+            f"            if (dn <= 1e-9 * fmax(xn, {_FD_FLOOR})) {{ if (small) r = 1; small = 1; }} else small = 0;",
+            "        }",
             *_damping(n, f"hx_loop_{k}_residuals"),
             f"        for (i = 0; i < {n}; i++) x[i] += dx[i];",
             "        if (r) ok = 1;",
