@@ -599,6 +599,11 @@ class Translator:
                 raise FrontEndError(f"{at(component.span)}the fixed attribute of {name} must be known at "
                                     "translation") from None
         comment = component.decl.description
+        if variability == "parameter" and fixed_value is not False \
+                and annotations_.flag(component.decl.annotation, "Evaluate"):
+            # Evaluate = true (MLS 18.3): its value is used, the parameter is not tunable; the
+            # middle substitutes it (a capacitance of 0 makes C*der(v) vanish, and v no state)
+            self.ctx.structural.add(name)
         return FlatVariable(name=name, base_type=base, variability=variability, causality=causality,
                             binding=binding, start=attr("start"), fixed=fixed_value, unit=unit,
                             nominal=attr("nominal"), minimum=attr("min"), maximum=attr("max"), comment=comment)

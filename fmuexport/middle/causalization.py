@@ -30,6 +30,7 @@ from modelica.ir.rewrite import names
 from fmuexport.errors import ExportError
 from fmuexport.flat import FlatClass
 from fmuexport.middle import alias_elimination, state_selection
+from fmuexport.middle.evaluated import fix_parameters
 from fmuexport.middle.expressions import reads as current_reads
 from fmuexport.middle.function_calls import hide_arrays, opaque_names, restore_arrays
 from fmuexport.middle.pipeline import causalize_class
@@ -680,6 +681,9 @@ def model_of(flat_class: FlatClass) -> Model:
         values = _evaluation_env(by_name, parameter_values(flat, where, lenient=True))
     except ExportError:
         values = {}
+    # the parameters fixed at export (Evaluate = true...) substituted: a capacitance fixed at 0
+    flat, fixed = fix_parameters(flat, flat_class.structural, values)
+    flat_class = dataclasses.replace(flat_class, structural=frozenset(flat_class.structural) | fixed)
     system = causalize_class(dataclasses.replace(flat_class, model=flat), values)
     info = ClassInfo(flat_class.description, experiment_from(flat_class.experiment, flat_class.vendor),
                      bool(flat_class.vendor.get(FIXED_STEP, False)), flat_class.display_units)
