@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 
 from fmuexport.backend.compiler import LINUX64
@@ -48,6 +48,24 @@ NO_SOLUTION = """package Loops
     der(x) = y - 2;
     y * y = 1 - x;
   end Runaway;
+  model AfterLoop "b reads two unknowns of one loop and, reused, the alias a = -x computed after it"
+    Real x(start = 1);
+    Real y(start = 0);
+    Real b;
+    Real a;
+  equation
+    x ^ 3 + y = 1 + time;
+    y ^ 3 - x = 0;
+    b = -(-x - y);
+    a = -x;
+  end AfterLoop;
+  model FixedZero "a capacitance fixed at 0 (Evaluate = true), passed on: v = sin(time), no state"
+    parameter Real C0 = 0 annotation(Evaluate = true);
+    parameter Real C = C0;
+    Real v(start = 0);
+  equation
+    C * der(v) + v = sin(time);
+  end FixedZero;
 end Loops;
 """
 
@@ -57,7 +75,9 @@ def loops(tmp_path_factory):
     root = tmp_path_factory.mktemp("loops")
     (root / "Loops.mo").write_text(NO_SOLUTION)
     return {name: export_fmu([root / "Loops.mo"], f"Loops.{name}", root / "out")
-            for name in ("NoSolution", "Cubic", "Kink", "Runaway")}
+            for name in ("NoSolution", "Cubic", "Kink", "Runaway", "AfterLoop")} | {
+        # the compiler's own front end (the one of the CLI) reads Evaluate = true
+        "FixedZero": export_fmu([root / "Loops.mo"], "Loops.FixedZero", root / "out", frontend="new")}
 
 
 def test_a_loop_without_solution_is_an_error_naming_the_loop(loops):
@@ -148,3 +168,23 @@ def test_a_linear_loop_of_ideal_switches_is_solved_at_the_event_that_switches_th
         t = 1.075 + 0.1 * k
         v = float(np.interp(t, result["time"], result["C.v"]))
         assert abs(v - (1 - (10 / 11) ** (k + 1))) < 1e-4, (k, t, v)
+
+
+@pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
+def test_an_equation_after_a_loop_waits_for_the_variable_it_reuses(loops, fmi_type):
+    # it read two unknowns of the loop, and the loop's completion counted twice: b came before
+    # the alias a it reads, from the value a had at the last evaluation (HeatingNPN_NORGate's
+    # heat flow into its capacitor)
+    result = simulate_fmu(str(loops["AfterLoop"]), fmi_type=fmi_type, stop_time=1.0, output=["x", "y", "b"])
+    for t, x, y, b in zip(result["time"], result["x"], result["y"], result["b"]):
+        assert abs(x ** 3 + y - 1 - t) < 1e-9 and abs(b - (x + y)) < 1e-9, (t, x, y, b)
+
+
+@pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
+def test_a_factor_fixed_at_zero_takes_its_derivative_out(loops, fmi_type):
+    result = simulate_fmu(str(loops["FixedZero"]), fmi_type=fmi_type, stop_time=1.0, output=["v"])
+    assert np.allclose(result["v"], np.sin(result["time"]), atol=1e-12)
+    md = read_model_description(str(loops["FixedZero"]))
+    assert md.numberOfContinuousStates == 0
+    assert {v.name: v.variability for v in md.modelVariables if v.name in ("C0", "C")} == \
+        {"C0": "constant", "C": "constant"}   # fixed at export: not tunable

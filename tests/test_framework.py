@@ -517,8 +517,15 @@ def test_non_finite_output_in_me(fmu, md):
     init(me)
     me.enterContinuousTimeMode()
     me.setContinuousStates((c_double * 2)(1e200, 1e200), 2)
-    expect_error(me.getDerivatives, (c_double * 2)(), 2, log=me.log,
-                 match=r"der\(x1\) = -?inf is not finite at t = 0")
+    # at a point an integrator tries: a warning and the non-finite derivative, for it to shorten
+    # its step; a step completed there is an error
+    me.log.clear()
+    dx = (c_double * 2)()
+    me.getDerivatives(dx, 2)
+    assert not math.isfinite(dx[1])
+    assert re.search(r"der\(x1\) = -?inf is not finite at t = 0", me.log.text()), me.log.text()
+    assert (1, "logStatusWarning") in {m[:2] for m in me.log.messages}
+    expect_error(me.completedIntegratorStep, log=me.log, match=r"der\(x1\) = -?inf is not finite at t = 0")
     me.freeInstance()
 
 

@@ -124,6 +124,7 @@ def generate_config(model: Model, identifier: str, guid: str,
         f"#define N_SAMPLES {counts_ev['samples']}",
         f"#define N_DISCRETE_REALS {counts_ev['discrete_reals']}",
         *([f"#define N_DELAYS {counts_ev['delays']}"] if counts_ev["delays"] else []),
+        f"#define N_LOOP_UNKNOWNS {sum(len(a.unknowns) for a in model.equations if isinstance(a, Loop))}",
         *_functions_config(model, options),
         "",
         f"#define DEFAULT_INTERNAL_STEP {_double(step.start)}",
@@ -621,8 +622,8 @@ def _evaluate_code(model: Model, writer: "_Writer",
     waiting = [len({position[n] for n in r}) for r in reads]
     readers: dict[int, list[int]] = {}
     for k, r in enumerate(reads):
-        for n in r:
-            readers.setdefault(position[n], []).append(k)
+        for p in {position[n] for n in r}:  # once per entry read (a loop solves several of them)
+            readers.setdefault(p, []).append(k)
     ready = [k for k, w in enumerate(waiting) if w == 0]
     heapq.heapify(ready)
     body = []
@@ -783,10 +784,13 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
     otherwise, after 100 iterations or at a singular Jacobian, the unknowns become NaN and
     ``d->loopFailed`` names the loop, which ``modelCheck`` reports."""
     lines: list[str] = []
+    saved = 0  # the loop's unknowns' last solution: d->loopLast[saved...]
     for loop in (a for a in model.equations if isinstance(a, Loop)):
         n = len(loop.unknowns)
         k = loop.index
         refs = [w.ref(u, None) for u in loop.unknowns]
+        last = [f"d->loopLast[{saved + i}]" for i in range(n)]
+        saved += n
         lines += [f"/* the loop for {', '.join(loop.solved)} */",
                   f"static void hx_loop_{k}_residuals(ModelData *d, const double *x, double *f) {{"]
         lines += [f"    {r} = x[{i}];" for i, r in enumerate(refs)]
@@ -798,16 +802,26 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             lines += _linear_code(k, n)
         lines += [f"static void hx_loop_{k}(ModelData *d) {{",
                   f"    double x[{n}], f[{n}], g[{n}], J[{n * n}], dx[{n}];",
-                  "    int i, j, r, it, ok = 0, fresh = 0, small = 0;"]
-        # from the start values during initialization (Modelica's iteration start), else
-        # from the last solution
-        lines += [f"    x[{i}] = (d->isInitial || !isfinite({r})) ? {_double(g)} : {r};"
-                  for i, (r, g) in enumerate(zip(refs, loop.guesses))]
+                  "    int i, j, r, it, ok = 0, fresh = 0, small = 0, attempt;"]
+        # from the start values during initialization (Modelica's iteration start), else from
+        # the current values, else (after a failure left NaN: at an integrator's trial point)
+        # from the last solution, else from the start values
+        lines += [f"    x[{i}] = d->isInitial ? {_double(g)} : isfinite({r}) ? {r} : isfinite({s}) ? {s} "
+                  f": {_double(g)};"
+                  for i, (r, g, s) in enumerate(zip(refs, loop.guesses, last))]
         if linear:  # Newton's method only where the linear solution is not at rounding level
             lines += [f"    for (i = 0; i < {n}; i++) dx[i] = x[i];",
                       f"    if (hx_loop_{k}_linear(d, g)) {{ for (i = 0; i < {n}; i++) x[i] = g[i]; ok = 1; }}",
                       f"    else for (i = 0; i < {n}; i++) x[i] = dx[i];"]
+        # Newton's method from there, and where it fails, once more from the start values (the
+        # last solution, at a transistor's switching, may be farther off than they are)
         lines += [
+            "    for (attempt = 0; attempt < 2 && !ok; attempt++) {",
+            "    if (attempt) {",
+            "        if (d->isInitial) break;  /* started from the start values already */",
+            *[f"        x[{i}] = {_double(g)};" for i, g in enumerate(loop.guesses)],
+            "        fresh = small = 0;",
+            "    }",
             "    for (it = 0; it < 100 && !ok; it++) {",
             f"        if (!fresh) hx_loop_{k}_residuals(d, x, f);",
             f"        for (i = 0, r = 1; i < {n}; i++) if (f[i] != 0.0) r = 0;",
@@ -843,7 +857,9 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             f"        for (i = 0; i < {n}; i++) x[i] += dx[i];",
             "        if (r) ok = 1;",
             "    }",
+            "    }",
             f"    if (!ok) {{ d->loopFailed = {k + 1}; for (i = 0; i < {n}; i++) x[i] = NAN; }}",
+            f"    else {{ {' '.join(f'{s} = x[{i}];' for i, s in enumerate(last))} }}",
             f"    hx_loop_{k}_residuals(d, x, f);  /* the unknowns and the torn variables, at the solution */",
             "}", ""]
     if lines or model.initial.unknowns:
@@ -1177,7 +1193,7 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         where = f" ({loop.span.file}:{loop.span.line})" if loop.span else ""
         solved = ", ".join(loop.solved)
         message = (f"the algebraic loop for {solved}{where} has no solution: Newton did not converge from "
-                   "the last values")
+                   "the last values, nor from the start values")
         out.append(f"    if (d->loopFailed == {loop.index + 1}) return {_c_string(message)};")
     for a in model.assertions:
         out.append(f"    if (!({plain.expr(a.condition)})) return {_c_string(a.message)};")

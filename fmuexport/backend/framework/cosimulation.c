@@ -300,6 +300,22 @@ void hexlowFreeInstance(ModelInstance *inst) {
 /* Evaluation and result checks                                               */
 /* ------------------------------------------------------------------------- */
 
+/* The first Real that hexlowCheckFinite would report, N_REALS if none. */
+static size_t firstNonfinite(const ModelData *d) {
+    size_t k;
+    for (k = 0; k < N_REALS; k++) {
+        Causality c = modelRealInfo[k].causality;
+        if ((c == CausalityOutput || c == CausalityLocal || c == CausalityCalculatedParameter)
+            && !isfinite(d->r[k]))
+            return k;
+    }
+#if N_STATES > 0
+    for (k = 0; k < N_STATES; k++)
+        if (!isfinite(d->r[modelDerivativeVR[k]])) return modelDerivativeVR[k];
+#endif
+    return N_REALS;
+}
+
 fmi2Status hexlowCheckFinite(ModelInstance *inst, const char *caller) {
     const ModelData *d = &inst->s.d;
     fmi2Status status = fmi2OK;
@@ -350,26 +366,34 @@ fmi2Status hexlowEvaluate(ModelInstance *inst, const char *caller) {
     TAKE_TERMINATE(inst);
     /* ME in continuous time: an algebraic loop without a solution at a point an importer's
      * integrator tried (a predicted step too long: a diode's heating that no temperature
-     * balances) is a warning, and its unknowns, and whatever derivative they reach, are NaN:
-     * the integrator rejects the step and tries a shorter one (FMI 2.0 names fmi2Discard for
-     * this, which importers such as fmpy's CVODE cannot take).  The instance stays usable and
-     * is evaluated again at the next point (the integrator's Newton iterate after NaN
-     * derivatives has NaN states: fmi2SetContinuousStates takes them with a warning, and
-     * they give NaN too); a completed step there is an error (fmi2CompletedIntegratorStep),
-     * so a NaN never becomes an accepted state. */
-    if ((inst->s.d.loopFailed > 0 || inst->s.nonfiniteStates) && !inst->s.d.functionFailed
-        && inst->type == fmi2ModelExchange && inst->s.state == ContinuousTimeMode) {
-        if (inst->s.nonfiniteStates) {   /* the integrator's next iterate after NaN derivatives */
-            hexlowLog(inst, fmi2Warning, LogStatusWarning, "%s: at t = %.16g: a state is NaN: so "
-                      "are the values it reaches", caller, inst->s.d.time);
-        } else {
+     * balances), or an exponential that overflows there, is a warning, and the values it
+     * reaches, derivatives among them, are NaN: the integrator rejects the step and tries a
+     * shorter one (FMI 2.0 names fmi2Discard for this, which importers such as fmpy's CVODE
+     * cannot take).  The instance stays usable and is evaluated again at the next point (the
+     * integrator's Newton iterate after NaN derivatives has NaN states:
+     * fmi2SetContinuousStates takes them with a warning, and they give NaN too); a completed
+     * step there is an error (fmi2CompletedIntegratorStep), so a NaN never becomes an
+     * accepted state. */
+    if (!inst->s.d.functionFailed && inst->type == fmi2ModelExchange
+        && inst->s.state == ContinuousTimeMode) {
+        const size_t bad = firstNonfinite(&inst->s.d);
+        if (inst->s.d.loopFailed > 0) {
             const char *msg = modelCheck(&inst->s.d);
             hexlowLog(inst, fmi2Warning, LogStatusWarning, "%s: at t = %.16g: %s; the values it "
                       "reaches are NaN, for the integrator to retry with a shorter step", caller,
                       inst->s.d.time, msg ? msg : "an algebraic loop failed");
+        } else if (inst->s.nonfiniteStates) {
+            hexlowLog(inst, fmi2Warning, LogStatusWarning, "%s: at t = %.16g: a state is NaN: so "
+                      "are the values it reaches", caller, inst->s.d.time);
+        } else if (bad < N_REALS) {
+            hexlowLog(inst, fmi2Warning, LogStatusWarning, "%s: %s = %.16g is not finite at t = "
+                      "%.16g, for the integrator to retry with a shorter step", caller,
+                      modelRealInfo[bad].name, inst->s.d.r[bad], inst->s.d.time);
         }
-        inst->s.isDirtyValues = true;
-        return fmi2Warning;
+        if (inst->s.d.loopFailed > 0 || inst->s.nonfiniteStates || bad < N_REALS) {
+            inst->s.isDirtyValues = true;
+            return fmi2Warning;
+        }
     }
     /* a failed algebraic loop (or function) leaves NaN behind: say which before which variable */
     if (((inst->s.d.loopFailed || inst->s.d.functionFailed) && hexlowRunModelCheck(inst, caller) != fmi2OK)
@@ -416,8 +440,8 @@ static fmi2Status inputsChangedEvent(ModelInstance *inst, const char *caller, bo
 #endif
 
 fmi2Status hexlowFailedStep(ModelInstance *inst, const char *caller) {
-    if (inst->s.state != Error) {   /* the warning of a failed loop (hexlowEvaluate): an error now */
-        if (hexlowRunModelCheck(inst, caller) == fmi2OK)
+    if (inst->s.state != Error) {   /* the warning of hexlowEvaluate (a failed loop, NaN): an error now */
+        if (hexlowRunModelCheck(inst, caller) == fmi2OK && hexlowCheckFinite(inst, caller) == fmi2OK)
             logError(inst, "%s: the model's equations failed at t = %.16g", caller, inst->s.d.time);
         inst->s.state = Error;
     }

@@ -246,6 +246,9 @@ typedef struct {
 /* delay(expr, delayTime[, delayMax]): config.h defines N_DELAYS (> 0) when the model has
  * any; each keeps a history of (time, expr) in a ring of DELAY_BUFFER samples (below).
  * Without delays nothing of it is compiled. */
+#ifndef N_LOOP_UNKNOWNS   /* the unknowns of the algebraic loops, together (config.h) */
+#define N_LOOP_UNKNOWNS 0
+#endif
 #ifndef N_DELAYS
 #define N_DELAYS 0
 #endif
@@ -281,6 +284,7 @@ typedef struct {
     int startEvent;  /* the event at the start time, right after initialization */
     int reinitDone;  /* a reinit() in the last modelWhen call */
     int loopFailed;  /* 1 + the algebraic loop whose Newton iteration failed in modelEvaluate */
+    double loopLast[MODEL_DIM(N_LOOP_UNKNOWNS)];  /* each loop's last solution, its next start */
     int terminate;   /* a terminate() in the last modelWhen call */
     const char *terminateMessage;  /* its message (static storage) */
     const char *whenAssertion;  /* the message of an assert() in a when-clause that failed, or NULL */
