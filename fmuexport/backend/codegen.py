@@ -802,7 +802,7 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             lines += _linear_code(k, n)
         lines += [f"static void hx_loop_{k}(ModelData *d) {{",
                   f"    double x[{n}], f[{n}], g[{n}], J[{n * n}], dx[{n}];",
-                  "    int i, j, r, it, ok = 0, fresh = 0, small = 0, attempt;"]
+                  "    int i, j, r, it, ok = 0, fresh = 0, small = 0;"]
         # from the start values during initialization (Modelica's iteration start), else from
         # the current values, else (after a failure left NaN: at an integrator's trial point)
         # from the last solution, else from the start values
@@ -813,15 +813,9 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             lines += [f"    for (i = 0; i < {n}; i++) dx[i] = x[i];",
                       f"    if (hx_loop_{k}_linear(d, g)) {{ for (i = 0; i < {n}; i++) x[i] = g[i]; ok = 1; }}",
                       f"    else for (i = 0; i < {n}; i++) x[i] = dx[i];"]
-        # Newton's method from there, and where it fails, once more from the start values (the
-        # last solution, at a transistor's switching, may be farther off than they are)
+        # (not again from the start values where Newton fails from the last ones: it may find
+        # another root there, a wrong answer where the failure is an honest one)
         lines += [
-            "    for (attempt = 0; attempt < 2 && !ok; attempt++) {",
-            "    if (attempt) {",
-            "        if (d->isInitial) break;  /* started from the start values already */",
-            *[f"        x[{i}] = {_double(g)};" for i, g in enumerate(loop.guesses)],
-            "        fresh = small = 0;",
-            "    }",
             "    for (it = 0; it < 100 && !ok; it++) {",
             f"        if (!fresh) hx_loop_{k}_residuals(d, x, f);",
             f"        for (i = 0, r = 1; i < {n}; i++) if (f[i] != 0.0) r = 0;",
@@ -856,7 +850,6 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             *_damping(n, f"hx_loop_{k}_residuals"),
             f"        for (i = 0; i < {n}; i++) x[i] += dx[i];",
             "        if (r) ok = 1;",
-            "    }",
             "    }",
             f"    if (!ok) {{ d->loopFailed = {k + 1}; for (i = 0; i < {n}; i++) x[i] = NAN; }}",
             f"    else {{ {' '.join(f'{s} = x[{i}];' for i, s in enumerate(last))} }}",
@@ -1193,7 +1186,7 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         where = f" ({loop.span.file}:{loop.span.line})" if loop.span else ""
         solved = ", ".join(loop.solved)
         message = (f"the algebraic loop for {solved}{where} has no solution: Newton did not converge from "
-                   "the last values, nor from the start values")
+                   "the last values")
         out.append(f"    if (d->loopFailed == {loop.index + 1}) return {_c_string(message)};")
     for a in model.assertions:
         out.append(f"    if (!({plain.expr(a.condition)})) return {_c_string(a.message)};")
