@@ -66,6 +66,15 @@ NO_SOLUTION = """package Loops
   equation
     C * der(v) + v = sin(time);
   end FixedZero;
+  model Schmitt "an inverting Schmitt trigger: gain 1e5 saturating at 15 V, 1/15 of the output fed
+    back; a branch ends where the input crosses the threshold, +-1 V, and the output jumps"
+    Real vIn = -5 + 250 * time "a ramp from below the lower threshold (one solution at the start)";
+    Real x(start = -1) "the fed-back input";
+    Real vOut;
+  equation
+    vOut = noEvent(if 1e5 * (x - vIn) > 15 then 15 else if 1e5 * (x - vIn) < -15 then -15 else 1e5 * (x - vIn));
+    vOut - x = 14 * x;
+  end Schmitt;
 end Loops;
 """
 
@@ -75,7 +84,7 @@ def loops(tmp_path_factory):
     root = tmp_path_factory.mktemp("loops")
     (root / "Loops.mo").write_text(NO_SOLUTION)
     return {name: export_fmu([root / "Loops.mo"], f"Loops.{name}", root / "out")
-            for name in ("NoSolution", "Cubic", "Kink", "Runaway", "AfterLoop")} | {
+            for name in ("NoSolution", "Cubic", "Kink", "Runaway", "AfterLoop", "Schmitt")} | {
         # the compiler's own front end (the one of the CLI) reads Evaluate = true
         "FixedZero": export_fmu([root / "Loops.mo"], "Loops.FixedZero", root / "out", frontend="new")}
 
@@ -188,3 +197,16 @@ def test_a_factor_fixed_at_zero_takes_its_derivative_out(loops, fmi_type):
     assert md.numberOfContinuousStates == 0
     assert {v.name: v.variability for v in md.modelVariables if v.name in ("C0", "C")} == \
         {"C0": "constant", "C": "constant"}   # fixed at export: not tunable
+
+
+@pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
+def test_a_schmitt_trigger_jumps_to_its_other_branch(loops, fmi_type):
+    # Newton's method stalls at the kink where the branch ends (a local minimum of the residual,
+    # no root); the one-unknown loop's bracketing search finds the other branch
+    result = simulate_fmu(str(loops["Schmitt"]), fmi_type=fmi_type, stop_time=0.05, output=["vIn", "x", "vOut"],
+                          output_interval=0.001)
+    for t, v, x, out in zip(result["time"], result["vIn"], result["x"], result["vOut"]):
+        assert abs(out - 15 * x) < 1e-9 and abs(abs(out) - 15) < 1e-9, (t, v, x, out)
+        if abs(abs(v) - 1) > 0.05:   # away from the thresholds: the branch hysteresis selects
+            expected = -15 if v > 1 else 15
+            assert abs(out - expected) < 1e-9, (t, v, out)

@@ -679,6 +679,46 @@ def _damping(n: int, residuals: str) -> list[str]:
     ]
 
 
+def _bracket_code(k: int, ref: str, last: str) -> list[str]:
+    """A loop of one unknown where Newton's method failed: a sign change of the residual sought
+    from the last solution outward (steps doubling, the nearer side first), then bisection.
+    Newton's method stalls at a kink where the residual has a local minimum that is no root: a
+    Schmitt trigger's positive feedback at the end of its branch, whose other branch is the
+    solution.  Accepted only where the residual at the bracket's end is at rounding level of
+    those it started from (a jump of the residual is no root)."""
+    return [
+        "    if (!ok && !d->isInitial) {  /* Newton failed: a sign change, then bisection */",
+        f"        double a = isfinite({last}) ? {last} : x[0], fa, b = a, fb = NAN, step;",
+        "        int side, m;",
+        "        g[0] = a;",
+        f"        hx_loop_{k}_residuals(d, g, f);",
+        "        fa = f[0];",
+        "        step = 1e-6 * fmax(fabs(a), 1.0);",
+        "        for (m = 0; m < 80 && isfinite(fa) && fa != 0.0 && !(fb * fa < 0.0); m++, step *= 2.0)",
+        "            for (side = -1; side <= 1 && !(fb * fa < 0.0); side += 2) {",
+        "                b = a + side * step;",
+        "                g[0] = b;",
+        f"                hx_loop_{k}_residuals(d, g, f);",
+        "                fb = f[0];",
+        "            }",
+        "        if (fa == 0.0) { x[0] = a; ok = 1; }",
+        "        else if (fb * fa < 0.0) {",
+        "            const double fa0 = fabs(fa), fb0 = fabs(fb);",
+        "            double c = a, fc = fa;",
+        "            for (m = 0; m < 200 && fabs(b - a) > 1e-13 * (1.0 + fabs(a)); m++) {",
+        "                c = 0.5 * (a + b);",
+        "                g[0] = c;",
+        f"                hx_loop_{k}_residuals(d, g, f);",
+        "                fc = f[0];",
+        "                if (fc == 0.0 || !isfinite(fc)) break;",
+        "                if ((fc < 0.0) == (fa < 0.0)) { a = c; fa = fc; } else { b = c; fb = fc; }",
+        "            }",
+        "            if (isfinite(fc) && fabs(fc) <= 1e-8 * fmin(fa0, fb0)) { x[0] = c; ok = 1; }",
+        "        }",
+        "    }",
+    ]
+
+
 #: The relative size of the finite-difference steps of a loop's Jacobian, and the smallest
 #: magnitude an unknown's step is relative to: a current of a milliampere steps by 1.5e-11 A,
 #: not 1.5e-8 A, which behind a gain of 1e4 and 100 kOhm (an operational amplifier's) is 15 V,
@@ -851,6 +891,7 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             f"        for (i = 0; i < {n}; i++) x[i] += dx[i];",
             "        if (r) ok = 1;",
             "    }",
+            *(_bracket_code(k, refs[0], last[0]) if n == 1 else []),
             f"    if (!ok) {{ d->loopFailed = {k + 1}; for (i = 0; i < {n}; i++) x[i] = NAN; }}",
             f"    else {{ {' '.join(f'{s} = x[{i}];' for i, s in enumerate(last))} }}",
             f"    hx_loop_{k}_residuals(d, x, f);  /* the unknowns and the torn variables, at the solution */",
