@@ -372,6 +372,36 @@ def test_straight_line_function_is_inlined_and_a_loop_is_called(tmp_path):
                          fc.functions) == 17.0
 
 
+def test_an_if_expression_on_evaluate_true_parameters_is_decided_at_translation(tmp_path):
+    # Blocks.Interfaces.Adaptors: y1 = if use_pder then der(y) else 0 -- the der(y) not taken must
+    # not make y a state candidate for index reduction; a parameter without Evaluate stays tunable
+    fc = flat(tmp_path, """
+        model M
+          parameter Boolean b = false annotation(Evaluate = true);
+          parameter Boolean c = false;
+          Real y = time; Real y1 = if b then der(y) else 0; Real y2 = if c then 1 else 2;
+        end M;""")
+    assert "y1 = 0;" in equations(fc) or "y1 = 0.0;" in equations(fc)
+    assert any(e.startswith("y2 = if c") for e in equations(fc))
+    assert "b" in fc.structural and "c" not in fc.structural
+
+
+def test_a_protected_constant_of_a_function_is_its_value_in_the_sizes_of_its_inputs(tmp_path):
+    # as Modelica.Electrical.Machines.SpacePhasors.Functions.activePower: input Real v[m], m a
+    # protected constant declared after it; the C function checks the input's size against m
+    fc = flat(tmp_path, """
+        package P
+          function f input Real v[m]; output Real y; protected constant Integer m = 3;
+            constant Real w[m] = {1, 2, 3};
+          algorithm y := 0; for k in 1:m loop y := y + w[k] * v[k]; end for; end f;
+          model M Real y = f({1, 2, time}); end M;
+        end P;""", "P.M")
+    function = fc.functions["P.f"]
+    assert function.inputs[0].dims == (ir.IntLiteral(3),)
+    assert "m" not in [v.name for v in function.variables]
+    assert call_function(function, [__import__("numpy").array([1.0, 2.0, 3.0])], fc.functions) == 14.0
+
+
 def test_structural_parameter_computed_by_a_function(tmp_path):
     fc = flat(tmp_path, """
         package P

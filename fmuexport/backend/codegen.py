@@ -19,7 +19,8 @@ from fmuexport.backend.cexpr import TRANSPARENT_CALLS as _TRANSPARENT
 from fmuexport.backend.cexpr import CExpressionError, to_c
 from fmuexport.backend.functions.modelcalls import model_functions, protect
 from fmuexport.errors import ExportError
-from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, solved_by,
+from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, is_held_pre,
+                                    solved_by,
                                     variables_in)
 
 __all__ = ["DEFAULT_OPTIONS", "CodegenOptions", "c_identifier_map", "event_counts", "event_texts", "generate_config",
@@ -116,6 +117,7 @@ def generate_config(model: Model, identifier: str, guid: str,
         f"#define N_BOOLEAN_VARIABLES {counts['Boolean']}",
         f"#define N_STATES {len(model.states)}",
         f"#define N_HOISTED {max(len(hoisted_expressions(model, options)), 1)}",
+        f"#define N_INITIAL_CACHE {max(initial_cache_slots(model)[-1], 1)}",
         "",
         "#define MODEL_HAS_EVENTS 1",
         f"#define N_RELATIONS {counts_ev['relations']}",
@@ -326,12 +328,17 @@ class _Writer:
                 now = f"{_MACRO[v.type]}({self.ids[v.name]})"
                 pre = f"PRE_{_MACRO[v.type]}({self.ids[v.name]})"
                 if name == "pre":
-                    return pre
+                    # a mixed loop's discrete value: its guess, as the last evaluation left it
+                    return now if is_held_pre(n) else pre
                 if name == "edge":
                     return f"({now} && !{pre})"
                 return f"({now} != {pre})"
             case ir.Call(name="initial", args=()):
                 return "d->isInitial"
+            case ir.Call(name="homotopy", args=(actual, simplified)):
+                # the actual expression, except during the initialization's homotopy
+                # continuation (see _homotopy_code), which blends in the simplified one
+                return f"hx_homotopy(d, {go(actual)}, {go(simplified)})"
             case ir.Call(name=name, args=args) if name in self.model.functions:
                 function = self.model.functions[name]
                 texts = []
@@ -436,6 +443,8 @@ class _Hoister:
                 return self._only_parameters(o)
             case ir.Binary(op=op, lhs=lhs, rhs=rhs) if op in _ARITHMETIC:
                 return self._only_parameters(lhs) and self._only_parameters(rhs)
+            case ir.Call(name="homotopy", args=args):  # both: the initialization blends them
+                return len(args) == 2 and all(self._only_parameters(a) for a in args)
             case ir.Call(name=name, args=args) if name in _TRANSPARENT:
                 return len(args) > _TRANSPARENT[name] and self._only_parameters(args[_TRANSPARENT[name]])
             case ir.Call(name=name, args=args) if name in _FUNCTIONS:
@@ -510,6 +519,7 @@ class _Reuser:
         self._text: dict[int, str] = {}
         self._double: dict[int, bool] = {}
         self.holder: dict[str, str] = {}  # C text -> the variable that holds its value
+        self.objects = {o.name for o in model.external_objects}  # passed as pointers, not values
         if not enabled:
             return
         for a in model.equations:
@@ -525,8 +535,11 @@ class _Reuser:
         found = self._text.get(key)
         if found is None:
             for child in _children(n):
-                if not isinstance(child, ir.Array):  # a vector argument of a user function
-                    self.text(child)
+                if isinstance(child, ir.Array):  # a vector argument of a user function
+                    continue
+                if isinstance(child, ir.Ref) and child.name in self.objects:  # an external object
+                    continue
+                self.text(child)
             found = self.writer.expr(n, lambda m: None if m is n else self._text.get(id(m)))
             self._text[key] = found
         return found
@@ -810,6 +823,61 @@ def _linear_code(k: int, n: int) -> list[str]:
         "}",
         "",
     ]
+def _linear(n: ir.Expr) -> bool:
+    """Whether ``n`` is piecewise linear (literals, variables, + - *, if-expressions on
+    relations of such, noEvent/smooth of such)."""
+    match n:
+        case ir.RealLiteral() | ir.IntLiteral() | ir.BoolLiteral() | ir.Ref() | ir.Subscript():
+            return True
+        case ir.Unary(op="-" | "+", operand=o):
+            return _linear(o)
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs) if op in ("+", "-", "*") or op in _RELATIONS:
+            return _linear(lhs) and _linear(rhs)
+        case ir.Binary(op="/", lhs=lhs, rhs=ir.RealLiteral() | ir.IntLiteral()):
+            return _linear(lhs)
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            return _linear(c) and _linear(t) and _linear(o)
+        case ir.Call(name="noEvent", args=(arg,)):
+            return _linear(arg)
+        case ir.Call(name="smooth", args=(_, arg)):
+            return _linear(arg)
+    return False
+
+
+def _switch_without_events(loop: Loop) -> ir.IfExpr | None:
+    """A piecewise-linear if-expression of an algebraic loop whose relations stand in noEvent()
+    or smooth() (a limiter: an idealized operational amplifier's saturation), or None."""
+    def visit(n: ir.Expr, plain: bool) -> ir.IfExpr | None:
+        if plain and isinstance(n, ir.IfExpr) and _linear(n):
+            return n
+        if isinstance(n, ir.Call) and n.name in ("noEvent", "smooth"):
+            plain = True
+        return next((f for child in _children(n) if (f := visit(child, plain)) is not None), None)
+
+    roots = [value for _, value in loop.torn] + list(loop.residuals)
+    return next((f for root in roots if (f := visit(root, False)) is not None), None)
+
+
+def loop_warnings(model: Model) -> list[str]:
+    """A warning for each algebraic loop that switches between the pieces of a limiter without
+    an event (see _switch_without_events).  With feedback that makes the limit hold itself
+    (a Schmitt trigger, a multivibrator) such a loop has several solutions in a band of its
+    inputs (both limits and the linear piece between), and the FMU follows the one Newton's
+    method finds from the loop's last evaluation, which an integrator's trial evaluation
+    past the switching point (a predictor, a rejected step) may already have moved: the
+    switch comes early, or the loop stays on the linear piece, depending on the importer."""
+    out = []
+    for loop in (a for a in model.equations if isinstance(a, Loop)):
+        switch = _switch_without_events(loop)
+        if switch is not None:
+            where = f" ({loop.span.file}:{loop.span.line})" if loop.span else ""
+            out.append(f"{model.class_name}: the algebraic loop for {', '.join(loop.solved)}{where} switches "
+                       f"between the pieces of a noEvent()/smooth() if-expression{_at(switch)} without an "
+                       "event; where it "
+                       "has several solutions (a limiter in positive feedback: a Schmitt trigger), the one "
+                       "the FMU follows depends on the importer's trial evaluations, and the result may be "
+                       "wrong (check it against another solver, or write the switch with events)")
+    return out
 
 
 def _loop_code(model: Model, w: "_Writer") -> list[str]:
@@ -846,8 +914,9 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
         # from the start values during initialization (Modelica's iteration start), else from
         # the current values, else (after a failure left NaN: at an integrator's trial point)
         # from the last solution, else from the start values
-        lines += [f"    x[{i}] = d->isInitial ? {_double(g)} : isfinite({r}) ? {r} : isfinite({s}) ? {s} "
-                  f": {_double(g)};"
+        # (during the initialization's homotopy continuation, from the last continuation step's)
+        lines += [f"    x[{i}] = (d->isInitial && !d->homotopyWarm) ? {_double(g)} : isfinite({r}) ? {r} "
+                  f": isfinite({s}) ? {s} : {_double(g)};"
                   for i, (r, g, s) in enumerate(zip(refs, loop.guesses, last))]
         if linear:  # Newton's method only where the linear solution is not at rounding level
             lines += [f"    for (i = 0; i < {n}; i++) dx[i] = x[i];",
@@ -896,7 +965,7 @@ def _loop_code(model: Model, w: "_Writer") -> list[str]:
             f"    else {{ {' '.join(f'{s} = x[{i}];' for i, s in enumerate(last))} }}",
             f"    hx_loop_{k}_residuals(d, x, f);  /* the unknowns and the torn variables, at the solution */",
             "}", ""]
-    if lines or model.initial.unknowns:
+    if lines or model.initial.iterated:
         lines = [
             "/* J x = b by Gaussian elimination with partial pivoting (J is n x n, row-major,",
             " * overwritten; b becomes x); 0 if J is singular */",
@@ -1038,60 +1107,181 @@ def _function_code(model: Model) -> list[str]:
     return out
 
 
-def _initial_code(model: Model, w: "_Writer", out: list[str]) -> list[str]:
-    """The initialization system (frontend.Initialization), solved at the end of
-    ``modelCalculateParameters`` while initializing: the body written so far as
-    ``hx_calculate``, then Newton's method (finite-difference Jacobian) on the initial
-    equations' residuals, each evaluated after ``hx_calculate`` and ``modelEvaluate``."""
-    init = model.initial
-    if not init.unknowns:
-        return []
-    start = out.index("void modelCalculateParameters(ModelData *d) {")
-    out[start] = "static void hx_calculate(ModelData *d) {"
-    n = len(init.unknowns)
-    refs = [w.ref(u, None) for u in init.unknowns]
+def initial_cache_slots(model: Model) -> list[int | None]:
+    """For each block of the initialization system, where its entries of ``initialCache`` begin
+    (an assignment that calls an impure function: whether it was evaluated, then the values it
+    read), else None; the last entry is the number of slots used."""
+    slots: list[int | None] = []
+    used = 0
+    for b in model.initial.ordered():
+        if b.assignment is not None and b.impure:
+            slots.append(used)
+            used += 1 + len(b.cache)
+        else:
+            slots.append(None)
+    return [*slots, used]
+
+
+def _initial_newton() -> list[str]:
     return [
-        "void modelEvaluate(ModelData *d);",
-        f"/* the initialization system: {', '.join(init.unknowns)} from the initial equations */",
-        "static void hx_initial_residuals(ModelData *d, const double *x, double *f) {",
-        *[f"    {r} = x[{i}];" for i, r in enumerate(refs)],
-        "    hx_calculate(d);",
-        "    modelEvaluate(d);",
-        *[f"    f[{i}] = {w.expr(r)};" for i, r in enumerate(init.residuals)],
-        "}",
-        "",
-        "void modelCalculateParameters(ModelData *d) {",
-        f"    double x[{n}] = {{{', '.join(_double(g) for g in init.guesses)}}};",
-        f"    double f[{n}], g[{n}], J[{n * n}], dx[{n}];",
-        "    int i, j, r, it, ok = 0;",
-        "    hx_calculate(d);",
-        "    if (!d->isInitial) return;  /* solved while initializing only */",
-        "    d->loopFailed = 0;",
-        "    for (it = 0; it < 100 && !ok; it++) {",
-        "        hx_initial_residuals(d, x, f);",
-        f"        for (i = 0, r = 1; i < {n}; i++) if (f[i] != 0.0) r = 0;",
-        "        if (r) { ok = 1; break; }",
-        f"        for (j = 0; j < {n}; j++) {{",
+        "/* Newton's method (finite-difference Jacobian) on one block of the initialization system,",
+        " * from x; 1 when converged (the step below 1e-12 relative, or every residual exactly zero) */",
+        "static int hx_initial_newton(ModelData *d, int n, double *x, double *f, double *g, double *J,",
+        "                             double *dx, void (*residuals)(ModelData *, const double *, double *)) {",
+        "    int i, j, r, it;",
+        "    for (it = 0; it < 100; it++) {",
+        "        residuals(d, x, f);",
+        "        for (i = 0, r = 1; i < n; i++) if (f[i] != 0.0) r = 0;",
+        "        if (r) return 1;",
+        "        for (j = 0; j < n; j++) {",
         "            const double xj = x[j], h = 1.4901161193847656e-08 * (fabs(xj) > 1.0 ? fabs(xj) : 1.0);",
         "            x[j] = xj + h;",
-        "            hx_initial_residuals(d, x, g);",
-        f"            for (i = 0; i < {n}; i++) J[i * {n} + j] = (g[i] - f[i]) / h;",
+        "            residuals(d, x, g);",
+        "            for (i = 0; i < n; i++) J[i * n + j] = (g[i] - f[i]) / h;",
         "            x[j] = xj;",
         "        }",
-        f"        for (i = 0; i < {n}; i++) dx[i] = -f[i];",
-        f"        if (!hx_solve_linear({n}, J, dx)) break;",
-        f"        for (i = 0, r = 1; i < {n}; i++) {{",
+        "        for (i = 0; i < n; i++) dx[i] = -f[i];",
+        "        if (!hx_solve_linear(n, J, dx)) return 0;",
+        "        for (i = 0, r = 1; i < n; i++) {",
         "            x[i] += dx[i];",
         "            if (!(fabs(dx[i]) <= 1e-12 * (1.0 + fabs(x[i])))) r = 0;",
         "        }",
-        "        if (r) ok = 1;",
+        "        if (r) return 1;",
         "    }",
-        f"    if (!ok) for (i = 0; i < {n}; i++) x[i] = NAN;",
-        "    hx_initial_residuals(d, x, f);",
-        "    if (!ok) d->loopFailed = -1;",
+        "    return 0;",
         "}",
         "",
     ]
+
+
+def _homotopy_code(out: list[str]) -> list[str]:
+    """For a model with ``homotopy(actual, simplified)`` (MLS 3.7.4.4): the initialization
+    continues from the simplified equations (lambda = 0) to the actual ones (lambda = 1), each
+    step solving the initialization system and the algebraic loops from the last step's
+    solution, so that it ends on the solution the model's author chose with the simplified
+    expression (an operational amplifier at its limit rather than on its linear piece) rather
+    than on whichever one Newton's method finds from the start values.  The body written so
+    far becomes ``hx_parameters``; the steps grow to 0.25 and shrink where a step fails; if the
+    simplified system itself fails, the actual one is solved from the start values, as
+    without homotopy; if the continuation stalls, ``loopFailed`` is -2 (``modelCheck``)."""
+    if not any("hx_homotopy(d," in line for line in out if not line.startswith("static inline")):
+        return []
+    start = max(k for k, line in enumerate(out) if line == "void modelCalculateParameters(ModelData *d) {")
+    out[start] = "static void hx_parameters(ModelData *d) {"
+    return [
+        "void modelEvaluate(ModelData *d);",
+        "/* the homotopy continuation of the initialization (see hx_homotopy) */",
+        "static int hx_homotopy_step(ModelData *d, double lambda) {",
+        "    size_t k;",
+        "    d->homotopySimplified = 1.0 - lambda;",
+        "    d->loopFailed = 0;",
+        "    hx_parameters(d);",
+        "    if (d->loopFailed == 0) modelEvaluate(d);",
+        "    if (d->loopFailed != 0) return 0;",
+        "    for (k = 0; k < N_REALS; k++) if (!isfinite(d->r[k])) return 0;",
+        "    return 1;",
+        "}",
+        "",
+        "void modelCalculateParameters(ModelData *d) {",
+        "    double lambda = 0.0, h = 0.125;",
+        "    double *saved;",
+        "    if (!d->isInitial) { hx_parameters(d); return; }",
+        "    d->homotopyWarm = 0;",
+        "    if (!hx_homotopy_step(d, 0.0)) {  /* no simplified solution: the actual equations */",
+        "        d->homotopySimplified = 0.0;",
+        "        d->loopFailed = 0;",
+        "        hx_parameters(d);",
+        "        return;",
+        "    }",
+        "    saved = (double *)malloc(sizeof d->r);",
+        "    d->homotopyWarm = 1;",
+        "    while (lambda < 1.0 && saved) {",
+        "        const double next = lambda + h < 1.0 ? lambda + h : 1.0;",
+        "        memcpy(saved, d->r, sizeof d->r);",
+        "        if (hx_homotopy_step(d, next)) {",
+        "            lambda = next;",
+        "            h = 2.0 * h < 0.25 ? 2.0 * h : 0.25;",
+        "        } else {",
+        "            memcpy(d->r, saved, sizeof d->r);",
+        "            h *= 0.25;",
+        "            if (h < 1e-6) break;",
+        "        }",
+        "    }",
+        "    free(saved);",
+        "    d->homotopySimplified = 0.0;",
+        "    d->loopFailed = 0;",
+        "    hx_parameters(d);  /* lambda = 1, from the continuation's solution (modelEvaluate next) */",
+        "    if (lambda < 1.0) { d->homotopyWarm = 0; d->loopFailed = -2; }",
+        "}",
+        "",
+    ]
+
+
+def _initial_code(model: Model, w: "_Writer", out: list[str]) -> list[str]:
+    """The initialization system (fmuexport.middle.initialization), solved at the end of
+    ``modelCalculateParameters`` while initializing: the body written so far as
+    ``hx_calculate``, then each block in order -- an assignment, or Newton's method on the
+    block's residuals, each evaluated after ``hx_calculate`` and ``modelEvaluate`` where the
+    block reads what they compute.  An assignment that calls an impure function is evaluated
+    again only where what it reads changed since (``initialCache``)."""
+    init = model.initial
+    if not init.unknowns:
+        return []
+    blocks = init.ordered()
+    slots = initial_cache_slots(model)
+    start = out.index("void modelCalculateParameters(ModelData *d) {")
+    out[start] = "static void hx_calculate(ModelData *d) {"
+    lines = ["void modelEvaluate(ModelData *d);",
+             f"/* the initialization system: {', '.join(init.unknowns)} from the initial equations */"]
+    if init.iterated:
+        lines += _initial_newton()
+    body = ["void modelCalculateParameters(ModelData *d) {",
+            "    hx_calculate(d);",
+            "    if (!d->isInitial) return;  /* solved while initializing only */",
+            "    d->loopFailed = 0;"]
+    for k, b in enumerate(blocks):
+        where = f" ({b.span.file}:{b.span.line})" if b.span else ""
+        prepare = (["    hx_calculate(d);"] if b.calculate else []) + (["    modelEvaluate(d);"] if b.evaluate else [])
+        if b.assignment is not None:
+            target = b.unknowns[0]
+            body += prepare
+            if not b.impure:
+                body.append(w.assign(target, b.assignment))
+                continue
+            base = slots[k]
+            reads = [w.expr(ir.Ref((name,))) for name in b.cache]
+            body.append(f"    {{  /* {target}: calls {', '.join(b.impure)} (impure){where}: evaluated once, "
+                        "again only where what it reads changed */")
+            condition = f"d->initialCache[{base}] == 0.0"
+            condition += "".join(f" || d->initialCache[{base + 1 + i}] != (double)({r})" for i, r in enumerate(reads))
+            body.append(f"        if ({condition}) {{")
+            body.append("    " + w.assign(target, b.assignment))
+            body.append(f"            d->initialCache[{base}] = 1.0;")
+            body += [f"            d->initialCache[{base + 1 + i}] = (double)({r});" for i, r in enumerate(reads)]
+            body += ["        }", "    }"]
+            continue
+        n = len(b.unknowns)
+        refs = [w.ref(u, None) for u in b.unknowns]
+        lines += [f"/* block {k} of the initialization system: {', '.join(b.unknowns)}{where} */",
+                  f"static void hx_initial_residuals_{k}(ModelData *d, const double *x, double *f) {{",
+                  *[f"    {r} = x[{i}];" for i, r in enumerate(refs)],
+                  *prepare,
+                  *[f"    f[{i}] = {w.expr(r)};" for i, r in enumerate(b.residuals)],
+                  "}", ""]
+        body += [f"    {{  /* {', '.join(b.unknowns)}: Newton's method{where} */",
+                 f"        double x[{n}] = {{{', '.join(_double(g) for g in b.guesses)}}};",
+                 f"        double f[{n}], g[{n}], J[{n * n}], dx[{n}];",
+                 "        /* a homotopy continuation step: from the last step's solution */",
+                 *[f"        if (d->homotopyWarm && isfinite({r})) x[{i}] = {r};" for i, r in enumerate(refs)],
+                 f"        if (!hx_initial_newton(d, {n}, x, f, g, J, dx, hx_initial_residuals_{k})) {{",
+                 "            int i;",
+                 f"            for (i = 0; i < {n}; i++) x[i] = NAN;",
+                 f"            if (d->loopFailed >= 0) d->loopFailed = {-(k + 3)};  /* -2: the homotopy's */",
+                 "        }",
+                 f"        hx_initial_residuals_{k}(d, x, f);  /* the unknowns at the solution */",
+                 "    }"]
+    body += ["    hx_calculate(d);  /* the calculated parameters of the solution */", "}", ""]
+    return lines + body
 
 
 def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> str:
@@ -1099,6 +1289,101 @@ def generate_model(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> s
     if options not in cache:
         cache[options] = _generate_model(model, options)
     return cache[options]
+
+
+#: How often ``modelEvaluate`` repeats its equations for the guesses of the mixed loops' discrete
+#: values (a friction element's ``locked``, ``startForward``) before it searches for them.
+MIXED_ITERATIONS = 10
+#: The most Boolean guesses whose combinations that search tries (2**n evaluations at most).
+MIXED_SEARCH = 12
+
+
+def _held_variables(model: Model, w: "_Writer") -> list[Variable]:
+    """The discrete variables that the continuous equations of a mixed loop read as their guess
+    (:func:`fmuexport.middle.model.held_pre`), in the order met."""
+    found: dict[str, Variable] = {}
+    for a in model.equations:
+        roots = [a.expression] if a.expression is not None else []
+        if isinstance(a, Loop):
+            roots += [*a.residuals, *(value for _, value in a.torn)]
+        for root in roots:
+            for n in expression_nodes(root):
+                if is_held_pre(n):
+                    v = w._variable(n.args[0], "pre")
+                    found.setdefault(v.name, v)
+    return list(found.values())
+
+
+def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops: bool) -> list[str]:
+    """``modelEvaluate`` for a model with mixed continuous/discrete loops: the equations
+    (``hx_evaluate``) repeated until the discrete values that the loops' continuous equations
+    read (their guesses: the values the last evaluation left) come out as they went in -- the
+    loops' solution for the values of ``pre()``, which stay fixed (a mixed system is solved
+    within one pass of the event iteration, as in MLS 8.6).  Outside events the relations are
+    frozen and one evaluation is the solution.
+
+    Where that iteration cycles (a friction element's guesses ``startForward`` and
+    ``startBackward`` give each other, ``locked`` never comes out true), in event mode the
+    combinations of the Boolean guesses are tried, those nearest the pass's own first (one
+    value changed, then two, ...), and the first that comes out as it went in is the solution.
+    (Outside events the last iteration's values stand.)  Where none does, the last iteration's
+    values stand: the event iteration goes on from them (and says so if it never settles)."""
+    ctype = {"Real": "double", "Integer": "fmi2Integer", "Boolean": "fmi2Boolean"}
+    now = [f"{_MACRO[v.type]}({w.ids[v.name]})" for v in held]
+    booleans = [x for v, x in zip(held, now) if v.type == "Boolean"][:MIXED_SEARCH]
+    out = ["static void hx_evaluate(ModelData *d) {",
+           "#if defined(MODEL_HAS_FUNCTIONS) && MODEL_HAS_FUNCTIONS",
+           "    RT->stamp++;   /* memoized calls: each evaluation afresh (the guesses differ) */",
+           "#endif"]
+    if loops:
+        out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
+    out += body or ["    (void)d;"]
+    out += ["}", "",
+            f"/* the guesses of the mixed loops' discrete values: {', '.join(v.name for v in held)} */",
+            "typedef struct {"]
+    out += [f"    {ctype[v.type]} g{k};" for k, v in enumerate(held)]
+    out += ["} HxGuess;", "",
+            "static void hx_guess_get(const ModelData *d, HxGuess *g) {"]
+    out += [f"    g->g{k} = {x};" for k, x in enumerate(now)]
+    out += ["}", "", "static void hx_guess_set(ModelData *d, const HxGuess *g) {"]
+    out += [f"    {x} = g->g{k};" for k, x in enumerate(now)]
+    out += ["}", "", "static int hx_guess_same(const ModelData *d, const HxGuess *g) {",
+            "    return " + " && ".join(f"{x} == g->g{k}" for k, x in enumerate(now)) + ";", "}", "",
+            "void modelEvaluate(ModelData *d) {",
+            "    HxGuess start, g;",
+            "    int k;",
+            "    hx_guess_get(d, &start);",
+            f"    for (k = 0; k < {MIXED_ITERATIONS}; k++) {{",
+            "        hx_guess_get(d, &g);",
+            "        hx_evaluate(d);",
+            "        if (d->loopFailed) {   /* no solution for these guesses: in event mode, others */",
+            "            if (d->eventMode || d->isInitial) break;",
+            "            return;",
+            "        }",
+            "        if (hx_guess_same(d, &g)) return;",
+            "    }"]
+    if booleans:
+        n = len(booleans)
+        out += ["    if (d->eventMode || d->isInitial) {",
+                "        /* no fixed point: the Boolean guesses' combinations, fewest changes first */",
+                "        HxGuess last = g, trial;",
+                "        unsigned flips, mask;",
+                f"        for (flips = 1; flips <= {n}u; flips++)",
+                f"            for (mask = 1; mask < (1u << {n}); mask++) {{",
+                "                unsigned m = mask, bits = 0;",
+                "                for (; m; m >>= 1) bits += m & 1u;",
+                "                if (bits != flips) continue;",
+                "                trial = start;"]
+        slots = [k for k, v in enumerate(held) if v.type == "Boolean"][:MIXED_SEARCH]
+        out += [f"                if (mask & {1 << j}u) trial.g{k} = !trial.g{k};" for j, k in enumerate(slots)]
+        out += ["                hx_guess_set(d, &trial);",
+                "                hx_evaluate(d);",
+                "                if (!d->loopFailed && hx_guess_same(d, &trial)) return;",
+                "            }",
+                "        hx_guess_set(d, &last);   /* none: the iteration's last values */",
+                "        hx_evaluate(d);",
+                "    }"]
+    return out   # modelEvaluate's closing brace follows
 
 
 def _generate_model(model: Model, options: CodegenOptions) -> str:
@@ -1112,6 +1397,8 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         " * variables computed before it rather than recomputing their expressions. */",
         "#include <math.h>",
         "#include <stddef.h>",
+        "#include <stdlib.h>",
+        "#include <string.h>",
         "",
         '#include "model.h"',
         "",
@@ -1145,6 +1432,11 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         "static inline double hx_sq(double x) { return x * x; }",
         "static inline double hx_div(double a, double b) { return trunc(a / b); }",
         "static inline double hx_mod(double a, double b) { return a - floor(a / b) * b; }",
+        "/* homotopy(actual, simplified): lambda * actual + (1 - lambda) * simplified */",
+        "static inline double hx_homotopy(const ModelData *d, double actual, double simplified) {",
+        "    const double s = d->homotopySimplified;",
+        "    return s > 0.0 ? (1.0 - s) * actual + s * simplified : actual;",
+        "}",
         "",
     ]
     out += _function_code(model)
@@ -1196,10 +1488,15 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
     out += ["}", ""]
     out += g.loops
     out += _initial_code(model, w, out)
-    out += ["void modelEvaluate(ModelData *d) {"]
-    if any(isinstance(a, Loop) for a in model.equations):
-        out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
-    out += evaluate_body or ["    (void)d;"]
+    out += _homotopy_code(out)
+    held = _held_variables(model, w)
+    if held:
+        out += _mixed_iteration(held, w, evaluate_body, any(isinstance(a, Loop) for a in model.equations))
+    else:
+        out += ["void modelEvaluate(ModelData *d) {"]
+        if any(isinstance(a, Loop) for a in model.equations):
+            out.append("    if (d->loopFailed > 0) d->loopFailed = 0;")
+        out += evaluate_body or ["    (void)d;"]
     out += ["}", "", "void modelWhen(ModelData *d) {"]
     out += g.when or ["    (void)d;"]
     out += ["}", "", "void modelWhenConditions(ModelData *d) {"]
@@ -1216,13 +1513,19 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
     out += ["    return next;", "}", "", "const char *modelCheck(const ModelData *d) {"]
     plain = _Writer(model, options=options)
     plain.plain = True
-    if model.initial.unknowns:
-        span = model.initial.span
+    for k, block in enumerate(model.initial.ordered()):
+        if block.assignment is not None:
+            continue
+        span = block.span
         where = f" ({span.file}:{span.line})" if span else ""
-        unknowns = ", ".join(model.initial.unknowns)
+        unknowns = ", ".join(block.unknowns)
         message = (f"the initialization system for {unknowns}{where} has no solution: Newton did not "
                    "converge from the start values")
-        out.append(f"    if (d->loopFailed == -1) return {_c_string(message)};")
+        out.append(f"    if (d->loopFailed == {-(k + 3)}) return {_c_string(message)};")
+    if any("hx_homotopy(d," in line for line in out if not line.startswith("static inline")):
+        stalled = (f"{model.class_name}: the homotopy continuation of the initialization stalled: no "
+                   "solution of the initial equations between their simplified and their actual form")
+        out.append(f"    if (d->loopFailed == -2) return {_c_string(stalled)};")
     for loop in (a for a in model.equations if isinstance(a, Loop)):
         where = f" ({loop.span.file}:{loop.span.line})" if loop.span else ""
         solved = ", ".join(loop.solved)
@@ -1231,8 +1534,7 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         out.append(f"    if (d->loopFailed == {loop.index + 1}) return {_c_string(message)};")
     for a in model.assertions:
         out.append(f"    if (!({plain.expr(a.condition)})) return {_c_string(a.message)};")
-    if not model.assertions:
-        out.append("    (void)d;")
+    out.append("    (void)d;")
     out += ["    return NULL;", "}", ""]
     functions = model_functions(model, options)
     if functions.active:

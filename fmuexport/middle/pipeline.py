@@ -4,7 +4,9 @@
 2. :func:`~fmuexport.middle.aliases.eliminate_aliases`: ``a = ±b``, ``a = constant``;
 3. :func:`~fmuexport.middle.causal.extract_relations`: relations on algebraic unknowns as
    Booleans of their own, frozen in loops;
-4. :func:`~fmuexport.middle.index_reduction.reduce_index` (Pantelides) and
+4. :func:`~fmuexport.middle.index_reduction.reduce_index` (Pantelides), the calls of functions
+   annotated ``InlineAfterIndexReduction`` written out
+   (:func:`~fmuexport.middle.function_calls.inline_after_index_reduction`), and
    :func:`~fmuexport.middle.index_reduction.dummy_sets` (dummy derivatives, stateSelect);
 5. :func:`~fmuexport.middle.causal.causalize_mode` for each admissible state set: matching,
    BLT, solving, tearing, mixed blocks.
@@ -26,9 +28,11 @@ from modelica.ir.system import System
 from fmuexport.flat import FlatClass
 from fmuexport.middle.aliases import eliminate_aliases
 from fmuexport.middle.causal import causalize_mode, extract_relations, fixed_starts
-from fmuexport.middle.expressions import reads, substitute
+from fmuexport.middle.expressions import map_expr, reads, substitute
+from fmuexport.middle.function_calls import inline_after_index_reduction
 from fmuexport.middle.index_reduction import dummy_sets, reduce_index
 from fmuexport.middle.problem import Problem, problem_of
+from fmuexport.middle.samples import sampled_conditions
 
 __all__ = ["causalize_class"]
 
@@ -63,23 +67,81 @@ def _when(p: Problem, when: ir.When) -> ir.When:
                          for b in when.branches))
 
 
+def _when_order(whens: tuple[ir.When, ...]) -> tuple[ir.When, ...]:
+    """The when-clauses, each after those that assign what it reads (not through ``pre``): at an
+    event they are solved together with the equations, so ``r = distribution(r_raw)`` in one
+    clause reads the ``r_raw`` that another clause, on the same ``sample``, assigns at that
+    event (a noise block's); otherwise (and among clauses in a cycle) as declared."""
+    assigned, read = [], []
+    for when in whens:
+        targets, used = set(), set()
+        for branch in when.branches:
+            used.update(reads(branch.condition))
+            for statement in branch.body:
+                if isinstance(statement, ir.Assign):
+                    if isinstance(statement.target, ir.Ref):
+                        targets.add(statement.target.name)
+                    used.update(reads(statement.value))
+                elif isinstance(statement, ir.Reinit):
+                    used.update(reads(statement.value))
+        assigned.append(targets)
+        read.append(used)
+    needs = [{j for j in range(len(whens)) if j != i and read[i] & assigned[j]} for i in range(len(whens))]
+    order: list[int] = []
+    placed: set[int] = set()
+    while len(order) < len(whens):
+        ready = next((i for i in range(len(whens)) if i not in placed and needs[i] <= placed),
+                     next(i for i in range(len(whens)) if i not in placed))
+        order.append(ready)
+        placed.add(ready)
+    return tuple(whens[i] for i in order)
+
+
 def _initial_assignments(p: Problem) -> None:
     """``v = e`` (or ``pre(v) = e``) in the initial equations for a variable when-clauses assign,
     ``e`` over parameters, ``time`` and discrete variables (a Trapezoid's ``initial algorithm
-    count := integer((time - startTime)/period)``): executed at initialization, in order, as
-    the branch of a ``when initial()`` clause is."""
+    count := integer((time - startTime)/period)``): executed at initialization, as the branch of
+    a ``when initial()`` clause is, each after the ones whose variables it reads.  There,
+    ``pre(v)`` of a variable assigned so is the value assigned (the initial equations determine
+    ``pre(v)``: a noise block's ``pre(state) = initialState(...)``, then ``r_raw =
+    random(pre(state))``)."""
     assigned = p.known & p.discrete
-    body: list[ir.Statement] = []
+    found: list[tuple[ir.Ref, ir.Expr]] = []
     kept = []
+    of_pre = set()  # the variables assigned by pre(v) = e
     for e in p.initial_equations:
         one = e.lhs
-        if isinstance(one, ir.Call) and one.name == "pre" and isinstance(one.args[0], ir.Ref):
+        pre = isinstance(one, ir.Call) and one.name == "pre" and isinstance(one.args[0], ir.Ref)
+        if pre:
             one = one.args[0]
         if (isinstance(one, ir.Ref) and one.name in assigned
                 and all(n in p.known for n in reads(e.rhs))):
-            body.append(ir.Assign(one, e.rhs))
+            found.append((one, e.rhs))
+            if pre:
+                of_pre.add(one.name)
         else:
             kept.append(e)
+    targets = {ref.name for ref, _ in found}
+
+    def current(own: str):
+        def replace(n: ir.Expr) -> ir.Expr | None:
+            if (isinstance(n, ir.Call) and n.name == "pre" and len(n.args) == 1 and isinstance(n.args[0], ir.Ref)
+                    and n.args[0].name in of_pre and n.args[0].name != own):
+                return n.args[0]
+            return None
+        return replace
+
+    pending = [(ref, map_expr(value, current(ref.name))) for ref, value in found]
+    body: list[ir.Statement] = []
+    done: set[str] = set()
+    while pending:
+        # in order, each once what it reads of the others is assigned (a cycle: as written)
+        ready = [k for k, (ref, value) in enumerate(pending)
+                 if not {n for n in reads(value) if n in targets} - done - {ref.name}] or [0]
+        for k in ready:
+            body.append(ir.Assign(*pending[k]))
+            done.add(pending[k][0].name)
+        pending = [a for k, a in enumerate(pending) if k not in ready]
     if body:
         p.whens = (*p.whens, ir.When((ir.WhenBranch(ir.Call("initial", ()), tuple(body)),)))
     p.initial_equations = kept
@@ -112,11 +174,14 @@ def causalize_class(flat_class: FlatClass, values: Mapping[str, object]) -> Syst
     (Booleans as bools).  Refusals are :class:`~fmuexport.errors.ExportError` s naming the
     equations and variables, with file and line."""
     p = problem_of(flat_class, values)
+    sampled_conditions(p)
     _initial_assignments(p)
     _discrete_starts(p)
     eliminate_aliases(p)
     extract_relations(p)
     reduction = reduce_index(p)
+    late = inline_after_index_reduction(p.functions)
+    p.equations = [late(e) for e in p.equations]
     sets = dummy_sets(p, reduction)
     states = {x for x in p.derivative if x not in p.known}
     every_mode = set.intersection(*(states - dummies for dummies, _ in sets))
@@ -128,7 +193,7 @@ def causalize_class(flat_class: FlatClass, values: Mapping[str, object]) -> Syst
         name=flat_class.name,
         variables=tuple(v for n, v in p.variables.items() if n not in p.aliases),
         modes=modes, index=index, aliases=dict(p.aliases),
-        whens=tuple(_when(p, w) for w in p.whens),
+        whens=_when_order(tuple(_when(p, w) for w in p.whens)),
         initial_equations=tuple(p.initial_equations),
         asserts=tuple(ir.Assert(_rewrite(p, a.condition, a.span), a.message, a.level, a.span) for a in p.asserts),
     )

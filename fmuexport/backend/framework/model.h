@@ -199,6 +199,13 @@ typedef struct {
 #define N_HOISTED 1
 #endif
 
+/* config.h may define N_INITIAL_CACHE (>= 1): for each assignment of the initialization system
+ * that calls an impure function, whether it was evaluated and the values of what it read then
+ * (modelCalculateParameters evaluates it again only where one of them changed). */
+#ifndef N_INITIAL_CACHE
+#define N_INITIAL_CACHE 1
+#endif
+
 /* Events (Modelica semantics, FMI 2.0 event mode).  config.h defines
  * MODEL_HAS_EVENTS 1 when the model provides the event callbacks below, with
  *   N_RELATIONS         relations whose value is frozen in continuous time
@@ -262,6 +269,7 @@ typedef struct {
     fmi2Integer i[N_INTEGERS];
     fmi2Boolean b[N_BOOLEANS];
     double h[N_HOISTED];
+    double initialCache[N_INITIAL_CACHE];   /* see N_INITIAL_CACHE */
     /* Event handling.  pre_* hold the values at the start of the current
      * event-iteration pass (Modelica's pre()); outside event mode they equal
      * the current values of every discrete variable. */
@@ -285,6 +293,13 @@ typedef struct {
     int reinitDone;  /* a reinit() in the last modelWhen call */
     int loopFailed;  /* 1 + the algebraic loop whose Newton iteration failed in modelEvaluate */
     double loopLast[MODEL_DIM(N_LOOP_UNKNOWNS)];  /* each loop's last solution, its next start */
+    /* homotopy(actual, simplified) during initialization (a model with any: model.c's
+     * modelCalculateParameters continues from the simplified to the actual equations):
+     * 1 - lambda, 0 (the actual expressions) outside the continuation; and whether the
+     * algebraic loops and the initialization system start from the current values (the last
+     * continuation step's) rather than the start values */
+    double homotopySimplified;
+    int homotopyWarm;
     int terminate;   /* a terminate() in the last modelWhen call */
     const char *terminateMessage;  /* its message (static storage) */
     const char *whenAssertion;  /* the message of an assert() in a when-clause that failed, or NULL */
