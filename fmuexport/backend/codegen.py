@@ -126,6 +126,7 @@ def generate_config(model: Model, identifier: str, guid: str,
         f"#define N_SAMPLES {counts_ev['samples']}",
         f"#define N_DISCRETE_REALS {counts_ev['discrete_reals']}",
         *([f"#define N_DELAYS {counts_ev['delays']}"] if counts_ev["delays"] else []),
+        f"#define N_LOOP_UNKNOWNS {sum(len(a.unknowns) for a in model.equations if isinstance(a, Loop))}",
         *_functions_config(model, options),
         "",
         f"#define DEFAULT_INTERNAL_STEP {_double(step.start)}",
@@ -634,8 +635,8 @@ def _evaluate_code(model: Model, writer: "_Writer",
     waiting = [len({position[n] for n in r}) for r in reads]
     readers: dict[int, list[int]] = {}
     for k, r in enumerate(reads):
-        for n in r:
-            readers.setdefault(position[n], []).append(k)
+        for p in {position[n] for n in r}:  # once per entry read (a loop solves several of them)
+            readers.setdefault(p, []).append(k)
     ready = [k for k, w in enumerate(waiting) if w == 0]
     heapq.heapify(ready)
     body = []
@@ -665,12 +666,15 @@ class _Generated:
     delays: int = 0
 
 
-def _backtracking(n: int, residuals: str) -> list[str]:
-    """After 10 plain Newton steps (where every loop that converges at all has), each step is
-    halved while it does not decrease the largest residual: Newton's method on a piecewise
-    linear loop (an operational amplifier's saturation) otherwise jumps between the pieces."""
+def _damping(n: int, residuals: str) -> list[str]:
+    """The step ``dx`` shortened (halved, at most 30 times) while the residuals at ``x + dx`` are
+    not finite (an exponential overflowing beyond the solution: a diode's current from a start
+    far off) and, after 10 plain Newton steps (where every loop that converges at all has), while
+    it does not decrease the largest residual: Newton's method on a piecewise linear loop (an
+    operational amplifier's saturation) otherwise jumps between the pieces.  ``f`` holds the
+    residuals at ``x`` on entry and at the point taken on exit (``fresh``)."""
     return [
-        "        if (it >= 10) {",
+        "        {",
         "            double f0n = 0.0, lam = 1.0;",
         "            int m;",
         f"            for (i = 0; i < {n}; i++) f0n = fmax(f0n, fabs(f[i]));",
@@ -679,14 +683,146 @@ def _backtracking(n: int, residuals: str) -> list[str]:
         f"                for (i = 0; i < {n}; i++) g[i] = x[i] + lam * dx[i];",
         f"                {residuals}(d, g, f);",
         f"                for (i = 0; i < {n}; i++) fn = fmax(fn, fabs(f[i]));",
-        "                if (fn < f0n) break;",
+        "                if (isfinite(fn) && (it < 10 || fn < f0n)) break;",
         "                lam *= 0.5;",
         "            }",
         f"            for (i = 0; i < {n}; i++) dx[i] *= lam;",
+        "            fresh = m < 30;",
         "        }",
     ]
 
 
+def _bracket_code(k: int, ref: str, last: str) -> list[str]:
+    """A loop of one unknown where Newton's method failed: a sign change of the residual sought
+    from the last solution outward (steps doubling, the nearer side first), then bisection.
+    Newton's method stalls at a kink where the residual has a local minimum that is no root: a
+    Schmitt trigger's positive feedback at the end of its branch, whose other branch is the
+    solution.  Accepted only where the residual at the bracket's end is at rounding level of
+    those it started from (a jump of the residual is no root)."""
+    return [
+        "    if (!ok && !d->isInitial) {  /* Newton failed: a sign change, then bisection */",
+        f"        double a = isfinite({last}) ? {last} : x[0], fa, b = a, fb = NAN, step;",
+        "        int side, m;",
+        "        g[0] = a;",
+        f"        hx_loop_{k}_residuals(d, g, f);",
+        "        fa = f[0];",
+        "        step = 1e-6 * fmax(fabs(a), 1.0);",
+        "        for (m = 0; m < 80 && isfinite(fa) && fa != 0.0 && !(fb * fa < 0.0); m++, step *= 2.0)",
+        "            for (side = -1; side <= 1 && !(fb * fa < 0.0); side += 2) {",
+        "                b = a + side * step;",
+        "                g[0] = b;",
+        f"                hx_loop_{k}_residuals(d, g, f);",
+        "                fb = f[0];",
+        "            }",
+        "        if (fa == 0.0) { x[0] = a; ok = 1; }",
+        "        else if (fb * fa < 0.0) {",
+        "            const double fa0 = fabs(fa), fb0 = fabs(fb);",
+        "            double c = a, fc = fa;",
+        "            for (m = 0; m < 200 && fabs(b - a) > 1e-13 * (1.0 + fabs(a)); m++) {",
+        "                c = 0.5 * (a + b);",
+        "                g[0] = c;",
+        f"                hx_loop_{k}_residuals(d, g, f);",
+        "                fc = f[0];",
+        "                if (fc == 0.0 || !isfinite(fc)) break;",
+        "                if ((fc < 0.0) == (fa < 0.0)) { a = c; fa = fc; } else { b = c; fb = fc; }",
+        "            }",
+        "            if (isfinite(fc) && fabs(fc) <= 1e-8 * fmin(fa0, fb0)) { x[0] = c; ok = 1; }",
+        "        }",
+        "    }",
+    ]
+
+
+#: The relative size of the finite-difference steps of a loop's Jacobian, and the smallest
+#: magnitude an unknown's step is relative to: a current of a milliampere steps by 1.5e-11 A,
+#: not 1.5e-8 A, which behind a gain of 1e4 and 100 kOhm (an operational amplifier's) is 15 V,
+#: across its saturation.
+_FD_STEP = "1.4901161193847656e-08"
+_FD_FLOOR = "1e-3"
+
+
+def _degree(n: ir.Expr, unknowns: set[str]) -> int | None:
+    """0 where ``n`` reads none of ``unknowns``, 1 where it is affine in them (with
+    coefficients that read none), None otherwise (or where unsure)."""
+    match n:
+        case ir.Ref():
+            return 1 if n.name in unknowns else 0
+        case ir.RealLiteral() | ir.IntLiteral() | ir.BoolLiteral() | ir.StringLiteral():
+            return 0
+        case ir.Binary(op=op, lhs=lhs, rhs=rhs):
+            a, b = _degree(lhs, unknowns), _degree(rhs, unknowns)
+            if a is None or b is None:
+                return None
+            if op in ("+", "-"):
+                return max(a, b)
+            if op in ("*", ".*"):
+                return a + b if a + b <= 1 else None
+            if op in ("/", "./"):
+                return a if b == 0 else None
+            return 0 if a == b == 0 else None
+        case ir.Unary(op=op, operand=operand):
+            a = _degree(operand, unknowns)
+            return a if op in ("+", "-") or a == 0 else None
+        case ir.IfExpr(condition=c, then=then, otherwise=otherwise):
+            if _degree(c, unknowns) != 0:
+                return None
+            a, b = _degree(then, unknowns), _degree(otherwise, unknowns)
+            return None if a is None or b is None else max(a, b)
+        case ir.Call(name=name, args=args) if name in _TRANSPARENT and len(args) > _TRANSPARENT[name]:
+            others = [x for i, x in enumerate(args) if i != _TRANSPARENT[name]]
+            if any(_degree(x, unknowns) != 0 for x in others):
+                return None
+            return _degree(args[_TRANSPARENT[name]], unknowns)
+    return 0 if not any(r in unknowns for r in _current_reads(n)) else None
+
+
+def _is_linear(loop: Loop) -> bool:
+    """Whether the loop's residuals are affine in its unknowns, through its torn variables (a
+    circuit's currents and voltages, the switches' states frozen in it)."""
+    names = set(loop.unknowns)
+    for name, value in loop.torn:
+        if _degree(value, names) is None:
+            return False
+        names.add(name)
+    return all(_degree(r, names) is not None for r in loop.residuals)
+
+
+def _linear_code(k: int, n: int) -> list[str]:
+    """A linear loop's solution, exact to rounding: the residuals at zero and at each unit vector
+    give its constant part and its columns (a finite-difference Jacobian about the last values
+    loses the coefficient of an ideal switch's 1e-5 Ohm next to currents of 1e5 A), then one
+    step of iterative refinement.  1 where the refinement's correction is below 1e-9 of the
+    solution (else Newton's method takes over: the loop is not linear after all, or singular)."""
+    return [
+        f"static int hx_loop_{k}_linear(ModelData *d, double *x) {{",
+        f"    double b[{n}], g[{n}], f[{n}], J[{n * n}], A[{n * n}];",
+        "    int i, j;",
+        f"    for (i = 0; i < {n}; i++) x[i] = 0.0;",
+        f"    hx_loop_{k}_residuals(d, x, b);",
+        f"    for (j = 0; j < {n}; j++) {{",
+        "        x[j] = 1.0;",
+        f"        hx_loop_{k}_residuals(d, x, g);",
+        f"        for (i = 0; i < {n}; i++) J[i * {n} + j] = g[i] - b[i];",
+        "        x[j] = 0.0;",
+        "    }",
+        f"    for (i = 0; i < {n * n}; i++) A[i] = J[i];",
+        f"    for (i = 0; i < {n}; i++) x[i] = -b[i];",
+        f"    if (!hx_solve_linear({n}, A, x)) return 0;",
+        f"    hx_loop_{k}_residuals(d, x, f);",
+        f"    for (i = 0; i < {n * n}; i++) A[i] = J[i];",
+        f"    for (i = 0; i < {n}; i++) g[i] = -f[i];",
+        f"    if (!hx_solve_linear({n}, A, g)) return 0;",
+        "    {  /* accepted where the refinement's correction is at rounding level */",
+        "        double xn = 0.0, gn = 0.0;",
+        f"        for (i = 0; i < {n}; i++) x[i] += g[i];",
+        # plain comparisons, not fmax: aarch64-linux-gnu-gcc 12 -O2 fails vectorizing this loop
+        f"        for (i = 0; i < {n}; i++) {{ if (fabs(x[i]) > xn) xn = fabs(x[i]); if (fabs(g[i]) > gn) gn = fabs(g[i]); }}",
+        f"        hx_loop_{k}_residuals(d, x, f);",
+        f"        for (i = 0; i < {n}; i++) if (!isfinite(f[i])) return 0;",
+        "        return gn <= 1e-9 * xn;",
+        "    }",
+        "}",
+        "",
+    ]
 def _linear(n: ir.Expr) -> bool:
     """Whether ``n`` is piecewise linear (literals, variables, + - *, if-expressions on
     relations of such, noEvent/smooth of such)."""
@@ -746,50 +882,87 @@ def loop_warnings(model: Model) -> list[str]:
 
 def _loop_code(model: Model, w: "_Writer") -> list[str]:
     """One C function per algebraic loop: Newton's method with a finite-difference Jacobian
-    on its residuals, from the unknowns' current values (the last solution, or the starts).
-    Converged when the Newton step is below 1e-12 relative (or a residual is exactly zero);
+    on its residuals, from the unknowns' current values (the last solution, or the starts),
+    damped (:func:`_damping`); a linear loop solved directly first (:func:`_linear_code`).
+    Converged when the full Newton step is below 1e-12 relative, or twice in a row below 1e-9
+    of the unknowns' largest size, or every residual is at the rounding level of its terms
+    (below 1e-13 of the sum over the unknowns of its Jacobian entry times the unknown's size: a
+    finite-difference Jacobian's step may never get below 1e-12 on an ill-conditioned loop), or
+    every residual is exactly zero;
     otherwise, after 100 iterations or at a singular Jacobian, the unknowns become NaN and
     ``d->loopFailed`` names the loop, which ``modelCheck`` reports."""
     lines: list[str] = []
+    saved = 0  # the loop's unknowns' last solution: d->loopLast[saved...]
     for loop in (a for a in model.equations if isinstance(a, Loop)):
         n = len(loop.unknowns)
         k = loop.index
         refs = [w.ref(u, None) for u in loop.unknowns]
+        last = [f"d->loopLast[{saved + i}]" for i in range(n)]
+        saved += n
         lines += [f"/* the loop for {', '.join(loop.solved)} */",
                   f"static void hx_loop_{k}_residuals(ModelData *d, const double *x, double *f) {{"]
         lines += [f"    {r} = x[{i}];" for i, r in enumerate(refs)]
         lines += [w.assign(name, value) for name, value in loop.torn]
         lines += [f"    f[{i}] = {w.expr(r)};" for i, r in enumerate(loop.residuals)]
-        lines += ["}", "",
-                  f"static void hx_loop_{k}(ModelData *d) {{",
+        lines += ["}", ""]
+        linear = _is_linear(loop)
+        if linear:
+            lines += _linear_code(k, n)
+        lines += [f"static void hx_loop_{k}(ModelData *d) {{",
                   f"    double x[{n}], f[{n}], g[{n}], J[{n * n}], dx[{n}];",
-                  "    int i, j, r, it, ok = 0;"]
-        # from the start values during initialization (Modelica's iteration start), else
-        # from the last solution
-        lines += [f"    x[{i}] = ((d->isInitial && !d->homotopyWarm) || !isfinite({r})) ? {_double(g)} : {r};"
-                  for i, (r, g) in enumerate(zip(refs, loop.guesses))]
+                  "    int i, j, r, it, ok = 0, fresh = 0, small = 0;"]
+        # from the start values during initialization (Modelica's iteration start), else from
+        # the current values, else (after a failure left NaN: at an integrator's trial point)
+        # from the last solution, else from the start values
+        # (during the initialization's homotopy continuation, from the last continuation step's)
+        lines += [f"    x[{i}] = (d->isInitial && !d->homotopyWarm) ? {_double(g)} : isfinite({r}) ? {r} "
+                  f": isfinite({s}) ? {s} : {_double(g)};"
+                  for i, (r, g, s) in enumerate(zip(refs, loop.guesses, last))]
+        if linear:  # Newton's method only where the linear solution is not at rounding level
+            lines += [f"    for (i = 0; i < {n}; i++) dx[i] = x[i];",
+                      f"    if (hx_loop_{k}_linear(d, g)) {{ for (i = 0; i < {n}; i++) x[i] = g[i]; ok = 1; }}",
+                      f"    else for (i = 0; i < {n}; i++) x[i] = dx[i];"]
+        # (not again from the start values where Newton fails from the last ones: it may find
+        # another root there, a wrong answer where the failure is an honest one)
         lines += [
             "    for (it = 0; it < 100 && !ok; it++) {",
-            f"        hx_loop_{k}_residuals(d, x, f);",
+            f"        if (!fresh) hx_loop_{k}_residuals(d, x, f);",
             f"        for (i = 0, r = 1; i < {n}; i++) if (f[i] != 0.0) r = 0;",
             "        if (r) { ok = 1; break; }",
+            f"        for (i = 0; i < {n}; i++) if (!isfinite(f[i])) break;",
+            f"        if (i < {n}) break;",
             f"        for (j = 0; j < {n}; j++) {{  /* the Jacobian, by forward differences */",
-            "            const double xj = x[j], h = 1.4901161193847656e-08 * (fabs(xj) > 1.0 ? fabs(xj) : 1.0);",
+            f"            const double xj = x[j], h = {_FD_STEP} * fmax(fabs(xj), {_FD_FLOOR});",
             "            x[j] = xj + h;",
             f"            hx_loop_{k}_residuals(d, x, g);",
-            f"            for (i = 0; i < {n}; i++) J[i * {n} + j] = (g[i] - f[i]) / h;",
+            f"            for (i = 0; i < {n}; i++) J[i * {n} + j] = (g[i] - f[i]) / (x[j] - xj);",
             "            x[j] = xj;",
             "        }",
+            f"        for (i = 0, r = 1; i < {n} && r; i++) {{  /* the residuals at rounding level */",
+            "            double scale = 0.0;",
+            f"            for (j = 0; j < {n}; j++) scale += fabs(J[i * {n} + j]) * fmax(fabs(x[j]), {_FD_FLOOR});",
+            "            if (!(fabs(f[i]) <= 1e-13 * scale)) r = 0;",
+            "        }",
+            "        if (r) { ok = 1; break; }",
             f"        for (i = 0; i < {n}; i++) dx[i] = -f[i];",
             f"        if (!hx_solve_linear({n}, J, dx)) break;",
-            *_backtracking(n, f"hx_loop_{k}_residuals"),
-            "        for (i = 0, r = 1; i < " + str(n) + "; i++) {",
-            "            x[i] += dx[i];",
-            "            if (!(fabs(dx[i]) <= 1e-12 * (1.0 + fabs(x[i])))) r = 0;",
+            "        {  /* converged: the full step is below 1e-12, or twice in a row below 1e-9 (at the",
+            "            * rounding level of the residuals, a finite-difference Newton step gets no smaller) */",
+            "            double xn = 0.0, dn = 0.0;",
+            f"            for (i = 0, r = 1; i < {n}; i++) {{",
+            "                if (!(fabs(dx[i]) <= 1e-12 * (1.0 + fabs(x[i])))) r = 0;",
+            "                if (fabs(x[i]) > xn) xn = fabs(x[i]);",
+            "                if (fabs(dx[i]) > dn) dn = fabs(dx[i]);",
+            "            }",
+            f"            if (dn <= 1e-9 * fmax(xn, {_FD_FLOOR})) {{ if (small) r = 1; small = 1; }} else small = 0;",
             "        }",
+            *_damping(n, f"hx_loop_{k}_residuals"),
+            f"        for (i = 0; i < {n}; i++) x[i] += dx[i];",
             "        if (r) ok = 1;",
             "    }",
+            *(_bracket_code(k, refs[0], last[0]) if n == 1 else []),
             f"    if (!ok) {{ d->loopFailed = {k + 1}; for (i = 0; i < {n}; i++) x[i] = NAN; }}",
+            f"    else {{ {' '.join(f'{s} = x[{i}];' for i, s in enumerate(last))} }}",
             f"    hx_loop_{k}_residuals(d, x, f);  /* the unknowns and the torn variables, at the solution */",
             "}", ""]
     if lines or model.initial.iterated:

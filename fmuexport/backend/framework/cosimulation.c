@@ -12,6 +12,7 @@
  *
  * No mutable static data anywhere: two instances in one process share nothing.
  * All memory comes from the environment's allocateMemory/freeMemory. */
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -200,6 +201,7 @@ void hexlowResetInstance(ModelInstance *inst) {
     s->d.time = 0.0;
     s->state = Instantiated;
     s->isDirtyValues = true;
+    s->nonfiniteStates = false;
     s->startTime = 0.0;
     s->stopTimeDefined = false;
     s->stopTime = 0.0;
@@ -298,6 +300,22 @@ void hexlowFreeInstance(ModelInstance *inst) {
 /* Evaluation and result checks                                               */
 /* ------------------------------------------------------------------------- */
 
+/* The first Real that hexlowCheckFinite would report, N_REALS if none. */
+static size_t firstNonfinite(const ModelData *d) {
+    size_t k;
+    for (k = 0; k < N_REALS; k++) {
+        Causality c = modelRealInfo[k].causality;
+        if ((c == CausalityOutput || c == CausalityLocal || c == CausalityCalculatedParameter)
+            && !isfinite(d->r[k]))
+            return k;
+    }
+#if N_STATES > 0
+    for (k = 0; k < N_STATES; k++)
+        if (!isfinite(d->r[modelDerivativeVR[k]])) return modelDerivativeVR[k];
+#endif
+    return N_REALS;
+}
+
 fmi2Status hexlowCheckFinite(ModelInstance *inst, const char *caller) {
     const ModelData *d = &inst->s.d;
     fmi2Status status = fmi2OK;
@@ -346,6 +364,37 @@ fmi2Status hexlowEvaluate(ModelInstance *inst, const char *caller) {
     modelEvaluate(&inst->s.d);
     inst->s.isDirtyValues = false;
     TAKE_TERMINATE(inst);
+    /* ME in continuous time: an algebraic loop without a solution at a point an importer's
+     * integrator tried (a predicted step too long: a diode's heating that no temperature
+     * balances), or an exponential that overflows there, is a warning, and the values it
+     * reaches, derivatives among them, are NaN: the integrator rejects the step and tries a
+     * shorter one (FMI 2.0 names fmi2Discard for this, which importers such as fmpy's CVODE
+     * cannot take).  The instance stays usable and is evaluated again at the next point (the
+     * integrator's Newton iterate after NaN derivatives has NaN states:
+     * fmi2SetContinuousStates takes them with a warning, and they give NaN too); a completed
+     * step there is an error (fmi2CompletedIntegratorStep), so a NaN never becomes an
+     * accepted state. */
+    if (!inst->s.d.functionFailed && inst->type == fmi2ModelExchange
+        && inst->s.state == ContinuousTimeMode) {
+        const size_t bad = firstNonfinite(&inst->s.d);
+        if (inst->s.d.loopFailed > 0) {
+            const char *msg = modelCheck(&inst->s.d);
+            hexlowLog(inst, fmi2Warning, LogStatusWarning, "%s: at t = %.16g: %s; the values it "
+                      "reaches are NaN, for the integrator to retry with a shorter step", caller,
+                      inst->s.d.time, msg ? msg : "an algebraic loop failed");
+        } else if (inst->s.nonfiniteStates) {
+            hexlowLog(inst, fmi2Warning, LogStatusWarning, "%s: at t = %.16g: a state is NaN: so "
+                      "are the values it reaches", caller, inst->s.d.time);
+        } else if (bad < N_REALS) {
+            hexlowLog(inst, fmi2Warning, LogStatusWarning, "%s: %s = %.16g is not finite at t = "
+                      "%.16g, for the integrator to retry with a shorter step", caller,
+                      modelRealInfo[bad].name, inst->s.d.r[bad], inst->s.d.time);
+        }
+        if (inst->s.d.loopFailed > 0 || inst->s.nonfiniteStates || bad < N_REALS) {
+            inst->s.isDirtyValues = true;
+            return fmi2Warning;
+        }
+    }
     /* a failed algebraic loop (or function) leaves NaN behind: say which before which variable */
     if (((inst->s.d.loopFailed || inst->s.d.functionFailed) && hexlowRunModelCheck(inst, caller) != fmi2OK)
         || hexlowCheckFinite(inst, caller) != fmi2OK || hexlowRunModelCheck(inst, caller) != fmi2OK) {
@@ -389,6 +438,15 @@ static fmi2Status inputsChangedEvent(ModelInstance *inst, const char *caller, bo
     return fmi2OK;
 }
 #endif
+
+fmi2Status hexlowFailedStep(ModelInstance *inst, const char *caller) {
+    if (inst->s.state != Error) {   /* the warning of hexlowEvaluate (a failed loop, NaN): an error now */
+        if (hexlowRunModelCheck(inst, caller) == fmi2OK && hexlowCheckFinite(inst, caller) == fmi2OK)
+            logError(inst, "%s: the model's equations failed at t = %.16g", caller, inst->s.d.time);
+        inst->s.state = Error;
+    }
+    return fmi2Error;
+}
 
 fmi2Status hexlowEnsureEvaluated(ModelInstance *inst, const char *caller) {
     if (!inst->s.isDirtyValues || inst->s.state == Error) return fmi2OK;
@@ -716,6 +774,20 @@ static fmi2Status checkResults(ModelInstance *inst, const char *caller) {
 
 void hexlowBeginEvent(ModelInstance *inst) {
     ModelData *d = &inst->s.d;
+#if MODEL_HAS_EVENTS
+    /* ME: an event (a state event an importer's root finder located) a few rounding errors
+     * before a time event is that time event too: the time moves to its instant, so that its
+     * relations switch now.  Else the next event time an importer is told would be within
+     * rounding of now, a step no integrator can take (CVODE: "tout too close to t0"). */
+    if (inst->type == fmi2ModelExchange && !inst->clocked) {
+        const double next = modelNextTimeEvent(d);
+        if (isfinite(next) && next - d->time <= 16.0 * DBL_EPSILON * fabs(next)) {
+            logEvent(inst, "event at t = %.16g: the time event at t = %.16g, within rounding, "
+                     "is handled with it", d->time, next);
+            d->time = next;
+        }
+    }
+#endif
     memcpy(d->relLeft, d->rel, sizeof d->rel);
 #if N_SAMPLES > 0
     size_t j;
@@ -873,7 +945,8 @@ fmi2Status hexlowInitialize(ModelInstance *inst, const char *caller) {
 }
 
 fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double z[]) {
-    if (hexlowEnsureEvaluated(inst, caller) != fmi2OK) return fmi2Error;
+    const fmi2Status evaluated = hexlowEnsureEvaluated(inst, caller);
+    if (evaluated > fmi2Warning) return fmi2Error;
 #if MODEL_HAS_EVENTS && N_EVENT_INDICATORS > 0
     modelEventIndicators(&inst->s.d, z);
     if (inst->s.d.functionFailed) {   /* a function in an indicator raised an error */
@@ -895,7 +968,7 @@ fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double
 #else
     (void)z;
 #endif
-    return fmi2OK;
+    return evaluated;
 }
 
 /* ------------------------------------------------------------------------- */

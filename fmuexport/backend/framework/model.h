@@ -13,6 +13,7 @@
 #ifndef HEXLOW_MODEL_H
 #define HEXLOW_MODEL_H
 
+#include <math.h>
 #include <stddef.h>
 
 /* One set of sources serves both FMI versions, written in FMI 2.0's types: FMI_VERSION 2 (the
@@ -252,6 +253,9 @@ typedef struct {
 /* delay(expr, delayTime[, delayMax]): config.h defines N_DELAYS (> 0) when the model has
  * any; each keeps a history of (time, expr) in a ring of DELAY_BUFFER samples (below).
  * Without delays nothing of it is compiled. */
+#ifndef N_LOOP_UNKNOWNS   /* the unknowns of the algebraic loops, together (config.h) */
+#define N_LOOP_UNKNOWNS 0
+#endif
 #ifndef N_DELAYS
 #define N_DELAYS 0
 #endif
@@ -288,6 +292,7 @@ typedef struct {
     int startEvent;  /* the event at the start time, right after initialization */
     int reinitDone;  /* a reinit() in the last modelWhen call */
     int loopFailed;  /* 1 + the algebraic loop whose Newton iteration failed in modelEvaluate */
+    double loopLast[MODEL_DIM(N_LOOP_UNKNOWNS)];  /* each loop's last solution, its next start */
     /* homotopy(actual, simplified) during initialization (a model with any: model.c's
      * modelCalculateParameters continues from the simplified to the actual equations):
      * 1 - lambda, 0 (the actual expressions) outside the continuation; and whether the
@@ -356,7 +361,10 @@ const char *modelCheck(const ModelData *d);
  * locate a zero crossing just before it (CVODE's root finding returns either
  * side, within its time tolerance): an indicator within HX_ZERO_CROSSING of
  * zero on the far side of its frozen value counts as crossed, so that the
- * relation changes at the event the crossing caused.  Exact at initialization. */
+ * relation changes at the event the crossing caused.  Exact at initialization.
+ * The tolerance is also at most 1e-6 of the indicator's size (its value now or
+ * when the last event ended): an indicator of nanoseconds (a pulse's edge, 1 ns
+ * ahead in a logic gate) is 1e-9 from zero long before it crosses. */
 #ifndef HX_ZERO_CROSSING
 #define HX_ZERO_CROSSING 1e-9
 #endif
@@ -366,8 +374,9 @@ static inline fmi2Boolean hx_crossing(ModelData *d, int k, double z, int strict)
      * variable that rests near zero (the velocity of a stuck friction element) crossed nothing,
      * and counting it as crossed would make both v > 0 and v < 0 true when it starts to slide */
     const int toward = !d->relRested || (d->relLeft[k] ? z < d->relZ[k] : z > d->relZ[k]);
+    const double tol = fmin(HX_ZERO_CROSSING, 1e-6 * fmax(fabs(z), d->relRested ? fabs(d->relZ[k]) : 0.0));
     const double eps = (d->isInitial || d->startEvent || !toward) ? 0.0
-                       : (d->relLeft[k] ? -HX_ZERO_CROSSING : HX_ZERO_CROSSING);
+                       : (d->relLeft[k] ? -tol : tol);
     const double zz = z + eps;
     d->relSeen[k] = fmi2True;
     d->rel[k] = (strict ? zz > 0.0 : zz >= 0.0) ? fmi2True : fmi2False;
