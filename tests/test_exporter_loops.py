@@ -18,8 +18,8 @@ from regression.run import default_library
 from tests.fmu_calls import me_instance, remove
 
 #: the MSL beside the repository, else the first on the MODELICAPATH
-MSL = next((p for p in (default_library(), *map(Path, filter(None, os.environ.get("MODELICAPATH", "").split(os.pathsep))))
-            if (p / "Modelica" / "package.mo").is_file()), default_library())
+_PATH = [Path(p) for p in os.environ.get("MODELICAPATH", "").split(os.pathsep) if p]
+MSL = next((p for p in (default_library(), *_PATH) if (p / "Modelica" / "package.mo").is_file()), default_library())
 
 NO_SOLUTION = """package Loops
   model NoSolution "x^2 + 1 + time = 0 has no real solution"

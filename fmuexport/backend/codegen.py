@@ -815,7 +815,8 @@ def _linear_code(k: int, n: int) -> list[str]:
         "        double xn = 0.0, gn = 0.0;",
         f"        for (i = 0; i < {n}; i++) x[i] += g[i];",
         # plain comparisons, not fmax: aarch64-linux-gnu-gcc 12 -O2 fails vectorizing this loop
-        f"        for (i = 0; i < {n}; i++) {{ if (fabs(x[i]) > xn) xn = fabs(x[i]); if (fabs(g[i]) > gn) gn = fabs(g[i]); }}",
+        f"        for (i = 0; i < {n}; i++) {{"
+        " if (fabs(x[i]) > xn) xn = fabs(x[i]); if (fabs(g[i]) > gn) gn = fabs(g[i]); }",
         f"        hx_loop_{k}_residuals(d, x, f);",
         f"        for (i = 0; i < {n}; i++) if (!isfinite(f[i])) return 0;",
         "        return gn <= 1e-9 * xn;",
