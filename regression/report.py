@@ -36,7 +36,7 @@ def row(record: dict) -> dict:
         "name": record["name"], "package": record["package"], "compared": record["compared"],
         "verdict": record["verdict"], "cs_verdict": record["cs_verdict"],
         "export": {"status": export["status"], "message": export["message"], "where": export["where"],
-                   "seconds": export["seconds"]},
+                   "seconds": export["seconds"], "warnings": export.get("warnings", [])},
         "me": {k: record["me"][k] for k in ("verdict", "summary", "seconds")} if record["me"] else None,
         "cs": {k: record["cs"][k] for k in ("verdict", "summary", "seconds")} if record["cs"] else None,
         "measured": {k: record["measured"][k] for k in ("date", "commit")},

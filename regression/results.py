@@ -106,7 +106,7 @@ def record(example: Example, export: Export, me: dict | None, cs: dict | None, m
         "experiment": asdict(example.experiment), "signals": list(example.signals),
         "export": {"status": export.status, "message": export.message, "where": export.where,
                    "seconds": export.seconds, "command": export.command, "log": export.log,
-                   "fmu": export.fmu},
+                   "fmu": export.fmu, "warnings": list(export.warnings)},
         "me": me, "cs": cs, "measured": measured,
     })
 
