@@ -1351,8 +1351,8 @@ def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops:
     out += ["}", "", "static int hx_guess_same(const ModelData *d, const HxGuess *g) {",
             "    return " + " && ".join(f"{x} == g->g{k}" for k, x in enumerate(now)) + ";", "}", "",
             "void modelEvaluate(ModelData *d) {",
-            "    HxGuess start, g;",
-            "    int k;",
+            "    HxGuess start, g, solved;",
+            "    int k, haveSolved = 0;   /* solved: the first guesses whose loops had a solution */",
             "    hx_guess_get(d, &start);",
             f"    for (k = 0; k < {MIXED_ITERATIONS}; k++) {{",
             "        hx_guess_get(d, &g);",
@@ -1362,7 +1362,10 @@ def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops:
             "            return;",
             "        }",
             "        if (hx_guess_same(d, &g)) return;",
+            "        if (!haveSolved) { solved = g; haveSolved = 1; }",
             "    }"]
+    if not booleans:
+        out += ["    (void)solved;   /* only the search over Boolean guesses falls back to them */"]
     if booleans:
         n = len(booleans)
         out += ["    if (d->eventMode || d->isInitial) {",
@@ -1380,8 +1383,11 @@ def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops:
         out += ["                hx_guess_set(d, &trial);",
                 "                hx_evaluate(d);",
                 "                if (!d->loopFailed && hx_guess_same(d, &trial)) return;",
+                "                if (!d->loopFailed && !haveSolved) { solved = trial; haveSolved = 1; }",
                 "            }",
-                "        hx_guess_set(d, &last);   /* none: the iteration's last values */",
+                "        /* none consistent: the first guesses the loops could solve (else the iteration's",
+                "         * last); the event iteration goes on from what they give */",
+                "        hx_guess_set(d, haveSolved ? &solved : &last);",
                 "        hx_evaluate(d);",
                 "    }"]
     return out   # modelEvaluate's closing brace follows
