@@ -51,6 +51,7 @@
 #define hexlowEventIndicators             fmi2FullName(hexlowEventIndicators)
 #define hexlowEventIteration              fmi2FullName(hexlowEventIteration)
 #define hexlowEventPass                   fmi2FullName(hexlowEventPass)
+#define hexlowFailedStep                  fmi2FullName(hexlowFailedStep)
 #define hexlowFreeAllFMUstates            fmi2FullName(hexlowFreeAllFMUstates)
 #define hexlowFreeFMUstate                fmi2FullName(hexlowFreeFMUstate)
 #define hexlowFreeInstance                fmi2FullName(hexlowFreeInstance)
