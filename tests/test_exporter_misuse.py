@@ -83,8 +83,11 @@ def test_nan_reaching_an_output_in_model_exchange(test_fmus):
     fmu.setTime(1.5)
     fmu.setContinuousStates((ctypes.c_double * 1)(1.5), 1)
     dx = (ctypes.c_double * 1)()
-    _raises_error(fmu.getDerivatives, dx, 1)
+    # at a point an integrator tries, a warning and NaN derivatives (it shortens its step, as
+    # CVode does); taken as a step, an error
+    fmu.getDerivatives(dx, 1)
     assert any("y = " in m and "not finite at t = 1.5" in m for m in fmu.messages)
+    _raises_error(fmu.completedIntegratorStep)
     fmu.freeInstance()
     remove(fmu)
 
