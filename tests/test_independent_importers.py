@@ -104,11 +104,10 @@ def _run(tool: str, interface: str, name: str, out: Path) -> pd.DataFrame:
 #:   damped (Kp 545 N m/rad, Kd 0.5 N m s/rad: about 310 rad/s at a damping ratio of 0.14), ATCGP's
 #:   step of the demand at z_cg (2.36 s) rings it, and Euler at h*omega = 0.03 changes the ringing
 #:   by that much; elsewhere the flights agree within 0.013 degree.
-#: - Flight60FLC in fmusim's CS (the FMU's own TR-BDF2, communicating every 1e-4 s): 0.19 degree of
-#:   roll at 39 s.  The flights part from 30.2 s, after the reference's ALCGP has set Delta_h a
-#:   second time (29.56-30.14 s), which the FMU's own solver does not do; the cause is not settled.
+#: (Flight60FLC in fmusim's CS, 0.19 degree of roll at 39 s, was here until 2026-12-25: it agrees
+#: since the FMU's TR-BDF2 holds each step's local error to a tenth of the tolerance.)
 #: Strict: an entry must go when it passes.
-KNOWN_FAILING = {("Flight60FLC", "fmusim", "cs"), ("Flight60FLC", "fmusim", "me"), ("Flight60FLC", "checker", "me")}
+KNOWN_FAILING = {("Flight60FLC", "fmusim", "me"), ("Flight60FLC", "checker", "me")}
 _IMPORTERS = [("fmusim", "cs"), ("fmusim", "me"), ("checker", "cs"), ("checker", "me")]
 
 
