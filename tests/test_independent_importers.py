@@ -111,10 +111,17 @@ KNOWN_FAILING = {("Flight60FLC", "fmusim", "me"), ("Flight60FLC", "checker", "me
 _IMPORTERS = [("fmusim", "cs"), ("fmusim", "me"), ("checker", "cs"), ("checker", "me")]
 
 
+#: the longest runs (fmusim's forward Euler at 1e-4 s over the longest flights: 36 to 74 s each on
+#: 2 cores, 2026-12-25) are in the slow tier, to keep .ci/run within its budget; the others of
+#: their flights, and these loops in the other importers, stay in the default tier
+SLOW = {("Flight60", "fmusim", "me"), ("Case2LandingFLC", "fmusim", "me"), ("Case2Landing", "fmusim", "me")}
+
+
 def _case(name: str, tool: str, interface: str):
+    marks = [pytest.mark.slow] if (name, tool, interface) in SLOW else []
     if (name, tool, interface) in KNOWN_FAILING:
-        return pytest.param(name, tool, interface, marks=pytest.mark.xfail(strict=True, reason="see KNOWN_FAILING"))
-    return pytest.param(name, tool, interface)
+        marks.append(pytest.mark.xfail(strict=True, reason="see KNOWN_FAILING"))
+    return pytest.param(name, tool, interface, marks=marks)
 
 
 def _worst(name: str, got: pd.DataFrame, ref: pd.DataFrame) -> tuple[float, str]:
