@@ -27,7 +27,8 @@ from modelica import ir
 from modelica.ir.flat import FlatModel
 
 __all__ = ["ELEMENT", "OUTPUT", "Assign", "Break", "CallStatement", "External", "ExternalObject", "FlatClass", "For",
-           "Function", "FunctionVariable", "If", "Return", "Statement", "Terminate", "While", "output_selector"]
+           "Function", "FunctionVariable", "If", "Return", "Statement", "Terminate", "While", "expression_nodes",
+           "output_selector"]
 
 #: The named arguments of a call that select one scalar of its outputs.
 OUTPUT = "$output"
@@ -239,3 +240,26 @@ class FlatClass:
     #: the variables declared of an enumeration type, by flat name: the type's qualified name and
     #: its literals in order (the variable holds the literal's position, 1..n, as an Integer)
     enumerations: dict[str, tuple[str, tuple[str, ...]]] = field(default_factory=dict)
+
+
+def expression_nodes(node: ir.Expr):
+    """``node`` and every expression below it (subscripts included): a walker over the IR that
+    every stage uses."""
+    yield node
+    match node:
+        case ir.Subscript(indices=indices):
+            children = indices
+        case ir.Unary(operand=o):
+            children = (o,)
+        case ir.Binary(lhs=lhs, rhs=rhs):
+            children = (lhs, rhs)
+        case ir.IfExpr(condition=c, then=t, otherwise=o):
+            children = (c, t, o)
+        case ir.Call(args=args):
+            children = args
+        case ir.Array(elements=elements):
+            children = elements
+        case _:
+            children = ()
+    for child in children:
+        yield from expression_nodes(child)

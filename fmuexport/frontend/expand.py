@@ -540,9 +540,8 @@ class Expander:
         if is_literal(cond) or isinstance(cond, (RecordValue, InstanceRef)):
             return cond
         from fmuexport.frontend.annotations import flag  # noqa: PLC0415
-        from fmuexport.middle.model import expression_nodes  # noqa: PLC0415 -- a walker over the IR, no model
 
-        names = {n.name for n in expression_nodes(cond) if isinstance(n, ir.Ref)}
+        names = {n.name for n in flat.expression_nodes(cond) if isinstance(n, ir.Ref)}
         if not names:
             return cond
         for name in names:

@@ -1102,10 +1102,9 @@ def _inline(function: flat.Function, args: dict[str, ir.Expr]) -> dict[str, ir.E
 
 
 def _refs(nodes):
-    from fmuexport.middle.model import expression_nodes  # noqa: PLC0415 -- a walker over the IR, no model
 
     for n in nodes:
-        for m in expression_nodes(n):
+        for m in flat.expression_nodes(n):
             if isinstance(m, ir.Ref):
                 yield m
 
@@ -1170,7 +1169,6 @@ def _value_type(v: flat.FunctionVariable) -> str:
 def called(model, objects, functions: dict[str, flat.Function]) -> dict[str, flat.Function]:
     """The functions the flat model calls, and those they call, in the order translated (an
     inlined or built-in one that nothing calls any more is left out)."""
-    from fmuexport.middle.model import expression_nodes  # noqa: PLC0415 -- a walker over the IR, no model
 
     roots: list[ir.Expr] = []
     for e in model.equations + model.initial_equations:
@@ -1189,7 +1187,7 @@ def called(model, objects, functions: dict[str, flat.Function]) -> dict[str, fla
     pending = [o.constructor for o in objects] + [ir.Call(o.destructor, ()) for o in objects] + roots
 
     def visit(node: ir.Expr) -> None:
-        for n in expression_nodes(node):
+        for n in flat.expression_nodes(node):
             if isinstance(n, ir.Call) and n.name in functions and n.name not in wanted:
                 wanted.add(n.name)
                 for s in _statements(functions[n.name]):

@@ -13,6 +13,8 @@ from pathlib import Path
 
 from modelica import ir
 
+from fmuexport.flat import expression_nodes
+
 __all__ = ["FIXED_STEP", "INTERNAL_STEP", "SOLVER_PARAMETERS", "Assertion", "Assignment", "Enumeration", "Experiment",
            "InitialBlock", "Initialization", "Loop", "Model", "Variable", "WhenBranch", "WhenClause",
            "expression_nodes", "held_pre", "is_held_pre", "solved_by", "variables_in"]
@@ -40,28 +42,6 @@ def held_pre(ref: ir.Expr) -> ir.Call:
 def is_held_pre(node: ir.Expr) -> bool:
     """``node`` is a :func:`held_pre`."""
     return isinstance(node, ir.Call) and node.name == "pre" and any(k == _HELD for k, _ in node.named)
-
-
-def expression_nodes(node: ir.Expr):
-    """``node`` and every expression below it (subscripts included)."""
-    yield node
-    match node:
-        case ir.Subscript(indices=indices):
-            children = indices
-        case ir.Unary(operand=o):
-            children = (o,)
-        case ir.Binary(lhs=lhs, rhs=rhs):
-            children = (lhs, rhs)
-        case ir.IfExpr(condition=c, then=t, otherwise=o):
-            children = (c, t, o)
-        case ir.Call(args=args):
-            children = args
-        case ir.Array(elements=elements):
-            children = elements
-        case _:
-            children = ()
-    for child in children:
-        yield from expression_nodes(child)
 
 
 def variables_in(node: ir.Expr):
