@@ -24,6 +24,7 @@ import sys
 from pathlib import Path
 
 from regression.errors import EXIT_BAD_INPUT, RegressionError
+from regression.results import warned_wrong
 from regression.run import Settings, default_library, run
 
 
@@ -85,8 +86,7 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     verdicts = [r["verdict"] for r in outcome.records.values()]
     wrong = verdicts.count("wrong answer")
-    warned = sum(r["verdict"] == "wrong answer" and bool(r["export"].get("warnings"))
-                 for r in outcome.records.values())
+    warned = sum(map(warned_wrong, outcome.records.values()))
     print(f"{verdicts.count('pass')} of {len(verdicts)} passed"
           + (f"; {wrong} WRONG ANSWER{'S' * (wrong > 1)}" if wrong else "")
           + (f" ({warned} warned of at export)" if warned else "")

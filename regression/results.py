@@ -25,7 +25,7 @@ from regression.tube import Comparison
 from sspsystem.files import write_atomic
 
 __all__ = ["FORMAT", "VERDICTS", "interface_record", "interface_verdict", "load_results", "merge", "record",
-           "save_results"]
+           "save_results", "warned_wrong"]
 
 #: the layout of ``results.json``
 FORMAT = 1
@@ -136,3 +136,8 @@ def save_results(path: Path, records: dict[str, dict], run: dict) -> None:
     """Write ``results.json`` atomically: ``run`` (the last run's settings) and the records."""
     text = json.dumps({"format": FORMAT, "run": _finite(run), "examples": list(records.values())}, indent=1)
     write_atomic(path, lambda p: p.write_text(text + "\n"))
+
+
+def warned_wrong(record: dict) -> bool:
+    """A wrong answer that the exporter warned of at export (its result may be wrong, it said)."""
+    return record["verdict"] == "wrong answer" and bool(record["export"].get("warnings"))

@@ -26,7 +26,7 @@ from regression.exporter import Exporter, exporter_interface
 from regression.process import resume, stop_all
 from regression.references import Example, find_examples, select
 from regression.report import load_rows, write_docs
-from regression.results import load_results, merge, save_results
+from regression.results import load_results, merge, save_results, warned_wrong
 from regression.tube import DEFAULT_TOLERANCE
 
 __all__ = ["ROOT", "Outcome", "Settings", "compiler_commit", "default_library", "exit_code", "run"]
@@ -126,8 +126,8 @@ def _line(done: int, total: int, record: dict) -> str:
     export = record["export"]
     verdict = record["verdict"]
     shown = "WRONG ANSWER" if verdict == "wrong answer" else verdict
-    if export.get("warnings") and verdict == "wrong answer":
-        shown = "WRONG (warned)"  # the exporter said at export that the result may be wrong
+    if warned_wrong(record):
+        shown = "WRONG (warned)"
     if export["status"] != "exported":
         detail = export["message"] if export["status"] == verdict else f"{export['status']}: {export['message']}"
     else:
