@@ -174,6 +174,8 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
                 typed["min"] = _number(v.minimum)
             if v.maximum is not None:
                 typed["max"] = _number(v.maximum)
+        if v.type == "Real" and v.nominal is not None:
+            typed["nominal"] = _number(v.nominal)
         if v.start is not None and v.initial != "calculated":
             typed["start"] = ("true" if v.start else "false") if v.type == "Boolean" else _number(v.start)
         if v.derivative_of is not None:
@@ -191,7 +193,7 @@ def model_description(model: Model, identifier: str, guid: str, generation_tool:
             _unknown(element, index, v.name, running.get(v.name, {v.name}))
     if model.derivatives:
         element = ET.SubElement(structure, "Derivatives")
-        for name in sorted(model.derivatives, key=index.__getitem__):
+        for name in model.derivatives:  # their order is the continuous state vector's (FMI 2.0, 2.2.8)
             _unknown(element, index, name, running.get(name, {name}))
     initial = [
         v for v in by_index
