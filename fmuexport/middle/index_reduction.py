@@ -16,7 +16,7 @@ derivatives they read, matched to them, are dummy derivatives; one level down, t
 ``G2`` they were differentiated from choose as many among the integrals of those, and so on:
 every chosen variable below the top is a dummy state.  The choice honours ``stateSelect``:
 each candidate costs the weights (:data:`WEIGHT`) of the variables it would make dummy, and
-the cheapest matching is taken (``always`` and ``prefer`` stay states where a cheaper choice
+the matching of least total cost is taken (``always`` and ``prefer`` stay states where a cheaper choice
 exists).  Where one constraint leaves several equally cheap choices whose pivots
 (``d constraint / d candidate``) depend on the state, each is a *mode*: the FMU switches
 between them at run time (:mod:`fmuexport.middle.state_selection`), as the pendulum must.
@@ -34,7 +34,7 @@ from modelica.lang.unparse import unparse_expr
 from fmuexport.middle.differentiation import differentiate
 from fmuexport.middle.expressions import reads, solvable_in
 from fmuexport.middle.function_calls import inline_after_index_reduction
-from fmuexport.middle.matching import augment
+from fmuexport.middle.matching import augment, cheapest
 from fmuexport.middle.problem import Problem, where
 from fmuexport.middle.solving import pivot
 from fmuexport.middle.solving import only_parameters
@@ -45,6 +45,8 @@ __all__ = ["MAX_INDEX", "WEIGHT", "Reduction", "describe", "dummy_sets", "reduce
 MAX_INDEX = 4
 #: The cost of making a variable a dummy (algebraic), by its stateSelect.
 WEIGHT = {"never": 0, "avoid": 1, "default": 3, "prefer": 30, "always": 1000}
+#: The dummy-derivative choice tries at most this many matchings to keep dummy states apart.
+SEARCH = 256
 #: Modes are made for at most this many equally cheap choices.
 MAX_MODES = 4
 
@@ -183,15 +185,20 @@ def _chain_cost(p: Problem, v: str, depth: int) -> tuple[int, int]:
     return cost, fixed
 
 
-def _matching(levels: list[int], candidates: dict[int, list[str]], reads_of) -> dict[int, str] | None:
-    """A matching of every equation of ``levels`` to one of its candidates (tried in order)."""
-    cands = [[v for v in candidates[e] if v in reads_of(e)] for e in levels]
-    equation: dict[str, int] = {}
-    variable: list[str | None] = [None] * len(levels)
-    for i in range(len(levels)):
-        if not augment(i, cands, equation, variable, set(), set()):
-            return None
-    return {levels[i]: v for i, v in enumerate(variable)}  # type: ignore[misc]
+def _scalar(cost: tuple[int, int, bool]) -> int:
+    """A candidate's (stateSelect weight, fixed starts, pivot not a literal) as one number
+    ordered the same way."""
+    weight, fixed, literal = cost
+    return (weight * 4096 + fixed) * 2 + literal
+
+
+def _matching(levels: list[int], candidates: dict[int, list[str]], reads_of, cost) -> dict[int, str] | None:
+    """The cheapest matching of every equation of ``levels`` to one of its candidates: the sum
+    of the stateSelect weights it makes dummy is least over the whole set, not taken one
+    equation at a time (a chain of flanges from a ``prefer`` spring to a ``default`` mass: the
+    mass's position is the dummy).  ``cost(e, v)`` is a tuple, compared in order."""
+    choice = cheapest([{v: _scalar(cost(e, v)) for v in candidates[e] if v in reads_of(e)} for e in levels])
+    return None if choice is None else dict(zip(levels, choice))
 
 
 def dummy_sets(p: Problem, red: Reduction) -> list[tuple[frozenset[str], ir.Expr | None]]:
@@ -210,14 +217,65 @@ def dummy_sets(p: Problem, red: Reduction) -> list[tuple[frozenset[str], ir.Expr
             read_sets[e] = set(reads(eq.lhs)) | set(reads(eq.rhs))
         return read_sets[e]
 
-    def highest(e: int) -> list[str]:
+    def order(v: str) -> int:
+        n = 0
+        while v in integral:
+            v = integral[v]
+            n += 1
+        return n
+
+    def highest(e: int, derivatives_with_own: bool) -> list[str]:
+        """The derivatives ``e`` reads that can be its dummy derivative: those that are not
+        integrated themselves, and (``derivatives_with_own``) those that are but are
+        derivatives of the constraint's order: a mass's ``v = der(s)`` chosen for a ``prefer``
+        spring's ``v_rel = v_b - v_a`` makes the position ``s`` the dummy and keeps ``v`` a
+        state (``der(v)`` is the mass's own)."""
         return [v for v in dict.fromkeys([*reads(p.equations[e].lhs), *reads(p.equations[e].rhs)])
-                if v in integral and v not in p.derivative and v not in p.known]
+                if v in integral and v not in p.known
+                and (v not in p.derivative or derivatives_with_own and order(v) >= depth[e])]
 
     def cost(e: int, v: str) -> tuple:
         return (*_chain_cost(p, v, depth[e]), not _literal_pivot(p, e, v))
 
-    candidates = {e: sorted(highest(e), key=lambda v, e=e: cost(e, v)) for e in tops}
+    def meeting(first: dict[int, str]) -> list[tuple[int, str]]:
+        """Two (constraint, choice) pairs that would make one variable algebraic twice (the
+        choice itself or its integrals, as many as the constraint's depth), or none."""
+        seen: dict[str, tuple[int, str]] = {}
+        for e, top in first.items():
+            v = top
+            for k in range(depth[e] + 1):
+                if k:
+                    v = integral[v]
+                if v in seen:
+                    return [seen[v], (e, top)]
+                seen[v] = (e, top)
+        return []
+
+    def total(first: dict[int, str]) -> int:
+        return sum(_scalar(cost(e, v)) for e, v in first.items())
+
+    def cheapest_apart() -> tuple[dict[int, str], dict[int, list[str]]] | None:
+        """The cheapest matching whose choices' dummy states are all different: depth first
+        over which of two meeting choices to forbid, a matching's cost being a bound on every
+        one below it; None where :data:`SEARCH` matchings find none."""
+        best: tuple[dict[int, str], dict[int, list[str]]] | None = None
+        stack: list[frozenset[tuple[int, str]]] = [frozenset()]
+        tried: set[frozenset[tuple[int, str]]] = set()
+        while stack and len(tried) < SEARCH:
+            dropped = stack.pop()
+            if dropped in tried:
+                continue
+            tried.add(dropped)
+            candidates = {e: sorted((v for v in highest(e, True) if (e, v) not in dropped),
+                                    key=lambda v, e=e: cost(e, v)) for e in tops}
+            found = _matching(tops, candidates, reads_of, cost)
+            if found is None or best is not None and total(found) >= total(best[0]):
+                continue
+            met = meeting(found)
+            if not met:
+                best = found, candidates
+            stack.extend(dropped | {pair} for pair in reversed(met))
+        return best
 
     def descend(first: dict[int, str]) -> tuple[frozenset[str], list[tuple[int, str]]]:
         dummies: set[str] = set()
@@ -242,7 +300,12 @@ def dummy_sets(p: Problem, red: Reduction) -> list[tuple[frozenset[str], ir.Expr
                 pairs.append((e, v))
             chosen = nxt
 
-    first = _matching(tops, candidates, reads_of)
+    apart = cheapest_apart()
+    if apart is not None:
+        first, candidates = apart
+    else:  # the highest derivatives alone, as Mattsson and Söderlind choose
+        candidates = {e: sorted(highest(e, False), key=lambda v, e=e: cost(e, v)) for e in tops}
+        first = _matching(tops, candidates, reads_of, cost)
     if first is None:
         e = tops[0]
         raise p.refuse("dummy derivative selection: the differentiated constraints have no independent "

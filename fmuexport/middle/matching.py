@@ -7,15 +7,21 @@ search, one equation at a time, an unmatched candidate taken first when there is
 cheap assignment that leaves most equations one step).  Where an equation finds no augmenting
 path, the equations and variables its search visited are the structurally singular part:
 more equations than they have unknowns.
+
+:func:`cheapest` is the weighted form: a matching of every equation whose summed cost is least
+(successive shortest augmenting paths), for choices such as the dummy derivatives', where the
+first matching found may make a ``stateSelect = prefer`` variable algebraic while a ``default``
+one would do.
 """
 
 from __future__ import annotations
 
 import sys
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ["Matching", "augment", "match"]
+__all__ = ["Matching", "augment", "cheapest", "match"]
 
 
 @dataclass
@@ -65,3 +71,48 @@ def match(candidates: Sequence[Sequence[str]]) -> Matching:
         return Matching(variable, equation, singular)
     finally:
         sys.setrecursionlimit(limit)
+
+
+def cheapest(costs: Sequence[dict[str, int]]) -> list[str] | None:
+    """A matching of every equation ``i`` to one of the unknowns of ``costs[i]`` (unknown ->
+    cost) with the least total cost, or None where there is none.  Equations are added one at a
+    time, each along the cheapest augmenting path (Bellman-Ford over the residual graph, where
+    undoing a pair gains back its cost): that keeps the matching the cheapest of its size at each
+    step.  Ties go to the unknown listed first."""
+    equation: dict[str, int] = {}
+    variable: list[str | None] = [None] * len(costs)
+    for start in range(len(costs)):
+        best: dict[int, int] = {start: 0}  # equation -> cost of the cheapest path reaching it
+        reached: dict[str, tuple[int, int]] = {}  # unknown -> (cost, equation it is reached from)
+        queue = deque([start])
+        queued = {start}
+        while queue:
+            i = queue.popleft()
+            queued.discard(i)
+            for v, c in costs[i].items():
+                if variable[i] == v:
+                    continue
+                total = best[i] + c
+                if v not in reached or total < reached[v][0]:
+                    reached[v] = (total, i)
+                    j = equation.get(v)
+                    if j is not None:
+                        through = total - costs[j][v]
+                        if through < best.get(j, through + 1):
+                            best[j] = through
+                            if j not in queued:
+                                queue.append(j)
+                                queued.add(j)
+        free = [(total, k, v) for k, (v, (total, _)) in enumerate(reached.items()) if v not in equation]
+        if not free:
+            return None
+        _, _, v = min(free)
+        while True:  # flip the path back to the start
+            _, i = reached[v]
+            previous = variable[i]
+            variable[i] = v
+            equation[v] = i
+            if i == start:
+                break
+            v = previous  # type: ignore[assignment]
+    return variable  # type: ignore[return-value]
