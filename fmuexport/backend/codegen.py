@@ -1458,6 +1458,7 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         out.append("")
     states = [w.ids[s] for s in model.states] or ["0"]
     derivatives = [w.ids[s] for s in model.derivatives] or ["0"]
+    nominals = [_double(model.by_name[s].nominal or 1.0) for s in model.states] or ["1.0"]
     indicators = [r for r in g.relations if r["kind"] == "state"]
     indicator_slots = [k for k, r in enumerate(g.relations) if r["kind"] == "state"]
     discrete_reals = [w.ids[v.name] for v in model.variables
@@ -1465,6 +1466,8 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
     out += [
         f"const fmi2ValueReference modelStateVR[N_STATES > 0 ? N_STATES : 1] = {{{', '.join(states)}}};",
         f"const fmi2ValueReference modelDerivativeVR[N_STATES > 0 ? N_STATES : 1] = {{{', '.join(derivatives)}}};",
+        "/* each state's nominal attribute (1 where it has none): the scale of its error */",
+        f"const double modelStateNominal[N_STATES > 0 ? N_STATES : 1] = {{{', '.join(nominals)}}};",
         "/* event indicator k belongs to relation modelIndicatorRelation[k] */",
         f"const int modelIndicatorRelation[MODEL_DIM(N_EVENT_INDICATORS)] = "
         f"{{{', '.join(map(str, indicator_slots)) or '0'}}};",

@@ -380,6 +380,16 @@ class _Reader:
             raise self.refuse(f"{what} must be a parameter expression: {error}") from None
         return None if math.isnan(value) and _reads_opaque(node, self.opaque, env) else value
 
+    def nominal(self, v, env: dict[str, object]) -> float | None:
+        """A Real's ``nominal`` at the parameters' defaults, where it is a positive finite number
+        (the scale an importer's integrator measures a state's error on: a stiff spring's
+        ``phi_rel(nominal = 1e-4)``); None otherwise (an importer then takes 1)."""
+        node = getattr(v, "nominal", None)
+        if node is None or v.base_type != "Real":
+            return None
+        value = self.bound(node, env, f"nominal of {v.name}")
+        return abs(value) if value is not None and math.isfinite(value) and value != 0 else None
+
     def read(self, class_name: str) -> Model:
         independent, calculated = _parameter_order(self.all_variables, self.where, self.known | self.objects)
         env = _default_values(self.flat, independent, calculated, self.where, lenient=self.own_middle,
@@ -408,6 +418,7 @@ class _Reader:
                 display_unit=self.info.display_units.get(v.name, "") if v.unit else "",
                 minimum=self.bound(v.minimum, typed, f"min of {v.name}"),
                 maximum=self.bound(v.maximum, typed, f"max of {v.name}"),
+                nominal=self.nominal(v, typed),
                 description=v.comment,
             )
             discrete = v.base_type != "Real"

@@ -81,6 +81,7 @@ class Variable:
     display_unit: str = ""  # Modelica's displayUnit, written where the unit converts to it
     minimum: float | None = None
     maximum: float | None = None
+    nominal: float | None = None  # a Real's nominal attribute: the scale of a state's error
     description: str = ""
     derivative_of: str | None = None  # for a derivative: the state's name
     vr: int = -1  # value reference, unique per type

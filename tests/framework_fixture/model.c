@@ -59,6 +59,7 @@ const VariableInfo modelBooleanInfo[N_BOOLEANS] = {
 
 const fmi2ValueReference modelStateVR[N_STATES]      = { VR_x0, VR_x1 };
 const fmi2ValueReference modelDerivativeVR[N_STATES] = { VR_der_x0, VR_der_x1 };
+const double modelStateNominal[N_STATES] = { 1.0, 1.0 };
 
 void modelSetStartValues(ModelData *d) {
     size_t k;

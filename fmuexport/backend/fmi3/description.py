@@ -96,6 +96,8 @@ def _variable(parent: ET.Element, v: Variable3, displayed: dict[str, dict[str, f
             attributes["min"] = _number(v.minimum)
         if v.maximum is not None:
             attributes["max"] = _number(v.maximum)
+    if v.type == "Float64" and v.nominal is not None:
+        attributes["nominal"] = _number(v.nominal)
     start = _start(v)
     if start is not None:
         attributes["start"] = start

@@ -64,6 +64,7 @@ class Variable3:
     display_unit: str = ""
     minimum: float | None = None
     maximum: float | None = None
+    nominal: float | None = None
     enumeration: Enumeration | None = None
     elements: tuple[Variable, ...] = ()  # the Model's scalars, in row-major order
     dims: tuple[int, ...] = ()           # () for a scalar
@@ -112,9 +113,9 @@ def _index(name: str) -> tuple[str, tuple[int, ...]] | None:
 
 def _same(a: Variable, b: Variable) -> bool:
     return (a.type, a.causality, a.variability, a.initial, a.unit, a.display_unit, a.minimum,
-            a.maximum, a.description, a.enumeration) == (
+            a.maximum, a.nominal, a.description, a.enumeration) == (
         b.type, b.causality, b.variability, b.initial, b.unit, b.display_unit, b.minimum,
-        b.maximum, b.description, b.enumeration)
+        b.maximum, b.nominal, b.description, b.enumeration)
 
 
 def _arrays(model: Model, ordered: list[Variable]) -> tuple[dict[str, tuple[str, tuple[int, ...]]],
@@ -232,7 +233,7 @@ def layout(model: Model, options: CodegenOptions = DEFAULT_OPTIONS) -> Layout:
             vr=len(variables), causality=first.causality, variability=first.variability,
             initial=first.initial, description=first.description, unit=first.unit,
             display_unit=first.display_unit, minimum=first.minimum, maximum=first.maximum,
-            enumeration=first.enumeration, elements=tuple(elements), dims=dims,
+            nominal=first.nominal, enumeration=first.enumeration, elements=tuple(elements), dims=dims,
             reinit=first.name in reinit)
         if dims:
             arrays[base] = variable

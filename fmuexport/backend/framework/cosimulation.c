@@ -1265,13 +1265,14 @@ static fmi2Status integrateFixed(ModelInstance *inst, double t1, double span, bo
 }
 
 #if N_STATES > 0
-/* Scaled max norm of v: |v_i| / (atol + rtol*max(|x_i|, |y_i|)); NaN if any is. */
+/* Scaled max norm of v: |v_i| / (atol*nominal_i + rtol*max(|x_i|, |y_i|)); NaN if any is
+ * (the absolute tolerance of each state on its nominal's scale, as CVode's in fmpy). */
 static double scaledNorm(const double v[], const double x[], const double y[], double rtol,
                          double atol) {
     double m = 0.0;
     size_t i;
     for (i = 0; i < N_STATES; i++) {
-        double e = fabs(v[i]) / (atol + rtol * fmax(fabs(x[i]), fabs(y[i])));
+        double e = fabs(v[i]) / (atol * modelStateNominal[i] + rtol * fmax(fabs(x[i]), fabs(y[i])));
         if (!(e <= m)) m = e;
     }
     return m;
@@ -1340,7 +1341,7 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
     if (!(h > 0.0)) {   /* a first step from the size of x and f (Hairer, Norsett, Wanner) */
         double d0 = 0.0, d1 = 0.0;
         for (i = 0; i < n; i++) {
-            double sc = atol + rtol * fabs(x[i]);
+            double sc = atol * modelStateNominal[i] + rtol * fabs(x[i]);
             d0 = fmax(d0, fabs(x[i]) / sc);
             d1 = fmax(d1, fabs(f0[i]) / sc);
         }

@@ -638,7 +638,7 @@ fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal
     if (wrongSize(inst, "fmi2GetNominalsOfContinuousStates", "nx", nx, N_STATES)) return fmi2Error;
     if (nx > 0 && nullArg(inst, "fmi2GetNominalsOfContinuousStates", "x_nominal[]", x_nominal))
         return fmi2Error;
-    for (k = 0; k < nx; k++) x_nominal[k] = 1.0;
+    for (k = 0; k < nx; k++) x_nominal[k] = modelStateNominal[k];
     return fmi2OK;
 }
 

@@ -1256,7 +1256,7 @@ fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 
         return fmi3Error;
     if (nx > 0 && nullArg(inst, "fmi3GetNominalsOfContinuousStates", "nominals[]", nominals))
         return fmi3Error;
-    for (k = 0; k < nx; k++) nominals[k] = 1.0;
+    for (k = 0; k < nx; k++) nominals[k] = modelStateNominal[k];
     return fmi3OK;
 }
 

@@ -83,6 +83,7 @@
 #define modelRealInfo                     fmi2FullName(modelRealInfo)
 #define modelSetStartValues               fmi2FullName(modelSetStartValues)
 #define modelStateVR                      fmi2FullName(modelStateVR)
+#define modelStateNominal                 fmi2FullName(modelStateNominal)
 #define modelWhen                         fmi2FullName(modelWhen)
 #define modelWhenConditions               fmi2FullName(modelWhenConditions)
 
@@ -333,6 +334,7 @@ extern const VariableInfo modelBooleanInfo[N_BOOLEANS];
  * the order of fmi2GetContinuousStates / fmi2GetDerivatives.  When N_STATES is 0
  * each array has one unused entry so that the declaration stays legal C. */
 extern const fmi2ValueReference modelStateVR[N_STATES > 0 ? N_STATES : 1];
+extern const double modelStateNominal[N_STATES > 0 ? N_STATES : 1];
 extern const fmi2ValueReference modelDerivativeVR[N_STATES > 0 ? N_STATES : 1];
 
 /* Model callbacks, generated in model.c.  The framework guarantees that `d`
