@@ -5,8 +5,9 @@ an integrated derivative (a mass's ``v = der(s)``) a candidate of its own, and e
 
 The model is an MSL-like chain: a mass whose flange is offset from its centre, and a spring
 whose relative position ``s_rel`` (``stateSelect = prefer``) is the flange's. A greedy choice
-makes ``s_rel`` the dummy; the right one keeps ``s_rel`` and the mass's velocity ``v`` as states
-(Dymola's and OpenModelica's). The answer is the harmonic oscillator's: ``s_rel = A cos(w t)``.
+makes ``s_rel`` the dummy; the right one keeps ``s_rel`` and the mass's velocity ``v`` as states,
+or ``s_rel`` and ``v_rel`` where that is preferred too (as Dymola chooses, which the MSL's
+references record). The answer is the harmonic oscillator's: ``s_rel = A cos(w t)``.
 """
 
 from __future__ import annotations
@@ -40,15 +41,23 @@ MODELS = """package Priorities
     s_rel = flange + L / 2;
     v_rel = der(s_rel);
   end PreferRelative;
+  model PreferPosition "The same, with only the relative position preferred"
+    extends PreferRelative(v_rel(stateSelect = StateSelect.default));
+  end PreferPosition;
 end Priorities;
 """
 
 
 @pytest.fixture(scope="module")
-def prefer_relative(tmp_path_factory):
+def library(tmp_path_factory):
     out = tmp_path_factory.mktemp("priorities")
     (out / "Priorities.mo").write_text(MODELS)
-    return export_fmu([out / "Priorities.mo"], "Priorities.PreferRelative", out, platforms=None,
+    return out
+
+
+@pytest.fixture(scope="module")
+def prefer_relative(library):
+    return export_fmu([library / "Priorities.mo"], "Priorities.PreferRelative", library, platforms=None,
                       frontend="new")
 
 
@@ -57,8 +66,16 @@ def _states(fmu) -> list[str]:
     return sorted(d.variable.derivative.name for d in md.derivatives)
 
 
-def test_the_preferred_relative_position_stays_a_state(prefer_relative):
-    assert _states(prefer_relative) == ["s_rel", "v"]
+def test_the_preferred_relative_position_and_velocity_are_the_states(prefer_relative):
+    # v_rel = der(s_rel) has no derivative of its own: one is declared, and the constraint
+    # differentiated once more, so that it can be the state Dymola makes it
+    assert _states(prefer_relative) == ["s_rel", "v_rel"]
+
+
+def test_the_preferred_relative_position_stays_a_state_beside_the_velocity(library):
+    fmu = export_fmu([library / "Priorities.mo"], "Priorities.PreferPosition", library, platforms=None,
+                     frontend="new")
+    assert _states(fmu) == ["s_rel", "v"]
 
 
 def test_the_oscillation_is_the_harmonic_one(prefer_relative):
@@ -87,7 +104,7 @@ def test_a_state_nominal_reaches_the_importer(prefer_relative):
     nominals = dict(zip((d.variable.derivative.name for d in md.derivatives), values))
     fmu.terminate()
     fmu.freeInstance()
-    assert nominals == {"s_rel": pytest.approx(1e-3), "v": 1.0}
+    assert nominals == {"s_rel": pytest.approx(1e-3), "v_rel": 1.0}
 
 
 def test_the_cheapest_matching_is_not_the_first_found():

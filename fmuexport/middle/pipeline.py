@@ -25,6 +25,7 @@ from collections.abc import Mapping
 from modelica import ir
 from modelica.ir.system import System
 
+from fmuexport.errors import ExportError
 from fmuexport.flat import FlatClass
 from fmuexport.middle.aliases import eliminate_aliases
 from fmuexport.middle.causal import causalize_mode, extract_relations, fixed_starts
@@ -169,6 +170,38 @@ def _discrete_starts(p: Problem) -> None:
     p.initial_equations = kept
 
 
+def _preferred_derivatives(p: Problem) -> list[str]:
+    """The derivatives to declare for ``stateSelect = prefer`` or ``always`` on a variable that
+    is itself a derivative and has none (a Translational spring-damper's ``v_rel = der(s_rel)``):
+    with one the variable can be a state, the constraint that ties it to the masses' velocities
+    being differentiated once more, as Dymola does; without, a mass's velocity would be a
+    state in its place, and a ``reinit`` of that mass's velocity would keep the wrong one
+    continuous."""
+    integral = p.integral
+    added = []
+    for name, select in p.state_select.items():
+        if (select in ("prefer", "always") and name in p.variables and name in integral
+                and name not in p.derivative and name not in p.known and name not in p.discrete
+                and name not in p.aliases):
+            added.append(p.derivative_of(name))
+    return added
+
+
+def _reduce_index_preferring(p: Problem):
+    """Index reduction with the derivatives of :func:`_preferred_derivatives`; without them
+    where they make it fail (a preferred variable that cannot be differentiated is simply not
+    a state, as the specification allows)."""
+    equations, derivative, variables = list(p.equations), dict(p.derivative), dict(p.variables)
+    added = _preferred_derivatives(p)
+    if not added:
+        return reduce_index(p)
+    try:
+        return reduce_index(p)
+    except ExportError:
+        p.equations, p.derivative, p.variables = equations, derivative, variables
+        return reduce_index(p)
+
+
 def causalize_class(flat_class: FlatClass, values: Mapping[str, object]) -> System:
     """``flat_class`` causalized (see the module docstring); ``values``: its parameters' values
     (Booleans as bools).  Refusals are :class:`~fmuexport.errors.ExportError` s naming the
@@ -179,7 +212,7 @@ def causalize_class(flat_class: FlatClass, values: Mapping[str, object]) -> Syst
     _discrete_starts(p)
     eliminate_aliases(p)
     extract_relations(p)
-    reduction = reduce_index(p)
+    reduction = _reduce_index_preferring(p)
     late = inline_after_index_reduction(p.functions)
     p.equations = [late(e) for e in p.equations]
     sets = dummy_sets(p, reduction)
