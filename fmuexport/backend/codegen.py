@@ -1328,7 +1328,9 @@ def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops:
     combinations of the Boolean guesses are tried, those nearest the pass's own first (one
     value changed, then two, ...), and the first that comes out as it went in is the solution.
     (Outside events the last iteration's values stand.)  Where none does, the last iteration's
-    values stand: the event iteration goes on from them (and says so if it never settles)."""
+    values stand, unless its loops had no solution for them (a friction element's Newton at a
+    guess that contradicts the velocity's sign): then the first guesses that had one.  The
+    event iteration goes on from them (and says so if it never settles)."""
     ctype = {"Real": "double", "Integer": "fmi2Integer", "Boolean": "fmi2Boolean"}
     now = [f"{_MACRO[v.type]}({w.ids[v.name]})" for v in held]
     booleans = [x for v, x in zip(held, now) if v.type == "Boolean"][:MIXED_SEARCH]
@@ -1352,20 +1354,21 @@ def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops:
             "    return " + " && ".join(f"{x} == g->g{k}" for k, x in enumerate(now)) + ";", "}", "",
             "void modelEvaluate(ModelData *d) {",
             "    HxGuess start, g, solved;",
-            "    int k, haveSolved = 0;   /* solved: the first guesses whose loops had a solution */",
+            "    int k, haveSolved = 0, lastFailed = 0;   /* solved: the first guesses whose loops had a solution */",
             "    hx_guess_get(d, &start);",
             f"    for (k = 0; k < {MIXED_ITERATIONS}; k++) {{",
             "        hx_guess_get(d, &g);",
             "        hx_evaluate(d);",
             "        if (d->loopFailed) {   /* no solution for these guesses: in event mode, others */",
-            "            if (d->eventMode || d->isInitial) break;",
+            "            if (d->eventMode || d->isInitial) { lastFailed = 1; break; }",
             "            return;",
             "        }",
             "        if (hx_guess_same(d, &g)) return;",
             "        if (!haveSolved) { solved = g; haveSolved = 1; }",
             "    }"]
     if not booleans:
-        out += ["    (void)solved;   /* only the search over Boolean guesses falls back to them */"]
+        out += ["    (void)solved;   /* only the search over Boolean guesses falls back to them */",
+                "    (void)lastFailed;"]
     if booleans:
         n = len(booleans)
         out += ["    if (d->eventMode || d->isInitial) {",
@@ -1385,9 +1388,10 @@ def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops:
                 "                if (!d->loopFailed && hx_guess_same(d, &trial)) return;",
                 "                if (!d->loopFailed && !haveSolved) { solved = trial; haveSolved = 1; }",
                 "            }",
-                "        /* none consistent: the first guesses the loops could solve (else the iteration's",
-                "         * last); the event iteration goes on from what they give */",
-                "        hx_guess_set(d, haveSolved ? &solved : &last);",
+                "        /* none consistent: the iteration's last guesses, or where the loops had no",
+                "         * solution for them the first they could solve; the event iteration goes on",
+                "         * from what they give */",
+                "        hx_guess_set(d, lastFailed && haveSolved ? &solved : &last);",
                 "        hx_evaluate(d);",
                 "    }"]
     return out   # modelEvaluate's closing brace follows
