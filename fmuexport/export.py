@@ -67,7 +67,7 @@ def export_fmu(paths: list[Path | str], class_name: str, output_dir: Path | str,
     (``fmi_version`` 2, the default) or FMI 3.0 (3) Model Exchange and Co-Simulation."""
     model = read_model(paths, class_name, library_path=library_path, frontend=frontend)
     identifier = identifier or class_name.rsplit(".", 1)[-1]
-    for warning in loop_warnings(model):  # exported, but the result may be wrong: say so
+    for warning in (*model.warnings, *loop_warnings(model)):  # exported, but not as written: say so
         print(f"warning: {warning}", file=sys.stderr)
     generated = generate(model, identifier, options, fmi_version)
     return write_fmu(generated, Path(output_dir) / f"{identifier}.fmu", platforms)

@@ -1397,6 +1397,9 @@ def _mixed_iteration(held: list[Variable], w: "_Writer", body: list[str], loops:
     return out   # modelEvaluate's closing brace follows
 
 
+#: The relative difference of its sides below which a redundant initial equation holds.
+INITIAL_CHECK = 1e-6
+
 #: Runs of at least this many assignments in one function body are moved into functions of
 #: their own, this many each: a C compiler's optimizer takes time superlinear in a function's
 #: size (an FFT buffer's 4096 conditional assignments in one when-clause: minutes at -O2).
@@ -1596,6 +1599,11 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         out.append(f"    if (d->loopFailed == {loop.index + 1}) return {_c_string(message)};")
     for a in model.assertions:
         out.append(f"    if (!({plain.expr(a.condition)})) return {_c_string(a.message)};")
+    for lhs, rhs, text in model.initial.checks:  # redundant initial equations: they must hold
+        left, right = plain.expr(lhs), plain.expr(rhs)
+        out.append(f"    if (d->isInitial && !(fabs(({left}) - ({right})) <= {INITIAL_CHECK!r} * "
+                   f"fmax(1.0, fmax(fabs({left}), fabs({right}))))) return "
+                   f"{_c_string('the initial equations are inconsistent: ' + text + ', which the others determine, does not hold')};")
     out.append("    (void)d;")
     out += ["    return NULL;", "}", ""]
     functions = model_functions(model, options)

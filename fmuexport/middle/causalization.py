@@ -26,6 +26,7 @@ from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatModel
 from modelica.ir.system import System
 from modelica.ir.rewrite import names
+from modelica.lang.unparse import unparse_expr
 
 from fmuexport.errors import ExportError
 from fmuexport.flat import FlatClass
@@ -263,6 +264,8 @@ class _Reader:
         self.info = info
         self.where = where
         self.flat = {v.name: v for v in self.all_variables}
+        self.initial_checks: list[tuple[ir.Expr, ir.Expr, str]] = []  # see drop_redundant_initial
+        self.warnings: list[str] = []
         self.use(state_selection.Selection(system))
 
     def use(self, selection: state_selection.Selection) -> None:
@@ -309,6 +312,10 @@ class _Reader:
         maybe = sorted((s for s in self.states if self.flat[s].fixed is None),
                        key=lambda s: self.flat[s].start is not None)
         need = len(equations) - len(free)
+        if need > len(maybe) and need - len(maybe) <= len(self.redundant_initial(free + maybe)):
+            self.drop_redundant_initial(self.redundant_initial(free + maybe)[:need - len(maybe)])
+            equations = self.system.initial_equations
+            need = len(equations) - len(free)
         if need < 0 or need > len(maybe):
             span = equations[0].span if equations else None
             raise self.refuse(
@@ -316,6 +323,35 @@ class _Reader:
                 f"{len(free)} unknown(s) ({', '.join(free) or 'none'}) and {len(maybe)} state(s) "
                 "without fixed = true: it is not square", span)
         return free + maybe[:need]
+
+    def redundant_initial(self, unknowns: list[str]) -> list[int]:
+        """The initial equations that read none of ``unknowns`` (the free states and
+        parameters): where there are more equations than unknowns, these are the ones the others
+        and the model's equations already determine (a dummy state's ``fixed = true`` start,
+        tied by a constraint to a state's), last first."""
+        free = set(unknowns)
+        found = []
+        for k in reversed(range(len(self.system.initial_equations))):
+            e = self.system.initial_equations[k]
+            if not free & (set(current_reads(e.lhs)) | set(current_reads(e.rhs))):
+                found.append(k)
+        return found
+
+    def drop_redundant_initial(self, dropped: list[int]) -> None:
+        """The initial equations ``dropped`` taken out of the initialization system and kept as
+        checks (:attr:`Initialization.checks`): an FMU whose start values contradict them
+        stops at initialization, naming the equation; the export says so."""
+        equations = self.system.initial_equations
+        for k in sorted(dropped):
+            e = equations[k]
+            text = f"{unparse_expr(e.lhs)} = {unparse_expr(e.rhs)}"
+            place = _where(e.span, self.where)
+            self.initial_checks.append((e.lhs, e.rhs, f"{text} ({place})"))
+            self.warnings.append(f"{place}: the initial equation {text} is redundant (the other initial "
+                                 "equations already determine it): it is not solved for but checked at "
+                                 "initialization")
+        self.system = dataclasses.replace(
+            self.system, initial_equations=tuple(e for k, e in enumerate(equations) if k not in set(dropped)))
 
     def initial_blocks(self, free: list[str], guesses: dict[str, float], code: list[Assignment],
                        equations: list[Assignment], variables: list[Variable]) -> tuple[InitialBlock, ...]:
@@ -579,8 +615,10 @@ class _Reader:
             initial=Initialization(
                 tuple(free), tuple(ir.Binary("-", e.lhs, e.rhs) for e in self.system.initial_equations),
                 guesses, self.system.initial_equations[0].span if self.system.initial_equations else None,
-                self.initial_blocks(free, dict(zip(free, guesses)), code, equations, variables)),
+                self.initial_blocks(free, dict(zip(free, guesses)), code, equations, variables),
+                tuple(self.initial_checks)),
             parameter_values=env,
+            warnings=list(self.warnings),
         )
 
 

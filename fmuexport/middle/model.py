@@ -160,6 +160,9 @@ class Initialization:
     guesses: tuple[float, ...] = ()
     span: ir.Span | None = None
     blocks: tuple[InitialBlock, ...] = ()
+    #: initial equations the others already determine (a fixed start of a dummy state tied to
+    #: a fixed state): not solved for, but checked to hold once the others are: (lhs, rhs, text)
+    checks: tuple[tuple[ir.Expr, ir.Expr, str], ...] = ()
 
     def ordered(self) -> tuple[InitialBlock, ...]:
         """The blocks, or one Newton block of the whole system where there are none."""
@@ -227,6 +230,8 @@ class Model:
     # by qualified name) and its external objects (fmuexport.flat.ExternalObject), in order
     flat_functions: dict[str, object] = field(default_factory=dict)
     external_objects: tuple[object, ...] = ()
+    #: what the export says on its way (the result is right, but not as written)
+    warnings: list[str] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.by_name = {v.name: v for v in self.variables}
