@@ -4,6 +4,7 @@
 #                of the system's: .ci/run calls make cross-tools browser first)
 #   make lint    ruff, with the rules of pyproject.toml (CI runs it)
 #   make ssp     one SSP 1.0 package per scenario: fmus/<scenario>.ssp
+#   make ssp3    the same packages of the FMI 3.0 FMUs (make fmus3): fmus/fmi3/<scenario>.ssp
 #   make fmus3   the FMUs of exports.toml as FMI 3.0 FMUs, in fmus/fmi3/
 #   make report  build the block FMUs and the systems, run every scenario, write report/ (no monolithic FMUs)
 #   make scenario-checks  every scenario and variant: its [checks] and its reference (the CI recipe, JUnit XML)
@@ -18,7 +19,7 @@ PY := $(VENV)/bin/python
 EXPORTER ?= hexlow
 PYTEST_ARGS ?=
 
-.PHONY: all setup browser libtbb cross-tools fmus fmus3 blocks ssp references check lint test test-slow report \
+.PHONY: all setup browser libtbb cross-tools fmus fmus3 blocks ssp ssp3 references check lint test test-slow report \
     bench clean scenario-checks tune msl
 
 all: check ssp report
@@ -51,6 +52,11 @@ blocks: setup
 
 ssp: fmus
 	@for s in $(SCENARIOS); do $(PY) -m pyharness package scenarios/$$s.toml --out fmus/$$s.ssp || exit 1; done
+
+# the same packages of the FMI 3.0 FMUs (issue 30): fmus/fmi3/<scenario>.ssp
+ssp3: fmus fmus3
+	@for s in $(SCENARIOS); do $(PY) -m pyharness package scenarios/$$s.toml --fmus fmus/fmi3 \
+	    --out fmus/fmi3/$$s.ssp || exit 1; done
 
 # the reference results of every scenario and variant that `pyharness check --compare` compares with:
 # position, attitude and z_d, decimated and gzipped (pyharness/references.py, docs/ci.md)

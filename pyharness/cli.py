@@ -272,7 +272,7 @@ def _package(args) -> int:
     from pyharness.scenario import load_scenario
 
     scenario = replace(load_scenario(args.scenario).with_overrides(list(args.set or [])), strict=args.strict)
-    print(package_scenario(scenario, args.out))
+    print(package_scenario(scenario, args.out, args.fmus))
     return EXIT_OK
 
 
@@ -394,6 +394,8 @@ def main(argv: list[str] | None = None) -> int:
     k = sub.add_parser("package", help="write a scenario as an SSP 1.0 package (.ssp)")
     k.add_argument("scenario", type=Path)
     k.add_argument("--out", type=Path, required=True)
+    k.add_argument("--fmus", type=Path, metavar="DIR",
+                   help="take every FMU from DIR, by file name (fmus/fmi3: the FMI 3.0 builds)")
     k.add_argument("--set", action="append", metavar="KEY=VALUE")
     k.add_argument("--strict", action="store_true",
                    help="an FMU that fails fmpy's validation, or two FMUs with one GUID, are errors (exit 2)")

@@ -32,9 +32,11 @@ __all__ = ["PARAMETER_SET", "package_scenario"]
 PARAMETER_SET = "initialValues"
 
 
-def package_scenario(scenario: Scenario, path: Path) -> Path:
-    """Write ``scenario`` (with its controller choice and parameters) as ``path`` (.ssp)."""
-    prepared = prepare(scenario)
+def package_scenario(scenario: Scenario, path: Path, fmu_directory: Path | None = None) -> Path:
+    """Write ``scenario`` (with its controller choice and parameters) as ``path`` (.ssp);
+    ``fmu_directory``: where its FMUs are taken from, by file name (``fmus/fmi3``: a package of
+    the FMI 3.0 FMUs, ``make ssp3``)."""
+    prepared = prepare(scenario, fmu_directory)
     try:
         system = prepared.system
         fmus: dict[str, FMUInstance] = prepared.fmus

@@ -103,8 +103,20 @@ def _recorded(scenario: Scenario, system: System, fmus: dict[str, FMUInstance]) 
     return result
 
 
-def prepare(scenario: Scenario) -> Prepared:
-    """Load and check everything a run needs; raise :class:`InputError` on the first problem."""
+def _from_directory(system: System, directory: Path) -> None:
+    """Each component's FMU replaced by the one of the same file name in ``directory`` (the
+    FMI 3.0 builds of ``fmus/fmi3/`` for the FMI 2.0 ones a system names)."""
+    for name, component in system.components.items():
+        source = Path(directory) / component.source.name
+        if not source.is_file():
+            raise InputError(f"{source}: no such FMU (component {name!r}: {component.source.name} "
+                             f"taken from {directory})")
+        system.components[name] = replace(component, source=source.resolve())
+
+
+def prepare(scenario: Scenario, fmu_directory: Path | None = None) -> Prepared:
+    """Load and check everything a run needs; raise :class:`InputError` on the first problem.
+    ``fmu_directory``: where every component's FMU is taken from, by file name, instead."""
     system = load_system(scenario.system)
     slot = scenario.controller
     fmus: dict[str, FMUInstance] = {}
@@ -113,6 +125,8 @@ def prepare(scenario: Scenario) -> Prepared:
             component = system.component(slot.component, f"{scenario.path}: controller.component")
             if slot.fmus:
                 system.components[component.name] = replace(component, source=slot.fmus[slot.choice])
+        if fmu_directory is not None:
+            _from_directory(system, fmu_directory)
         for name, component in system.components.items():
             fmus[name] = open_fmu(component.source, name, component.implementation, scenario.run.tolerance)
         system = expand_array_connections(system, fmus)  # a whole FMI 3.0 array joined element by element

@@ -173,3 +173,28 @@ def test_cross_compiled_binaries_export_the_fmi3_api_and_need_only_the_c_library
         checked += 1
     if not checked:
         pytest.skip("no cross-compiler here (make cross-tools as root)")
+
+
+def test_a_package_of_the_fmi3_fmus_gives_the_fmi2_packages_results(fmus3, hexlow_ssps, hexlow_tree, tmp_path):
+    """make ssp3's package (the scenario's FMUs taken from fmus/fmi3 by name) runs in the harness
+    as the FMI 2.0 package does, over the first 0.3 s of a flight."""
+    from pyharness.package import package_scenario
+    from pyharness.runner import run_scenario
+    from pyharness.scenario import load_scenario
+
+    name = "hover_disturbed"
+    ssp3 = package_scenario(load_scenario(hexlow_tree / "scenarios" / f"{name}.toml"), tmp_path / f"{name}.ssp",
+                            fmu_directory=fmus3["Hexacopter"].parent)
+    with zipfile.ZipFile(ssp3) as z:
+        for fmu in (n for n in z.namelist() if n.endswith(".fmu")):
+            with z.open(fmu) as f, zipfile.ZipFile(f) as inner:
+                assert 'fmiVersion="3.0"' in inner.read("modelDescription.xml").decode(), fmu
+    overrides = ["run.stop_time=0.3"]
+    r2 = run_scenario(load_scenario(hexlow_ssps[name]).with_overrides(overrides))
+    r3 = run_scenario(load_scenario(ssp3).with_overrides(overrides))
+    assert r2.ok and r3.ok, (r2.error, r3.error)
+    f2, f3 = r2.frame, r3.frame
+    for signal in ("plant.x", "plant.z", "plant.phi", "plant.psi", "planner.z_d"):
+        a, b = f2[signal].to_numpy(), f3[signal].to_numpy()
+        assert len(a) == len(b) > 100
+        assert np.max(np.abs(a - b)) <= 1e-9 * max(1.0, np.max(np.abs(a))), signal
