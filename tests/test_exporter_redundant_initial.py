@@ -12,6 +12,7 @@ import sys
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
+from fmpy.fmi2 import FMICallException
 
 MODELS = """package Redundant
   model Tied "x2 = 2 x1 ties the states; both fixed, consistently"
@@ -57,7 +58,7 @@ def test_consistent_starts_give_the_analytic_answer(exported, fmi_type):
 def test_contradicting_starts_stop_at_initialization_naming_the_equation(exported):
     fmu, _ = exported
     messages = []
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException):
         simulate_fmu(str(fmu), stop_time=1.0, start_values={"x20": 3.0},
                      logger=lambda *args: messages.append(args[-1].decode() if isinstance(args[-1], bytes)
                                                           else str(args[-1])))

@@ -1601,9 +1601,9 @@ def _generate_model(model: Model, options: CodegenOptions) -> str:
         out.append(f"    if (!({plain.expr(a.condition)})) return {_c_string(a.message)};")
     for lhs, rhs, text in model.initial.checks:  # redundant initial equations: they must hold
         left, right = plain.expr(lhs), plain.expr(rhs)
+        message = f"the initial equations are inconsistent: {text}, which the others determine, does not hold"
         out.append(f"    if (d->isInitial && !(fabs(({left}) - ({right})) <= {INITIAL_CHECK!r} * "
-                   f"fmax(1.0, fmax(fabs({left}), fabs({right}))))) return "
-                   f"{_c_string('the initial equations are inconsistent: ' + text + ', which the others determine, does not hold')};")
+                   f"fmax(1.0, fmax(fabs({left}), fabs({right}))))) return {_c_string(message)};")
     out.append("    (void)d;")
     out += ["    return NULL;", "}", ""]
     functions = model_functions(model, options)
