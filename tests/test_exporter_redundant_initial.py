@@ -12,7 +12,7 @@ import sys
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
-from fmpy.fmi2 import FMICallException
+from fmpy.fmi1 import FMICallException
 
 MODELS = """package Redundant
   model Tied "x2 = 2 x1 ties the states; both fixed, consistently"
