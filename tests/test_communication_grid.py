@@ -36,8 +36,10 @@ BOUND = 5e-6
 #: up to the overturn
 STOP = {"MisoperationWithoutPlanners": 7.9}
 #: the others are a minute of CPU together: the slow tier
-FAST = ["Hover", "Case2Landing", "MisoperationWithoutPlanners"]
-SLOW = ["HoverDisturbed", "Case1Takeoff", "Case2LandingPID", "Case2LandingFLC", "Flight60",
+# Case2Landing (57 s on 2 cores) is in the slow tier for .ci/run's budget: Hover and the
+# misoperation run keep a plant with a controller and one with planners in the default tier
+FAST = ["Hover", "MisoperationWithoutPlanners"]
+SLOW = ["HoverDisturbed", "Case1Takeoff", "Case2Landing", "Case2LandingPID", "Case2LandingFLC", "Flight60",
         "Flight60FLC", "MisoperationWithPlanners"]
 
 

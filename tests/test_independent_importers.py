@@ -112,9 +112,11 @@ _IMPORTERS = [("fmusim", "cs"), ("fmusim", "me"), ("checker", "cs"), ("checker",
 
 
 #: the longest runs (fmusim's forward Euler at 1e-4 s over the longest flights: 36 to 74 s each on
-#: 2 cores, 2026-12-25) are in the slow tier, to keep .ci/run within its budget; the others of
-#: their flights, and these loops in the other importers, stay in the default tier
-SLOW = {("Flight60", "fmusim", "me"), ("Case2LandingFLC", "fmusim", "me"), ("Case2Landing", "fmusim", "me")}
+#: 2 cores, 2026-12-25; the Compliance Checker's ME run of Case2LandingFLC, 74 s loaded) are in the
+#: slow tier, to keep .ci/run within its budget; the others of their flights, and these loops in
+#: the other importers, stay in the default tier
+SLOW = {("Flight60", "fmusim", "me"), ("Case2LandingFLC", "fmusim", "me"), ("Case2Landing", "fmusim", "me"),
+        ("Case2LandingFLC", "checker", "me")}
 
 
 def _case(name: str, tool: str, interface: str):

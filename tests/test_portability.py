@@ -79,7 +79,7 @@ def _assert_simulates_identically(original: Path, rebuilt: Path) -> None:
 
 
 @needs_cmake
-@pytest.mark.parametrize("name", ["Hexacopter", "Case2Landing"])
+@pytest.mark.parametrize("name", ["Hexacopter", pytest.param("Case2Landing", marks=pytest.mark.slow)])
 def test_rebuilt_by_fmpy_simulates_identically(name, hexlow_fmus, tmp_path):
     unzipped = _without_binaries(hexlow_fmus[name], tmp_path / name)
     (tmp_path / "build").mkdir()
