@@ -242,13 +242,14 @@ def dummy_sets(p: Problem, red: Reduction) -> list[tuple[frozenset[str], ir.Expr
         choice itself or its integrals, as many as the constraint's depth), or none."""
         seen: dict[str, tuple[int, str]] = {}
         for e, top in first.items():
-            v = top
-            for k in range(depth[e] + 1):
-                if k:
-                    v = integral[v]
+            v: str | None = top
+            for _ in range(depth[e] + 1):  # a chain shorter than the depth ends early
+                if v is None:
+                    break
                 if v in seen:
                     return [seen[v], (e, top)]
                 seen[v] = (e, top)
+                v = integral.get(v)
         return []
 
     def total(first: dict[int, str]) -> int:
