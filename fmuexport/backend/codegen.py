@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from itertools import groupby
 
 from modelica import ir
 
@@ -1412,36 +1413,23 @@ def _outline(lines: list[str], name: str, parts: list[str]) -> list[str]:
     indentation (statements that read and write the model's storage only, through ``d``)
     replaced by calls of functions ``<name>_<k>(d)`` of at most :data:`OUTLINE` of them each,
     whose definitions are appended to ``parts``; the order of the assignments is kept."""
-    out: list[str] = []
-    run: list[str] = []
-    indent = ""
-
-    def flush() -> None:
-        if len(run) < OUTLINE:
-            out.extend(run)
-        else:
-            for start in range(0, len(run), OUTLINE):
-                k = len([p for p in parts if p.startswith("HX_NOINLINE static void ")])
-                parts.append(f"HX_NOINLINE static void {name}_{k}(ModelData *d) {{")
-                parts.extend("    " + line.lstrip() for line in run[start:start + OUTLINE])
-                parts.extend(["}", ""])
-                out.append(f"{indent}{name}_{k}(d);")
-        run.clear()
-
-    for line in lines:
+    def indent(line: str) -> str | None:
         m = _ASSIGNMENT.match(line)
-        if m and " cb" not in line and (not run or m.group("indent") == indent):
-            if not run:
-                indent = m.group("indent")
-            run.append(line)
+        return m.group("indent") if m and " cb" not in line else None
+
+    out: list[str] = []
+    k = 0
+    for at, group in groupby(lines, indent):
+        run = list(group)
+        if at is None or len(run) < OUTLINE:
+            out += run
             continue
-        flush()
-        if m and " cb" not in line:
-            indent = m.group("indent")
-            run.append(line)
-        else:
-            out.append(line)
-    flush()
+        for first in range(0, len(run), OUTLINE):
+            parts.append(f"HX_NOINLINE static void {name}_{k}(ModelData *d) {{")
+            parts += ["    " + line.lstrip() for line in run[first:first + OUTLINE]]
+            parts += ["}", ""]
+            out.append(f"{at}{name}_{k}(d);")
+            k += 1
     return out
 
 
@@ -1452,32 +1440,24 @@ def _pre_copies(lines: list[str], numbers: dict[tuple[str, str], int]) -> list[s
     """``lines`` with each run of ``x := pre(x)`` over consecutive value references (the
     elements of an array that a when-clause's algorithm leaves as they were: an FFT block's
     ``abs``, ``arg``) written as one ``memcpy``."""
-    out: list[str] = []
-    run: list[tuple[str, str, str, int]] = []
-
-    def flush() -> None:
-        if len(run) < 8:
-            out.extend(line for line, *_ in run)
-        else:
-            _, kind, first, _ = run[0]
-            indent = run[0][0][:len(run[0][0]) - len(run[0][0].lstrip())]
-            store = {"R": "r", "I": "i", "B": "b"}[kind]
-            out.append(f"{indent}memcpy(&d->{store}[{first}], &d->pre_{store}[{first}], "
-                       f"{len(run)} * sizeof d->{store}[0]);  /* {len(run)} values as they were */")
-        run.clear()
-
-    for line in lines:
+    def run_of(item: tuple[int, str]) -> tuple[str, str, int] | None:
+        """Lines k, k+1, ... copying value references n, n+1, ... share (indent, type, n - k)."""
+        k, line = item
         m = _PRE_COPY.match(line)
         number = numbers.get((m.group("t"), m.group("id"))) if m else None
-        if m and number is not None and run and run[-1][1] == m.group("t") and run[-1][3] + 1 == number:
-            run.append((line, m.group("t"), m.group("id"), number))
+        return None if number is None else (m.group("indent"), m.group("t"), number - k)
+
+    out: list[str] = []
+    for key, group in groupby(enumerate(lines), run_of):
+        run = [line for _, line in group]
+        if key is None or len(run) < 8:
+            out += run
             continue
-        flush()
-        if m and number is not None:
-            run.append((line, m.group("t"), m.group("id"), number))
-        else:
-            out.append(line)
-    flush()
+        indent, kind, _ = key
+        first = _PRE_COPY.match(run[0]).group("id")
+        store = {"R": "r", "I": "i", "B": "b"}[kind]
+        out.append(f"{indent}memcpy(&d->{store}[{first}], &d->pre_{store}[{first}], "
+                   f"{len(run)} * sizeof d->{store}[0]);  /* {len(run)} values as they were */")
     return out
 
 
