@@ -312,8 +312,9 @@ class _Reader:
         maybe = sorted((s for s in self.states if self.flat[s].fixed is None),
                        key=lambda s: self.flat[s].start is not None)
         need = len(equations) - len(free)
-        if need > len(maybe) and need - len(maybe) <= len(self.redundant_initial(free + maybe)):
-            self.drop_redundant_initial(self.redundant_initial(free + maybe)[:need - len(maybe)])
+        redundant = self.redundant_initial(free + maybe) if need > len(maybe) else []
+        if redundant and need - len(maybe) <= len(redundant):
+            self.drop_redundant_initial(redundant[:need - len(maybe)])
             equations = self.system.initial_equations
             need = len(equations) - len(free)
         if need < 0 or need > len(maybe):

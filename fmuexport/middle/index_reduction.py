@@ -259,7 +259,9 @@ def dummy_sets(p: Problem, red: Reduction) -> list[tuple[frozenset[str], ir.Expr
         """The cheapest matching whose choices' dummy states are all different: depth first
         over which of two meeting choices to forbid, a matching's cost being a bound on every
         one below it; None where :data:`SEARCH` matchings find none."""
+        every = {e: sorted(highest(e, True), key=lambda v, e=e: cost(e, v)) for e in tops}
         best: tuple[dict[int, str], dict[int, list[str]]] | None = None
+        best_total = 0
         stack: list[frozenset[tuple[int, str]]] = [frozenset()]
         tried: set[frozenset[tuple[int, str]]] = set()
         while stack and len(tried) < SEARCH:
@@ -267,14 +269,13 @@ def dummy_sets(p: Problem, red: Reduction) -> list[tuple[frozenset[str], ir.Expr
             if dropped in tried:
                 continue
             tried.add(dropped)
-            candidates = {e: sorted((v for v in highest(e, True) if (e, v) not in dropped),
-                                    key=lambda v, e=e: cost(e, v)) for e in tops}
+            candidates = {e: [v for v in every[e] if (e, v) not in dropped] for e in tops}
             found = _matching(tops, candidates, reads_of, cost)
-            if found is None or best is not None and total(found) >= total(best[0]):
+            if found is None or best is not None and total(found) >= best_total:
                 continue
             met = meeting(found)
             if not met:
-                best = found, candidates
+                best, best_total = (found, candidates), total(found)
             stack.extend(dropped | {pair} for pair in reversed(met))
         return best
 
