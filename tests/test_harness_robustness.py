@@ -3,6 +3,7 @@ times out or is killed keeps what it computed and never looks complete; .ssp pac
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -343,8 +344,10 @@ def test_an_isolated_run_whose_parent_is_killed_ends_its_child(case2, tmp_path):
         pytest.skip("PR_SET_PDEATHSIG is Linux's")
     out = tmp_path / "out"
     process = _start("run", _long_case2(case2, tmp_path), "--out", out, "--quiet", "--isolate", tmp_path=tmp_path)
+    children = []
     try:
         _rows_when_streaming(out, process)
+        children = _children(process.pid)
         process.kill()
         process.wait()
     finally:
@@ -357,8 +360,34 @@ def test_an_isolated_run_whose_parent_is_killed_ends_its_child(case2, tmp_path):
         if status != "running":
             break
         time.sleep(0.1)
-    assert status == "interrupted"
+    # what the child was doing if it did not end (this test failed once in a loaded CI run);
+    # killed before its stderr (which it shares) can be read to the end
+    states = [_process_state(c) for c in children] if status == "running" else []
+    for child in children if status == "running" else ():
+        with contextlib.suppress(OSError):
+            os.kill(child, signal.SIGKILL)
+    assert status == "interrupted", (children, states, process.stderr.read()[-2000:])
     assert len(pd.read_csv(out / "results.csv")) > 0
+
+
+def _children(pid: int) -> list[int]:
+    """The pids of ``pid``'s children (Linux's /proc)."""
+    found = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        with contextlib.suppress(OSError):
+            found += [int(c) for c in (task / "children").read_text().split()]
+    return found
+
+
+def _process_state(pid: int) -> str:
+    """State, pending, blocked and caught signals and the kernel's wait channel of ``pid``."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text().splitlines()
+        wchan = Path(f"/proc/{pid}/wchan").read_text()
+    except OSError as error:
+        return f"{pid}: gone ({error.strerror})"
+    keep = ("State", "PPid", "SigPnd", "ShdPnd", "SigBlk", "SigIgn", "SigCgt", "Threads")
+    return f"{pid}: " + ", ".join(line for line in status if line.split(":")[0] in keep) + f", wchan {wchan}"
 
 
 @pytest.mark.parametrize("signum, code, isolate", [(signal.SIGTERM, 143, False), (signal.SIGINT, 130, False),
