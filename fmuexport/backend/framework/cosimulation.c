@@ -1280,12 +1280,20 @@ static double scaledNorm(const double v[], const double x[], const double y[], d
 
 /* Newton's method on z - c - hd*f(tz, z) = 0 with the factored iteration matrix;
  * z holds the predictor on entry and the solution on exit.  False when it does
- * not converge (the caller then refreshes the Jacobian or shrinks the step). */
+ * not converge (the caller then refreshes the Jacobian or shrinks the step).
+ * The convergence test is CVODE's: a correction times the rate of convergence
+ * seen so far (at most 1) below a twentieth of the tolerance.  A correction
+ * that small is converged even where the rate is near 1: the iterates then
+ * wander at the level of the right-hand side's rounding and kinks (a min/max
+ * or a saturation without an event), far below the tolerance, and a test on
+ * the rate alone rejected most steps of the monolithic flights there
+ * (Flight60: 488 000 of 633 000 in its first 10 s).  Only a growing
+ * correction (a rate over 2) is divergence, as in CVODE. */
 static bool newton(ModelInstance *inst, double tz, double hd, const double c[], double z[],
                    const double x[], double rtol, double atol, double *rate) {
     ModelData *d = &inst->s.d;
     double *F = inst->wsF2, *dz = inst->wsDx;
-    double previous = 0.0;
+    double previous = 0.0, crate = 1.0;
     size_t i;
     int it;
     *rate = 0.0;
@@ -1298,13 +1306,12 @@ static bool newton(ModelInstance *inst, double tz, double hd, const double c[], 
         norm = scaledNorm(dz, x, z, rtol, atol);
         if (!isfinite(norm)) return false;
         if (it > 0) {
-            double r = norm / previous;
+            const double r = norm / previous;
+            if (r > 2.0) return false;   /* diverging */
+            crate = fmax(0.3 * crate, r);
             if (r > *rate) *rate = r;
-            if (r >= 0.9) return false;   /* diverging, or too slow to be worth it */
-            if (r / (1.0 - r) * norm <= 0.05) return true;
-        } else if (norm <= 1e-3) {
-            return true;
         }
+        if (norm * fmin(1.0, crate) <= 0.05) return true;
         previous = norm;
     }
     return false;
