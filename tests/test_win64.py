@@ -11,7 +11,8 @@ over their first 2 s; two closed-loop monolithic FMUs fly 1 s of case 2.  Record
 output of a block, every variable of a closed loop.
 
 Tolerance: Integers and Booleans equal; Reals within ``RTOL * max|y|`` of the linux64 run, per
-signal (``RTOL`` = 1e-9).  The arithmetic is the same gcc 12 SSE2 code on both, but the maths
+signal (``RTOL`` = 1e-9; ``CS_RTOL`` = 5e-9 in Co-Simulation, where Newton's method in the FMU's
+integrator stops at a correction of that order).  The arithmetic is the same gcc 12 SSE2 code on both, but the maths
 functions are not: mingw-w64's libmingwex and wine's msvcrt.dll (``sin``, ``atan2``, ``exp``,
 ...) against glibc's libm may differ in the last bit, and a closed loop carries such a bit on.
 All jobs of one platform run in one importer process (wine's start-up is about 2 s, 11 s with a
@@ -43,6 +44,11 @@ ROOT = Path(__file__).resolve().parents[1]
 IMPORTER = ROOT / "tests" / "win_importer" / "importer.c"
 REFERENCES = ROOT / "tests" / "references"
 RTOL = 1e-9
+#: Co-Simulation: the FMU's TR-BDF2 ends Newton's method on a stage once the correction is below
+#: 0.05 of the tightened tolerance (CVODE's test, docs/exporter.md), 5e-9 of the values at the
+#: default 1e-6; a last-bit difference of the maths functions can end it an iteration sooner on
+#: one platform (measured 2026-12-25: Case 2's ctrl.phi_d_dot on win64, 2.9e-9 of its range)
+CS_RTOL = 5e-9
 #: A floor for signals that are zero but for rounding (e.g. a yaw lag of 1e-25 rad in Case 2:
 #: the adaptive integrator's Newton iterations round differently on each libm; since the tuned
 #: gains Case 2's psiAcmLag, at most 8e-9 rad, differs by 1.8e-15 on win64 and its ctrl.psi_d_dot,
@@ -289,9 +295,9 @@ def _read(path: Path) -> tuple[list[str], np.ndarray]:
     return header, np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
 
 
-def compare(reference: Path, other: Path, kinds: dict[str, str]) -> dict[str, float]:
+def compare(reference: Path, other: Path, kinds: dict[str, str], rtol: float = RTOL) -> dict[str, float]:
     """Max |difference| / max|y| over the Real signals (and the count of values not bit-equal);
-    asserts the discrete ones equal and the Real ones within RTOL."""
+    asserts the discrete ones equal and the Real ones within ``rtol``."""
     names, a = _read(reference)
     names_b, b = _read(other)
     assert names == names_b and a.shape == b.shape, (a.shape, b.shape)
@@ -307,7 +313,7 @@ def compare(reference: Path, other: Path, kinds: dict[str, str]) -> dict[str, fl
         relative = difference / scale if scale > 0 else difference
         if relative > worst:
             worst, worst_signal = relative, name
-        assert difference <= RTOL * scale + ATOL, f"{name}: max |difference| {difference:.3g}, max |y| {scale:.3g}"
+        assert difference <= rtol * scale + ATOL, f"{name}: max |difference| {difference:.3g}, max |y| {scale:.3g}"
     return {"relative": worst, "signal": worst_signal, "differing": differing, "values": a[:, 1:].size}
 
 
@@ -319,7 +325,8 @@ def _check(runs, hexlow_fmus, platform: Platform, name: str, interface: str, rec
     assert native_report[job].startswith("ok"), native_report[job]
     md = read_model_description(str(hexlow_fmus[name]))
     kinds = {v.name: v.type for v in md.modelVariables}
-    stats = compare(native[(name, interface)], results[(name, interface)], kinds)
+    stats = compare(native[(name, interface)], results[(name, interface)], kinds,
+                    CS_RTOL if interface == "cs" else RTOL)
     record_property("max_relative_difference", float(stats["relative"]))  # a plain float: xdist sends it
     print(f"{platform.name} vs linux64 {job}: max |diff|/max|y| {stats['relative']:.3g} ({stats['signal']}), "
           f"{stats['differing']} of {stats['values']} values not bit-equal")
