@@ -20,6 +20,7 @@ from fmuexport.backend.cexpr import TRANSPARENT_CALLS as _TRANSPARENT
 from fmuexport.backend.cexpr import CExpressionError, to_c
 from fmuexport.backend.functions.modelcalls import model_functions, protect
 from fmuexport.errors import ExportError
+from fmuexport.middle.initialization import impure_calls, impure_functions
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, is_held_pre,
                                     solved_by,
                                     variables_in)
@@ -602,19 +603,21 @@ def _evaluate_code(model: Model, writer: "_Writer",
     Each equation reads back the variables computed before it (:class:`_Reuser`)
     and the hoisted parameter-only slots (:class:`_Hoister`); the equations come
     in the front end's order, moved only as far as their new reads require."""
-    import heapq
-
     hoister = _Hoister(model, writer, options.hoist_parameter_expressions)
     reuser = _Reuser(model, writer, options.reuse_computed_variables)
+    initial_whens = _initial_when_bodies(model, writer)
+    when_targets = {n for _, assigned, _ in initial_whens for n in assigned}
     targets = {n for a in model.equations for n in solved_by(a)}
     lines: list[str] = []
     reads: list[set[str]] = []
     for a in model.equations:
         if isinstance(a, Loop):  # solved in its own function (see _loop_code)
             lines.append(f"    hx_loop_{a.index}(d);  /* {', '.join(a.solved)} */")
-            reads.append({n for n in _current_reads(a.expression) if n in targets and n not in a.solved})
+            reads.append({n for n in _current_reads(a.expression)
+                          if (n in targets or n in when_targets) and n not in a.solved})
             continue
-        used = {name for name in _current_reads(a.expression) if name in targets and name != a.target}
+        used = {name for name in _current_reads(a.expression)
+                if (name in targets or name in when_targets) and name != a.target}
         holder = reuser.holding(a.expression, a.target)
 
         def substitute(n: ir.Expr, root=a.expression, target=a.target, used=used) -> str | None:
@@ -631,8 +634,34 @@ def _evaluate_code(model: Model, writer: "_Writer",
         else:
             lines.append(writer.assign(a.target, a.expression, substitute))
         reads.append(used)
-    # a stable topological order: the front end's, except where a read moved a variable earlier
     position = {n: k for k, a in enumerate(model.equations) for n in solved_by(a)}
+    n_equations = len(lines)
+    while True:
+        # the when-clauses that fire at initialization, each after what its body reads
+        entries, entry_reads, entry_position = list(lines), list(reads), dict(position)
+        for j, (read, assigned, text) in enumerate(initial_whens):
+            entries.append(text)
+            entry_reads.append({n for n in read if n in targets or n in when_targets})
+            entry_position.update(dict.fromkeys(assigned, n_equations + j))
+        body, placed = _stable_order(entries, entry_reads, entry_position)
+        if len(body) == len(entries):
+            return hoister, body
+        stuck = [j for j in range(len(initial_whens)) if n_equations + j not in placed]
+        if not stuck:
+            raise ExportError(f"{model.origin}: cyclic equations after reusing computed variables")
+        # a clause whose body reads what depends on its own targets: evaluated by modelWhen only
+        # (the event iteration's passes, as at any other event)
+        dropped = {n for j in stuck for n in initial_whens[j][1]}
+        initial_whens = [w for j, w in enumerate(initial_whens) if j not in stuck]
+        when_targets -= dropped
+        reads = [r - dropped for r in reads]
+
+
+def _stable_order(lines: list[str], reads: list[set[str]], position: dict[str, int]):
+    """``lines`` in a stable topological order (the given order, except where a read moves a
+    line later than what it reads), and the indices placed (all of them unless a cycle)."""
+    import heapq
+
     waiting = [len({position[n] for n in r}) for r in reads]
     readers: dict[int, list[int]] = {}
     for k, r in enumerate(reads):
@@ -640,17 +669,50 @@ def _evaluate_code(model: Model, writer: "_Writer",
             readers.setdefault(p, []).append(k)
     ready = [k for k, w in enumerate(waiting) if w == 0]
     heapq.heapify(ready)
-    body = []
+    body, placed = [], set()
     while ready:
         k = heapq.heappop(ready)
         body.append(lines[k])
+        placed.add(k)
         for reader in readers.get(k, []):
             waiting[reader] -= 1
             if waiting[reader] == 0:
                 heapq.heappush(ready, reader)
-    if len(body) != len(lines):
-        raise ExportError(f"{model.origin}: cyclic equations after reusing computed variables")
-    return hoister, body
+    return body, placed
+
+
+def _initial_when_bodies(model: Model, writer: "_Writer") -> list[tuple[set[str], set[str], str]]:
+    """The when-clauses that fire at initialization, as (what the body reads, what it assigns,
+    its C text run while initializing) for ``modelEvaluate``.
+
+    While initializing, ``initial()`` is true throughout, so a branch that fires on it is an
+    equation of the initialization like any other (Modelica 3.6, 8.6): it is evaluated in the
+    order of the data dependencies, before the equations that read what it assigns (a
+    ``CombiTimeTable``'s ``when {time >= pre(nextTimeEvent), initial()} then nextTimeEventScaled
+    = getNextTimeEvent(tableID, timeScaled)``, which the table's value reads: read before, the
+    table's C code indexes an interval it has not computed yet).  ``modelWhen`` runs it again
+    in each pass with the same values.  Left to ``modelWhen`` alone: a body with ``reinit``,
+    ``assert`` or ``terminate``, one that calls an impure function (it must not be called twice)
+    or assigns a variable twice (an algorithm's sequence)."""
+    impure = impure_functions(model.flat_functions)
+    found = []
+    for clause in model.whens:
+        branch = next((b for b in clause.branches
+                       if any(n.name == "initial" for n in _calls_in(b.condition))), None)
+        if branch is None or any(kind != "assign" for kind, _, _ in branch.statements):
+            continue
+        assigned = [target for _, target, _ in branch.statements]
+        if len(set(assigned)) != len(assigned) or any(
+                impure_calls(value, impure) for _, _, value in branch.statements):
+            continue
+        read = {n for _, _, value in branch.statements for n in _current_reads(value)} - set(assigned)
+        memoize, writer.memoize, writer.in_when = writer.memoize, False, True
+        try:
+            text = " ".join(writer.assign(target, value).strip() for _, target, value in branch.statements)
+        finally:
+            writer.memoize, writer.in_when = memoize, False
+        found.append((read, set(assigned), f"    if (d->isInitial) {{ {text} }}"))
+    return found
 
 
 @dataclass
