@@ -28,7 +28,9 @@ $(VENV)/.installed: requirements.txt pyproject.toml
 	@test -n "$(PYTHON)" || { echo "error: Python 3.12 not found (set PYTHON=/path/to/python3.12)"; exit 2; }
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -r requirements.txt
+	@# --no-compile: no bytecode for the 60 packages up front (half of the install's minute);
+	@# Python writes it for the modules a run imports, at their first import
+	$(PY) -m pip install --quiet --no-compile -r requirements.txt
 	touch $@
 
 setup: $(VENV)/.installed
