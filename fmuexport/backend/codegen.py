@@ -1531,11 +1531,13 @@ def _element_loops(lines: list[str], numbers: dict[tuple[str, str], int]) -> lis
     """``lines`` with each run of assignments to consecutive value references that differ only
     in the elements they read (the same offset from their own) and in literals that count up
     with them written as one ``for`` loop: an FFT block's ``buf[k] := if iTick == k then u else
-    pre(buf[k])`` for k = 1..4096, which gcc compiled for seconds as 4096 statements.  The loop
-    runs the same expressions in the same order."""
+    pre(buf[k])`` for k = 1..4000, which gcc compiled for seconds as 4000 statements.  The loop
+    runs the same expressions in the same order: each assignment of the run is the loop's body
+    at its own ``hx_k``, text for text."""
     def parse(line: str):
-        """(indent, type, number, skeleton, tokens) of an assignment, else None; a token is
-        (macro, value reference) or (None, literal)."""
+        """(indent, type, target's value reference, the text between the tokens, the tokens,
+        target's identifier, its name, the value's text) of an assignment, else None; a token
+        is (macro, value reference, identifier) or (None, literal, its text)."""
         m = _ELEMENT.match(line)
         number = numbers.get((m.group("t"), m.group("id"))) if m else None
         if number is None:
