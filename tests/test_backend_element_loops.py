@@ -6,13 +6,14 @@ same order, in a model.c that gcc compiles in a fraction of the time (the MSL's
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import zipfile
 
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
+
+from fmuexport.backend.compiler import LINUX64
+from fmuexport.export import export_fmu
 
 MODELS = """package Loops
   model Buffer "a running index writes a sampled value into a buffer, as an FFT block does"
@@ -35,11 +36,7 @@ end Loops;
 def fmu(tmp_path_factory):
     out = tmp_path_factory.mktemp("element_loops")
     (out / "Loops.mo").write_text(MODELS)
-    done = subprocess.run([sys.executable, "-m", "fmuexport", "export", "--frontend", "new", "--class",
-                           "Loops.Buffer", "--out", str(out), str(out / "Loops.mo"), "--platforms", "linux64"],
-                          capture_output=True, text=True, check=False)
-    assert done.returncode == 0, done.stderr
-    return out / "Buffer.fmu"
+    return export_fmu([out / "Loops.mo"], "Loops.Buffer", out, platforms=(LINUX64,), frontend="new")
 
 
 def test_the_buffer_is_written_by_one_loop(fmu):

@@ -8,12 +8,13 @@ read before the clause, ``next`` is still -1."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
+
+from fmuexport.backend.compiler import LINUX64
+from fmuexport.export import export_fmu
 
 MODELS = """package WhenInitial
   function checkedSqrt "sqrt that refuses a negative argument, as a table refuses an interval it has not computed"
@@ -43,11 +44,7 @@ end WhenInitial;
 def fmu(tmp_path_factory):
     out = tmp_path_factory.mktemp("when_initial")
     (out / "WhenInitial.mo").write_text(MODELS)
-    done = subprocess.run([sys.executable, "-m", "fmuexport", "export", "--frontend", "new", "--class",
-                           "WhenInitial.NextEvent", "--out", str(out), str(out / "WhenInitial.mo"),
-                           "--platforms", "linux64"], capture_output=True, text=True, check=False)
-    assert done.returncode == 0, done.stderr
-    return out / "NextEvent.fmu"
+    return export_fmu([out / "WhenInitial.mo"], "WhenInitial.NextEvent", out, platforms=(LINUX64,), frontend="new")
 
 
 @pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
