@@ -697,8 +697,7 @@ def _initial_when_bodies(model: Model, writer: "_Writer") -> list[tuple[set[str]
     impure = impure_functions(model.flat_functions)
     found = []
     for clause in model.whens:
-        branch = next((b for b in clause.branches
-                       if any(n.name == "initial" for n in _calls_in(b.condition))), None)
+        branch = next((b for b in clause.branches if _fires_at_initial(b)), None)
         if branch is None or any(kind != "assign" for kind, _, _ in branch.statements):
             continue
         assigned = [target for _, target, _ in branch.statements]
@@ -1075,9 +1074,7 @@ def _when_code(model: Model, w: "_Writer") -> tuple[list[str], int]:
                 slots.append(slot)
                 slot += 1
             rising = " || ".join(f"RISES({k})" for k in slots)
-            at_initial = any(isinstance(n, ir.Call) and n.name == "initial"
-                             for n in _calls_in(branch.condition))
-            fires.append(f"({rising})" if at_initial else f"(!d->isInitial && ({rising}))")
+            fires.append(f"({rising})" if _fires_at_initial(branch) else f"(!d->isInitial && ({rising}))")
         for b, (branch, fire) in enumerate(zip(clause.branches, fires)):
             lines.append(f"    {'if' if b == 0 else 'else if'} {fire} {{")
             w.in_when = True  # integer(time / T) in a body is evaluated at the event: no crossing
@@ -1101,6 +1098,11 @@ def _when_code(model: Model, w: "_Writer") -> tuple[list[str], int]:
 
 def _calls_in(node: ir.Expr):
     return (n for n in expression_nodes(node) if isinstance(n, ir.Call))
+
+
+def _fires_at_initial(branch) -> bool:
+    """Whether a when-branch's condition reads ``initial()`` (it then fires while initializing)."""
+    return any(n.name == "initial" for n in _calls_in(branch.condition))
 
 
 def _generated(model: Model, options: CodegenOptions) -> _Generated:
