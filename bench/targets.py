@@ -59,6 +59,12 @@ def judge(results: dict) -> list[dict]:
                         "value": main_job["wall_s"] / 60, "limit": 5.0,
                         "met": main_job["ok"] and main_job["wall_s"] < 300,
                         "detail": f"minutes; {steps}" + ("" if main_job["ok"] else " (a step FAILED)")})
+    cache = results.get("parse_cache")
+    if cache:
+        targets.append({"target": "parse cache: the MSL's files read from the cache in < 1/2 the CPU of parsing",
+                        "value": cache["ratio"], "limit": 0.5, "met": cache["ratio"] < 0.5,
+                        "detail": f"{cache['files']} files: parsed {cache['parsed_cpu_s']:.1f} s, from the cache "
+                                  f"{cache['cached_cpu_s']:.1f} s (CPU, median of {cache['repeats']})"})
     memory = results.get("memory")
     if memory and "peak_rss_bytes" in memory:
         targets.append({"target": f"memory: {memory['steps']} steps recording every signal <= 1 GiB",

@@ -8,7 +8,6 @@ from __future__ import annotations
 import dataclasses
 import os
 import threading
-import time
 from pathlib import Path
 
 import pytest
@@ -550,17 +549,19 @@ def test_the_msl_given_as_a_directory_as_the_issue_gives_it(tmp_path):
 
 
 @needs_msl
-def test_a_cached_msl_example_loads_faster_than_a_parsed_one(tmp_path):
+def test_a_cached_msl_example_is_loaded_without_parsing(tmp_path, monkeypatch):
+    # What the cache saves in time is measured by the benchmark (bench/parse_cache.py), not here.
     def load():
-        started = time.process_time()
         loader = loader_for(tmp_path, path=[MSL])
         _walk(loader, loader.find("Modelica.Blocks.Examples.PID_Controller"))
-        return time.process_time() - started, loader.files_read
+        return loader.files_read
 
-    cold, files = load()
-    warm, files_again = load()
-    assert files_again == files
-    assert warm < cold, (warm, cold)
+    parsed = counting_parses(monkeypatch)
+    files = load()
+    assert sorted(parsed) == sorted(files)
+    parsed.clear()
+    assert load() == files
+    assert parsed == []
 
 
 def _every_class(entry: ClassEntry) -> int:
