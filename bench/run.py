@@ -2,7 +2,7 @@
 
     python -m bench [--quick] [--span S] [--repeats N] [--only SCENARIO ...]
                     [--skip trivial default-experiment closed-loop isolation build clean make-fmus main-job
-                            memory sweep tune parse-cache]
+                            memory sweep tune front-end]
                     [--monolithic N] [--out FILE]
 
 (``--scenarios NAME ...`` and ``--skip a,b`` are the old spellings of ``--only`` and ``--skip a b``:
@@ -30,7 +30,7 @@ from pyharness.cli import DeprecatedAlias
 __all__ = ["main"]
 
 SECTIONS = ("trivial", "default-experiment", "closed-loop", "isolation", "build", "clean", "make-fmus", "main-job",
-            "memory", "sweep", "tune", "parse-cache")
+            "memory", "sweep", "tune", "front-end")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -108,11 +108,11 @@ def main(argv: list[str] | None = None) -> int:
             log("clean clone: make report (build, run every scenario, report), then make fmus apart")
             results["clean_clone"] = _guard(failures, "clean clone", lambda: measure_clean_clone(
                 work, full="make-fmus" not in skip, log=log))
-        if "parse-cache" not in skip:
-            from bench.parse_cache import measure_parse_cache
+        if "front-end" not in skip:
+            from bench.front_end import measure_front_end
 
-            log("the loader's parse cache: the MSL's files parsed, then read from the cache")
-            results["parse_cache"] = _guard(failures, "parse cache", lambda: measure_parse_cache(
+            log("the front end: the MSL parsed, then read from the parse cache; a connect() chain")
+            results["front_end"] = _guard(failures, "front end", lambda: measure_front_end(
                 work, repeats=1 if quick else 3, log=log))
         if "main-job" not in skip:
             from bench.main_job import measure_main_job

@@ -59,12 +59,22 @@ def judge(results: dict) -> list[dict]:
                         "value": main_job["wall_s"] / 60, "limit": 5.0,
                         "met": main_job["ok"] and main_job["wall_s"] < 300,
                         "detail": f"minutes; {steps}" + ("" if main_job["ok"] else " (a step FAILED)")})
-    cache = results.get("parse_cache")
-    if cache:
+    front_end = results.get("front_end") or {}
+    parse = front_end.get("parse")
+    if parse:
+        targets.append({"target": "parser: the MSL at >= 0.5 MB/s of CPU",
+                        "value": parse["parse_mb_per_s"], "limit": 0.5, "met": parse["parse_mb_per_s"] >= 0.5,
+                        "detail": f"{parse['files']} files, {parse['bytes'] / 1e6:.1f} MB in "
+                                  f"{parse['parsed_cpu_s']:.1f} s (median of {parse['repeats']})"})
         targets.append({"target": "parse cache: the MSL's files read from the cache in < 1/2 the CPU of parsing",
-                        "value": cache["ratio"], "limit": 0.5, "met": cache["ratio"] < 0.5,
-                        "detail": f"{cache['files']} files: parsed {cache['parsed_cpu_s']:.1f} s, from the cache "
-                                  f"{cache['cached_cpu_s']:.1f} s (CPU, median of {cache['repeats']})"})
+                        "value": parse["ratio"], "limit": 0.5, "met": parse["ratio"] < 0.5,
+                        "detail": f"parsed {parse['parsed_cpu_s']:.1f} s, from the cache "
+                                  f"{parse['cached_cpu_s']:.1f} s (CPU, median of per-repetition ratios)"})
+    chain = front_end.get("chain")
+    if chain:
+        targets.append({"target": f"a connect() chain of {chain['blocks']} blocks: front end to C < 10 s",
+                        "value": chain["cpu_s"], "limit": 10.0, "met": chain["cpu_s"] < 10.0,
+                        "detail": f"CPU s, median of {chain['repeats']}"})
     memory = results.get("memory")
     if memory and "peak_rss_bytes" in memory:
         targets.append({"target": f"memory: {memory['steps']} steps recording every signal <= 1 GiB",

@@ -12,7 +12,6 @@ import ast as python_ast
 import doctest
 import pickle
 import random
-import time
 from pathlib import Path
 
 import pytest
@@ -628,15 +627,10 @@ def _sample(files, count):
 
 
 @needs_msl
-def test_parse_a_sample_of_the_msl_fast():
-    files = _sample(MSL_FILES, 150)
-    size = sum(p.stat().st_size for p in files)
-    started = time.perf_counter()
-    for path in files:
+def test_parse_a_sample_of_the_msl():
+    # how fast: make bench (bench/front_end.py, the whole library)
+    for path in _sample(MSL_FILES, 150):
         assert parse_file(path).classes, path
-    elapsed = time.perf_counter() - started
-    # about 3 MB/s on one core of an idle machine; the bound leaves room for a loaded one
-    assert size / elapsed > 0.5e6, f"{size / elapsed / 1e6:.2f} MB/s"
 
 
 @needs_msl

@@ -14,6 +14,7 @@ against (tests/test_user_models.py).
 from __future__ import annotations
 
 import math
+import shutil
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -280,3 +281,22 @@ def check(case: Case, value_at) -> list[str]:
             if got is None or not math.isfinite(got) or abs(got - want) > case.tol * (1 + abs(want)):
                 problems.append(f"{name}({t:g}) = {got!r}, expected {want:.10g}")
     return problems
+
+
+def chain_package(root, n: int):
+    """The collection's Blocks and a class ``UserModels.C<n>``, alone in a package."""
+    package = root / f"chain{n}" / "UserModels"
+    if package.exists():
+        return package.parent
+    package.mkdir(parents=True)
+    shutil.copytree(USER_MODELS / "Blocks", package / "Blocks")
+    lines = ["within UserModels;", f"model C{n} \"{n} lags in a chain\"",
+             "  Blocks.Constant step(k = 1);"]
+    lines += [f"  Blocks.Lag lag{i}(T = 1);" for i in range(1, n + 1)]
+    lines += ["  Blocks.RealOutput y;", "equation", "  connect(step.y, lag1.u);"]
+    lines += [f"  connect(lag{i}.y, lag{i + 1}.u);" for i in range(1, n)]
+    lines += [f"  connect(lag{n}.y, y);", f"end C{n};"]
+    (package / f"C{n}.mo").write_text("\n".join(lines) + "\n")
+    (package / "package.mo").write_text("package UserModels\nend UserModels;\n")
+    (package / "package.order").write_text(f"Blocks\nC{n}\n")
+    return package
