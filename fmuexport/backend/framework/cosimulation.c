@@ -944,6 +944,18 @@ fmi2Status hexlowInitialize(ModelInstance *inst, const char *caller) {
     return fmi2OK;
 }
 
+#if N_EVENT_INDICATORS > 0
+/* Indicator k at the value z says its relation differs from the frozen value. */
+static bool crossedAt(const ModelData *d, double z, size_t k) {
+    bool live = modelIndicatorStrict[k] ? z > 0.0 : z >= 0.0;
+    return live != (d->rel[modelIndicatorRelation[k]] != 0);
+}
+
+static bool crossed(const ModelData *d, const double z[], size_t k) {
+    return crossedAt(d, z[k], k);
+}
+#endif
+
 fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double z[]) {
     const fmi2Status evaluated = hexlowEnsureEvaluated(inst, caller);
     if (evaluated > fmi2Warning) return fmi2Error;
@@ -954,15 +966,19 @@ fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double
         inst->s.state = Error;
         return fmi2Error;
     }
-    {   /* an indicator resting at exactly zero since the last event (a stuck friction element's
-         * velocity) is reported on the side of its frozen relation, so that the importer's root
-         * finder sees a sign change when it moves off zero the other way */
+    {   /* An event may end with an indicator within rounding of zero on the other side of its
+         * relation (hx_crossing's tolerance; a loop with positive feedback left at its unstable
+         * solution, v_out = V0*v_in at the limit): the importer's root finder would never see it
+         * cross.  Such an indicator is reported from where it rested, on its relation's side;
+         * one resting at exactly zero (a stuck friction element's velocity) likewise. */
         const ModelData *d = &inst->s.d;
         size_t k;
         for (k = 0; k < N_EVENT_INDICATORS; k++) {
             const int r = modelIndicatorRelation[k];
-            if (d->relRested && z[k] == 0.0 && d->relZ[r] == 0.0 && !d->eventMode)
-                z[k] = d->rel[r] ? 1e-300 : -1e-300;
+            if (!d->relRested || d->eventMode) continue;
+            if (crossedAt(d, d->relZ[r], k)) z[k] -= d->relZ[r];
+            else if (d->relZ[r] != 0.0) continue;
+            if (z[k] == 0.0) z[k] = d->rel[r] ? 1e-300 : -1e-300;
         }
     }
 #else
@@ -996,12 +1012,6 @@ static double relativeTolerance(const ModelInstance *inst) {
 #endif
 
 #if N_EVENT_INDICATORS > 0
-/* Indicator k says its relation now differs from the frozen value. */
-static bool crossed(const ModelData *d, const double z[], size_t k) {
-    bool live = modelIndicatorStrict[k] ? z[k] > 0.0 : z[k] >= 0.0;
-    return live != (d->rel[modelIndicatorRelation[k]] != 0);
-}
-
 static bool anyCrossed(const ModelData *d, const double z[]) {
     size_t k;
     for (k = 0; k < N_EVENT_INDICATORS; k++)
