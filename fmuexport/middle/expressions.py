@@ -21,7 +21,7 @@ from collections.abc import Callable, Iterator, Mapping
 
 from modelica import ir
 
-__all__ = ["EVENT_FREE", "PIECEWISE", "RELATIONS", "children", "der_argument", "is_relation", "map_expr",
+__all__ = ["EVENT_FREE", "is_event_free", "PIECEWISE", "RELATIONS", "children", "der_argument", "is_relation", "map_expr",
            "reads", "relations", "solvable_in", "substitute"]
 
 #: The relations Modelica freezes in continuous time (outside noEvent) and the equalities
@@ -31,8 +31,21 @@ _COMPARISONS = RELATIONS | {"==", "<>"}
 #: Functions whose value is constant between events: their argument does not determine them.
 PIECEWISE = frozenset({"sign", "floor", "ceil", "integer", "div", "edge", "change", "sample", "initial",
                        "terminal", "pre"})
-#: Calls inside which relations generate no events.
+#: Calls inside which relations generate no events (``smooth`` but ``smooth(0, ...)``: see
+#: :func:`is_event_free`).
 EVENT_FREE = frozenset({"noEvent", "smooth"})
+
+
+def is_event_free(node: ir.Expr) -> bool:
+    """``noEvent(e)``, or ``smooth(p, e)`` with p >= 1: a tool may leave the relations in ``e``
+    without events (MLS 3.7.4.2).  ``smooth(0, e)`` generates them: e is only continuous, its
+    derivative jumps where a branch changes, and a loop through it can have several solutions
+    (a limiter with positive feedback, MSL's ``strict = false``), of which an event picks the one
+    the model moves to; without events an integrator's trial point can jump to another."""
+    if not isinstance(node, ir.Call) or node.name not in EVENT_FREE:
+        return False
+    return node.name == "noEvent" or not (node.args and isinstance(node.args[0], ir.IntLiteral)
+                                          and node.args[0].value == 0)
 
 
 def children(node: ir.Expr) -> tuple[ir.Expr, ...]:
@@ -97,7 +110,7 @@ def relations(node: ir.Expr) -> Iterator[ir.Binary]:
     stack = [node]
     while stack:
         n = stack.pop()
-        if isinstance(n, ir.Call) and (n.name in EVENT_FREE or n.name == "pre"):
+        if is_event_free(n) or (isinstance(n, ir.Call) and n.name == "pre"):
             continue
         if is_relation(n):
             yield n  # type: ignore[misc]
