@@ -21,8 +21,8 @@ from collections.abc import Callable, Iterator, Mapping
 
 from modelica import ir
 
-__all__ = ["EVENT_FREE", "is_event_free", "PIECEWISE", "RELATIONS", "children", "der_argument", "is_relation", "map_expr",
-           "reads", "relations", "solvable_in", "substitute"]
+__all__ = ["EVENT_FREE", "PIECEWISE", "RELATIONS", "children", "der_argument", "is_event_free", "is_relation",
+           "map_expr", "reads", "relations", "solvable_in", "substitute"]
 
 #: The relations Modelica freezes in continuous time (outside noEvent) and the equalities
 #: of discrete values.
