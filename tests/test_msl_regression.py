@@ -622,12 +622,15 @@ def test_the_table_shows_an_empty_run_and_a_row_without_simulation():
 #: one example per package: small, yet each what its package is made of (the Analog one is the
 #: example issue 28 found exported with a wrong answer), and two with the MSL's tables inside
 #: components (a brake's friction table, a Boolean table: external objects and C sources), and
-#: a limiter in a loop with positive feedback (SignalGenerator: the events of smooth(0, ...))
+#: a limiter in a loop with positive feedback (SignalGenerator: the events of smooth(0, ...)), and
+#: MOS transistors (their smooth(0, ...) events: an indicator that ended one event at zero, the
+#: one it caused, must count as crossed when the importer locates its next crossing just before)
 SAMPLE = ("Modelica.Blocks.Examples.PID_Controller", "Modelica.Mechanics.Rotational.Examples.First",
           "Modelica.Mechanics.Translational.Examples.Oscillator", "Modelica.Mechanics.Translational.Examples.Brake",
           "Modelica.Blocks.Examples.BooleanNetwork1",
           "Modelica.Electrical.Analog.Examples.CauerLowPassAnalog", "Modelica.Thermal.HeatTransfer.Examples.TwoMasses",
-          "Modelica.Electrical.Analog.Examples.OpAmps.SignalGenerator")
+          "Modelica.Electrical.Analog.Examples.OpAmps.SignalGenerator",
+          "Modelica.Electrical.Analog.Examples.HeatingMOSInverter")
 
 
 @needs_msl

@@ -878,7 +878,10 @@ void hexlowEndEvent(ModelInstance *inst) {
     {   /* where each indicator starts this continuous phase (see hx_crossing) */
         size_t k;
         modelEventIndicators(d, inst->zNew);
-        for (k = 0; k < N_EVENT_INDICATORS; k++) d->relZ[modelIndicatorRelation[k]] = inst->zNew[k];
+        for (k = 0; k < N_EVENT_INDICATORS; k++) {
+            d->relZ[modelIndicatorRelation[k]] = inst->zNew[k];
+            d->relScale[modelIndicatorRelation[k]] = fabs(inst->zNew[k]);
+        }
         d->relRested = 1;
     }
 #endif
@@ -954,6 +957,16 @@ static bool crossedAt(const ModelData *d, double z, size_t k) {
 static bool crossed(const ModelData *d, const double z[], size_t k) {
     return crossedAt(d, z[k], k);
 }
+
+/* The indicators z at an accepted point of continuous time: their sizes (see hx_crossing). */
+static void noteSizes(ModelData *d, const double z[]) {
+    size_t k;
+    if (!d->relRested || d->eventMode) return;
+    for (k = 0; k < N_EVENT_INDICATORS; k++) {
+        const int r = modelIndicatorRelation[k];
+        d->relScale[r] = fmax(d->relScale[r], fabs(z[k]));
+    }
+}
 #endif
 
 fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double z[]) {
@@ -971,8 +984,9 @@ fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double
          * solution, v_out = V0*v_in at the limit): the importer's root finder would never see it
          * cross.  Such an indicator is reported from where it rested, on its relation's side;
          * one resting at exactly zero (a stuck friction element's velocity) likewise. */
-        const ModelData *d = &inst->s.d;
+        ModelData *d = &inst->s.d;
         size_t k;
+        noteSizes(d, z);
         for (k = 0; k < N_EVENT_INDICATORS; k++) {
             const int r = modelIndicatorRelation[k];
             if (!d->relRested || d->eventMode) continue;
@@ -1262,6 +1276,7 @@ static fmi2Status integrateFixed(ModelInstance *inst, double t1, double span, bo
 #if N_EVENT_INDICATORS > 0
         modelEvaluate(d);   /* the indicators at the substep end */
         modelEventIndicators(d, inst->zNew);
+        noteSizes(d, inst->zNew);
         if (anyCrossed(d, inst->zNew)) {
             *stateEvent = true;
             return fmi2OK;
@@ -1436,6 +1451,7 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
             rhs(d, tNew, z2, f2);   /* d at (tNew, z2), evaluated; f there for the next step */
 #if N_EVENT_INDICATORS > 0
             modelEventIndicators(d, inst->zNew);
+            noteSizes(d, inst->zNew);
             if (anyCrossed(d, inst->zNew)) {
                 Segment g;
                 g.inst = inst; g.t0 = t; g.t1 = tNew;

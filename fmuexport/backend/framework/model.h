@@ -282,6 +282,7 @@ typedef struct {
     fmi2Boolean relSeen[MODEL_DIM(N_RELATIONS)];   /* evaluated in the current event pass */
     fmi2Boolean relLeft[MODEL_DIM(N_RELATIONS)];   /* their values when the event began */
     double relZ[MODEL_DIM(N_RELATIONS)];           /* their indicators when the last event ended */
+    double relScale[MODEL_DIM(N_RELATIONS)];       /* and their largest size since then */
     int relRested;                                 /* relZ holds them (after the first event) */
     fmi2Boolean wc[MODEL_DIM(N_WHEN_CONDITIONS)];  /* when conditions, and their pre values */
     fmi2Boolean pre_wc[MODEL_DIM(N_WHEN_CONDITIONS)];
@@ -365,9 +366,11 @@ const char *modelCheck(const ModelData *d);
  * side, within its time tolerance): an indicator within HX_ZERO_CROSSING of
  * zero on the far side of its frozen value counts as crossed, so that the
  * relation changes at the event the crossing caused.  Exact at initialization.
- * The tolerance is also at most 1e-6 of the indicator's size (its value now or
- * when the last event ended): an indicator of nanoseconds (a pulse's edge, 1 ns
- * ahead in a logic gate) is 1e-9 from zero long before it crosses. */
+ * The tolerance is also at most 1e-6 of the indicator's size (its value now, or
+ * the largest since the last event ended, as the integrator's accepted points saw
+ * it): an indicator of nanoseconds (a pulse's edge, 1 ns ahead in a logic gate) is
+ * 1e-9 from zero long before it crosses; one that ended the last event at zero
+ * (it caused it) has a size again once it has moved. */
 #ifndef HX_ZERO_CROSSING
 #define HX_ZERO_CROSSING 1e-9
 #endif
@@ -377,7 +380,7 @@ static inline fmi2Boolean hx_crossing(ModelData *d, int k, double z, int strict)
      * variable that rests near zero (the velocity of a stuck friction element) crossed nothing,
      * and counting it as crossed would make both v > 0 and v < 0 true when it starts to slide */
     const int toward = !d->relRested || (d->relLeft[k] ? z < d->relZ[k] : z > d->relZ[k]);
-    const double tol = fmin(HX_ZERO_CROSSING, 1e-6 * fmax(fabs(z), d->relRested ? fabs(d->relZ[k]) : 0.0));
+    const double tol = fmin(HX_ZERO_CROSSING, 1e-6 * fmax(fabs(z), d->relRested ? d->relScale[k] : 0.0));
     const double eps = (d->isInitial || d->startEvent || !toward) ? 0.0
                        : (d->relLeft[k] ? -tol : tol);
     const double zz = z + eps;
