@@ -183,7 +183,10 @@ def _check_swing(result, phi0, rate0):
     assert np.max(np.abs(x - L * np.sin(phi))) < 1e-4
     assert np.max(np.abs(y + L * np.cos(phi))) < 1e-4
     assert np.max(np.abs(x ** 2 + y ** 2 - L ** 2)) < 1e-12
-    assert np.max(np.abs(x * vx + y * vy)) < 1e-12
+    # to the loop's Newton tolerance: x and vx come from the constraints by Newton from the last
+    # solution, whose residual creeps up between iterations (1.1e-12 at 8 rad/s measured, 6.6e-13
+    # on another integrator path; rounding alone: 4e-16)
+    assert np.max(np.abs(x * vx + y * vy)) < 5e-12
     energy = 0.5 * (vx ** 2 + vy ** 2) + G * y
     assert np.max(np.abs(energy - energy[0])) < 1e-5 * (G * L + 0.5 * (L * rate0) ** 2)
 
