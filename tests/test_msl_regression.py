@@ -10,9 +10,8 @@ finite, no reference CSV, a refusal), ``results.json`` and the table merged by e
 command line's messages on bad input.
 
 With ``../shared/msl`` (skipped, saying why, where it is absent): the references as its README
-describes them, and a sample of one example per package that must export and pass (xfail until
-the compiler takes them; never a wrong answer, not xfail).  The slow tier runs all of them
-against the issue's bar.
+describes them, and a sample of one example per package that must export and pass, never with a
+wrong answer.  The slow tier runs all of them against the issue's bar.
 """
 
 from __future__ import annotations
@@ -698,7 +697,6 @@ def test_no_example_of_the_library_gives_a_wrong_answer(every_example):
 
 @pytest.mark.slow
 @needs_msl
-@pytest.mark.xfail(strict=False, reason="issue 28: the exporter does not yet take the MSL's examples")
 def test_at_least_95_of_the_105_examples_with_a_reference_pass(every_example):
     compared = [r for r in every_example.values() if r["compared"]]
     assert len(compared) == 105
