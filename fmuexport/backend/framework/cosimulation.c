@@ -1345,6 +1345,10 @@ static bool newton(ModelInstance *inst, double tz, double hd, const double c[], 
 /* Adaptive TR-BDF2 from d->time to t1 (d evaluated at its time); stops at the
  * first located state event.  The Jacobian is computed at the start and kept
  * while Newton converges fast; the iteration matrix is refactored when h changes. */
+/* Where the end of an integration is this close to where it stands (relative to the time), it
+ * is a sliver of rounding, not a step: 64 ulps. */
+#define SLIVER (64.0 * DBL_EPSILON)
+
 static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateEvent) {
     ModelData *d = &inst->s.d;
     const size_t n = N_STATES;
@@ -1383,11 +1387,19 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
         h = fmin(fmax(h, 1e-9 * fmax(1.0, fabs(t))), 1e-3);
     }
     while (t < t1) {
-        bool last;
+        bool last, sliver = false;
         double err = 0.0, rate = 0.0;
         for (;;) {   /* attempts at a step from t */
             double hd, remaining = t1 - t;
             bool ok;
+            if (remaining <= SLIVER * fmax(fabs(t), fabs(t1))) {
+                /* a few rounding errors short of the end (a time event or communication point
+                 * computed apart from where the last step ended): no step of the method fits,
+                 * and explicit Euler over it is exact to rounding */
+                for (i = 0; i < n; i++) z2[i] = x[i] + remaining * f0[i];
+                last = sliver = true;
+                break;
+            }
             last = h >= remaining * (1.0 - 1e-12);
             if (last) h = remaining;
             else if (h > 0.5 * remaining && h < remaining) h = 0.5 * remaining;  /* no sliver */
@@ -1469,7 +1481,7 @@ static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateE
             memcpy(f0, f2, sizeof(double) * n);
             fresh = false;
             /* the next step: order 2, error estimate of order 3; no growth right after a rejection */
-            h *= err > 0.0 ? fmin(rejectedLast ? 1.0 : 4.0, 0.9 * pow(err, -1.0 / 3.0)) : 4.0;
+            if (!sliver) h *= err > 0.0 ? fmin(rejectedLast ? 1.0 : 4.0, 0.9 * pow(err, -1.0 / 3.0)) : 4.0;
             rejectedLast = false;
             if (rate > 0.3 && t < t1) {   /* Newton slowed down: the Jacobian is out of date */
                 jacobian(inst, t, x, f0);
