@@ -954,23 +954,8 @@ static bool crossedAt(const ModelData *d, double z, size_t k) {
     return live != (d->rel[modelIndicatorRelation[k]] != 0);
 }
 
-/* Indicator k as continuous time sees it.  An event may end with an indicator within rounding
- * of zero on the other side of its relation (hx_crossing's tolerance; a loop with positive
- * feedback left at its unstable solution, v_out = V0*v_in at the limit; a friction element's
- * relative acceleration): an importer's root finder would never see it cross, and CS's own
- * check would see it crossed at once, an event after every step (a Zeno chatter of events
- * 1e-12 s apart).  Such an indicator counts from where it rested, on its relation's side; one
- * resting at exactly zero (a stuck friction element's velocity) likewise. */
-static double seen(const ModelData *d, double z, size_t k) {
-    const int r = modelIndicatorRelation[k];
-    if (!d->relRested || d->eventMode) return z;
-    if (crossedAt(d, d->relZ[r], k)) z -= d->relZ[r];
-    else if (d->relZ[r] != 0.0) return z;
-    return z == 0.0 ? (d->rel[r] ? 1e-300 : -1e-300) : z;
-}
-
 static bool crossed(const ModelData *d, const double z[], size_t k) {
-    return crossedAt(d, seen(d, z[k], k), k);
+    return crossedAt(d, z[k], k);
 }
 
 /* The indicators z at an accepted point of continuous time: their sizes (see hx_crossing). */
@@ -994,11 +979,21 @@ fmi2Status hexlowEventIndicators(ModelInstance *inst, const char *caller, double
         inst->s.state = Error;
         return fmi2Error;
     }
-    {   /* reported as continuous time sees them (see seen) */
+    {   /* An event may end with an indicator within rounding of zero on the other side of its
+         * relation (hx_crossing's tolerance; a loop with positive feedback left at its unstable
+         * solution, v_out = V0*v_in at the limit): the importer's root finder would never see it
+         * cross.  Such an indicator is reported from where it rested, on its relation's side;
+         * one resting at exactly zero (a stuck friction element's velocity) likewise. */
         ModelData *d = &inst->s.d;
         size_t k;
         noteSizes(d, z);
-        for (k = 0; k < N_EVENT_INDICATORS; k++) z[k] = seen(d, z[k], k);
+        for (k = 0; k < N_EVENT_INDICATORS; k++) {
+            const int r = modelIndicatorRelation[k];
+            if (!d->relRested || d->eventMode) continue;
+            if (crossedAt(d, d->relZ[r], k)) z[k] -= d->relZ[r];
+            else if (d->relZ[r] != 0.0) continue;
+            if (z[k] == 0.0) z[k] = d->rel[r] ? 1e-300 : -1e-300;
+        }
     }
 #else
     (void)z;
