@@ -1342,13 +1342,13 @@ static bool newton(ModelInstance *inst, double tz, double hd, const double c[], 
     return false;
 }
 
-/* Adaptive TR-BDF2 from d->time to t1 (d evaluated at its time); stops at the
- * first located state event.  The Jacobian is computed at the start and kept
- * while Newton converges fast; the iteration matrix is refactored when h changes. */
 /* Where the end of an integration is this close to where it stands (relative to the time), it
  * is a sliver of rounding, not a step: 64 ulps. */
 #define SLIVER (64.0 * DBL_EPSILON)
 
+/* Adaptive TR-BDF2 from d->time to t1 (d evaluated at its time); stops at the
+ * first located state event.  The Jacobian is computed at the start and kept
+ * while Newton converges fast; the iteration matrix is refactored when h changes. */
 static fmi2Status integrateAdaptive(ModelInstance *inst, double t1, bool *stateEvent) {
     ModelData *d = &inst->s.d;
     const size_t n = N_STATES;
