@@ -20,6 +20,7 @@ from fmuexport.backend.cexpr import TRANSPARENT_CALLS as _TRANSPARENT
 from fmuexport.backend.cexpr import CExpressionError, to_c
 from fmuexport.backend.functions.modelcalls import model_functions, protect
 from fmuexport.errors import ExportError
+from fmuexport.middle.expressions import is_event_free
 from fmuexport.middle.initialization import impure_calls, impure_functions
 from fmuexport.middle.model import (FIXED_STEP, INTERNAL_STEP, Loop, Model, Variable, expression_nodes, is_held_pre,
                                     solved_by,
@@ -909,11 +910,11 @@ def _linear(n: ir.Expr) -> bool:
 
 def _switch_without_events(loop: Loop) -> ir.IfExpr | None:
     """A piecewise-linear if-expression of an algebraic loop whose relations stand in noEvent()
-    or smooth() (a limiter: an idealized operational amplifier's saturation), or None."""
+    or smooth(p >= 1, ...) (a limiter: an idealized operational amplifier's saturation), or None."""
     def visit(n: ir.Expr, plain: bool) -> ir.IfExpr | None:
         if plain and isinstance(n, ir.IfExpr) and _linear(n):
             return n
-        if isinstance(n, ir.Call) and n.name in ("noEvent", "smooth"):
+        if is_event_free(n):  # smooth(0, ...) has events
             plain = True
         return next((f for child in _children(n) if (f := visit(child, plain)) is not None), None)
 
