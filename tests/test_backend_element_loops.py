@@ -13,7 +13,7 @@ import pytest
 from fmpy import simulate_fmu
 
 from fmuexport.backend.compiler import LINUX64
-from fmuexport.export import export_fmu
+from tests.exporting import export_text
 
 MODELS = """package Loops
   model Buffer "a running index writes a sampled value into a buffer, as an FFT block does"
@@ -34,9 +34,8 @@ end Loops;
 
 @pytest.fixture(scope="module")
 def fmu(tmp_path_factory):
-    out = tmp_path_factory.mktemp("element_loops")
-    (out / "Loops.mo").write_text(MODELS)
-    return export_fmu([out / "Loops.mo"], "Loops.Buffer", out, platforms=(LINUX64,), frontend="new")
+    return export_text(tmp_path_factory.mktemp("element_loops"), MODELS, "Loops.Buffer", platforms=(LINUX64,),
+                       frontend="new")
 
 
 def test_the_buffer_is_written_by_one_loop(fmu):

@@ -14,7 +14,7 @@ import pytest
 from fmpy import simulate_fmu
 
 from fmuexport.backend.compiler import LINUX64
-from fmuexport.export import export_fmu
+from tests.exporting import export_text
 
 MODEL = """model Sliver "a time event an ulp before a communication point"
   Real x(start = 0, fixed = true);
@@ -27,9 +27,7 @@ end Sliver;
 
 @pytest.fixture(scope="module")
 def fmu(tmp_path_factory):
-    out = tmp_path_factory.mktemp("sliver")
-    (out / "Sliver.mo").write_text(MODEL)
-    return export_fmu([out / "Sliver.mo"], "Sliver", out, platforms=(LINUX64,), frontend="new")
+    return export_text(tmp_path_factory.mktemp("sliver"), MODEL, "Sliver", platforms=(LINUX64,), frontend="new")
 
 
 def test_a_step_that_ends_an_ulp_past_a_time_event_is_taken(fmu):

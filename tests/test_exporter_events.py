@@ -23,6 +23,7 @@ from fmpy.fmi2 import FMU2Model
 from fmuexport.export import export_fmu
 from fmuexport.errors import ExportError
 from tests.conftest import TEST_MODELS
+from tests.exporting import export_text
 
 EVENT_MODELS = ["StateEvent", "TimeEvent", "BouncingBall", "Thermostat", "SampledIntegrator"]
 
@@ -204,9 +205,7 @@ def test_closed_loop_fmu_declares_its_switches(tmp_path):
 
 
 def _export_text(tmp_path, text, name):
-    path = tmp_path / f"{name}.mo"
-    path.write_text(textwrap.dedent(text))
-    return export_fmu([path], name, tmp_path / "out")
+    return export_text(tmp_path, text, name, out=tmp_path / "out")
 
 
 def test_boolean_from_noevent_relation_is_refused(tmp_path):

@@ -14,7 +14,7 @@ import pytest
 from fmpy import simulate_fmu
 
 from fmuexport.backend.compiler import LINUX64
-from fmuexport.export import export_fmu
+from tests.exporting import export_text
 
 MODELS = """package WhenInitial
   function checkedSqrt "sqrt that refuses a negative argument, as a table refuses an interval it has not computed"
@@ -42,9 +42,8 @@ end WhenInitial;
 
 @pytest.fixture(scope="module")
 def fmu(tmp_path_factory):
-    out = tmp_path_factory.mktemp("when_initial")
-    (out / "WhenInitial.mo").write_text(MODELS)
-    return export_fmu([out / "WhenInitial.mo"], "WhenInitial.NextEvent", out, platforms=(LINUX64,), frontend="new")
+    return export_text(tmp_path_factory.mktemp("when_initial"), MODELS, "WhenInitial.NextEvent",
+                       platforms=(LINUX64,), frontend="new")
 
 
 @pytest.mark.parametrize("fmi_type", ["ModelExchange", "CoSimulation"])
