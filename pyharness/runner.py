@@ -555,20 +555,31 @@ def simulate(prepared: Prepared, progress=None, writer: RunWriter | None = None,
 @contextlib.contextmanager
 def _stop_on_signals():
     """SIGINT and SIGTERM ask the run to stop (between chunks of steps) instead of killing it; a
-    second signal of either kind ends it at once.  Yields ``stop()``: the signal received, or 0."""
+    second signal of either kind ends it at once, unless the run has already seen the first and is
+    ending: then its results are being written, and a KeyboardInterrupt there would leave run.json
+    saying "running" (so, probably, an isolated child in one CI run: its parent killed, its stderr
+    "stopped: interrupted by SIGINT", the KeyboardInterrupt path, and its run.json left "running").
+    Yields ``stop()``: the signal received, or 0."""
     if threading.current_thread() is not threading.main_thread():
         yield None
         return
     received = []
+    seen = []
 
     def handler(signum, frame):
-        if received:
+        if received and not seen:
             raise KeyboardInterrupt
         received.append(signum)
 
+    def stop() -> int:
+        if received:
+            seen.append(True)
+            return received[0]
+        return 0
+
     previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        yield lambda: received[0] if received else 0
+        yield stop
     finally:
         for s, h in previous.items():
             signal.signal(s, h)

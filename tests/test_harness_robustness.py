@@ -624,3 +624,19 @@ def test_fmuexport_check_on_a_non_zip(tmp_path):
     (tmp_path / "text.fmu").write_text("not a zip")
     run = _cli("check", tmp_path / "text.fmu", module="fmuexport")
     assert run.returncode == 2 and "text.fmu: not an FMU (not a zip file)" in run.stderr
+
+
+def test_a_second_signal_ends_a_run_at_once_unless_it_is_already_ending():
+    """Before the run has seen the first signal (stuck in an FMU), a second one raises; once it has
+    seen it, the run is ending (writing what it computed) and a second one must not cut that short."""
+    from pyharness.runner import _stop_on_signals
+
+    with _stop_on_signals() as stop:
+        os.kill(os.getpid(), signal.SIGTERM)
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+    with _stop_on_signals() as stop:
+        os.kill(os.getpid(), signal.SIGTERM)
+        assert stop() == signal.SIGTERM
+        os.kill(os.getpid(), signal.SIGINT)  # held: the run is ending
+        assert stop() == signal.SIGTERM
